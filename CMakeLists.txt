@@ -1,0 +1,43 @@
+# Meridian: station middleware for steerable antennas.
+cmake_minimum_required(VERSION 3.22)
+project(meridian VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET erfa)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# Our own code: warnings are errors. Generated code is compiled without our warning set.
+set(MERIDIAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Werror)
+function(meridian_warnings target)
+  target_compile_options(${target} PRIVATE ${MERIDIAN_WARNINGS})
+endfunction()
+
+enable_testing()
+
+add_subdirectory(idl)
+add_subdirectory(libs)
+add_subdirectory(sim)
+add_subdirectory(gateway)
+add_subdirectory(services)
+add_subdirectory(tools)
+add_subdirectory(tests)
+add_subdirectory(bench)

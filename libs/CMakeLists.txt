@@ -1,0 +1,5 @@
+add_subdirectory(time)
+add_subdirectory(config)
+add_subdirectory(control)
+add_subdirectory(hwlink)
+add_subdirectory(dds)

@@ -1,0 +1,28 @@
+// The station file: loading, validation before anything moves, and unit conversion at the edge.
+#pragma once
+#include <string>
+
+#include "config.pb.h"
+#include "control/shaper.hpp"
+
+namespace meridian::config {
+
+struct StationFile {
+  meridian::config::Station station;
+  std::string path;           // as given
+  std::string profiles_path;  // QoS profile XML, resolved against the station file's folder
+};
+
+/// Loads and validates a station file. Throws ConfigError "file:line:col: field: reason". Start-up only.
+StationFile load_station(const std::string& path);
+
+/// Software limits, rate and acceleration limits of axis 0 or 1, in radians.
+meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis);
+
+/// Plant parameters of an axis: the axis's own entry, the single shared entry, or the defaults.
+PlantAxis plant_axis(const Station& station, int axis);
+
+constexpr double kDegToRad = 0.017453292519943295;
+constexpr double kRadToDeg = 57.29577951308232;
+
+}  // namespace meridian::config

@@ -1,0 +1,76 @@
+// Text-format parsing with locations.
+#include "config/text_proto.hpp"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/io/tokenizer.h>
+
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace meridian::config {
+
+namespace pb = google::protobuf;
+
+namespace {
+class Collector final : public pb::io::ErrorCollector {
+ public:
+  explicit Collector(std::string path) : path_(std::move(path)) {}
+  void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
+    if (first_.empty()) first_ = path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
+  }
+  void AddWarning(int, pb::io::ColumnNumber, const std::string&) override {}
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string path_;
+  std::string first_;
+};
+}  // namespace
+
+TextProtoFile::TextProtoFile(const std::string& path, pb::Message& message) : path_(path), root_(&message) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ":1:1: cannot open the file");
+  std::stringstream text;
+  text << in.rdbuf();
+  Collector collector(path);
+  pb::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&collector);
+  parser.WriteLocationsTo(&tree_);
+  parser.AllowPartialMessage(true);
+  if (!parser.ParseFromString(text.str(), &message)) {
+    throw ConfigError(collector.first().empty() ? path + ":1:1: cannot parse" : collector.first());
+  }
+}
+
+ConfigError TextProtoFile::error(const std::string& field_path, const std::string& reason) const {
+  // Walk "a.b[2].c", keeping the deepest location that was written.
+  const pb::Descriptor* desc = root_->GetDescriptor();
+  const pb::TextFormat::ParseInfoTree* tree = &tree_;
+  int line = 0, col = 0;
+  std::stringstream parts(field_path);
+  std::string part;
+  while (std::getline(parts, part, '.') && desc && tree) {
+    int index = -1;
+    const auto bracket = part.find('[');
+    std::string name = part;
+    if (bracket != std::string::npos) {
+      index = std::stoi(part.substr(bracket + 1));
+      name = part.substr(0, bracket);
+    }
+    const pb::FieldDescriptor* field = desc->FindFieldByName(name);
+    if (!field) break;
+    const auto loc = tree->GetLocation(field, field->is_repeated() ? std::max(index, 0) : -1);
+    if (loc.line >= 0) {
+      line = loc.line;
+      col = loc.column;
+    }
+    if (field->type() != pb::FieldDescriptor::TYPE_MESSAGE) break;
+    tree = tree->GetTreeForNested(field, field->is_repeated() ? std::max(index, 0) : -1);
+    desc = field->message_type();
+  }
+  return ConfigError(path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(col + 1) + ": " + field_path +
+                     ": " + reason);
+}
+
+}  // namespace meridian::config

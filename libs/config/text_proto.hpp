@@ -1,0 +1,37 @@
+// Protobuf text-format files with file:line:col errors, for syntax and for semantic checks alike.
+#pragma once
+#include <google/protobuf/message.h>
+#include <google/protobuf/text_format.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace meridian::config {
+
+/// A refused configuration file; what() is "file:line:col: field: reason".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A parsed text-format file together with where each field was written.
+class TextProtoFile {
+ public:
+  /// Parses `path` into `message`. Throws ConfigError on unreadable files, syntax errors, unknown
+  /// fields and out-of-range values. Start-up only.
+  TextProtoFile(const std::string& path, google::protobuf::Message& message);
+
+  const std::string& path() const { return path_; }
+
+  /// Builds a ConfigError at the place `field_path` (e.g. "mount.axis[1].max_deg") was written, or at
+  /// its closest written parent when it was not written.
+  ConfigError error(const std::string& field_path, const std::string& reason) const;
+
+ private:
+  std::string path_;
+  const google::protobuf::Message* root_;
+  google::protobuf::TextFormat::ParseInfoTree tree_;
+};
+
+}  // namespace meridian::config

@@ -1,0 +1,49 @@
+// What every Meridian process shares: SIGINT/SIGTERM wired to a stop flag, and its ServiceState on the
+// state class (meridian/system/state).
+#pragma once
+#include <atomic>
+#include <string>
+
+#include "dds/participant.hpp"
+#include "systemPubSubTypes.h"
+#include "time/clock.hpp"
+
+namespace meridian::dds {
+
+/// Installs handlers for SIGINT and SIGTERM that set the flag stop_requested() reads.
+void install_stop_handlers();
+bool stop_requested();
+void request_stop();
+
+class ServiceStateWriter {
+ public:
+  ServiceStateWriter(Participant& participant, const std::string& antenna, const std::string& service,
+                     const meridian::time::Clock& clock);
+  /// Publishes the state with its reason; repeats are suppressed unless force. Not for the periodic path
+  /// when the state changes often; the loops call it only on transitions.
+  void set(meridian::msg::ServiceStateKind state, const std::string& reason, bool force = false);
+  meridian::msg::ServiceStateKind state() const { return last_.state(); }
+
+ private:
+  Writer<meridian::msg::ServiceState> writer_;
+  const meridian::time::Clock& clock_;
+  meridian::msg::ServiceState last_;
+  bool written_ = false;
+};
+
+/// Topic names of the catalogue.
+namespace topic {
+inline constexpr const char* kClock = "meridian/clock";
+inline constexpr const char* kEncoder = "meridian/hw/encoder";
+inline constexpr const char* kReceiver = "meridian/hw/receiver";
+inline constexpr const char* kHealth = "meridian/hw/health";
+inline constexpr const char* kDrive = "meridian/hw/drive";
+inline constexpr const char* kServoStatus = "meridian/servo/status";
+inline constexpr const char* kServoMode = "meridian/servo/mode";
+inline constexpr const char* kServoAck = "meridian/servo/ack";
+inline constexpr const char* kServiceState = "meridian/system/state";
+inline constexpr const char* kSimCommand = "meridian/sim/command";
+inline constexpr const char* kSimAck = "meridian/sim/ack";
+}  // namespace topic
+
+}  // namespace meridian::dds

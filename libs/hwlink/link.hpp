@@ -1,0 +1,50 @@
+// TCP carrier of the hardware protocol: varint-length-delimited protobuf messages in both directions,
+// written and read with protobuf's delimited-message utilities.
+#pragma once
+#include <google/protobuf/message_lite.h>
+
+#include <cstdint>
+#include <string>
+
+namespace meridian::hwlink {
+
+enum class ReadResult : std::uint8_t { kMessage = 0, kTimeout = 1, kClosed = 2, kError = 3 };
+
+/// One connected stream. Not thread-safe: one reader thread and one writer thread at most, each
+/// using only its own half.
+class Connection {
+ public:
+  Connection() = default;
+  explicit Connection(int fd);
+  ~Connection();
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+  Connection(Connection&& other) noexcept;
+  Connection& operator=(Connection&& other) noexcept;
+
+  bool open() const { return fd_ >= 0; }
+  /// Writes one delimited message; false when the peer is gone.
+  bool send(const google::protobuf::MessageLite& message);
+  /// Waits up to timeout_ms for one whole message. A malformed message is kError with error() set.
+  ReadResult receive(google::protobuf::MessageLite& message, int timeout_ms);
+  const std::string& error() const { return error_; }
+  void close();
+  /// Shuts the socket down so that a blocked receive in another thread returns.
+  void shutdown();
+
+ private:
+  bool try_parse(google::protobuf::MessageLite& message, bool& malformed);
+
+  int fd_ = -1;
+  std::string in_;
+  std::string error_;
+};
+
+/// Listening socket on host:port (SO_REUSEADDR). Throws std::runtime_error naming the address.
+int listen_tcp(const std::string& host, std::uint16_t port);
+/// Accepts one connection within timeout_ms; -1 when none.
+int accept_tcp(int listen_fd, int timeout_ms);
+/// Connects within timeout_ms; -1 on failure with `error` set.
+int connect_tcp(const std::string& host, std::uint16_t port, int timeout_ms, std::string& error);
+
+}  // namespace meridian::hwlink

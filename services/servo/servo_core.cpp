@@ -1,0 +1,318 @@
+// Servo core: modes, safety and the digital compensation.
+#include "servo_core.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+
+#include "config/station.hpp"
+
+namespace meridian::servo {
+
+namespace {
+struct ModeName {
+  ServoMode mode;
+  const char* name;
+};
+constexpr ModeName kModeNames[] = {
+    {ServoMode::kStandby, "STANDBY"}, {ServoMode::kManualRate, "MANUAL_RATE"},
+    {ServoMode::kManualPosition, "MANUAL_POSITION"}, {ServoMode::kProgram, "PROGRAM"},
+    {ServoMode::kAutotrack, "AUTOTRACK"}, {ServoMode::kAugment, "AUGMENT"},
+    {ServoMode::kStow, "STOW"}, {ServoMode::kTest, "TEST"}, {ServoMode::kFault, "FAULT"},
+};
+constexpr double kMaxTestStepRad = 2.0 * 0.017453292519943295;
+
+bool active(ServoMode m) { return m != ServoMode::kStandby && m != ServoMode::kFault; }
+double sgn(double v) { return (v > 0) - (v < 0); }
+}  // namespace
+
+const char* mode_name(ServoMode mode) {
+  for (const auto& m : kModeNames) {
+    if (m.mode == mode) return m.name;
+  }
+  return "UNKNOWN";
+}
+
+bool parse_mode(const char* text, ServoMode& mode) {
+  for (const auto& m : kModeNames) {
+    if (strcasecmp(text, m.name) == 0) {
+      mode = m.mode;
+      return true;
+    }
+  }
+  return false;
+}
+
+ServoParams ServoParams::from_station(const meridian::config::Station& s, double rate_hz_override) {
+  using meridian::config::kDegToRad;
+  ServoParams p;
+  const auto& sv = s.servo();
+  p.period_s = 1.0 / (rate_hz_override > 0.0 ? rate_hz_override : sv.rate_hz());
+  p.a = {sv.a_gain(), 0.0, sv.a_lag_s(), false};
+  p.b = {sv.b_gain(), sv.b_lead_s(), sv.b_lag_s(), false};
+  p.c = {sv.c_gain(), sv.c_lead_s(), 0.0, true};
+  p.position_gain = sv.position_gain();
+  p.rate_feedback_gain = sv.rate_feedback_gain();
+  p.tach_gain_v_rad_s = sv.tach_gain_v_rad_s();
+  p.velocity_gain_rad_s_ma = sv.velocity_gain_rad_s_ma();
+  p.rate_feed_forward = sv.rate_feed_forward();
+  p.drive_limit_ma = sv.drive_limit_ma();
+  p.stale_hold_s = sv.stale_hold_s();
+  p.stale_brake_s = sv.stale_brake_s();
+  p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
+  p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
+  for (int i = 0; i < 2; ++i) {
+    p.limits[static_cast<std::size_t>(i)] = meridian::config::axis_limits_rad(s, i);
+    p.stow_rad[static_cast<std::size_t>(i)] = s.mount().axis(i).stow_deg() * kDegToRad;
+  }
+  return p;
+}
+
+AxisLoop::AxisLoop(const ServoParams& p)
+    : a_(meridian::control::discretise_w(p.a, p.period_s)),
+      b_(meridian::control::discretise_w(p.b, p.period_s)),
+      c_(meridian::control::discretise_w(p.c, p.period_s)),
+      kp_(p.position_gain),
+      kv_(p.rate_feedback_gain),
+      limit_(p.drive_limit_ma) {
+  // Feed-forward that makes the commanded velocity need no help from C: the A path supplies the valve
+  // current the rate needs (1/K_h) plus what the tach path takes away (B's DC gain K_v K_t).
+  if (p.rate_feed_forward && p.velocity_gain_rad_s_ma > 0.0) {
+    kff_ = (1.0 / p.velocity_gain_rad_s_ma + p.b.gain * kv_ * p.tach_gain_v_rad_s) / p.a.gain;
+  }
+}
+
+void AxisLoop::reset() {
+  a_.reset();
+  b_.reset();
+  c_.reset();
+}
+
+double AxisLoop::step(double error_rad, double velocity_rad_s, double tach_v, bool& saturated) {
+  const double c_in = kp_ * error_rad;
+  const double c_out = c_.peek(c_in);
+  const double a_in = c_out + kff_ * velocity_rad_s;
+  const double b_in = kv_ * tach_v;
+  const double u_raw = a_.peek(a_in) - b_.peek(b_in);
+  saturated = std::abs(u_raw) > limit_;
+  // Conditional integration: while the drive saturates in the direction the error pushes, C's
+  // integrator does not move (anti-windup); A and B keep their own dynamics.
+  if (!(saturated && sgn(u_raw) == sgn(c_in))) c_.step(c_in);
+  const double u = a_.step(a_in) - b_.step(b_in);
+  return std::clamp(u, -limit_, limit_);
+}
+
+ServoCore::ServoCore(const ServoParams& params) : p_(params) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    loops_[i] = AxisLoop(p_);
+    shapers_[i] = meridian::control::AxisShaper(p_.limits[i]);
+  }
+}
+
+const char* ServoCore::validate(const ModeRequest& r) const {
+  for (double v : r.value) {
+    if (!std::isfinite(v)) return "non-finite value in the mode command";
+  }
+  switch (r.mode) {
+    case ServoMode::kStandby:
+    case ServoMode::kStow:
+      return nullptr;
+    case ServoMode::kManualPosition:
+      for (std::size_t i = 0; i < 2; ++i) {
+        if (r.value[i] < p_.limits[i].min_rad || r.value[i] > p_.limits[i].max_rad) return "position outside the software limits";
+      }
+      return nullptr;
+    case ServoMode::kManualRate:
+      for (double v : r.value) {
+        if (std::abs(v) > p_.manual_rate_limit_rad_s) return "rate above the manual rate limit";
+      }
+      return nullptr;
+    case ServoMode::kTest:
+      for (double v : r.value) {
+        if (std::abs(v) > kMaxTestStepRad) return "test step larger than 2 degrees";
+      }
+      if (!active(mode_)) return "a test step starts from an active mode (position the axes first)";
+      return nullptr;
+    case ServoMode::kProgram:
+    case ServoMode::kAutotrack:
+    case ServoMode::kAugment:
+      return "mode needs pointing/autotrack/augment inputs, which this station does not run yet";
+    case ServoMode::kFault:
+      return "FAULT is entered by the servo, not commanded";
+  }
+  return "unknown mode";
+}
+
+const char* ServoCore::request(const ModeRequest& r, meridian::time::TaiNs at_tai, std::uint64_t id) {
+  if (const char* why = validate(r); why && !(r.mode == ServoMode::kTest && at_tai != 0 && std::strstr(why, "active mode"))) {
+    return why;
+  }
+  for (auto& slot : pending_) {
+    if (!slot.used) {
+      slot = Pending{r, at_tai, id, true};
+      return nullptr;
+    }
+  }
+  return "too many scheduled mode commands (16 pending)";
+}
+
+void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
+  const bool from_rest = !active(mode_) || stowed_;
+  if (r.mode == ServoMode::kTest && !active(mode_)) {
+    reason_ = "test step refused: not in an active mode";
+    return;
+  }
+  if (active(r.mode) && from_rest) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      shapers_[i].reset(std::isfinite(in.axis[i].angle_rad) ? in.axis[i].angle_rad : 0.0, 0.0);
+      loops_[i].reset();
+    }
+  }
+  ModeRequest next = r;
+  if (r.mode == ServoMode::kTest) {
+    // A raw step relative to where the command is now (the report's section 2.11 test).
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double target = shapers_[i].last().position_rad + r.value[i];
+      next.value[i] = std::clamp(target, p_.limits[i].min_rad, p_.limits[i].max_rad);
+      shapers_[i].reset(next.value[i], 0.0);
+    }
+  }
+  stowed_ = false;
+  mode_ = r.mode;
+  active_ = next;
+  reason_ = "commanded";
+}
+
+ServoOutput ServoCore::step(const ServoInput& in) {
+  ServoOutput out;
+  // Scheduled and immediate requests, earliest first.
+  for (;;) {
+    Pending* due = nullptr;
+    for (auto& slot : pending_) {
+      if (slot.used && slot.at <= in.now && (!due || slot.at < due->at)) due = &slot;
+    }
+    if (!due) break;
+    const ModeRequest r = due->request;
+    due->used = false;
+    if (validate(r) == nullptr) {
+      enter(r, in);
+      if (out.applied_count < out.applied.size()) out.applied[out.applied_count++] = due->id;
+    } else {
+      reason_ = validate(r);
+      if (out.refused_count < out.refused.size()) out.refused[out.refused_count++] = due->id;
+    }
+  }
+
+  bool inputs_ok = in.encoder_tai != 0;
+  for (const auto& a : in.axis) {
+    inputs_ok = inputs_ok && a.available && std::isfinite(a.angle_rad) && std::isfinite(a.tach_v);
+  }
+  const double age_s = in.encoder_tai == 0 ? 1e9 : meridian::time::seconds(in.now - in.encoder_tai);
+
+  if (active(mode_) && (age_s > p_.stale_brake_s || (!inputs_ok && age_s > p_.stale_brake_s))) {
+    mode_ = ServoMode::kStandby;
+    reason_ = inputs_ok ? "encoder stale beyond stale_brake_s: braked" : "encoder invalid or stale: braked";
+  }
+  const bool hold = active(mode_) && (!inputs_ok || age_s > p_.stale_hold_s);
+
+  if (!active(mode_)) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      auto& o = out.axis[i];
+      o.brake_release = false;
+      o.enable = false;
+      o.command_rad = in.axis[i].angle_rad;
+      loops_[i].reset();
+      if (std::isfinite(in.axis[i].angle_rad)) shapers_[i].reset(in.axis[i].angle_rad, 0.0);
+    }
+    out.mode = mode_;
+    out.health = mode_ == ServoMode::kStandby && std::strstr(reason_, "braked") ? Health::kBraked : Health::kOk;
+    out.reason = reason_;
+    return out;
+  }
+
+  if (hold) {
+    // Inputs missing or too old: centre the valves, keep the brakes released briefly, freeze every state.
+    for (std::size_t i = 0; i < 2; ++i) {
+      auto& o = out.axis[i];
+      o.enable = true;
+      o.brake_release = true;
+      o.valve_ma = 0.0;
+      o.command_rad = shapers_[i].last().position_rad;
+    }
+    holding_ = true;
+    out.mode = mode_;
+    out.health = Health::kHolding;
+    out.reason = inputs_ok ? "encoder stale: holding" : "encoder invalid: holding";
+    return out;
+  }
+  if (holding_) {
+    // Fresh inputs again: restart the command where the axes are, so nothing jumps.
+    for (std::size_t i = 0; i < 2; ++i) {
+      shapers_[i].reset(in.axis[i].angle_rad, 0.0);
+      loops_[i].reset();
+    }
+    holding_ = false;
+  }
+
+  bool all_settled = true;
+  for (std::size_t i = 0; i < 2; ++i) {
+    auto& sh = shapers_[i];
+    meridian::control::AxisCommand cmd;
+    switch (mode_) {
+      case ServoMode::kManualPosition: cmd = sh.step_position(active_.value[i], 0.0, p_.period_s); break;
+      case ServoMode::kManualRate: cmd = sh.step_rate(active_.value[i], p_.period_s); break;
+      case ServoMode::kStow: cmd = sh.step_position(p_.stow_rad[i], 0.0, p_.period_s); break;
+      case ServoMode::kTest:
+        sh.reset(active_.value[i], 0.0);
+        cmd = sh.last();
+        break;
+      default: cmd = sh.step_stop(p_.period_s); break;
+    }
+    const auto& ax = in.axis[i];
+    auto& o = out.axis[i];
+    o.command_rad = cmd.position_rad;
+    o.velocity_rad_s = cmd.velocity_rad_s;
+    o.error_rad = cmd.position_rad - ax.angle_rad;
+    o.limited = cmd.limited;
+    double u = loops_[i].step(o.error_rad, p_.rate_feed_forward ? cmd.velocity_rad_s : 0.0, ax.tach_v, o.saturated);
+    // Measured-rate guard and limit switches: never drive further into an overspeed or a limit.
+    const double rate = ax.tach_v / p_.tach_gain_v_rad_s;
+    if (std::abs(rate) > 1.2 * p_.limits[i].max_rate_rad_s && sgn(u) == sgn(rate)) {
+      u = 0.0;
+      o.limited = true;
+    }
+    if ((ax.limit_pos && u > 0.0) || (ax.limit_neg && u < 0.0)) {
+      u = 0.0;
+      o.limited = true;
+    }
+    o.valve_ma = u;
+    o.enable = true;
+    o.brake_release = true;
+    all_settled = all_settled && std::abs(o.error_rad) < p_.settle_band_rad && cmd.velocity_rad_s == 0.0 &&
+                  std::abs(p_.stow_rad[i] - cmd.position_rad) < 1e-12;
+  }
+  if (mode_ == ServoMode::kStow && all_settled) {
+    // Stowed: brakes on, hydraulics off, mode stays STOW.
+    for (auto& o : out.axis) {
+      o.valve_ma = 0.0;
+      o.brake_release = false;
+      o.enable = false;
+    }
+    stowed_ = true;
+    reason_ = "stowed";
+  }
+  if (stowed_) {
+    for (auto& l : loops_) l.reset();
+    for (auto& o : out.axis) {
+      o.valve_ma = 0.0;
+      o.brake_release = false;
+      o.enable = false;
+    }
+  }
+  out.mode = mode_;
+  out.reason = reason_;
+  return out;
+}
+
+}  // namespace meridian::servo

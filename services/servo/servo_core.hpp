@@ -1,0 +1,151 @@
+// The servo's pure core: the 1972 report's digital compensation (A, B, C by the W transform) closing a
+// type II position loop around the tachometer-fed rate path, the operating modes, and every safety rule
+// of DESIGN "Modes and safety". Plain structs in and out, time passed in; no DDS, threads or clocks.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "config.pb.h"
+#include "control/compensator.hpp"
+#include "control/shaper.hpp"
+#include "time/tai.hpp"
+
+namespace meridian::servo {
+
+/// Mirrors meridian::msg::ServoMode (idl/servo.idl); the node static_asserts the values.
+enum class ServoMode : std::int32_t {
+  kStandby = 0,
+  kManualRate = 1,
+  kManualPosition = 2,
+  kProgram = 3,
+  kAutotrack = 4,
+  kAugment = 5,
+  kStow = 6,
+  kTest = 7,
+  kFault = 8,
+};
+const char* mode_name(ServoMode mode);
+/// Parses "STANDBY", "MANUAL_RATE", ... (case-insensitive); false when unknown.
+bool parse_mode(const char* text, ServoMode& mode);
+
+struct ServoParams {
+  double period_s = 0.05;
+  meridian::control::ContinuousSection a{1.96, 0.0, 0.47, false};
+  meridian::control::ContinuousSection b{0.75, 0.0864, 0.47, false};
+  meridian::control::ContinuousSection c{12.1, 1.1, 0.0, true};
+  double position_gain = 1.0;       // K_p: rad of error into C
+  double rate_feedback_gain = 1.0;  // K_v: tach volts into B
+  double tach_gain_v_rad_s = 100.0; // nominal tach gain
+  double velocity_gain_rad_s_ma = 0.0149;  // nominal K_h for the feed-forward
+  bool rate_feed_forward = true;
+  double drive_limit_ma = 10.0;
+  double stale_hold_s = 0.15;
+  double stale_brake_s = 0.5;
+  double manual_rate_limit_rad_s = 0.035;
+  double settle_band_rad = 1.7e-4;
+  std::array<meridian::control::AxisLimitsRad, 2> limits{};
+  std::array<double, 2> stow_rad{0.0, 0.0};
+
+  /// From a validated station file; period from rate_hz_override when > 0.
+  static ServoParams from_station(const meridian::config::Station& station, double rate_hz_override = 0.0);
+};
+
+struct AxisInput {
+  double angle_rad = 0.0;   // encoder
+  double tach_v = 0.0;      // tachometer
+  bool limit_pos = false;
+  bool limit_neg = false;
+  bool available = true;    // the gateway says the axis answers
+};
+
+struct ServoInput {
+  meridian::time::TaiNs now = 0;          // station time of this tick
+  meridian::time::TaiNs encoder_tai = 0;  // stamp of the newest encoder sample (0: none yet)
+  std::array<AxisInput, 2> axis{};
+};
+
+struct AxisOutput {
+  double valve_ma = 0.0;
+  bool brake_release = false;
+  bool enable = false;
+  double command_rad = 0.0;
+  double velocity_rad_s = 0.0;
+  double error_rad = 0.0;
+  bool saturated = false;
+  bool limited = false;
+};
+
+enum class Health : std::uint8_t { kOk = 0, kHolding = 1, kBraked = 2 };
+
+struct ServoOutput {
+  std::array<AxisOutput, 2> axis{};
+  ServoMode mode = ServoMode::kStandby;
+  Health health = Health::kOk;
+  const char* reason = "";  // static text: why the mode or health is what it is
+  std::array<std::uint64_t, 4> applied{};  // ids of requests that took effect this tick
+  std::size_t applied_count = 0;
+  std::array<std::uint64_t, 4> refused{};  // ids of scheduled requests no longer valid when due
+  std::size_t refused_count = 0;
+};
+
+struct ModeRequest {
+  ServoMode mode = ServoMode::kStandby;
+  std::array<double, 2> value{0.0, 0.0};  // MANUAL_POSITION rad, MANUAL_RATE rad/s
+};
+
+/// The digital compensation of one axis:
+///   u = A(z)[ K_p C(z)[e] + K_ff v_cmd ] - B(z)[ K_v tach ]
+/// with conditional integration in C while the drive saturates. Safe in the periodic path.
+class AxisLoop {
+ public:
+  AxisLoop() = default;
+  explicit AxisLoop(const ServoParams& p);
+  /// One tick: position error (rad), commanded velocity (rad/s), tach volts. Returns valve mA.
+  double step(double error_rad, double velocity_rad_s, double tach_v, bool& saturated);
+  void reset();
+  /// Freeze: output zero without moving any state (stale input).
+  const meridian::control::SectionFilter& a() const { return a_; }
+  const meridian::control::SectionFilter& b() const { return b_; }
+  const meridian::control::SectionFilter& c() const { return c_; }
+
+ private:
+  meridian::control::SectionFilter a_, b_, c_;
+  double kp_ = 1.0, kv_ = 1.0, kff_ = 0.0, limit_ = 10.0;
+};
+
+class ServoCore {
+ public:
+  explicit ServoCore(const ServoParams& params);
+
+  /// Asks for a mode, now (at_tai == 0) or at station time at_tai. Returns nullptr when accepted, or
+  /// the reason it is refused (static text). Not for the periodic path's hot loop but allocation-free.
+  const char* request(const ModeRequest& request, meridian::time::TaiNs at_tai = 0, std::uint64_t id = 0);
+
+  /// One servo tick. Safe in the periodic path.
+  ServoOutput step(const ServoInput& input);
+
+  ServoMode mode() const { return mode_; }
+  const ServoParams& params() const { return p_; }
+
+ private:
+  const char* validate(const ModeRequest& r) const;
+  void enter(const ModeRequest& r, const ServoInput& in);
+
+  ServoParams p_;
+  ServoMode mode_ = ServoMode::kStandby;
+  ModeRequest active_{};
+  std::array<AxisLoop, 2> loops_{};
+  std::array<meridian::control::AxisShaper, 2> shapers_{};
+  struct Pending {
+    ModeRequest request;
+    meridian::time::TaiNs at = 0;
+    std::uint64_t id = 0;
+    bool used = false;
+  };
+  std::array<Pending, 16> pending_{};
+  bool stowed_ = false;
+  bool holding_ = false;
+  const char* reason_ = "start-up";
+};
+
+}  // namespace meridian::servo

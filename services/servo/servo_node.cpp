@@ -1,0 +1,268 @@
+// Servo node: readers and writers around ServoCore.
+#include "servo_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "clockPubSubTypes.h"
+#include "commonPubSubTypes.h"
+#include "dds/service.hpp"
+#include "hardwarePubSubTypes.h"
+#include "servoPubSubTypes.h"
+#include "servo_core.hpp"
+#include "time/clock.hpp"
+
+namespace meridian::servo {
+
+using namespace std::chrono_literals;
+namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+using meridian::dds::QosClass;
+
+static_assert(static_cast<int>(msg::MODE_STANDBY) == static_cast<int>(ServoMode::kStandby));
+static_assert(static_cast<int>(msg::MODE_MANUAL_RATE) == static_cast<int>(ServoMode::kManualRate));
+static_assert(static_cast<int>(msg::MODE_MANUAL_POSITION) == static_cast<int>(ServoMode::kManualPosition));
+static_assert(static_cast<int>(msg::MODE_PROGRAM) == static_cast<int>(ServoMode::kProgram));
+static_assert(static_cast<int>(msg::MODE_AUTOTRACK) == static_cast<int>(ServoMode::kAutotrack));
+static_assert(static_cast<int>(msg::MODE_AUGMENT) == static_cast<int>(ServoMode::kAugment));
+static_assert(static_cast<int>(msg::MODE_STOW) == static_cast<int>(ServoMode::kStow));
+static_assert(static_cast<int>(msg::MODE_TEST) == static_cast<int>(ServoMode::kTest));
+static_assert(static_cast<int>(msg::MODE_FAULT) == static_cast<int>(ServoMode::kFault));
+
+struct ServoNode::Impl {
+  const meridian::config::StationFile& station;
+  ServoNodeOptions opt;
+  std::string antenna;
+  meridian::time::RealClock real_clock;
+  meridian::time::TaiNs sim_now = 0;
+  ServoCore core;
+  meridian::dds::Participant participant;
+  meridian::dds::Reader<msg::Encoder> encoder_reader;
+  meridian::dds::Reader<msg::ModeCommand> mode_reader;
+  meridian::dds::Reader<msg::ClockTick> clock_reader;
+  meridian::dds::Writer<msg::DriveCommand> drive_writer;
+  meridian::dds::Writer<msg::ServoStatus> status_writer;
+  meridian::dds::Writer<msg::CommandAck> ack_writer;
+  std::unique_ptr<meridian::dds::ServiceStateWriter> state;
+  msg::Encoder encoder{};
+  bool have_encoder = false;
+  msg::DriveCommand drive{};
+  msg::ServoStatus status{};
+  std::uint64_t ack_seq = 0;
+  std::uint64_t last_tick = 0;
+  bool have_tick = false;
+  // Loop statistics.
+  std::chrono::steady_clock::time_point last_iteration{};
+  double jitter_max_s = 0.0;
+  std::uint64_t overruns = 0;
+  std::uint64_t late_inputs = 0;
+  ServoMode last_mode = ServoMode::kStandby;
+
+  Impl(const meridian::config::StationFile& s, const ServoNodeOptions& o)
+      : station(s),
+        opt(o),
+        antenna(s.station.name()),
+        core(ServoParams::from_station(s.station, o.rate_hz)),
+        participant(s.profiles_path, o.domain, "meridian-servo"),
+        encoder_reader(participant.reader<msg::EncoderPubSubType>(topic::kEncoder, QosClass::kControl)),
+        mode_reader(participant.reader<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand)),
+        clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
+        drive_writer(participant.writer<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
+        status_writer(participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
+        ack_writer(participant.writer<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand)) {
+    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna, "meridian-servo", real_clock);
+    drive.antenna(antenna);
+    status.antenna(antenna);
+  }
+
+  meridian::time::TaiNs now() const { return opt.lockstep ? sim_now : real_clock.now(); }
+
+  void ack(const msg::ModeCommand& c, msg::AckStatus st, const std::string& reason) {
+    msg::CommandAck a;
+    a.antenna(antenna);
+    a.tai_ns(now());
+    a.seq(++ack_seq);
+    a.command_topic(topic::kServoMode);
+    a.command_seq(c.seq());
+    a.status(st);
+    a.reason(reason);
+    ack_writer.write(a);
+  }
+  void ack_id(std::uint64_t seq, msg::AckStatus st, const std::string& reason) {
+    msg::ModeCommand c;
+    c.seq(seq);
+    ack(c, st, reason);
+  }
+
+  void take_commands() {
+    msg::ModeCommand c;
+    while (mode_reader.take(c)) {
+      if (c.antenna() != antenna) {
+        ack(c, msg::ACK_REJECTED, "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
+        continue;
+      }
+      ModeRequest r;
+      r.mode = static_cast<ServoMode>(static_cast<int>(c.mode()));
+      r.value = {c.value()[0], c.value()[1]};
+      const char* why = core.request(r, c.at_tai_ns(), c.seq());
+      if (why) {
+        ack(c, msg::ACK_REJECTED, why);
+      } else {
+        ack(c, msg::ACK_ACCEPTED, c.at_tai_ns() ? "scheduled at " + meridian::time::iso_utc(c.at_tai_ns()) : "accepted");
+      }
+    }
+  }
+
+  void take_encoders() {
+    msg::Encoder e;
+    while (encoder_reader.take(e)) {
+      if (e.antenna() != antenna) continue;
+      encoder = e;
+      have_encoder = true;
+    }
+  }
+
+  ServoInput input() const {
+    ServoInput in;
+    in.now = now();
+    in.encoder_tai = have_encoder ? encoder.tai_ns() : 0;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto& a = encoder.axis()[i];
+      in.axis[i] = AxisInput{a.angle_rad(), a.tach_v(), a.limit_pos(), a.limit_neg(), a.available()};
+    }
+    return in;
+  }
+
+  void iterate(std::uint64_t tick, double period_s) {
+    take_commands();
+    const ServoOutput out = core.step(input());
+    for (std::size_t i = 0; i < out.applied_count; ++i) ack_id(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
+    for (std::size_t i = 0; i < out.refused_count; ++i) ack_id(out.refused[i], msg::ACK_REJECTED, out.reason);
+    drive.tai_ns(now());
+    drive.seq(drive.seq() + 1);
+    drive.tick(tick);
+    bool finite = true;
+    for (std::size_t i = 0; i < 2; ++i) {
+      finite = finite && std::isfinite(out.axis[i].valve_ma);
+      drive.valve_ma()[i] = std::isfinite(out.axis[i].valve_ma) ? out.axis[i].valve_ma : 0.0;
+      drive.brake_release()[i] = finite && out.axis[i].brake_release;
+      drive.enable()[i] = finite && out.axis[i].enable;
+    }
+    drive_writer.write(drive);
+
+    const auto t = std::chrono::steady_clock::now();
+    double measured = period_s;
+    if (last_iteration.time_since_epoch().count() != 0 && !opt.lockstep) {
+      measured = std::chrono::duration<double>(t - last_iteration).count();
+    }
+    last_iteration = t;
+    const double jitter = std::abs(measured - period_s);
+    jitter_max_s = std::max(jitter_max_s, jitter);
+    status.tai_ns(now());
+    status.seq(status.seq() + 1);
+    status.tick(tick);
+    status.mode(static_cast<msg::ServoMode>(static_cast<int>(out.mode)));
+    for (std::size_t i = 0; i < 2; ++i) {
+      auto& s = status.axis()[i];
+      const auto& o = out.axis[i];
+      s.command_rad(o.command_rad);
+      s.angle_rad(encoder.axis()[i].angle_rad());
+      s.error_rad(o.error_rad);
+      s.rate_command_rad_s(o.velocity_rad_s);
+      s.drive_ma(drive.valve_ma()[i]);
+      s.saturated(o.saturated);
+      s.limited(o.limited);
+      s.brake_engaged(!drive.brake_release()[i]);
+    }
+    status.period_s(measured);
+    status.jitter_s(jitter);
+    status.jitter_max_s(jitter_max_s);
+    status.overruns(overruns);
+    status.late_inputs(late_inputs);
+    status.reason(out.reason);
+    status_writer.write(status);
+    if (out.mode != last_mode || !finite) {
+      spdlog::info("servo mode {} ({})", mode_name(out.mode), out.reason);
+      last_mode = out.mode;
+    }
+    state->set(out.mode == ServoMode::kStandby ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
+               std::string(mode_name(out.mode)) + ": " + out.reason);
+  }
+
+  int run_lockstep() {
+    const auto wait = std::chrono::duration<double>(station.station.servo().lockstep_wait_s());
+    const double period = core.params().period_s;
+    while (!meridian::dds::stop_requested()) {
+      // Next clock tick from the sim.
+      msg::ClockTick tk;
+      bool got = false;
+      while (clock_reader.take(tk)) {
+        if (tk.antenna() == antenna && (!have_tick || tk.tick() > last_tick)) got = true;
+        if (got) break;
+      }
+      if (!got) {
+        take_commands();  // commands scheduled before time starts are acknowledged at once
+        clock_reader.wait(20ms);
+        continue;
+      }
+      // Skip to the newest tick when we fell behind (gateway gone, sim free-running).
+      msg::ClockTick newer;
+      while (clock_reader.take(newer)) {
+        if (newer.antenna() == antenna && newer.tick() > tk.tick()) tk = newer;
+      }
+      have_tick = true;
+      last_tick = tk.tick();
+      sim_now = tk.tai_ns();
+      // Wait, bounded, for the encoder of this tick; give up early when a newer tick arrives.
+      const auto deadline = std::chrono::steady_clock::now() + wait;
+      take_encoders();
+      while (!(have_encoder && encoder.tick() >= tk.tick()) && std::chrono::steady_clock::now() < deadline &&
+             !meridian::dds::stop_requested()) {
+        encoder_reader.wait(2ms);
+        take_encoders();
+        if (clock_reader.raw()->get_unread_count() > 0) break;
+      }
+      if (!(have_encoder && encoder.tick() == tk.tick())) ++late_inputs;
+      iterate(tk.tick(), period);
+    }
+    return 0;
+  }
+
+  int run_realtime() {
+    const double period = core.params().period_s;
+    const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+    auto next = std::chrono::steady_clock::now() + step;
+    std::uint64_t tick = 0;
+    while (!meridian::dds::stop_requested()) {
+      std::this_thread::sleep_until(next);
+      take_encoders();
+      iterate(have_encoder ? encoder.tick() : tick, period);
+      ++tick;
+      next += step;
+      const auto lateness = std::chrono::steady_clock::now() - next;
+      if (lateness > std::chrono::steady_clock::duration::zero()) {
+        // Missed a whole deadline: count it and realign instead of bursting to catch up.
+        ++overruns;
+        if (overruns % 100 == 1) spdlog::warn("servo overran its deadline ({} so far)", overruns);
+        next = std::chrono::steady_clock::now() + step;
+      }
+    }
+    return 0;
+  }
+};
+
+ServoNode::ServoNode(const meridian::config::StationFile& station, const ServoNodeOptions& options)
+    : impl_(std::make_unique<Impl>(station, options)) {}
+ServoNode::~ServoNode() = default;
+
+int ServoNode::run() {
+  impl_->state->set(msg::SERVICE_STANDBY, "STANDBY: start-up");
+  const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
+  impl_->state->set(msg::SERVICE_STOPPED, "stopped");
+  return rc;
+}
+
+}  // namespace meridian::servo

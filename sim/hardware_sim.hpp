@@ -1,0 +1,62 @@
+// The simulated antenna as the hardware protocol sees it: two plant axes, slow health channels, raw
+// bursts, and the hardware watchdog. Pure: the node passes commands in and takes frames out.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "config.pb.h"
+#include "hardware.pb.h"
+#include "plant.hpp"
+#include "time/tai.hpp"
+
+namespace meridian::sim {
+
+class HardwareSim {
+ public:
+  /// period_s: tick spacing (the servo's period); t0: TAI of tick 0.
+  HardwareSim(const meridian::config::Station& station, double period_s, meridian::time::TaiNs t0);
+
+  void set_initial_angles(double axis1_rad, double axis2_rad);
+  /// Frame for the present tick k, stamped t_k.
+  meridian::hw::Frame frame(bool lockstep);
+  /// Takes a drive command. Invalid ones (non-finite, wrong axis count, answering a future tick) are
+  /// refused with the reason and do not feed the watchdog. Returns "" when taken.
+  std::string apply(const meridian::hw::DriveCommand& command);
+  /// Integrates the plant over [t_k, t_k+1] and moves to tick k+1.
+  void advance();
+  /// Raw samples of one channel at the requested rate (the plant is frozen for the burst's duration).
+  meridian::hw::RawBurst burst(const meridian::hw::BurstRequest& request);
+
+  std::uint64_t tick() const { return tick_; }
+  meridian::time::TaiNs tai() const { return t0_ + static_cast<meridian::time::TaiNs>(tick_) * period_ns_; }
+  double period_s() const { return period_s_; }
+  bool watchdog_tripped() const { return watchdog_tripped_; }
+  const PlantAxisModel& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }
+  /// Seconds of sim time since the last valid drive.
+  double since_valid_drive_s() const;
+
+  static constexpr double kWatchdogS = 0.2;
+
+ private:
+  double sample_channel(const std::string& channel, double t_s, bool& known);
+
+  double period_s_;
+  meridian::time::TaiNs period_ns_;
+  meridian::time::TaiNs t0_;
+  std::uint64_t tick_ = 0;
+  int substeps_;
+  std::array<PlantAxisModel, 2> axes_;
+  std::array<double, 2> valve_ma_{0, 0};
+  std::array<bool, 2> brake_release_{false, false};
+  std::uint64_t last_valid_tick_ = 0;
+  bool ever_valid_ = false;
+  bool watchdog_tripped_ = true;
+  double mains_v_rms_, mains_hz_;
+  double oil_temp_c_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+};
+
+}  // namespace meridian::sim

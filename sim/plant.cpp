@@ -1,0 +1,157 @@
+// Hydraulic axis plant.
+#include "plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace meridian::sim {
+
+namespace {
+constexpr double kDeg = 0.017453292519943295;
+constexpr int kTachRipplePerRev = 36;  // ripple cycles per motor revolution referred to the axis (gear x poles)
+double sgn(double v) { return (v > 0) - (v < 0); }
+}  // namespace
+
+PlantAxisModel::PlantAxisModel(const meridian::config::PlantAxis& p, const AxisLimitsDeg& limits, std::uint64_t seed)
+    : p_(p), limits_(limits), rng_(seed) {
+  const double w = 2.0 * M_PI * p_.locked_rotor_hz();
+  k_s_ = p_.load_inertia_kg_m2() * w * w;
+  c_s_ = 2.0 * p_.structure_damping() * std::sqrt(k_s_ * p_.load_inertia_kg_m2());
+  k_stop_ = 20.0 * k_s_;
+  reset(0.0);
+}
+
+void PlantAxisModel::reset(double angle_rad) {
+  s_ = AxisState{};
+  s_.motor_angle_rad = angle_rad;
+  s_.load_angle_rad = angle_rad;
+  s_.brake_level = 1.0;
+  s_.stuck = true;
+}
+
+PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valve_cmd_ma, double brake_target) const {
+  Deriv d{};
+  const double rated = p_.valve_rated_ma();
+  d.div = (std::clamp(valve_cmd_ma, -rated, rated) - x.valve_current_ma) / p_.valve_time_constant_s();
+  d.dbr = (brake_target - x.brake_level) / p_.brake_time_constant_s();
+
+  // Supply side: pump pressure less the line drop at the present flow (K_e1), return line (K_e2, K_f2).
+  const double q1 = supply_flow_estimate_;
+  const double p2 = p_.supply_pressure_pa() - p_.line1_k() * q1 * q1;
+  const double q2 = q1;
+  const double p5 = (p_.filter2_k() + p_.line2_k()) * q2 * q2;
+  const double p_low = p5 + p_.return_pressure_pa();
+  const double ps = std::max(p2 - p_low, 0.0);
+  const double iv = x.valve_current_ma;
+  const double q_valve = p_.valve_gain() * iv * std::sqrt(std::max(ps - sgn(iv) * x.load_pressure_pa, 0.0));
+  const double p_high = p_low + std::abs(x.load_pressure_pa);
+  const double leak = p_.motor_leakage_m3_s_pa() * p_high * sgn(x.load_pressure_pa) +
+                      p_.damping_leakage_m3_s_pa() * x.load_pressure_pa;
+  const double compliance = p_.oil_volume_m3() / (2.0 * p_.bulk_modulus_pa());
+  d.dpl = (q_valve - leak - p_.motor_displacement_m3_rad() * x.motor_rate_rad_s) / compliance;
+
+  const double spring = k_s_ * (x.motor_angle_rad - x.load_angle_rad) + c_s_ * (x.motor_rate_rad_s - x.load_rate_rad_s);
+  const double drive = p_.motor_displacement_m3_rad() * x.load_pressure_pa - spring -
+                       p_.viscous_friction_nm_s() * x.motor_rate_rad_s;
+  const double coulomb = p_.coulomb_friction_nm() + x.brake_level * p_.brake_torque_nm();
+  const double breakaway = p_.static_friction_nm() + x.brake_level * p_.brake_torque_nm();
+  double friction = 0.0;
+  if (x.stuck) {
+    friction = std::abs(drive) <= breakaway ? drive : sgn(drive) * coulomb;
+  } else {
+    friction = sgn(x.motor_rate_rad_s) * coulomb;
+  }
+  const bool held = x.stuck && std::abs(drive) <= breakaway;
+  d.dtm = held ? 0.0 : x.motor_rate_rad_s;
+  d.dwm = held ? 0.0 : (drive - friction) / p_.motor_inertia_kg_m2();
+
+  // End stops act on the structure beyond the software limits.
+  double stop = 0.0;
+  const double hi = (limits_.max_deg + limits_.stop_margin_deg) * kDeg;
+  const double lo = (limits_.min_deg - limits_.stop_margin_deg) * kDeg;
+  const double c_stop = 2.0 * 0.5 * std::sqrt(k_stop_ * p_.load_inertia_kg_m2());
+  if (x.load_angle_rad > hi) stop = -k_stop_ * (x.load_angle_rad - hi) - c_stop * std::max(x.load_rate_rad_s, 0.0);
+  if (x.load_angle_rad < lo) stop = -k_stop_ * (x.load_angle_rad - lo) - c_stop * std::min(x.load_rate_rad_s, 0.0);
+  d.dtl = x.load_rate_rad_s;
+  d.dwl = (spring + stop) / p_.load_inertia_kg_m2();
+  return d;
+}
+
+void PlantAxisModel::step(double valve_ma, bool brake_release, double dt_s) {
+  const double brake_target = brake_release ? 0.0 : 1.0;
+  auto add = [](const AxisState& x, const Deriv& d, double h) {
+    AxisState y = x;
+    y.motor_angle_rad += h * d.dtm;
+    y.motor_rate_rad_s += h * d.dwm;
+    y.load_angle_rad += h * d.dtl;
+    y.load_rate_rad_s += h * d.dwl;
+    y.load_pressure_pa += h * d.dpl;
+    y.valve_current_ma += h * d.div;
+    y.brake_level += h * d.dbr;
+    return y;
+  };
+  const Deriv k1 = derivative(s_, valve_ma, brake_target);
+  const Deriv k2 = derivative(add(s_, k1, dt_s / 2), valve_ma, brake_target);
+  const Deriv k3 = derivative(add(s_, k2, dt_s / 2), valve_ma, brake_target);
+  const Deriv k4 = derivative(add(s_, k3, dt_s), valve_ma, brake_target);
+  Deriv k{};
+  k.dtm = (k1.dtm + 2 * k2.dtm + 2 * k3.dtm + k4.dtm) / 6;
+  k.dwm = (k1.dwm + 2 * k2.dwm + 2 * k3.dwm + k4.dwm) / 6;
+  k.dtl = (k1.dtl + 2 * k2.dtl + 2 * k3.dtl + k4.dtl) / 6;
+  k.dwl = (k1.dwl + 2 * k2.dwl + 2 * k3.dwl + k4.dwl) / 6;
+  k.dpl = (k1.dpl + 2 * k2.dpl + 2 * k3.dpl + k4.dpl) / 6;
+  k.div = (k1.div + 2 * k2.div + 2 * k3.div + k4.div) / 6;
+  k.dbr = (k1.dbr + 2 * k2.dbr + 2 * k3.dbr + k4.dbr) / 6;
+  const double before = s_.motor_rate_rad_s;
+  s_ = add(s_, k, dt_s);
+  s_.brake_level = std::clamp(s_.brake_level, 0.0, 1.0);
+  // Karnopp stick-slip: a motor that crosses zero speed sticks until the drive exceeds breakaway.
+  if (s_.stuck) {
+    s_.stuck = s_.motor_rate_rad_s == 0.0;
+  } else if (sgn(before) != sgn(s_.motor_rate_rad_s) || s_.motor_rate_rad_s == 0.0) {
+    s_.motor_rate_rad_s = 0.0;
+    s_.stuck = true;
+  }
+  const HydraulicReadings h = hydraulics();
+  supply_flow_estimate_ = std::abs(h.q1);
+}
+
+HydraulicReadings PlantAxisModel::hydraulics() const {
+  HydraulicReadings h;
+  const double iv = s_.valve_current_ma;
+  const double pl = s_.load_pressure_pa;
+  const double q_motor = std::abs(p_.motor_displacement_m3_rad() * s_.motor_rate_rad_s);
+  const double p_low_guess = p_.return_pressure_pa();
+  const double leak = p_.motor_leakage_m3_s_pa() * (p_low_guess + std::abs(pl)) + p_.damping_leakage_m3_s_pa() * std::abs(pl);
+  h.q1 = q_motor + leak;  // Q1 = L_m P3 + L_d (P3 - P4) + D_m w_m
+  h.q2 = h.q1 - p_.motor_leakage_m3_s_pa() * (p_low_guess + std::abs(pl));
+  h.p1 = p_.supply_pressure_pa();
+  h.dp1 = p_.filter1_k() * h.q1 * h.q1;
+  h.p2 = h.p1 - p_.line1_k() * h.q1 * h.q1;
+  h.dp2 = p_.filter2_k() * h.q2 * h.q2;
+  h.p5 = h.dp2 + p_.line2_k() * h.q2 * h.q2;
+  const double p_low = h.p5 + p_.return_pressure_pa();
+  h.p3 = p_low + std::max(pl, 0.0);
+  h.p4 = p_low + std::max(-pl, 0.0);
+  h.motor_dp = h.p3 - h.p4;
+  h.valve_current_ma = iv;
+  return h;
+}
+
+double PlantAxisModel::tach_clean_v() const {
+  const double ripple = p_.tach_ripple_frac() * std::sqrt(2.0) * std::sin(kTachRipplePerRev * s_.motor_angle_rad);
+  return p_.tach_gain_v_rad_s() * s_.motor_rate_rad_s * (1.0 + ripple);
+}
+
+double PlantAxisModel::tach_v() { return tach_clean_v() + p_.tach_noise_v() * noise_(rng_); }
+
+double PlantAxisModel::encoder_rad() const {
+  const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(p_.encoder_bits()));
+  return std::round(s_.load_angle_rad / lsb) * lsb;
+}
+
+bool PlantAxisModel::limit_pos() const { return s_.load_angle_rad > (limits_.max_deg + limits_.switch_margin_deg) * kDeg; }
+bool PlantAxisModel::limit_neg() const { return s_.load_angle_rad < (limits_.min_deg - limits_.switch_margin_deg) * kDeg; }
+double PlantAxisModel::synchro_rad() const { return s_.load_angle_rad + p_.synchro_offset_deg() * kDeg; }
+
+}  // namespace meridian::sim

@@ -1,0 +1,220 @@
+// Sim node: lockstep and real-time hardware loop.
+#include "sim_node.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "clockPubSubTypes.h"
+#include "commonPubSubTypes.h"
+#include "dds/service.hpp"
+#include "hwlink/link.hpp"
+#include "simPubSubTypes.h"
+#include "time/clock.hpp"
+
+namespace meridian::sim {
+
+using namespace std::chrono_literals;
+namespace msg = meridian::msg;
+
+struct SimNode::Impl {
+  const meridian::config::StationFile& station;
+  SimOptions opt;
+  meridian::time::RealClock real_clock;
+  std::unique_ptr<HardwareSim> hw;
+  meridian::dds::Participant participant;
+  meridian::dds::Writer<msg::ClockTick> clock_writer;
+  meridian::dds::Reader<msg::SimCommand> command_reader;
+  meridian::dds::Writer<msg::CommandAck> ack_writer;
+  std::unique_ptr<meridian::dds::ServiceStateWriter> state;
+  int listen_fd = -1;
+  meridian::hwlink::Connection conn;
+  bool started = false;
+  std::uint64_t clock_seq = 0;
+  std::uint64_t ack_seq = 0;
+  std::uint64_t refused = 0;
+
+  Impl(const meridian::config::StationFile& s, const SimOptions& o)
+      : station(s),
+        opt(o),
+        participant(s.profiles_path, o.domain, "meridian-sim"),
+        clock_writer(participant.writer<msg::ClockTickPubSubType>(meridian::dds::topic::kClock, meridian::dds::QosClass::kControl)),
+        command_reader(participant.reader<msg::SimCommandPubSubType>(meridian::dds::topic::kSimCommand, meridian::dds::QosClass::kCommand)),
+        ack_writer(participant.writer<msg::CommandAckPubSubType>(meridian::dds::topic::kSimAck, meridian::dds::QosClass::kCommand)) {
+    const meridian::time::TaiNs t0 = o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : real_clock.now();
+    hw = std::make_unique<HardwareSim>(s.station, o.period_s, t0);
+    hw->set_initial_angles(o.initial_deg[0] * meridian::config::kDegToRad, o.initial_deg[1] * meridian::config::kDegToRad);
+    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, s.station.name(), "meridian-sim", real_clock);
+    listen_fd = meridian::hwlink::listen_tcp(o.host, o.port);
+    started = !o.wait_start;
+  }
+
+  void poll_commands() {
+    msg::SimCommand c;
+    while (command_reader.take(c)) {
+      msg::CommandAck ack;
+      ack.antenna(station.station.name());
+      ack.tai_ns(hw->tai());
+      ack.seq(++ack_seq);
+      ack.command_topic(meridian::dds::topic::kSimCommand);
+      ack.command_seq(c.seq());
+      if (c.antenna() != station.station.name()) {
+        ack.status(msg::ACK_REJECTED);
+        ack.reason("command for antenna '" + c.antenna() + "', this is '" + station.station.name() + "'");
+      } else if (c.action() == msg::SIM_START) {
+        started = true;
+        ack.status(msg::ACK_DONE);
+        ack.reason("started at tick " + std::to_string(hw->tick()));
+      } else {
+        meridian::dds::request_stop();
+        ack.status(msg::ACK_DONE);
+        ack.reason("stopping");
+      }
+      ack_writer.write(ack);
+    }
+  }
+
+  void accept_if_idle(int timeout_ms) {
+    if (conn.open()) return;
+    const int fd = meridian::hwlink::accept_tcp(listen_fd, timeout_ms);
+    if (fd < 0) return;
+    conn = meridian::hwlink::Connection(fd);
+    meridian::hw::FromHardware hello;
+    hello.mutable_hello()->set_hardware("meridian-sim");
+    hello.mutable_hello()->set_antenna(station.station.name());
+    hello.mutable_hello()->set_period_s(opt.period_s);
+    hello.mutable_hello()->set_protocol_version(1);
+    if (!conn.send(hello)) conn.close();
+    spdlog::info("gateway connected at tick {}", hw->tick());
+    state->set(msg::SERVICE_ENABLED, "hardware link up");
+  }
+
+  void drop(const std::string& why) {
+    spdlog::warn("gateway link dropped at tick {}: {}", hw->tick(), why);
+    conn.close();
+    state->set(msg::SERVICE_STANDBY, "hardware link down: " + why);
+  }
+
+  void publish_tick() {
+    msg::ClockTick t;
+    t.antenna(station.station.name());
+    t.tai_ns(hw->tai());
+    t.seq(++clock_seq);
+    t.tick(hw->tick());
+    t.period_s(opt.period_s);
+    clock_writer.write(t);
+  }
+
+  // Handles one message from the gateway; true when it was the drive answering `tick`.
+  bool handle(const meridian::hw::ToHardware& m, std::uint64_t tick) {
+    if (m.has_burst()) {
+      meridian::hw::FromHardware out;
+      *out.mutable_burst() = hw->burst(m.burst());
+      if (!conn.send(out)) drop("send failed");
+      return false;
+    }
+    if (m.has_drive()) {
+      const std::string why = hw->apply(m.drive());
+      if (!why.empty()) {
+        if (++refused % 100 == 1) spdlog::warn("refused drive: {} ({} so far)", why, refused);
+        return false;
+      }
+      return m.drive().answers_tick() == tick;
+    }
+    return false;
+  }
+
+  bool send_frame() {
+    meridian::hw::FromHardware out;
+    *out.mutable_frame() = hw->frame(opt.lockstep);
+    return conn.send(out);
+  }
+
+  int run_lockstep() {
+    const auto wait = std::chrono::duration<double>(station.station.servo().lockstep_wait_s());
+    while (!meridian::dds::stop_requested()) {
+      poll_commands();
+      accept_if_idle(conn.open() ? 0 : 5);
+      if (!started) {
+        std::this_thread::sleep_for(5ms);
+        continue;
+      }
+      if (opt.duration_s > 0 && hw->tick() * opt.period_s >= opt.duration_s) break;
+      const std::uint64_t k = hw->tick();
+      publish_tick();
+      if (conn.open()) {
+        if (!send_frame()) drop("send failed");
+      }
+      if (conn.open()) {
+        // Lockstep: wait (bounded) for the drive that answers tick k.
+        const auto deadline = std::chrono::steady_clock::now() + wait;
+        bool answered = false;
+        while (!answered && conn.open() && !meridian::dds::stop_requested()) {
+          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+          if (left.count() <= 0) break;
+          meridian::hw::ToHardware m;
+          const auto r = conn.receive(m, static_cast<int>(std::min<long>(left.count(), 100)));
+          if (r == meridian::hwlink::ReadResult::kMessage) {
+            answered = handle(m, k);
+          } else if (r == meridian::hwlink::ReadResult::kClosed) {
+            drop("closed by peer");
+          } else if (r == meridian::hwlink::ReadResult::kError) {
+            drop(conn.error());
+          }
+        }
+      } else {
+        // Nobody drives: time goes on at the real rate so that the watchdog acts in sim time.
+        std::this_thread::sleep_for(std::chrono::duration<double>(opt.period_s));
+      }
+      hw->advance();
+    }
+    return 0;
+  }
+
+  int run_realtime() {
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.period_s));
+    auto next = std::chrono::steady_clock::now();
+    while (!meridian::dds::stop_requested()) {
+      poll_commands();
+      accept_if_idle(0);
+      if (opt.duration_s > 0 && hw->tick() * opt.period_s >= opt.duration_s) break;
+      publish_tick();
+      if (conn.open() && !send_frame()) drop("send failed");
+      next += period;
+      // Take commands until the tick's deadline, then integrate the period with the latest drive.
+      while (conn.open()) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
+        if (left.count() <= 0) break;
+        meridian::hw::ToHardware m;
+        const auto r = conn.receive(m, static_cast<int>(left.count()));
+        if (r == meridian::hwlink::ReadResult::kMessage) {
+          handle(m, hw->tick());
+        } else if (r == meridian::hwlink::ReadResult::kClosed) {
+          drop("closed by peer");
+        } else if (r == meridian::hwlink::ReadResult::kError) {
+          drop(conn.error());
+        }
+      }
+      std::this_thread::sleep_until(next);
+      hw->advance();
+    }
+    return 0;
+  }
+};
+
+SimNode::SimNode(const meridian::config::StationFile& station, const SimOptions& options)
+    : impl_(std::make_unique<Impl>(station, options)) {}
+SimNode::~SimNode() {
+  if (impl_ && impl_->listen_fd >= 0) ::close(impl_->listen_fd);
+}
+
+int SimNode::run() {
+  impl_->state->set(msg::SERVICE_STANDBY, "waiting for the gateway");
+  const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
+  impl_->state->set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(impl_->hw->tick()));
+  return rc;
+}
+
+}  // namespace meridian::sim

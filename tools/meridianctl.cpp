@@ -1,0 +1,227 @@
+// meridianctl: the operator's command line, and the first external subscriber. It uses only the IDL
+// types and the QoS profiles, as a user's own tool would.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "config/station.hpp"
+#include "dds/service.hpp"
+#include "servo_core.hpp"
+#include "topic_json.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+using meridian::dds::QosClass;
+using meridian::tools::json;
+using meridian::tools::to_json;
+
+void flatten(const json& j, const std::string& prefix, std::string& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
+  } else {
+    if (!out.empty()) out += ' ';
+    out += prefix + "=" + (j.is_string() ? j.get<std::string>() : j.dump());
+  }
+}
+
+template <class PubSub>
+int echo_topic(meridian::dds::Participant& p, const std::string& name, QosClass qos, int count, bool as_json, double timeout_s) {
+  auto reader = p.reader<PubSub>(name, qos);
+  typename PubSub::type sample;
+  int seen = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!meridian::dds::stop_requested() && (count <= 0 || seen < count)) {
+    if (timeout_s > 0 && std::chrono::steady_clock::now() > end) break;
+    if (!reader.wait(100ms)) continue;
+    while (reader.take(sample) && (count <= 0 || seen < count)) {
+      const json j = to_json(sample);
+      if (as_json) {
+        std::cout << j.dump() << "\n";
+      } else {
+        std::string line;
+        flatten(j, "", line);
+        std::cout << line << "\n";
+      }
+      std::cout.flush();
+      ++seen;
+    }
+  }
+  return (count > 0 && seen < count) ? 3 : 0;
+}
+
+using EchoFn = std::function<int(meridian::dds::Participant&, int, bool, double)>;
+std::map<std::string, EchoFn> catalogue() {
+  std::map<std::string, EchoFn> m;
+  auto add = [&m]<class T>(const char* name, QosClass q, T*) {
+    m[name] = [name, q](meridian::dds::Participant& p, int n, bool j, double t) { return echo_topic<T>(p, name, q, n, j, t); };
+  };
+  add(topic::kClock, QosClass::kControl, static_cast<msg::ClockTickPubSubType*>(nullptr));
+  add(topic::kEncoder, QosClass::kControl, static_cast<msg::EncoderPubSubType*>(nullptr));
+  add(topic::kReceiver, QosClass::kControl, static_cast<msg::ReceiverPubSubType*>(nullptr));
+  add(topic::kHealth, QosClass::kTelemetry, static_cast<msg::HealthPubSubType*>(nullptr));
+  add(topic::kDrive, QosClass::kControl, static_cast<msg::DriveCommandPubSubType*>(nullptr));
+  add(topic::kServoStatus, QosClass::kTelemetry, static_cast<msg::ServoStatusPubSubType*>(nullptr));
+  add(topic::kServoMode, QosClass::kCommand, static_cast<msg::ModeCommandPubSubType*>(nullptr));
+  add(topic::kServoAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
+  add(topic::kServiceState, QosClass::kState, static_cast<msg::ServiceStatePubSubType*>(nullptr));
+  add(topic::kSimCommand, QosClass::kCommand, static_cast<msg::SimCommandPubSubType*>(nullptr));
+  add(topic::kSimAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
+  return m;
+}
+
+int status(meridian::dds::Participant& p, const std::string& antenna, double wait_s, bool as_json) {
+  auto states = p.reader<msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState);
+  auto servo = p.reader<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry);
+  std::map<std::string, msg::ServiceState> seen;
+  msg::ServoStatus st;
+  bool have_servo = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (std::chrono::steady_clock::now() < end && !meridian::dds::stop_requested()) {
+    msg::ServiceState s;
+    while (states.take(s)) {
+      if (antenna.empty() || s.antenna() == antenna) seen[s.antenna() + "/" + s.service()] = s;
+    }
+    msg::ServoStatus x;
+    while (servo.take(x)) {
+      if (antenna.empty() || x.antenna() == antenna) {
+        st = x;
+        have_servo = true;
+      }
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  if (as_json) {
+    json out = {{"services", json::array()}};
+    for (const auto& [k, s] : seen) out["services"].push_back(to_json(s));
+    if (have_servo) out["servo"] = to_json(st);
+    std::cout << out.dump() << "\n";
+  } else {
+    std::printf("%-10s %-20s %-9s %-8s %s\n", "antenna", "service", "state", "pid", "reason");
+    for (const auto& [k, s] : seen) {
+      std::printf("%-10s %-20s %-9s %-8d %s\n", s.antenna().c_str(), s.service().c_str(), meridian::tools::state_text(s.state()),
+                  s.pid(), s.reason().c_str());
+    }
+    if (have_servo) {
+      std::printf("servo mode %s (%s); axis1 %.4f deg err %.4f mrad; axis2 %.4f deg err %.4f mrad; overruns %llu\n",
+                  meridian::tools::mode_text(st.mode()), st.reason().c_str(), st.axis()[0].angle_rad() * 57.29577951308232,
+                  st.axis()[0].error_rad() * 1e3, st.axis()[1].angle_rad() * 57.29577951308232, st.axis()[1].error_rad() * 1e3,
+                  static_cast<unsigned long long>(st.overruns()));
+    } else {
+      std::printf("servo: no status seen in %.1f s\n", wait_s);
+    }
+  }
+  return seen.empty() ? 3 : 0;
+}
+
+int mode(meridian::dds::Participant& p, const std::string& antenna, const std::string& mode_text, std::vector<double> values,
+         double wait_s) {
+  meridian::servo::ServoMode m;
+  if (!meridian::servo::parse_mode(mode_text.c_str(), m)) {
+    std::cerr << "meridianctl: unknown mode '" << mode_text << "'\n";
+    return 2;
+  }
+  auto writer = p.writer<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand);
+  auto acks = p.reader<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (writer.matched() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
+  if (writer.matched() == 0) {
+    std::cerr << "meridianctl: no servo is listening on " << topic::kServoMode << " (domain " << p.domain() << ")\n";
+    return 3;
+  }
+  std::this_thread::sleep_for(100ms);  // let the ack reader match too
+  msg::ModeCommand c;
+  c.antenna(antenna);
+  c.tai_ns(meridian::time::RealClock().now());
+  c.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  c.mode(static_cast<msg::ServoMode>(static_cast<int>(m)));
+  values.resize(2, 0.0);
+  c.value()[0] = values[0] * meridian::config::kDegToRad;
+  c.value()[1] = values[1] * meridian::config::kDegToRad;
+  c.source("meridianctl");
+  writer.write(c);
+  while (std::chrono::steady_clock::now() < end) {
+    msg::CommandAck a;
+    if (!acks.wait(100ms)) continue;
+    while (acks.take(a)) {
+      if (a.command_seq() != c.seq() || a.antenna() != antenna) continue;
+      std::cout << meridian::tools::ack_text(a.status()) << ": " << a.reason() << "\n";
+      if (a.status() == msg::ACK_REJECTED) return 4;
+      if (a.status() == msg::ACK_DONE) return 0;
+    }
+  }
+  std::cerr << "meridianctl: no ack within " << wait_s << " s\n";
+  return 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"meridianctl: Meridian station command line"};
+  app.require_subcommand(1);
+  std::string station_path = "deploy/stations/sim40.pbtxt";
+  int domain = -1;
+  std::string antenna;
+  app.add_option("--station", station_path, "station file (antenna name, domain and profiles)");
+  app.add_option("--domain", domain, "DDS domain (default: the station file's)");
+  app.add_option("--antenna", antenna, "antenna key (default: the station's name)");
+
+  auto* st = app.add_subcommand("status", "every process's ServiceState and the servo mode");
+  double status_wait = 1.5;
+  bool status_json = false;
+  st->add_option("--wait", status_wait, "seconds to listen");
+  st->add_flag("--json", status_json, "one JSON object");
+
+  auto* echo = app.add_subcommand("echo", "print samples of a topic, one line each");
+  std::string echo_topic_name;
+  int count = 0;
+  bool as_json = false;
+  double echo_timeout = 0.0;
+  echo->add_option("topic", echo_topic_name, "topic, e.g. meridian/servo/status")->required();
+  echo->add_option("--count", count, "stop after N samples (exit 3 if fewer arrive before --timeout)");
+  echo->add_option("--timeout", echo_timeout, "give up after this many seconds (0: never)");
+  echo->add_flag("--json", as_json, "JSON lines");
+
+  auto* md = app.add_subcommand("mode", "command a servo mode and wait for its ack");
+  std::string mode_name;
+  std::vector<double> values;
+  double mode_wait = 5.0;
+  md->add_option("mode", mode_name, "STANDBY, MANUAL_RATE, MANUAL_POSITION, STOW, TEST")->required();
+  md->add_option("values", values, "per axis: degrees (MANUAL_POSITION, TEST step) or deg/s (MANUAL_RATE)");
+  md->add_option("--wait", mode_wait, "seconds to wait for the ack");
+
+  CLI11_PARSE(app, argc, argv);
+  meridian::dds::install_stop_handlers();
+  try {
+    const auto station = meridian::config::load_station(station_path);
+    if (antenna.empty()) antenna = station.station.name();
+    const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
+    meridian::dds::Participant participant(station.profiles_path, d, "meridianctl");
+    if (*st) return status(participant, antenna, status_wait, status_json);
+    if (*echo) {
+      const auto cat = catalogue();
+      const auto it = cat.find(echo_topic_name);
+      if (it == cat.end()) {
+        std::cerr << "meridianctl: unknown topic '" << echo_topic_name << "'; known:";
+        for (const auto& [k, v] : cat) std::cerr << " " << k;
+        std::cerr << "\n";
+        return 2;
+      }
+      return it->second(participant, count, as_json, echo_timeout);
+    }
+    if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
+  } catch (const std::exception& e) {
+    std::cerr << "meridianctl: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

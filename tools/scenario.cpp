@@ -1,0 +1,357 @@
+// meridian-scenario: runs a scripted scenario with every process it needs as a real process on a fresh
+// DDS domain, records what happened and writes DIR/summary.json.
+#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "config/station.hpp"
+#include "config/text_proto.hpp"
+#include "dds/service.hpp"
+#include "scenario.pb.h"
+#include "scenario_metrics.hpp"
+#include "servo_core.hpp"
+#include "topic_json.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+using meridian::dds::QosClass;
+using meridian::tools::json;
+
+constexpr const char* kEpoch = "2026-01-01T00:00:00Z";
+
+class Process {
+ public:
+  Process(std::string name, std::vector<std::string> argv, fs::path log) : name_(std::move(name)), argv_(std::move(argv)), log_(std::move(log)) {}
+  void start() {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
+      std::vector<char*> args;
+      for (auto& a : argv_) args.push_back(a.data());
+      args.push_back(nullptr);
+      execv(args[0], args.data());
+      _exit(127);
+    }
+  }
+  void stop(int sig = SIGTERM) {
+    if (pid_ <= 0) return;
+    kill(pid_, sig);
+    for (int i = 0; i < 100; ++i) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        pid_ = -1;
+        return;
+      }
+      std::this_thread::sleep_for(30ms);
+    }
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  bool alive() {
+    if (pid_ <= 0) return false;
+    int st = 0;
+    if (waitpid(pid_, &st, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+  const std::string& name() const { return name_; }
+  ~Process() { stop(); }
+
+ private:
+  std::string name_;
+  std::vector<std::string> argv_;
+  fs::path log_;
+  pid_t pid_ = -1;
+};
+
+std::uint16_t free_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    close(fd);
+    throw std::runtime_error("cannot find a free TCP port");
+  }
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+fs::path resolve(const fs::path& p, const fs::path& base) {
+  if (p.is_absolute()) return p;
+  for (fs::path dir = base; !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / p)) return dir / p;
+    if (dir == dir.parent_path()) break;
+  }
+  return fs::absolute(p);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"meridian-scenario: run a scripted scenario over real processes"};
+  std::string scenario_path, out_dir;
+  int domain = -1;
+  app.add_option("scenario", scenario_path, "scenario file (deploy/scenarios/*.pbtxt)")->required();
+  app.add_option("--out", out_dir, "output folder")->required();
+  app.add_option("--domain", domain, "DDS domain (default: derived from the pid, 100..199)");
+  CLI11_PARSE(app, argc, argv);
+  meridian::dds::install_stop_handlers();
+  const auto wall_start = std::chrono::steady_clock::now();
+  try {
+    meridian::scenario::Scenario sc;
+    meridian::config::TextProtoFile file(scenario_path, sc);
+    if (!(sc.duration_s() > 0)) throw file.error("duration_s", "must be > 0");
+    if (sc.station().empty()) throw file.error("station", "missing");
+    if (sc.clock() == meridian::scenario::CLOCK_UNSET) throw file.error("clock", "LOCKSTEP or REALTIME");
+    const fs::path station_path = resolve(sc.station(), fs::absolute(scenario_path).parent_path());
+    const auto station = meridian::config::load_station(station_path.string());
+    const std::string antenna = station.station.name();
+    const bool lockstep = sc.clock() == meridian::scenario::LOCKSTEP;
+    const double rate_hz = sc.servo_rate_hz() > 0 ? sc.servo_rate_hz() : station.station.servo().rate_hz();
+    struct Timed {
+      double at_s;
+      const meridian::scenario::Command* cmd;
+    };
+    std::vector<Timed> timeline;
+    for (int i = 0; i < sc.timeline_size(); ++i) {
+      const auto& c = sc.timeline(i);
+      const std::string where = "timeline[" + std::to_string(i) + "]";
+      if (!(c.at_s() >= 0 && c.at_s() <= sc.duration_s())) throw file.error(where + ".at_s", "must be within [0, duration_s]");
+      meridian::servo::ServoMode m;
+      if (c.has_mode() && !meridian::servo::parse_mode(c.mode().c_str(), m)) throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
+      if (!c.has_mode() && !c.has_kill() && !c.has_restart()) throw file.error(where, "needs mode, kill or restart");
+      timeline.push_back({c.at_s(), &c});
+    }
+    std::stable_sort(timeline.begin(), timeline.end(), [](const Timed& a, const Timed& b) { return a.at_s < b.at_s; });
+
+    fs::create_directories(out_dir);
+    const std::uint32_t dom = domain >= 0 ? static_cast<std::uint32_t>(domain) : 100 + static_cast<std::uint32_t>(getpid() % 100);
+    const std::uint16_t port = free_port();
+    const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
+    const std::string clock = lockstep ? "sim" : "real";
+    const std::string rate = std::to_string(rate_hz);
+    std::vector<std::string> initial = {"0", "0"};
+    if (sc.initial().axis_deg_size() == 2) initial = {std::to_string(sc.initial().axis_deg(0)), std::to_string(sc.initial().axis_deg(1))};
+    const std::vector<std::string> common = {"--station", station_path.string(), "--domain", std::to_string(dom)};
+    auto args = [&](const std::string& exe, std::vector<std::string> extra) {
+      std::vector<std::string> a = {(bin / exe).string()};
+      a.insert(a.end(), common.begin(), common.end());
+      a.insert(a.end(), extra.begin(), extra.end());
+      return a;
+    };
+    std::map<std::string, std::unique_ptr<Process>> procs;
+    procs["meridian-sim"] = std::make_unique<Process>("meridian-sim",
+        args("meridian-sim", {"--clock", clock, "--port", std::to_string(port), "--rate-hz", rate, "--wait-start",
+                              "--start-utc", kEpoch, "--initial-deg", initial[0], initial[1]}),
+        fs::path(out_dir) / "meridian-sim.log");
+    procs["meridian-gateway"] = std::make_unique<Process>("meridian-gateway", args("meridian-gateway", {"--port", std::to_string(port)}),
+                                                          fs::path(out_dir) / "meridian-gateway.log");
+    procs["meridian-servo"] = std::make_unique<Process>("meridian-servo", args("meridian-servo", {"--clock", clock, "--rate-hz", rate}),
+                                                        fs::path(out_dir) / "meridian-servo.log");
+
+    meridian::dds::Participant p(station.profiles_path, dom, "meridian-scenario");
+    auto states = p.reader<msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState);
+    auto status = p.reader<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry);
+    auto clock_reader = p.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl);
+    auto acks = p.reader<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand);
+    auto mode_writer = p.writer<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand);
+    auto sim_writer = p.writer<msg::SimCommandPubSubType>(topic::kSimCommand, QosClass::kCommand);
+    for (auto& [n, proc] : procs) proc->start();
+
+    // Every process up and every command path matched before time starts.
+    std::map<std::string, std::string> seen;
+    const auto ready_by = std::chrono::steady_clock::now() + 30s;
+    while (std::chrono::steady_clock::now() < ready_by) {
+      msg::ServiceState s;
+      while (states.take(s)) seen[s.service()] = meridian::tools::state_text(s.state());
+      if (seen.count("meridian-servo") && seen.count("meridian-gateway") && seen.count("meridian-sim") && mode_writer.matched() > 0 &&
+          sim_writer.matched() > 0)
+        break;
+      for (auto& [n, proc] : procs) {
+        if (!proc->alive()) throw std::runtime_error(n + " exited during start-up; see " + out_dir + "/" + n + ".log");
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    if (mode_writer.matched() == 0 || sim_writer.matched() == 0) throw std::runtime_error("processes did not come up within 30 s");
+    std::this_thread::sleep_for(300ms);  // the ack path
+
+    const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(kEpoch);
+    std::uint64_t cmd_seq = 1000;
+    std::map<std::uint64_t, std::string> pending_acks;
+    auto send_mode = [&](const meridian::scenario::Command& c, meridian::time::TaiNs t0) {
+      meridian::servo::ServoMode m;
+      meridian::servo::parse_mode(c.mode().c_str(), m);
+      msg::ModeCommand mc;
+      mc.antenna(antenna);
+      mc.seq(++cmd_seq);
+      mc.tai_ns(t0);
+      mc.mode(static_cast<msg::ServoMode>(static_cast<int>(m)));
+      for (int i = 0; i < 2 && i < c.value_deg_size(); ++i) mc.value()[static_cast<std::size_t>(i)] = c.value_deg(i) * meridian::config::kDegToRad;
+      mc.at_tai_ns(t0 + meridian::time::nanoseconds(c.at_s()));
+      mc.source("meridian-scenario");
+      mode_writer.write(mc);
+      pending_acks[mc.seq()] = c.mode();
+    };
+    std::vector<json> ack_log;
+    auto drain_acks = [&] {
+      msg::CommandAck a;
+      while (acks.take(a)) {
+        ack_log.push_back(meridian::tools::to_json(a));
+        if (a.status() != msg::ACK_DONE) pending_acks.erase(a.command_seq());
+        if (a.status() == msg::ACK_REJECTED) spdlog::warn("command {} refused: {}", a.command_seq(), a.reason());
+      }
+    };
+    meridian::time::TaiNs t0 = epoch;
+    if (lockstep) {
+      // Lockstep: every timed command is scheduled in sim time before time starts, so a run repeats exactly.
+      for (const auto& t : timeline) {
+        if (t.cmd->has_mode()) send_mode(*t.cmd, t0);
+      }
+      const auto until = std::chrono::steady_clock::now() + 10s;
+      while (!pending_acks.empty() && std::chrono::steady_clock::now() < until) {
+        acks.wait(50ms);
+        drain_acks();
+      }
+      if (!pending_acks.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
+    }
+    msg::SimCommand start;
+    start.antenna(antenna);
+    start.seq(1);
+    start.action(msg::SIM_START);
+    sim_writer.write(start);
+
+    std::vector<meridian::tools::Record> records;
+    std::size_t next_event = 0;
+    bool have_t0 = lockstep;
+    double sim_s = 0.0;
+    std::ofstream csv(fs::path(out_dir) / "servo_status.csv");
+    csv << "tick,t_s,mode,cmd1_rad,angle1_rad,err1_rad,drive1_ma,cmd2_rad,angle2_rad,err2_rad,drive2_ma\n";
+    csv.precision(12);
+    while (!meridian::dds::stop_requested() && sim_s < sc.duration_s()) {
+      msg::ClockTick tk;
+      while (clock_reader.take(tk)) {
+        if (!have_t0) {
+          t0 = tk.tai_ns();
+          have_t0 = true;
+          for (const auto& t : timeline) {
+            if (t.cmd->has_mode()) send_mode(*t.cmd, t0);
+          }
+        }
+        sim_s = meridian::time::seconds(tk.tai_ns() - t0);
+      }
+      while (next_event < timeline.size() && timeline[next_event].at_s <= sim_s) {
+        const auto* c = timeline[next_event].cmd;
+        if (c->has_kill() && procs.count(c->kill())) {
+          spdlog::info("t={:.2f} s: killing {}", sim_s, c->kill());
+          procs[c->kill()]->stop(SIGKILL);
+        }
+        if (c->has_restart() && procs.count(c->restart())) {
+          spdlog::info("t={:.2f} s: restarting {}", sim_s, c->restart());
+          procs[c->restart()]->start();
+        }
+        ++next_event;
+      }
+      msg::ServoStatus s;
+      while (status.take(s)) {
+        if (!have_t0) continue;
+        meridian::tools::Record r;
+        r.tick = s.tick();
+        r.t_s = meridian::time::seconds(s.tai_ns() - t0);
+        r.mode = meridian::tools::mode_text(s.mode());
+        for (std::size_t i = 0; i < 2; ++i) {
+          r.command_rad[i] = s.axis()[i].command_rad();
+          r.angle_rad[i] = s.axis()[i].angle_rad();
+          r.error_rad[i] = s.axis()[i].error_rad();
+          r.drive_ma[i] = s.axis()[i].drive_ma();
+        }
+        csv << r.tick << ',' << r.t_s << ',' << r.mode << ',' << r.command_rad[0] << ',' << r.angle_rad[0] << ',' << r.error_rad[0]
+            << ',' << r.drive_ma[0] << ',' << r.command_rad[1] << ',' << r.angle_rad[1] << ',' << r.error_rad[1] << ',' << r.drive_ma[1]
+            << '\n';
+        records.push_back(r);
+      }
+      drain_acks();
+      if (!procs["meridian-sim"]->alive()) throw std::runtime_error("meridian-sim exited; see " + out_dir + "/meridian-sim.log");
+      status.wait(5ms);
+    }
+    {
+      msg::SimCommand stop;
+      stop.antenna(antenna);
+      stop.seq(2);
+      stop.action(msg::SIM_STOP);
+      sim_writer.write(stop);
+    }
+    for (auto& [n, proc] : procs) proc->stop();
+    csv.close();
+
+    // Segments: each labelled command starts one, which runs to the next labelled command or the end.
+    std::vector<meridian::tools::Segment> segments;
+    for (const auto& t : timeline) {
+      if (!t.cmd->has_label()) continue;
+      if (!segments.empty()) segments.back().t1_s = t.at_s;
+      meridian::tools::Segment seg;
+      seg.label = t.cmd->label();
+      seg.mode = t.cmd->has_mode() ? t.cmd->mode() : (segments.empty() ? "STANDBY" : segments.back().mode);
+      seg.t0_s = t.at_s;
+      seg.t1_s = sc.duration_s();
+      seg.step = seg.mode == "TEST" || seg.mode == "MANUAL_POSITION";
+      seg.target_rad = {NAN, NAN};
+      segments.push_back(seg);
+    }
+    json summary = {{"scenario", sc.name().empty() ? fs::path(scenario_path).stem().string() : sc.name()},
+                    {"station", antenna},
+                    {"clock", lockstep ? "lockstep" : "realtime"},
+                    {"servo_rate_hz", rate_hz},
+                    {"domain", dom},
+                    {"sim_seconds", sim_s},
+                    {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
+                    {"samples", records.size()},
+                    {"segments", json::array()},
+                    {"acks", ack_log}};
+    for (const auto& seg : segments) summary["segments"].push_back(meridian::tools::segment_json(seg, meridian::tools::segment_figures(records, seg)));
+    std::ofstream(fs::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
+    std::printf("%-16s %-16s %7s %7s %10s %10s %8s %7s %8s %6s\n", "segment", "mode", "t0_s", "t1_s", "rms_mrad", "max_mrad", "OS_pct",
+                "rise_s", "settle_s", "PPI");
+    for (const auto& s : summary["segments"]) {
+      std::printf("%-16s %-16s %7.2f %7.2f %10.4f %10.4f", s["label"].get<std::string>().c_str(), s["mode"].get<std::string>().c_str(),
+                  s["t0_s"].get<double>(), s["t1_s"].get<double>(), s["servo_error_rms_mrad"].get<double>(),
+                  s["servo_error_max_mrad"].get<double>());
+      if (s.contains("step")) {
+        std::printf(" %8.1f %7.3f %8.3f %6.3f", s["step"]["overshoot_pct"].get<double>(), s["step"]["rise_s"].get<double>(),
+                    s["step"]["settling_s"].get<double>(), s["step"]["ppi"].get<double>());
+      }
+      std::printf("\n");
+    }
+    std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
+                summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(), records.size(), out_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("meridian-scenario: {}", e.what());
+    return 1;
+  }
+}

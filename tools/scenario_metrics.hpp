@@ -1,0 +1,50 @@
+// Figures of a recorded scenario: per-segment servo error and step response. Pure.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "control/step_metrics.hpp"
+
+namespace meridian::tools {
+
+/// One servo status sample as recorded.
+struct Record {
+  std::uint64_t tick = 0;
+  double t_s = 0.0;  // scenario time
+  std::string mode;
+  std::array<double, 2> command_rad{};
+  std::array<double, 2> angle_rad{};
+  std::array<double, 2> error_rad{};
+  std::array<double, 2> drive_ma{};
+};
+
+struct Segment {
+  std::string label;
+  std::string mode;
+  double t0_s = 0.0;
+  double t1_s = 0.0;
+  bool step = false;                   // compute step figures (TEST step or MANUAL_POSITION move)
+  std::array<double, 2> target_rad{};  // commanded end point for a MANUAL_POSITION move (NaN: from the record)
+};
+
+struct SegmentFigures {
+  double servo_error_rms_mrad = 0.0;
+  double servo_error_max_mrad = 0.0;
+  std::size_t samples = 0;
+  bool has_step = false;
+  int step_axis = 0;
+  std::array<meridian::control::StepMetrics, 2> step{};
+  std::array<double, 2> step_size_rad{};
+};
+
+/// Servo error is the root-sum-square of the two axes' command-minus-encoder, in mrad.
+SegmentFigures segment_figures(const std::vector<Record>& records, const Segment& segment);
+
+/// The summary.json object of one segment.
+nlohmann::json segment_json(const Segment& segment, const SegmentFigures& f);
+
+}  // namespace meridian::tools
