@@ -89,18 +89,26 @@ void AxisLoop::reset() {
   c_.reset();
 }
 
-double AxisLoop::step(double error_rad, double velocity_rad_s, double tach_v, bool& saturated) {
+double AxisLoop::step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma, bool& saturated) {
+  const double lo = std::max(-limit_, lo_ma);
+  const double hi = std::min(limit_, hi_ma);
   const double c_in = kp_ * error_rad;
-  const double c_out = c_.peek(c_in);
-  const double a_in = c_out + kff_ * velocity_rad_s;
+  const double a_in = c_.peek(c_in) + kff_ * velocity_rad_s;
   const double b_in = kv_ * tach_v;
   const double u_raw = a_.peek(a_in) - b_.peek(b_in);
-  saturated = std::abs(u_raw) > limit_;
-  // Conditional integration: while the drive saturates in the direction the error pushes, C's
-  // integrator does not move (anti-windup); A and B keep their own dynamics.
-  if (!(saturated && sgn(u_raw) == sgn(c_in))) c_.step(c_in);
-  const double u = a_.step(a_in) - b_.step(b_in);
-  return std::clamp(u, -limit_, limit_);
+  saturated = u_raw > hi || u_raw < lo;
+  // Conditional integration: while the drive is held at a limit (valve saturation, limit switch or
+  // overspeed guard) in the direction the error pushes, neither C's integrator nor A's lag, which would
+  // charge toward the unreachable drive, moves: anti-windup. B, the tachometer path, keeps its dynamics.
+  const bool freeze = saturated && sgn(u_raw) == sgn(c_in);
+  double u = 0.0;
+  if (freeze) {
+    u = a_.peek(a_in) - b_.step(b_in);
+  } else {
+    c_.step(c_in);
+    u = a_.step(a_in) - b_.step(b_in);
+  }
+  return std::clamp(u, lo, hi);
 }
 
 ServoCore::ServoCore(const ServoParams& params) : p_(params) {
@@ -275,17 +283,14 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     o.velocity_rad_s = cmd.velocity_rad_s;
     o.error_rad = cmd.position_rad - ax.angle_rad;
     o.limited = cmd.limited;
-    double u = loops_[i].step(o.error_rad, p_.rate_feed_forward ? cmd.velocity_rad_s : 0.0, ax.tach_v, o.saturated);
     // Measured-rate guard and limit switches: never drive further into an overspeed or a limit.
     const double rate = ax.tach_v / p_.tach_gain_v_rad_s;
-    if (std::abs(rate) > 1.2 * p_.limits[i].max_rate_rad_s && sgn(u) == sgn(rate)) {
-      u = 0.0;
-      o.limited = true;
-    }
-    if ((ax.limit_pos && u > 0.0) || (ax.limit_neg && u < 0.0)) {
-      u = 0.0;
-      o.limited = true;
-    }
+    const double overspeed = 1.2 * p_.limits[i].max_rate_rad_s;
+    const bool block_pos = ax.limit_pos || rate > overspeed;
+    const bool block_neg = ax.limit_neg || rate < -overspeed;
+    const double u = loops_[i].step(o.error_rad, p_.rate_feed_forward ? cmd.velocity_rad_s : 0.0, ax.tach_v,
+                                    block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma, o.saturated);
+    if ((block_pos && u >= 0.0 && o.saturated) || (block_neg && u <= 0.0 && o.saturated)) o.limited = true;
     o.valve_ma = u;
     o.enable = true;
     o.brake_release = true;

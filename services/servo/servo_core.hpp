@@ -100,8 +100,9 @@ class AxisLoop {
  public:
   AxisLoop() = default;
   explicit AxisLoop(const ServoParams& p);
-  /// One tick: position error (rad), commanded velocity (rad/s), tach volts. Returns valve mA.
-  double step(double error_rad, double velocity_rad_s, double tach_v, bool& saturated);
+  /// One tick: position error (rad), commanded velocity (rad/s), tach volts; the drive is held within
+  /// [lo_ma, hi_ma] and the drive limit. Returns valve mA.
+  double step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma, bool& saturated);
   void reset();
   /// Freeze: output zero without moving any state (stale input).
   const meridian::control::SectionFilter& a() const { return a_; }
