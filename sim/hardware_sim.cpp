@@ -36,7 +36,10 @@ HardwareSim::HardwareSim(const meridian::config::Station& station, double period
       mains_v_rms_(station.plant().mains_v_rms()),
       mains_hz_(station.plant().mains_hz()),
       oil_temp_c_(station.plant().start_oil_temp_c()),
-      rng_(station.plant().seed()) {}
+      rng_(station.plant().seed()) {
+  // The mains is not locked to the station clock.
+  mains_phase_ = std::uniform_real_distribution<double>(0.0, 2.0 * M_PI)(rng_);
+}
 
 void HardwareSim::set_initial_angles(double axis1_rad, double axis2_rad) {
   axes_[0].reset(axis1_rad);
@@ -133,7 +136,7 @@ void HardwareSim::advance() {
 double HardwareSim::sample_channel(const std::string& ch, double t_s, bool& known) {
   known = true;
   if (ch == "ac_mains") {
-    return mains_v_rms_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * mains_hz_ * t_s) + 0.2 * noise_(rng_);
+    return mains_v_rms_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * mains_hz_ * t_s + mains_phase_) + 0.2 * noise_(rng_);
   }
   if (ch == "dc_28v") return 28.0 + 0.05 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 6.0 * mains_hz_ * t_s) + 0.003 * noise_(rng_);
   if (ch == "dc_p15v") return 15.0 + 0.02 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);

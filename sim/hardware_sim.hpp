@@ -54,6 +54,7 @@ class HardwareSim {
   bool ever_valid_ = false;
   bool watchdog_tripped_ = true;
   double mains_v_rms_, mains_hz_;
+  double mains_phase_ = 0.0;
   double oil_temp_c_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};

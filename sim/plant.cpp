@@ -36,9 +36,9 @@ PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valv
   d.dbr = (brake_target - x.brake_level) / p_.brake_time_constant_s();
 
   // Supply side: pump pressure less the line drop at the present flow (K_e1), return line (K_e2, K_f2).
-  const double q1 = supply_flow_estimate_;
+  const double q1 = supply_flow_estimate_;  // flows settle far faster than a step: last step's value
   const double p2 = p_.supply_pressure_pa() - p_.line1_k() * q1 * q1;
-  const double q2 = q1;
+  const double q2 = return_flow_estimate_;
   const double p5 = (p_.filter2_k() + p_.line2_k()) * q2 * q2;
   const double p_low = p5 + p_.return_pressure_pa();
   const double ps = std::max(p2 - p_low, 0.0);
@@ -47,8 +47,11 @@ PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valv
   const double p_high = p_low + std::abs(x.load_pressure_pa);
   const double leak = p_.motor_leakage_m3_s_pa() * p_high * sgn(x.load_pressure_pa) +
                       p_.damping_leakage_m3_s_pa() * x.load_pressure_pa;
+  // Crossport relief valves bleed across the motor above the relief pressure (hydraulic lock limit).
+  const double over = std::abs(x.load_pressure_pa) - p_.relief_pressure_pa();
+  const double relief = over > 0.0 ? sgn(x.load_pressure_pa) * p_.relief_conductance_m3_s_pa() * over : 0.0;
   const double compliance = p_.oil_volume_m3() / (2.0 * p_.bulk_modulus_pa());
-  d.dpl = (q_valve - leak - p_.motor_displacement_m3_rad() * x.motor_rate_rad_s) / compliance;
+  d.dpl = (q_valve - leak - relief - p_.motor_displacement_m3_rad() * x.motor_rate_rad_s) / compliance;
 
   const double spring = k_s_ * (x.motor_angle_rad - x.load_angle_rad) + c_s_ * (x.motor_rate_rad_s - x.load_rate_rad_s);
   const double drive = p_.motor_displacement_m3_rad() * x.load_pressure_pa - spring -
@@ -114,27 +117,36 @@ void PlantAxisModel::step(double valve_ma, bool brake_release, double dt_s) {
   }
   const HydraulicReadings h = hydraulics();
   supply_flow_estimate_ = std::abs(h.q1);
+  return_flow_estimate_ = std::abs(h.q2);
 }
 
 HydraulicReadings PlantAxisModel::hydraulics() const {
+  // Steady-flow view of the circuit of the 1972 report's figure 2.2, consistent with derivative():
+  //   Q1 = L_m P3 + L_d (P3 - P4) + D_m w_m,  P1 - P2 = K_e1 Q1^2,  dP1 = K_f1 Q1^2,
+  //   Q2 = Q1 - L_m P3 (case drain),  dP2 = K_f2 Q2^2,  P5 - dP2 = K_e2 Q2^2.
   HydraulicReadings h;
-  const double iv = s_.valve_current_ma;
   const double pl = s_.load_pressure_pa;
   const double q_motor = std::abs(p_.motor_displacement_m3_rad() * s_.motor_rate_rad_s);
-  const double p_low_guess = p_.return_pressure_pa();
-  const double leak = p_.motor_leakage_m3_s_pa() * (p_low_guess + std::abs(pl)) + p_.damping_leakage_m3_s_pa() * std::abs(pl);
-  h.q1 = q_motor + leak;  // Q1 = L_m P3 + L_d (P3 - P4) + D_m w_m
-  h.q2 = h.q1 - p_.motor_leakage_m3_s_pa() * (p_low_guess + std::abs(pl));
+  double q1 = supply_flow_estimate_;
+  for (int it = 0; it < 3; ++it) {
+    const double p5 = (p_.filter2_k() + p_.line2_k()) * q1 * q1;
+    const double p3 = p5 + p_.return_pressure_pa() + std::abs(pl);
+    q1 = q_motor + p_.motor_leakage_m3_s_pa() * p3 + p_.damping_leakage_m3_s_pa() * std::abs(pl);
+  }
+  h.q1 = q1;
   h.p1 = p_.supply_pressure_pa();
   h.dp1 = p_.filter1_k() * h.q1 * h.q1;
   h.p2 = h.p1 - p_.line1_k() * h.q1 * h.q1;
+  const double p5_guess = (p_.filter2_k() + p_.line2_k()) * q1 * q1;
+  const double p_high = p5_guess + p_.return_pressure_pa() + std::abs(pl);
+  h.q2 = h.q1 - p_.motor_leakage_m3_s_pa() * p_high;
   h.dp2 = p_.filter2_k() * h.q2 * h.q2;
   h.p5 = h.dp2 + p_.line2_k() * h.q2 * h.q2;
   const double p_low = h.p5 + p_.return_pressure_pa();
   h.p3 = p_low + std::max(pl, 0.0);
   h.p4 = p_low + std::max(-pl, 0.0);
   h.motor_dp = h.p3 - h.p4;
-  h.valve_current_ma = iv;
+  h.valve_current_ma = s_.valve_current_ma;
   return h;
 }
 

@@ -44,6 +44,8 @@ class PlantAxisModel {
   void step(double valve_ma, bool brake_release, double dt_s);
 
   const AxisState& state() const { return s_; }
+  /// Sets the whole state (tests and scenario initial conditions).
+  void set_state(const AxisState& s) { s_ = s; }
   HydraulicReadings hydraulics() const;
   /// Tachometer volts now (gain, ripple with motor angle, noise).
   double tach_v();
@@ -64,6 +66,7 @@ class PlantAxisModel {
   };
   Deriv derivative(const AxisState& x, double valve_cmd_ma, double brake_target) const;
   double supply_flow_estimate_ = 0;
+  double return_flow_estimate_ = 0;
 
   meridian::config::PlantAxis p_;
   AxisLimitsDeg limits_;

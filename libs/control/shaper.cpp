@@ -11,6 +11,16 @@ void AxisShaper::reset(double position_rad, double velocity_rad_s) {
                       std::clamp(velocity_rad_s, -limits_.max_rate_rad_s, limits_.max_rate_rad_s), 0.0, false};
 }
 
+namespace {
+// Largest speed from which a stop within `room` is possible when the speed changes by at most a*dt per
+// tick and position advances by v*dt: v^2/(2a) + v dt/2 <= room, and never more than room/dt.
+double braking_speed(double room, double a, double dt) {
+  if (room <= 0.0) return 0.0;
+  const double h = 0.5 * a * dt;
+  return std::min(-h + std::sqrt(h * h + 2.0 * a * room), room / dt);
+}
+}  // namespace
+
 AxisCommand AxisShaper::step_position(double target_rad, double target_velocity_rad_s, double dt_s) {
   bool limited = false;
   double target = target_rad;
@@ -18,13 +28,11 @@ AxisCommand AxisShaper::step_position(double target_rad, double target_velocity_
     target = std::clamp(target, limits_.min_rad, limits_.max_rad);
     limited = true;
   }
-  const double a = limits_.max_accel_rad_s2;
-  // Predict where the target is after this tick, then ask for the velocity that closes the gap with
-  // a deceleration the axis can give: v = v_target + sign(d) sqrt(2 a |d|), and no more than |d|/dt.
+  // Gap between the target now and where the target's own velocity alone would take the command this
+  // tick; close it as fast as a stop on it allows. Converged, the command moves at the target velocity.
   const double d = target - last_.position_rad - target_velocity_rad_s * dt_s;
-  const double closing = std::min(std::sqrt(2.0 * a * std::abs(d)), std::abs(d) / dt_s);
-  const double desired = target_velocity_rad_s + std::copysign(closing, d);
-  return advance(desired, dt_s, limited);
+  const double closing = braking_speed(std::abs(d), limits_.max_accel_rad_s2, dt_s);
+  return advance(target_velocity_rad_s + std::copysign(closing, d), dt_s, limited);
 }
 
 AxisCommand AxisShaper::step_rate(double rate_rad_s, double dt_s) { return advance(rate_rad_s, dt_s, false); }
@@ -37,11 +45,9 @@ AxisCommand AxisShaper::advance(double desired_velocity, double dt_s, bool limit
     v = std::copysign(vmax, v);
     limited = true;
   }
-  // Braking distance: the velocity after this tick must still allow a stop inside the limits.
-  const double room_up = std::max(0.0, limits_.max_rad - last_.position_rad);
-  const double room_down = std::max(0.0, last_.position_rad - limits_.min_rad);
-  const double v_up = std::min(std::sqrt(2.0 * a * room_up), room_up / dt_s);
-  const double v_down = std::min(std::sqrt(2.0 * a * room_down), room_down / dt_s);
+  // Braking distance: after this tick the axis must still be able to stop inside the limits.
+  const double v_up = braking_speed(limits_.max_rad - last_.position_rad, a, dt_s);
+  const double v_down = braking_speed(last_.position_rad - limits_.min_rad, a, dt_s);
   if (v > v_up) {
     v = v_up;
     limited = true;
@@ -50,26 +56,24 @@ AxisCommand AxisShaper::advance(double desired_velocity, double dt_s, bool limit
     v = -v_down;
     limited = true;
   }
-  // Acceleration limit; when braking for a limit it takes precedence over the limit above only as far
-  // as the axis can physically decelerate, which the braking-distance rule already allowed for.
+  // Acceleration limit.
   const double dv_max = a * dt_s;
   const double dv = v - last_.velocity_rad_s;
-  double v_new = v;
   if (std::abs(dv) > dv_max * (1.0 + 1e-9)) {
-    v_new = last_.velocity_rad_s + std::copysign(dv_max, dv);
+    v = last_.velocity_rad_s + std::copysign(dv_max, dv);
     limited = true;
   }
-  double p = last_.position_rad + 0.5 * (last_.velocity_rad_s + v_new) * dt_s;
+  double p = last_.position_rad + v * dt_s;
   if (p > limits_.max_rad) {
     p = limits_.max_rad;
-    v_new = std::min(v_new, 0.0);
+    v = std::min(v, 0.0);
     limited = true;
   } else if (p < limits_.min_rad) {
     p = limits_.min_rad;
-    v_new = std::max(v_new, 0.0);
+    v = std::max(v, 0.0);
     limited = true;
   }
-  last_ = AxisCommand{p, v_new, (v_new - last_.velocity_rad_s) / dt_s, limited};
+  last_ = AxisCommand{p, v, (v - last_.velocity_rad_s) / dt_s, limited};
   return last_;
 }
 

@@ -78,8 +78,11 @@ TaiNs parse_iso_utc(const std::string& text) {
   tm.tm_hour = h;
   tm.tm_min = mi;
   tm.tm_sec = 0;
-  const double unix_s = static_cast<double>(timegm(&tm)) + sec;
-  return tai_from_unix_utc(unix_s);
+  // Whole and fractional seconds apart: a double of Unix seconds carries only ~0.2 us.
+  const double whole = std::floor(sec);
+  const auto unix_whole = static_cast<std::int64_t>(timegm(&tm)) + static_cast<std::int64_t>(whole);
+  const auto dat = static_cast<std::int64_t>(std::lround(tai_minus_utc_s(static_cast<double>(unix_whole))));
+  return (unix_whole + dat) * kNsPerSecond + static_cast<TaiNs>(std::llround((sec - whole) * 1e9));
 }
 
 }  // namespace meridian::time

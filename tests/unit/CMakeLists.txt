@@ -9,3 +9,19 @@ include(GoogleTest)
 
 meridian_unit_test(control_test control/compensator_test.cpp control/shaper_test.cpp control/step_metrics_test.cpp)
 target_link_libraries(control_test PRIVATE meridian_control)
+
+meridian_unit_test(config_test config/station_test.cpp)
+target_link_libraries(config_test PRIVATE meridian_config)
+target_compile_definitions(config_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(time_test time/tai_test.cpp)
+target_link_libraries(time_test PRIVATE meridian_time)
+
+meridian_unit_test(sim_test sim/plant_test.cpp)
+target_link_libraries(sim_test PRIVATE meridian_sim_core)
+target_compile_definitions(sim_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(servo_test servo/servo_core_test.cpp servo/closed_loop_test.cpp)
+target_link_libraries(servo_test PRIVATE meridian_servo_core meridian_sim_core)
+target_include_directories(servo_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/servo)
+target_compile_definitions(servo_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

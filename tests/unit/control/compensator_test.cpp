@@ -85,21 +85,24 @@ TEST(Compensator, FrequencyResponseApproachesContinuousAsRateRises) {
 
 TEST(Compensator, DifferenceEquationsGiveTheStepResponseOfTheContinuousLag) {
   // A's step response 1.96 (1 - exp(-t/0.47)) against the discrete section run as the report's
-  // difference equations. Tustin with a prewarped corner tracks it within 2 % of the final value.
+  // difference equations. The bilinear transform treats the input as trapezoidal between samples, so a
+  // sampled step acts as a step half a period later: sample n matches the continuous response at
+  // (n + 1/2) T, here within 0.5 % of the final value.
   mc::SectionFilter f(mc::discretise_w(kA, 0.05));
   for (int n = 0; n <= 100; ++n) {
     const double out = f.step(1.0);
-    const double t = n * 0.05;
-    EXPECT_NEAR(out, 1.96 * (1.0 - std::exp(-t / 0.47)), 0.02 * 1.96) << t;
+    const double t = (n + 0.5) * 0.05;
+    EXPECT_NEAR(out, 1.96 * (1.0 - std::exp(-t / 0.47)), 0.005 * 1.96) << t;
   }
 }
 
 TEST(Compensator, IntegratorRampsAtItsGain) {
-  // C's step response is 12.1 (1.1 + t): the lead gives the jump, the integrator the ramp.
+  // C's step response is 12.1 (1.1 + t): the lead gives the jump, the integrator the ramp (again at
+  // t = (n + 1/2) T). Its slope per sample is a0 + a1 = 12.1 T.
   mc::SectionFilter f(mc::discretise_w(kC, 0.05));
   double out = 0;
   for (int n = 0; n <= 200; ++n) out = f.step(1.0);
-  EXPECT_NEAR(out, 12.1 * (1.1 + 200 * 0.05), 0.1);
+  EXPECT_NEAR(out, 12.1 * (1.1 + 200.5 * 0.05), 0.02);
 }
 
 TEST(Compensator, PresetMakesTheNextOutputWhatWasAsked) {

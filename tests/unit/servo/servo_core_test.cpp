@@ -1,0 +1,202 @@
+// Every safety rule of DESIGN "Modes and safety", driven through the pure servo core.
+#include "servo_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "closed_loop.hpp"
+
+namespace ms = meridian::servo;
+using meridian::testing::ClosedLoop;
+
+namespace {
+constexpr double kDeg = M_PI / 180;
+}
+
+TEST(ServoSafety, StandbyHoldsBrakesAndDrivesNothing) {
+  ClosedLoop loop;
+  const auto out = loop.tick();
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  for (const auto& a : out.axis) {
+    EXPECT_FALSE(a.brake_release);
+    EXPECT_EQ(a.valve_ma, 0.0);
+  }
+}
+
+TEST(ServoSafety, SoftwareLimitWithBrakingDistance) {
+  // Driving at the manual rate limit toward +85 deg, the command brakes to stop on the software limit;
+  // the axis follows with the loop's small overshoot (well inside the switch 1 deg beyond) and never
+  // reaches the limit switch.
+  ClosedLoop loop({}, 0.0, 80 * kDeg, 0.0);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 2.0 * kDeg, 0.0), nullptr);
+  double max_angle = -1;
+  for (int k = 0; k < 400; ++k) {
+    const auto out = loop.tick();
+    EXPECT_LE(out.axis[0].command_rad, 85 * kDeg + 1e-12);
+    max_angle = std::max(max_angle, loop.angle(0));
+  }
+  EXPECT_LT(max_angle, 85.3 * kDeg);
+  EXPECT_GT(max_angle, 84.9 * kDeg);
+  EXPECT_NEAR(loop.angle(0), 85 * kDeg, 0.02 * kDeg);
+  EXPECT_FALSE(loop.hw().frame(true).axis(0).limit_pos());
+  EXPECT_NEAR(loop.rate(0), 0.0, 0.01 * kDeg);
+}
+
+TEST(ServoSafety, RateAndAccelerationLimitsOnASlew) {
+  // A 60 deg slew: the measured rate stays within the 5 deg/s limit (plus the loop's small overshoot) and
+  // the commanded acceleration within 10 deg/s^2.
+  ClosedLoop loop({}, 0.0, -30 * kDeg, 0.0);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 30 * kDeg, 0.0), nullptr);
+  double vmax = 0, v_prev = 0;
+  for (int k = 0; k < 600; ++k) {
+    const auto out = loop.tick();
+    vmax = std::max(vmax, std::abs(loop.rate(0)));
+    EXPECT_LE(std::abs(out.axis[0].velocity_rad_s - v_prev), 10 * kDeg * 0.05 + 1e-12);
+    v_prev = out.axis[0].velocity_rad_s;
+  }
+  EXPECT_LT(vmax, 5.0 * kDeg * 1.1);
+  EXPECT_NEAR(loop.angle(0), 30 * kDeg, 0.01 * kDeg);
+}
+
+TEST(ServoSafety, AntiWindupKeepsTheIntegratorStillWhileSaturated) {
+  // Axis blocked (hydraulics cut at the hardware, drive saturates): the integrator of C must not run
+  // away; once released the axis reaches the target without a large overshoot.
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  loop.run(2.0);
+  ASSERT_EQ(loop.request(ms::ServoMode::kTest, 2.0 * kDeg, 0.0), nullptr);
+  loop.cut_drive(true);  // the last drive stands until the hardware watchdog ... so keep it short
+  int saturated = 0;
+  for (int k = 0; k < 3; ++k) saturated += loop.tick().axis[0].saturated;
+  loop.cut_drive(false);
+  double peak = 0;
+  for (int k = 0; k < 200; ++k) {
+    loop.tick();
+    peak = std::max(peak, loop.angle(0));
+  }
+  EXPECT_GT(saturated, 0);
+  EXPECT_LT(peak - (0.1745 + 2 * kDeg), 0.7 * 2 * kDeg);  // overshoot below 70 % of the step
+  EXPECT_NEAR(loop.angle(0), 0.1745 + 2 * kDeg, 0.01 * kDeg);
+}
+
+TEST(ServoSafety, AntiWindupFreezesTheIntegratorState) {
+  ms::ServoParams p;
+  p.position_gain = 186;
+  p.rate_feedback_gain = 8;
+  ms::AxisLoop loop(p);
+  bool sat = false;
+  loop.step(0.1, 0.0, 0.0, -10, 10, sat);  // 0.1 rad: far beyond what 10 mA answers
+  ASSERT_TRUE(sat);
+  const double c_state = loop.c().state();
+  for (int k = 0; k < 100; ++k) loop.step(0.1, 0.0, 0.0, -10, 10, sat);
+  EXPECT_DOUBLE_EQ(loop.c().state(), c_state);
+  // The moment the error reverses, the drive reverses.
+  EXPECT_LT(loop.step(-0.1, 0.0, 0.0, -10, 10, sat), 0.0);
+}
+
+TEST(ServoSafety, StaleInputHoldsThenBrakes) {
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  loop.run(2.0);
+  meridian::time::TaiNs frozen = 0;
+  auto stale = [&](ms::ServoInput& in) {
+    if (frozen == 0) frozen = in.encoder_tai;
+    in.encoder_tai = frozen;
+  };
+  std::vector<ms::ServoOutput> outs;
+  for (int k = 0; k < 14; ++k) outs.push_back(loop.tick(0.0, stale));
+  // 0.15 s stale: hold (valve centred, brakes still released); beyond 0.5 s: brakes and STANDBY.
+  EXPECT_EQ(outs[2].health, ms::Health::kOk);
+  EXPECT_EQ(outs[4].health, ms::Health::kHolding);
+  EXPECT_EQ(outs[4].axis[0].valve_ma, 0.0);
+  EXPECT_TRUE(outs[4].axis[0].brake_release);
+  EXPECT_EQ(outs[11].mode, ms::ServoMode::kStandby);
+  EXPECT_FALSE(outs[11].axis[0].brake_release);
+  EXPECT_EQ(outs[11].health, ms::Health::kBraked);
+}
+
+TEST(ServoSafety, NonFiniteInputIsRejectedAndNeverReachesTheDrive) {
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  loop.run(2.0);
+  for (int k = 0; k < 5; ++k) {
+    const auto out = loop.tick(0.0, [](ms::ServoInput& in) { in.axis[1].tach_v = NAN; });
+    for (const auto& a : out.axis) EXPECT_TRUE(std::isfinite(a.valve_ma));
+    EXPECT_EQ(out.axis[0].valve_ma, 0.0);
+    EXPECT_EQ(out.health, ms::Health::kHolding);
+  }
+  // Fresh, finite inputs again: control resumes where the axes are, without a jump.
+  const auto out = loop.tick();
+  EXPECT_EQ(out.health, ms::Health::kOk);
+  EXPECT_LT(std::abs(out.axis[0].error_rad), 0.01 * kDeg);
+}
+
+TEST(ServoSafety, BadModeRequestsAreRefusedWithTheReason) {
+  ClosedLoop loop;
+  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, NAN, 0.0), "non-finite value in the mode command");
+  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, 90 * kDeg, 0.0), "position outside the software limits");
+  EXPECT_STREQ(loop.request(ms::ServoMode::kManualRate, 3 * kDeg, 0.0), "rate above the manual rate limit");
+  EXPECT_NE(loop.request(ms::ServoMode::kTest, 0.5 * kDeg, 0.0), nullptr);  // not from STANDBY
+  EXPECT_NE(loop.request(ms::ServoMode::kFault), nullptr);
+}
+
+TEST(ServoSafety, LimitSwitchBlocksDriveIntoIt) {
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  loop.run(1.0);
+  ASSERT_EQ(loop.request(ms::ServoMode::kTest, 1.0 * kDeg, 0.0), nullptr);
+  for (int k = 0; k < 10; ++k) {
+    const auto out = loop.tick(0.0, [](ms::ServoInput& in) { in.axis[0].limit_pos = true; });
+    EXPECT_LE(out.axis[0].valve_ma, 0.0);
+  }
+}
+
+TEST(ServoModes, ChangesAreBumpless) {
+  // MANUAL_RATE -> MANUAL_POSITION -> MANUAL_RATE: the command never steps by more than one period's
+  // motion at the rate limit.
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 1.0 * kDeg, 0.5 * kDeg), nullptr);
+  double prev = NAN;
+  const double max_step = 5.0 * kDeg * 0.05;
+  for (int k = 0; k < 300; ++k) {
+    if (k == 100) {
+      ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.3, 0.4), nullptr);
+    }
+    if (k == 200) {
+      ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, -1.0 * kDeg, 0.0), nullptr);
+    }
+    const auto out = loop.tick();
+    if (!std::isnan(prev)) {
+      EXPECT_LE(std::abs(out.axis[0].command_rad - prev), max_step) << k;
+    }
+    prev = out.axis[0].command_rad;
+  }
+}
+
+TEST(ServoModes, StowArrivesAndSetsTheBrakes) {
+  ClosedLoop loop({}, 0.0, 5 * kDeg, -3 * kDeg);
+  ASSERT_EQ(loop.request(ms::ServoMode::kStow), nullptr);
+  ms::ServoOutput out;
+  for (int k = 0; k < 400; ++k) out = loop.tick();
+  EXPECT_EQ(out.mode, ms::ServoMode::kStow);
+  EXPECT_STREQ(out.reason, "stowed");
+  EXPECT_FALSE(out.axis[0].brake_release);
+  EXPECT_NEAR(loop.angle(0), 0.0, 0.02 * kDeg);
+  EXPECT_NEAR(loop.angle(1), 0.0, 0.02 * kDeg);
+}
+
+TEST(ServoModes, ScheduledRequestTakesEffectAtItsTime) {
+  ClosedLoop loop;
+  const auto at = ClosedLoop::kEpoch + meridian::time::nanoseconds(1.0);
+  ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 42), nullptr);
+  ms::ServoOutput out;
+  int k = 0;
+  do {
+    out = loop.tick();
+    ++k;
+  } while (out.mode == ms::ServoMode::kStandby && k < 100);
+  EXPECT_EQ(k, 21);  // tick 20 is t = 1.0 s
+  ASSERT_EQ(out.applied_count, 1u);
+  EXPECT_EQ(out.applied[0], 42u);
+}
