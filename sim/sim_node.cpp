@@ -28,6 +28,8 @@ struct SimNode::Impl {
   meridian::dds::Writer<msg::ClockTick> clock_writer;
   meridian::dds::Reader<msg::SimCommand> command_reader;
   meridian::dds::Writer<msg::CommandAck> ack_writer;
+  meridian::dds::Writer<msg::SimTruth> truth_writer;
+  msg::SimTruth truth;
   std::unique_ptr<meridian::dds::ServiceStateWriter> state;
   int listen_fd = -1;
   meridian::hwlink::Connection conn;
@@ -42,7 +44,8 @@ struct SimNode::Impl {
         participant(s.profiles_path, o.domain, "meridian-sim"),
         clock_writer(participant.writer<msg::ClockTickPubSubType>(meridian::dds::topic::kClock, meridian::dds::QosClass::kControl)),
         command_reader(participant.reader<msg::SimCommandPubSubType>(meridian::dds::topic::kSimCommand, meridian::dds::QosClass::kCommand)),
-        ack_writer(participant.writer<msg::CommandAckPubSubType>(meridian::dds::topic::kSimAck, meridian::dds::QosClass::kCommand)) {
+        ack_writer(participant.writer<msg::CommandAckPubSubType>(meridian::dds::topic::kSimAck, meridian::dds::QosClass::kCommand)),
+        truth_writer(participant.writer<msg::SimTruthPubSubType>(meridian::dds::topic::kSimTruth, meridian::dds::QosClass::kControl)) {
     const meridian::time::TaiNs t0 = o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : real_clock.now();
     hw = std::make_unique<HardwareSim>(s.station, o.period_s, t0);
     hw->set_initial_angles(o.initial_deg[0] * meridian::config::kDegToRad, o.initial_deg[1] * meridian::config::kDegToRad);
@@ -97,7 +100,28 @@ struct SimNode::Impl {
     state->set(msg::SERVICE_STANDBY, "hardware link down: " + why);
   }
 
+  void publish_truth() {
+    truth.antenna(station.station.name());
+    truth.tai_ns(hw->tai());
+    truth.seq(truth.seq() + 1);
+    truth.tick(hw->tick());
+    for (int i = 0; i < 2; ++i) {
+      const auto& st = hw->axis(i).state();
+      auto& a = truth.axis()[static_cast<std::size_t>(i)];
+      a.angle_rad(st.load_angle_rad);
+      a.rate_rad_s(st.load_rate_rad_s);
+      a.motor_angle_rad(st.motor_angle_rad);
+      a.brake_level(st.brake_level);
+      a.valve_current_ma(st.valve_current_ma);
+      a.load_pressure_pa(st.load_pressure_pa);
+    }
+    truth.watchdog_tripped(hw->watchdog_tripped());
+    truth.link_up(conn.open());
+    truth_writer.write(truth);
+  }
+
   void publish_tick() {
+    publish_truth();
     msg::ClockTick t;
     t.antenna(station.station.name());
     t.tai_ns(hw->tai());

@@ -76,6 +76,7 @@ std::map<std::string, EchoFn> catalogue() {
   add(topic::kServiceState, QosClass::kState, static_cast<msg::ServiceStatePubSubType*>(nullptr));
   add(topic::kSimCommand, QosClass::kCommand, static_cast<msg::SimCommandPubSubType*>(nullptr));
   add(topic::kSimAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
+  add(topic::kSimTruth, QosClass::kControl, static_cast<msg::SimTruthPubSubType*>(nullptr));
   return m;
 }
 

@@ -177,8 +177,9 @@ int main(int argc, char** argv) {
 
     meridian::dds::Participant p(station.profiles_path, dom, "meridian-scenario");
     auto states = p.reader<msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState);
-    auto status = p.reader<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry);
+    auto status = p.reader<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kRecordTelemetry);
     auto clock_reader = p.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl);
+    auto truth_reader = p.reader<msg::SimTruthPubSubType>(topic::kSimTruth, QosClass::kRecordControl);
     auto acks = p.reader<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand);
     auto mode_writer = p.writer<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand);
     auto sim_writer = p.writer<msg::SimCommandPubSubType>(topic::kSimCommand, QosClass::kCommand);
@@ -253,6 +254,9 @@ int main(int argc, char** argv) {
     std::ofstream csv(fs::path(out_dir) / "servo_status.csv");
     csv << "tick,t_s,mode,cmd1_rad,angle1_rad,err1_rad,drive1_ma,cmd2_rad,angle2_rad,err2_rad,drive2_ma\n";
     csv.precision(12);
+    std::ofstream truth_csv(fs::path(out_dir) / "truth.csv");
+    truth_csv << "tick,t_s,angle1_rad,rate1_rad_s,brake1,angle2_rad,rate2_rad_s,brake2,watchdog,link_up\n";
+    truth_csv.precision(12);
     while (!meridian::dds::stop_requested() && sim_s < sc.duration_s()) {
       msg::ClockTick tk;
       while (clock_reader.take(tk)) {
@@ -295,6 +299,13 @@ int main(int argc, char** argv) {
             << '\n';
         records.push_back(r);
       }
+      msg::SimTruth tr;
+      while (truth_reader.take(tr)) {
+        if (!have_t0) continue;
+        truth_csv << tr.tick() << ',' << meridian::time::seconds(tr.tai_ns() - t0);
+        for (const auto& a : tr.axis()) truth_csv << ',' << a.angle_rad() << ',' << a.rate_rad_s() << ',' << a.brake_level();
+        truth_csv << ',' << tr.watchdog_tripped() << ',' << tr.link_up() << '\n';
+      }
       drain_acks();
       if (!procs["meridian-sim"]->alive()) throw std::runtime_error("meridian-sim exited; see " + out_dir + "/meridian-sim.log");
       status.wait(5ms);
@@ -308,6 +319,7 @@ int main(int argc, char** argv) {
     }
     for (auto& [n, proc] : procs) proc->stop();
     csv.close();
+    truth_csv.close();
 
     // Segments: each labelled command starts one, which runs to the next labelled command or the end.
     std::vector<meridian::tools::Segment> segments;

@@ -77,6 +77,13 @@ inline json to_json(const meridian::msg::ServiceState& x) {
   return {MERIDIAN_HEAD(x), {"service", x.service()}, {"state", state_text(x.state())}, {"reason", x.reason()},
           {"host", x.host()}, {"pid", x.pid()}};
 }
+inline json to_json(const meridian::msg::SimTruth& x) {
+  json axes = json::array();
+  for (const auto& a : x.axis())
+    axes.push_back({{"angle_rad", a.angle_rad()}, {"rate_rad_s", a.rate_rad_s()}, {"motor_angle_rad", a.motor_angle_rad()},
+                    {"brake_level", a.brake_level()}, {"valve_current_ma", a.valve_current_ma()}, {"load_pressure_pa", a.load_pressure_pa()}});
+  return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"axis", axes}, {"watchdog_tripped", x.watchdog_tripped()}, {"link_up", x.link_up()}};
+}
 inline json to_json(const meridian::msg::SimCommand& x) { return {MERIDIAN_HEAD(x), {"action", static_cast<int>(x.action())}}; }
 
 #undef MERIDIAN_HEAD

@@ -13,6 +13,8 @@ const char* profile_name(QosClass qos) {
     case QosClass::kTelemetry: return "telemetry";
     case QosClass::kState: return "state";
     case QosClass::kCommand: return "command";
+    case QosClass::kRecordControl: return "record_control";
+    case QosClass::kRecordTelemetry: return "record_telemetry";
   }
   return "control";
 }

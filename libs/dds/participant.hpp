@@ -22,8 +22,9 @@ namespace meridian::dds {
 namespace fdds = eprosima::fastdds::dds;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
-/// QoS classes of DESIGN "Topics"; each names a data_writer and a data_reader profile.
-enum class QosClass : std::uint8_t { kControl = 0, kTelemetry = 1, kState = 2, kCommand = 3 };
+/// QoS classes of DESIGN "Topics"; each names a data_writer and a data_reader profile. The two record
+/// classes are reader-only profiles with a deep history, for recorders of control and telemetry topics.
+enum class QosClass : std::uint8_t { kControl = 0, kTelemetry = 1, kState = 2, kCommand = 3, kRecordControl = 4, kRecordTelemetry = 5 };
 const char* profile_name(QosClass qos);
 
 class DdsError : public std::runtime_error {

@@ -44,6 +44,7 @@ inline constexpr const char* kServoAck = "meridian/servo/ack";
 inline constexpr const char* kServiceState = "meridian/system/state";
 inline constexpr const char* kSimCommand = "meridian/sim/command";
 inline constexpr const char* kSimAck = "meridian/sim/ack";
+inline constexpr const char* kSimTruth = "meridian/sim/truth";
 }  // namespace topic
 
 }  // namespace meridian::dds

@@ -25,3 +25,9 @@ meridian_unit_test(servo_test servo/servo_core_test.cpp servo/closed_loop_test.c
 target_link_libraries(servo_test PRIVATE meridian_servo_core meridian_sim_core)
 target_include_directories(servo_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/servo)
 target_compile_definitions(servo_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(gateway_test gateway/gateway_core_test.cpp)
+target_link_libraries(gateway_test PRIVATE meridian_gateway_core)
+
+meridian_unit_test(hwlink_test hwlink/link_test.cpp)
+target_link_libraries(hwlink_test PRIVATE meridian_hwlink)
