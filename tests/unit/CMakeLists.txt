@@ -5,7 +5,7 @@ function(meridian_unit_test name)
   meridian_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
 endfunction()
-include(GoogleTest)
+
 
 meridian_unit_test(control_test control/compensator_test.cpp control/shaper_test.cpp control/step_metrics_test.cpp)
 target_link_libraries(control_test PRIVATE meridian_control)

@@ -1,0 +1,336 @@
+// Integration: sim, gateway and servo as real processes over TCP and DDS, driven by the scenario runner
+// or by meridianctl, each test on its own DDS domain.
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+const std::string kBin = MERIDIAN_BIN_DIR;
+const std::string kSrc = MERIDIAN_SOURCE_DIR;
+
+struct CmdResult {
+  int rc = -1;
+  std::string out;
+};
+
+CmdResult run(const std::string& command) {
+  CmdResult r;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path out_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("meridian-it-" + name + "-" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+json scenario(const std::string& file, int domain, const fs::path& out) {
+  const CmdResult r = run(kBin + "/meridian-scenario " + file + " --out " + out.string() + " --domain " + std::to_string(domain));
+  EXPECT_EQ(r.rc, 0) << r.out;
+  std::ifstream in(out / "summary.json");
+  if (!in) return json::object();
+  return json::parse(in);
+}
+
+const json* segment(const json& summary, const std::string& label) {
+  for (const auto& s : summary["segments"]) {
+    if (s["label"] == label) return &s;
+  }
+  return nullptr;
+}
+
+std::vector<std::vector<std::string>> csv(const fs::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::uint16_t free_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    FILE* f = fopen(log.c_str(), "w");
+    if (f) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void terminate(pid_t pid) {
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 100; ++i) {
+    if (waitpid(pid, nullptr, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+}
+
+}  // namespace
+
+TEST(Station, OneDegreeStepAt20HzAgainstTheNearContinuousLoop) {
+  // Figure 3.3a: digital compensation at 20 samples/s against the analog amplifier, here the same
+  // compensators at 1 kHz. The 20 Hz step: about 29 % overshoot and 1.5 s to settle in 5 %; the 1 kHz loop
+  // about 40 % and 0.9 s. The report's type II index PPI_2 is 1.0 at its nominal (40 %, 1.5 s).
+  const auto d20 = out_dir("step20");
+  const auto dct = out_dir("stepct");
+  const json s20 = scenario(kSrc + "/deploy/scenarios/step.pbtxt", 201, d20);
+  const json sct = scenario(kSrc + "/tests/integration/scenarios/step_continuous.pbtxt", 202, dct);
+  const json* a = segment(s20, "step");
+  const json* b = segment(sct, "step");
+  ASSERT_TRUE(a && b);
+  ASSERT_TRUE(a->contains("step") && b->contains("step"));
+  for (const json* s : {a, b}) {
+    EXPECT_TRUE((*s)["step"]["settled"].get<bool>());
+    EXPECT_NEAR((*s)["step"]["size_deg"].get<double>(), 1.0, 0.01);
+    EXPECT_GT((*s)["step"]["overshoot_pct"].get<double>(), 15.0);
+    EXPECT_LT((*s)["step"]["overshoot_pct"].get<double>(), 60.0);
+    EXPECT_LT((*s)["step"]["settling_s"].get<double>(), 3.0);
+    EXPECT_LT((*s)["step"]["ppi"].get<double>(), 1.5);
+  }
+  EXPECT_NEAR((*a)["step"]["overshoot_pct"].get<double>(), (*b)["step"]["overshoot_pct"].get<double>(), 15.0);
+  EXPECT_NEAR((*a)["step"]["settling_s"].get<double>(), (*b)["step"]["settling_s"].get<double>(), 1.0);
+  EXPECT_EQ(s20["scenario"], "step");
+  EXPECT_NEAR(s20["sim_seconds"].get<double>(), 14.0, 0.1);
+  EXPECT_GT(s20["wall_seconds"].get<double>(), 0.0);
+  EXPECT_NEAR(sct["servo_rate_hz"].get<double>(), 1000.0, 1e-9);
+}
+
+TEST(Station, RampSteadyStateErrorGoesToZero) {
+  // Type II: at 1 deg/s the servo error (command minus encoder) decays to zero; the last 4 s average
+  // below 0.01 mrad on each axis.
+  const auto dir = out_dir("ramp");
+  const json s = scenario(kSrc + "/tests/integration/scenarios/ramp.pbtxt", 203, dir);
+  ASSERT_TRUE(segment(s, "ramp"));
+  const auto rows = csv(dir / "servo_status.csv");
+  ASSERT_GT(rows.size(), 400u);
+  double mean1 = 0, mean2 = 0, early = 0;
+  int n = 0;
+  for (const auto& r : rows) {
+    const double t = std::stod(r[1]);
+    if (t > 2.5 && t < 3.5) early = std::max(early, std::abs(std::stod(r[5])));
+    if (t >= 19.5 && t < 23.5) {
+      mean1 += std::stod(r[5]);
+      mean2 += std::stod(r[9]);
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 50);
+  EXPECT_LT(std::abs(mean1 / n), 0.01e-3);
+  EXPECT_LT(std::abs(mean2 / n), 0.01e-3);
+  EXPECT_GT(early, 10 * std::abs(mean1 / n));  // it did have an error to lose
+}
+
+TEST(Station, LockstepRunsRepeatExactly) {
+  const auto d1 = out_dir("det1"), d2 = out_dir("det2");
+  scenario(kSrc + "/deploy/scenarios/step.pbtxt", 204, d1);
+  scenario(kSrc + "/deploy/scenarios/step.pbtxt", 205, d2);
+  for (const char* file : {"servo_status.csv", "truth.csv"}) {
+    const auto a = csv(d1 / file), b = csv(d2 / file);
+    ASSERT_GE(std::min(a.size(), b.size()), 275u) << file;  // 14 s at 20 Hz, every tick recorded
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) ASSERT_EQ(a[i], b[i]) << file << " row " << i;
+  }
+}
+
+TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
+  const auto dir = out_dir("kill");
+  const json s = scenario(kSrc + "/tests/integration/scenarios/gateway_kill.pbtxt", 206, dir);
+  const auto truth = csv(dir / "truth.csv");
+  ASSERT_GT(truth.size(), 100u);
+  // Columns: tick,t_s,angle1,rate1,brake1,angle2,rate2,brake2,watchdog,link_up
+  double link_lost = -1, tripped = -1, braked = -1, moving_at_kill = 0;
+  for (const auto& r : truth) {
+    const double t = std::stod(r[1]);
+    if (link_lost < 0 && t > 2.9 && r[9] == "0") {
+      link_lost = t;
+      moving_at_kill = std::abs(std::stod(r[3]));
+    }
+    if (link_lost >= 0 && tripped < 0 && r[8] == "1") tripped = t;
+    if (link_lost >= 0 && braked < 0 && std::stod(r[4]) > 0.9) braked = t;
+  }
+  ASSERT_GT(link_lost, 0) << "the sim never saw the link drop";
+  EXPECT_GT(moving_at_kill, 1.0 * kDeg);  // the kill came mid-slew
+  ASSERT_GT(tripped, 0);
+  EXPECT_LE(tripped - link_lost, 0.2 + 0.05 + 1e-9);  // watchdog at 200 ms, seen on the next tick
+  EXPECT_LE(braked - link_lost, 0.4);                  // brake applied (time constant 30 ms)
+  // It stops, stays stopped without a gateway, and after the restart the re-commanded slew arrives.
+  // (The structure rings on its lightly damped 5 Hz mode after the stop, so "stopped" is judged on the
+  // angle, which must not drift, and on the rate's decay.)
+  double resumed_angle1 = 0, resumed_angle2 = 0, held_lo = 1e9, held_hi = -1e9, rate_late = 0;
+  bool relinked = false;
+  for (const auto& r : truth) {
+    const double t = std::stod(r[1]);
+    if (t > link_lost + 2.0 && t < 7.0) {
+      held_lo = std::min(held_lo, std::stod(r[2]));
+      held_hi = std::max(held_hi, std::stod(r[2]));
+    }
+    if (t > 6.5 && t < 7.0) rate_late = std::max(rate_late, std::abs(std::stod(r[3])));
+    if (t > 7.0 && r[9] == "1") relinked = true;
+    resumed_angle1 = std::stod(r[2]);
+    resumed_angle2 = std::stod(r[5]);
+  }
+  EXPECT_LT(held_hi - held_lo, 0.02 * kDeg);  // ringing only: a free axis at the kill speed would cover degrees
+  EXPECT_LT(rate_late, 0.1 * moving_at_kill);
+  EXPECT_TRUE(relinked);
+  EXPECT_NEAR(resumed_angle1, 30 * kDeg, 0.02 * kDeg);
+  EXPECT_NEAR(resumed_angle2, -20 * kDeg, 0.02 * kDeg);
+  // The servo said why it stopped.
+  const auto status = csv(dir / "servo_status.csv");
+  bool standby_after_kill = false;
+  for (const auto& r : status) {
+    if (std::stod(r[1]) > 4.0 && std::stod(r[1]) < 7.0 && r[2] == "STANDBY") standby_after_kill = true;
+  }
+  EXPECT_TRUE(standby_after_kill);
+  ASSERT_TRUE(segment(s, "resume"));
+}
+
+TEST(Station, StepPassesInRealTime) {
+  const auto dir = out_dir("rt");
+  const json s = scenario(kSrc + "/tests/integration/scenarios/step_realtime.pbtxt", 207, dir);
+  const json* st = segment(s, "step");
+  ASSERT_TRUE(st && st->contains("step"));
+  EXPECT_EQ(s["clock"], "realtime");
+  EXPECT_TRUE((*st)["step"]["settled"].get<bool>());
+  EXPECT_GT((*st)["step"]["overshoot_pct"].get<double>(), 10.0);
+  EXPECT_LT((*st)["step"]["overshoot_pct"].get<double>(), 60.0);
+  EXPECT_LT((*st)["step"]["settling_s"].get<double>(), 3.0);
+  EXPECT_NEAR(s["sim_seconds"].get<double>(), 10.0, 0.2);
+  EXPECT_GT(s["wall_seconds"].get<double>(), 10.0);  // real time is real
+}
+
+TEST(Station, MeridianctlStatusModeAndEcho) {
+  const int domain = 208;
+  const std::string port = std::to_string(free_port());
+  const fs::path dir = out_dir("ctl");
+  fs::create_directories(dir);
+  const std::string station = kSrc + "/deploy/stations/sim40.pbtxt";
+  const std::vector<std::string> common = {"--station", station, "--domain", std::to_string(domain)};
+  auto argv = [&](const std::string& exe, std::vector<std::string> extra) {
+    std::vector<std::string> a = {kBin + "/" + exe};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const pid_t sim = spawn(argv("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "0", "0"}), dir / "sim.log");
+  const pid_t gw = spawn(argv("meridian-gateway", {"--port", port}), dir / "gw.log");
+  const pid_t servo = spawn(argv("meridian-servo", {"--clock", "real"}), dir / "servo.log");
+  const std::string ctl = kBin + "/meridianctl --station " + station + " --domain " + std::to_string(domain) + " ";
+
+  CmdResult st;
+  for (int i = 0; i < 10; ++i) {
+    st = run(ctl + "status --json --wait 1.5");
+    if (st.rc == 0 && st.out.find("meridian-gateway") != std::string::npos && st.out.find("\"servo\"") != std::string::npos) break;
+  }
+  ASSERT_EQ(st.rc, 0) << st.out;
+  const json status = json::parse(st.out);
+  std::map<std::string, std::string> states;
+  for (const auto& s : status["services"]) states[s["service"]] = s["state"];
+  EXPECT_EQ(states["meridian-sim"], "ENABLED");
+  EXPECT_EQ(states["meridian-gateway"], "ENABLED");
+  EXPECT_EQ(states["meridian-servo"], "STANDBY");
+  EXPECT_EQ(status["servo"]["mode"], "STANDBY");
+
+  const CmdResult ok = run(ctl + "mode MANUAL_POSITION 1.5 -2");
+  EXPECT_EQ(ok.rc, 0) << ok.out;
+  EXPECT_NE(ok.out.find("DONE"), std::string::npos) << ok.out;
+  const CmdResult bad = run(ctl + "mode MANUAL_POSITION 99 0");
+  EXPECT_EQ(bad.rc, 4) << bad.out;
+  EXPECT_NE(bad.out.find("REJECTED: position outside the software limits"), std::string::npos) << bad.out;
+
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const CmdResult echo = run(ctl + "echo meridian/servo/status --count 3 --json --timeout 10");
+  EXPECT_EQ(echo.rc, 0) << echo.out;
+  std::stringstream lines(echo.out);
+  std::string line;
+  int n = 0;
+  double angle = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    const json j = json::parse(line);
+    EXPECT_EQ(j["mode"], "MANUAL_POSITION");
+    angle = j["axis"][0]["angle_rad"].get<double>();
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+  EXPECT_NEAR(angle, 1.5 * kDeg, 0.01 * kDeg);
+  const CmdResult health = run(ctl + "echo meridian/hw/health --count 1 --timeout 10");
+  EXPECT_EQ(health.rc, 0) << health.out;
+  EXPECT_NE(health.out.find("channels.p1_1.value="), std::string::npos) << health.out;
+  const CmdResult unknown = run(ctl + "echo meridian/nope --count 1");
+  EXPECT_EQ(unknown.rc, 2);
+  EXPECT_NE(unknown.out.find("unknown topic"), std::string::npos);
+
+  terminate(servo);
+  terminate(gw);
+  terminate(sim);
+}
+
+TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
+  const fs::path dir = out_dir("bad");
+  fs::create_directories(dir);
+  std::ifstream in(kSrc + "/deploy/stations/sim40.pbtxt");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  s.replace(s.find("rate_hz: 20"), 11, "rate_hz: -20");
+  std::ofstream(dir / "bad.pbtxt") << s;
+  fs::create_directories(dir / "../profiles");
+  for (const char* exe : {"meridian-servo", "meridian-sim", "meridian-gateway"}) {
+    const CmdResult r = run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string() + " --domain 209");
+    EXPECT_EQ(r.rc, 1) << exe << ": " << r.out;
+    EXPECT_NE(r.out.find("bad.pbtxt:"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("servo.rate_hz: must be within [1, 2000] Hz"), std::string::npos) << r.out;
+  }
+}
