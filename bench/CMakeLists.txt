@@ -1,1 +1,16 @@
+# Benchmarks: figures, not pass/fail timings. ./meridian bench runs them and stores bench/results/.
+add_executable(dds_pingpong dds_pingpong.cpp)
+target_link_libraries(dds_pingpong PRIVATE meridian_dds meridian_config CLI11::CLI11)
+meridian_warnings(dds_pingpong)
 
+add_executable(loop_margins loop_margins.cpp)
+target_link_libraries(loop_margins PRIVATE meridian_servo_core meridian_sim_core)
+target_include_directories(loop_margins PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/servo)
+target_compile_definitions(loop_margins PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+meridian_warnings(loop_margins)
+
+add_executable(core_bench core_bench.cpp)
+target_link_libraries(core_bench PRIVATE meridian_servo_core meridian_sim_core benchmark::benchmark)
+target_include_directories(core_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/servo)
+target_compile_definitions(core_bench PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+meridian_warnings(core_bench)

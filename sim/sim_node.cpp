@@ -13,6 +13,9 @@
 #include "hwlink/link.hpp"
 #include "simPubSubTypes.h"
 #include "time/clock.hpp"
+#include "time/loop_stats.hpp"
+
+#include <fstream>
 
 namespace meridian::sim {
 
@@ -37,6 +40,10 @@ struct SimNode::Impl {
   std::uint64_t clock_seq = 0;
   std::uint64_t ack_seq = 0;
   std::uint64_t refused = 0;
+  // Frame out -> answering drive in, on the monotonic clock: the whole station's loop latency.
+  meridian::time::DurationSamples latency;
+  std::chrono::steady_clock::time_point frame_sent{};
+  std::uint64_t frame_tick = 0;
 
   Impl(const meridian::config::StationFile& s, const SimOptions& o)
       : station(s),
@@ -145,6 +152,10 @@ struct SimNode::Impl {
         if (++refused % 100 == 1) spdlog::warn("refused drive: {} ({} so far)", why, refused);
         return false;
       }
+      if (m.drive().answers_tick() == frame_tick && frame_sent.time_since_epoch().count() != 0) {
+        latency.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - frame_sent).count());
+        frame_sent = {};
+      }
       return m.drive().answers_tick() == tick;
     }
     return false;
@@ -153,6 +164,8 @@ struct SimNode::Impl {
   bool send_frame() {
     meridian::hw::FromHardware out;
     *out.mutable_frame() = hw->frame(opt.lockstep);
+    frame_tick = hw->tick();
+    frame_sent = std::chrono::steady_clock::now();
     return conn.send(out);
   }
 
@@ -238,6 +251,10 @@ int SimNode::run() {
   impl_->state->set(msg::SERVICE_STANDBY, "waiting for the gateway");
   const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
   impl_->state->set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(impl_->hw->tick()));
+  spdlog::info("frame-to-drive latency: {}", impl_->latency.json());
+  if (!impl_->opt.stats_path.empty()) {
+    std::ofstream(impl_->opt.stats_path) << "{\"frame_to_drive\":" << impl_->latency.json() << ",\"ticks\":" << impl_->hw->tick() << "}\n";
+  }
   return rc;
 }
 

@@ -20,6 +20,7 @@ struct SimOptions {
   std::uint32_t domain = 0;
   std::uint16_t port = 0;
   std::string host = "127.0.0.1";
+  std::string stats_path;         // write loop statistics (JSON) here at exit
 };
 
 class SimNode {

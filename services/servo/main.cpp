@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.add_option("--clock", clock, "sim (lockstep on meridian/clock) or real")->check(CLI::IsMember({"sim", "real"}));
   app.add_option("--domain", domain, "DDS domain (default: the station file's)");
   app.add_option("--rate-hz", opt.rate_hz, "servo rate (default: the station's)");
+  app.add_option("--stats", opt.stats_path, "write loop statistics (JSON) to this file at exit");
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   try {

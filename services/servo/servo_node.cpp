@@ -14,6 +14,9 @@
 #include "servoPubSubTypes.h"
 #include "servo_core.hpp"
 #include "time/clock.hpp"
+#include "time/loop_stats.hpp"
+
+#include <fstream>
 
 namespace meridian::servo {
 
@@ -60,6 +63,8 @@ struct ServoNode::Impl {
   std::uint64_t overruns = 0;
   std::uint64_t late_inputs = 0;
   ServoMode last_mode = ServoMode::kStandby;
+  meridian::time::DurationSamples jitter_samples;
+  meridian::time::DurationSamples compute_samples;  // encoder taken -> drive written
 
   Impl(const meridian::config::StationFile& s, const ServoNodeOptions& o)
       : station(s),
@@ -137,6 +142,7 @@ struct ServoNode::Impl {
   }
 
   void iterate(std::uint64_t tick, double period_s) {
+    const auto started = std::chrono::steady_clock::now();
     take_commands();
     const ServoOutput out = core.step(input());
     for (std::size_t i = 0; i < out.applied_count; ++i) ack_id(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
@@ -152,6 +158,7 @@ struct ServoNode::Impl {
       drive.enable()[i] = finite && out.axis[i].enable;
     }
     drive_writer.write(drive);
+    compute_samples.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
 
     const auto t = std::chrono::steady_clock::now();
     double measured = period_s;
@@ -161,6 +168,7 @@ struct ServoNode::Impl {
     last_iteration = t;
     const double jitter = std::abs(measured - period_s);
     jitter_max_s = std::max(jitter_max_s, jitter);
+    if (!opt.lockstep) jitter_samples.add(jitter);
     status.tai_ns(now());
     status.seq(status.seq() + 1);
     status.tick(tick);
@@ -262,6 +270,11 @@ int ServoNode::run() {
   impl_->state->set(msg::SERVICE_STANDBY, "STANDBY: start-up");
   const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
   impl_->state->set(msg::SERVICE_STOPPED, "stopped");
+  spdlog::info("period jitter: {}; compute: {}; overruns {}", impl_->jitter_samples.json(), impl_->compute_samples.json(), impl_->overruns);
+  if (!impl_->opt.stats_path.empty()) {
+    std::ofstream(impl_->opt.stats_path) << "{\"period_jitter\":" << impl_->jitter_samples.json() << ",\"compute\":"
+                                         << impl_->compute_samples.json() << ",\"overruns\":" << impl_->overruns << "}\n";
+  }
   return rc;
 }
 

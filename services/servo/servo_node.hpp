@@ -11,6 +11,7 @@ struct ServoNodeOptions {
   bool lockstep = true;
   std::uint32_t domain = 0;
   double rate_hz = 0.0;  // 0: the station's
+  std::string stats_path;  // write loop statistics (JSON) here at exit
 };
 
 class ServoNode {
