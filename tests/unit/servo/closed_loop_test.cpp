@@ -32,7 +32,7 @@ meridian::control::StepMetrics step_of(double rate_hz, double size_rad, std::vec
 
 TEST(ClosedLoop, CrossoverAndPhaseMarginAsSection4_2) {
   // Measured by injection at the encoder input: crossover near 6.28 rad/s and phase margin near the
-  // report's 0.662 rad. Our loop measures about 6.3 rad/s and 0.78 rad (see services/servo/README.md).
+  // report's 0.662 rad. Our loop measures 6.39 rad/s and 0.706 rad (bench/loop_margins, services/servo/README.md).
   ClosedLoop loop;
   ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
   double lo = 3.0, hi = 12.0;
@@ -52,8 +52,8 @@ TEST(ClosedLoop, CrossoverAndPhaseMarginAsSection4_2) {
 TEST(ClosedLoop, OneDegreeStepAt20HzMatchesTheNearContinuousLoop) {
   // Figure 3.3a: the step with digital compensation at 20 samples/s against the analog amplifier. The
   // analog reference here is the same compensators discretised at 1 kHz (their responses differ from the
-  // continuous sections by < 0.1 % below 6.28 rad/s, compensator_test). Figures at 20 Hz: about 29 %
-  // overshoot, 1.5 s settling; at 1 kHz about 40 % and 0.9 s.
+  // continuous sections by < 0.1 % below 6.28 rad/s, compensator_test). Figures at 20 Hz: about 41 %
+  // overshoot, 1.5 s settling; at 1 kHz about 44 % and 1.5 s: the report's nominal PPI_2 point.
   std::vector<double> y20, y1k;
   const auto m20 = step_of(20.0, 1.0 * kDeg, &y20);
   const auto m1k = step_of(1000.0, 1.0 * kDeg, &y1k);

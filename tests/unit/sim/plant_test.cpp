@@ -55,9 +55,10 @@ TEST(Plant, BrakesStopTheAxisWithAFiniteDeceleration) {
   // Section 2.5: at constant speed the valve is centred and the brakes applied; the tachometer is sampled
   // at 800 Hz, K_a is the first sample at or below 0.9 V_ave and K_b the first at or below 0.1 V_ave, and
   // the deceleration is the 0.8 v0 lost over (K_b - K_a)/800 s (the report's expression does the same
-  // with a sum over the samples; its OCR is unreadable). The centred valve locks the motor hydraulically up
-  // to the crossport relief pressure and the brake adds its torque, so the motor's deceleration lies
-  // between that torque over the whole axis inertia and over the motor's alone.
+  // with a sum over the samples; its OCR is unreadable). The brake and friction torque alone would stop
+  // the whole axis at (T_brake + T_coulomb) / (J_motor + J_load); the centred valve adds hydraulic braking
+  // through the damping valve, at most up to the crossport relief pressure, and the motor's own inertia is
+  // the least it can act on: the measured deceleration lies between those two.
   auto m = axis_model();
   const auto& p = meridian::config::plant_axis(station(), 0);
   m.reset(0.0);
@@ -79,9 +80,10 @@ TEST(Plant, BrakesStopTheAxisWithAFiniteDeceleration) {
   ASSERT_GT(kb, ka);
   ASSERT_GE(ka, 0);
   const double decel = 0.8 * w0 / ((kb - ka) / 800.0);
-  const double torque = p.brake_torque_nm() + p.coulomb_friction_nm() + p.motor_displacement_m3_rad() * p.relief_pressure_pa();
-  EXPECT_GT(decel, 0.9 * torque / (p.motor_inertia_kg_m2() + p.load_inertia_kg_m2()));
-  EXPECT_LT(decel, 1.1 * torque / p.motor_inertia_kg_m2());
+  const double brake = p.brake_torque_nm() + p.coulomb_friction_nm();
+  const double most = brake + p.motor_displacement_m3_rad() * p.relief_pressure_pa();
+  EXPECT_GT(decel, 0.95 * brake / (p.motor_inertia_kg_m2() + p.load_inertia_kg_m2()));
+  EXPECT_LT(decel, 1.05 * most / p.motor_inertia_kg_m2());
   EXPECT_GT(kb - ka, 2);            // a finite deceleration, not an instant stop
   EXPECT_LT(moving_until, 4.0);     // and it does stop
 }
@@ -94,9 +96,11 @@ TEST(Plant, BreakawayTorqueMeasuredAsInSection2_6) {
   m.reset(0.0);
   run_steady(m, 0.0, 0.5);  // brake released first: its torque would add to the breakaway
   ASSERT_EQ(m.state().motor_angle_rad, 0.0);
+  // 0.1 mA: the pressure it holds against the leakage (about 0.5 MPa) exceeds breakaway; stepped at
+  // 10 us so that the pressure is read within 0.1 % of where it broke away.
   double dp_at_break = -1;
-  for (int k = 0; k < 40000 && dp_at_break < 0; ++k) {
-    m.step(0.02, true, kDt);
+  for (int k = 0; k < 100000 && dp_at_break < 0; ++k) {
+    m.step(0.1, true, 1e-5);
     if (m.state().motor_angle_rad != 0.0) dp_at_break = m.hydraulics().motor_dp;
   }
   ASSERT_GT(dp_at_break, 0);
