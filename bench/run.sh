@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Runs the benchmarks against a built tree and stores their figures in bench/results/.
+#   bench/run.sh [BUILD_DIR]
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${1:-$root/build}
+bin="$build/bin"
+res="$root/bench/results"
+mkdir -p "$res"
+profiles="$root/deploy/profiles/meridian.xml"
+station="$root/deploy/stations/sim40.pbtxt"
+host=$(uname -srm)
+ncpu=$(nproc)
+tmp=$(mktemp -d /tmp/meridian-bench.XXXXXX)
+trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$tmp"' EXIT
+
+echo "== core costs (Google Benchmark)"
+"$bin/core_bench" --benchmark_format=json --benchmark_out="$res/core_bench.json" --benchmark_out_format=json | tail -n 5
+
+echo "== loop margins at 20 Hz"
+"$bin/loop_margins" 20 | tee "$res/loop_margins_20hz.txt" | tail -n 1
+
+echo "== DDS ping-pong, two processes, control QoS (transport floor)"
+"$bin/dds_pingpong" pong --profiles "$profiles" --domain 231 &
+pong=$!
+"$bin/dds_pingpong" ping --profiles "$profiles" --domain 231 --count 2000 | tee "$res/dds_pingpong.json"
+kill "$pong"; wait "$pong" 2>/dev/null || true
+
+echo "== real time: sim + gateway + servo at 20 Hz for 110 s (>= 2000 ticks), axes moving"
+port=47190
+"$bin/meridian-sim" --station "$station" --domain 232 --clock real --port $port --stats "$tmp/sim.json" > "$tmp/sim.log" 2>&1 &
+sim=$!
+"$bin/meridian-gateway" --station "$station" --domain 232 --port $port > "$tmp/gw.log" 2>&1 &
+gw=$!
+"$bin/meridian-servo" --station "$station" --domain 232 --clock real --stats "$tmp/servo.json" > "$tmp/servo.log" 2>&1 &
+servo=$!
+sleep 3
+"$bin/meridianctl" --station "$station" --domain 232 mode MANUAL_RATE 0.5 -0.5 || true
+sleep 107
+kill -TERM $servo $gw $sim
+wait $servo $gw $sim 2>/dev/null || true
+cp "$tmp/sim.json" "$res/realtime_frame_to_drive.json"
+cp "$tmp/servo.json" "$res/realtime_servo_loop.json"
+cat "$res/realtime_frame_to_drive.json" "$res/realtime_servo_loop.json"
+
+echo "== lockstep: sim seconds per wall second"
+"$bin/meridian-scenario" "$root/deploy/scenarios/demo.pbtxt" --out "$tmp/demo" --domain 229 | tail -n 1
+"$bin/meridian-scenario" "$root/tests/integration/scenarios/step_continuous.pbtxt" --out "$tmp/ct" --domain 228 | tail -n 1
+python3 - "$tmp/demo/summary.json" "$tmp/ct/summary.json" > "$res/lockstep_speed.json" <<'PY'
+import json, sys
+out = {}
+for path in sys.argv[1:]:
+    s = json.load(open(path))
+    out[s["scenario"]] = {"servo_rate_hz": s["servo_rate_hz"], "sim_seconds": s["sim_seconds"], "wall_seconds": s["wall_seconds"],
+                          "sim_s_per_wall_s": s["sim_seconds"] / s["wall_seconds"],
+                          "ticks_per_wall_s": s["sim_seconds"] * s["servo_rate_hz"] / s["wall_seconds"]}
+print(json.dumps(out, indent=1))
+PY
+cat "$res/lockstep_speed.json"
+
+python3 - "$res" "$host" "$ncpu" > "$res/README.md" <<'PY'
+import json, sys, os
+res, host, ncpu = sys.argv[1], sys.argv[2], sys.argv[3]
+j = lambda n: json.load(open(os.path.join(res, n)))
+fd = j("realtime_frame_to_drive.json")["frame_to_drive"]
+sv = j("realtime_servo_loop.json")
+pp = j("dds_pingpong.json")["round_trip"]
+ls = j("lockstep_speed.json")
+margins = json.loads(open(os.path.join(res, "loop_margins_20hz.txt")).read().strip().splitlines()[-1])
+ms = lambda s: f"{s*1e3:.3f} ms"
+print("# Benchmark results\n")
+print(f"Machine: {host}, {ncpu} cores. Produced by `./meridian bench` (bench/run.sh).\n")
+print("| figure | p50 | p99 | max | samples |\n| --- | --- | --- | --- | --- |")
+print(f"| real time, encoder frame leaves the sim -> answering drive back (sim->gateway->DDS->servo->DDS->gateway->sim) | {ms(fd['p50_s'])} | {ms(fd['p99_s'])} | {ms(fd['max_s'])} | {fd['count']} |")
+print(f"| DDS ping-pong round trip, two processes, control QoS (floor: the loop has two DDS hops = one round trip) | {ms(pp['p50_s'])} | {ms(pp['p99_s'])} | {ms(pp['max_s'])} | {pp['count']} |")
+pj = sv["period_jitter"]
+print(f"| servo period jitter, 20 Hz absolute deadlines | {ms(pj['p50_s'])} | {ms(pj['p99_s'])} | {ms(pj['max_s'])} | {pj['count']} |")
+cp = sv["compute"]
+print(f"| servo iteration, commands + core + drive write | {ms(cp['p50_s'])} | {ms(cp['p99_s'])} | {ms(cp['max_s'])} | {cp['count']} |")
+print(f"\nServo overruns in the real-time run: {sv['overruns']}.\n")
+print("| lockstep scenario | servo rate | sim s per wall s | ticks per wall s |\n| --- | --- | --- | --- |")
+for k, v in ls.items():
+    print(f"| {k} | {v['servo_rate_hz']:.0f} Hz | {v['sim_s_per_wall_s']:.1f} | {v['ticks_per_wall_s']:.0f} |")
+print(f"\nLoop margins at 20 Hz (loop_margins_20hz.txt): crossover {margins['crossover_rad_s']:.2f} rad/s, phase margin {margins['phase_margin_rad']:.3f} rad, gain margin {margins['gain_margin_db']:.1f} dB at {margins['phase_crossover_rad_s']:.1f} rad/s, structural peak {margins['structural_peak_25_40_rad_s']:.2f}.")
+cb = j("core_bench.json")["benchmarks"]
+print("\n| periodic path (core_bench.json) | time per call |\n| --- | --- |")
+for b in cb:
+    print(f"| {b['name']} | {b['real_time']:.0f} {b['time_unit']} |")
+PY
+echo "results in $res"
