@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -31,6 +33,8 @@ class Gateway {
         receiver_(participant_.writer<msg::ReceiverPubSubType>(topic::kReceiver, QosClass::kControl)),
         health_(participant_.writer<msg::HealthPubSubType>(topic::kHealth, QosClass::kTelemetry)),
         drive_(participant_.reader<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
+        burst_requests_(participant_.reader<msg::BurstRequestPubSubType>(topic::kBurstRequest, QosClass::kCommand)),
+        bursts_(participant_.writer<msg::RawBurstPubSubType>(topic::kBurst, QosClass::kCommand)),
         state_(participant_, s.station.name(), "meridian-gateway", clock_) {
     params_.antenna = s.station.name();
     params_.tach_gain_v_rad_s = s.station.servo().tach_gain_v_rad_s();
@@ -107,6 +111,10 @@ class Gateway {
         }
         continue;
       }
+      if (m.has_burst()) {
+        publish_burst(m.burst());
+        continue;
+      }
       if (!m.has_frame()) continue;
       const auto& f = m.frame();
       lockstep = f.lockstep();
@@ -142,10 +150,71 @@ class Gateway {
     health_.write(health_sample_);
   }
 
+  void publish_burst(const meridian::hw::RawBurst& b) {
+    msg::RawBurst out;
+    std::uint64_t request_seq = 0;
+    {
+      std::lock_guard lock(send_mutex_);
+      const auto it = burst_ids_.find(b.request_id());
+      if (it == burst_ids_.end()) return;  // not ours, or answered already
+      request_seq = it->second;
+      burst_ids_.erase(it);
+    }
+    out.antenna(params_.antenna);
+    out.tai_ns(b.first_tai_ns());
+    out.seq(++burst_seq_);
+    out.request_seq(request_seq);
+    out.channel(b.channel());
+    out.rate_hz(b.rate_hz());
+    out.first_tai_ns(b.first_tai_ns());
+    out.error(b.error());
+    const int n = std::min(b.samples_size(), 4096);
+    out.samples().assign(b.samples().begin(), b.samples().begin() + n);
+    bursts_.write(out);
+  }
+
+  void forward_bursts() {
+    msg::BurstRequest r;
+    while (burst_requests_.take(r)) {
+      if (r.antenna() != params_.antenna) continue;
+      meridian::hw::ToHardware out;
+      auto* b = out.mutable_burst();
+      b->set_channel(r.channel());
+      b->set_rate_hz(r.rate_hz());
+      b->set_count(r.count());
+      std::lock_guard lock(send_mutex_);
+      b->set_request_id(++burst_id_);
+      if (!(std::isfinite(r.rate_hz()) && r.rate_hz() > 0 && r.rate_hz() <= 12000 && r.count() >= 1 && r.count() <= 4096)) {
+        refuse_burst(r, "burst needs 0 < rate_hz <= 12000 and 1 <= count <= 4096");
+        continue;
+      }
+      if (!have_frame_ || !conn_.open()) {
+        refuse_burst(r, "hardware link down");
+        continue;
+      }
+      burst_ids_[burst_id_] = r.seq();
+      if (burst_ids_.size() > 64) burst_ids_.erase(burst_ids_.begin());  // hardware that never answered
+      if (!conn_.send(out)) refuse_burst(r, "send to hardware failed: " + conn_.error());
+    }
+  }
+
+  void refuse_burst(const msg::BurstRequest& r, const std::string& why) {
+    msg::RawBurst out;
+    out.antenna(params_.antenna);
+    out.tai_ns(clock_.now());
+    out.seq(++burst_seq_);
+    out.request_seq(r.seq());
+    out.channel(r.channel());
+    out.rate_hz(r.rate_hz());
+    out.error(why);
+    bursts_.write(out);
+  }
+
   void forward_drives() {
     msg::DriveCommand d;
     std::uint64_t refused = 0;
     while (!meridian::dds::stop_requested()) {
+      forward_bursts();
       if (!drive_.wait(50ms)) continue;
       while (drive_.take(d)) {
         meridian::hw::ToHardware out;
@@ -168,6 +237,11 @@ class Gateway {
   meridian::dds::Writer<msg::Receiver> receiver_;
   meridian::dds::Writer<msg::Health> health_;
   meridian::dds::Reader<msg::DriveCommand> drive_;
+  meridian::dds::Reader<msg::BurstRequest> burst_requests_;
+  meridian::dds::Writer<msg::RawBurst> bursts_;
+  std::map<std::uint32_t, std::uint64_t> burst_ids_;
+  std::uint32_t burst_id_ = 0;
+  std::uint64_t burst_seq_ = 0;
   meridian::dds::ServiceStateWriter state_;
   meridian::gateway::GatewayParams params_;
   std::mutex send_mutex_;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "config/station.hpp"
+#include "diag/burst_analysis.hpp"
 #include "dds/service.hpp"
 #include "servo_core.hpp"
 #include "topic_json.hpp"
@@ -77,6 +78,8 @@ std::map<std::string, EchoFn> catalogue() {
   add(topic::kSimCommand, QosClass::kCommand, static_cast<msg::SimCommandPubSubType*>(nullptr));
   add(topic::kSimAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
   add(topic::kSimTruth, QosClass::kControl, static_cast<msg::SimTruthPubSubType*>(nullptr));
+  add(topic::kBurstRequest, QosClass::kCommand, static_cast<msg::BurstRequestPubSubType*>(nullptr));
+  add(topic::kBurst, QosClass::kCommand, static_cast<msg::RawBurstPubSubType*>(nullptr));
   return m;
 }
 
@@ -164,6 +167,60 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
   return 3;
 }
 
+int burst(meridian::dds::Participant& p, const std::string& antenna, const std::string& channel, double rate_hz, unsigned count,
+          bool as_json, double wait_s) {
+  auto writer = p.writer<msg::BurstRequestPubSubType>(topic::kBurstRequest, QosClass::kCommand);
+  auto answers = p.reader<msg::RawBurstPubSubType>(topic::kBurst, QosClass::kCommand);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (writer.matched() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
+  if (writer.matched() == 0) {
+    std::cerr << "meridianctl: no gateway is listening on " << topic::kBurstRequest << " (domain " << p.domain() << ")\n";
+    return 3;
+  }
+  std::this_thread::sleep_for(100ms);
+  msg::BurstRequest r;
+  r.antenna(antenna);
+  r.tai_ns(meridian::time::RealClock().now());
+  r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  r.channel(channel);
+  r.rate_hz(rate_hz);
+  r.count(count);
+  writer.write(r);
+  while (std::chrono::steady_clock::now() < end) {
+    if (!answers.wait(100ms)) continue;
+    msg::RawBurst b;
+    while (answers.take(b)) {
+      if (b.request_seq() != r.seq()) continue;
+      if (!b.error().empty()) {
+        std::cerr << "meridianctl: burst refused: " << b.error() << "\n";
+        return 4;
+      }
+      const auto dc = meridian::diag::dc_figures(b.samples());
+      json out = to_json(b);
+      out["mean"] = dc.mean;
+      out["ripple_rms"] = dc.ripple_rms;
+      if (channel == "ac_mains") {
+        const auto ac = meridian::diag::ac_figures(b.samples(), b.rate_hz());
+        out["v_rms"] = ac.valid ? json(ac.v_rms) : json(nullptr);
+        out["frequency_hz"] = ac.valid ? json(ac.frequency_hz) : json(nullptr);
+        if (!ac.valid) out["ac_note"] = ac.why;
+      }
+      if (as_json) {
+        std::cout << out.dump() << "\n";
+      } else {
+        std::printf("%s: %zu samples at %.0f Hz; mean %.6g, ripple rms %.6g", channel.c_str(), b.samples().size(), b.rate_hz(), dc.mean,
+                    dc.ripple_rms);
+        if (out.contains("v_rms") && !out["v_rms"].is_null())
+          std::printf("; V_rms %.4g, frequency %.4g Hz (1972 section 2.1)", out["v_rms"].get<double>(), out["frequency_hz"].get<double>());
+        std::printf("\n");
+      }
+      return 0;
+    }
+  }
+  std::cerr << "meridianctl: no burst within " << wait_s << " s\n";
+  return 3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -200,6 +257,16 @@ int main(int argc, char** argv) {
   md->add_option("values", values, "per axis: degrees (MANUAL_POSITION, TEST step) or deg/s (MANUAL_RATE)");
   md->add_option("--wait", mode_wait, "seconds to wait for the ack");
 
+  auto* bu = app.add_subcommand("burst", "raw samples of one hardware channel, with the 1972 section 2.1/2.2 figures");
+  std::string burst_channel;
+  double burst_rate = 12000;
+  unsigned burst_count = 300;
+  bool burst_json = false;
+  bu->add_option("channel", burst_channel, "ac_mains, dc_28v, dc_p15v, dc_n15v, tach1, tach2")->required();
+  bu->add_option("--rate", burst_rate, "samples per second (<= 12000)");
+  bu->add_option("--count", burst_count, "samples (<= 4096)");
+  bu->add_flag("--json", burst_json, "one JSON object with the samples");
+
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   try {
@@ -220,6 +287,7 @@ int main(int argc, char** argv) {
       return it->second(participant, count, as_json, echo_timeout);
     }
     if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
+    if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
   } catch (const std::exception& e) {
     std::cerr << "meridianctl: " << e.what() << "\n";
     return 1;

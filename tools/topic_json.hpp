@@ -55,6 +55,13 @@ inline json to_json(const meridian::msg::DriveCommand& x) {
   return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"valve_ma", {x.valve_ma()[0], x.valve_ma()[1]}},
           {"brake_release", {x.brake_release()[0], x.brake_release()[1]}}, {"enable", {x.enable()[0], x.enable()[1]}}};
 }
+inline json to_json(const meridian::msg::BurstRequest& x) {
+  return {MERIDIAN_HEAD(x), {"channel", x.channel()}, {"rate_hz", x.rate_hz()}, {"count", x.count()}};
+}
+inline json to_json(const meridian::msg::RawBurst& x) {
+  return {MERIDIAN_HEAD(x), {"request_seq", x.request_seq()}, {"channel", x.channel()}, {"rate_hz", x.rate_hz()},
+          {"first_tai_ns", x.first_tai_ns()}, {"samples", x.samples()}, {"error", x.error()}};
+}
 inline json to_json(const meridian::msg::ServoStatus& x) {
   json axes = json::array();
   for (const auto& a : x.axis())

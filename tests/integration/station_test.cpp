@@ -308,6 +308,15 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   const CmdResult health = run(ctl + "echo meridian/hw/health --count 1 --timeout 10");
   EXPECT_EQ(health.rc, 0) << health.out;
   EXPECT_NE(health.out.find("channels.p1_1.value="), std::string::npos) << health.out;
+  const CmdResult mains = run(ctl + "burst ac_mains --rate 12000 --count 300 --json");
+  ASSERT_EQ(mains.rc, 0) << mains.out;
+  const json b = json::parse(mains.out.substr(mains.out.find('{')));
+  EXPECT_EQ(b["samples"].size(), 300u);
+  EXPECT_NEAR(b["v_rms"].get<double>(), 120.0, 0.5);
+  EXPECT_NEAR(b["frequency_hz"].get<double>(), 60.0, 0.3);
+  const CmdResult nochan = run(ctl + "burst nonsense");
+  EXPECT_EQ(nochan.rc, 4) << nochan.out;
+  EXPECT_NE(nochan.out.find("unknown channel"), std::string::npos) << nochan.out;
   const CmdResult unknown = run(ctl + "echo meridian/nope --count 1");
   EXPECT_EQ(unknown.rc, 2);
   EXPECT_NE(unknown.out.find("unknown topic"), std::string::npos);

@@ -18,7 +18,7 @@ meridian_unit_test(time_test time/tai_test.cpp)
 target_link_libraries(time_test PRIVATE meridian_time)
 
 meridian_unit_test(sim_test sim/plant_test.cpp)
-target_link_libraries(sim_test PRIVATE meridian_sim_core)
+target_link_libraries(sim_test PRIVATE meridian_sim_core meridian_diag)
 target_compile_definitions(sim_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 meridian_unit_test(servo_test servo/servo_core_test.cpp servo/closed_loop_test.cpp)
@@ -31,3 +31,6 @@ target_link_libraries(gateway_test PRIVATE meridian_gateway_core)
 
 meridian_unit_test(hwlink_test hwlink/link_test.cpp)
 target_link_libraries(hwlink_test PRIVATE meridian_hwlink)
+
+meridian_unit_test(diag_test diag/burst_analysis_test.cpp)
+target_link_libraries(diag_test PRIVATE meridian_diag)

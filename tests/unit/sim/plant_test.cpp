@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "config/station.hpp"
+#include "diag/burst_analysis.hpp"
 #include "hardware_sim.hpp"
 
 namespace ms = meridian::sim;
@@ -212,8 +213,8 @@ TEST(HardwareSim, RefusesNonFiniteAndStaleDrives) {
 }
 
 TEST(HardwareSim, AcMainsBurstMeasuredAsInSection2_1) {
-  // 300 samples at 12 kHz; 200 consecutive from a sample within 10 % of the peak's magnitude of zero;
-  // V_rms over those; frequency from the samples between two polarity changes of the same sense.
+  // 300 samples at 12 kHz of the simulated mains, measured by the report's section 2.1 method
+  // (libs/diag, itself tested on exact sines): 120 V within 0.2 % (noise included), 60 Hz within 0.5 %.
   ms::HardwareSim hw(station(), 0.05, 1'767'225'637'000'000'000LL);
   meridian::hw::BurstRequest r;
   r.set_channel("ac_mains");
@@ -221,24 +222,18 @@ TEST(HardwareSim, AcMainsBurstMeasuredAsInSection2_1) {
   r.set_count(300);
   const auto b = hw.burst(r);
   ASSERT_EQ(b.samples_size(), 300);
-  double peak = 0;
-  for (double v : b.samples()) peak = std::max(peak, std::abs(v));
-  int first = 0;
-  while (first < 100 && std::abs(b.samples(first)) > 0.1 * peak) ++first;
-  ASSERT_LT(first, 100);
-  double s2 = 0;
-  for (int k = first; k < first + 200; ++k) s2 += b.samples(k) * b.samples(k);
-  // 200 samples at 12 kHz span 1 mains period: the rms is exact to the report's 0.1 %... plus noise.
-  EXPECT_NEAR(std::sqrt(s2 / 200), station().plant().mains_v_rms(), 0.002 * station().plant().mains_v_rms());
-  // 25 ms hold 1.5 cycles: at least one sense of polarity change occurs twice.
-  std::vector<int> rising, falling;
-  for (int k = 1; k < 300; ++k) {
-    if (b.samples(k - 1) < 0 && b.samples(k) >= 0) rising.push_back(k);
-    if (b.samples(k - 1) >= 0 && b.samples(k) < 0) falling.push_back(k);
-  }
-  const auto& same = rising.size() >= 2 ? rising : falling;
-  ASSERT_GE(same.size(), 2u);
-  EXPECT_NEAR(12000.0 / (same[1] - same[0]), 60.0, 0.005 * 60);
+  const auto f = meridian::diag::ac_figures({b.samples().begin(), b.samples().end()}, 12000);
+  ASSERT_TRUE(f.valid) << f.why;
+  EXPECT_NEAR(f.v_rms, station().plant().mains_v_rms(), 0.002 * station().plant().mains_v_rms());
+  EXPECT_NEAR(f.frequency_hz, station().plant().mains_hz(), 0.005 * station().plant().mains_hz());
+  r.set_channel("dc_28v");
+  const auto d = hw.burst(r);
+  const auto dc = meridian::diag::dc_figures({d.samples().begin(), d.samples().end()});
+  EXPECT_NEAR(dc.mean, 28.0, 0.01);
+  EXPECT_NEAR(dc.ripple_rms, 0.05, 0.005);
   r.set_channel("nonsense");
   EXPECT_NE(hw.burst(r).error().find("unknown channel"), std::string::npos);
+  r.set_channel("ac_mains");
+  r.set_rate_hz(50000);
+  EXPECT_FALSE(hw.burst(r).error().empty());
 }
