@@ -100,6 +100,13 @@ StationFile load_station(const std::string& path) {
   return out;
 }
 
+meridian::config::Station parse_station_text(const std::string& name, const std::string& text) {
+  meridian::config::Station s;
+  TextProtoFile file(name, text, s);
+  validate(file, s);
+  return s;
+}
+
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis) {
   const auto& a = station.mount().axis(axis);
   return {a.min_deg() * kDegToRad, a.max_deg() * kDegToRad, a.max_rate_deg_s() * kDegToRad, a.max_accel_deg_s2() * kDegToRad};

@@ -16,6 +16,10 @@ struct StationFile {
 /// Loads and validates a station file. Throws ConfigError "file:line:col: field: reason". Start-up only.
 StationFile load_station(const std::string& path);
 
+/// Parses and validates station text without touching the file system (no profile check). Throws
+/// ConfigError. For tools and fuzzers.
+meridian::config::Station parse_station_text(const std::string& name, const std::string& text);
+
 /// Software limits, rate and acceleration limits of axis 0 or 1, in radians.
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis);
 

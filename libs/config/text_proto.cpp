@@ -28,18 +28,26 @@ class Collector final : public pb::io::ErrorCollector {
 };
 }  // namespace
 
-TextProtoFile::TextProtoFile(const std::string& path, pb::Message& message) : path_(path), root_(&message) {
+namespace {
+std::string read_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ":1:1: cannot open the file");
   std::stringstream text;
   text << in.rdbuf();
-  Collector collector(path);
+  return text.str();
+}
+}  // namespace
+
+TextProtoFile::TextProtoFile(const std::string& path, pb::Message& message) : TextProtoFile(path, read_file(path), message) {}
+
+TextProtoFile::TextProtoFile(const std::string& name, const std::string& text, pb::Message& message) : path_(name), root_(&message) {
+  Collector collector(name);
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&collector);
   parser.WriteLocationsTo(&tree_);
   parser.AllowPartialMessage(true);
-  if (!parser.ParseFromString(text.str(), &message)) {
-    throw ConfigError(collector.first().empty() ? path + ":1:1: cannot parse" : collector.first());
+  if (!parser.ParseFromString(text, &message)) {
+    throw ConfigError(collector.first().empty() ? name + ":1:1: cannot parse" : collector.first());
   }
 }
 

@@ -21,6 +21,8 @@ class TextProtoFile {
   /// Parses `path` into `message`. Throws ConfigError on unreadable files, syntax errors, unknown
   /// fields and out-of-range values. Start-up only.
   TextProtoFile(const std::string& path, google::protobuf::Message& message);
+  /// Parses `text`, reporting errors against `name` (a file already read, or a fuzzer's input).
+  TextProtoFile(const std::string& name, const std::string& text, google::protobuf::Message& message);
 
   const std::string& path() const { return path_; }
 

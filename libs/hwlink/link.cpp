@@ -78,41 +78,40 @@ bool Connection::send(const google::protobuf::MessageLite& message) {
   return true;
 }
 
-bool Connection::try_parse(google::protobuf::MessageLite& message, bool& malformed) {
+bool take_delimited(std::string& in, google::protobuf::MessageLite& message, bool& malformed, std::string& error) {
   malformed = false;
-  if (in_.empty()) return false;
-  pbio::CodedInputStream peek(reinterpret_cast<const std::uint8_t*>(in_.data()), static_cast<int>(in_.size()));
+  if (in.empty()) return false;
+  pbio::CodedInputStream peek(reinterpret_cast<const std::uint8_t*>(in.data()), static_cast<int>(std::min<std::size_t>(in.size(), 16)));
   std::uint32_t size = 0;
   if (!peek.ReadVarint32(&size)) {
-    if (in_.size() >= 5) {
+    if (in.size() >= 5) {
       malformed = true;
-      error_ = "bad length prefix";
+      error = "bad length prefix";
     }
     return false;
   }
   if (size > kMaxMessage) {
     malformed = true;
-    error_ = "message of " + std::to_string(size) + " bytes exceeds the limit";
+    error = "message of " + std::to_string(size) + " bytes exceeds the limit";
     return false;
   }
   const auto header = static_cast<std::size_t>(peek.CurrentPosition());
-  if (in_.size() < header + size) return false;
-  pbio::ArrayInputStream whole(in_.data(), static_cast<int>(header + size));
+  if (in.size() < header + size) return false;
+  pbio::ArrayInputStream whole(in.data(), static_cast<int>(header + size));
   bool clean_eof = false;
-  if (!google::protobuf::util::ParseDelimitedFromZeroCopyStream(&message, &whole, &clean_eof)) {
+  const bool ok = google::protobuf::util::ParseDelimitedFromZeroCopyStream(&message, &whole, &clean_eof);
+  in.erase(0, header + size);
+  if (!ok) {
     malformed = true;
-    error_ = "message does not parse";
-    in_.erase(0, header + size);
-    return false;
+    error = "message does not parse";
   }
-  in_.erase(0, header + size);
-  return true;
+  return ok;
 }
 
 ReadResult Connection::receive(google::protobuf::MessageLite& message, int timeout_ms) {
   if (fd_ < 0) return ReadResult::kClosed;
   bool malformed = false;
-  if (try_parse(message, malformed)) return ReadResult::kMessage;
+  if (take_delimited(in_, message, malformed, error_)) return ReadResult::kMessage;
   if (malformed) return ReadResult::kError;
   char buf[65536];
   for (;;) {
@@ -132,7 +131,7 @@ ReadResult Connection::receive(google::protobuf::MessageLite& message, int timeo
       return ReadResult::kClosed;
     }
     in_.append(buf, static_cast<std::size_t>(n));
-    if (try_parse(message, malformed)) return ReadResult::kMessage;
+    if (take_delimited(in_, message, malformed, error_)) return ReadResult::kMessage;
     if (malformed) return ReadResult::kError;
     timeout_ms = std::min(timeout_ms, 50);  // rest of a message that has started
   }

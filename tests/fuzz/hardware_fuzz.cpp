@@ -1,0 +1,111 @@
+// Fuzz target: the hardware protocol stream, both directions. Bytes are cut into delimited messages; each
+// frame goes through the gateway's conversions and each command through the sim's checks. Nothing may
+// crash, and a non-finite drive must never be taken.
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config/station.hpp"
+#include "gateway_core.hpp"
+#include "hardware_sim.hpp"
+#include "hwlink/link.hpp"
+
+namespace {
+meridian::config::Station station() {
+  meridian::config::Station s;
+  s.set_name("fuzz");
+  s.mutable_site()->set_latitude_deg(39);
+  s.mutable_mount()->set_type(meridian::config::XY);
+  for (int i = 0; i < 2; ++i) {
+    auto* a = s.mutable_mount()->add_axis();
+    a->set_min_deg(-85);
+    a->set_max_deg(85);
+    a->set_max_rate_deg_s(5);
+    a->set_max_accel_deg_s2(10);
+  }
+  s.mutable_plant()->set_rate_hz(1000);
+  return s;
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const meridian::config::Station st = station();
+  const meridian::gateway::GatewayParams params{"fuzz", 100.0, 10.0};
+  std::string from_hw(reinterpret_cast<const char*>(data), size);
+  std::string to_hw = from_hw;
+  bool malformed = false;
+  std::string error;
+  for (int n = 0; n < 64; ++n) {
+    meridian::hw::FromHardware m;
+    if (!meridian::hwlink::take_delimited(from_hw, m, malformed, error)) {
+      if (!malformed) break;
+      continue;
+    }
+    if (m.has_frame()) {
+      meridian::msg::Encoder e;
+      meridian::msg::Health h;
+      meridian::msg::Receiver r;
+      meridian::gateway::to_encoder(m.frame(), params, true, 1, e);
+      meridian::gateway::to_health(m.frame(), params, true, 1, h);
+      meridian::gateway::to_receiver(m.frame(), params, 1, r);
+      for (const auto& a : e.axis()) {
+        if (a.available() && !std::isfinite(a.angle_rad())) __builtin_trap();
+      }
+    }
+  }
+  meridian::sim::HardwareSim hw(st, 0.05, 1'767'225'637'000'000'000LL);
+  for (int n = 0; n < 64; ++n) {
+    meridian::hw::ToHardware m;
+    if (!meridian::hwlink::take_delimited(to_hw, m, malformed, error)) {
+      if (!malformed) break;
+      continue;
+    }
+    if (m.has_drive()) {
+      const std::string why = hw.apply(m.drive());
+      if (why.empty()) {
+        for (const auto& a : m.drive().axis()) {
+          if (!std::isfinite(a.valve_ma())) __builtin_trap();
+        }
+      }
+      hw.advance();
+    }
+    if (m.has_burst()) (void)hw.burst(m.burst());
+  }
+  return 0;
+}
+
+std::vector<std::string> fuzz_seeds() {
+  std::vector<std::string> seeds;
+  auto add = [&](const google::protobuf::MessageLite& a, const google::protobuf::MessageLite& b) {
+    std::string s;
+    for (const auto* m : {&a, &b}) {
+      const std::string body = m->SerializeAsString();
+      std::uint32_t n = static_cast<std::uint32_t>(body.size());
+      while (n >= 0x80) {
+        s.push_back(static_cast<char>((n & 0x7f) | 0x80));
+        n >>= 7;
+      }
+      s.push_back(static_cast<char>(n));
+      s += body;
+    }
+    seeds.push_back(s);
+  };
+  meridian::hw::FromHardware f;
+  f.mutable_frame()->set_tick(3);
+  for (int i = 0; i < 2; ++i) f.mutable_frame()->add_axis()->set_encoder_rad(0.1 * i);
+  meridian::hw::ToHardware d;
+  d.mutable_drive()->set_answers_tick(0);
+  for (int i = 0; i < 2; ++i) {
+    auto* a = d.mutable_drive()->add_axis();
+    a->set_valve_ma(1.0);
+    a->set_enable(true);
+  }
+  add(f, d);
+  meridian::hw::ToHardware b;
+  b.mutable_burst()->set_channel("ac_mains");
+  b.mutable_burst()->set_rate_hz(12000);
+  b.mutable_burst()->set_count(300);
+  add(f, b);
+  return seeds;
+}

@@ -1,0 +1,23 @@
+// Fuzz target: station files. Any text either loads or is refused with a ConfigError naming file:line:col;
+// nothing else may escape, crash or hang.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config/station.hpp"
+#include "config/text_proto.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const auto s = meridian::config::parse_station_text("fuzz.pbtxt", text);
+    (void)meridian::config::axis_limits_rad(s, 0);
+    (void)meridian::config::axis_limits_rad(s, 1);
+  } catch (const meridian::config::ConfigError& e) {
+    const std::string what = e.what();
+    if (what.rfind("fuzz.pbtxt:", 0) != 0) __builtin_trap();  // every refusal names the place
+  }
+  return 0;
+}
+
+std::vector<std::string> fuzz_seeds() { return {}; }
