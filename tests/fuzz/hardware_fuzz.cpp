@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <google/protobuf/stubs/logging.h>
+
 #include "config/station.hpp"
 #include "gateway_core.hpp"
 #include "hardware_sim.hpp"
@@ -76,6 +78,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 }
 
 std::vector<std::string> fuzz_seeds() {
+  // Invalid UTF-8 in string fields is refused by the parser, which logs each; keep the run quiet.
+  google::protobuf::SetLogHandler(nullptr);
   std::vector<std::string> seeds;
   auto add = [&](const google::protobuf::MessageLite& a, const google::protobuf::MessageLite& b) {
     std::string s;
