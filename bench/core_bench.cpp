@@ -24,7 +24,8 @@ static void BM_SimTick20Hz(benchmark::State& state) {
   meridian::testing::ClosedLoop loop;
   loop.request(ms::ServoMode::kManualRate, 0.01, -0.01);
   for (auto _ : state) benchmark::DoNotOptimize(loop.tick());
-  state.counters["sim_s_per_wall_s"] = benchmark::Counter(0.05 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] =
+      benchmark::Counter(0.05 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimTick20Hz);
 

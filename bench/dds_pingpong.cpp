@@ -53,7 +53,9 @@ int main(int argc, char** argv) {
       while (in.take(back)) got = got || back.seq() == static_cast<std::uint64_t>(i);
     }
     if (!got) ++lost;
-    if (got && i >= 100) rtt.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());  // first 100: warm-up
+    if (got && i >= 100)
+      rtt.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                  .count());  // first 100: warm-up
     std::this_thread::sleep_for(1ms);
   }
   std::printf("{\"round_trip\":%s,\"lost\":%d}\n", rtt.json().c_str(), lost);

@@ -41,8 +41,9 @@ int main(int argc, char** argv) {
     prev_ph = ph;
     prev_w = w;
   }
-  std::printf("{\"servo_rate_hz\":%.0f,\"crossover_rad_s\":%.3f,\"phase_margin_rad\":%.3f,\"phase_margin_deg\":%.1f,"
-              "\"phase_crossover_rad_s\":%.2f,\"gain_margin_db\":%.1f,\"structural_peak_25_40_rad_s\":%.3f}\n",
-              rate, wc, pm * M_PI / 180, pm, w180, gm_db, peak_res);
+  std::printf(
+      "{\"servo_rate_hz\":%.0f,\"crossover_rad_s\":%.3f,\"phase_margin_rad\":%.3f,\"phase_margin_deg\":%.1f,"
+      "\"phase_crossover_rad_s\":%.2f,\"gain_margin_db\":%.1f,\"structural_peak_25_40_rad_s\":%.3f}\n",
+      rate, wc, pm * M_PI / 180, pm, w180, gm_db, peak_res);
   return 0;
 }

@@ -68,7 +68,8 @@ void to_health(const meridian::hw::Frame& f, const GatewayParams& p, bool link_u
   add("hw_watchdog_tripped", "bool", f.watchdog_tripped() ? 1.0 : 0.0, 0);
 }
 
-void to_receiver(const meridian::hw::Frame& f, const GatewayParams& p, std::uint64_t seq, meridian::msg::Receiver& out) {
+void to_receiver(const meridian::hw::Frame& f, const GatewayParams& p, std::uint64_t seq,
+                 meridian::msg::Receiver& out) {
   out.antenna(p.antenna);
   out.tai_ns(f.tai_ns());
   out.seq(seq);
@@ -79,18 +80,20 @@ void to_receiver(const meridian::hw::Frame& f, const GatewayParams& p, std::uint
   out.lock(f.receiver().lock());
 }
 
-std::string to_hardware(const meridian::msg::DriveCommand& d, const GatewayParams& p, std::uint64_t latest_tick,
-                        bool have_frame, meridian::hw::ToHardware& out) {
+std::string to_hardware(const meridian::msg::DriveCommand& d, const GatewayParams& p,
+                        std::uint64_t latest_tick, bool have_frame, meridian::hw::ToHardware& out) {
   if (d.antenna() != p.antenna) return "drive for antenna '" + d.antenna() + "'";
   if (!have_frame) return "no hardware frame yet";
   if (d.tick() > latest_tick) return "drive answers tick " + std::to_string(d.tick()) + " not yet framed";
   if (d.tick() + 1 < latest_tick) {
-    return "stale drive: answers tick " + std::to_string(d.tick()) + ", hardware is at " + std::to_string(latest_tick);
+    return "stale drive: answers tick " + std::to_string(d.tick()) + ", hardware is at " +
+           std::to_string(latest_tick);
   }
   for (std::size_t i = 0; i < 2; ++i) {
     const double v = d.valve_ma()[i];
     if (!std::isfinite(v)) return "non-finite valve drive on axis " + std::to_string(i + 1);
-    if (std::abs(v) > 1.5 * p.drive_limit_ma) return "valve drive " + std::to_string(v) + " mA beyond 1.5 x the drive limit";
+    if (std::abs(v) > 1.5 * p.drive_limit_ma)
+      return "valve drive " + std::to_string(v) + " mA beyond 1.5 x the drive limit";
   }
   auto* cmd = out.mutable_drive();
   cmd->Clear();

@@ -20,11 +20,12 @@ void to_encoder(const meridian::hw::Frame& frame, const GatewayParams& p, bool a
                 meridian::msg::Encoder& out);
 void to_health(const meridian::hw::Frame& frame, const GatewayParams& p, bool link_up, std::uint64_t seq,
                meridian::msg::Health& out);
-void to_receiver(const meridian::hw::Frame& frame, const GatewayParams& p, std::uint64_t seq, meridian::msg::Receiver& out);
+void to_receiver(const meridian::hw::Frame& frame, const GatewayParams& p, std::uint64_t seq,
+                 meridian::msg::Receiver& out);
 
 /// Converts a drive for the hardware. Returns "" when it may be forwarded, else why not: wrong antenna,
 /// non-finite or absurd values, or not answering the newest frame (latest_tick) or the one before.
-std::string to_hardware(const meridian::msg::DriveCommand& drive, const GatewayParams& p, std::uint64_t latest_tick,
-                        bool have_frame, meridian::hw::ToHardware& out);
+std::string to_hardware(const meridian::msg::DriveCommand& drive, const GatewayParams& p,
+                        std::uint64_t latest_tick, bool have_frame, meridian::hw::ToHardware& out);
 
 }  // namespace meridian::gateway

@@ -1,12 +1,12 @@
 // meridian-gateway: the only process that talks to hardware. Hardware protocol client <-> DDS.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <cmath>
-#include <map>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -33,7 +33,8 @@ class Gateway {
         receiver_(participant_.writer<msg::ReceiverPubSubType>(topic::kReceiver, QosClass::kControl)),
         health_(participant_.writer<msg::HealthPubSubType>(topic::kHealth, QosClass::kTelemetry)),
         drive_(participant_.reader<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
-        burst_requests_(participant_.reader<msg::BurstRequestPubSubType>(topic::kBurstRequest, QosClass::kCommand)),
+        burst_requests_(
+            participant_.reader<msg::BurstRequestPubSubType>(topic::kBurstRequest, QosClass::kCommand)),
         bursts_(participant_.writer<msg::RawBurstPubSubType>(topic::kBurst, QosClass::kCommand)),
         state_(participant_, s.station.name(), "meridian-gateway", clock_) {
     params_.antenna = s.station.name();
@@ -86,7 +87,8 @@ class Gateway {
     bool lockstep = true;
     while (!meridian::dds::stop_requested()) {
       // Two periods without a frame: the axes are unavailable (lockstep allows for the servo's bounded wait).
-      const double timeout_s = lockstep ? station_.station.servo().lockstep_wait_s() + 2.0 * period_s : 2.0 * period_s;
+      const double timeout_s =
+          lockstep ? station_.station.servo().lockstep_wait_s() + 2.0 * period_s : 2.0 * period_s;
       meridian::hw::FromHardware m;
       const auto r = conn_.receive(m, static_cast<int>(timeout_s * 1000.0) + 1);
       if (r == meridian::hwlink::ReadResult::kTimeout) {
@@ -104,9 +106,11 @@ class Gateway {
       }
       if (m.has_hello()) {
         period_s = m.hello().period_s() > 0 ? m.hello().period_s() : period_s;
-        spdlog::info("hardware '{}' antenna '{}' period {} s", m.hello().hardware(), m.hello().antenna(), period_s);
+        spdlog::info("hardware '{}' antenna '{}' period {} s", m.hello().hardware(), m.hello().antenna(),
+                     period_s);
         if (m.hello().antenna() != params_.antenna) {
-          state_.set(msg::SERVICE_FAULT, "hardware is antenna '" + m.hello().antenna() + "', station is '" + params_.antenna + "'");
+          state_.set(msg::SERVICE_FAULT, "hardware is antenna '" + m.hello().antenna() + "', station is '" +
+                                             params_.antenna + "'");
           return;
         }
         continue;
@@ -133,7 +137,8 @@ class Gateway {
       receiver_.write(receiver_sample_);
       meridian::gateway::to_health(f, params_, true, ++health_seq_, health_sample_);
       health_.write(health_sample_);
-      state_.set(msg::SERVICE_ENABLED, f.watchdog_tripped() ? "link up; hardware watchdog tripped (brakes set)" : "link up");
+      state_.set(msg::SERVICE_ENABLED,
+                 f.watchdog_tripped() ? "link up; hardware watchdog tripped (brakes set)" : "link up");
     }
   }
 
@@ -184,7 +189,8 @@ class Gateway {
       b->set_count(r.count());
       std::lock_guard lock(send_mutex_);
       b->set_request_id(++burst_id_);
-      if (!(std::isfinite(r.rate_hz()) && r.rate_hz() > 0 && r.rate_hz() <= 12000 && r.count() >= 1 && r.count() <= 4096)) {
+      if (!(std::isfinite(r.rate_hz()) && r.rate_hz() > 0 && r.rate_hz() <= 12000 && r.count() >= 1 &&
+            r.count() <= 4096)) {
         refuse_burst(r, "burst needs 0 < rate_hz <= 12000 and 1 <= count <= 4096");
         continue;
       }
@@ -219,7 +225,8 @@ class Gateway {
       while (drive_.take(d)) {
         meridian::hw::ToHardware out;
         std::lock_guard lock(send_mutex_);
-        const std::string why = meridian::gateway::to_hardware(d, params_, latest_.tick(), have_frame_ && conn_.open(), out);
+        const std::string why =
+            meridian::gateway::to_hardware(d, params_, latest_.tick(), have_frame_ && conn_.open(), out);
         if (!why.empty()) {
           if (++refused % 100 == 1) spdlog::warn("drive not forwarded: {} ({} so far)", why, refused);
           continue;
@@ -269,9 +276,11 @@ int main(int argc, char** argv) {
   try {
     const auto station = meridian::config::load_station(station_path);
     const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
-    const auto p = static_cast<std::uint16_t>(port > 0 ? port : static_cast<int>(station.station.hardware().port()));
+    const auto p =
+        static_cast<std::uint16_t>(port > 0 ? port : static_cast<int>(station.station.hardware().port()));
     Gateway gw(station, d, p);
-    spdlog::info("meridian-gateway: {} domain {} hardware {}:{}", station.station.name(), d, station.station.hardware().host(), p);
+    spdlog::info("meridian-gateway: {} domain {} hardware {}:{}", station.station.name(), d,
+                 station.station.hardware().host(), p);
     return gw.run();
   } catch (const std::exception& e) {
     spdlog::error("meridian-gateway: {}", e.what());

@@ -98,7 +98,8 @@ std::string HardwareSim::apply(const meridian::hw::DriveCommand& c) {
   if (c.answers_tick() > tick_) return "drive answers future tick " + std::to_string(c.answers_tick());
   if (tick_ > c.answers_tick() + 1) return "stale drive for tick " + std::to_string(c.answers_tick());
   for (int i = 0; i < 2; ++i) {
-    if (!std::isfinite(c.axis(i).valve_ma())) return "non-finite valve drive on axis " + std::to_string(i + 1);
+    if (!std::isfinite(c.axis(i).valve_ma()))
+      return "non-finite valve drive on axis " + std::to_string(i + 1);
   }
   for (int i = 0; i < 2; ++i) {
     const auto& a = c.axis(i);
@@ -136,9 +137,11 @@ void HardwareSim::advance() {
 double HardwareSim::sample_channel(const std::string& ch, double t_s, bool& known) {
   known = true;
   if (ch == "ac_mains") {
-    return mains_v_rms_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * mains_hz_ * t_s + mains_phase_) + 0.2 * noise_(rng_);
+    return mains_v_rms_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * mains_hz_ * t_s + mains_phase_) +
+           0.2 * noise_(rng_);
   }
-  if (ch == "dc_28v") return 28.0 + 0.05 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 6.0 * mains_hz_ * t_s) + 0.003 * noise_(rng_);
+  if (ch == "dc_28v")
+    return 28.0 + 0.05 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 6.0 * mains_hz_ * t_s) + 0.003 * noise_(rng_);
   if (ch == "dc_p15v") return 15.0 + 0.02 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
   if (ch == "dc_n15v") return -15.0 + 0.02 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
   if (ch == "tach1" || ch == "tach2") return axes_[ch == "tach1" ? 0 : 1].tach_v();
@@ -158,7 +161,8 @@ meridian::hw::RawBurst HardwareSim::burst(const meridian::hw::BurstRequest& r) {
   }
   const double t0 = meridian::time::seconds(tai());
   bool known = true;
-  for (std::uint32_t i = 0; i < r.count() && known; ++i) b.add_samples(sample_channel(r.channel(), t0 + i / r.rate_hz(), known));
+  for (std::uint32_t i = 0; i < r.count() && known; ++i)
+    b.add_samples(sample_channel(r.channel(), t0 + i / r.rate_hz(), known));
   if (!known) {
     b.clear_samples();
     b.set_error("unknown channel '" + r.channel() + "'");

@@ -1,6 +1,6 @@
 // meridian-sim: the simulated antenna and receiver behind the hardware protocol.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "config/text_proto.hpp"
 #include "dds/service.hpp"
@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   meridian::sim::SimOptions opt;
   double rate_hz = 0.0;
   app.add_option("--station", station_path, "station file")->required();
-  app.add_option("--clock", clock, "sim (lockstep, the sim is the time master) or real")->check(CLI::IsMember({"sim", "real"}));
+  app.add_option("--clock", clock, "sim (lockstep, the sim is the time master) or real")
+      ->check(CLI::IsMember({"sim", "real"}));
   app.add_option("--domain", domain, "DDS domain (default: the station file's)");
   app.add_option("--port", port, "TCP port (default: the station file's)");
   app.add_option("--initial-deg", initial, "initial axis angles, degrees")->expected(2);
@@ -31,7 +32,8 @@ int main(int argc, char** argv) {
     const auto station = meridian::config::load_station(station_path);
     opt.lockstep = clock == "sim";
     opt.domain = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
-    opt.port = static_cast<std::uint16_t>(port > 0 ? port : static_cast<int>(station.station.hardware().port()));
+    opt.port =
+        static_cast<std::uint16_t>(port > 0 ? port : static_cast<int>(station.station.hardware().port()));
     opt.host = station.station.hardware().host();
     opt.period_s = 1.0 / (rate_hz > 0 ? rate_hz : station.station.servo().rate_hz());
     if (initial.size() == 2) {
@@ -39,8 +41,8 @@ int main(int argc, char** argv) {
       opt.initial_deg[1] = initial[1];
     }
     meridian::sim::SimNode node(station, opt);
-    spdlog::info("meridian-sim: {} on {}:{} domain {} {} at {} Hz", station.station.name(), opt.host, opt.port, opt.domain,
-                 opt.lockstep ? "lockstep" : "real time", 1.0 / opt.period_s);
+    spdlog::info("meridian-sim: {} on {}:{} domain {} {} at {} Hz", station.station.name(), opt.host,
+                 opt.port, opt.domain, opt.lockstep ? "lockstep" : "real time", 1.0 / opt.period_s);
     return node.run();
   } catch (const std::exception& e) {
     spdlog::error("meridian-sim: {}", e.what());

@@ -8,11 +8,13 @@ namespace meridian::sim {
 
 namespace {
 constexpr double kDeg = 0.017453292519943295;
-constexpr int kTachRipplePerRev = 36;  // ripple cycles per motor revolution referred to the axis (gear x poles)
+constexpr int kTachRipplePerRev =
+    36;  // ripple cycles per motor revolution referred to the axis (gear x poles)
 double sgn(double v) { return (v > 0) - (v < 0); }
 }  // namespace
 
-PlantAxisModel::PlantAxisModel(const meridian::config::PlantAxis& p, const AxisLimitsDeg& limits, std::uint64_t seed)
+PlantAxisModel::PlantAxisModel(const meridian::config::PlantAxis& p, const AxisLimitsDeg& limits,
+                               std::uint64_t seed)
     : p_(p), limits_(limits), rng_(seed) {
   const double w = 2.0 * M_PI * p_.locked_rotor_hz();
   k_s_ = p_.load_inertia_kg_m2() * w * w;
@@ -29,7 +31,8 @@ void PlantAxisModel::reset(double angle_rad) {
   s_.stuck = true;
 }
 
-PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valve_cmd_ma, double brake_target) const {
+PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valve_cmd_ma,
+                                                 double brake_target) const {
   Deriv d{};
   const double rated = p_.valve_rated_ma();
   d.div = (std::clamp(valve_cmd_ma, -rated, rated) - x.valve_current_ma) / p_.valve_time_constant_s();
@@ -53,7 +56,8 @@ PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valv
   const double compliance = p_.oil_volume_m3() / (2.0 * p_.bulk_modulus_pa());
   d.dpl = (q_valve - leak - relief - p_.motor_displacement_m3_rad() * x.motor_rate_rad_s) / compliance;
 
-  const double spring = k_s_ * (x.motor_angle_rad - x.load_angle_rad) + c_s_ * (x.motor_rate_rad_s - x.load_rate_rad_s);
+  const double spring =
+      k_s_ * (x.motor_angle_rad - x.load_angle_rad) + c_s_ * (x.motor_rate_rad_s - x.load_rate_rad_s);
   const double drive = p_.motor_displacement_m3_rad() * x.load_pressure_pa - spring -
                        p_.viscous_friction_nm_s() * x.motor_rate_rad_s;
   const double coulomb = p_.coulomb_friction_nm() + x.brake_level * p_.brake_torque_nm();
@@ -73,8 +77,10 @@ PlantAxisModel::Deriv PlantAxisModel::derivative(const AxisState& x, double valv
   const double hi = (limits_.max_deg + limits_.stop_margin_deg) * kDeg;
   const double lo = (limits_.min_deg - limits_.stop_margin_deg) * kDeg;
   const double c_stop = 2.0 * 0.5 * std::sqrt(k_stop_ * p_.load_inertia_kg_m2());
-  if (x.load_angle_rad > hi) stop = -k_stop_ * (x.load_angle_rad - hi) - c_stop * std::max(x.load_rate_rad_s, 0.0);
-  if (x.load_angle_rad < lo) stop = -k_stop_ * (x.load_angle_rad - lo) - c_stop * std::min(x.load_rate_rad_s, 0.0);
+  if (x.load_angle_rad > hi)
+    stop = -k_stop_ * (x.load_angle_rad - hi) - c_stop * std::max(x.load_rate_rad_s, 0.0);
+  if (x.load_angle_rad < lo)
+    stop = -k_stop_ * (x.load_angle_rad - lo) - c_stop * std::min(x.load_rate_rad_s, 0.0);
   d.dtl = x.load_rate_rad_s;
   d.dwl = (spring + stop) / p_.load_inertia_kg_m2();
   return d;
@@ -151,7 +157,8 @@ HydraulicReadings PlantAxisModel::hydraulics() const {
 }
 
 double PlantAxisModel::tach_clean_v() const {
-  const double ripple = p_.tach_ripple_frac() * std::sqrt(2.0) * std::sin(kTachRipplePerRev * s_.motor_angle_rad);
+  const double ripple =
+      p_.tach_ripple_frac() * std::sqrt(2.0) * std::sin(kTachRipplePerRev * s_.motor_angle_rad);
   return p_.tach_gain_v_rad_s() * s_.motor_rate_rad_s * (1.0 + ripple);
 }
 
@@ -162,8 +169,12 @@ double PlantAxisModel::encoder_rad() const {
   return std::round(s_.load_angle_rad / lsb) * lsb;
 }
 
-bool PlantAxisModel::limit_pos() const { return s_.load_angle_rad > (limits_.max_deg + limits_.switch_margin_deg) * kDeg; }
-bool PlantAxisModel::limit_neg() const { return s_.load_angle_rad < (limits_.min_deg - limits_.switch_margin_deg) * kDeg; }
+bool PlantAxisModel::limit_pos() const {
+  return s_.load_angle_rad > (limits_.max_deg + limits_.switch_margin_deg) * kDeg;
+}
+bool PlantAxisModel::limit_neg() const {
+  return s_.load_angle_rad < (limits_.min_deg - limits_.switch_margin_deg) * kDeg;
+}
 double PlantAxisModel::synchro_rad() const { return s_.load_angle_rad + p_.synchro_offset_deg() * kDeg; }
 
 }  // namespace meridian::sim

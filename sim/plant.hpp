@@ -19,14 +19,14 @@ struct HydraulicReadings {
 };
 
 struct AxisState {
-  double motor_angle_rad = 0;     // referred to the axis
+  double motor_angle_rad = 0;  // referred to the axis
   double motor_rate_rad_s = 0;
-  double load_angle_rad = 0;      // the structure at the encoder: what the axis angle is
+  double load_angle_rad = 0;  // the structure at the encoder: what the axis angle is
   double load_rate_rad_s = 0;
-  double load_pressure_pa = 0;    // P3 - P4
-  double valve_current_ma = 0;    // spool, after the valve's first-order lag
-  double brake_level = 1;         // 0 released .. 1 fully applied
-  bool stuck = true;              // static friction holds the motor
+  double load_pressure_pa = 0;  // P3 - P4
+  double valve_current_ma = 0;  // spool, after the valve's first-order lag
+  double brake_level = 1;       // 0 released .. 1 fully applied
+  bool stuck = true;            // static friction holds the motor
 };
 
 struct AxisLimitsDeg {

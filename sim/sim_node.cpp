@@ -49,14 +49,21 @@ struct SimNode::Impl {
       : station(s),
         opt(o),
         participant(s.profiles_path, o.domain, "meridian-sim"),
-        clock_writer(participant.writer<msg::ClockTickPubSubType>(meridian::dds::topic::kClock, meridian::dds::QosClass::kControl)),
-        command_reader(participant.reader<msg::SimCommandPubSubType>(meridian::dds::topic::kSimCommand, meridian::dds::QosClass::kCommand)),
-        ack_writer(participant.writer<msg::CommandAckPubSubType>(meridian::dds::topic::kSimAck, meridian::dds::QosClass::kCommand)),
-        truth_writer(participant.writer<msg::SimTruthPubSubType>(meridian::dds::topic::kSimTruth, meridian::dds::QosClass::kControl)) {
-    const meridian::time::TaiNs t0 = o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : real_clock.now();
+        clock_writer(participant.writer<msg::ClockTickPubSubType>(meridian::dds::topic::kClock,
+                                                                  meridian::dds::QosClass::kControl)),
+        command_reader(participant.reader<msg::SimCommandPubSubType>(meridian::dds::topic::kSimCommand,
+                                                                     meridian::dds::QosClass::kCommand)),
+        ack_writer(participant.writer<msg::CommandAckPubSubType>(meridian::dds::topic::kSimAck,
+                                                                 meridian::dds::QosClass::kCommand)),
+        truth_writer(participant.writer<msg::SimTruthPubSubType>(meridian::dds::topic::kSimTruth,
+                                                                 meridian::dds::QosClass::kControl)) {
+    const meridian::time::TaiNs t0 =
+        o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : real_clock.now();
     hw = std::make_unique<HardwareSim>(s.station, o.period_s, t0);
-    hw->set_initial_angles(o.initial_deg[0] * meridian::config::kDegToRad, o.initial_deg[1] * meridian::config::kDegToRad);
-    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, s.station.name(), "meridian-sim", real_clock);
+    hw->set_initial_angles(o.initial_deg[0] * meridian::config::kDegToRad,
+                           o.initial_deg[1] * meridian::config::kDegToRad);
+    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, s.station.name(), "meridian-sim",
+                                                                real_clock);
     listen_fd = meridian::hwlink::listen_tcp(o.host, o.port);
     started = !o.wait_start;
   }
@@ -189,7 +196,8 @@ struct SimNode::Impl {
         const auto deadline = std::chrono::steady_clock::now() + wait;
         bool answered = false;
         while (!answered && conn.open() && !meridian::dds::stop_requested()) {
-          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+              deadline - std::chrono::steady_clock::now());
           if (left.count() <= 0) break;
           meridian::hw::ToHardware m;
           const auto r = conn.receive(m, static_cast<int>(std::min<long>(left.count(), 100)));
@@ -211,7 +219,8 @@ struct SimNode::Impl {
   }
 
   int run_realtime() {
-    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.period_s));
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(opt.period_s));
     auto next = std::chrono::steady_clock::now();
     while (!meridian::dds::stop_requested()) {
       poll_commands();
@@ -222,7 +231,8 @@ struct SimNode::Impl {
       next += period;
       // Take commands until the tick's deadline, then integrate the period with the latest drive.
       while (conn.open()) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
         if (left.count() <= 0) break;
         meridian::hw::ToHardware m;
         const auto r = conn.receive(m, static_cast<int>(left.count()));
@@ -253,7 +263,8 @@ int SimNode::run() {
   impl_->state->set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(impl_->hw->tick()));
   spdlog::info("frame-to-drive latency: {}", impl_->latency.json());
   if (!impl_->opt.stats_path.empty()) {
-    std::ofstream(impl_->opt.stats_path) << "{\"frame_to_drive\":" << impl_->latency.json() << ",\"ticks\":" << impl_->hw->tick() << "}\n";
+    std::ofstream(impl_->opt.stats_path)
+        << "{\"frame_to_drive\":" << impl_->latency.json() << ",\"ticks\":" << impl_->hw->tick() << "}\n";
   }
   return rc;
 }

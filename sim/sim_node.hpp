@@ -12,15 +12,15 @@ namespace meridian::sim {
 
 struct SimOptions {
   bool lockstep = true;
-  bool wait_start = false;        // hold at tick 0 until a SIM_START command
-  double duration_s = 0.0;        // 0 = until stopped
+  bool wait_start = false;  // hold at tick 0 until a SIM_START command
+  double duration_s = 0.0;  // 0 = until stopped
   double initial_deg[2] = {0.0, 0.0};
   double period_s = 0.05;
   std::string start_utc = "2026-01-01T00:00:00Z";  // lockstep epoch (real time uses the system clock)
   std::uint32_t domain = 0;
   std::uint16_t port = 0;
   std::string host = "127.0.0.1";
-  std::string stats_path;         // write loop statistics (JSON) here at exit
+  std::string stats_path;  // write loop statistics (JSON) here at exit
 };
 
 class SimNode {

@@ -10,8 +10,8 @@
 #include <thread>
 
 #include "config/station.hpp"
-#include "diag/burst_analysis.hpp"
 #include "dds/service.hpp"
+#include "diag/burst_analysis.hpp"
 #include "servo_core.hpp"
 #include "topic_json.hpp"
 
@@ -26,7 +26,8 @@ using meridian::tools::to_json;
 
 void flatten(const json& j, const std::string& prefix, std::string& out) {
   if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+    for (auto it = j.begin(); it != j.end(); ++it)
+      flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
   } else if (j.is_array()) {
     for (std::size_t i = 0; i < j.size(); ++i) flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
   } else {
@@ -36,7 +37,8 @@ void flatten(const json& j, const std::string& prefix, std::string& out) {
 }
 
 template <class PubSub>
-int echo_topic(meridian::dds::Participant& p, const std::string& name, QosClass qos, int count, bool as_json, double timeout_s) {
+int echo_topic(meridian::dds::Participant& p, const std::string& name, QosClass qos, int count, bool as_json,
+               double timeout_s) {
   auto reader = p.reader<PubSub>(name, qos);
   typename PubSub::type sample;
   int seen = 0;
@@ -64,7 +66,9 @@ using EchoFn = std::function<int(meridian::dds::Participant&, int, bool, double)
 std::map<std::string, EchoFn> catalogue() {
   std::map<std::string, EchoFn> m;
   auto add = [&m]<class T>(const char* name, QosClass q, T*) {
-    m[name] = [name, q](meridian::dds::Participant& p, int n, bool j, double t) { return echo_topic<T>(p, name, q, n, j, t); };
+    m[name] = [name, q](meridian::dds::Participant& p, int n, bool j, double t) {
+      return echo_topic<T>(p, name, q, n, j, t);
+    };
   };
   add(topic::kClock, QosClass::kControl, static_cast<msg::ClockTickPubSubType*>(nullptr));
   add(topic::kEncoder, QosClass::kControl, static_cast<msg::EncoderPubSubType*>(nullptr));
@@ -112,14 +116,16 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
   } else {
     std::printf("%-10s %-20s %-9s %-8s %s\n", "antenna", "service", "state", "pid", "reason");
     for (const auto& [k, s] : seen) {
-      std::printf("%-10s %-20s %-9s %-8d %s\n", s.antenna().c_str(), s.service().c_str(), meridian::tools::state_text(s.state()),
-                  s.pid(), s.reason().c_str());
+      std::printf("%-10s %-20s %-9s %-8d %s\n", s.antenna().c_str(), s.service().c_str(),
+                  meridian::tools::state_text(s.state()), s.pid(), s.reason().c_str());
     }
     if (have_servo) {
-      std::printf("servo mode %s (%s); axis1 %.4f deg err %.4f mrad; axis2 %.4f deg err %.4f mrad; overruns %llu\n",
-                  meridian::tools::mode_text(st.mode()), st.reason().c_str(), st.axis()[0].angle_rad() * 57.29577951308232,
-                  st.axis()[0].error_rad() * 1e3, st.axis()[1].angle_rad() * 57.29577951308232, st.axis()[1].error_rad() * 1e3,
-                  static_cast<unsigned long long>(st.overruns()));
+      std::printf(
+          "servo mode %s (%s); axis1 %.4f deg err %.4f mrad; axis2 %.4f deg err %.4f mrad; overruns %llu\n",
+          meridian::tools::mode_text(st.mode()), st.reason().c_str(),
+          st.axis()[0].angle_rad() * 57.29577951308232, st.axis()[0].error_rad() * 1e3,
+          st.axis()[1].angle_rad() * 57.29577951308232, st.axis()[1].error_rad() * 1e3,
+          static_cast<unsigned long long>(st.overruns()));
     } else {
       std::printf("servo: no status seen in %.1f s\n", wait_s);
     }
@@ -127,8 +133,8 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
   return seen.empty() ? 3 : 0;
 }
 
-int mode(meridian::dds::Participant& p, const std::string& antenna, const std::string& mode_text, std::vector<double> values,
-         double wait_s) {
+int mode(meridian::dds::Participant& p, const std::string& antenna, const std::string& mode_text,
+         std::vector<double> values, double wait_s) {
   meridian::servo::ServoMode m;
   if (!meridian::servo::parse_mode(mode_text.c_str(), m)) {
     std::cerr << "meridianctl: unknown mode '" << mode_text << "'\n";
@@ -139,7 +145,8 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (writer.matched() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
   if (writer.matched() == 0) {
-    std::cerr << "meridianctl: no servo is listening on " << topic::kServoMode << " (domain " << p.domain() << ")\n";
+    std::cerr << "meridianctl: no servo is listening on " << topic::kServoMode << " (domain " << p.domain()
+              << ")\n";
     return 3;
   }
   std::this_thread::sleep_for(100ms);  // let the ack reader match too
@@ -167,14 +174,15 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
   return 3;
 }
 
-int burst(meridian::dds::Participant& p, const std::string& antenna, const std::string& channel, double rate_hz, unsigned count,
-          bool as_json, double wait_s) {
+int burst(meridian::dds::Participant& p, const std::string& antenna, const std::string& channel,
+          double rate_hz, unsigned count, bool as_json, double wait_s) {
   auto writer = p.writer<msg::BurstRequestPubSubType>(topic::kBurstRequest, QosClass::kCommand);
   auto answers = p.reader<msg::RawBurstPubSubType>(topic::kBurst, QosClass::kCommand);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (writer.matched() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
   if (writer.matched() == 0) {
-    std::cerr << "meridianctl: no gateway is listening on " << topic::kBurstRequest << " (domain " << p.domain() << ")\n";
+    std::cerr << "meridianctl: no gateway is listening on " << topic::kBurstRequest << " (domain "
+              << p.domain() << ")\n";
     return 3;
   }
   std::this_thread::sleep_for(100ms);
@@ -208,10 +216,11 @@ int burst(meridian::dds::Participant& p, const std::string& antenna, const std::
       if (as_json) {
         std::cout << out.dump() << "\n";
       } else {
-        std::printf("%s: %zu samples at %.0f Hz; mean %.6g, ripple rms %.6g", channel.c_str(), b.samples().size(), b.rate_hz(), dc.mean,
-                    dc.ripple_rms);
+        std::printf("%s: %zu samples at %.0f Hz; mean %.6g, ripple rms %.6g", channel.c_str(),
+                    b.samples().size(), b.rate_hz(), dc.mean, dc.ripple_rms);
         if (out.contains("v_rms") && !out["v_rms"].is_null())
-          std::printf("; V_rms %.4g, frequency %.4g Hz (1972 section 2.1)", out["v_rms"].get<double>(), out["frequency_hz"].get<double>());
+          std::printf("; V_rms %.4g, frequency %.4g Hz (1972 section 2.1)", out["v_rms"].get<double>(),
+                      out["frequency_hz"].get<double>());
         std::printf("\n");
       }
       return 0;
@@ -257,7 +266,8 @@ int main(int argc, char** argv) {
   md->add_option("values", values, "per axis: degrees (MANUAL_POSITION, TEST step) or deg/s (MANUAL_RATE)");
   md->add_option("--wait", mode_wait, "seconds to wait for the ack");
 
-  auto* bu = app.add_subcommand("burst", "raw samples of one hardware channel, with the 1972 section 2.1/2.2 figures");
+  auto* bu = app.add_subcommand("burst",
+                                "raw samples of one hardware channel, with the 1972 section 2.1/2.2 figures");
   std::string burst_channel;
   double burst_rate = 12000;
   unsigned burst_count = 300;

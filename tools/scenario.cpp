@@ -1,6 +1,5 @@
 // meridian-scenario: runs a scripted scenario with every process it needs as a real process on a fresh
 // DDS domain, records what happened and writes DIR/summary.json.
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -8,6 +7,7 @@
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -37,7 +37,8 @@ constexpr const char* kEpoch = "2026-01-01T00:00:00Z";
 
 class Process {
  public:
-  Process(std::string name, std::vector<std::string> argv, fs::path log) : name_(std::move(name)), argv_(std::move(argv)), log_(std::move(log)) {}
+  Process(std::string name, std::vector<std::string> argv, fs::path log)
+      : name_(std::move(name)), argv_(std::move(argv)), log_(std::move(log)) {}
   void start() {
     pid_ = fork();
     if (pid_ == 0) {
@@ -94,7 +95,8 @@ std::uint16_t free_port() {
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   a.sin_port = 0;
   socklen_t len = sizeof a;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
     close(fd);
     throw std::runtime_error("cannot find a free TCP port");
   }
@@ -142,23 +144,30 @@ int main(int argc, char** argv) {
     for (int i = 0; i < sc.timeline_size(); ++i) {
       const auto& c = sc.timeline(i);
       const std::string where = "timeline[" + std::to_string(i) + "]";
-      if (!(c.at_s() >= 0 && c.at_s() <= sc.duration_s())) throw file.error(where + ".at_s", "must be within [0, duration_s]");
+      if (!(c.at_s() >= 0 && c.at_s() <= sc.duration_s()))
+        throw file.error(where + ".at_s", "must be within [0, duration_s]");
       meridian::servo::ServoMode m;
-      if (c.has_mode() && !meridian::servo::parse_mode(c.mode().c_str(), m)) throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
-      if (!c.has_mode() && !c.has_kill() && !c.has_restart()) throw file.error(where, "needs mode, kill or restart");
+      if (c.has_mode() && !meridian::servo::parse_mode(c.mode().c_str(), m))
+        throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
+      if (!c.has_mode() && !c.has_kill() && !c.has_restart())
+        throw file.error(where, "needs mode, kill or restart");
       timeline.push_back({c.at_s(), &c});
     }
-    std::stable_sort(timeline.begin(), timeline.end(), [](const Timed& a, const Timed& b) { return a.at_s < b.at_s; });
+    std::stable_sort(timeline.begin(), timeline.end(),
+                     [](const Timed& a, const Timed& b) { return a.at_s < b.at_s; });
 
     fs::create_directories(out_dir);
-    const std::uint32_t dom = domain >= 0 ? static_cast<std::uint32_t>(domain) : 100 + static_cast<std::uint32_t>(getpid() % 100);
+    const std::uint32_t dom =
+        domain >= 0 ? static_cast<std::uint32_t>(domain) : 100 + static_cast<std::uint32_t>(getpid() % 100);
     const std::uint16_t port = free_port();
     const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
     const std::string clock = lockstep ? "sim" : "real";
     const std::string rate = std::to_string(rate_hz);
     std::vector<std::string> initial = {"0", "0"};
-    if (sc.initial().axis_deg_size() == 2) initial = {std::to_string(sc.initial().axis_deg(0)), std::to_string(sc.initial().axis_deg(1))};
-    const std::vector<std::string> common = {"--station", station_path.string(), "--domain", std::to_string(dom)};
+    if (sc.initial().axis_deg_size() == 2)
+      initial = {std::to_string(sc.initial().axis_deg(0)), std::to_string(sc.initial().axis_deg(1))};
+    const std::vector<std::string> common = {"--station", station_path.string(), "--domain",
+                                             std::to_string(dom)};
     auto args = [&](const std::string& exe, std::vector<std::string> extra) {
       std::vector<std::string> a = {(bin / exe).string()};
       a.insert(a.end(), common.begin(), common.end());
@@ -166,14 +175,18 @@ int main(int argc, char** argv) {
       return a;
     };
     std::map<std::string, std::unique_ptr<Process>> procs;
-    procs["meridian-sim"] = std::make_unique<Process>("meridian-sim",
-        args("meridian-sim", {"--clock", clock, "--port", std::to_string(port), "--rate-hz", rate, "--wait-start",
-                              "--start-utc", kEpoch, "--initial-deg", initial[0], initial[1]}),
-        fs::path(out_dir) / "meridian-sim.log");
-    procs["meridian-gateway"] = std::make_unique<Process>("meridian-gateway", args("meridian-gateway", {"--port", std::to_string(port)}),
-                                                          fs::path(out_dir) / "meridian-gateway.log");
-    procs["meridian-servo"] = std::make_unique<Process>("meridian-servo", args("meridian-servo", {"--clock", clock, "--rate-hz", rate}),
-                                                        fs::path(out_dir) / "meridian-servo.log");
+    procs["meridian-sim"] =
+        std::make_unique<Process>("meridian-sim",
+                                  args("meridian-sim", {"--clock", clock, "--port", std::to_string(port),
+                                                        "--rate-hz", rate, "--wait-start", "--start-utc",
+                                                        kEpoch, "--initial-deg", initial[0], initial[1]}),
+                                  fs::path(out_dir) / "meridian-sim.log");
+    procs["meridian-gateway"] = std::make_unique<Process>(
+        "meridian-gateway", args("meridian-gateway", {"--port", std::to_string(port)}),
+        fs::path(out_dir) / "meridian-gateway.log");
+    procs["meridian-servo"] = std::make_unique<Process>(
+        "meridian-servo", args("meridian-servo", {"--clock", clock, "--rate-hz", rate}),
+        fs::path(out_dir) / "meridian-servo.log");
 
     meridian::dds::Participant p(station.profiles_path, dom, "meridian-scenario");
     auto states = p.reader<msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState);
@@ -191,15 +204,17 @@ int main(int argc, char** argv) {
     while (std::chrono::steady_clock::now() < ready_by) {
       msg::ServiceState s;
       while (states.take(s)) seen[s.service()] = meridian::tools::state_text(s.state());
-      if (seen.count("meridian-servo") && seen.count("meridian-gateway") && seen.count("meridian-sim") && mode_writer.matched() > 0 &&
-          sim_writer.matched() > 0)
+      if (seen.count("meridian-servo") && seen.count("meridian-gateway") && seen.count("meridian-sim") &&
+          mode_writer.matched() > 0 && sim_writer.matched() > 0)
         break;
       for (auto& [n, proc] : procs) {
-        if (!proc->alive()) throw std::runtime_error(n + " exited during start-up; see " + out_dir + "/" + n + ".log");
+        if (!proc->alive())
+          throw std::runtime_error(n + " exited during start-up; see " + out_dir + "/" + n + ".log");
       }
       std::this_thread::sleep_for(20ms);
     }
-    if (mode_writer.matched() == 0 || sim_writer.matched() == 0) throw std::runtime_error("processes did not come up within 30 s");
+    if (mode_writer.matched() == 0 || sim_writer.matched() == 0)
+      throw std::runtime_error("processes did not come up within 30 s");
     std::this_thread::sleep_for(300ms);  // the ack path
 
     const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(kEpoch);
@@ -213,7 +228,8 @@ int main(int argc, char** argv) {
       mc.seq(++cmd_seq);
       mc.tai_ns(t0);
       mc.mode(static_cast<msg::ServoMode>(static_cast<int>(m)));
-      for (int i = 0; i < 2 && i < c.value_deg_size(); ++i) mc.value()[static_cast<std::size_t>(i)] = c.value_deg(i) * meridian::config::kDegToRad;
+      for (int i = 0; i < 2 && i < c.value_deg_size(); ++i)
+        mc.value()[static_cast<std::size_t>(i)] = c.value_deg(i) * meridian::config::kDegToRad;
       mc.at_tai_ns(t0 + meridian::time::nanoseconds(c.at_s()));
       mc.source("meridian-scenario");
       mode_writer.write(mc);
@@ -225,7 +241,8 @@ int main(int argc, char** argv) {
       while (acks.take(a)) {
         ack_log.push_back(meridian::tools::to_json(a));
         if (a.status() != msg::ACK_DONE) pending_acks.erase(a.command_seq());
-        if (a.status() == msg::ACK_REJECTED) spdlog::warn("command {} refused: {}", a.command_seq(), a.reason());
+        if (a.status() == msg::ACK_REJECTED)
+          spdlog::warn("command {} refused: {}", a.command_seq(), a.reason());
       }
     };
     meridian::time::TaiNs t0 = epoch;
@@ -239,7 +256,8 @@ int main(int argc, char** argv) {
         acks.wait(50ms);
         drain_acks();
       }
-      if (!pending_acks.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
+      if (!pending_acks.empty())
+        throw std::runtime_error("the servo did not acknowledge the scenario's commands");
     }
     msg::SimCommand start;
     start.antenna(antenna);
@@ -294,20 +312,22 @@ int main(int argc, char** argv) {
           r.error_rad[i] = s.axis()[i].error_rad();
           r.drive_ma[i] = s.axis()[i].drive_ma();
         }
-        csv << r.tick << ',' << r.t_s << ',' << r.mode << ',' << r.command_rad[0] << ',' << r.angle_rad[0] << ',' << r.error_rad[0]
-            << ',' << r.drive_ma[0] << ',' << r.command_rad[1] << ',' << r.angle_rad[1] << ',' << r.error_rad[1] << ',' << r.drive_ma[1]
-            << '\n';
+        csv << r.tick << ',' << r.t_s << ',' << r.mode << ',' << r.command_rad[0] << ',' << r.angle_rad[0]
+            << ',' << r.error_rad[0] << ',' << r.drive_ma[0] << ',' << r.command_rad[1] << ','
+            << r.angle_rad[1] << ',' << r.error_rad[1] << ',' << r.drive_ma[1] << '\n';
         records.push_back(r);
       }
       msg::SimTruth tr;
       while (truth_reader.take(tr)) {
         if (!have_t0) continue;
         truth_csv << tr.tick() << ',' << meridian::time::seconds(tr.tai_ns() - t0);
-        for (const auto& a : tr.axis()) truth_csv << ',' << a.angle_rad() << ',' << a.rate_rad_s() << ',' << a.brake_level();
+        for (const auto& a : tr.axis())
+          truth_csv << ',' << a.angle_rad() << ',' << a.rate_rad_s() << ',' << a.brake_level();
         truth_csv << ',' << tr.watchdog_tripped() << ',' << tr.link_up() << '\n';
       }
       drain_acks();
-      if (!procs["meridian-sim"]->alive()) throw std::runtime_error("meridian-sim exited; see " + out_dir + "/meridian-sim.log");
+      if (!procs["meridian-sim"]->alive())
+        throw std::runtime_error("meridian-sim exited; see " + out_dir + "/meridian-sim.log");
       status.wait(5ms);
     }
     {
@@ -341,26 +361,31 @@ int main(int argc, char** argv) {
                     {"servo_rate_hz", rate_hz},
                     {"domain", dom},
                     {"sim_seconds", sim_s},
-                    {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
+                    {"wall_seconds",
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
                     {"samples", records.size()},
                     {"segments", json::array()},
                     {"acks", ack_log}};
-    for (const auto& seg : segments) summary["segments"].push_back(meridian::tools::segment_json(seg, meridian::tools::segment_figures(records, seg)));
+    for (const auto& seg : segments)
+      summary["segments"].push_back(
+          meridian::tools::segment_json(seg, meridian::tools::segment_figures(records, seg)));
     std::ofstream(fs::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
-    std::printf("%-16s %-16s %7s %7s %10s %10s %8s %7s %8s %6s\n", "segment", "mode", "t0_s", "t1_s", "rms_mrad", "max_mrad", "OS_pct",
-                "rise_s", "settle_s", "PPI");
+    std::printf("%-16s %-16s %7s %7s %10s %10s %8s %7s %8s %6s\n", "segment", "mode", "t0_s", "t1_s",
+                "rms_mrad", "max_mrad", "OS_pct", "rise_s", "settle_s", "PPI");
     for (const auto& s : summary["segments"]) {
-      std::printf("%-16s %-16s %7.2f %7.2f %10.4f %10.4f", s["label"].get<std::string>().c_str(), s["mode"].get<std::string>().c_str(),
-                  s["t0_s"].get<double>(), s["t1_s"].get<double>(), s["servo_error_rms_mrad"].get<double>(),
-                  s["servo_error_max_mrad"].get<double>());
+      std::printf("%-16s %-16s %7.2f %7.2f %10.4f %10.4f", s["label"].get<std::string>().c_str(),
+                  s["mode"].get<std::string>().c_str(), s["t0_s"].get<double>(), s["t1_s"].get<double>(),
+                  s["servo_error_rms_mrad"].get<double>(), s["servo_error_max_mrad"].get<double>());
       if (s.contains("step")) {
-        std::printf(" %8.1f %7.3f %8.3f %6.3f", s["step"]["overshoot_pct"].get<double>(), s["step"]["rise_s"].get<double>(),
-                    s["step"]["settling_s"].get<double>(), s["step"]["ppi"].get<double>());
+        std::printf(" %8.1f %7.3f %8.3f %6.3f", s["step"]["overshoot_pct"].get<double>(),
+                    s["step"]["rise_s"].get<double>(), s["step"]["settling_s"].get<double>(),
+                    s["step"]["ppi"].get<double>());
       }
       std::printf("\n");
     }
     std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
-                summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(), records.size(), out_dir.c_str());
+                summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(),
+                records.size(), out_dir.c_str());
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("meridian-scenario: {}", e.what());

@@ -31,8 +31,9 @@ SegmentFigures segment_figures(const std::vector<Record>& records, const Segment
     for (std::size_t i = 0; i < 2; ++i) {
       const double target = std::isfinite(seg.target_rad[i]) ? seg.target_rad[i] : y1[i];
       f.step_size_rad[i] = target - y0[i];
-      f.step[i] = std::abs(f.step_size_rad[i]) > 1e-6 ? meridian::control::step_metrics(t[i], y[i], y0[i], target)
-                                                     : meridian::control::StepMetrics{};
+      f.step[i] = std::abs(f.step_size_rad[i]) > 1e-6
+                      ? meridian::control::step_metrics(t[i], y[i], y0[i], target)
+                      : meridian::control::StepMetrics{};
     }
     f.step_axis = std::abs(f.step_size_rad[1]) > std::abs(f.step_size_rad[0]) + 1e-9 ? 1 : 0;
     f.has_step = std::abs(f.step_size_rad[f.step_axis]) > 1e-4;
@@ -61,7 +62,8 @@ nlohmann::json segment_json(const Segment& seg, const SegmentFigures& f) {
     const auto a = static_cast<std::size_t>(f.step_axis);
     nlohmann::json step = one(f.step[a], f.step_size_rad[a]);
     step["axis"] = f.step_axis + 1;
-    step["axes"] = nlohmann::json::array({one(f.step[0], f.step_size_rad[0]), one(f.step[1], f.step_size_rad[1])});
+    step["axes"] =
+        nlohmann::json::array({one(f.step[0], f.step_size_rad[0]), one(f.step[1], f.step_size_rad[1])});
     j["step"] = step;
   }
   return j;

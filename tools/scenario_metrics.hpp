@@ -27,8 +27,9 @@ struct Segment {
   std::string mode;
   double t0_s = 0.0;
   double t1_s = 0.0;
-  bool step = false;                   // compute step figures (TEST step or MANUAL_POSITION move)
-  std::array<double, 2> target_rad{};  // commanded end point for a MANUAL_POSITION move (NaN: from the record)
+  bool step = false;  // compute step figures (TEST step or MANUAL_POSITION move)
+  std::array<double, 2>
+      target_rad{};  // commanded end point for a MANUAL_POSITION move (NaN: from the record)
 };
 
 struct SegmentFigures {

@@ -14,8 +14,9 @@ namespace meridian::tools {
 using nlohmann::json;
 
 inline const char* mode_text(meridian::msg::ServoMode m) {
-  static const char* names[] = {"STANDBY", "MANUAL_RATE", "MANUAL_POSITION", "PROGRAM", "AUTOTRACK",
-                                "AUGMENT", "STOW",        "TEST",            "FAULT"};
+  static const char* names[] = {"STANDBY", "MANUAL_RATE", "MANUAL_POSITION",
+                                "PROGRAM", "AUTOTRACK",   "AUGMENT",
+                                "STOW",    "TEST",        "FAULT"};
   const auto i = static_cast<unsigned>(m);
   return i < 9 ? names[i] : "UNKNOWN";
 }
@@ -30,68 +31,113 @@ inline const char* ack_text(meridian::msg::AckStatus s) {
   return i < 3 ? names[i] : "UNKNOWN";
 }
 
-#define MERIDIAN_HEAD(x) {"antenna", x.antenna()}, {"tai_ns", x.tai_ns()}, {"seq", x.seq()}
+#define MERIDIAN_HEAD(x) \
+  {"antenna", x.antenna()}, {"tai_ns", x.tai_ns()}, { "seq", x.seq() }
 
-inline json to_json(const meridian::msg::ClockTick& x) { return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"period_s", x.period_s()}}; }
+inline json to_json(const meridian::msg::ClockTick& x) {
+  return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"period_s", x.period_s()}};
+}
 inline json to_json(const meridian::msg::Encoder& x) {
   json axes = json::array();
   for (const auto& a : x.axis())
-    axes.push_back({{"angle_rad", a.angle_rad()}, {"tach_v", a.tach_v()}, {"rate_rad_s", a.rate_rad_s()},
-                    {"limit_pos", a.limit_pos()}, {"limit_neg", a.limit_neg()}, {"brake_engaged", a.brake_engaged()},
-                    {"valve_current_ma", a.valve_current_ma()}, {"available", a.available()}});
+    axes.push_back({{"angle_rad", a.angle_rad()},
+                    {"tach_v", a.tach_v()},
+                    {"rate_rad_s", a.rate_rad_s()},
+                    {"limit_pos", a.limit_pos()},
+                    {"limit_neg", a.limit_neg()},
+                    {"brake_engaged", a.brake_engaged()},
+                    {"valve_current_ma", a.valve_current_ma()},
+                    {"available", a.available()}});
   return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"axis", axes}};
 }
 inline json to_json(const meridian::msg::Receiver& x) {
-  return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"error_x_v", x.error_x_v()}, {"error_y_v", x.error_y_v()},
-          {"agc_v", x.agc_v()}, {"lock", x.lock()}};
+  return {
+      MERIDIAN_HEAD(x),     {"tick", x.tick()}, {"error_x_v", x.error_x_v()}, {"error_y_v", x.error_y_v()},
+      {"agc_v", x.agc_v()}, {"lock", x.lock()}};
 }
 inline json to_json(const meridian::msg::Health& x) {
   json ch = json::object();
-  for (const auto& c : x.channels()) ch[c.name()] = {{"value", c.value()}, {"ripple", c.ripple()}, {"unit", c.unit()}};
-  return {MERIDIAN_HEAD(x), {"link_up", x.link_up()}, {"interlocks_ok", x.interlocks_ok()}, {"breakers_ok", x.breakers_ok()},
+  for (const auto& c : x.channels())
+    ch[c.name()] = {{"value", c.value()}, {"ripple", c.ripple()}, {"unit", c.unit()}};
+  return {MERIDIAN_HEAD(x),
+          {"link_up", x.link_up()},
+          {"interlocks_ok", x.interlocks_ok()},
+          {"breakers_ok", x.breakers_ok()},
           {"channels", ch}};
 }
 inline json to_json(const meridian::msg::DriveCommand& x) {
-  return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"valve_ma", {x.valve_ma()[0], x.valve_ma()[1]}},
-          {"brake_release", {x.brake_release()[0], x.brake_release()[1]}}, {"enable", {x.enable()[0], x.enable()[1]}}};
+  return {MERIDIAN_HEAD(x),
+          {"tick", x.tick()},
+          {"valve_ma", {x.valve_ma()[0], x.valve_ma()[1]}},
+          {"brake_release", {x.brake_release()[0], x.brake_release()[1]}},
+          {"enable", {x.enable()[0], x.enable()[1]}}};
 }
 inline json to_json(const meridian::msg::BurstRequest& x) {
   return {MERIDIAN_HEAD(x), {"channel", x.channel()}, {"rate_hz", x.rate_hz()}, {"count", x.count()}};
 }
 inline json to_json(const meridian::msg::RawBurst& x) {
-  return {MERIDIAN_HEAD(x), {"request_seq", x.request_seq()}, {"channel", x.channel()}, {"rate_hz", x.rate_hz()},
-          {"first_tai_ns", x.first_tai_ns()}, {"samples", x.samples()}, {"error", x.error()}};
+  return {MERIDIAN_HEAD(x),         {"request_seq", x.request_seq()},   {"channel", x.channel()},
+          {"rate_hz", x.rate_hz()}, {"first_tai_ns", x.first_tai_ns()}, {"samples", x.samples()},
+          {"error", x.error()}};
 }
 inline json to_json(const meridian::msg::ServoStatus& x) {
   json axes = json::array();
   for (const auto& a : x.axis())
-    axes.push_back({{"command_rad", a.command_rad()}, {"angle_rad", a.angle_rad()}, {"error_rad", a.error_rad()},
-                    {"rate_command_rad_s", a.rate_command_rad_s()}, {"drive_ma", a.drive_ma()}, {"saturated", a.saturated()},
-                    {"limited", a.limited()}, {"brake_engaged", a.brake_engaged()}});
-  return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"mode", mode_text(x.mode())}, {"axis", axes}, {"period_s", x.period_s()},
-          {"jitter_s", x.jitter_s()}, {"jitter_max_s", x.jitter_max_s()}, {"overruns", x.overruns()},
-          {"late_inputs", x.late_inputs()}, {"reason", x.reason()}};
+    axes.push_back({{"command_rad", a.command_rad()},
+                    {"angle_rad", a.angle_rad()},
+                    {"error_rad", a.error_rad()},
+                    {"rate_command_rad_s", a.rate_command_rad_s()},
+                    {"drive_ma", a.drive_ma()},
+                    {"saturated", a.saturated()},
+                    {"limited", a.limited()},
+                    {"brake_engaged", a.brake_engaged()}});
+  return {MERIDIAN_HEAD(x),
+          {"tick", x.tick()},
+          {"mode", mode_text(x.mode())},
+          {"axis", axes},
+          {"period_s", x.period_s()},
+          {"jitter_s", x.jitter_s()},
+          {"jitter_max_s", x.jitter_max_s()},
+          {"overruns", x.overruns()},
+          {"late_inputs", x.late_inputs()},
+          {"reason", x.reason()}};
 }
 inline json to_json(const meridian::msg::ModeCommand& x) {
-  return {MERIDIAN_HEAD(x), {"mode", mode_text(x.mode())}, {"value", {x.value()[0], x.value()[1]}}, {"at_tai_ns", x.at_tai_ns()},
+  return {MERIDIAN_HEAD(x),
+          {"mode", mode_text(x.mode())},
+          {"value", {x.value()[0], x.value()[1]}},
+          {"at_tai_ns", x.at_tai_ns()},
           {"source", x.source()}};
 }
 inline json to_json(const meridian::msg::CommandAck& x) {
-  return {MERIDIAN_HEAD(x), {"command_topic", x.command_topic()}, {"command_seq", x.command_seq()},
-          {"status", ack_text(x.status())}, {"reason", x.reason()}};
+  return {MERIDIAN_HEAD(x),
+          {"command_topic", x.command_topic()},
+          {"command_seq", x.command_seq()},
+          {"status", ack_text(x.status())},
+          {"reason", x.reason()}};
 }
 inline json to_json(const meridian::msg::ServiceState& x) {
-  return {MERIDIAN_HEAD(x), {"service", x.service()}, {"state", state_text(x.state())}, {"reason", x.reason()},
-          {"host", x.host()}, {"pid", x.pid()}};
+  return {MERIDIAN_HEAD(x),       {"service", x.service()}, {"state", state_text(x.state())},
+          {"reason", x.reason()}, {"host", x.host()},       {"pid", x.pid()}};
 }
 inline json to_json(const meridian::msg::SimTruth& x) {
   json axes = json::array();
   for (const auto& a : x.axis())
-    axes.push_back({{"angle_rad", a.angle_rad()}, {"rate_rad_s", a.rate_rad_s()}, {"motor_angle_rad", a.motor_angle_rad()},
-                    {"brake_level", a.brake_level()}, {"valve_current_ma", a.valve_current_ma()}, {"load_pressure_pa", a.load_pressure_pa()}});
-  return {MERIDIAN_HEAD(x), {"tick", x.tick()}, {"axis", axes}, {"watchdog_tripped", x.watchdog_tripped()}, {"link_up", x.link_up()}};
+    axes.push_back({{"angle_rad", a.angle_rad()},
+                    {"rate_rad_s", a.rate_rad_s()},
+                    {"motor_angle_rad", a.motor_angle_rad()},
+                    {"brake_level", a.brake_level()},
+                    {"valve_current_ma", a.valve_current_ma()},
+                    {"load_pressure_pa", a.load_pressure_pa()}});
+  return {MERIDIAN_HEAD(x),
+          {"tick", x.tick()},
+          {"axis", axes},
+          {"watchdog_tripped", x.watchdog_tripped()},
+          {"link_up", x.link_up()}};
 }
-inline json to_json(const meridian::msg::SimCommand& x) { return {MERIDIAN_HEAD(x), {"action", static_cast<int>(x.action())}}; }
+inline json to_json(const meridian::msg::SimCommand& x) {
+  return {MERIDIAN_HEAD(x), {"action", static_cast<int>(x.action())}};
+}
 
 #undef MERIDIAN_HEAD
 

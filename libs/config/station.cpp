@@ -13,7 +13,8 @@ namespace {
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 void validate(const TextProtoFile& file, const Station& s) {
-  if (s.name().empty()) throw file.error("name", "missing: the station needs a name (the antenna key on every topic)");
+  if (s.name().empty())
+    throw file.error("name", "missing: the station needs a name (the antenna key on every topic)");
   const auto& site = s.site();
   if (!s.has_site()) throw file.error("site", "missing");
   if (!std::isfinite(site.latitude_deg()) || std::abs(site.latitude_deg()) > 90.0)
@@ -23,7 +24,9 @@ void validate(const TextProtoFile& file, const Station& s) {
   if (!std::isfinite(site.height_m()) || site.height_m() < -500.0 || site.height_m() > 9000.0)
     throw file.error("site.height_m", "must be within [-500, 9000] m");
   if (s.mount().type() == MOUNT_UNSET) throw file.error("mount.type", "missing: AZEL or XY");
-  if (s.mount().axis_size() != 2) throw file.error("mount.axis", "exactly two axes are needed, found " + std::to_string(s.mount().axis_size()));
+  if (s.mount().axis_size() != 2)
+    throw file.error("mount.axis",
+                     "exactly two axes are needed, found " + std::to_string(s.mount().axis_size()));
   for (int i = 0; i < 2; ++i) {
     const auto& a = s.mount().axis(i);
     const std::string p = "mount.axis[" + std::to_string(i) + "].";
@@ -33,8 +36,10 @@ void validate(const TextProtoFile& file, const Station& s) {
     if (!finite_positive(a.max_accel_deg_s2())) throw file.error(p + "max_accel_deg_s2", "must be > 0");
     if (!(a.stow_deg() >= a.min_deg() && a.stow_deg() <= a.max_deg()))
       throw file.error(p + "stow_deg", "must lie within the software limits");
-    if (!finite_positive(a.limit_switch_margin_deg()) || !(a.end_stop_margin_deg() > a.limit_switch_margin_deg()))
-      throw file.error(p + "end_stop_margin_deg", "end stops must lie beyond the limit switches (margins > 0)");
+    if (!finite_positive(a.limit_switch_margin_deg()) ||
+        !(a.end_stop_margin_deg() > a.limit_switch_margin_deg()))
+      throw file.error(p + "end_stop_margin_deg",
+                       "end stops must lie beyond the limit switches (margins > 0)");
   }
   const auto& sv = s.servo();
   if (!std::isfinite(sv.rate_hz()) || sv.rate_hz() < 1.0 || sv.rate_hz() > 2000.0)
@@ -50,10 +55,11 @@ void validate(const TextProtoFile& file, const Station& s) {
     if (period / (2.0 * c.tau) >= M_PI / 2.0)
       throw file.error(c.field, "corner frequency is above the Nyquist frequency of servo.rate_hz");
   }
-  for (const auto& [field, v] : {std::pair{"servo.a_gain", sv.a_gain()}, std::pair{"servo.b_gain", sv.b_gain()},
-                                 std::pair{"servo.c_gain", sv.c_gain()}, std::pair{"servo.position_gain", sv.position_gain()},
-                                 std::pair{"servo.tach_gain_v_rad_s", sv.tach_gain_v_rad_s()},
-                                 std::pair{"servo.drive_limit_ma", sv.drive_limit_ma()}}) {
+  for (const auto& [field, v] :
+       {std::pair{"servo.a_gain", sv.a_gain()}, std::pair{"servo.b_gain", sv.b_gain()},
+        std::pair{"servo.c_gain", sv.c_gain()}, std::pair{"servo.position_gain", sv.position_gain()},
+        std::pair{"servo.tach_gain_v_rad_s", sv.tach_gain_v_rad_s()},
+        std::pair{"servo.drive_limit_ma", sv.drive_limit_ma()}}) {
     if (!finite_positive(v)) throw file.error(field, "must be > 0");
   }
   if (!std::isfinite(sv.rate_feedback_gain()) || sv.rate_feedback_gain() < 0.0)
@@ -70,19 +76,22 @@ void validate(const TextProtoFile& file, const Station& s) {
       const auto* fd = d->field(f);
       if (fd->cpp_type() != google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE) continue;
       const double v = r->GetDouble(pa, fd);
-      const bool may_be_zero = fd->name().find("ripple") != std::string::npos || fd->name().find("noise") != std::string::npos ||
-                               fd->name().find("offset") != std::string::npos || fd->name().find("leakage") != std::string::npos ||
-                               fd->name().find("damping") != std::string::npos;
+      const bool may_be_zero =
+          fd->name().find("ripple") != std::string::npos || fd->name().find("noise") != std::string::npos ||
+          fd->name().find("offset") != std::string::npos || fd->name().find("leakage") != std::string::npos ||
+          fd->name().find("damping") != std::string::npos;
       if (!std::isfinite(v) || v < 0.0 || (!may_be_zero && v == 0.0))
         throw file.error(p + fd->name(), may_be_zero ? "must be finite and >= 0" : "must be finite and > 0");
     }
     if (pa.static_friction_nm() < pa.coulomb_friction_nm())
       throw file.error(p + "static_friction_nm", "breakaway friction must be >= Coulomb friction");
-    if (pa.encoder_bits() < 8 || pa.encoder_bits() > 32) throw file.error(p + "encoder_bits", "must be within [8, 32]");
+    if (pa.encoder_bits() < 8 || pa.encoder_bits() > 32)
+      throw file.error(p + "encoder_bits", "must be within [8, 32]");
   }
   if (s.plant().rate_hz() < 1000 || s.plant().rate_hz() > 20000)
     throw file.error("plant.rate_hz", "the plant integrates at 1000 to 20000 Hz");
-  if (s.hardware().port() == 0 || s.hardware().port() > 65535) throw file.error("hardware.port", "must be within [1, 65535]");
+  if (s.hardware().port() == 0 || s.hardware().port() > 65535)
+    throw file.error("hardware.port", "must be within [1, 65535]");
   if (s.dds().domain() > 232) throw file.error("dds.domain", "DDS domain ids run from 0 to 232");
 }
 }  // namespace
@@ -96,7 +105,8 @@ StationFile load_station(const std::string& path) {
   fs::path prof(out.station.dds().profiles());
   if (prof.is_relative()) prof = fs::path(path).parent_path() / prof;
   out.profiles_path = prof.lexically_normal().string();
-  if (!fs::exists(out.profiles_path)) throw file.error("dds.profiles", "QoS profile file not found: " + out.profiles_path);
+  if (!fs::exists(out.profiles_path))
+    throw file.error("dds.profiles", "QoS profile file not found: " + out.profiles_path);
   return out;
 }
 
@@ -109,7 +119,8 @@ meridian::config::Station parse_station_text(const std::string& name, const std:
 
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis) {
   const auto& a = station.mount().axis(axis);
-  return {a.min_deg() * kDegToRad, a.max_deg() * kDegToRad, a.max_rate_deg_s() * kDegToRad, a.max_accel_deg_s2() * kDegToRad};
+  return {a.min_deg() * kDegToRad, a.max_deg() * kDegToRad, a.max_rate_deg_s() * kDegToRad,
+          a.max_accel_deg_s2() * kDegToRad};
 }
 
 PlantAxis plant_axis(const Station& station, int axis) {

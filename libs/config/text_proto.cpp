@@ -17,7 +17,8 @@ class Collector final : public pb::io::ErrorCollector {
  public:
   explicit Collector(std::string path) : path_(std::move(path)) {}
   void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
-    if (first_.empty()) first_ = path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
+    if (first_.empty())
+      first_ = path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
   }
   void AddWarning(int, pb::io::ColumnNumber, const std::string&) override {}
   const std::string& first() const { return first_; }
@@ -38,9 +39,11 @@ std::string read_file(const std::string& path) {
 }
 }  // namespace
 
-TextProtoFile::TextProtoFile(const std::string& path, pb::Message& message) : TextProtoFile(path, read_file(path), message) {}
+TextProtoFile::TextProtoFile(const std::string& path, pb::Message& message)
+    : TextProtoFile(path, read_file(path), message) {}
 
-TextProtoFile::TextProtoFile(const std::string& name, const std::string& text, pb::Message& message) : path_(name), root_(&message) {
+TextProtoFile::TextProtoFile(const std::string& name, const std::string& text, pb::Message& message)
+    : path_(name), root_(&message) {
   Collector collector(name);
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&collector);
@@ -77,8 +80,8 @@ ConfigError TextProtoFile::error(const std::string& field_path, const std::strin
     tree = tree->GetTreeForNested(field, field->is_repeated() ? std::max(index, 0) : -1);
     desc = field->message_type();
   }
-  return ConfigError(path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(col + 1) + ": " + field_path +
-                     ": " + reason);
+  return ConfigError(path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(col + 1) + ": " +
+                     field_path + ": " + reason);
 }
 
 }  // namespace meridian::config

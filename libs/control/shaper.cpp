@@ -7,8 +7,9 @@
 namespace meridian::control {
 
 void AxisShaper::reset(double position_rad, double velocity_rad_s) {
-  last_ = AxisCommand{std::clamp(position_rad, limits_.min_rad, limits_.max_rad),
-                      std::clamp(velocity_rad_s, -limits_.max_rate_rad_s, limits_.max_rate_rad_s), 0.0, false};
+  last_ =
+      AxisCommand{std::clamp(position_rad, limits_.min_rad, limits_.max_rad),
+                  std::clamp(velocity_rad_s, -limits_.max_rate_rad_s, limits_.max_rate_rad_s), 0.0, false};
 }
 
 namespace {

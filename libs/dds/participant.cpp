@@ -9,12 +9,18 @@ namespace meridian::dds {
 
 const char* profile_name(QosClass qos) {
   switch (qos) {
-    case QosClass::kControl: return "control";
-    case QosClass::kTelemetry: return "telemetry";
-    case QosClass::kState: return "state";
-    case QosClass::kCommand: return "command";
-    case QosClass::kRecordControl: return "record_control";
-    case QosClass::kRecordTelemetry: return "record_telemetry";
+    case QosClass::kControl:
+      return "control";
+    case QosClass::kTelemetry:
+      return "telemetry";
+    case QosClass::kState:
+      return "state";
+    case QosClass::kCommand:
+      return "command";
+    case QosClass::kRecordControl:
+      return "record_control";
+    case QosClass::kRecordTelemetry:
+      return "record_telemetry";
   }
   return "control";
 }
@@ -54,13 +60,17 @@ Participant::~Participant() {
 
 fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, QosClass qos) {
   fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, profile_name(qos));
-  if (!w) throw DdsError(std::string("cannot create writer on ") + topic->get_name() + " with profile " + profile_name(qos));
+  if (!w)
+    throw DdsError(std::string("cannot create writer on ") + topic->get_name() + " with profile " +
+                   profile_name(qos));
   return w;
 }
 
 fdds::DataReader* Participant::make_reader(fdds::Topic* topic, QosClass qos) {
   fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, profile_name(qos));
-  if (!r) throw DdsError(std::string("cannot create reader on ") + topic->get_name() + " with profile " + profile_name(qos));
+  if (!r)
+    throw DdsError(std::string("cannot create reader on ") + topic->get_name() + " with profile " +
+                   profile_name(qos));
   return r;
 }
 

@@ -24,7 +24,14 @@ using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
 /// QoS classes of DESIGN "Topics"; each names a data_writer and a data_reader profile. The two record
 /// classes are reader-only profiles with a deep history, for recorders of control and telemetry topics.
-enum class QosClass : std::uint8_t { kControl = 0, kTelemetry = 1, kState = 2, kCommand = 3, kRecordControl = 4, kRecordTelemetry = 5 };
+enum class QosClass : std::uint8_t {
+  kControl = 0,
+  kTelemetry = 1,
+  kState = 2,
+  kCommand = 3,
+  kRecordControl = 4,
+  kRecordTelemetry = 5
+};
 const char* profile_name(QosClass qos);
 
 class DdsError : public std::runtime_error {
@@ -43,7 +50,9 @@ class Writer {
   /// Number of matched readers.
   std::size_t matched() const {
     fdds::PublicationMatchedStatus st;
-    return (w_ && w_->get_publication_matched_status(st) == ReturnCodeOk()) ? static_cast<std::size_t>(st.current_count) : 0;
+    return (w_ && w_->get_publication_matched_status(st) == ReturnCodeOk())
+               ? static_cast<std::size_t>(st.current_count)
+               : 0;
   }
 
  private:
@@ -69,8 +78,8 @@ class Reader {
     if (!r_) return false;
     const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
     const auto ns = timeout - s;
-    return r_->wait_for_unread_message(
-        eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>(ns.count())));
+    return r_->wait_for_unread_message(eprosima::fastrtps::Duration_t(
+        static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>(ns.count())));
   }
   fdds::DataReader* raw() const { return r_; }
 

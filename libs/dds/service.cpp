@@ -27,9 +27,10 @@ void install_stop_handlers() {
 bool stop_requested() { return g_stop.load(); }
 void request_stop() { g_stop.store(true); }
 
-ServiceStateWriter::ServiceStateWriter(Participant& participant, const std::string& antenna, const std::string& service,
-                                       const meridian::time::Clock& clock)
-    : writer_(participant.writer<meridian::msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState)),
+ServiceStateWriter::ServiceStateWriter(Participant& participant, const std::string& antenna,
+                                       const std::string& service, const meridian::time::Clock& clock)
+    : writer_(
+          participant.writer<meridian::msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState)),
       clock_(clock) {
   last_.antenna(antenna);
   last_.service(service);

@@ -27,7 +27,8 @@ sockaddr_in address(const std::string& host, std::uint16_t port) {
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(port);
-  if (inet_pton(AF_INET, host.c_str(), &a.sin_addr) != 1) throw std::runtime_error("not an IPv4 address: " + host);
+  if (inet_pton(AF_INET, host.c_str(), &a.sin_addr) != 1)
+    throw std::runtime_error("not an IPv4 address: " + host);
   return a;
 }
 }  // namespace
@@ -37,7 +38,9 @@ Connection::Connection(int fd) : fd_(fd) {
   setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
 }
 Connection::~Connection() { close(); }
-Connection::Connection(Connection&& other) noexcept : fd_(other.fd_), in_(std::move(other.in_)) { other.fd_ = -1; }
+Connection::Connection(Connection&& other) noexcept : fd_(other.fd_), in_(std::move(other.in_)) {
+  other.fd_ = -1;
+}
 Connection& Connection::operator=(Connection&& other) noexcept {
   if (this != &other) {
     close();
@@ -78,10 +81,12 @@ bool Connection::send(const google::protobuf::MessageLite& message) {
   return true;
 }
 
-bool take_delimited(std::string& in, google::protobuf::MessageLite& message, bool& malformed, std::string& error) {
+bool take_delimited(std::string& in, google::protobuf::MessageLite& message, bool& malformed,
+                    std::string& error) {
   malformed = false;
   if (in.empty()) return false;
-  pbio::CodedInputStream peek(reinterpret_cast<const std::uint8_t*>(in.data()), static_cast<int>(std::min<std::size_t>(in.size(), 16)));
+  pbio::CodedInputStream peek(reinterpret_cast<const std::uint8_t*>(in.data()),
+                              static_cast<int>(std::min<std::size_t>(in.size(), 16)));
   std::uint32_t size = 0;
   if (!peek.ReadVarint32(&size)) {
     if (in.size() >= 5) {

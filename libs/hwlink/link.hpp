@@ -33,7 +33,6 @@ class Connection {
   void shutdown();
 
  private:
-
   int fd_ = -1;
   std::string in_;
   std::string error_;
@@ -42,7 +41,8 @@ class Connection {
 /// Takes one whole varint-delimited message off the front of `buffer` into `message`. Returns true when
 /// one was taken; false when more bytes are needed or, with `malformed` set and `error` saying why, when
 /// the bytes cannot be a message (a malformed body is consumed). Safe in the periodic path.
-bool take_delimited(std::string& buffer, google::protobuf::MessageLite& message, bool& malformed, std::string& error);
+bool take_delimited(std::string& buffer, google::protobuf::MessageLite& message, bool& malformed,
+                    std::string& error);
 
 /// Listening socket on host:port (SO_REUSEADDR). Throws std::runtime_error naming the address.
 int listen_tcp(const std::string& host, std::uint16_t port);

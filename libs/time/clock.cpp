@@ -30,9 +30,11 @@ void SimClock::on_tick(std::uint64_t tick, TaiNs tai) {
   cv_.notify_all();
 }
 
-bool SimClock::wait_tick(std::uint64_t after, std::chrono::milliseconds timeout, std::uint64_t& tick, TaiNs& tai) {
+bool SimClock::wait_tick(std::uint64_t after, std::chrono::milliseconds timeout, std::uint64_t& tick,
+                         TaiNs& tai) {
   std::unique_lock lock(mutex_);
-  const bool ok = cv_.wait_for(lock, timeout, [&] { return stopped_ || (have_ && (tick_ > after || after == UINT64_MAX)); });
+  const bool ok = cv_.wait_for(lock, timeout,
+                               [&] { return stopped_ || (have_ && (tick_ > after || after == UINT64_MAX)); });
   if (!ok || stopped_) return false;
   tick = tick_;
   tai = tai_;

@@ -30,7 +30,9 @@ class DurationSamples {
     p.count = v.size();
     if (v.empty()) return p;
     std::sort(v.begin(), v.end());
-    auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))]; };
+    auto at = [&](double q) {
+      return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+    };
     p.p50 = at(0.5);
     p.p99 = at(0.99);
     p.max = v.back();
@@ -42,8 +44,9 @@ class DurationSamples {
   /// {"count":..,"p50_s":..,"p99_s":..,"max_s":..,"mean_s":..}
   std::string json() const {
     const auto p = summary();
-    return "{\"count\":" + std::to_string(p.count) + ",\"p50_s\":" + std::to_string(p.p50) + ",\"p99_s\":" + std::to_string(p.p99) +
-           ",\"max_s\":" + std::to_string(p.max) + ",\"mean_s\":" + std::to_string(p.mean) + "}";
+    return "{\"count\":" + std::to_string(p.count) + ",\"p50_s\":" + std::to_string(p.p50) +
+           ",\"p99_s\":" + std::to_string(p.p99) + ",\"max_s\":" + std::to_string(p.max) +
+           ",\"mean_s\":" + std::to_string(p.mean) + "}";
   }
 
  private:

@@ -33,9 +33,7 @@ double tai_minus_utc_s(double unix_utc_s) {
   return dat;  // status 1 ("dubious year") still returns the last known value
 }
 
-TaiNs tai_from_unix_utc(double unix_utc_s) {
-  return nanoseconds(unix_utc_s + tai_minus_utc_s(unix_utc_s));
-}
+TaiNs tai_from_unix_utc(double unix_utc_s) { return nanoseconds(unix_utc_s + tai_minus_utc_s(unix_utc_s)); }
 
 double unix_utc_from_tai(TaiNs tai) {
   const double t = seconds(tai);

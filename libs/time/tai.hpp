@@ -23,7 +23,8 @@ double unix_utc_from_tai(TaiNs tai);
 /// ISO 8601 UTC with milliseconds and Z, e.g. 2026-12-13T19:00:00.000Z.
 std::string iso_utc(TaiNs tai);
 
-/// Parses ISO 8601 UTC ("YYYY-MM-DDThh:mm:ss[.fff]Z") into TAI ns. Throws std::invalid_argument naming the text.
+/// Parses ISO 8601 UTC ("YYYY-MM-DDThh:mm:ss[.fff]Z") into TAI ns. Throws std::invalid_argument naming the
+/// text.
 TaiNs parse_iso_utc(const std::string& text);
 
 inline double seconds(TaiNs ns) { return static_cast<double>(ns) * 1e-9; }

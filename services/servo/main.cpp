@@ -1,6 +1,6 @@
 // meridian-servo: the 20 Hz servo with the 1972 digital compensation.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "config/text_proto.hpp"
 #include "dds/service.hpp"
@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   int domain = -1;
   meridian::servo::ServoNodeOptions opt;
   app.add_option("--station", station_path, "station file")->required();
-  app.add_option("--clock", clock, "sim (lockstep on meridian/clock) or real")->check(CLI::IsMember({"sim", "real"}));
+  app.add_option("--clock", clock, "sim (lockstep on meridian/clock) or real")
+      ->check(CLI::IsMember({"sim", "real"}));
   app.add_option("--domain", domain, "DDS domain (default: the station file's)");
   app.add_option("--rate-hz", opt.rate_hz, "servo rate (default: the station's)");
   app.add_option("--stats", opt.stats_path, "write loop statistics (JSON) to this file at exit");
@@ -24,7 +25,8 @@ int main(int argc, char** argv) {
     opt.lockstep = clock == "sim";
     opt.domain = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
     meridian::servo::ServoNode node(station, opt);
-    spdlog::info("meridian-servo: {} domain {} {}", station.station.name(), opt.domain, opt.lockstep ? "lockstep" : "real time");
+    spdlog::info("meridian-servo: {} domain {} {}", station.station.name(), opt.domain,
+                 opt.lockstep ? "lockstep" : "real time");
     return node.run();
   } catch (const std::exception& e) {
     spdlog::error("meridian-servo: {}", e.what());

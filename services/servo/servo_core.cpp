@@ -16,10 +16,15 @@ struct ModeName {
   const char* name;
 };
 constexpr ModeName kModeNames[] = {
-    {ServoMode::kStandby, "STANDBY"}, {ServoMode::kManualRate, "MANUAL_RATE"},
-    {ServoMode::kManualPosition, "MANUAL_POSITION"}, {ServoMode::kProgram, "PROGRAM"},
-    {ServoMode::kAutotrack, "AUTOTRACK"}, {ServoMode::kAugment, "AUGMENT"},
-    {ServoMode::kStow, "STOW"}, {ServoMode::kTest, "TEST"}, {ServoMode::kFault, "FAULT"},
+    {ServoMode::kStandby, "STANDBY"},
+    {ServoMode::kManualRate, "MANUAL_RATE"},
+    {ServoMode::kManualPosition, "MANUAL_POSITION"},
+    {ServoMode::kProgram, "PROGRAM"},
+    {ServoMode::kAutotrack, "AUTOTRACK"},
+    {ServoMode::kAugment, "AUGMENT"},
+    {ServoMode::kStow, "STOW"},
+    {ServoMode::kTest, "TEST"},
+    {ServoMode::kFault, "FAULT"},
 };
 constexpr double kMaxTestStepRad = 2.0 * 0.017453292519943295;
 
@@ -89,7 +94,8 @@ void AxisLoop::reset() {
   c_.reset();
 }
 
-double AxisLoop::step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma, bool& saturated) {
+double AxisLoop::step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma,
+                      bool& saturated) {
   const double lo = std::max(-limit_, lo_ma);
   const double hi = std::min(limit_, hi_ma);
   const double c_in = kp_ * error_rad;
@@ -128,7 +134,8 @@ const char* ServoCore::validate(const ModeRequest& r) const {
       return nullptr;
     case ServoMode::kManualPosition:
       for (std::size_t i = 0; i < 2; ++i) {
-        if (r.value[i] < p_.limits[i].min_rad || r.value[i] > p_.limits[i].max_rad) return "position outside the software limits";
+        if (r.value[i] < p_.limits[i].min_rad || r.value[i] > p_.limits[i].max_rad)
+          return "position outside the software limits";
       }
       return nullptr;
     case ServoMode::kManualRate:
@@ -153,7 +160,8 @@ const char* ServoCore::validate(const ModeRequest& r) const {
 }
 
 const char* ServoCore::request(const ModeRequest& r, meridian::time::TaiNs at_tai, std::uint64_t id) {
-  if (const char* why = validate(r); why && !(r.mode == ServoMode::kTest && at_tai != 0 && std::strstr(why, "active mode"))) {
+  if (const char* why = validate(r);
+      why && !(r.mode == ServoMode::kTest && at_tai != 0 && std::strstr(why, "active mode"))) {
     return why;
   }
   for (auto& slot : pending_) {
@@ -234,7 +242,8 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       if (std::isfinite(in.axis[i].angle_rad)) shapers_[i].reset(in.axis[i].angle_rad, 0.0);
     }
     out.mode = mode_;
-    out.health = mode_ == ServoMode::kStandby && std::strstr(reason_, "braked") ? Health::kBraked : Health::kOk;
+    out.health =
+        mode_ == ServoMode::kStandby && std::strstr(reason_, "braked") ? Health::kBraked : Health::kOk;
     out.reason = reason_;
     return out;
   }
@@ -268,14 +277,22 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     auto& sh = shapers_[i];
     meridian::control::AxisCommand cmd;
     switch (mode_) {
-      case ServoMode::kManualPosition: cmd = sh.step_position(active_.value[i], 0.0, p_.period_s); break;
-      case ServoMode::kManualRate: cmd = sh.step_rate(active_.value[i], p_.period_s); break;
-      case ServoMode::kStow: cmd = sh.step_position(p_.stow_rad[i], 0.0, p_.period_s); break;
+      case ServoMode::kManualPosition:
+        cmd = sh.step_position(active_.value[i], 0.0, p_.period_s);
+        break;
+      case ServoMode::kManualRate:
+        cmd = sh.step_rate(active_.value[i], p_.period_s);
+        break;
+      case ServoMode::kStow:
+        cmd = sh.step_position(p_.stow_rad[i], 0.0, p_.period_s);
+        break;
       case ServoMode::kTest:
         sh.reset(active_.value[i], 0.0);
         cmd = sh.last();
         break;
-      default: cmd = sh.step_stop(p_.period_s); break;
+      default:
+        cmd = sh.step_stop(p_.period_s);
+        break;
     }
     const auto& ax = in.axis[i];
     auto& o = out.axis[i];
@@ -289,7 +306,8 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     const bool block_pos = ax.limit_pos || rate > overspeed;
     const bool block_neg = ax.limit_neg || rate < -overspeed;
     const double u = loops_[i].step(o.error_rad, p_.rate_feed_forward ? cmd.velocity_rad_s : 0.0, ax.tach_v,
-                                    block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma, o.saturated);
+                                    block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma,
+                                    o.saturated);
     if ((block_pos && u >= 0.0 && o.saturated) || (block_neg && u <= 0.0 && o.saturated)) o.limited = true;
     o.valve_ma = u;
     o.enable = true;

@@ -33,9 +33,9 @@ struct ServoParams {
   meridian::control::ContinuousSection a{1.96, 0.0, 0.47, false};
   meridian::control::ContinuousSection b{0.75, 0.0864, 0.47, false};
   meridian::control::ContinuousSection c{12.1, 1.1, 0.0, true};
-  double position_gain = 1.0;       // K_p: rad of error into C
-  double rate_feedback_gain = 1.0;  // K_v: tach volts into B
-  double tach_gain_v_rad_s = 100.0; // nominal tach gain
+  double position_gain = 1.0;              // K_p: rad of error into C
+  double rate_feedback_gain = 1.0;         // K_v: tach volts into B
+  double tach_gain_v_rad_s = 100.0;        // nominal tach gain
   double velocity_gain_rad_s_ma = 0.0149;  // nominal K_h for the feed-forward
   bool rate_feed_forward = true;
   double drive_limit_ma = 10.0;
@@ -51,11 +51,11 @@ struct ServoParams {
 };
 
 struct AxisInput {
-  double angle_rad = 0.0;   // encoder
-  double tach_v = 0.0;      // tachometer
+  double angle_rad = 0.0;  // encoder
+  double tach_v = 0.0;     // tachometer
   bool limit_pos = false;
   bool limit_neg = false;
-  bool available = true;    // the gateway says the axis answers
+  bool available = true;  // the gateway says the axis answers
 };
 
 struct ServoInput {
@@ -81,7 +81,7 @@ struct ServoOutput {
   std::array<AxisOutput, 2> axis{};
   ServoMode mode = ServoMode::kStandby;
   Health health = Health::kOk;
-  const char* reason = "";  // static text: why the mode or health is what it is
+  const char* reason = "";                 // static text: why the mode or health is what it is
   std::array<std::uint64_t, 4> applied{};  // ids of requests that took effect this tick
   std::size_t applied_count = 0;
   std::array<std::uint64_t, 4> refused{};  // ids of scheduled requests no longer valid when due
@@ -102,7 +102,8 @@ class AxisLoop {
   explicit AxisLoop(const ServoParams& p);
   /// One tick: position error (rad), commanded velocity (rad/s), tach volts; the drive is held within
   /// [lo_ma, hi_ma] and the drive limit. Returns valve mA.
-  double step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma, bool& saturated);
+  double step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma,
+              bool& saturated);
   void reset();
   /// Freeze: output zero without moving any state (stale input).
   const meridian::control::SectionFilter& a() const { return a_; }

@@ -76,9 +76,11 @@ struct ServoNode::Impl {
         mode_reader(participant.reader<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand)),
         clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
         drive_writer(participant.writer<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
-        status_writer(participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
+        status_writer(
+            participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
         ack_writer(participant.writer<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand)) {
-    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna, "meridian-servo", real_clock);
+    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna, "meridian-servo",
+                                                                real_clock);
     drive.antenna(antenna);
     status.antenna(antenna);
   }
@@ -106,7 +108,8 @@ struct ServoNode::Impl {
     msg::ModeCommand c;
     while (mode_reader.take(c)) {
       if (c.antenna() != antenna) {
-        ack(c, msg::ACK_REJECTED, "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
+        ack(c, msg::ACK_REJECTED,
+            "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
         continue;
       }
       ModeRequest r;
@@ -116,7 +119,8 @@ struct ServoNode::Impl {
       if (why) {
         ack(c, msg::ACK_REJECTED, why);
       } else {
-        ack(c, msg::ACK_ACCEPTED, c.at_tai_ns() ? "scheduled at " + meridian::time::iso_utc(c.at_tai_ns()) : "accepted");
+        ack(c, msg::ACK_ACCEPTED,
+            c.at_tai_ns() ? "scheduled at " + meridian::time::iso_utc(c.at_tai_ns()) : "accepted");
       }
     }
   }
@@ -145,7 +149,8 @@ struct ServoNode::Impl {
     const auto started = std::chrono::steady_clock::now();
     take_commands();
     const ServoOutput out = core.step(input());
-    for (std::size_t i = 0; i < out.applied_count; ++i) ack_id(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
+    for (std::size_t i = 0; i < out.applied_count; ++i)
+      ack_id(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
     for (std::size_t i = 0; i < out.refused_count; ++i) ack_id(out.refused[i], msg::ACK_REJECTED, out.reason);
     drive.tai_ns(now());
     drive.seq(drive.seq() + 1);
@@ -241,7 +246,8 @@ struct ServoNode::Impl {
 
   int run_realtime() {
     const double period = core.params().period_s;
-    const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+    const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(period));
     auto next = std::chrono::steady_clock::now() + step;
     std::uint64_t tick = 0;
     while (!meridian::dds::stop_requested()) {
@@ -270,10 +276,12 @@ int ServoNode::run() {
   impl_->state->set(msg::SERVICE_STANDBY, "STANDBY: start-up");
   const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
   impl_->state->set(msg::SERVICE_STOPPED, "stopped");
-  spdlog::info("period jitter: {}; compute: {}; overruns {}", impl_->jitter_samples.json(), impl_->compute_samples.json(), impl_->overruns);
+  spdlog::info("period jitter: {}; compute: {}; overruns {}", impl_->jitter_samples.json(),
+               impl_->compute_samples.json(), impl_->overruns);
   if (!impl_->opt.stats_path.empty()) {
-    std::ofstream(impl_->opt.stats_path) << "{\"period_jitter\":" << impl_->jitter_samples.json() << ",\"compute\":"
-                                         << impl_->compute_samples.json() << ",\"overruns\":" << impl_->overruns << "}\n";
+    std::ofstream(impl_->opt.stats_path)
+        << "{\"period_jitter\":" << impl_->jitter_samples.json()
+        << ",\"compute\":" << impl_->compute_samples.json() << ",\"overruns\":" << impl_->overruns << "}\n";
   }
   return rc;
 }

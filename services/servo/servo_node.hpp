@@ -10,7 +10,7 @@ namespace meridian::servo {
 struct ServoNodeOptions {
   bool lockstep = true;
   std::uint32_t domain = 0;
-  double rate_hz = 0.0;  // 0: the station's
+  double rate_hz = 0.0;    // 0: the station's
   std::string stats_path;  // write loop statistics (JSON) here at exit
 };
 

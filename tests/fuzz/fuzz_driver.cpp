@@ -44,8 +44,10 @@ int main(int argc, char** argv) {
   if (corpus.empty()) corpus.push_back("");
   std::mt19937_64 rng(seed);
   auto pick = [&](std::size_t n) { return n ? static_cast<std::size_t>(rng() % n) : 0; };
-  const std::uint8_t interesting[] = {0, 1, 0x7f, 0x80, 0xff, '\n', ' ', ':', '{', '}', '"', '-', '.', 'e', 'n', 'a'};
-  for (const auto& c : corpus) LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(c.data()), c.size());
+  const std::uint8_t interesting[] = {0,   1,   0x7f, 0x80, 0xff, '\n', ' ', ':',
+                                      '{', '}', '"',  '-',  '.',  'e',  'n', 'a'};
+  for (const auto& c : corpus)
+    LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(c.data()), c.size());
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   std::uint64_t runs = 0;
   while (std::chrono::steady_clock::now() < end) {
@@ -59,7 +61,9 @@ int main(int argc, char** argv) {
         case 1:
           if (!s.empty()) s[pick(s.size())] = static_cast<char>(interesting[pick(sizeof interesting)]);
           break;
-        case 2: s.insert(pick(s.size() + 1), 1, static_cast<char>(rng())); break;
+        case 2:
+          s.insert(pick(s.size() + 1), 1, static_cast<char>(rng()));
+          break;
         case 3:
           if (!s.empty()) s.erase(pick(s.size()), 1 + pick(16));
           break;

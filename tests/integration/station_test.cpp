@@ -50,7 +50,8 @@ fs::path out_dir(const std::string& name) {
 }
 
 json scenario(const std::string& file, int domain, const fs::path& out) {
-  const CmdResult r = run(kBin + "/meridian-scenario " + file + " --out " + out.string() + " --domain " + std::to_string(domain));
+  const CmdResult r = run(kBin + "/meridian-scenario " + file + " --out " + out.string() + " --domain " +
+                          std::to_string(domain));
   EXPECT_EQ(r.rc, 0) << r.out;
   std::ifstream in(out / "summary.json");
   if (!in) return json::object();
@@ -180,7 +181,8 @@ TEST(Station, LockstepRunsRepeatExactly) {
   for (const char* file : {"servo_status.csv", "truth.csv"}) {
     const auto a = csv(d1 / file), b = csv(d2 / file);
     ASSERT_GE(std::min(a.size(), b.size()), 275u) << file;  // 14 s at 20 Hz, every tick recorded
-    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) ASSERT_EQ(a[i], b[i]) << file << " row " << i;
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+      ASSERT_EQ(a[i], b[i]) << file << " row " << i;
   }
 }
 
@@ -204,7 +206,7 @@ TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
   EXPECT_GT(moving_at_kill, 1.0 * kDeg);  // the kill came mid-slew
   ASSERT_GT(tripped, 0);
   EXPECT_LE(tripped - link_lost, 0.2 + 0.05 + 1e-9);  // watchdog at 200 ms, seen on the next tick
-  EXPECT_LE(braked - link_lost, 0.4);                  // brake applied (time constant 30 ms)
+  EXPECT_LE(braked - link_lost, 0.4);                 // brake applied (time constant 30 ms)
   // It stops, stays stopped without a gateway, and after the restart the re-commanded slew arrives.
   // (The structure rings on its lightly damped 5 Hz mode after the stop, so "stopped" is judged on the
   // angle, which must not drift, and on the rate's decay.)
@@ -221,7 +223,8 @@ TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
     resumed_angle1 = std::stod(r[2]);
     resumed_angle2 = std::stod(r[5]);
   }
-  EXPECT_LT(held_hi - held_lo, 0.02 * kDeg);  // ringing only: a free axis at the kill speed would cover degrees
+  EXPECT_LT(held_hi - held_lo,
+            0.02 * kDeg);  // ringing only: a free axis at the kill speed would cover degrees
   EXPECT_LT(rate_late, 0.1 * moving_at_kill);
   EXPECT_TRUE(relinked);
   EXPECT_NEAR(resumed_angle1, 30 * kDeg, 0.02 * kDeg);
@@ -263,15 +266,19 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  const pid_t sim = spawn(argv("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "0", "0"}), dir / "sim.log");
+  const pid_t sim = spawn(
+      argv("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "0", "0"}), dir / "sim.log");
   const pid_t gw = spawn(argv("meridian-gateway", {"--port", port}), dir / "gw.log");
   const pid_t servo = spawn(argv("meridian-servo", {"--clock", "real"}), dir / "servo.log");
-  const std::string ctl = kBin + "/meridianctl --station " + station + " --domain " + std::to_string(domain) + " ";
+  const std::string ctl =
+      kBin + "/meridianctl --station " + station + " --domain " + std::to_string(domain) + " ";
 
   CmdResult st;
   for (int i = 0; i < 10; ++i) {
     st = run(ctl + "status --json --wait 1.5");
-    if (st.rc == 0 && st.out.find("meridian-gateway") != std::string::npos && st.out.find("\"servo\"") != std::string::npos) break;
+    if (st.rc == 0 && st.out.find("meridian-gateway") != std::string::npos &&
+        st.out.find("\"servo\"") != std::string::npos)
+      break;
   }
   ASSERT_EQ(st.rc, 0) << st.out;
   const json status = json::parse(st.out);
@@ -337,7 +344,8 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
   std::ofstream(dir / "bad.pbtxt") << s;
   fs::create_directories(dir / "../profiles");
   for (const char* exe : {"meridian-servo", "meridian-sim", "meridian-gateway"}) {
-    const CmdResult r = run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string() + " --domain 209");
+    const CmdResult r =
+        run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string() + " --domain 209");
     EXPECT_EQ(r.rc, 1) << exe << ": " << r.out;
     EXPECT_NE(r.out.find("bad.pbtxt:"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("servo.rate_hz: must be within [1, 2000] Hz"), std::string::npos) << r.out;

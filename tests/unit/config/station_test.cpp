@@ -20,16 +20,20 @@ std::string write(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-const std::string kProfiles = std::string("dds { profiles: \"") + MERIDIAN_SOURCE_DIR + "/deploy/profiles/meridian.xml\" }\n";
+const std::string kProfiles =
+    std::string("dds { profiles: \"") + MERIDIAN_SOURCE_DIR + "/deploy/profiles/meridian.xml\" }\n";
 
 std::string good_body() {
   return "name: \"t\"\n"
          "site { latitude_deg: 39 longitude_deg: -76.8 height_m: 50 }\n"
          "mount {\n"
          "  type: XY\n"
-         "  axis { name: \"x\" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 }\n"
-         "  axis { name: \"y\" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 }\n"
-         "}\n" + kProfiles;
+         "  axis { name: \"x\" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 "
+         "}\n"
+         "  axis { name: \"y\" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 "
+         "}\n"
+         "}\n" +
+         kProfiles;
 }
 
 std::string refusal(const std::string& name, const std::string& text) {

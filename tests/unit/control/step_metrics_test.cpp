@@ -15,7 +15,8 @@ TEST(StepMetrics, SecondOrderStepMatchesTheClosedForm) {
   for (int k = 0; k <= 10000; ++k) {
     const double tt = k * 1e-3;
     t.push_back(tt);
-    y.push_back(1 - std::exp(-z * w * tt) * (std::cos(wd * tt) + z / std::sqrt(1 - z * z) * std::sin(wd * tt)));
+    y.push_back(1 -
+                std::exp(-z * w * tt) * (std::cos(wd * tt) + z / std::sqrt(1 - z * z) * std::sin(wd * tt)));
   }
   const auto m = mc::step_metrics(t, y, 0.0, 1.0);
   EXPECT_NEAR(m.overshoot_pct, 100 * std::exp(-M_PI * z / std::sqrt(1 - z * z)), 0.05);

@@ -37,11 +37,14 @@ TEST(GatewayCore, ForwardsTheDriveAnsweringTheNewestFrame) {
 TEST(GatewayCore, RefusesStaleFutureForeignAndNonFinite) {
   meridian::hw::ToHardware out;
   EXPECT_NE(mg::to_hardware(drive(39, 1.0), params(), 41, true, out).find("stale"), std::string::npos);
-  EXPECT_NE(mg::to_hardware(drive(42, 1.0), params(), 41, true, out).find("not yet framed"), std::string::npos);
+  EXPECT_NE(mg::to_hardware(drive(42, 1.0), params(), 41, true, out).find("not yet framed"),
+            std::string::npos);
   EXPECT_NE(mg::to_hardware(drive(41, NAN), params(), 41, true, out).find("non-finite"), std::string::npos);
-  EXPECT_NE(mg::to_hardware(drive(41, INFINITY), params(), 41, true, out).find("non-finite"), std::string::npos);
+  EXPECT_NE(mg::to_hardware(drive(41, INFINITY), params(), 41, true, out).find("non-finite"),
+            std::string::npos);
   EXPECT_NE(mg::to_hardware(drive(41, 16.0), params(), 41, true, out).find("beyond"), std::string::npos);
-  EXPECT_NE(mg::to_hardware(drive(41, 1.0), params(), 41, false, out).find("no hardware frame"), std::string::npos);
+  EXPECT_NE(mg::to_hardware(drive(41, 1.0), params(), 41, false, out).find("no hardware frame"),
+            std::string::npos);
   auto other = drive(41, 1.0);
   other.antenna("other");
   EXPECT_NE(mg::to_hardware(other, params(), 41, true, out).find("antenna"), std::string::npos);

@@ -14,10 +14,11 @@ namespace meridian::testing {
 class ClosedLoop {
  public:
   /// An empty station means deploy/stations/sim40.pbtxt.
-  explicit ClosedLoop(const std::string& station = {},
-                      double rate_hz = 0.0, double axis1_rad = 0.1745, double axis2_rad = 0.349,
+  explicit ClosedLoop(const std::string& station = {}, double rate_hz = 0.0, double axis1_rad = 0.1745,
+                      double axis2_rad = 0.349,
                       const std::function<void(meridian::config::Station&)>& edit = {})
-      : file_(meridian::config::load_station(station.empty() ? std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim40.pbtxt" : station)),
+      : file_(meridian::config::load_station(
+            station.empty() ? std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim40.pbtxt" : station)),
         station_(edited(file_.station, edit)),
         params_(meridian::servo::ServoParams::from_station(station_, rate_hz)),
         core_(params_),
@@ -84,7 +85,7 @@ class ClosedLoop {
       const auto out = tick(d);
       if (k >= n0) {
         const std::complex<double> e = std::exp(std::complex<double>(0, -omega_rad_s * ts));
-        x1 += out.axis[0].error_rad * e;  // controller input: e + d
+        x1 += out.axis[0].error_rad * e;        // controller input: e + d
         x2 += (out.axis[0].error_rad - d) * e;  // what the loop returns: e
       }
     }
@@ -94,7 +95,8 @@ class ClosedLoop {
   static constexpr meridian::time::TaiNs kEpoch = 1'767'225'637'000'000'000LL;  // 2026-01-01 TAI
 
  private:
-  static meridian::config::Station edited(meridian::config::Station s, const std::function<void(meridian::config::Station&)>& edit) {
+  static meridian::config::Station edited(meridian::config::Station s,
+                                          const std::function<void(meridian::config::Station&)>& edit) {
     if (edit) edit(s);
     return s;
   }

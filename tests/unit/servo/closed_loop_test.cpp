@@ -12,7 +12,8 @@ using meridian::testing::ClosedLoop;
 namespace {
 constexpr double kDeg = M_PI / 180;
 
-meridian::control::StepMetrics step_of(double rate_hz, double size_rad, std::vector<double>* trace = nullptr) {
+meridian::control::StepMetrics step_of(double rate_hz, double size_rad,
+                                       std::vector<double>* trace = nullptr) {
   ClosedLoop loop({}, rate_hz);
   EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
   loop.run(4.0);
@@ -32,7 +33,8 @@ meridian::control::StepMetrics step_of(double rate_hz, double size_rad, std::vec
 
 TEST(ClosedLoop, CrossoverAndPhaseMarginAsSection4_2) {
   // Measured by injection at the encoder input: crossover near 6.28 rad/s and phase margin near the
-  // report's 0.662 rad. Our loop measures 6.39 rad/s and 0.706 rad (bench/loop_margins, services/servo/README.md).
+  // report's 0.662 rad. Our loop measures 6.39 rad/s and 0.706 rad (bench/loop_margins,
+  // services/servo/README.md).
   ClosedLoop loop;
   ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
   double lo = 3.0, hi = 12.0;
@@ -44,8 +46,10 @@ TEST(ClosedLoop, CrossoverAndPhaseMarginAsSection4_2) {
   const double pm = M_PI + std::arg(loop.loop_gain(wc, 0.05 * kDeg));
   EXPECT_NEAR(wc, 6.28, 0.6);
   EXPECT_NEAR(pm, 0.662, 0.2);
-  // Type II: the gain keeps rising toward low frequency as 1/w^2 (at least 1/w^1.5 with the zero at 0.91 rad/s).
-  const double l1 = std::abs(loop.loop_gain(0.5, 0.05 * kDeg)), l2 = std::abs(loop.loop_gain(0.25, 0.05 * kDeg));
+  // Type II: the gain keeps rising toward low frequency as 1/w^2 (at least 1/w^1.5 with the zero at 0.91
+  // rad/s).
+  const double l1 = std::abs(loop.loop_gain(0.5, 0.05 * kDeg)),
+               l2 = std::abs(loop.loop_gain(0.25, 0.05 * kDeg));
   EXPECT_GT(l2 / l1, std::pow(2.0, 1.5));
 }
 
@@ -67,7 +71,8 @@ TEST(ClosedLoop, OneDegreeStepAt20HzMatchesTheNearContinuousLoop) {
   EXPECT_LT(m20.ppi, 1.5);
   // The two trajectories, compared 20 Hz sample by sample (every 50th of the 1 kHz run).
   double worst = 0;
-  for (std::size_t k = 0; k < y20.size() && (k + 1) * 50 - 1 < y1k.size(); ++k) worst = std::max(worst, std::abs(y20[k] - y1k[(k + 1) * 50 - 1]));
+  for (std::size_t k = 0; k < y20.size() && (k + 1) * 50 - 1 < y1k.size(); ++k)
+    worst = std::max(worst, std::abs(y20[k] - y1k[(k + 1) * 50 - 1]));
   EXPECT_LT(worst, 0.35 * kDeg);
 }
 
@@ -88,7 +93,9 @@ TEST(ClosedLoop, RampErrorGoesToZeroTypeII) {
   // A 1 deg/s ramp: a type II loop follows it with zero steady-state error. The error is measured
   // against the true axis angle in the sim, not against the servo's own view.
   for (bool feed_forward : {true, false}) {
-    ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) { s.mutable_servo()->set_rate_feed_forward(feed_forward); });
+    ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
+      s.mutable_servo()->set_rate_feed_forward(feed_forward);
+    });
     ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
     loop.run(2.0);
     ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 1.0 * kDeg, -1.0 * kDeg), nullptr);

@@ -134,8 +134,10 @@ TEST(ServoSafety, NonFiniteInputIsRejectedAndNeverReachesTheDrive) {
 
 TEST(ServoSafety, BadModeRequestsAreRefusedWithTheReason) {
   ClosedLoop loop;
-  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, NAN, 0.0), "non-finite value in the mode command");
-  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, 90 * kDeg, 0.0), "position outside the software limits");
+  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, NAN, 0.0),
+               "non-finite value in the mode command");
+  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, 90 * kDeg, 0.0),
+               "position outside the software limits");
   EXPECT_STREQ(loop.request(ms::ServoMode::kManualRate, 3 * kDeg, 0.0), "rate above the manual rate limit");
   EXPECT_NE(loop.request(ms::ServoMode::kTest, 0.5 * kDeg, 0.0), nullptr);  // not from STANDBY
   EXPECT_NE(loop.request(ms::ServoMode::kFault), nullptr);
@@ -189,7 +191,8 @@ TEST(ServoModes, StowArrivesAndSetsTheBrakes) {
 TEST(ServoModes, ScheduledRequestTakesEffectAtItsTime) {
   ClosedLoop loop;
   const auto at = ClosedLoop::kEpoch + meridian::time::nanoseconds(1.0);
-  ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 42), nullptr);
+  ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 42),
+            nullptr);
   ms::ServoOutput out;
   int k = 0;
   do {

@@ -13,7 +13,8 @@ namespace ms = meridian::sim;
 
 namespace {
 const meridian::config::Station& station() {
-  static const auto s = meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim40.pbtxt");
+  static const auto s =
+      meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim40.pbtxt");
   return s.station;
 }
 ms::PlantAxisModel axis_model() {
@@ -85,8 +86,8 @@ TEST(Plant, BrakesStopTheAxisWithAFiniteDeceleration) {
   const double most = brake + p.motor_displacement_m3_rad() * p.relief_pressure_pa();
   EXPECT_GT(decel, 0.95 * brake / (p.motor_inertia_kg_m2() + p.load_inertia_kg_m2()));
   EXPECT_LT(decel, 1.05 * most / p.motor_inertia_kg_m2());
-  EXPECT_GT(kb - ka, 2);            // a finite deceleration, not an instant stop
-  EXPECT_LT(moving_until, 4.0);     // and it does stop
+  EXPECT_GT(kb - ka, 2);         // a finite deceleration, not an instant stop
+  EXPECT_LT(moving_until, 4.0);  // and it does stop
 }
 
 TEST(Plant, BreakawayTorqueMeasuredAsInSection2_6) {
@@ -105,7 +106,8 @@ TEST(Plant, BreakawayTorqueMeasuredAsInSection2_6) {
     if (m.state().motor_angle_rad != 0.0) dp_at_break = m.hydraulics().motor_dp;
   }
   ASSERT_GT(dp_at_break, 0);
-  EXPECT_NEAR(p.motor_displacement_m3_rad() * dp_at_break, p.static_friction_nm(), 0.05 * p.static_friction_nm());
+  EXPECT_NEAR(p.motor_displacement_m3_rad() * dp_at_break, p.static_friction_nm(),
+              0.05 * p.static_friction_nm());
 }
 
 TEST(Plant, HydraulicConstantsOfSection2_9AreMeasurable) {
@@ -137,7 +139,8 @@ TEST(Plant, HydraulicConstantsOfSection2_9AreMeasurable) {
   EXPECT_NEAR((a.h.p1 - a.h.p2) / (a.h.q1 * a.h.q1), p.line1_k(), 1e-6 * p.line1_k());
   EXPECT_NEAR((a.h.p5 - a.h.dp2) / (a.h.q2 * a.h.q2), p.line2_k(), 1e-6 * p.line2_k());
   // Q1 - D_m w = L_m P3 + L_d (P3 - P4), at two speeds.
-  const double ra = a.h.q1 - p.motor_displacement_m3_rad() * a.w, rb = b.h.q1 - p.motor_displacement_m3_rad() * b.w;
+  const double ra = a.h.q1 - p.motor_displacement_m3_rad() * a.w,
+               rb = b.h.q1 - p.motor_displacement_m3_rad() * b.w;
   const double a11 = a.h.p3, a12 = a.h.p3 - a.h.p4, a21 = b.h.p3, a22 = b.h.p3 - b.h.p4;
   const double det = a11 * a22 - a12 * a21;
   const double lm = (ra * a22 - a12 * rb) / det, ld = (a11 * rb - a21 * ra) / det;
@@ -146,7 +149,8 @@ TEST(Plant, HydraulicConstantsOfSection2_9AreMeasurable) {
   const double ks = a.h.q1 / (a.h.valve_current_ma * std::sqrt(a.h.p2 - a.h.p3));
   EXPECT_NEAR(ks, p.valve_gain(), 0.03 * p.valve_gain());
   // K_h = w_m / I_v, the velocity gain the servo's feed-forward assumes nominally.
-  EXPECT_NEAR(b.w / b.h.valve_current_ma, station().servo().velocity_gain_rad_s_ma(), 0.2 * station().servo().velocity_gain_rad_s_ma());
+  EXPECT_NEAR(b.w / b.h.valve_current_ma, station().servo().velocity_gain_rad_s_ma(),
+              0.2 * station().servo().velocity_gain_rad_s_ma());
 }
 
 TEST(Plant, TachometerGainMeasuredAsInSection2_3) {
