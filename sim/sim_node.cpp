@@ -178,6 +178,7 @@ struct SimNode::Impl {
 
   int run_lockstep() {
     const auto wait = std::chrono::duration<double>(station.station.servo().lockstep_wait_s());
+    bool unanswered = false;
     while (!meridian::dds::stop_requested()) {
       poll_commands();
       accept_if_idle(conn.open() ? 0 : 5);
@@ -192,8 +193,13 @@ struct SimNode::Impl {
         if (!send_frame()) drop("send failed");
       }
       if (conn.open()) {
-        // Lockstep: wait (bounded) for the drive that answers tick k.
-        const auto deadline = std::chrono::steady_clock::now() + wait;
+        // Lockstep: wait (bounded) for the drive that answers tick k. After a tick went unanswered the
+        // bound shrinks to one period, so a silent controller lets time run at the real rate (and the
+        // watchdog act) instead of crawling at one tick per lockstep_wait_s.
+        const auto bound =
+            unanswered ? std::chrono::duration<double>(opt.period_s) : std::chrono::duration<double>(wait);
+        const auto deadline = std::chrono::steady_clock::now() +
+                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(bound);
         bool answered = false;
         while (!answered && conn.open() && !meridian::dds::stop_requested()) {
           const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -209,6 +215,8 @@ struct SimNode::Impl {
             drop(conn.error());
           }
         }
+        if (!answered && !unanswered) spdlog::warn("tick {} unanswered within the lockstep bound", k);
+        unanswered = !answered;
       } else {
         // Nobody drives: time goes on at the real rate so that the watchdog acts in sim time.
         std::this_thread::sleep_for(std::chrono::duration<double>(opt.period_s));

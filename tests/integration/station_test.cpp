@@ -239,6 +239,27 @@ TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
   ASSERT_TRUE(segment(s, "resume"));
 }
 
+TEST(Station, KilledServoLetsTheHardwareWatchdogBrake) {
+  const auto dir = out_dir("servokill");
+  const json s = scenario(kSrc + "/tests/integration/scenarios/servo_kill.pbtxt", 210, dir);
+  const auto truth = csv(dir / "truth.csv");
+  double tripped = -1, braked = -1, rate_at_kill = 0;
+  for (const auto& r : truth) {
+    const double t = std::stod(r[1]);
+    if (t <= 3.0) rate_at_kill = std::abs(std::stod(r[3]));
+    if (t > 3.0 && tripped < 0 && r[8] == "1") tripped = t;
+    if (t > 3.0 && braked < 0 && std::stod(r[4]) > 0.9) braked = t;
+  }
+  EXPECT_GT(rate_at_kill, 1.0 * kDeg);
+  ASSERT_GT(tripped, 0);
+  // The kill lands somewhere in the tick after 3.0 s as the runner sees it; the watchdog counts 200 ms of
+  // sim time from the last drive taken.
+  EXPECT_LE(tripped - 3.0, 0.2 + 0.15);
+  EXPECT_LE(braked - tripped, 0.2);
+  EXPECT_NEAR(s["sim_seconds"].get<double>(), 8.0, 0.1);
+  EXPECT_LT(s["wall_seconds"].get<double>(), 30.0);  // time kept running without a controller
+}
+
 TEST(Station, StepPassesInRealTime) {
   const auto dir = out_dir("rt");
   const json s = scenario(kSrc + "/tests/integration/scenarios/step_realtime.pbtxt", 207, dir);
