@@ -1,5 +1,5 @@
 add_executable(meridianctl meridianctl.cpp)
-target_link_libraries(meridianctl PRIVATE meridian_dds meridian_config meridian_servo_core meridian_diag CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(meridianctl PRIVATE meridian_dds meridian_config meridian_servo_core meridian_diag meridian_astro CLI11::CLI11 nlohmann_json::nlohmann_json)
 meridian_warnings(meridianctl)
 
 add_library(meridian_scenario_core STATIC scenario_metrics.cpp)

@@ -9,6 +9,7 @@
 #include <map>
 #include <thread>
 
+#include "astro/star_trajectory.hpp"
 #include "config/station.hpp"
 #include "dds/service.hpp"
 #include "diag/burst_analysis.hpp"
@@ -230,6 +231,80 @@ int burst(meridian::dds::Participant& p, const std::string& antenna, const std::
   return 3;
 }
 
+int design(double lat_deg, double dec_deg, double error_deg, double omega, double motor_deg_s, bool as_json) {
+  if (!(std::abs(lat_deg) <= 90) || !(std::abs(dec_deg) <= 90) || !(error_deg > 0)) {
+    std::cerr << "meridianctl design: needs |lat| <= 90, |dec| <= 90 and error > 0 degrees\n";
+    return 2;
+  }
+  const auto d = meridian::astro::star_design(lat_deg, dec_deg, error_deg, omega,
+                                              motor_deg_s * meridian::config::kDegToRad);
+  json regions = json::array();
+  for (const auto& r : d.near_zero_rate)
+    regions.push_back({{"from_hour_angle_deg", r.from_deg}, {"to_hour_angle_deg", r.to_deg}});
+  const json j = {{"latitude_deg", lat_deg},
+                  {"declination_deg", dec_deg},
+                  {"error_deg", error_deg},
+                  {"omega_rad_s", omega},
+                  {"A", d.geometry.a},
+                  {"B", d.geometry.b},
+                  {"C", d.geometry.c},
+                  {"D", d.geometry.d},
+                  {"rises", d.rises},
+                  {"circumpolar", d.circumpolar},
+                  {"rise_hour_angle_deg", d.rise_hour_angle_deg},
+                  {"az_rate_at_transit_rad_s", d.az_rate_at_transit_rad_s},
+                  {"max_az_rate_rad_s", d.max_az_rate_rad_s},
+                  {"max_az_rate_deg_min", d.max_az_rate_deg_min},
+                  {"max_az_accel_deg_s2", d.max_az_accel_deg_s2},
+                  {"max_az_accel_hour_angle_deg", d.max_az_accel_hour_angle_deg},
+                  {"max_el_deg", d.max_el_deg},
+                  {"max_el_rate_deg_min", d.max_el_rate_deg_min},
+                  {"max_el_rate_hour_angle_deg", d.max_el_rate_hour_angle_deg},
+                  {"max_el_rate_elevation_deg", d.max_el_rate_elevation_deg},
+                  {"max_el_accel_deg_min2", d.max_el_accel_deg_min2},
+                  {"max_el_accel_hour_angle_deg", d.max_el_accel_hour_angle_deg},
+                  {"max_abs_el_accel_deg_min2", d.max_abs_el_accel_deg_min2},
+                  {"motor_max_rate_rad_s", d.motor_max_rate_rad_s},
+                  {"near_zero_rate_regions", regions},
+                  {"near_zero_fraction", d.near_zero_fraction},
+                  {"bandwidth_rad_s", d.bandwidth_rad_s}};
+  if (as_json) {
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::printf("Star of declination %.4f deg seen from latitude %.4f deg (1956 NRL model, omega %.6e rad/s)\n",
+              dec_deg, lat_deg, omega);
+  std::printf("  A = cos(phi) tan(delta)         %10.5f\n  B = sin(phi)                    %10.5f\n",
+              d.geometry.a, d.geometry.b);
+  std::printf("  C = cos(phi - delta)            %10.5f\n  D = 2 cos(phi) cos(delta)       %10.5f\n",
+              d.geometry.c, d.geometry.d);
+  if (!d.rises) {
+    std::printf("  never rises above the horizon\n");
+    return 0;
+  }
+  std::printf("  rise/set hour angle (eq. 15)    %s%9.3f deg\n", d.circumpolar ? "circumpolar " : "+-",
+              d.rise_hour_angle_deg);
+  std::printf("  max elevation (transit)         %10.3f deg\n", d.max_el_deg);
+  std::printf("  azimuth rate at transit (eq. 9) %10.4e rad/s = %.4f deg/min (the largest of the pass)\n",
+              d.az_rate_at_transit_rad_s, d.az_rate_at_transit_rad_s / meridian::config::kDegToRad * 60.0);
+  std::printf("  max azimuth acceleration        %10.4e deg/s^2 at hour angle %.2f deg\n",
+              d.max_az_accel_deg_s2, d.max_az_accel_hour_angle_deg);
+  std::printf("  max elevation rate (eq. 24)     %10.4f deg/min at hour angle +-%.2f deg, h = %.2f deg\n",
+              d.max_el_rate_deg_min, d.max_el_rate_hour_angle_deg, d.max_el_rate_elevation_deg);
+  std::printf(
+      "  max elevation accel (eq. 28)    %10.4e deg/min^2 at hour angle +-%.2f deg (largest magnitude %.4e "
+      "at transit)\n",
+      d.max_el_accel_deg_min2, d.max_el_accel_hour_angle_deg, d.max_abs_el_accel_deg_min2);
+  std::printf(
+      "  near-zero azimuth rate (< 1 %% of %.4e rad/s, a 100:1 motor): %zu region(s), %.1f %% of the pass\n",
+      d.motor_max_rate_rad_s, d.near_zero_rate.size(), 100 * d.near_zero_fraction);
+  for (const auto& r : d.near_zero_rate)
+    std::printf("      hour angle %8.2f to %8.2f deg\n", r.from_deg, r.to_deg);
+  std::printf("  azimuth bandwidth omega_1 (eq. 30) for %.4f deg error: %.4f rad/s\n", error_deg,
+              d.bandwidth_rad_s);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -277,8 +352,23 @@ int main(int argc, char** argv) {
   bu->add_option("--count", burst_count, "samples (<= 4096)");
   bu->add_flag("--json", burst_json, "one JSON object with the samples");
 
+  auto* de = app.add_subcommand(
+      "design",
+      "the 1956 NRL report as a tool: a star's El-Az trajectory extremes and the azimuth bandwidth");
+  double lat = 39, dec = 29, error = 0.25, omega = meridian::astro::kSiderealRateRadS, motor = 0;
+  bool design_json = false;
+  de->add_option("--lat", lat, "latitude, degrees")->required();
+  de->add_option("--dec", dec, "declination, degrees")->required();
+  de->add_option("--error-deg", error, "allowed tracking error, degrees")->required();
+  de->add_option("--omega-rad-s", omega,
+                 "apparent rate of the stars (default sidereal; the report uses 7.272e-5)");
+  de->add_option("--motor-max-rate-deg-s", motor,
+                 "motor top speed for the near-zero-rate regions (default: this star's max)");
+  de->add_flag("--json", design_json, "one JSON object");
+
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
+  if (*de) return design(lat, dec, error, omega, motor, design_json);
   try {
     const auto station = meridian::config::load_station(station_path);
     if (antenna.empty()) antenna = station.station.name();

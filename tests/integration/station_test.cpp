@@ -372,3 +372,23 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
     EXPECT_NE(r.out.find("servo.rate_hz: must be within [1, 2000] Hz"), std::string::npos) << r.out;
   }
 }
+
+TEST(Meridianctl, DesignReproducesTheNrlCase2) {
+  // The command-line contract: the keys other tools rely on, and the 1956 report's Case 2 with its own
+  // (solar) rate. No DDS involved.
+  const CmdResult r =
+      run(kBin + "/meridianctl design --lat 39 --dec 29 --error-deg 0.25 --omega-rad-s 7.272e-5 --json");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(j["max_az_rate_rad_s"].get<double>(), 3.663e-4, 0.001e-4);
+  EXPECT_NEAR(j["rise_hour_angle_deg"].get<double>(), 116 + 40 / 60.0, 1 / 60.0);
+  EXPECT_NEAR(j["max_el_deg"].get<double>(), 80.0, 1e-9);
+  EXPECT_NEAR(j["max_el_rate_deg_min"].get<double>(), 0.1943, 0.0005);
+  EXPECT_NEAR(j["bandwidth_rad_s"].get<double>(), 0.084, 0.0005);
+  EXPECT_GT(j["max_az_accel_deg_s2"].get<double>(), 4.28e-6);
+  EXPECT_GT(j["max_el_accel_deg_min2"].get<double>(), 0.0);
+  const CmdResult table = run(kBin + "/meridianctl design --lat 39 --dec 29 --error-deg 0.25");
+  EXPECT_EQ(table.rc, 0);
+  EXPECT_NE(table.out.find("eq. 30"), std::string::npos) << table.out;
+  EXPECT_EQ(run(kBin + "/meridianctl design --lat 99 --dec 29 --error-deg 0.25").rc, 2);
+}

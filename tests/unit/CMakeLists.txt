@@ -34,3 +34,6 @@ target_link_libraries(hwlink_test PRIVATE meridian_hwlink)
 
 meridian_unit_test(diag_test diag/burst_analysis_test.cpp)
 target_link_libraries(diag_test PRIVATE meridian_diag)
+
+meridian_unit_test(astro_test astro/star_trajectory_test.cpp)
+target_link_libraries(astro_test PRIVATE meridian_astro)

@@ -1,0 +1,3 @@
+add_library(meridian_astro STATIC star_trajectory.cpp)
+target_include_directories(meridian_astro PUBLIC ${CMAKE_SOURCE_DIR}/libs)
+meridian_warnings(meridian_astro)
