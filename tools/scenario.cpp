@@ -200,21 +200,28 @@ int main(int argc, char** argv) {
 
     // Every process up and every command path matched before time starts.
     std::map<std::string, std::string> seen;
+    bool ready = false;
     const auto ready_by = std::chrono::steady_clock::now() + 30s;
     while (std::chrono::steady_clock::now() < ready_by) {
       msg::ServiceState s;
       while (states.take(s)) seen[s.service()] = meridian::tools::state_text(s.state());
-      if (seen.count("meridian-servo") && seen.count("meridian-gateway") && seen.count("meridian-sim") &&
-          mode_writer.matched() > 0 && sim_writer.matched() > 0)
-        break;
+      // Ready: the sim has its gateway, the servo has matched its encoder, drive and clock paths, and this
+      // runner hears the topics it records and commands.
+      ready = seen["meridian-sim"] == "ENABLED" && seen.count("meridian-gateway") && seen.count("meridian-servo") &&
+              seen["meridian-servo"] != "STARTING" && mode_writer.matched() > 0 && sim_writer.matched() > 0 &&
+              status.matched() > 0 && truth_reader.matched() > 0 && acks.matched() > 0;
+      if (ready) break;
       for (auto& [n, proc] : procs) {
         if (!proc->alive())
           throw std::runtime_error(n + " exited during start-up; see " + out_dir + "/" + n + ".log");
       }
       std::this_thread::sleep_for(20ms);
     }
-    if (mode_writer.matched() == 0 || sim_writer.matched() == 0)
-      throw std::runtime_error("processes did not come up within 30 s");
+    if (!ready) {
+      std::string states_seen;
+      for (const auto& [k, v] : seen) states_seen += " " + k + "=" + v;
+      throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
+    }
     std::this_thread::sleep_for(300ms);  // the ack path
 
     const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(kEpoch);

@@ -3,13 +3,29 @@
      profiles by name; no QoS is set in code, so a writer and its readers cannot disagree. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- UDPv4 only. Fast DDS's shared-memory transport keeps the segments of a process that was killed
+         (SIGKILL) and a restarted process can reuse its port while peers still write to the dead
+         segment: a restarted gateway then never hears the servo's drive. UDP on loopback costs a few
+         tens of microseconds a hop (bench/results). -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>meridian_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
     <participant profile_name="meridian_participant">
       <rtps>
         <name>meridian</name>
+        <userTransports>
+          <transport_id>meridian_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
     <!-- Encoder, axis command, drive, receiver, track error, correction: reliable, volatile, keep-last 1, deadline 3 servo periods (150 ms at 20 Hz), automatic liveliness. -->
     <data_writer profile_name="control">
+      <!-- Lost samples are repaired within a tenth of a second, not the default 3 s heartbeat. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -44,6 +60,8 @@
     </data_reader>
     <!-- Predict tables, service state, active target, alarms, reports, config applied: reliable, transient-local, keep-last 1 per key. -->
     <data_writer profile_name="state">
+      <!-- Lost samples are repaired within a tenth of a second, not the default 3 s heartbeat. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -59,6 +77,8 @@
     </data_reader>
     <!-- Operator and service commands and their acks: reliable, volatile, keep-last 32; never replayed to a late joiner. -->
     <data_writer profile_name="command">
+      <!-- Lost samples are repaired within a tenth of a second, not the default 3 s heartbeat. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos></topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

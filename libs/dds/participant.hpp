@@ -82,6 +82,11 @@ class Reader {
         static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>(ns.count())));
   }
   fdds::DataReader* raw() const { return r_; }
+  /// Number of matched writers.
+  std::size_t matched() const {
+    fdds::SubscriptionMatchedStatus st;
+    return (r_ && r_->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK) ? static_cast<std::size_t>(st.current_count) : 0;
+  }
 
  private:
   fdds::DataReader* r_ = nullptr;

@@ -202,7 +202,14 @@ void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
 
 ServoOutput ServoCore::step(const ServoInput& in) {
   ServoOutput out;
-  // Scheduled and immediate requests, earliest first.
+  bool inputs_ok = in.encoder_tai != 0;
+  for (const auto& a : in.axis) {
+    inputs_ok = inputs_ok && a.available && std::isfinite(a.angle_rad) && std::isfinite(a.tach_v);
+  }
+  const double age_s = in.encoder_tai == 0 ? 1e9 : meridian::time::seconds(in.now - in.encoder_tai);
+
+  // Scheduled and immediate requests, earliest first. An active mode is not entered on invalid or stale
+  // inputs: the request is refused with the reason rather than entered and dropped at once.
   for (;;) {
     Pending* due = nullptr;
     for (auto& slot : pending_) {
@@ -211,20 +218,16 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     if (!due) break;
     const ModeRequest r = due->request;
     due->used = false;
-    if (validate(r) == nullptr) {
+    const char* why = validate(r);
+    if (!why && active(r.mode) && (!inputs_ok || age_s > p_.stale_hold_s)) why = "encoder invalid or stale: mode not entered";
+    if (!why) {
       enter(r, in);
       if (out.applied_count < out.applied.size()) out.applied[out.applied_count++] = due->id;
     } else {
-      reason_ = validate(r);
+      reason_ = why;
       if (out.refused_count < out.refused.size()) out.refused[out.refused_count++] = due->id;
     }
   }
-
-  bool inputs_ok = in.encoder_tai != 0;
-  for (const auto& a : in.axis) {
-    inputs_ok = inputs_ok && a.available && std::isfinite(a.angle_rad) && std::isfinite(a.tach_v);
-  }
-  const double age_s = in.encoder_tai == 0 ? 1e9 : meridian::time::seconds(in.now - in.encoder_tai);
 
   if (active(mode_) && (age_s > p_.stale_brake_s || (!inputs_ok && age_s > p_.stale_brake_s))) {
     mode_ = ServoMode::kStandby;

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "clockPubSubTypes.h"
@@ -57,6 +58,7 @@ struct ServoNode::Impl {
   std::uint64_t ack_seq = 0;
   std::uint64_t last_tick = 0;
   bool have_tick = false;
+  std::optional<msg::ClockTick> pending_tick;
   // Loop statistics.
   std::chrono::steady_clock::time_point last_iteration{};
   double jitter_max_s = 0.0;
@@ -209,12 +211,16 @@ struct ServoNode::Impl {
     const auto wait = std::chrono::duration<double>(station.station.servo().lockstep_wait_s());
     const double period = core.params().period_s;
     while (!meridian::dds::stop_requested()) {
-      // Next clock tick from the sim.
+      // Next clock tick from the sim (one seen while waiting for the last tick's encoder comes first).
       msg::ClockTick tk;
       bool got = false;
-      while (clock_reader.take(tk)) {
+      if (pending_tick) {
+        tk = *pending_tick;
+        pending_tick.reset();
+        got = true;
+      }
+      while (!got && clock_reader.take(tk)) {
         if (tk.antenna() == antenna && (!have_tick || tk.tick() > last_tick)) got = true;
-        if (got) break;
       }
       if (!got) {
         take_commands();  // commands scheduled before time starts are acknowledged at once
@@ -229,16 +235,25 @@ struct ServoNode::Impl {
       have_tick = true;
       last_tick = tk.tick();
       sim_now = tk.tai_ns();
-      // Wait, bounded, for the encoder of this tick; give up early when a newer tick arrives.
+      // Wait, bounded, for the encoder of this tick; give up early only when a newer tick arrives (a
+      // repeated sample of this one is not a reason to answer without the encoder).
       const auto deadline = std::chrono::steady_clock::now() + wait;
       take_encoders();
-      while (!(have_encoder && encoder.tick() >= tk.tick()) && std::chrono::steady_clock::now() < deadline &&
-             !meridian::dds::stop_requested()) {
+      // (The frame of tick k carries t_k; an "unavailable" sample the gateway repeats carries an older
+      // stamp.)
+      auto fresh = [&] {
+        return have_encoder && encoder.tick() >= tk.tick() && encoder.tai_ns() >= tk.tai_ns();
+      };
+      while (!fresh() && std::chrono::steady_clock::now() < deadline && !meridian::dds::stop_requested()) {
         encoder_reader.wait(2ms);
         take_encoders();
-        if (clock_reader.raw()->get_unread_count() > 0) break;
+        msg::ClockTick next;
+        while (clock_reader.take(next)) {
+          if (next.antenna() == antenna && next.tick() > tk.tick()) pending_tick = next;
+        }
+        if (pending_tick) break;
       }
-      if (!(have_encoder && encoder.tick() == tk.tick())) ++late_inputs;
+      if (!fresh()) ++late_inputs;
       iterate(tk.tick(), period);
     }
     return 0;
@@ -273,7 +288,19 @@ ServoNode::ServoNode(const meridian::config::StationFile& station, const ServoNo
 ServoNode::~ServoNode() = default;
 
 int ServoNode::run() {
-  impl_->state->set(msg::SERVICE_STANDBY, "STANDBY: start-up");
+  // Ready only when the loop's paths are matched (encoder in, drive out, and the clock in lockstep), so
+  // that a scenario's tick 0 is not lost to discovery. Bounded: without a gateway the servo still runs,
+  // holding STANDBY with the reason.
+  impl_->state->set(msg::SERVICE_STARTING, "waiting for the encoder, drive and clock paths to match");
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  auto matched = [&] {
+    return impl_->encoder_reader.matched() > 0 && impl_->drive_writer.matched() > 0 &&
+           (!impl_->opt.lockstep || impl_->clock_reader.matched() > 0);
+  };
+  while (!matched() && std::chrono::steady_clock::now() < until && !meridian::dds::stop_requested())
+    std::this_thread::sleep_for(10ms);
+  impl_->state->set(msg::SERVICE_STANDBY,
+                    matched() ? "STANDBY: start-up" : "STANDBY: no gateway matched yet");
   const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
   impl_->state->set(msg::SERVICE_STOPPED, "stopped");
   spdlog::info("period jitter: {}; compute: {}; overruns {}", impl_->jitter_samples.json(),

@@ -203,3 +203,20 @@ TEST(ServoModes, ScheduledRequestTakesEffectAtItsTime) {
   ASSERT_EQ(out.applied_count, 1u);
   EXPECT_EQ(out.applied[0], 42u);
 }
+
+TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
+  // A scheduled command that comes due while the encoder is stale is refused (with its id), not entered
+  // and dropped a tick later.
+  ClosedLoop loop;
+  const auto at = ClosedLoop::kEpoch + meridian::time::nanoseconds(1.0);
+  ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 7), nullptr);
+  ms::ServoOutput out;
+  for (int k = 0; k < 25; ++k) {
+    out = loop.tick(0.0, [](ms::ServoInput& in) { in.encoder_tai -= meridian::time::nanoseconds(0.3); });
+    if (out.refused_count) break;
+  }
+  ASSERT_EQ(out.refused_count, 1u);
+  EXPECT_EQ(out.refused[0], 7u);
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  EXPECT_STREQ(out.reason, "encoder invalid or stale: mode not entered");
+}
