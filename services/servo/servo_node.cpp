@@ -260,24 +260,36 @@ struct ServoNode::Impl {
   }
 
   int run_realtime() {
+    // Each iteration answers the newest hardware frame as soon as its encoder sample arrives; an absolute
+    // deadline one period and a quarter after the last iteration stands behind it, so that with no input
+    // the loop still runs (and the stale-input rules act) at the servo rate. Waiting is on the reader,
+    // never in a DDS callback.
     const double period = core.params().period_s;
     const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(period));
-    auto next = std::chrono::steady_clock::now() + step;
-    std::uint64_t tick = 0;
+    const auto grace = step + step / 4;
+    auto deadline = std::chrono::steady_clock::now() + step;
+    std::uint64_t tick = 0, last_answered = UINT64_MAX;
     while (!meridian::dds::stop_requested()) {
-      std::this_thread::sleep_until(next);
-      take_encoders();
+      bool fresh = false;
+      while (!fresh && !meridian::dds::stop_requested()) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= deadline) break;
+        encoder_reader.wait(std::min<std::chrono::steady_clock::duration>(deadline - now, 10ms));
+        take_encoders();
+        fresh = have_encoder && encoder.tick() != last_answered;
+      }
+      if (!fresh) {
+        ++late_inputs;
+        if (have_encoder && std::chrono::steady_clock::now() > deadline + step) {
+          ++overruns;  // a whole period beyond the fallback deadline: the loop itself was late
+          if (overruns % 100 == 1) spdlog::warn("servo overran its deadline ({} so far)", overruns);
+        }
+      }
+      last_answered = have_encoder ? encoder.tick() : last_answered;
       iterate(have_encoder ? encoder.tick() : tick, period);
       ++tick;
-      next += step;
-      const auto lateness = std::chrono::steady_clock::now() - next;
-      if (lateness > std::chrono::steady_clock::duration::zero()) {
-        // Missed a whole deadline: count it and realign instead of bursting to catch up.
-        ++overruns;
-        if (overruns % 100 == 1) spdlog::warn("servo overran its deadline ({} so far)", overruns);
-        next = std::chrono::steady_clock::now() + step;
-      }
+      deadline = std::chrono::steady_clock::now() + grace;
     }
     return 0;
   }
