@@ -74,7 +74,7 @@ print("| figure | p50 | p99 | max | samples |\n| --- | --- | --- | --- | --- |")
 print(f"| real time, encoder frame leaves the sim -> answering drive back (sim->gateway->DDS->servo->DDS->gateway->sim) | {ms(fd['p50_s'])} | {ms(fd['p99_s'])} | {ms(fd['max_s'])} | {fd['count']} |")
 print(f"| DDS ping-pong round trip, two processes, control QoS (floor: the loop has two DDS hops = one round trip) | {ms(pp['p50_s'])} | {ms(pp['p99_s'])} | {ms(pp['max_s'])} | {pp['count']} |")
 pj = sv["period_jitter"]
-print(f"| servo period jitter, 20 Hz absolute deadlines | {ms(pj['p50_s'])} | {ms(pj['p99_s'])} | {ms(pj['max_s'])} | {pj['count']} |")
+print(f"| servo iteration interval minus 50 ms (frame-triggered, 1.25-period fallback deadline) | {ms(pj['p50_s'])} | {ms(pj['p99_s'])} | {ms(pj['max_s'])} | {pj['count']} |")
 cp = sv["compute"]
 print(f"| servo iteration, commands + core + drive write | {ms(cp['p50_s'])} | {ms(cp['p99_s'])} | {ms(cp['max_s'])} | {cp['count']} |")
 print(f"\nServo overruns in the real-time run: {sv['overruns']}.\n")
