@@ -1,6 +1,7 @@
 // Cost of the periodic paths: one servo core tick, and one sim tick (a 20 Hz period of plant at 2 kHz).
 #include <benchmark/benchmark.h>
 
+#include "astro/sgp4.hpp"
 #include "closed_loop.hpp"
 
 namespace ms = meridian::servo;
@@ -28,5 +29,22 @@ static void BM_SimTick20Hz(benchmark::State& state) {
       benchmark::Counter(0.05 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimTick20Hz);
+
+static void BM_Sgp4NearEarth(benchmark::State& state) {
+  // One SGP4 propagation of a LEO element set; items per second is propagations per second.
+  const auto e = meridian::astro::parse_tle(
+      "iss",
+      "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"
+      "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n")[0];
+  const meridian::astro::Sgp4 prop(e);
+  meridian::astro::TemeState s;
+  double t = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(prop.propagate(t, s));
+    t += 1.0 / 60.0;  // one second
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Sgp4NearEarth);
 
 BENCHMARK_MAIN();

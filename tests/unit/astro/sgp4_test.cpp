@@ -1,0 +1,86 @@
+// SGP4 against the standard verification set (Vallado et al. 2006, SGP4-VER.TLE with its reference
+// output tcppver.out, shipped by Debian's python3-sgp4): within 1 m and 1 mm/s at every listed time.
+#include "astro/sgp4.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace ma = meridian::astro;
+
+namespace {
+const std::string kDir = "/usr/lib/python3/dist-packages/sgp4/";
+
+struct RefRow {
+  double t, r[3], v[3];
+};
+
+std::map<long, std::vector<RefRow>> reference() {
+  std::map<long, std::vector<RefRow>> out;
+  std::ifstream in(kDir + "tcppver.out");
+  std::string line;
+  long sat = -1;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    if (line.find("xx") != std::string::npos) {
+      ls >> sat;
+      out[sat];  // a satellite may have no rows (error at epoch)
+      continue;
+    }
+    RefRow r{};
+    if (ls >> r.t >> r.r[0] >> r.r[1] >> r.r[2] >> r.v[0] >> r.v[1] >> r.v[2]) out[sat].push_back(r);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Sgp4, VerificationSetNearEarth) {
+  std::ifstream probe(kDir + "SGP4-VER.TLE");
+  if (!probe) GTEST_SKIP() << "python3-sgp4's verification files are not installed";
+  const auto sets = ma::load_tle(kDir + "SGP4-VER.TLE", ma::TleOptions{false, true});
+  const auto ref = reference();
+  int near_cases = 0, rows = 0, deep_cases = 0, error_cases = 0;
+  double worst_r = 0, worst_v = 0;
+  for (const auto& e : sets) {
+    const ma::Sgp4 prop(e);
+    if (prop.deep_space()) {
+      ++deep_cases;
+      EXPECT_EQ(prop.init_error(), ma::Sgp4Error::kDeepSpaceNotBuilt);
+      continue;
+    }
+    const auto it = ref.find(e.norad);
+    ASSERT_NE(it, ref.end()) << e.norad;
+    ++near_cases;
+    for (const auto& r : it->second) {
+      ma::TemeState s;
+      const auto err = prop.propagate(r.t, s);
+      ASSERT_TRUE(err == ma::Sgp4Error::kNone || err == ma::Sgp4Error::kDecayed)
+          << e.norad << " t=" << r.t << ": " << ma::sgp4_error_text(err);
+      for (int i = 0; i < 3; ++i) {
+        worst_r = std::max(worst_r, std::abs(s.r_km[static_cast<std::size_t>(i)] - r.r[i]));
+        worst_v = std::max(worst_v, std::abs(s.v_km_s[static_cast<std::size_t>(i)] - r.v[i]));
+        EXPECT_NEAR(s.r_km[static_cast<std::size_t>(i)], r.r[i], 1e-3) << e.norad << " t=" << r.t;
+        EXPECT_NEAR(s.v_km_s[static_cast<std::size_t>(i)], r.v[i], 1e-6) << e.norad << " t=" << r.t;
+      }
+      ++rows;
+    }
+    // Where the reference stops before the requested stop time, SGP4 stopped on an error: so must we.
+    std::istringstream trail(e.trailing);
+    double start = 0, stop = 0, step = 0;
+    if ((trail >> start >> stop >> step) && !it->second.empty() && it->second.back().t + step < stop - 1e-6) {
+      ma::TemeState s;
+      EXPECT_NE(prop.propagate(it->second.back().t + step, s), ma::Sgp4Error::kNone)
+          << e.norad << " should fail after " << it->second.back().t;
+      ++error_cases;
+    }
+  }
+  std::printf(
+      "SGP4 near-Earth: %d element sets, %d reference rows; worst |dr| %.3e km, |dv| %.3e km/s; %d "
+      "deep-space sets not run\n",
+      near_cases, rows, worst_r, worst_v, deep_cases);
+  std::printf("SGP4 near-Earth: %d sets end on an error where the reference does\n", error_cases);
+  EXPECT_EQ(near_cases, 9);  // of the set's 33; the other 24 need SDP4's deep-space terms
+}
