@@ -11,13 +11,12 @@ namespace meridian::astro {
 /// SGP4's error codes, as the revised algorithm defines them, plus the one this build adds.
 enum class Sgp4Error : int {
   kNone = 0,
-  kMeanElements = 1,       // mean eccentricity >= 1 or < -0.001, or semi-major axis < 0.95 Earth radii
-  kMeanMotion = 2,         // mean motion <= 0
-  kPertElements = 3,       // perturbed eccentricity outside [0, 1]
-  kSemiLatus = 4,          // semi-latus rectum < 0
-  kSubOrbital = 5,         // epoch elements are sub-orbital
-  kDecayed = 6,            // the satellite has decayed
-  kDeepSpaceNotBuilt = 7,  // period >= 225 min: SDP4's deep-space terms are not in this build yet
+  kMeanElements = 1,  // mean eccentricity >= 1 or < -0.001, or semi-major axis < 0.95 Earth radii
+  kMeanMotion = 2,    // mean motion <= 0
+  kPertElements = 3,  // perturbed eccentricity outside [0, 1]
+  kSemiLatus = 4,     // semi-latus rectum < 0
+  kSubOrbital = 5,    // epoch elements are sub-orbital
+  kDecayed = 6,       // the satellite has decayed
 };
 const char* sgp4_error_text(Sgp4Error e);
 
@@ -46,6 +45,27 @@ class Sgp4 {
   double con41_ = 0, cc1_ = 0, cc4_ = 0, cc5_ = 0, d2_ = 0, d3_ = 0, d4_ = 0, delmo_ = 0, eta_ = 0;
   double argpdot_ = 0, omgcof_ = 0, sinmao_ = 0, t2cof_ = 0, t3cof_ = 0, t4cof_ = 0, t5cof_ = 0;
   double x1mth2_ = 0, x7thm1_ = 0, mdot_ = 0, nodedot_ = 0, xlcof_ = 0, xmcof_ = 0, nodecf_ = 0, aycof_ = 0;
+
+  // SDP4: lunar-solar periodics (dscom/dpper) and resonance (dsinit/dspace) for periods >= 225 min.
+  struct Deep {
+    double gsto = 0;
+    double e3 = 0, ee2 = 0, se2 = 0, se3 = 0, sgh2 = 0, sgh3 = 0, sgh4 = 0, sh2 = 0, sh3 = 0, si2 = 0,
+           si3 = 0;
+    double sl2 = 0, sl3 = 0, sl4 = 0, xgh2 = 0, xgh3 = 0, xgh4 = 0, xh2 = 0, xh3 = 0, xi2 = 0, xi3 = 0;
+    double xl2 = 0, xl3 = 0, xl4 = 0, zmol = 0, zmos = 0;
+    int irez = 0;
+    double d2201 = 0, d2211 = 0, d3210 = 0, d3222 = 0, d4410 = 0, d4422 = 0, d5220 = 0, d5232 = 0, d5421 = 0,
+           d5433 = 0;
+    double dedt = 0, didt = 0, dmdt = 0, dnodt = 0, domdt = 0, del1 = 0, del2 = 0, del3 = 0, xfact = 0,
+           xlamo = 0;
+  };
+  Deep ds_{};
+  void deep_init(double epoch1950, double eccsq, double xpidot);
+  // Long-period lunar-solar periodics at t minutes (zero at epoch by design).
+  void dpper(double t, double& ep, double& inclp, double& nodep, double& argpp, double& mp) const;
+  // Secular lunar-solar rates and the resonance integration at t minutes.
+  void dspace(double t, double& em, double& argpm, double& inclm, double& mm, double& nodem,
+              double& nm) const;
 };
 
 }  // namespace meridian::astro

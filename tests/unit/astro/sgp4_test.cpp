@@ -37,7 +37,7 @@ std::map<long, std::vector<RefRow>> reference() {
 }
 }  // namespace
 
-TEST(Sgp4, VerificationSetNearEarth) {
+TEST(Sgp4, VerificationSet) {
   std::ifstream probe(kDir + "SGP4-VER.TLE");
   if (!probe) GTEST_SKIP() << "python3-sgp4's verification files are not installed";
   const auto sets = ma::load_tle(kDir + "SGP4-VER.TLE", ma::TleOptions{false, true});
@@ -46,14 +46,21 @@ TEST(Sgp4, VerificationSetNearEarth) {
   double worst_r = 0, worst_v = 0;
   for (const auto& e : sets) {
     const ma::Sgp4 prop(e);
-    if (prop.deep_space()) {
-      ++deep_cases;
-      EXPECT_EQ(prop.init_error(), ma::Sgp4Error::kDeepSpaceNotBuilt);
-      continue;
-    }
     const auto it = ref.find(e.norad);
     ASSERT_NE(it, ref.end()) << e.norad;
-    ++near_cases;
+    ++(prop.deep_space() ? deep_cases : near_cases);
+    {
+      // 33334 (mean motion 1e-5 rev/day) fails at epoch; the reference driver then printed the previous
+      // satellite's last state again, which is not a state of this one.
+      ma::TemeState s0;
+      const bool usable =
+          prop.init_error() == ma::Sgp4Error::kNone || prop.init_error() == ma::Sgp4Error::kSubOrbital;
+      if (!usable || prop.propagate(0.0, s0) != ma::Sgp4Error::kNone) {
+        EXPECT_EQ(e.norad, 33334) << ma::sgp4_error_text(prop.init_error());
+        ++error_cases;
+        continue;
+      }
+    }
     for (const auto& r : it->second) {
       ma::TemeState s;
       const auto err = prop.propagate(r.t, s);
@@ -81,6 +88,7 @@ TEST(Sgp4, VerificationSetNearEarth) {
       "SGP4 near-Earth: %d element sets, %d reference rows; worst |dr| %.3e km, |dv| %.3e km/s; %d "
       "deep-space sets not run\n",
       near_cases, rows, worst_r, worst_v, deep_cases);
-  std::printf("SGP4 near-Earth: %d sets end on an error where the reference does\n", error_cases);
-  EXPECT_EQ(near_cases, 9);  // of the set's 33; the other 24 need SDP4's deep-space terms
+  std::printf("SGP4: %d sets end on an error where the reference does\n", error_cases);
+  EXPECT_EQ(near_cases + deep_cases, 33);
+  EXPECT_EQ(deep_cases, 24);
 }
