@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "astro/star_trajectory.hpp"
+#include "astro/topocentric.hpp"
 #include "config/station.hpp"
 #include "dds/service.hpp"
 #include "diag/burst_analysis.hpp"
@@ -305,6 +306,121 @@ int design(double lat_deg, double dec_deg, double error_deg, double omega, doubl
   return 0;
 }
 
+struct PredictArgs {
+  std::string site, tle, omm, env, star, from, to;
+  long norad = 0;
+  double step = 1.0;
+  bool passes = false, sun = false, moon = false;
+};
+
+// One CSV row: utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s (range columns empty when unknown).
+void print_row(const meridian::astro::PredictPoint& p, bool has_range) {
+  const double d = meridian::config::kRadToDeg;
+  if (has_range) {
+    std::printf("%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.9f\n", meridian::time::iso_utc(p.tai).c_str(), p.az_rad * d,
+                p.el_rad * d, p.x_rad * d, p.y_rad * d, p.range_km, p.range_rate_km_s);
+  } else {
+    std::printf("%s,%.6f,%.6f,%.6f,%.6f,,\n", meridian::time::iso_utc(p.tai).c_str(), p.az_rad * d,
+                p.el_rad * d, p.x_rad * d, p.y_rad * d);
+  }
+}
+
+int predict(const PredictArgs& a, const std::string& station_path) {
+  namespace ma = meridian::astro;
+  ma::GeodeticSite site;
+  if (!a.site.empty()) {
+    double lat = 0, lon = 0, h = 0;
+    char extra = 0;
+    if (std::sscanf(a.site.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &h, &extra) != 3 || std::abs(lat) > 90 ||
+        std::abs(lon) > 360 || !std::isfinite(h)) {
+      std::cerr << "meridianctl predict: --site wants LAT_DEG,LON_DEG,HEIGHT_M, got '" << a.site << "'\n";
+      return 2;
+    }
+    site = {lat * meridian::config::kDegToRad, lon * meridian::config::kDegToRad, h};
+  } else {
+    const auto st = meridian::config::load_station(station_path);
+    site = {st.station.site().latitude_deg() * meridian::config::kDegToRad,
+            st.station.site().longitude_deg() * meridian::config::kDegToRad, st.station.site().height_m()};
+  }
+  const auto from = meridian::time::parse_iso_utc(a.from), to = meridian::time::parse_iso_utc(a.to);
+  if (!(to > from)) throw std::invalid_argument("--to must be after --from");
+  if (!(a.step > 0) || a.step > 86400)
+    throw std::invalid_argument("--step must be within (0, 86400] seconds");
+  const auto step = meridian::time::nanoseconds(a.step);
+  if ((to - from) / step > 10'000'000) throw std::invalid_argument("more than 10 million rows: widen --step");
+  if (!a.tle.empty() || !a.omm.empty()) {
+    const auto sets = !a.tle.empty() ? ma::load_tle(a.tle) : ma::load_omm(a.omm);
+    const ma::ElementSet* e = nullptr;
+    for (const auto& s : sets) {
+      if (a.norad == 0 || s.norad == a.norad) {
+        e = &s;
+        break;
+      }
+    }
+    if (!e)
+      throw std::invalid_argument("no element set for NORAD " + std::to_string(a.norad) + " in " +
+                                  (a.tle.empty() ? a.omm : a.tle));
+    const ma::Sgp4 sat(*e);
+    if (sat.init_error() != ma::Sgp4Error::kNone && sat.init_error() != ma::Sgp4Error::kSubOrbital) {
+      throw std::runtime_error("SGP4 refuses NORAD " + std::to_string(e->norad) + ": " +
+                               ma::sgp4_error_text(sat.init_error()));
+    }
+    if (a.passes) {
+      std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
+      for (const auto& p : ma::satellite_passes(sat, site, from, to)) {
+        std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
+                    meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
+                    p.max_el_rad * meridian::config::kRadToDeg);
+      }
+      return 0;
+    }
+    std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
+    for (auto t = from; t <= to; t += step) {
+      ma::PredictPoint p;
+      const auto err = ma::satellite_look(sat, site, t, p);
+      if (err != ma::Sgp4Error::kNone && err != ma::Sgp4Error::kDecayed) {
+        std::cerr << "meridianctl predict: SGP4 stopped at " << meridian::time::iso_utc(t) << ": "
+                  << ma::sgp4_error_text(err) << "\n";
+        return 5;
+      }
+      print_row(p, true);
+    }
+    return 0;
+  }
+  if (!a.env.empty()) {
+    const auto env = ma::load_env(a.env);
+    const auto table = ma::predict_table_from_env(env);
+    if (a.passes) {
+      std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
+      // The ENV message is one pass: AOS and LOS where it crosses the horizon inside the table.
+      const ma::PredictPoint* best = nullptr;
+      meridian::time::TaiNs aos = 0, los = 0;
+      for (const auto& p : table) {
+        if (p.tai < from || p.tai > to || p.el_rad < 0) continue;
+        if (!aos) aos = p.tai;
+        los = p.tai;
+        if (!best || p.el_rad > best->el_rad) best = &p;
+      }
+      if (best) {
+        std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(aos).c_str(),
+                    meridian::time::iso_utc(best->tai).c_str(), meridian::time::iso_utc(los).c_str(),
+                    best->el_rad * meridian::config::kRadToDeg);
+      }
+      return 0;
+    }
+    std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
+    for (const auto& p : table) {
+      if (p.tai < from || p.tai > to) continue;
+      if ((p.tai - from) % step != 0) continue;
+      print_row(p, true);
+    }
+    return 0;
+  }
+  std::cerr << "meridianctl predict: --star, --sun and --moon are not in this build yet; use --tle, --omm or "
+               "--env\n";
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -366,9 +482,34 @@ int main(int argc, char** argv) {
                  "motor top speed for the near-zero-rate regions (default: this star's max)");
   de->add_flag("--json", design_json, "one JSON object");
 
+  auto* pr = app.add_subcommand("predict", "a target's look angles from a site: CSV, or its passes");
+  PredictArgs pa;
+  pr->add_option("--site", pa.site, "LAT_DEG,LON_DEG,HEIGHT_M (default: the station file's site)");
+  auto* tle_opt = pr->add_option("--tle", pa.tle, "TLE file (two- or three-line)");
+  auto* omm_opt = pr->add_option("--omm", pa.omm, "OMM file (CSV or XML)");
+  auto* env_opt = pr->add_option("--env", pa.env, "ENV predict vectors (1972 report section 3.3)");
+  pr->add_option("--star", pa.star, "RA_DEG,DEC_DEG (ICRS)");
+  pr->add_flag("--sun", pa.sun);
+  pr->add_flag("--moon", pa.moon);
+  pr->add_option("--norad", pa.norad, "catalogue number to pick from the file (default: the first)");
+  pr->add_option("--from", pa.from, "start, ISO 8601 UTC")->required();
+  pr->add_option("--to", pa.to, "end, ISO 8601 UTC")->required();
+  pr->add_option("--step", pa.step, "seconds between rows");
+  pr->add_flag("--passes", pa.passes, "aos_utc,tca_utc,los_utc,max_el_deg instead of rows");
+  tle_opt->excludes(omm_opt)->excludes(env_opt);
+  omm_opt->excludes(env_opt);
+
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   if (*de) return design(lat, dec, error, omega, motor, design_json);
+  if (*pr) {
+    try {
+      return predict(pa, station_path);
+    } catch (const std::exception& e) {
+      std::cerr << "meridianctl predict: " << e.what() << "\n";
+      return 1;
+    }
+  }
   try {
     const auto station = meridian::config::load_station(station_path);
     if (antenna.empty()) antenna = station.station.name();

@@ -307,8 +307,8 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   for (int i = 0; i < 10; ++i) {
     st = run(ctl + "status --json --wait 1.5");
     if (st.rc == 0 && st.out.find("meridian-gateway") != std::string::npos &&
-        st.out.find("meridian-servo") != std::string::npos && st.out.find("meridian-sim") != std::string::npos &&
-        st.out.find("\"servo\"") != std::string::npos)
+        st.out.find("meridian-servo") != std::string::npos &&
+        st.out.find("meridian-sim") != std::string::npos && st.out.find("\"servo\"") != std::string::npos)
       break;
   }
   ASSERT_EQ(st.rc, 0) << st.out;
@@ -351,7 +351,8 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   const json b = json::parse(mains.out.substr(mains.out.find('{')));
   EXPECT_EQ(b["samples"].size(), 300u);
   EXPECT_NEAR(b["v_rms"].get<double>(), 120.0, 0.5);
-  EXPECT_NEAR(b["frequency_hz"].get<double>(), 60.0, 0.31);  // N = 199, 200 or 201 samples: the method's 0.5 %
+  EXPECT_NEAR(b["frequency_hz"].get<double>(), 60.0,
+              0.31);  // N = 199, 200 or 201 samples: the method's 0.5 %
   const CmdResult nochan = run(ctl + "burst nonsense");
   EXPECT_EQ(nochan.rc, 4) << nochan.out;
   EXPECT_NE(nochan.out.find("unknown channel"), std::string::npos) << nochan.out;
@@ -401,4 +402,38 @@ TEST(Meridianctl, DesignReproducesTheNrlCase2) {
   EXPECT_EQ(table.rc, 0);
   EXPECT_NE(table.out.find("eq. 30"), std::string::npos) << table.out;
   EXPECT_EQ(run(kBin + "/meridianctl design --lat 99 --dec 29 --error-deg 0.25").rc, 2);
+}
+
+TEST(Meridianctl, PredictCsvContractAndPasses) {
+  const fs::path dir = out_dir("predict");
+  fs::create_directories(dir);
+  std::ofstream(dir / "iss.tle")
+      << "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"
+         "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+  const std::string base =
+      kBin + "/meridianctl predict --site 39,-76.8,50 --tle " + (dir / "iss.tle").string();
+  const CmdResult rows = run(base + " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:24:00Z --step 10");
+  ASSERT_EQ(rows.rc, 0) << rows.out;
+  std::stringstream ss(rows.out);
+  std::string header, line;
+  std::getline(ss, header);
+  EXPECT_EQ(header, "utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s");
+  int n = 0;
+  while (std::getline(ss, line)) {
+    if (n == 0) EXPECT_EQ(line.substr(0, 24), "2008-09-21T00:23:00.000Z");
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 6) << line;
+    ++n;
+  }
+  EXPECT_EQ(n, 7);
+  const CmdResult passes = run(base + " --from 2008-09-20T12:00:00Z --to 2008-09-21T12:00:00Z --passes");
+  ASSERT_EQ(passes.rc, 0) << passes.out;
+  EXPECT_EQ(passes.out.substr(0, passes.out.find('\n')), "aos_utc,tca_utc,los_utc,max_el_deg");
+  EXPECT_GE(std::count(passes.out.begin(), passes.out.end(), '\n'), 5);
+  std::ofstream(dir / "bad.tle") << "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2928\n"
+                                    "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+  const CmdResult bad =
+      run(kBin + "/meridianctl predict --site 39,-76.8,50 --tle " + (dir / "bad.tle").string() +
+          " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:24:00Z");
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.out.find("bad.tle:1:69: checksum"), std::string::npos) << bad.out;
 }
