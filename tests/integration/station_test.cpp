@@ -420,7 +420,9 @@ TEST(Meridianctl, PredictCsvContractAndPasses) {
   EXPECT_EQ(header, "utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s");
   int n = 0;
   while (std::getline(ss, line)) {
-    if (n == 0) EXPECT_EQ(line.substr(0, 24), "2008-09-21T00:23:00.000Z");
+    if (n == 0) {
+      EXPECT_EQ(line.substr(0, 24), "2008-09-21T00:23:00.000Z");
+    }
     EXPECT_EQ(std::count(line.begin(), line.end(), ','), 6) << line;
     ++n;
   }
