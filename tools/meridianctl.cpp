@@ -9,6 +9,7 @@
 #include <map>
 #include <thread>
 
+#include "astro/sky.hpp"
 #include "astro/star_trajectory.hpp"
 #include "astro/topocentric.hpp"
 #include "config/station.hpp"
@@ -343,7 +344,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
             st.station.site().longitude_deg() * meridian::config::kDegToRad, st.station.site().height_m()};
   }
   const auto from = meridian::time::parse_iso_utc(a.from), to = meridian::time::parse_iso_utc(a.to);
-  if (!(to > from)) throw std::invalid_argument("--to must be after --from");
+  if (to < from) throw std::invalid_argument("--to must not be before --from");
   if (!(a.step > 0) || a.step > 86400)
     throw std::invalid_argument("--step must be within (0, 86400] seconds");
   const auto step = meridian::time::nanoseconds(a.step);
@@ -416,9 +417,58 @@ int predict(const PredictArgs& a, const std::string& station_path) {
     }
     return 0;
   }
-  std::cerr << "meridianctl predict: --star, --sun and --moon are not in this build yet; use --tle, --omm or "
-               "--env\n";
-  return 2;
+  // Stars and radio sources, the Sun, the Moon: observed places through ERFA.
+  std::function<ma::PredictPoint(meridian::time::TaiNs)> look;
+  bool has_range = false;
+  if (!a.star.empty()) {
+    double ra = 0, dec = 0, pmra = 0, pmdec = 0;
+    const int n = std::sscanf(a.star.c_str(), "%lf,%lf,%lf,%lf", &ra, &dec, &pmra, &pmdec);
+    if ((n != 2 && n != 4) || !(ra >= 0 && ra < 360) || !(std::abs(dec) <= 90)) {
+      std::cerr << "meridianctl predict: --star wants RA_DEG,DEC_DEG[,PMRA_MAS_YR,PMDEC_MAS_YR] (ICRS, RA in "
+                   "[0, 360)), got '"
+                << a.star << "'\n";
+      return 2;
+    }
+    const double mas = meridian::config::kDegToRad / 3.6e6;
+    const double cd = std::cos(dec * meridian::config::kDegToRad);
+    // Catalogues give pmRA as mu_alpha cos(delta); ERFA wants dRA/dt.
+    const double pmra_rad = std::abs(cd) > 1e-9 ? pmra * mas / cd : 0.0;
+    look = [=](meridian::time::TaiNs t) {
+      return ma::star_look(ra * meridian::config::kDegToRad, dec * meridian::config::kDegToRad, pmra_rad,
+                           pmdec * mas, site, t, {});
+    };
+  } else if (a.sun) {
+    look = [=](meridian::time::TaiNs t) { return ma::sun_look(site, t, {}); };
+    has_range = true;
+  } else if (a.moon) {
+    look = [=](meridian::time::TaiNs t) { return ma::moon_look(site, t, {}); };
+    has_range = true;
+  } else {
+    std::cerr << "meridianctl predict: name a target: --tle, --omm, --env, --star, --sun or --moon\n";
+    return 2;
+  }
+  if (a.passes) {
+    // For stars, the Sun and the Moon: rise, transit and set.
+    std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
+    const auto el = [&](meridian::time::TaiNs t) { return look(t).el_rad; };
+    for (const auto& p : ma::passes_of(el, from, to, 0.0, 120 * meridian::time::kNsPerSecond)) {
+      std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
+                  meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
+                  p.max_el_rad * meridian::config::kRadToDeg);
+    }
+    return 0;
+  }
+  std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
+  for (auto t = from; t <= to; t += step) {
+    auto p = look(t);
+    if (has_range) {
+      // Range rate from the neighbouring half-seconds (the Sun and the Moon move slowly enough for this).
+      p.range_rate_km_s = look(t + meridian::time::kNsPerSecond / 2).range_km -
+                          look(t - meridian::time::kNsPerSecond / 2).range_km;
+    }
+    print_row(p, has_range);
+  }
+  return 0;
 }
 
 }  // namespace

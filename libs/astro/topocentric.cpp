@@ -75,11 +75,18 @@ Sgp4Error satellite_look(const Sgp4& sat, const GeodeticSite& site, meridian::ti
 
 std::vector<Pass> satellite_passes(const Sgp4& sat, const GeodeticSite& site, meridian::time::TaiNs from,
                                    meridian::time::TaiNs to, double mask) {
+  return passes_of(
+      [&](meridian::time::TaiNs t) {
+        PredictPoint p;
+        return satellite_look(sat, site, t, p) == Sgp4Error::kNone ? p.el_rad : -kPi;
+      },
+      from, to, mask, 10 * meridian::time::kNsPerSecond);
+}
+
+std::vector<Pass> passes_of(const std::function<double(meridian::time::TaiNs)>& el,
+                            meridian::time::TaiNs from, meridian::time::TaiNs to, double mask,
+                            meridian::time::TaiNs step) {
   std::vector<Pass> out;
-  auto el = [&](meridian::time::TaiNs t) {
-    PredictPoint p;
-    return satellite_look(sat, site, t, p) == Sgp4Error::kNone ? p.el_rad : -kPi;
-  };
   auto crossing = [&](meridian::time::TaiNs a,
                       meridian::time::TaiNs b) {  // el(a) and el(b) on either side of the mask
     const bool rising = el(a) < mask;
@@ -89,7 +96,6 @@ std::vector<Pass> satellite_passes(const Sgp4& sat, const GeodeticSite& site, me
     }
     return a + (b - a) / 2;
   };
-  const meridian::time::TaiNs step = 10 * meridian::time::kNsPerSecond;
   bool up = el(from) >= mask;
   Pass cur;
   if (up) {
@@ -117,7 +123,11 @@ std::vector<Pass> satellite_passes(const Sgp4& sat, const GeodeticSite& site, me
       meridian::time::TaiNs a = std::max(cur.aos, best_t - step), b = std::min(cur.los, best_t + step);
       while (b - a > 1'000'000) {
         const meridian::time::TaiNs m1 = a + (b - a) / 3, m2 = b - (b - a) / 3;
-        (el(m1) < el(m2) ? a : b) = el(m1) < el(m2) ? m1 : m2;
+        if (el(m1) < el(m2)) {
+          a = m1;
+        } else {
+          b = m2;
+        }
       }
       cur.tca = a + (b - a) / 2;
       cur.max_el_rad = el(cur.tca);

@@ -3,6 +3,7 @@
 // angles (azimuth, elevation, X/Y), range and range rate. Pure.
 #pragma once
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "astro/env_predict.hpp"
@@ -42,6 +43,12 @@ struct Pass {
   double max_el_rad = 0;
   bool aos_in_window = true, los_in_window = true;  // false when the window cut the pass
 };
+
+/// Passes of any target whose elevation el(t) is given, over [from, to]: a scan every `step`, crossings
+/// refined to 1 ms by bisection, culmination by golden-section search.
+std::vector<Pass> passes_of(const std::function<double(meridian::time::TaiNs)>& el,
+                            meridian::time::TaiNs from, meridian::time::TaiNs to, double mask_rad,
+                            meridian::time::TaiNs step);
 
 /// Passes of a satellite over [from, to], found on a 10 s scan and refined to 1 ms by bisection.
 std::vector<Pass> satellite_passes(const Sgp4& sat, const GeodeticSite& site, meridian::time::TaiNs from,

@@ -439,3 +439,20 @@ TEST(Meridianctl, PredictCsvContractAndPasses) {
   EXPECT_EQ(bad.rc, 1);
   EXPECT_NE(bad.out.find("bad.tle:1:69: checksum"), std::string::npos) << bad.out;
 }
+
+TEST(Meridianctl, PredictSunAndStar) {
+  // The Sun at the December solstice culminates near 90 - 39 - 23.4 = 27.6 deg at 39 N; a star's rows
+  // have empty range columns.
+  const std::string base = kBin + "/meridianctl predict --site 39,-76.8,50 ";
+  const CmdResult sun = run(base + "--sun --from 2026-12-21T00:00:00Z --to 2026-12-22T00:00:00Z --passes");
+  ASSERT_EQ(sun.rc, 0) << sun.out;
+  const auto row = sun.out.substr(sun.out.find('\n') + 1);
+  const double max_el = std::stod(row.substr(row.rfind(',') + 1));
+  EXPECT_NEAR(max_el, 90 - 39 - 23.44, 0.1) << sun.out;
+  const CmdResult star =
+      run(base + "--star 83.633,22.0145 --from 2026-12-13T04:00:00Z --to 2026-12-13T04:00:00Z");
+  ASSERT_EQ(star.rc, 0) << star.out;
+  EXPECT_NE(star.out.find("2026-12-13T04:00:00.000Z,"), std::string::npos);
+  EXPECT_EQ(star.out.substr(star.out.size() - 3), ",,\n") << star.out;
+  EXPECT_EQ(run(base + "--star 400,0 --from 2026-12-13T04:00:00Z --to 2026-12-13T04:00:00Z").rc, 2);
+}
