@@ -4,9 +4,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "astro/sky.hpp"
@@ -87,6 +89,9 @@ std::map<std::string, EchoFn> catalogue() {
   add(topic::kSimTruth, QosClass::kControl, static_cast<msg::SimTruthPubSubType*>(nullptr));
   add(topic::kBurstRequest, QosClass::kCommand, static_cast<msg::BurstRequestPubSubType*>(nullptr));
   add(topic::kBurst, QosClass::kCommand, static_cast<msg::RawBurstPubSubType*>(nullptr));
+  add(topic::kPredictRequest, QosClass::kCommand, static_cast<msg::TargetRequestPubSubType*>(nullptr));
+  add(topic::kPredictAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
+  add(topic::kPredictTable, QosClass::kState, static_cast<msg::PredictTablePubSubType*>(nullptr));
   return m;
 }
 
@@ -471,6 +476,70 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   return 0;
 }
 
+int target(meridian::dds::Participant& p, const std::string& antenna, const PredictArgs& a) {
+  msg::TargetRequest r;
+  r.antenna(antenna);
+  r.tai_ns(meridian::time::RealClock().now());
+  r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  r.norad(static_cast<std::int32_t>(a.norad));
+  r.from_tai_ns(meridian::time::parse_iso_utc(a.from));
+  r.to_tai_ns(meridian::time::parse_iso_utc(a.to));
+  auto slurp = [](const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot open " + path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  if (!a.tle.empty()) {
+    r.kind(msg::TARGET_TLE);
+    r.text(slurp(a.tle));
+  } else if (!a.omm.empty()) {
+    r.kind(msg::TARGET_OMM);
+    r.text(slurp(a.omm));
+  } else if (!a.env.empty()) {
+    r.kind(msg::TARGET_ENV);
+    r.text(slurp(a.env));
+  } else if (!a.star.empty()) {
+    double ra = 0, dec = 0;
+    if (std::sscanf(a.star.c_str(), "%lf,%lf", &ra, &dec) != 2)
+      throw std::invalid_argument("--star wants RA_DEG,DEC_DEG");
+    r.kind(msg::TARGET_STAR);
+    r.ra_rad(ra * meridian::config::kDegToRad);
+    r.dec_rad(dec * meridian::config::kDegToRad);
+  } else if (a.sun) {
+    r.kind(msg::TARGET_SUN);
+  } else if (a.moon) {
+    r.kind(msg::TARGET_MOON);
+  } else {
+    std::cerr << "meridianctl target: name a target: --tle, --omm, --env, --star, --sun or --moon\n";
+    return 2;
+  }
+  auto writer = p.writer<msg::TargetRequestPubSubType>(topic::kPredictRequest, QosClass::kCommand);
+  auto acks = p.reader<msg::CommandAckPubSubType>(topic::kPredictAck, QosClass::kCommand);
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(20ms);
+  if (writer.matched() == 0) {
+    std::cerr << "meridianctl target: no predict service on domain " << p.domain() << "\n";
+    return 3;
+  }
+  std::this_thread::sleep_for(100ms);
+  writer.write(r);
+  while (std::chrono::steady_clock::now() < end) {
+    msg::CommandAck ack;
+    if (!acks.wait(100ms)) continue;
+    while (acks.take(ack)) {
+      if (ack.command_seq() != r.seq()) continue;
+      std::cout << meridian::tools::ack_text(ack.status()) << ": " << ack.reason() << "\n";
+      if (ack.status() == msg::ACK_REJECTED) return 4;
+      if (ack.status() == msg::ACK_DONE) return 0;
+    }
+  }
+  std::cerr << "meridianctl target: no ack within 10 s\n";
+  return 3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -549,6 +618,18 @@ int main(int argc, char** argv) {
   tle_opt->excludes(omm_opt)->excludes(env_opt);
   omm_opt->excludes(env_opt);
 
+  auto* tg = app.add_subcommand("target", "ask the predict service for a target's table (waits for the ack)");
+  PredictArgs ta;
+  tg->add_option("--tle", ta.tle, "TLE file");
+  tg->add_option("--omm", ta.omm, "OMM file");
+  tg->add_option("--env", ta.env, "ENV predict vectors");
+  tg->add_option("--star", ta.star, "RA_DEG,DEC_DEG (ICRS)");
+  tg->add_flag("--sun", ta.sun);
+  tg->add_flag("--moon", ta.moon);
+  tg->add_option("--norad", ta.norad, "element set to pick");
+  tg->add_option("--from", ta.from, "start, ISO 8601 UTC")->required();
+  tg->add_option("--to", ta.to, "end, ISO 8601 UTC")->required();
+
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   if (*de) return design(lat, dec, error, omega, motor, design_json);
@@ -579,6 +660,7 @@ int main(int argc, char** argv) {
     }
     if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
+    if (*tg) return target(participant, antenna, ta);
   } catch (const std::exception& e) {
     std::cerr << "meridianctl: " << e.what() << "\n";
     return 1;

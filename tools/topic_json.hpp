@@ -5,6 +5,7 @@
 #include "clockPubSubTypes.h"
 #include "commonPubSubTypes.h"
 #include "hardwarePubSubTypes.h"
+#include "predictPubSubTypes.h"
 #include "servoPubSubTypes.h"
 #include "simPubSubTypes.h"
 #include "systemPubSubTypes.h"
@@ -134,6 +135,27 @@ inline json to_json(const meridian::msg::SimTruth& x) {
           {"axis", axes},
           {"watchdog_tripped", x.watchdog_tripped()},
           {"link_up", x.link_up()}};
+}
+inline json to_json(const meridian::msg::TargetRequest& x) {
+  return {MERIDIAN_HEAD(x),
+          {"kind", static_cast<int>(x.kind())},
+          {"name", x.name()},
+          {"norad", x.norad()},
+          {"from_tai_ns", x.from_tai_ns()},
+          {"to_tai_ns", x.to_tai_ns()},
+          {"text_bytes", x.text().size()}};
+}
+inline json to_json(const meridian::msg::PredictTable& x) {
+  json rows = json::array();
+  for (const auto& r : x.rows())
+    rows.push_back(
+        {r.tai_ns(), r.az_rad(), r.el_rad(), r.x_rad(), r.y_rad(), r.range_km(), r.range_rate_km_s()});
+  return {MERIDIAN_HEAD(x),
+          {"request_seq", x.request_seq()},
+          {"target", x.target()},
+          {"kind", static_cast<int>(x.kind())},
+          {"columns", {"tai_ns", "az_rad", "el_rad", "x_rad", "y_rad", "range_km", "range_rate_km_s"}},
+          {"rows", rows}};
 }
 inline json to_json(const meridian::msg::SimCommand& x) {
   return {MERIDIAN_HEAD(x), {"action", static_cast<int>(x.action())}};

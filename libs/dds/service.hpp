@@ -47,6 +47,9 @@ inline constexpr const char* kServiceState = "meridian/system/state";
 inline constexpr const char* kSimCommand = "meridian/sim/command";
 inline constexpr const char* kSimAck = "meridian/sim/ack";
 inline constexpr const char* kSimTruth = "meridian/sim/truth";
+inline constexpr const char* kPredictRequest = "meridian/predict/request";
+inline constexpr const char* kPredictAck = "meridian/predict/ack";
+inline constexpr const char* kPredictTable = "meridian/predict/table";
 }  // namespace topic
 
 }  // namespace meridian::dds

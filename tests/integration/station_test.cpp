@@ -456,3 +456,54 @@ TEST(Meridianctl, PredictSunAndStar) {
   EXPECT_EQ(star.out.substr(star.out.size() - 3), ",,\n") << star.out;
   EXPECT_EQ(run(base + "--star 400,0 --from 2026-12-13T04:00:00Z --to 2026-12-13T04:00:00Z").rc, 2);
 }
+
+TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
+  // meridian-predict as a real process: a TLE target's table arrives whole on the state class, a
+  // subscriber that joins afterwards still gets it, a new target replaces it, a bad request is refused in
+  // its ack with the reason and leaves the active table as it was.
+  const int domain = 211;
+  const fs::path dir = out_dir("predictsvc");
+  fs::create_directories(dir);
+  std::ofstream(dir / "iss.tle")
+      << "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"
+         "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+  std::ofstream(dir / "bad.tle") << "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2928\n"
+                                    "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+  const std::string station = kSrc + "/deploy/stations/sim40.pbtxt";
+  const pid_t svc =
+      spawn({kBin + "/meridian-predict", "--station", station, "--domain", std::to_string(domain)},
+            dir / "predict.log");
+  const std::string ctl =
+      kBin + "/meridianctl --station " + station + " --domain " + std::to_string(domain) + " ";
+  const CmdResult ok = run(ctl + "target --tle " + (dir / "iss.tle").string() +
+                           " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
+  EXPECT_EQ(ok.rc, 0) << ok.out;
+  EXPECT_NE(ok.out.find("DONE: table of 661 rows for ISS (ZARYA)"), std::string::npos) << ok.out;
+  // A late joiner: started after the table was written.
+  auto table = [&] {
+    const CmdResult t = run(ctl + "echo meridian/predict/table --count 1 --json --timeout 10");
+    EXPECT_EQ(t.rc, 0) << t.out;
+    return json::parse(t.out.substr(t.out.find('{')));
+  };
+  json j = table();
+  EXPECT_EQ(j["target"], "ISS (ZARYA)");
+  ASSERT_EQ(j["rows"].size(), 661u);
+  // Each row agrees with meridianctl predict for the same site (the station's) and time.
+  const CmdResult one =
+      run(kBin + "/meridianctl --station " + station + " predict --tle " + (dir / "iss.tle").string() +
+          " --from 2008-09-21T00:28:00Z --to 2008-09-21T00:28:00Z");
+  const std::string row = one.out.substr(one.out.find('\n') + 1);
+  const double el_cli = std::stod(row.substr(row.find(',', row.find(',') + 1) + 1));
+  EXPECT_NEAR(j["rows"][300][2].get<double>() * 180 / M_PI, el_cli, 1e-5);
+  const CmdResult bad = run(ctl + "target --tle " + (dir / "bad.tle").string() +
+                            " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
+  EXPECT_EQ(bad.rc, 4) << bad.out;
+  EXPECT_NE(bad.out.find("REJECTED: request:1:69: checksum"), std::string::npos) << bad.out;
+  EXPECT_EQ(table()["target"], "ISS (ZARYA)");  // untouched
+  const CmdResult sun = run(ctl + "target --sun --from 2026-12-21T17:00:00Z --to 2026-12-21T17:10:00Z");
+  EXPECT_EQ(sun.rc, 0) << sun.out;
+  j = table();
+  EXPECT_EQ(j["target"], "Sun");
+  EXPECT_EQ(j["rows"].size(), 601u);
+  terminate(svc);
+}

@@ -1,0 +1,8 @@
+add_library(meridian_predict_core STATIC predict_core.cpp)
+target_include_directories(meridian_predict_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_predict_core PUBLIC meridian_astro)
+meridian_warnings(meridian_predict_core)
+
+add_executable(meridian-predict main.cpp)
+target_link_libraries(meridian-predict PRIVATE meridian_predict_core meridian_dds meridian_config CLI11::CLI11 spdlog::spdlog)
+meridian_warnings(meridian-predict)

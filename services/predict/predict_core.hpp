@@ -1,0 +1,35 @@
+// The predict service's pure core: a target request in, a 1 s predict table or the reason it cannot be
+// made out. No DDS, no clocks.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "astro/env_predict.hpp"
+#include "astro/topocentric.hpp"
+#include "time/tai.hpp"
+
+namespace meridian::predict {
+
+enum class TargetKind : int { kTle = 0, kOmm = 1, kEnv = 2, kStar = 3, kSun = 4, kMoon = 5 };
+
+struct Request {
+  TargetKind kind = TargetKind::kTle;
+  std::string name;
+  std::string text;  // file content for TLE, OMM, ENV
+  long norad = 0;
+  double ra_rad = 0, dec_rad = 0;
+  meridian::time::TaiNs from = 0, to = 0;
+};
+
+struct Table {
+  std::string target;
+  std::vector<meridian::astro::PredictPoint> rows;
+};
+
+constexpr long kMaxRows = 20001;
+
+/// Builds the table at 1 s over [from, to]. Returns "" and fills `out`, or the reason (parser errors name
+/// the line and field). Not for the periodic path.
+std::string build_table(const Request& request, const meridian::astro::GeodeticSite& site, Table& out);
+
+}  // namespace meridian::predict
