@@ -14,3 +14,7 @@ target_link_libraries(core_bench PRIVATE meridian_servo_core meridian_sim_core m
 target_include_directories(core_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/servo)
 target_compile_definitions(core_bench PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 meridian_warnings(core_bench)
+
+add_executable(sgp4_batch sgp4_batch.cpp)
+target_link_libraries(sgp4_batch PRIVATE meridian_astro meridian_predict_core)
+meridian_warnings(sgp4_batch)

@@ -17,6 +17,9 @@ trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$tmp"' EXIT
 echo "== core costs (Google Benchmark)"
 "$bin/core_bench" --benchmark_format=json --benchmark_out="$res/core_bench.json" --benchmark_out_format=json | tail -n 5
 
+echo "== SGP4/SDP4: 2000 element sets x a day at 1 s; one pass table"
+"$bin/sgp4_batch" 2000 86400 | tee "$res/sgp4_batch.json"
+
 echo "== loop margins at 20 Hz"
 "$bin/loop_margins" 20 | tee "$res/loop_margins_20hz.txt" | tail -n 1
 
@@ -82,6 +85,8 @@ print("| lockstep scenario | servo rate | sim s per wall s | ticks per wall s |\
 for k, v in ls.items():
     print(f"| {k} | {v['servo_rate_hz']:.0f} Hz | {v['sim_s_per_wall_s']:.1f} | {v['ticks_per_wall_s']:.0f} |")
 print(f"\nLoop margins at 20 Hz (loop_margins_20hz.txt): crossover {margins['crossover_rad_s']:.2f} rad/s, phase margin {margins['phase_margin_rad']:.3f} rad, gain margin {margins['gain_margin_db']:.1f} dB at {margins['phase_crossover_rad_s']:.1f} rad/s, structural peak {margins['structural_peak_25_40_rad_s']:.2f}.")
+sg = j("sgp4_batch.json")
+print(f"\nSGP4/SDP4 (sgp4_batch.json): {sg['element_sets']} element sets ({sg['deep_space_sets']} deep space) x {sg['seconds_each']} s at 1 s = {sg['propagations']} propagations in {sg['wall_s']:.1f} s on one core: {sg['propagations_per_s']/1e6:.2f} M/s. One {sg['pass_table_rows']}-row pass table (SGP4 + TEME to topocentric): {sg['pass_table_build_ms']:.2f} ms.")
 cb = j("core_bench.json")["benchmarks"]
 print("\n| periodic path (core_bench.json) | time per call |\n| --- | --- |")
 for b in cb:
