@@ -331,6 +331,15 @@ void print_row(const meridian::astro::PredictPoint& p, bool has_range) {
   }
 }
 
+void print_passes(const std::vector<meridian::astro::Pass>& passes) {
+  std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
+  for (const auto& p : passes) {
+    std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
+                meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
+                p.max_el_rad * meridian::config::kRadToDeg);
+  }
+}
+
 int predict(const PredictArgs& a, const std::string& station_path) {
   namespace ma = meridian::astro;
   ma::GeodeticSite site;
@@ -372,12 +381,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
                                ma::sgp4_error_text(sat.init_error()));
     }
     if (a.passes) {
-      std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
-      for (const auto& p : ma::satellite_passes(sat, site, from, to)) {
-        std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
-                    meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
-                    p.max_el_rad * meridian::config::kRadToDeg);
-      }
+      print_passes(ma::satellite_passes(sat, site, from, to));
       return 0;
     }
     std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
@@ -454,13 +458,8 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   }
   if (a.passes) {
     // For stars, the Sun and the Moon: rise, transit and set.
-    std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
     const auto el = [&](meridian::time::TaiNs t) { return look(t).el_rad; };
-    for (const auto& p : ma::passes_of(el, from, to, 0.0, 120 * meridian::time::kNsPerSecond)) {
-      std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
-                  meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
-                  p.max_el_rad * meridian::config::kRadToDeg);
-    }
+    print_passes(ma::passes_of(el, from, to, 0.0, 120 * meridian::time::kNsPerSecond));
     return 0;
   }
   std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
