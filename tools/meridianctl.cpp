@@ -316,6 +316,7 @@ struct PredictArgs {
   std::string site, tle, omm, env, star, from, to;
   long norad = 0;
   double step = 1.0;
+  double mask_deg = NAN;  // elevation mask for --passes (default: the station's, or 0 with --site)
   bool passes = false, sun = false, moon = false;
 };
 
@@ -343,6 +344,7 @@ void print_passes(const std::vector<meridian::astro::Pass>& passes) {
 int predict(const PredictArgs& a, const std::string& station_path) {
   namespace ma = meridian::astro;
   ma::GeodeticSite site;
+  double mask_deg = std::isfinite(a.mask_deg) ? a.mask_deg : 0.0;
   if (!a.site.empty()) {
     double lat = 0, lon = 0, h = 0;
     char extra = 0;
@@ -354,6 +356,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
     site = {lat * meridian::config::kDegToRad, lon * meridian::config::kDegToRad, h};
   } else {
     const auto st = meridian::config::load_station(station_path);
+    if (!std::isfinite(a.mask_deg)) mask_deg = st.station.site().elevation_mask_deg();
     site = {st.station.site().latitude_deg() * meridian::config::kDegToRad,
             st.station.site().longitude_deg() * meridian::config::kDegToRad, st.station.site().height_m()};
   }
@@ -381,7 +384,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
                                ma::sgp4_error_text(sat.init_error()));
     }
     if (a.passes) {
-      print_passes(ma::satellite_passes(sat, site, from, to));
+      print_passes(ma::satellite_passes(sat, site, from, to, mask_deg * meridian::config::kDegToRad));
       return 0;
     }
     std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
@@ -406,7 +409,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
       const ma::PredictPoint* best = nullptr;
       meridian::time::TaiNs aos = 0, los = 0;
       for (const auto& p : table) {
-        if (p.tai < from || p.tai > to || p.el_rad < 0) continue;
+        if (p.tai < from || p.tai > to || p.el_rad < mask_deg * meridian::config::kDegToRad) continue;
         if (!aos) aos = p.tai;
         los = p.tai;
         if (!best || p.el_rad > best->el_rad) best = &p;
@@ -459,7 +462,8 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   if (a.passes) {
     // For stars, the Sun and the Moon: rise, transit and set.
     const auto el = [&](meridian::time::TaiNs t) { return look(t).el_rad; };
-    print_passes(ma::passes_of(el, from, to, 0.0, 120 * meridian::time::kNsPerSecond));
+    print_passes(ma::passes_of(el, from, to, mask_deg * meridian::config::kDegToRad,
+                               120 * meridian::time::kNsPerSecond));
     return 0;
   }
   std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
@@ -613,7 +617,10 @@ int main(int argc, char** argv) {
   pr->add_option("--from", pa.from, "start, ISO 8601 UTC")->required();
   pr->add_option("--to", pa.to, "end, ISO 8601 UTC")->required();
   pr->add_option("--step", pa.step, "seconds between rows");
-  pr->add_flag("--passes", pa.passes, "aos_utc,tca_utc,los_utc,max_el_deg instead of rows");
+  pr->add_flag("--passes", pa.passes,
+               "aos_utc,tca_utc,los_utc,max_el_deg instead of rows (for stars: rise, transit, set)");
+  pr->add_option("--mask-deg", pa.mask_deg,
+                 "elevation mask for --passes (default: the station's, 0 with --site)");
   tle_opt->excludes(omm_opt)->excludes(env_opt);
   omm_opt->excludes(env_opt);
 

@@ -23,6 +23,9 @@ void validate(const TextProtoFile& file, const Station& s) {
     throw file.error("site.longitude_deg", "must be within [-180, 360] degrees");
   if (!std::isfinite(site.height_m()) || site.height_m() < -500.0 || site.height_m() > 9000.0)
     throw file.error("site.height_m", "must be within [-500, 9000] m");
+  if (!std::isfinite(site.elevation_mask_deg()) || site.elevation_mask_deg() < -5.0 ||
+      site.elevation_mask_deg() >= 90.0)
+    throw file.error("site.elevation_mask_deg", "must be within [-5, 90) degrees");
   if (s.mount().type() == MOUNT_UNSET) throw file.error("mount.type", "missing: AZEL or XY");
   if (s.mount().axis_size() != 2)
     throw file.error("mount.axis",

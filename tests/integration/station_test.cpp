@@ -507,3 +507,38 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   EXPECT_EQ(j["rows"].size(), 601u);
   terminate(svc);
 }
+
+TEST(Meridianctl, PassesRespectTheElevationMask) {
+  // With a 10 deg mask each pass starts and ends at 10 deg and the low passes (max < 10 deg) disappear.
+  const fs::path dir = out_dir("mask");
+  fs::create_directories(dir);
+  std::ofstream(dir / "iss.tle") << "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"
+                                    "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+  const std::string base = kBin + "/meridianctl predict --site 39,-76.8,50 --tle " +
+                           (dir / "iss.tle").string() +
+                           " --from 2008-09-20T12:00:00Z --to 2008-09-21T12:00:00Z --passes";
+  auto rows = [](const std::string& out) {
+    std::vector<std::vector<std::string>> r;
+    std::stringstream ss(out);
+    std::string line;
+    std::getline(ss, line);
+    while (std::getline(ss, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+      r.push_back(f);
+    }
+    return r;
+  };
+  const auto all = rows(run(base).out), high = rows(run(base + " --mask-deg 10").out);
+  int above = 0;
+  for (const auto& p : all) above += std::stod(p[3]) >= 10.0;
+  EXPECT_EQ(static_cast<int>(high.size()), above);
+  EXPECT_LT(high.size(), all.size());
+  // Each masked pass lies inside its unmasked one.
+  for (const auto& h : high) {
+    bool inside = false;
+    for (const auto& p : all) inside = inside || (p[0] < h[0] && h[2] < p[2]);
+    EXPECT_TRUE(inside) << h[0];
+  }
+}

@@ -89,6 +89,13 @@ TEST(StationFile, InvertedLimitsOnTheSecondAxis) {
   EXPECT_NE(e.find("mount.axis[1].max_deg"), std::string::npos) << e;
 }
 
+TEST(StationFile, ElevationMaskRange) {
+  std::string body = good_body();
+  body.replace(body.find("height_m: 50 }"), 14, "height_m: 50 elevation_mask_deg: 95 }");
+  const std::string e = refusal("mask.pbtxt", body);
+  EXPECT_NE(e.find("site.elevation_mask_deg: must be within [-5, 90)"), std::string::npos) << e;
+}
+
 TEST(StationFile, NanIsRefused) {
   std::string body = good_body() + "servo { rate_hz: nan }\n";
   const std::string e = refusal("nan.pbtxt", body);
