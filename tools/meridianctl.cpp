@@ -344,6 +344,7 @@ void print_passes(const std::vector<meridian::astro::Pass>& passes) {
 int predict(const PredictArgs& a, const std::string& station_path) {
   namespace ma = meridian::astro;
   ma::GeodeticSite site;
+  ma::Weather weather;  // with --site: no refraction
   double mask_deg = std::isfinite(a.mask_deg) ? a.mask_deg : 0.0;
   if (!a.site.empty()) {
     double lat = 0, lon = 0, h = 0;
@@ -357,6 +358,8 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   } else {
     const auto st = meridian::config::load_station(station_path);
     if (!std::isfinite(a.mask_deg)) mask_deg = st.station.site().elevation_mask_deg();
+    const auto& w = st.station.weather();
+    weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
     site = {st.station.site().latitude_deg() * meridian::config::kDegToRad,
             st.station.site().longitude_deg() * meridian::config::kDegToRad, st.station.site().height_m()};
   }
@@ -447,13 +450,13 @@ int predict(const PredictArgs& a, const std::string& station_path) {
     const double pmra_rad = std::abs(cd) > 1e-9 ? pmra * mas / cd : 0.0;
     look = [=](meridian::time::TaiNs t) {
       return ma::star_look(ra * meridian::config::kDegToRad, dec * meridian::config::kDegToRad, pmra_rad,
-                           pmdec * mas, site, t, {});
+                           pmdec * mas, site, t, weather);
     };
   } else if (a.sun) {
-    look = [=](meridian::time::TaiNs t) { return ma::sun_look(site, t, {}); };
+    look = [=](meridian::time::TaiNs t) { return ma::sun_look(site, t, weather); };
     has_range = true;
   } else if (a.moon) {
-    look = [=](meridian::time::TaiNs t) { return ma::moon_look(site, t, {}); };
+    look = [=](meridian::time::TaiNs t) { return ma::moon_look(site, t, weather); };
     has_range = true;
   } else {
     std::cerr << "meridianctl predict: name a target: --tle, --omm, --env, --star, --sun or --moon\n";
@@ -486,7 +489,7 @@ int target(meridian::dds::Participant& p, const std::string& antenna, const Pred
   r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
   r.norad(static_cast<std::int32_t>(a.norad));
   r.from_tai_ns(meridian::time::parse_iso_utc(a.from));
-  r.to_tai_ns(meridian::time::parse_iso_utc(a.to));
+  r.to_tai_ns(a.to.empty() ? 0 : meridian::time::parse_iso_utc(a.to));
   auto slurp = [](const std::string& path) {
     std::ifstream in(path);
     if (!in) throw std::runtime_error("cannot open " + path);
@@ -634,7 +637,7 @@ int main(int argc, char** argv) {
   tg->add_flag("--moon", ta.moon);
   tg->add_option("--norad", ta.norad, "element set to pick");
   tg->add_option("--from", ta.from, "start, ISO 8601 UTC")->required();
-  tg->add_option("--to", ta.to, "end, ISO 8601 UTC")->required();
+  tg->add_option("--to", ta.to, "end, ISO 8601 UTC (default: the next pass after --from, AOS to LOS)");
 
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();

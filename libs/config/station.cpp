@@ -95,6 +95,15 @@ void validate(const TextProtoFile& file, const Station& s) {
     throw file.error("plant.rate_hz", "the plant integrates at 1000 to 20000 Hz");
   if (s.hardware().port() == 0 || s.hardware().port() > 65535)
     throw file.error("hardware.port", "must be within [1, 65535]");
+  const auto& w = s.weather();
+  if (!std::isfinite(w.pressure_hpa()) || w.pressure_hpa() < 0 || w.pressure_hpa() > 1200)
+    throw file.error("weather.pressure_hpa", "must be within [0, 1200] hPa (0: no refraction)");
+  if (!std::isfinite(w.temperature_c()) || w.temperature_c() < -80 || w.temperature_c() > 60)
+    throw file.error("weather.temperature_c", "must be within [-80, 60] degC");
+  if (!std::isfinite(w.relative_humidity()) || w.relative_humidity() < 0 || w.relative_humidity() > 1)
+    throw file.error("weather.relative_humidity", "must be within [0, 1]");
+  if (!std::isfinite(w.wavelength_um()) || w.wavelength_um() <= 0)
+    throw file.error("weather.wavelength_um", "must be > 0");
   if (s.dds().domain() > 232) throw file.error("dds.domain", "DDS domain ids run from 0 to 232");
 }
 }  // namespace

@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
         station.station.site().latitude_deg() * meridian::config::kDegToRad,
         station.station.site().longitude_deg() * meridian::config::kDegToRad,
         station.station.site().height_m()};
+    const auto& w = station.station.weather();
+    const meridian::astro::Weather weather{w.pressure_hpa(), w.temperature_c(), w.relative_humidity(),
+                                           w.wavelength_um()};
+    const double mask = station.station.site().elevation_mask_deg() * meridian::config::kDegToRad;
     meridian::time::RealClock clock;
     meridian::dds::Participant p(station.profiles_path, d, "meridian-predict");
     auto requests = p.reader<msg::TargetRequestPubSubType>(topic::kPredictRequest, QosClass::kCommand);
@@ -77,7 +81,7 @@ int main(int argc, char** argv) {
         req.from = r.from_tai_ns();
         req.to = r.to_tai_ns();
         meridian::predict::Table out;
-        const std::string why = meridian::predict::build_table(req, site, out);
+        const std::string why = meridian::predict::build_table(req, site, out, weather, mask);
         if (!why.empty()) {
           spdlog::warn("target request {} refused: {}", r.seq(), why);
           ack(r, msg::ACK_REJECTED, why);  // the active table, if any, stays as it was

@@ -2,6 +2,7 @@
 #include "predict_core.hpp"
 
 #include <cmath>
+#include <functional>
 
 #include "astro/elements.hpp"
 #include "astro/sgp4.hpp"
@@ -11,9 +12,20 @@ namespace meridian::predict {
 
 namespace ma = meridian::astro;
 
-std::string build_table(const Request& r, const ma::GeodeticSite& site, Table& out) {
+std::string build_table(const Request& request, const ma::GeodeticSite& site, Table& out,
+                        const ma::Weather& weather, double mask) {
   out = Table{};
-  if (r.kind != TargetKind::kEnv) {
+  Request r = request;
+  // No end given: the next pass above the mask, found within a day of `from`.
+  auto next_pass = [&](const std::function<double(meridian::time::TaiNs)>& el,
+                       meridian::time::TaiNs step) -> std::string {
+    const auto passes = ma::passes_of(el, r.from, r.from + 86400 * meridian::time::kNsPerSecond, mask, step);
+    if (passes.empty()) return "no pass above the mask within a day of " + meridian::time::iso_utc(r.from);
+    r.from = passes.front().aos;
+    r.to = passes.front().los;
+    return "";
+  };
+  if (r.kind != TargetKind::kEnv && r.to != 0) {
     if (r.to < r.from) return "to is before from";
     if ((r.to - r.from) / meridian::time::kNsPerSecond + 1 > kMaxRows)
       return "span longer than 20000 s: request a pass, not a day";
@@ -38,6 +50,17 @@ std::string build_table(const Request& r, const ma::GeodeticSite& site, Table& o
         }
         out.target =
             r.name.empty() ? (e->name.empty() ? "NORAD " + std::to_string(e->norad) : e->name) : r.name;
+        if (r.to == 0) {
+          const std::string why = next_pass(
+              [&](meridian::time::TaiNs t) {
+                ma::PredictPoint p;
+                return ma::satellite_look(sat, site, t, p) == ma::Sgp4Error::kNone ? p.el_rad : -M_PI;
+              },
+              10 * meridian::time::kNsPerSecond);
+          if (!why.empty()) return why;
+          if ((r.to - r.from) / meridian::time::kNsPerSecond + 1 > kMaxRows)
+            return "pass longer than 20000 s";
+        }
         for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) {
           ma::PredictPoint p;
           const auto err = ma::satellite_look(sat, site, t, p);
@@ -65,11 +88,20 @@ std::string build_table(const Request& r, const ma::GeodeticSite& site, Table& o
                                        : r.kind == TargetKind::kMoon ? "Moon"
                                                                      : "star")
                                     : r.name;
-        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) {
-          out.rows.push_back(r.kind == TargetKind::kStar  ? ma::star_look(r.ra_rad, r.dec_rad, 0, 0, site, t)
-                             : r.kind == TargetKind::kSun ? ma::sun_look(site, t)
-                                                          : ma::moon_look(site, t));
+        const auto look = [&](meridian::time::TaiNs t) {
+          return r.kind == TargetKind::kStar  ? ma::star_look(r.ra_rad, r.dec_rad, 0, 0, site, t, weather)
+                 : r.kind == TargetKind::kSun ? ma::sun_look(site, t, weather)
+                                              : ma::moon_look(site, t, weather);
+        };
+        if (r.to == 0) {
+          const std::string why = next_pass([&](meridian::time::TaiNs t) { return look(t).el_rad; },
+                                            120 * meridian::time::kNsPerSecond);
+          if (!why.empty()) return why;
+          if ((r.to - r.from) / meridian::time::kNsPerSecond + 1 > kMaxRows) {
+            return "the pass (rise to set) is longer than 20000 s: give an explicit span";
+          }
         }
+        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) out.rows.push_back(look(t));
         return "";
       }
     }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "astro/env_predict.hpp"
+#include "astro/sky.hpp"
 #include "astro/topocentric.hpp"
 #include "time/tai.hpp"
 
@@ -18,7 +19,7 @@ struct Request {
   std::string text;  // file content for TLE, OMM, ENV
   long norad = 0;
   double ra_rad = 0, dec_rad = 0;
-  meridian::time::TaiNs from = 0, to = 0;
+  meridian::time::TaiNs from = 0, to = 0;  // to == 0: the next pass after `from` (within a day), AOS to LOS
 };
 
 struct Table {
@@ -30,6 +31,7 @@ constexpr long kMaxRows = 20001;
 
 /// Builds the table at 1 s over [from, to]. Returns "" and fills `out`, or the reason (parser errors name
 /// the line and field). Not for the periodic path.
-std::string build_table(const Request& request, const meridian::astro::GeodeticSite& site, Table& out);
+std::string build_table(const Request& request, const meridian::astro::GeodeticSite& site, Table& out,
+                        const meridian::astro::Weather& weather = {}, double mask_rad = 0.0);
 
 }  // namespace meridian::predict

@@ -38,3 +38,6 @@ target_link_libraries(diag_test PRIVATE meridian_diag)
 meridian_unit_test(astro_test astro/star_trajectory_test.cpp astro/env_predict_test.cpp astro/elements_test.cpp astro/sgp4_test.cpp astro/topocentric_test.cpp astro/sky_test.cpp)
 target_link_libraries(astro_test PRIVATE meridian_astro)
 target_link_libraries(astro_test PRIVATE PkgConfig::ERFA)
+
+meridian_unit_test(predict_test predict/predict_core_test.cpp)
+target_link_libraries(predict_test PRIVATE meridian_predict_core)

@@ -1,0 +1,62 @@
+// The predict service's core: tables, the next pass, refusals, weather.
+#include "predict_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace mp = meridian::predict;
+namespace mt = meridian::time;
+
+namespace {
+const meridian::astro::GeodeticSite kSite{39 * M_PI / 180, -76.8 * M_PI / 180, 50};
+mp::Request iss() {
+  mp::Request r;
+  r.kind = mp::TargetKind::kTle;
+  r.text =
+      "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"
+      "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
+  r.from = mt::parse_iso_utc("2008-09-21T00:00:00Z");
+  return r;
+}
+}  // namespace
+
+TEST(PredictCore, NextPassRunsFromAosToLosAboveTheMask) {
+  for (double mask_deg : {0.0, 10.0}) {
+    mp::Table t;
+    ASSERT_EQ(mp::build_table(iss(), kSite, t, {}, mask_deg * M_PI / 180), "");
+    ASSERT_GT(t.rows.size(), 60u);
+    EXPECT_NEAR(t.rows.front().el_rad * 180 / M_PI, mask_deg, 0.1);  // AOS within one second of the crossing
+    EXPECT_NEAR(t.rows.back().el_rad * 180 / M_PI, mask_deg, 0.1);
+    for (const auto& r : t.rows) EXPECT_GE(r.el_rad * 180 / M_PI, mask_deg - 0.1);
+    EXPECT_EQ(t.target, "ISS (ZARYA)");
+  }
+}
+
+TEST(PredictCore, RefusalsSayWhy) {
+  mp::Table t;
+  auto r = iss();
+  r.text[70] = '9';  // line 1's checksum
+  EXPECT_NE(mp::build_table(r, kSite, t).find("request:2:69: checksum"), std::string::npos);
+  r = iss();
+  r.to = r.from + 30000 * mt::kNsPerSecond;
+  EXPECT_NE(mp::build_table(r, kSite, t).find("longer than 20000 s"), std::string::npos);
+  r.to = r.from - mt::kNsPerSecond;
+  EXPECT_EQ(mp::build_table(r, kSite, t), "to is before from");
+  r = iss();
+  r.norad = 99999;
+  EXPECT_NE(mp::build_table(r, kSite, t).find("no element set for NORAD 99999"), std::string::npos);
+}
+
+TEST(PredictCore, WeatherRefractsTheSun) {
+  mp::Request r;
+  r.kind = mp::TargetKind::kSun;
+  r.from = mt::parse_iso_utc("2026-12-21T13:00:00Z");  // shortly after sunrise at 39 N, 76.8 W
+  r.to = r.from;
+  mp::Table dry, air;
+  ASSERT_EQ(mp::build_table(r, kSite, dry), "");
+  ASSERT_EQ(mp::build_table(r, kSite, air, meridian::astro::Weather{1013.25, 5.0, 0.5, 0.55}), "");
+  ASSERT_EQ(dry.rows.size(), 1u);
+  EXPECT_GT(air.rows[0].el_rad, dry.rows[0].el_rad);  // refraction lifts it
+  EXPECT_LT((air.rows[0].el_rad - dry.rows[0].el_rad) * 180 / M_PI, 0.6);
+}
