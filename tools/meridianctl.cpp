@@ -313,7 +313,7 @@ int design(double lat_deg, double dec_deg, double error_deg, double omega, doubl
 }
 
 struct PredictArgs {
-  std::string site, tle, omm, env, star, from, to;
+  std::string site, tle, omm, env, star, from, to, fixed_azel, fixed_xy;
   long norad = 0;
   double step = 1.0;
   double mask_deg = NAN;  // elevation mask for --passes (default: the station's, or 0 with --site)
@@ -513,6 +513,14 @@ int target(meridian::dds::Participant& p, const std::string& antenna, const Pred
     r.kind(msg::TARGET_STAR);
     r.ra_rad(ra * meridian::config::kDegToRad);
     r.dec_rad(dec * meridian::config::kDegToRad);
+  } else if (!a.fixed_azel.empty() || !a.fixed_xy.empty()) {
+    double f1 = 0, f2 = 0;
+    const std::string& txt = a.fixed_azel.empty() ? a.fixed_xy : a.fixed_azel;
+    if (std::sscanf(txt.c_str(), "%lf,%lf", &f1, &f2) != 2)
+      throw std::invalid_argument("--fixed-azel/--fixed-xy want A_DEG,B_DEG");
+    r.kind(a.fixed_azel.empty() ? msg::TARGET_FIXED_XY : msg::TARGET_FIXED_AZEL);
+    r.fixed1_rad(f1 * meridian::config::kDegToRad);
+    r.fixed2_rad(f2 * meridian::config::kDegToRad);
   } else if (a.sun) {
     r.kind(msg::TARGET_SUN);
   } else if (a.moon) {
@@ -635,6 +643,8 @@ int main(int argc, char** argv) {
   tg->add_option("--star", ta.star, "RA_DEG,DEC_DEG (ICRS)");
   tg->add_flag("--sun", ta.sun);
   tg->add_flag("--moon", ta.moon);
+  tg->add_option("--fixed-azel", ta.fixed_azel, "AZ_DEG,EL_DEG: a fixed position");
+  tg->add_option("--fixed-xy", ta.fixed_xy, "X_DEG,Y_DEG: a fixed position");
   tg->add_option("--norad", ta.norad, "element set to pick");
   tg->add_option("--from", ta.from, "start, ISO 8601 UTC")->required();
   tg->add_option("--to", ta.to, "end, ISO 8601 UTC (default: the next pass after --from, AOS to LOS)");

@@ -18,6 +18,8 @@ namespace topic = meridian::dds::topic;
 using meridian::dds::QosClass;
 static_assert(static_cast<int>(msg::TARGET_TLE) == static_cast<int>(meridian::predict::TargetKind::kTle));
 static_assert(static_cast<int>(msg::TARGET_MOON) == static_cast<int>(meridian::predict::TargetKind::kMoon));
+static_assert(static_cast<int>(msg::TARGET_FIXED_XY) ==
+              static_cast<int>(meridian::predict::TargetKind::kFixedXy));
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,6 +80,8 @@ int main(int argc, char** argv) {
         req.norad = r.norad();
         req.ra_rad = r.ra_rad();
         req.dec_rad = r.dec_rad();
+        req.fixed1_rad = r.fixed1_rad();
+        req.fixed2_rad = r.fixed2_rad();
         req.from = r.from_tai_ns();
         req.to = r.to_tai_ns();
         meridian::predict::Table out;

@@ -104,6 +104,31 @@ std::string build_table(const Request& request, const ma::GeodeticSite& site, Ta
         for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) out.rows.push_back(look(t));
         return "";
       }
+      case TargetKind::kFixedAzEl:
+      case TargetKind::kFixedXy: {
+        if (r.to == 0) return "a fixed position needs an explicit span";
+        if (!std::isfinite(r.fixed1_rad) || !std::isfinite(r.fixed2_rad) ||
+            std::abs(r.fixed2_rad) > M_PI / 2 ||
+            (r.kind == TargetKind::kFixedXy && std::abs(r.fixed1_rad) > M_PI / 2)) {
+          return "fixed position out of range (|el|, |X|, |Y| <= 90 deg)";
+        }
+        ma::PredictPoint p;
+        if (r.kind == TargetKind::kFixedAzEl) {
+          const double c = std::cos(r.fixed2_rad);
+          const ma::Look l = ma::look_from_env(c * std::sin(r.fixed1_rad), c * std::cos(r.fixed1_rad),
+                                               std::sin(r.fixed2_rad));
+          p = {0, l.az_rad, l.el_rad, l.x_rad, l.y_rad, 0, 0};
+        } else {
+          const ma::Look l = ma::look_from_xy(r.fixed1_rad, r.fixed2_rad);
+          p = {0, l.az_rad, l.el_rad, r.fixed1_rad, r.fixed2_rad, 0, 0};
+        }
+        out.target = r.name.empty() ? "fixed" : r.name;
+        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) {
+          p.tai = t;
+          out.rows.push_back(p);
+        }
+        return "";
+      }
     }
   } catch (const std::exception& e) {
     return e.what();

@@ -11,7 +11,16 @@
 
 namespace meridian::predict {
 
-enum class TargetKind : int { kTle = 0, kOmm = 1, kEnv = 2, kStar = 3, kSun = 4, kMoon = 5 };
+enum class TargetKind : int {
+  kTle = 0,
+  kOmm = 1,
+  kEnv = 2,
+  kStar = 3,
+  kSun = 4,
+  kMoon = 5,
+  kFixedAzEl = 6,
+  kFixedXy = 7
+};
 
 struct Request {
   TargetKind kind = TargetKind::kTle;
@@ -19,6 +28,7 @@ struct Request {
   std::string text;  // file content for TLE, OMM, ENV
   long norad = 0;
   double ra_rad = 0, dec_rad = 0;
+  double fixed1_rad = 0, fixed2_rad = 0;   // az/el or X/Y of a fixed position
   meridian::time::TaiNs from = 0, to = 0;  // to == 0: the next pass after `from` (within a day), AOS to LOS
 };
 

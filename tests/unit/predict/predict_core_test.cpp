@@ -60,3 +60,25 @@ TEST(PredictCore, WeatherRefractsTheSun) {
   EXPECT_GT(air.rows[0].el_rad, dry.rows[0].el_rad);  // refraction lifts it
   EXPECT_LT((air.rows[0].el_rad - dry.rows[0].el_rad) * 180 / M_PI, 0.6);
 }
+
+TEST(PredictCore, FixedPositions) {
+  mp::Request r;
+  r.kind = mp::TargetKind::kFixedAzEl;
+  r.fixed1_rad = 90 * M_PI / 180;
+  r.fixed2_rad = 45 * M_PI / 180;
+  r.from = mt::parse_iso_utc("2026-12-13T00:00:00Z");
+  r.to = r.from + 10 * mt::kNsPerSecond;
+  mp::Table t;
+  ASSERT_EQ(mp::build_table(r, kSite, t), "");
+  ASSERT_EQ(t.rows.size(), 11u);
+  EXPECT_NEAR(t.rows[5].x_rad, 45 * M_PI / 180, 1e-12);  // due east at 45 deg: X = atan(E/V) = 45 deg
+  EXPECT_NEAR(t.rows[5].y_rad, 0, 1e-12);
+  r.kind = mp::TargetKind::kFixedXy;
+  r.fixed1_rad = 0;
+  r.fixed2_rad = 30 * M_PI / 180;
+  ASSERT_EQ(mp::build_table(r, kSite, t), "");
+  EXPECT_NEAR(t.rows[0].az_rad, 0, 1e-12);  // north
+  EXPECT_NEAR(t.rows[0].el_rad, 60 * M_PI / 180, 1e-12);
+  r.fixed2_rad = 2.0;
+  EXPECT_NE(mp::build_table(r, kSite, t).find("out of range"), std::string::npos);
+}
