@@ -30,7 +30,7 @@ struct SimNode::Impl {
   meridian::dds::Participant participant;
   meridian::dds::Writer<msg::ClockTick> clock_writer;
   meridian::dds::Reader<msg::SimCommand> command_reader;
-  meridian::dds::Writer<msg::CommandAck> ack_writer;
+  meridian::dds::AckWriter acks;
   meridian::dds::Writer<msg::SimTruth> truth_writer;
   msg::SimTruth truth;
   std::unique_ptr<meridian::dds::ServiceStateWriter> state;
@@ -38,7 +38,6 @@ struct SimNode::Impl {
   meridian::hwlink::Connection conn;
   bool started = false;
   std::uint64_t clock_seq = 0;
-  std::uint64_t ack_seq = 0;
   std::uint64_t refused = 0;
   // Frame out -> answering drive in, on the monotonic clock: the whole station's loop latency.
   meridian::time::DurationSamples latency;
@@ -53,8 +52,7 @@ struct SimNode::Impl {
                                                                   meridian::dds::QosClass::kControl)),
         command_reader(participant.reader<msg::SimCommandPubSubType>(meridian::dds::topic::kSimCommand,
                                                                      meridian::dds::QosClass::kCommand)),
-        ack_writer(participant.writer<msg::CommandAckPubSubType>(meridian::dds::topic::kSimAck,
-                                                                 meridian::dds::QosClass::kCommand)),
+        acks(participant, meridian::dds::topic::kSimAck, s.station.name(), meridian::dds::topic::kSimCommand),
         truth_writer(participant.writer<msg::SimTruthPubSubType>(meridian::dds::topic::kSimTruth,
                                                                  meridian::dds::QosClass::kControl)) {
     const meridian::time::TaiNs t0 =
@@ -71,25 +69,16 @@ struct SimNode::Impl {
   void poll_commands() {
     msg::SimCommand c;
     while (command_reader.take(c)) {
-      msg::CommandAck ack;
-      ack.antenna(station.station.name());
-      ack.tai_ns(hw->tai());
-      ack.seq(++ack_seq);
-      ack.command_topic(meridian::dds::topic::kSimCommand);
-      ack.command_seq(c.seq());
       if (c.antenna() != station.station.name()) {
-        ack.status(msg::ACK_REJECTED);
-        ack.reason("command for antenna '" + c.antenna() + "', this is '" + station.station.name() + "'");
+        acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED,
+                  "command for antenna '" + c.antenna() + "', this is '" + station.station.name() + "'");
       } else if (c.action() == msg::SIM_START) {
         started = true;
-        ack.status(msg::ACK_DONE);
-        ack.reason("started at tick " + std::to_string(hw->tick()));
+        acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "started at tick " + std::to_string(hw->tick()));
       } else {
         meridian::dds::request_stop();
-        ack.status(msg::ACK_DONE);
-        ack.reason("stopping");
+        acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "stopping");
       }
-      ack_writer.write(ack);
     }
   }
 

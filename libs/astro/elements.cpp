@@ -12,8 +12,10 @@ namespace meridian::astro {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& file, int line, int col, const std::string& field, const std::string& why) {
-  throw ElementsError(file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": " + field + ": " + why);
+[[noreturn]] void fail(const std::string& file, int line, int col, const std::string& field,
+                       const std::string& why) {
+  throw ElementsError(file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": " + field + ": " +
+                      why);
 }
 
 std::string trim(const std::string& s) {
@@ -36,7 +38,9 @@ struct Line {
   int number;
   const std::string& text;
   std::string cols(int from, int to) const {
-    if (static_cast<int>(text.size()) < to) fail(file, number, from, "line", "truncated: needs " + std::to_string(to) + " columns, has " + std::to_string(text.size()));
+    if (static_cast<int>(text.size()) < to)
+      fail(file, number, from, "line",
+           "truncated: needs " + std::to_string(to) + " columns, has " + std::to_string(text.size()));
     return text.substr(static_cast<std::size_t>(from - 1), static_cast<std::size_t>(to - from + 1));
   }
   double number_at(int from, int to, const std::string& field, bool implied_decimal = false) const {
@@ -69,12 +73,15 @@ struct Line {
       s = s.substr(1);
     }
     const auto e = s.find_last_of("+-");
-    if (e == std::string::npos || e == 0) fail(file, number, from, field, "expected mantissa and signed exponent, got '" + trim(raw) + "'");
+    if (e == std::string::npos || e == 0)
+      fail(file, number, from, field, "expected mantissa and signed exponent, got '" + trim(raw) + "'");
     const std::string mant = s.substr(0, e), ex = s.substr(e);
     for (char c : mant) {
-      if (!std::isdigit(static_cast<unsigned char>(c))) fail(file, number, from, field, "mantissa is not digits: '" + trim(raw) + "'");
+      if (!std::isdigit(static_cast<unsigned char>(c)))
+        fail(file, number, from, field, "mantissa is not digits: '" + trim(raw) + "'");
     }
-    if (ex.size() != 2 || !std::isdigit(static_cast<unsigned char>(ex[1]))) fail(file, number, from, field, "exponent is not one digit: '" + trim(raw) + "'");
+    if (ex.size() != 2 || !std::isdigit(static_cast<unsigned char>(ex[1])))
+      fail(file, number, from, field, "exponent is not one digit: '" + trim(raw) + "'");
     return sign * std::stod("0." + mant) * std::pow(10.0, std::stoi(ex));
   }
 };
@@ -90,54 +97,81 @@ long decode_satnum(const std::string& file, int line, const std::string& s) {
     if (c > 'I') --v;
     if (c > 'O') --v;
     for (std::size_t i = 1; i < t.size(); ++i) {
-      if (!std::isdigit(static_cast<unsigned char>(t[i]))) fail(file, line, 3, "satnum", "not a catalogue number: '" + t + "'");
+      if (!std::isdigit(static_cast<unsigned char>(t[i])))
+        fail(file, line, 3, "satnum", "not a catalogue number: '" + t + "'");
     }
     return v * 10000L + std::stol(t.substr(1));
   }
   for (char c : t) {
-    if (!std::isdigit(static_cast<unsigned char>(c))) fail(file, line, 3, "satnum", "not a catalogue number: '" + t + "'");
+    if (!std::isdigit(static_cast<unsigned char>(c)))
+      fail(file, line, 3, "satnum", "not a catalogue number: '" + t + "'");
   }
   return std::stol(t);
 }
 
-void check_ranges(const std::string& file, int line, const ElementSet& e) {
-  if (e.inclination_deg < 0 || e.inclination_deg > 180) fail(file, line, 9, "inclination", "outside [0, 180] degrees");
-  if (e.raan_deg < 0 || e.raan_deg >= 360) fail(file, line, 18, "raan", "outside [0, 360) degrees");
-  if (e.eccentricity < 0 || e.eccentricity >= 1) fail(file, line, 27, "eccentricity", "outside [0, 1)");
-  if (e.arg_perigee_deg < 0 || e.arg_perigee_deg >= 360) fail(file, line, 35, "arg_perigee", "outside [0, 360) degrees");
-  if (e.mean_anomaly_deg < 0 || e.mean_anomaly_deg >= 360) fail(file, line, 44, "mean_anomaly", "outside [0, 360) degrees");
-  if (!(e.mean_motion_rev_day > 0) || e.mean_motion_rev_day > 20) fail(file, line, 53, "mean_motion", "outside (0, 20] revolutions per day");
+// Ranges of the mean elements. TLE errors point at the field's column; OMM errors name the OMM field.
+void check_ranges(const std::string& file, int line, const ElementSet& e, bool omm) {
+  struct Field {
+    int col;
+    const char* tle;
+    const char* omm;
+  };
+  auto bad = [&](const Field& f, const char* why) {
+    fail(file, line, omm ? 1 : f.col, omm ? f.omm : f.tle, why);
+  };
+  if (e.inclination_deg < 0 || e.inclination_deg > 180)
+    bad({9, "inclination", "INCLINATION"}, "outside [0, 180] degrees");
+  if (e.raan_deg < 0 || e.raan_deg >= 360) bad({18, "raan", "RA_OF_ASC_NODE"}, "outside [0, 360) degrees");
+  if (e.eccentricity < 0 || e.eccentricity >= 1) bad({27, "eccentricity", "ECCENTRICITY"}, "outside [0, 1)");
+  if (e.arg_perigee_deg < 0 || e.arg_perigee_deg >= 360)
+    bad({35, "arg_perigee", "ARG_OF_PERICENTER"}, "outside [0, 360) degrees");
+  if (e.mean_anomaly_deg < 0 || e.mean_anomaly_deg >= 360)
+    bad({44, "mean_anomaly", "MEAN_ANOMALY"}, "outside [0, 360) degrees");
+  if (!(e.mean_motion_rev_day > 0) || e.mean_motion_rev_day > 20) {
+    bad({53, "mean_motion", "MEAN_MOTION"}, "outside (0, 20] revolutions per day");
+  }
 }
 
-ElementSet parse_pair(const std::string& file, int n1, const std::string& l1, int n2, const std::string& l2, const TleOptions& opt) {
+ElementSet parse_pair(const std::string& file, int n1, const std::string& l1, int n2, const std::string& l2,
+                      const TleOptions& opt) {
   const Line a{file, n1, l1}, b{file, n2, l2};
   for (const Line* l : {&a, &b}) {
-    if (static_cast<int>(l->text.size()) < 69) fail(file, l->number, static_cast<int>(l->text.size()) + 1, "line", "truncated: a TLE line has 69 columns, this has " + std::to_string(l->text.size()));
-    if (static_cast<int>(l->text.size()) > 69 && !(opt.allow_trailing && l == &b)) fail(file, l->number, 70, "line", "longer than 69 columns");
+    if (static_cast<int>(l->text.size()) < 69)
+      fail(file, l->number, static_cast<int>(l->text.size()) + 1, "line",
+           "truncated: a TLE line has 69 columns, this has " + std::to_string(l->text.size()));
+    if (static_cast<int>(l->text.size()) > 69 && !(opt.allow_trailing && l == &b))
+      fail(file, l->number, 70, "line", "longer than 69 columns");
     const int want = l->text[68] - '0';
-    if (!std::isdigit(static_cast<unsigned char>(l->text[68]))) fail(file, l->number, 69, "checksum", "not a digit");
+    if (!std::isdigit(static_cast<unsigned char>(l->text[68])))
+      fail(file, l->number, 69, "checksum", "not a digit");
     const int got = tle_checksum(l->text);
-    if (opt.require_checksum && want != got) fail(file, l->number, 69, "checksum", "is " + std::to_string(want) + ", the line sums to " + std::to_string(got));
+    if (opt.require_checksum && want != got)
+      fail(file, l->number, 69, "checksum",
+           "is " + std::to_string(want) + ", the line sums to " + std::to_string(got));
   }
   if (l1[0] != '1') fail(file, n1, 1, "line_number", "line 1 must start with '1'");
   if (l2[0] != '2') fail(file, n2, 1, "line_number", "line 2 must start with '2'");
   for (int c : {2, 9, 18, 33, 44, 53, 62, 64}) {
-    if (l1[static_cast<std::size_t>(c - 1)] != ' ') fail(file, n1, c, "line", "column " + std::to_string(c) + " must be blank");
+    if (l1[static_cast<std::size_t>(c - 1)] != ' ')
+      fail(file, n1, c, "line", "column " + std::to_string(c) + " must be blank");
   }
   for (int c : {2, 8, 17, 26, 34, 43, 52}) {
-    if (l2[static_cast<std::size_t>(c - 1)] != ' ') fail(file, n2, c, "line", "column " + std::to_string(c) + " must be blank");
+    if (l2[static_cast<std::size_t>(c - 1)] != ' ')
+      fail(file, n2, c, "line", "column " + std::to_string(c) + " must be blank");
   }
   ElementSet e;
   e.satnum = trim(a.cols(3, 7));
   e.norad = decode_satnum(file, n1, a.cols(3, 7));
-  if (decode_satnum(file, n2, b.cols(3, 7)) != e.norad) fail(file, n2, 3, "satnum", "differs from line 1's " + e.satnum);
+  if (decode_satnum(file, n2, b.cols(3, 7)) != e.norad)
+    fail(file, n2, 3, "satnum", "differs from line 1's " + e.satnum);
   e.classification = l1[7];
   e.intl_designator = trim(a.cols(10, 17));
   const double yy = a.number_at(19, 20, "epoch_year");
   e.epoch_year = static_cast<int>(yy) < 57 ? 2000 + static_cast<int>(yy) : 1900 + static_cast<int>(yy);
   e.epoch_day = a.number_at(21, 32, "epoch_day");
   const bool leap = (e.epoch_year % 4 == 0 && e.epoch_year % 100 != 0) || e.epoch_year % 400 == 0;
-  if (e.epoch_day < 1.0 || e.epoch_day >= (leap ? 367.0 : 366.0)) fail(file, n1, 21, "epoch_day", "outside the days of " + std::to_string(e.epoch_year));
+  if (e.epoch_day < 1.0 || e.epoch_day >= (leap ? 367.0 : 366.0))
+    fail(file, n1, 21, "epoch_day", "outside the days of " + std::to_string(e.epoch_year));
   e.epoch_jd_utc = julian_date(e.epoch_year, e.epoch_day);
   e.ndot_rev_day2 = a.number_at(34, 43, "ndot");
   e.nddot_rev_day3 = a.exponent_at(45, 52, "nddot");
@@ -155,7 +189,7 @@ ElementSet parse_pair(const std::string& file, int n1, const std::string& l1, in
   const std::string rev = trim(b.cols(64, 68));
   e.rev_number = rev.empty() ? 0 : static_cast<long>(b.number_at(64, 68, "rev_number"));
   if (l2.size() > 69) e.trailing = trim(l2.substr(69));
-  check_ranges(file, n2, e);
+  check_ranges(file, n2, e, false);
   return e;
 }
 
@@ -194,14 +228,19 @@ std::vector<ElementSet> parse_tle(const std::string& file, const std::string& te
       pending1.clear();
       continue;
     }
-    if (!pending1.empty()) fail(file, number, 1, "line_number", "line 2 of the element set begun at line " + std::to_string(pending1_line) + " must start with '2'");
+    if (!pending1.empty())
+      fail(file, number, 1, "line_number",
+           "line 2 of the element set begun at line " + std::to_string(pending1_line) +
+               " must start with '2'");
     if (raw.rfind("2 ", 0) == 0) fail(file, number, 1, "line_number", "line 2 without a line 1 before it");
     // A title line (three-line format); "0 " prefixes are CelesTrak's.
     name = trim(raw.rfind("0 ", 0) == 0 ? raw.substr(2) : raw);
     if (name.size() > 24) fail(file, number, 25, "name", "title lines have at most 24 characters");
     name_line = number;
   }
-  if (!pending1.empty()) fail(file, number + 1, 1, "line_number", "line 1 at line " + std::to_string(pending1_line) + " has no line 2");
+  if (!pending1.empty())
+    fail(file, number + 1, 1, "line_number",
+         "line 1 at line " + std::to_string(pending1_line) + " has no line 2");
   if (out.empty()) fail(file, number + 1, 1, "file", "no element set");
   return out;
 }
@@ -220,8 +259,8 @@ namespace {
 void set_epoch(const std::string& file, int line, const std::string& text, ElementSet& e) {
   int y = 0, mo = 0, d = 0, h = 0, mi = 0;
   double s = 0;
-  if (std::sscanf(text.c_str(), "%d-%d-%dT%d:%d:%lf", &y, &mo, &d, &h, &mi, &s) != 6 || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 ||
-      mi > 59 || s < 0 || s >= 61) {
+  if (std::sscanf(text.c_str(), "%d-%d-%dT%d:%d:%lf", &y, &mo, &d, &h, &mi, &s) != 6 || mo < 1 || mo > 12 ||
+      d < 1 || d > 31 || h > 23 || mi > 59 || s < 0 || s >= 61) {
     fail(file, line, 1, "EPOCH", "not an ISO 8601 time: '" + text + "'");
   }
   static const int cum[] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334};
@@ -277,13 +316,7 @@ ElementSet from_fields(const std::string& file, int line, const std::map<std::st
   const auto c = f.find("CLASSIFICATION_TYPE");
   if (c != f.end() && !trim(c->second).empty()) e.classification = trim(c->second)[0];
   if (e.norad <= 0) fail(file, line, 1, "NORAD_CAT_ID", "must be a positive catalogue number");
-  try {
-    check_ranges(file, line, e);
-  } catch (const ElementsError& err) {
-    // Re-point the TLE column to the OMM field: "file:line:1: FIELD: reason".
-    std::string what = err.what();
-    throw ElementsError(what);
-  }
+  check_ranges(file, line, e, true);
   return e;
 }
 
@@ -314,7 +347,9 @@ std::vector<ElementSet> parse_omm(const std::string& file, const std::string& te
     // XML: one <segment> per object; fields are the leaf elements by name.
     std::size_t pos = 0;
     int line = 1;
-    auto line_at = [&](std::size_t p) { return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(p), '\n')); };
+    auto line_at = [&](std::size_t p) {
+      return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(p), '\n'));
+    };
     while ((pos = text.find("<segment", pos)) != std::string::npos) {
       const auto end = text.find("</segment>", pos);
       line = line_at(pos);
@@ -349,10 +384,13 @@ std::vector<ElementSet> parse_omm(const std::string& file, const std::string& te
     if (header.empty()) {
       header = cells;
       for (auto& h : header) h = trim(h);
-      if (std::find(header.begin(), header.end(), "EPOCH") == header.end()) fail(file, line, 1, "header", "CSV OMM needs a header line naming EPOCH, MEAN_MOTION, ...");
+      if (std::find(header.begin(), header.end(), "EPOCH") == header.end())
+        fail(file, line, 1, "header", "CSV OMM needs a header line naming EPOCH, MEAN_MOTION, ...");
       continue;
     }
-    if (cells.size() != header.size()) fail(file, line, 1, "row", "has " + std::to_string(cells.size()) + " fields, the header " + std::to_string(header.size()));
+    if (cells.size() != header.size())
+      fail(file, line, 1, "row",
+           "has " + std::to_string(cells.size()) + " fields, the header " + std::to_string(header.size()));
     std::map<std::string, std::string> f;
     for (std::size_t i = 0; i < header.size(); ++i) f[header[i]] = cells[i];
     out.push_back(from_fields(file, line, f));

@@ -48,8 +48,6 @@ class SectionFilter {
   }
   /// Output the section would give for `in` without advancing (used for anti-windup decisions).
   double peek(double in) const { return c_.a0 * (in - c_.b1 * f_prev_) + c_.a1 * f_prev_; }
-  /// Output for `in` while holding the state frozen (anti-windup: the integrator does not move).
-  double hold(double in) const { return peek(in); }
   /// Sets the state so that the next step(in) returns `out`: bumpless transfer. Returns false when
   /// the section cannot be placed there (a1 - a0 b1 == 0).
   bool preset(double out, double in);

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <string>
 
+#include "commonPubSubTypes.h"
 #include "dds/participant.hpp"
 #include "systemPubSubTypes.h"
 #include "time/clock.hpp"
@@ -29,6 +30,34 @@ class ServiceStateWriter {
   const meridian::time::Clock& clock_;
   meridian::msg::ServiceState last_;
   bool written_ = false;
+};
+
+/// Acknowledges the commands of one topic (DESIGN: accepted, rejected with reason, done). Writes on
+/// `ack_topic`, command class, numbering its own samples.
+class AckWriter {
+ public:
+  AckWriter(Participant& participant, const std::string& ack_topic, std::string antenna,
+            std::string command_topic)
+      : writer_(participant.writer<meridian::msg::CommandAckPubSubType>(ack_topic, QosClass::kCommand)),
+        antenna_(std::move(antenna)),
+        command_topic_(std::move(command_topic)) {}
+  void send(meridian::time::TaiNs tai, std::uint64_t command_seq, meridian::msg::AckStatus status,
+            const std::string& reason) {
+    meridian::msg::CommandAck a;
+    a.antenna(antenna_);
+    a.tai_ns(tai);
+    a.seq(++seq_);
+    a.command_topic(command_topic_);
+    a.command_seq(command_seq);
+    a.status(status);
+    a.reason(reason);
+    writer_.write(a);
+  }
+
+ private:
+  Writer<meridian::msg::CommandAck> writer_;
+  std::string antenna_, command_topic_;
+  std::uint64_t seq_ = 0;
 };
 
 /// Topic names of the catalogue.

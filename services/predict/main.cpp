@@ -45,22 +45,14 @@ int main(int argc, char** argv) {
     meridian::time::RealClock clock;
     meridian::dds::Participant p(station.profiles_path, d, "meridian-predict");
     auto requests = p.reader<msg::TargetRequestPubSubType>(topic::kPredictRequest, QosClass::kCommand);
-    auto acks = p.writer<msg::CommandAckPubSubType>(topic::kPredictAck, QosClass::kCommand);
+    meridian::dds::AckWriter acks(p, topic::kPredictAck, antenna, topic::kPredictRequest);
     auto tables = p.writer<msg::PredictTablePubSubType>(topic::kPredictTable, QosClass::kState);
     meridian::dds::ServiceStateWriter state(p, antenna, "meridian-predict", clock);
     state.set(msg::SERVICE_STANDBY, "no target");
     spdlog::info("meridian-predict: {} domain {}", antenna, d);
-    std::uint64_t ack_seq = 0, table_seq = 0;
+    std::uint64_t table_seq = 0;
     auto ack = [&](const msg::TargetRequest& r, msg::AckStatus st, const std::string& why) {
-      msg::CommandAck a;
-      a.antenna(antenna);
-      a.tai_ns(clock.now());
-      a.seq(++ack_seq);
-      a.command_topic(topic::kPredictRequest);
-      a.command_seq(r.seq());
-      a.status(st);
-      a.reason(why);
-      acks.write(a);
+      acks.send(clock.now(), r.seq(), st, why);
     };
     msg::PredictTable table;
     table.antenna(antenna);

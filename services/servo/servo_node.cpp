@@ -49,13 +49,12 @@ struct ServoNode::Impl {
   meridian::dds::Reader<msg::ClockTick> clock_reader;
   meridian::dds::Writer<msg::DriveCommand> drive_writer;
   meridian::dds::Writer<msg::ServoStatus> status_writer;
-  meridian::dds::Writer<msg::CommandAck> ack_writer;
+  meridian::dds::AckWriter acks;
   std::unique_ptr<meridian::dds::ServiceStateWriter> state;
   msg::Encoder encoder{};
   bool have_encoder = false;
   msg::DriveCommand drive{};
   msg::ServoStatus status{};
-  std::uint64_t ack_seq = 0;
   std::uint64_t last_tick = 0;
   bool have_tick = false;
   std::optional<msg::ClockTick> pending_tick;
@@ -80,7 +79,7 @@ struct ServoNode::Impl {
         drive_writer(participant.writer<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
         status_writer(
             participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
-        ack_writer(participant.writer<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand)) {
+        acks(participant, topic::kServoAck, s.station.name(), topic::kServoMode) {
     state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna, "meridian-servo",
                                                                 real_clock);
     drive.antenna(antenna);
@@ -89,28 +88,15 @@ struct ServoNode::Impl {
 
   meridian::time::TaiNs now() const { return opt.lockstep ? sim_now : real_clock.now(); }
 
-  void ack(const msg::ModeCommand& c, msg::AckStatus st, const std::string& reason) {
-    msg::CommandAck a;
-    a.antenna(antenna);
-    a.tai_ns(now());
-    a.seq(++ack_seq);
-    a.command_topic(topic::kServoMode);
-    a.command_seq(c.seq());
-    a.status(st);
-    a.reason(reason);
-    ack_writer.write(a);
-  }
-  void ack_id(std::uint64_t seq, msg::AckStatus st, const std::string& reason) {
-    msg::ModeCommand c;
-    c.seq(seq);
-    ack(c, st, reason);
+  void ack(std::uint64_t command_seq, msg::AckStatus st, const std::string& reason) {
+    acks.send(now(), command_seq, st, reason);
   }
 
   void take_commands() {
     msg::ModeCommand c;
     while (mode_reader.take(c)) {
       if (c.antenna() != antenna) {
-        ack(c, msg::ACK_REJECTED,
+        ack(c.seq(), msg::ACK_REJECTED,
             "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
         continue;
       }
@@ -119,9 +105,9 @@ struct ServoNode::Impl {
       r.value = {c.value()[0], c.value()[1]};
       const char* why = core.request(r, c.at_tai_ns(), c.seq());
       if (why) {
-        ack(c, msg::ACK_REJECTED, why);
+        ack(c.seq(), msg::ACK_REJECTED, why);
       } else {
-        ack(c, msg::ACK_ACCEPTED,
+        ack(c.seq(), msg::ACK_ACCEPTED,
             c.at_tai_ns() ? "scheduled at " + meridian::time::iso_utc(c.at_tai_ns()) : "accepted");
       }
     }
@@ -152,8 +138,8 @@ struct ServoNode::Impl {
     take_commands();
     const ServoOutput out = core.step(input());
     for (std::size_t i = 0; i < out.applied_count; ++i)
-      ack_id(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
-    for (std::size_t i = 0; i < out.refused_count; ++i) ack_id(out.refused[i], msg::ACK_REJECTED, out.reason);
+      ack(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
+    for (std::size_t i = 0; i < out.refused_count; ++i) ack(out.refused[i], msg::ACK_REJECTED, out.reason);
     drive.tai_ns(now());
     drive.seq(drive.seq() + 1);
     drive.tick(tick);

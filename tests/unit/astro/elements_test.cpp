@@ -157,6 +157,9 @@ TEST(Omm, CsvAndXmlGiveTheSameElements) {
   std::string bad = csv;
   bad.replace(bad.find("51.6416"), 7, "nan");
   EXPECT_NE(refused("b.csv", bad).find("b.csv:2:1: INCLINATION: not a number"), std::string::npos);
+  std::string ecc = csv;
+  ecc.replace(ecc.find(".0006703"), 8, "1.500000");
+  EXPECT_NE(refused("e.csv", ecc).find("e.csv:2:1: ECCENTRICITY: outside [0, 1)"), std::string::npos);
   EXPECT_NE(refused("b.csv", csv.substr(0, csv.find('\n') + 1) + "ISS,1998-067A\n")
                 .find("b.csv:2:1: row: has 2 fields"),
             std::string::npos);
