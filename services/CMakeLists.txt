@@ -1,2 +1,3 @@
 add_subdirectory(servo)
 add_subdirectory(predict)
+add_subdirectory(pointing)

@@ -105,6 +105,31 @@ void validate(const TextProtoFile& file, const Station& s) {
   if (!std::isfinite(w.wavelength_um()) || w.wavelength_um() <= 0)
     throw file.error("weather.wavelength_um", "must be > 0");
   if (s.dds().domain() > 232) throw file.error("dds.domain", "DDS domain ids run from 0 to 232");
+  const auto& pt = s.pointing();
+  if (!std::isfinite(pt.keyhole_el_deg()) || pt.keyhole_el_deg() < 45 || pt.keyhole_el_deg() > 90)
+    throw file.error("pointing.keyhole_el_deg", "must be within [45, 90] degrees");
+  if (!std::isfinite(pt.plan_margin()) || pt.plan_margin() <= 0.1 || pt.plan_margin() > 1.0)
+    throw file.error("pointing.plan_margin", "must be within (0.1, 1]");
+  if (pt.encoder_correction_deg_size() != 0 && pt.encoder_correction_deg_size() != 2)
+    throw file.error("pointing.encoder_correction_deg", "none or one value per axis (two)");
+  for (double v : pt.encoder_correction_deg()) {
+    if (!std::isfinite(v) || std::abs(v) > 5.0)
+      throw file.error("pointing.encoder_correction_deg", "must be finite and within +-5 degrees");
+  }
+  if (!finite_positive(pt.scan_velocity_deg_s()) || pt.scan_velocity_deg_s() > 5.0)
+    throw file.error("pointing.scan_velocity_deg_s", "must be within (0, 5] deg/s");
+  if (!finite_positive(pt.scan_radius_deg()) || pt.scan_radius_deg() > 10.0)
+    throw file.error("pointing.scan_radius_deg", "must be within (0, 10] degrees");
+  for (const auto& [where, m] : {std::pair{"pointing.model.", &pt.model()},
+                                 std::pair{"plant.mount_errors.", &s.plant().mount_errors()}}) {
+    const auto* d = m->GetDescriptor();
+    const auto* r = m->GetReflection();
+    for (int f = 0; f < d->field_count(); ++f) {
+      const double v = r->GetDouble(*m, d->field(f));
+      if (!std::isfinite(v) || std::abs(v) > 3600.0)
+        throw file.error(std::string(where) + d->field(f)->name(), "must be finite and within +-3600 arcsec");
+    }
+  }
 }
 }  // namespace
 

@@ -79,6 +79,11 @@ inline constexpr const char* kSimTruth = "meridian/sim/truth";
 inline constexpr const char* kPredictRequest = "meridian/predict/request";
 inline constexpr const char* kPredictAck = "meridian/predict/ack";
 inline constexpr const char* kPredictTable = "meridian/predict/table";
+inline constexpr const char* kPointingCommand = "meridian/pointing/command";
+inline constexpr const char* kPointingRequest = "meridian/pointing/request";
+inline constexpr const char* kPointingAck = "meridian/pointing/ack";
+inline constexpr const char* kPointingState = "meridian/pointing/state";
+inline constexpr const char* kAlarm = "meridian/alarm";
 }  // namespace topic
 
 }  // namespace meridian::dds

@@ -88,6 +88,9 @@ int main(int argc, char** argv) {
         table.request_seq(r.seq());
         table.target(out.target);
         table.kind(r.kind());
+        table.refracted(r.kind() == msg::TARGET_FIXED_AZEL || r.kind() == msg::TARGET_FIXED_XY ||
+                        ((r.kind() == msg::TARGET_STAR || r.kind() == msg::TARGET_SUN || r.kind() == msg::TARGET_MOON) &&
+                         weather.pressure_hpa > 0.0));
         table.rows().clear();
         for (const auto& row : out.rows) {
           msg::PredictRow pr;

@@ -62,6 +62,7 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
   p.tach_gain_v_rad_s = sv.tach_gain_v_rad_s();
   p.velocity_gain_rad_s_ma = sv.velocity_gain_rad_s_ma();
   p.rate_feed_forward = sv.rate_feed_forward();
+  p.accel_feed_forward = sv.accel_feed_forward();
   p.drive_limit_ma = sv.drive_limit_ma();
   p.stale_hold_s = sv.stale_hold_s();
   p.stale_brake_s = sv.stale_brake_s();
@@ -85,6 +86,7 @@ AxisLoop::AxisLoop(const ServoParams& p)
   // current the rate needs (1/K_h) plus what the tach path takes away (B's DC gain K_v K_t).
   if (p.rate_feed_forward && p.velocity_gain_rad_s_ma > 0.0) {
     kff_ = (1.0 / p.velocity_gain_rad_s_ma + p.b.gain * kv_ * p.tach_gain_v_rad_s) / p.a.gain;
+    if (p.accel_feed_forward) tau_a_ = p.a.lag_s;
   }
 }
 
@@ -94,12 +96,12 @@ void AxisLoop::reset() {
   c_.reset();
 }
 
-double AxisLoop::step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma,
-                      bool& saturated) {
+double AxisLoop::step(double error_rad, double velocity_rad_s, double accel_rad_s2, double tach_v,
+                      double lo_ma, double hi_ma, bool& saturated) {
   const double lo = std::max(-limit_, lo_ma);
   const double hi = std::min(limit_, hi_ma);
   const double c_in = kp_ * error_rad;
-  const double a_in = c_.peek(c_in) + kff_ * velocity_rad_s;
+  const double a_in = c_.peek(c_in) + kff_ * (velocity_rad_s + tau_a_ * accel_rad_s2);
   const double b_in = kv_ * tach_v;
   const double u_raw = a_.peek(a_in) - b_.peek(b_in);
   saturated = u_raw > hi || u_raw < lo;
@@ -150,9 +152,10 @@ const char* ServoCore::validate(const ModeRequest& r) const {
       if (!active(mode_)) return "a test step starts from an active mode (position the axes first)";
       return nullptr;
     case ServoMode::kProgram:
+      return nullptr;  // the pointing command is checked when the mode is entered
     case ServoMode::kAutotrack:
     case ServoMode::kAugment:
-      return "mode needs pointing/autotrack/augment inputs, which this station does not run yet";
+      return "mode needs autotrack/augment inputs, which this station does not run yet";
     case ServoMode::kFault:
       return "FAULT is entered by the servo, not commanded";
   }
@@ -200,6 +203,17 @@ void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
   reason_ = "commanded";
 }
 
+bool ServoCore::program_fresh(const ServoInput& in) const {
+  const auto& p = in.program;
+  if (!p.valid || p.tai == 0 || meridian::time::seconds(in.now - p.tai) > p_.stale_hold_s) return false;
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!std::isfinite(p.position_rad[i]) || !std::isfinite(p.velocity_rad_s[i]) ||
+        !std::isfinite(p.accel_rad_s2[i]))
+      return false;
+  }
+  return true;
+}
+
 ServoOutput ServoCore::step(const ServoInput& in) {
   ServoOutput out;
   bool inputs_ok = in.encoder_tai != 0;
@@ -219,7 +233,10 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     const ModeRequest r = due->request;
     due->used = false;
     const char* why = validate(r);
-    if (!why && active(r.mode) && (!inputs_ok || age_s > p_.stale_hold_s)) why = "encoder invalid or stale: mode not entered";
+    if (!why && active(r.mode) && (!inputs_ok || age_s > p_.stale_hold_s))
+      why = "encoder invalid or stale: mode not entered";
+    if (!why && r.mode == ServoMode::kProgram && !program_fresh(in))
+      why = "no fresh, valid pointing command: PROGRAM not entered";
     if (!why) {
       enter(r, in);
       if (out.applied_count < out.applied.size()) out.applied[out.applied_count++] = due->id;
@@ -232,6 +249,21 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   if (active(mode_) && (age_s > p_.stale_brake_s || (!inputs_ok && age_s > p_.stale_brake_s))) {
     mode_ = ServoMode::kStandby;
     reason_ = inputs_ok ? "encoder stale beyond stale_brake_s: braked" : "encoder invalid or stale: braked";
+  }
+  // PROGRAM without a fresh pointing command: stop on the acceleration limit and hold; braked when it
+  // stays missing beyond stale_brake_s.
+  const bool program_ok = mode_ != ServoMode::kProgram || program_fresh(in);
+  if (mode_ == ServoMode::kProgram && !program_ok) {
+    const double p_age = in.program.tai == 0 ? 1e9 : meridian::time::seconds(in.now - in.program.tai);
+    if (p_age > p_.stale_brake_s || !in.program.valid) {
+      mode_ = ServoMode::kStandby;
+      reason_ = in.program.valid ? "pointing command stale beyond stale_brake_s: braked"
+                                 : "pointing service has no plan: braked";
+    } else {
+      reason_ = "pointing command stale: stopping";
+    }
+  } else if (mode_ == ServoMode::kProgram && std::strstr(reason_, "pointing command stale")) {
+    reason_ = "commanded";
   }
   const bool hold = active(mode_) && (!inputs_ok || age_s > p_.stale_hold_s);
 
@@ -293,6 +325,15 @@ ServoOutput ServoCore::step(const ServoInput& in) {
         sh.reset(active_.value[i], 0.0);
         cmd = sh.last();
         break;
+      case ServoMode::kProgram:
+        if (program_ok) {
+          cmd = sh.step_position(in.program.position_rad[i], in.program.velocity_rad_s[i], p_.period_s);
+          // The command's own acceleration feeds forward while the shaper follows it unmodified.
+          if (!cmd.limited) cmd.accel_rad_s2 = in.program.accel_rad_s2[i];
+        } else {
+          cmd = sh.step_stop(p_.period_s);
+        }
+        break;
       default:
         cmd = sh.step_stop(p_.period_s);
         break;
@@ -308,7 +349,9 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     const double overspeed = 1.2 * p_.limits[i].max_rate_rad_s;
     const bool block_pos = ax.limit_pos || rate > overspeed;
     const bool block_neg = ax.limit_neg || rate < -overspeed;
-    const double u = loops_[i].step(o.error_rad, p_.rate_feed_forward ? cmd.velocity_rad_s : 0.0, ax.tach_v,
+    const bool ff = p_.rate_feed_forward;
+    const double u = loops_[i].step(o.error_rad, ff ? cmd.velocity_rad_s : 0.0,
+                                    ff && mode_ == ServoMode::kProgram ? cmd.accel_rad_s2 : 0.0, ax.tach_v,
                                     block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma,
                                     o.saturated);
     if ((block_pos && u >= 0.0 && o.saturated) || (block_neg && u <= 0.0 && o.saturated)) o.limited = true;

@@ -38,6 +38,7 @@ struct ServoParams {
   double tach_gain_v_rad_s = 100.0;        // nominal tach gain
   double velocity_gain_rad_s_ma = 0.0149;  // nominal K_h for the feed-forward
   bool rate_feed_forward = true;
+  bool accel_feed_forward = true;  // PROGRAM: the command's acceleration through A's lag
   double drive_limit_ma = 10.0;
   double stale_hold_s = 0.15;
   double stale_brake_s = 0.5;
@@ -58,10 +59,20 @@ struct AxisInput {
   bool available = true;  // the gateway says the axis answers
 };
 
+/// The pointing service's command (PROGRAM mode).
+struct ProgramInput {
+  meridian::time::TaiNs tai = 0;  // stamp of the newest command (0: none yet)
+  bool valid = false;             // the pointing service has a plan
+  std::array<double, 2> position_rad{0.0, 0.0};
+  std::array<double, 2> velocity_rad_s{0.0, 0.0};
+  std::array<double, 2> accel_rad_s2{0.0, 0.0};
+};
+
 struct ServoInput {
   meridian::time::TaiNs now = 0;          // station time of this tick
   meridian::time::TaiNs encoder_tai = 0;  // stamp of the newest encoder sample (0: none yet)
   std::array<AxisInput, 2> axis{};
+  ProgramInput program{};
 };
 
 struct AxisOutput {
@@ -94,16 +105,17 @@ struct ModeRequest {
 };
 
 /// The digital compensation of one axis:
-///   u = A(z)[ K_p C(z)[e] + K_ff v_cmd ] - B(z)[ K_v tach ]
+///   u = A(z)[ K_p C(z)[e] + K_ff (v_cmd + tau_A a_cmd) ] - B(z)[ K_v tach ]
+/// (the acceleration term undoes A's lag tau_A for the feed-forward path).
 /// with conditional integration in C while the drive saturates. Safe in the periodic path.
 class AxisLoop {
  public:
   AxisLoop() = default;
   explicit AxisLoop(const ServoParams& p);
-  /// One tick: position error (rad), commanded velocity (rad/s), tach volts; the drive is held within
-  /// [lo_ma, hi_ma] and the drive limit. Returns valve mA.
-  double step(double error_rad, double velocity_rad_s, double tach_v, double lo_ma, double hi_ma,
-              bool& saturated);
+  /// One tick: position error (rad), commanded velocity (rad/s) and acceleration (rad/s^2), tach volts;
+  /// the drive is held within [lo_ma, hi_ma] and the drive limit. Returns valve mA.
+  double step(double error_rad, double velocity_rad_s, double accel_rad_s2, double tach_v, double lo_ma,
+              double hi_ma, bool& saturated);
   void reset();
   /// Freeze: output zero without moving any state (stale input).
   const meridian::control::SectionFilter& a() const { return a_; }
@@ -112,7 +124,7 @@ class AxisLoop {
 
  private:
   meridian::control::SectionFilter a_, b_, c_;
-  double kp_ = 1.0, kv_ = 1.0, kff_ = 0.0, limit_ = 10.0;
+  double kp_ = 1.0, kv_ = 1.0, kff_ = 0.0, tau_a_ = 0.0, limit_ = 10.0;
 };
 
 class ServoCore {
@@ -131,6 +143,7 @@ class ServoCore {
 
  private:
   const char* validate(const ModeRequest& r) const;
+  bool program_fresh(const ServoInput& in) const;
   void enter(const ModeRequest& r, const ServoInput& in);
 
   ServoParams p_;

@@ -12,6 +12,7 @@
 #include "commonPubSubTypes.h"
 #include "dds/service.hpp"
 #include "hardwarePubSubTypes.h"
+#include "pointingPubSubTypes.h"
 #include "servoPubSubTypes.h"
 #include "servo_core.hpp"
 #include "time/clock.hpp"
@@ -47,12 +48,15 @@ struct ServoNode::Impl {
   meridian::dds::Reader<msg::Encoder> encoder_reader;
   meridian::dds::Reader<msg::ModeCommand> mode_reader;
   meridian::dds::Reader<msg::ClockTick> clock_reader;
+  meridian::dds::Reader<msg::AxisCommand> pointing_reader;
   meridian::dds::Writer<msg::DriveCommand> drive_writer;
   meridian::dds::Writer<msg::ServoStatus> status_writer;
   meridian::dds::AckWriter acks;
   std::unique_ptr<meridian::dds::ServiceStateWriter> state;
   msg::Encoder encoder{};
   bool have_encoder = false;
+  msg::AxisCommand pointing{};
+  bool have_pointing = false;
   msg::DriveCommand drive{};
   msg::ServoStatus status{};
   std::uint64_t last_tick = 0;
@@ -76,6 +80,8 @@ struct ServoNode::Impl {
         encoder_reader(participant.reader<msg::EncoderPubSubType>(topic::kEncoder, QosClass::kControl)),
         mode_reader(participant.reader<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand)),
         clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
+        pointing_reader(
+            participant.reader<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kControl)),
         drive_writer(participant.writer<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
         status_writer(
             participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
@@ -122,10 +128,28 @@ struct ServoNode::Impl {
     }
   }
 
+  void take_pointing() {
+    msg::AxisCommand c;
+    while (pointing_reader.take(c)) {
+      if (c.antenna() != antenna) continue;
+      pointing = c;
+      have_pointing = true;
+    }
+  }
+
   ServoInput input() const {
     ServoInput in;
     in.now = now();
     in.encoder_tai = have_encoder ? encoder.tai_ns() : 0;
+    if (have_pointing) {
+      in.program.tai = pointing.tai_ns();
+      in.program.valid = pointing.valid();
+      for (std::size_t i = 0; i < 2; ++i) {
+        in.program.position_rad[i] = pointing.axis()[i].position_rad();
+        in.program.velocity_rad_s[i] = pointing.axis()[i].velocity_rad_s();
+        in.program.accel_rad_s2[i] = pointing.axis()[i].accel_rad_s2();
+      }
+    }
     for (std::size_t i = 0; i < 2; ++i) {
       const auto& a = encoder.axis()[i];
       in.axis[i] = AxisInput{a.angle_rad(), a.tach_v(), a.limit_pos(), a.limit_neg(), a.available()};
@@ -136,6 +160,7 @@ struct ServoNode::Impl {
   void iterate(std::uint64_t tick, double period_s) {
     const auto started = std::chrono::steady_clock::now();
     take_commands();
+    take_pointing();
     const ServoOutput out = core.step(input());
     for (std::size_t i = 0; i < out.applied_count; ++i)
       ack(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
@@ -227,12 +252,18 @@ struct ServoNode::Impl {
       take_encoders();
       // (The frame of tick k carries t_k; an "unavailable" sample the gateway repeats carries an older
       // stamp.)
+      // A matched pointing service answers every tick too: its command of tick k is waited for, so that
+      // PROGRAM follows the same command in every run.
+      take_pointing();
       auto fresh = [&] {
-        return have_encoder && encoder.tick() >= tk.tick() && encoder.tai_ns() >= tk.tai_ns();
+        const bool enc = have_encoder && encoder.tick() >= tk.tick() && encoder.tai_ns() >= tk.tai_ns();
+        const bool pt = pointing_reader.matched() == 0 || (have_pointing && pointing.tick() >= tk.tick());
+        return enc && pt;
       };
       while (!fresh() && std::chrono::steady_clock::now() < deadline && !meridian::dds::stop_requested()) {
-        encoder_reader.wait(2ms);
+        encoder_reader.wait(1ms);
         take_encoders();
+        take_pointing();
         msg::ClockTick next;
         while (clock_reader.take(next)) {
           if (next.antenna() == antenna && next.tick() > tk.tick()) pending_tick = next;

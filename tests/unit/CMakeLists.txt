@@ -42,5 +42,5 @@ target_link_libraries(astro_test PRIVATE PkgConfig::ERFA)
 meridian_unit_test(predict_test predict/predict_core_test.cpp)
 target_link_libraries(predict_test PRIVATE meridian_predict_core)
 
-meridian_unit_test(pointing_test pointing/pointing_test.cpp)
-target_link_libraries(pointing_test PRIVATE meridian_pointing)
+meridian_unit_test(pointing_test pointing/pointing_test.cpp pointing/mount_test.cpp pointing/pass_plan_test.cpp)
+target_link_libraries(pointing_test PRIVATE meridian_pointing meridian_astro)

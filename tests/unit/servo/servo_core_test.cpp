@@ -86,13 +86,13 @@ TEST(ServoSafety, AntiWindupFreezesTheIntegratorState) {
   p.rate_feedback_gain = 8;
   ms::AxisLoop loop(p);
   bool sat = false;
-  loop.step(0.1, 0.0, 0.0, -10, 10, sat);  // 0.1 rad: far beyond what 10 mA answers
+  loop.step(0.1, 0.0, 0.0, 0.0, -10, 10, sat);  // 0.1 rad: far beyond what 10 mA answers
   ASSERT_TRUE(sat);
   const double c_state = loop.c().state();
-  for (int k = 0; k < 100; ++k) loop.step(0.1, 0.0, 0.0, -10, 10, sat);
+  for (int k = 0; k < 100; ++k) loop.step(0.1, 0.0, 0.0, 0.0, -10, 10, sat);
   EXPECT_DOUBLE_EQ(loop.c().state(), c_state);
   // The moment the error reverses, the drive reverses.
-  EXPECT_LT(loop.step(-0.1, 0.0, 0.0, -10, 10, sat), 0.0);
+  EXPECT_LT(loop.step(-0.1, 0.0, 0.0, 0.0, -10, 10, sat), 0.0);
 }
 
 TEST(ServoSafety, StaleInputHoldsThenBrakes) {

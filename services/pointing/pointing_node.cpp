@@ -1,0 +1,335 @@
+// Pointing node.
+#include "pointing_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "clockPubSubTypes.h"
+#include "dds/service.hpp"
+#include "hardwarePubSubTypes.h"
+#include "pointingPubSubTypes.h"
+#include "pointing_core.hpp"
+#include "predictPubSubTypes.h"
+#include "time/clock.hpp"
+
+namespace meridian::pointing {
+
+using namespace std::chrono_literals;
+namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+using meridian::dds::QosClass;
+
+struct PointingNode::Impl {
+  const meridian::config::StationFile& station;
+  PointingNodeOptions opt;
+  std::string antenna;
+  meridian::time::RealClock real_clock;
+  meridian::time::TaiNs sim_now = 0;
+  PointingCore core;
+  meridian::dds::Participant participant;
+  meridian::dds::Reader<msg::PredictTable> table_reader;
+  meridian::dds::Reader<msg::ClockTick> clock_reader;
+  meridian::dds::Reader<msg::Encoder> encoder_reader;
+  meridian::dds::Reader<msg::PointingRequest> request_reader;
+  meridian::dds::Writer<msg::AxisCommand> command_writer;
+  meridian::dds::Writer<msg::PointingState> state_writer;
+  meridian::dds::Writer<msg::Alarm> alarm_writer;
+  meridian::dds::AckWriter acks;
+  std::unique_ptr<meridian::dds::ServiceStateWriter> service_state;
+  msg::AxisCommand command{};
+  msg::PointingState pstate{};
+  std::uint64_t alarm_seq = 0;
+  std::vector<std::string> raised;  // alarm codes of the current plan
+  std::string follow;               // "" = any table
+  std::uint64_t table_request_seq = 0;
+  double axis1_now = 0.0;
+  bool have_encoder = false;
+  std::uint64_t non_finite = 0;
+
+  Impl(const meridian::config::StationFile& s, const PointingNodeOptions& o)
+      : station(s),
+        opt(o),
+        antenna(s.station.name()),
+        core(PointingParams::from_station(s.station)),
+        participant(s.profiles_path, o.domain, "meridian-pointing"),
+        table_reader(participant.reader<msg::PredictTablePubSubType>(topic::kPredictTable, QosClass::kState)),
+        clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
+        encoder_reader(participant.reader<msg::EncoderPubSubType>(topic::kEncoder, QosClass::kControl)),
+        request_reader(
+            participant.reader<msg::PointingRequestPubSubType>(topic::kPointingRequest, QosClass::kCommand)),
+        command_writer(
+            participant.writer<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kControl)),
+        state_writer(
+            participant.writer<msg::PointingStatePubSubType>(topic::kPointingState, QosClass::kState)),
+        alarm_writer(participant.writer<msg::AlarmPubSubType>(topic::kAlarm, QosClass::kState)),
+        acks(participant, topic::kPointingAck, s.station.name(), topic::kPointingRequest) {
+    service_state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna,
+                                                                        "meridian-pointing", real_clock);
+    command.antenna(antenna);
+    pstate.antenna(antenna);
+  }
+
+  meridian::time::TaiNs now() const { return opt.lockstep ? sim_now : real_clock.now(); }
+
+  void alarm(const std::string& code, int severity, bool active, const std::string& text,
+             meridian::time::TaiNs from = 0, meridian::time::TaiNs to = 0) {
+    msg::Alarm a;
+    a.antenna(antenna);
+    a.code(code);
+    a.tai_ns(now());
+    a.seq(++alarm_seq);
+    a.source("meridian-pointing");
+    a.severity(severity);
+    a.active(active);
+    a.text(text);
+    a.from_tai_ns(from);
+    a.to_tai_ns(to);
+    alarm_writer.write(a);
+  }
+
+  void publish_state() {
+    pstate.tai_ns(now());
+    pstate.seq(pstate.seq() + 1);
+    const PassPlan* p = core.plan();
+    pstate.target(p ? p->target : "");
+    pstate.follow(follow);
+    pstate.table_request_seq(table_request_seq);
+    pstate.plan_from_tai_ns(p ? p->t0() : 0);
+    pstate.plan_to_tai_ns(p ? p->t_end() : 0);
+    pstate.strategy(p ? strategy_name(p->strategy) : "");
+    pstate.wrap_turns(p ? p->wrap_turns : 0);
+    pstate.culmination_el_rad(p ? p->max_el_rad : 0.0);
+    pstate.culmination_tai_ns(p ? p->culmination : 0);
+    pstate.planned_error_max_rad(p ? p->planned_error_max_rad : 0.0);
+    pstate.feasible(p ? p->feasible : false);
+    pstate.time_bias_s(core.time_bias_s());
+    pstate.position_bias_rad({core.position_bias()[0], core.position_bias()[1]});
+    pstate.scanning(core.scanning());
+    pstate.scan_velocity_rad_s(core.scan_velocity());
+    pstate.scan_radius_rad(core.scan_radius());
+    pstate.events().clear();
+    if (p) {
+      for (const auto& e : p->events) {
+        if (pstate.events().size() >= 64) break;
+        msg::PointingEvent pe;
+        pe.severity(static_cast<int>(e.severity));
+        pe.code(e.code);
+        pe.text(e.text);
+        pe.from_tai_ns(e.from);
+        pe.to_tai_ns(e.to);
+        pstate.events().push_back(pe);
+      }
+    }
+    state_writer.write(pstate);
+  }
+
+  void replan_alarms() {
+    for (const auto& code : raised) alarm(code, 0, false, "cleared: new plan");
+    raised.clear();
+    const PassPlan* p = core.plan();
+    if (!p) return;
+    int i = 0;
+    for (const auto& e : p->events) {
+      spdlog::log(e.severity == Severity::kAlarm     ? spdlog::level::warn
+                  : e.severity == Severity::kWarning ? spdlog::level::warn
+                                                     : spdlog::level::info,
+                  "plan {}: {} {} ({} .. {})", p->target, e.code, e.text, meridian::time::iso_utc(e.from),
+                  meridian::time::iso_utc(e.to));
+      if (e.severity == Severity::kInfo) continue;
+      const std::string code = "pointing." + e.code + "." + std::to_string(i++);
+      alarm(code, static_cast<int>(e.severity), true, p->target + ": " + e.text, e.from, e.to);
+      raised.push_back(code);
+    }
+  }
+
+  void take_encoder() {
+    msg::Encoder e;
+    while (encoder_reader.take(e)) {
+      if (e.antenna() != antenna || !e.axis()[0].available() || !std::isfinite(e.axis()[0].angle_rad()))
+        continue;
+      axis1_now = e.axis()[0].angle_rad();
+      have_encoder = true;
+    }
+  }
+
+  void load_table(const msg::PredictTable& t) {
+    std::vector<TableRow> rows;
+    rows.reserve(t.rows().size());
+    for (const auto& r : t.rows()) rows.push_back({r.tai_ns(), r.az_rad(), r.el_rad()});
+    const std::string why = core.load(t.target(), rows, t.refracted(), axis1_now);
+    if (!why.empty()) {
+      spdlog::warn("predict table {} refused: {}", t.seq(), why);
+      alarm("pointing.table", 2, true, why);
+      raised.push_back("pointing.table");
+      return;
+    }
+    table_request_seq = t.request_seq();
+    const PassPlan* p = core.plan();
+    spdlog::info("planned {}: {} rows from {}, {}, wrap {} turns, culmination {:.2f} deg at {}, feasible {}",
+                 p->target, p->size(), meridian::time::iso_utc(p->t0()), strategy_name(p->strategy),
+                 p->wrap_turns, p->max_el_rad * 57.29577951308232, meridian::time::iso_utc(p->culmination),
+                 p->feasible);
+    replan_alarms();
+    publish_state();
+  }
+
+  void take_tables() {
+    msg::PredictTable t;
+    while (table_reader.take(t)) {
+      if (t.antenna() != antenna) continue;
+      if (!follow.empty() && t.target() != follow) {
+        spdlog::info("predict table for {} ignored: following {}", t.target(), follow);
+        continue;
+      }
+      load_table(t);
+    }
+  }
+
+  void take_requests() {
+    msg::PointingRequest r;
+    while (request_reader.take(r)) {
+      auto ack = [&](msg::AckStatus st, const std::string& why) { acks.send(now(), r.seq(), st, why); };
+      if (r.antenna() != antenna) {
+        ack(msg::ACK_REJECTED, "request for antenna '" + r.antenna() + "', this is '" + antenna + "'");
+        continue;
+      }
+      const double v0 = r.value()[0], v1 = r.value()[1];
+      if (!std::isfinite(v0) || !std::isfinite(v1)) {
+        ack(msg::ACK_REJECTED, "non-finite value");
+        continue;
+      }
+      switch (r.action()) {
+        case msg::POINTING_FOLLOW:
+          follow = r.target();
+          ack(msg::ACK_DONE, follow.empty() ? "following any predict table" : "following " + follow);
+          break;
+        case msg::POINTING_RELEASE:
+          core.clear();
+          replan_alarms();
+          ack(msg::ACK_DONE, "plan released");
+          break;
+        case msg::POINTING_TIME_BIAS:
+          if (std::abs(v0) > 600.0) {
+            ack(msg::ACK_REJECTED, "time bias beyond +-600 s");
+            continue;
+          }
+          core.set_time_bias(v0);
+          ack(msg::ACK_DONE, "time bias " + std::to_string(v0) + " s");
+          break;
+        case msg::POINTING_POSITION_BIAS:
+          if (std::abs(v0) > 0.0873 || std::abs(v1) > 0.0873) {
+            ack(msg::ACK_REJECTED, "position bias beyond +-5 deg");
+            continue;
+          }
+          core.set_position_bias(v0, v1);
+          ack(msg::ACK_DONE, "position bias set");
+          break;
+        case msg::POINTING_SCAN_START: {
+          const std::string why = core.start_scan(now(), v0, v1);
+          if (!why.empty()) {
+            ack(msg::ACK_REJECTED, why);
+            continue;
+          }
+          ack(msg::ACK_DONE, "spiral scan started");
+          break;
+        }
+        case msg::POINTING_SCAN_STOP:
+          core.stop_scan();
+          ack(msg::ACK_DONE, "scan stopped");
+          break;
+        default:
+          ack(msg::ACK_REJECTED, "unknown action");
+          continue;
+      }
+      publish_state();
+    }
+  }
+
+  void iterate(std::uint64_t tick) {
+    take_tables();
+    take_requests();
+    take_encoder();
+    const bool was_scanning = core.scanning();
+    const Demand d = core.step(now());
+    if (was_scanning && !core.scanning()) publish_state();
+    bool finite = true;
+    for (const auto& a : d.axis)
+      finite = finite && std::isfinite(a.position_rad) && std::isfinite(a.velocity_rad_s) &&
+               std::isfinite(a.accel_rad_s2);
+    command.tai_ns(now());
+    command.seq(command.seq() + 1);
+    command.tick(tick);
+    command.valid(d.valid && finite);
+    command.tracking(d.tracking);
+    command.scanning(d.scanning);
+    command.limited(d.limited);
+    command.target(core.plan() ? core.plan()->target : "");
+    for (std::size_t i = 0; i < 2; ++i) {
+      auto& a = command.axis()[i];
+      a.position_rad(finite ? d.axis[i].position_rad : 0.0);
+      a.velocity_rad_s(finite ? d.axis[i].velocity_rad_s : 0.0);
+      a.accel_rad_s2(finite ? d.axis[i].accel_rad_s2 : 0.0);
+    }
+    if (!finite && ++non_finite % 100 == 1)
+      spdlog::error("non-finite pointing command withheld ({})", non_finite);
+    command_writer.write(command);
+    service_state->set(d.valid ? msg::SERVICE_ENABLED : msg::SERVICE_STANDBY,
+                       d.valid ? (d.tracking ? "tracking " : "holding for ") + command.target() : "no plan");
+  }
+
+  int run_lockstep() {
+    std::uint64_t last = 0;
+    bool have = false;
+    while (!meridian::dds::stop_requested()) {
+      msg::ClockTick tk, newest;
+      bool got = false;
+      while (clock_reader.take(tk)) {
+        if (tk.antenna() != antenna || (have && tk.tick() <= last)) continue;
+        newest = tk;
+        got = true;
+      }
+      if (!got) {
+        take_tables();
+        take_requests();
+        clock_reader.wait(20ms);
+        continue;
+      }
+      have = true;
+      last = newest.tick();
+      sim_now = newest.tai_ns();
+      iterate(newest.tick());
+    }
+    return 0;
+  }
+
+  int run_realtime() {
+    const double rate = opt.rate_hz > 0 ? opt.rate_hz : station.station.servo().rate_hz();
+    const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(1.0 / rate));
+    auto next = std::chrono::steady_clock::now();
+    std::uint64_t tick = 0;
+    while (!meridian::dds::stop_requested()) {
+      iterate(tick++);
+      next += step;
+      std::this_thread::sleep_until(next);
+    }
+    return 0;
+  }
+};
+
+PointingNode::PointingNode(const meridian::config::StationFile& station, const PointingNodeOptions& options)
+    : impl_(std::make_unique<Impl>(station, options)) {}
+PointingNode::~PointingNode() = default;
+
+int PointingNode::run() {
+  impl_->service_state->set(msg::SERVICE_STANDBY, "no plan");
+  impl_->publish_state();
+  const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
+  impl_->service_state->set(msg::SERVICE_STOPPED, "stopped");
+  return rc;
+}
+
+}  // namespace meridian::pointing
