@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   app.add_option("--start-utc", opt.start_utc, "lockstep epoch, ISO 8601 UTC");
   app.add_flag("--wait-start", opt.wait_start, "hold at tick 0 until meridian/sim/command START");
   app.add_option("--stats", opt.stats_path, "write loop statistics (JSON) to this file at exit");
+  app.add_option("--truth", opt.truth_path,
+                 "true target (meridian.scenario.TruthSpec text) for tracking errors");
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   try {

@@ -9,11 +9,13 @@
 
 #include "clockPubSubTypes.h"
 #include "commonPubSubTypes.h"
+#include "config/text_proto.hpp"
 #include "dds/service.hpp"
 #include "hwlink/link.hpp"
 #include "simPubSubTypes.h"
 #include "time/clock.hpp"
 #include "time/loop_stats.hpp"
+#include "true_target.hpp"
 
 #include <fstream>
 
@@ -34,6 +36,8 @@ struct SimNode::Impl {
   meridian::dds::Writer<msg::SimTruth> truth_writer;
   msg::SimTruth truth;
   std::unique_ptr<meridian::dds::ServiceStateWriter> state;
+  std::unique_ptr<TrueTarget> target;
+  meridian::pointing::MountKind mount_kind = meridian::pointing::MountKind::kAzEl;
   int listen_fd = -1;
   meridian::hwlink::Connection conn;
   bool started = false;
@@ -62,6 +66,17 @@ struct SimNode::Impl {
                            o.initial_deg[1] * meridian::config::kDegToRad);
     state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, s.station.name(), "meridian-sim",
                                                                 real_clock);
+    if (!o.truth_path.empty()) {
+      meridian::scenario::TruthSpec spec;
+      meridian::config::TextProtoFile file(o.truth_path, spec);
+      try {
+        target = std::make_unique<TrueTarget>(spec, s.station);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(o.truth_path + ": " + e.what());
+      }
+    }
+    mount_kind = s.station.mount().type() == meridian::config::XY ? meridian::pointing::MountKind::kXy
+                                                                  : meridian::pointing::MountKind::kAzEl;
     listen_fd = meridian::hwlink::listen_tcp(o.host, o.port);
     started = !o.wait_start;
   }
@@ -120,6 +135,22 @@ struct SimNode::Impl {
     }
     truth.watchdog_tripped(hw->watchdog_tripped());
     truth.link_up(conn.open());
+    meridian::pointing::Direction d;
+    const bool valid = target && target->direction(hw->tai(), d);
+    truth.target_valid(valid);
+    if (target) {
+      const auto rf = target->rf_axis(truth.axis()[0].angle_rad(), truth.axis()[1].angle_rad());
+      double az = 0, el = 0;
+      meridian::pointing::azel_from_direction(rf, az, el);
+      truth.rf_az_rad(az);
+      truth.rf_el_rad(el);
+      if (valid) {
+        meridian::pointing::azel_from_direction(d, az, el);
+        truth.target_az_rad(az);
+        truth.target_el_rad(el);
+        truth.pointing_error_rad(meridian::pointing::separation(d, rf));
+      }
+    }
     truth_writer.write(truth);
   }
 

@@ -21,6 +21,7 @@ struct SimOptions {
   std::uint16_t port = 0;
   std::string host = "127.0.0.1";
   std::string stats_path;  // write loop statistics (JSON) here at exit
+  std::string truth_path;  // TruthSpec text (scenario.proto): the true target, for tracking errors
 };
 
 class SimNode {

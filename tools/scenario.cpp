@@ -19,6 +19,7 @@
 #include "config/station.hpp"
 #include "config/text_proto.hpp"
 #include "dds/service.hpp"
+#include "google/protobuf/text_format.h"
 #include "scenario.pb.h"
 #include "scenario_metrics.hpp"
 #include "servo_core.hpp"
@@ -104,6 +105,12 @@ std::uint16_t free_port() {
   return ntohs(a.sin_port);
 }
 
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 fs::path resolve(const fs::path& p, const fs::path& base) {
   if (p.is_absolute()) return p;
   for (fs::path dir = base; !dir.empty(); dir = dir.parent_path()) {
@@ -136,6 +143,34 @@ int main(int argc, char** argv) {
     const std::string antenna = station.station.name();
     const bool lockstep = sc.clock() == meridian::scenario::LOCKSTEP;
     const double rate_hz = sc.servo_rate_hz() > 0 ? sc.servo_rate_hz() : station.station.servo().rate_hz();
+    const fs::path scenario_dir = fs::absolute(scenario_path).parent_path();
+    const std::string epoch_utc = sc.has_start_utc() ? sc.start_utc() : kEpoch;
+    meridian::time::TaiNs epoch_tai = 0;
+    try {
+      epoch_tai = meridian::time::parse_iso_utc(epoch_utc);
+    } catch (const std::exception& e) {
+      throw file.error("start_utc", e.what());
+    }
+    // A target with its files read in, checked to name exactly one kind.
+    auto inline_target = [&](meridian::scenario::Target t, const std::string& where) {
+      try {
+        if (t.has_tle_file()) t.set_tle(read_file(resolve(t.tle_file(), scenario_dir)));
+        if (t.has_env_file()) t.set_env(read_file(resolve(t.env_file(), scenario_dir)));
+      } catch (const std::exception& e) {
+        throw file.error(where, e.what());
+      }
+      t.clear_tle_file();
+      t.clear_env_file();
+      const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
+                        (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0);
+      if (kinds != 1)
+        throw file.error(where, "exactly one of tle(_file), ra_deg/dec_deg, circular, env(_file)");
+      return t;
+    };
+    const bool tracking = sc.has_target();
+    meridian::scenario::Target target;
+    if (tracking) target = inline_target(sc.target(), "target");
+    std::map<const meridian::scenario::Command*, meridian::scenario::Target> retargets;
     struct Timed {
       double at_s;
       const meridian::scenario::Command* cmd;
@@ -149,8 +184,18 @@ int main(int argc, char** argv) {
       meridian::servo::ServoMode m;
       if (c.has_mode() && !meridian::servo::parse_mode(c.mode().c_str(), m))
         throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
-      if (!c.has_mode() && !c.has_kill() && !c.has_restart())
-        throw file.error(where, "needs mode, kill or restart");
+      if (!c.has_mode() && !c.has_kill() && !c.has_restart() && !c.has_retarget() && !c.has_pointing() &&
+          !c.has_label())
+        throw file.error(where, "needs mode, kill, restart, retarget, pointing or a label");
+      if ((c.has_retarget() || c.has_pointing()) && !tracking)
+        throw file.error(where, "retarget and pointing commands need a scenario target");
+      if (c.has_retarget()) retargets[&c] = inline_target(c.retarget(), where + ".retarget");
+      static const char* kActions[] = {"FOLLOW",        "RELEASE",    "TIME_BIAS",
+                                       "POSITION_BIAS", "SCAN_START", "SCAN_STOP"};
+      if (c.has_pointing() &&
+          std::find(std::begin(kActions), std::end(kActions), c.pointing()) == std::end(kActions))
+        throw file.error(where + ".pointing",
+                         "one of FOLLOW, RELEASE, TIME_BIAS, POSITION_BIAS, SCAN_START, SCAN_STOP");
       timeline.push_back({c.at_s(), &c});
     }
     std::stable_sort(timeline.begin(), timeline.end(),
@@ -175,17 +220,39 @@ int main(int argc, char** argv) {
       return a;
     };
     std::map<std::string, std::unique_ptr<Process>> procs;
-    procs["meridian-sim"] =
-        std::make_unique<Process>("meridian-sim",
-                                  args("meridian-sim", {"--clock", clock, "--port", std::to_string(port),
-                                                        "--rate-hz", rate, "--wait-start", "--start-utc",
-                                                        kEpoch, "--initial-deg", initial[0], initial[1]}),
-                                  fs::path(out_dir) / "meridian-sim.log");
+    std::vector<std::string> sim_args = {
+        "--clock",      clock,         "--port",  std::to_string(port), "--rate-hz", rate,
+        "--wait-start", "--start-utc", epoch_utc, "--initial-deg",      initial[0],  initial[1]};
+    if (tracking) {
+      // The truth the sim computes tracking errors against, independent of the predicts.
+      meridian::scenario::TruthSpec spec;
+      *spec.mutable_target() = target;
+      *spec.mutable_truth() = sc.truth();
+      spec.set_epoch_utc(epoch_utc);
+      std::string text;
+      google::protobuf::TextFormat::PrintToString(spec, &text);
+      const fs::path truth_path = fs::absolute(fs::path(out_dir) / "true_target.pbtxt");
+      std::ofstream(truth_path) << text;
+      sim_args.push_back("--truth");
+      sim_args.push_back(truth_path.string());
+      procs["meridian-predict"] = std::make_unique<Process>("meridian-predict", args("meridian-predict", {}),
+                                                            fs::path(out_dir) / "meridian-predict.log");
+      procs["meridian-pointing"] = std::make_unique<Process>(
+          "meridian-pointing", args("meridian-pointing", {"--clock", clock, "--rate-hz", rate}),
+          fs::path(out_dir) / "meridian-pointing.log");
+    }
+    procs["meridian-sim"] = std::make_unique<Process>("meridian-sim", args("meridian-sim", sim_args),
+                                                      fs::path(out_dir) / "meridian-sim.log");
     procs["meridian-gateway"] = std::make_unique<Process>(
         "meridian-gateway", args("meridian-gateway", {"--port", std::to_string(port)}),
         fs::path(out_dir) / "meridian-gateway.log");
     procs["meridian-servo"] = std::make_unique<Process>(
-        "meridian-servo", args("meridian-servo", {"--clock", clock, "--rate-hz", rate}),
+        "meridian-servo",
+        args("meridian-servo",
+             sc.has_feed_forward()
+                 ? std::vector<std::string>{"--clock", clock, "--rate-hz", rate, "--feed-forward",
+                                            sc.feed_forward() ? "on" : "off"}
+                 : std::vector<std::string>{"--clock", clock, "--rate-hz", rate}),
         fs::path(out_dir) / "meridian-servo.log");
 
     meridian::dds::Participant p(station.profiles_path, dom, "meridian-scenario");
@@ -196,6 +263,15 @@ int main(int argc, char** argv) {
     auto acks = p.reader<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand);
     auto mode_writer = p.writer<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand);
     auto sim_writer = p.writer<msg::SimCommandPubSubType>(topic::kSimCommand, QosClass::kCommand);
+    auto predict_writer = p.writer<msg::TargetRequestPubSubType>(topic::kPredictRequest, QosClass::kCommand);
+    auto predict_acks = p.reader<msg::CommandAckPubSubType>(topic::kPredictAck, QosClass::kCommand);
+    auto pointing_writer =
+        p.writer<msg::PointingRequestPubSubType>(topic::kPointingRequest, QosClass::kCommand);
+    auto pointing_acks = p.reader<msg::CommandAckPubSubType>(topic::kPointingAck, QosClass::kCommand);
+    auto pointing_state = p.reader<msg::PointingStatePubSubType>(topic::kPointingState, QosClass::kState);
+    auto pointing_cmds =
+        p.reader<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kRecordControl);
+    auto alarms = p.reader<msg::AlarmPubSubType>(topic::kAlarm, QosClass::kState);
     for (auto& [n, proc] : procs) proc->start();
 
     // Every process up and every command path matched before time starts.
@@ -207,9 +283,14 @@ int main(int argc, char** argv) {
       while (states.take(s)) seen[s.service()] = meridian::tools::state_text(s.state());
       // Ready: the sim has its gateway, the servo has matched its encoder, drive and clock paths, and this
       // runner hears the topics it records and commands.
-      ready = seen["meridian-sim"] == "ENABLED" && seen.count("meridian-gateway") && seen.count("meridian-servo") &&
-              seen["meridian-servo"] != "STARTING" && mode_writer.matched() > 0 && sim_writer.matched() > 0 &&
-              status.matched() > 0 && truth_reader.matched() > 0 && acks.matched() > 0;
+      ready = seen["meridian-sim"] == "ENABLED" && seen.count("meridian-gateway") &&
+              seen.count("meridian-servo") && seen["meridian-servo"] != "STARTING" &&
+              mode_writer.matched() > 0 && sim_writer.matched() > 0 && status.matched() > 0 &&
+              truth_reader.matched() > 0 && acks.matched() > 0 &&
+              (!tracking ||
+               (seen.count("meridian-predict") && seen.count("meridian-pointing") &&
+                predict_writer.matched() > 0 && predict_acks.matched() > 0 && pointing_writer.matched() > 0 &&
+                pointing_state.matched() > 0 && pointing_cmds.matched() > 0));
       if (ready) break;
       for (auto& [n, proc] : procs) {
         if (!proc->alive())
@@ -224,8 +305,81 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(300ms);  // the ack path
 
-    const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(kEpoch);
+    const meridian::time::TaiNs epoch = epoch_tai;
     std::uint64_t cmd_seq = 1000;
+    std::vector<json> ack_log;
+    std::vector<json> alarm_log;
+    json plan_json;
+    std::uint64_t predict_seq = 0;
+    auto request_target = [&](const meridian::scenario::Target& t) {
+      msg::TargetRequest r;
+      r.antenna(antenna);
+      r.tai_ns(epoch);
+      r.seq(++predict_seq);
+      r.name(t.name());
+      if (t.has_tle()) {
+        r.kind(msg::TARGET_TLE);
+        r.text(t.tle());
+      } else if (t.has_env()) {
+        r.kind(msg::TARGET_ENV);
+        r.text(t.env());
+      } else if (t.has_circular()) {
+        r.kind(msg::TARGET_CIRCULAR);
+        r.circular_height_km(t.circular().height_km());
+        r.circular_cross_track_km(t.circular().cross_track_km());
+        r.circular_track_az_rad(t.circular().track_az_deg() * meridian::config::kDegToRad);
+        r.circular_tca_tai_ns(epoch + meridian::time::nanoseconds(t.circular().tca_s()));
+      } else {
+        r.kind(msg::TARGET_STAR);
+        r.ra_rad(t.ra_deg() * meridian::config::kDegToRad);
+        r.dec_rad(t.dec_deg() * meridian::config::kDegToRad);
+      }
+      r.from_tai_ns(epoch + meridian::time::nanoseconds(sc.predict_from_s()));
+      r.to_tai_ns(sc.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(sc.predict_to_s()) : 0);
+      predict_writer.write(r);
+      return r.seq();
+    };
+    auto take_pointing_state = [&] {
+      msg::PointingState ps;
+      bool got = false;
+      while (pointing_state.take(ps)) {
+        if (ps.antenna() != antenna) continue;
+        plan_json = meridian::tools::to_json(ps);
+        got = true;
+      }
+      return got;
+    };
+    if (tracking) {
+      // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
+      const std::uint64_t seq = request_target(target);
+      std::string outcome;
+      const auto until = std::chrono::steady_clock::now() + 60s;
+      while (outcome.empty() && std::chrono::steady_clock::now() < until) {
+        predict_acks.wait(50ms);
+        msg::CommandAck a;
+        while (predict_acks.take(a)) {
+          ack_log.push_back(meridian::tools::to_json(a));
+          if (a.command_seq() != seq) continue;
+          if (a.status() == msg::ACK_REJECTED)
+            throw std::runtime_error("predict service refused the target: " + a.reason());
+          if (a.status() == msg::ACK_DONE) outcome = a.reason();
+        }
+      }
+      if (outcome.empty())
+        throw std::runtime_error("the predict service did not answer the target request in 60 s");
+      spdlog::info("predicts: {}", outcome);
+      const auto plan_by = std::chrono::steady_clock::now() + 20s;
+      bool planned = false;
+      while (!planned && std::chrono::steady_clock::now() < plan_by) {
+        pointing_state.wait(50ms);
+        if (take_pointing_state())
+          planned = plan_json["table_request_seq"].get<std::uint64_t>() == seq &&
+                    !plan_json["target"].get<std::string>().empty();
+      }
+      if (!planned)
+        throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
+      spdlog::info("plan: {} ({})", plan_json["strategy"].get<std::string>(), plan_json["events"].dump());
+    }
     std::map<std::uint64_t, std::string> pending_acks;
     auto send_mode = [&](const meridian::scenario::Command& c, meridian::time::TaiNs t0) {
       meridian::servo::ServoMode m;
@@ -242,7 +396,6 @@ int main(int argc, char** argv) {
       mode_writer.write(mc);
       pending_acks[mc.seq()] = c.mode();
     };
-    std::vector<json> ack_log;
     auto drain_acks = [&] {
       msg::CommandAck a;
       while (acks.take(a)) {
@@ -251,6 +404,19 @@ int main(int argc, char** argv) {
         if (a.status() == msg::ACK_REJECTED)
           spdlog::warn("command {} refused: {}", a.command_seq(), a.reason());
       }
+      while (pointing_acks.take(a)) {
+        ack_log.push_back(meridian::tools::to_json(a));
+        if (a.status() == msg::ACK_REJECTED)
+          spdlog::warn("pointing request {} refused: {}", a.command_seq(), a.reason());
+      }
+      while (predict_acks.take(a)) {
+        ack_log.push_back(meridian::tools::to_json(a));
+        if (a.status() == msg::ACK_REJECTED)
+          spdlog::warn("target request {} refused: {}", a.command_seq(), a.reason());
+      }
+      msg::Alarm al;
+      while (alarms.take(al)) alarm_log.push_back(meridian::tools::to_json(al));
+      take_pointing_state();
     };
     meridian::time::TaiNs t0 = epoch;
     if (lockstep) {
@@ -280,8 +446,17 @@ int main(int argc, char** argv) {
     csv << "tick,t_s,mode,cmd1_rad,angle1_rad,err1_rad,drive1_ma,cmd2_rad,angle2_rad,err2_rad,drive2_ma\n";
     csv.precision(12);
     std::ofstream truth_csv(fs::path(out_dir) / "truth.csv");
-    truth_csv << "tick,t_s,angle1_rad,rate1_rad_s,brake1,angle2_rad,rate2_rad_s,brake2,watchdog,link_up\n";
+    truth_csv << "tick,t_s,angle1_rad,rate1_rad_s,brake1,angle2_rad,rate2_rad_s,brake2,watchdog,link_up,"
+                 "target_valid,target_az_rad,target_el_rad,rf_az_rad,rf_el_rad,pointing_error_rad\n";
     truth_csv.precision(12);
+    std::vector<meridian::tools::TruthRecord> truth_records;
+    std::ofstream pointing_csv;
+    if (tracking) {
+      pointing_csv.open(fs::path(out_dir) / "pointing.csv");
+      pointing_csv << "tick,t_s,valid,tracking,scanning,limited,pos1_rad,vel1_rad_s,acc1_rad_s2,pos2_rad,"
+                      "vel2_rad_s,acc2_rad_s2,target\n";
+      pointing_csv.precision(12);
+    }
     while (!meridian::dds::stop_requested() && sim_s < sc.duration_s()) {
       msg::ClockTick tk;
       while (clock_reader.take(tk)) {
@@ -303,6 +478,28 @@ int main(int argc, char** argv) {
         if (c->has_restart() && procs.count(c->restart())) {
           spdlog::info("t={:.2f} s: restarting {}", sim_s, c->restart());
           procs[c->restart()]->start();
+        }
+        if (c->has_retarget()) {
+          spdlog::info("t={:.2f} s: new target {}", sim_s, retargets[c].name());
+          request_target(retargets[c]);
+        }
+        if (c->has_pointing()) {
+          msg::PointingRequest r;
+          r.antenna(antenna);
+          r.seq(++cmd_seq);
+          const std::string& a = c->pointing();
+          r.action(a == "FOLLOW"          ? msg::POINTING_FOLLOW
+                   : a == "RELEASE"       ? msg::POINTING_RELEASE
+                   : a == "TIME_BIAS"     ? msg::POINTING_TIME_BIAS
+                   : a == "POSITION_BIAS" ? msg::POINTING_POSITION_BIAS
+                   : a == "SCAN_START"    ? msg::POINTING_SCAN_START
+                                          : msg::POINTING_SCAN_STOP);
+          for (int i = 0; i < 2 && i < c->pointing_value_size(); ++i) {
+            const double v = c->pointing_value(i);
+            r.value()[static_cast<std::size_t>(i)] = a == "TIME_BIAS" ? v : v * meridian::config::kDegToRad;
+          }
+          spdlog::info("t={:.2f} s: pointing {}", sim_s, a);
+          pointing_writer.write(r);
         }
         ++next_event;
       }
@@ -330,7 +527,20 @@ int main(int argc, char** argv) {
         truth_csv << tr.tick() << ',' << meridian::time::seconds(tr.tai_ns() - t0);
         for (const auto& a : tr.axis())
           truth_csv << ',' << a.angle_rad() << ',' << a.rate_rad_s() << ',' << a.brake_level();
-        truth_csv << ',' << tr.watchdog_tripped() << ',' << tr.link_up() << '\n';
+        truth_csv << ',' << tr.watchdog_tripped() << ',' << tr.link_up() << ',' << tr.target_valid() << ','
+                  << tr.target_az_rad() << ',' << tr.target_el_rad() << ',' << tr.rf_az_rad() << ','
+                  << tr.rf_el_rad() << ',' << tr.pointing_error_rad() << '\n';
+        truth_records.push_back({meridian::time::seconds(tr.tai_ns() - t0), tr.target_valid(),
+                                 tr.target_el_rad(), tr.pointing_error_rad()});
+      }
+      msg::AxisCommand pc;
+      while (pointing_cmds.take(pc)) {
+        if (!have_t0 || !pointing_csv.is_open()) continue;
+        pointing_csv << pc.tick() << ',' << meridian::time::seconds(pc.tai_ns() - t0) << ',' << pc.valid()
+                     << ',' << pc.tracking() << ',' << pc.scanning() << ',' << pc.limited();
+        for (const auto& a : pc.axis())
+          pointing_csv << ',' << a.position_rad() << ',' << a.velocity_rad_s() << ',' << a.accel_rad_s2();
+        pointing_csv << ',' << pc.target() << '\n';
       }
       drain_acks();
       if (!procs["meridian-sim"]->alive())
@@ -345,8 +555,10 @@ int main(int argc, char** argv) {
       sim_writer.write(stop);
     }
     for (auto& [n, proc] : procs) proc->stop();
+    drain_acks();
     csv.close();
     truth_csv.close();
+    if (pointing_csv.is_open()) pointing_csv.close();
 
     // Segments: each labelled command starts one, which runs to the next labelled command or the end.
     std::vector<meridian::tools::Segment> segments;
@@ -362,27 +574,49 @@ int main(int argc, char** argv) {
       seg.target_rad = {NAN, NAN};
       segments.push_back(seg);
     }
-    json summary = {{"scenario", sc.name().empty() ? fs::path(scenario_path).stem().string() : sc.name()},
-                    {"station", antenna},
-                    {"clock", lockstep ? "lockstep" : "realtime"},
-                    {"servo_rate_hz", rate_hz},
-                    {"domain", dom},
-                    {"sim_seconds", sim_s},
-                    {"wall_seconds",
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
-                    {"samples", records.size()},
-                    {"segments", json::array()},
-                    {"acks", ack_log}};
-    for (const auto& seg : segments)
-      summary["segments"].push_back(
-          meridian::tools::segment_json(seg, meridian::tools::segment_figures(records, seg)));
+    json summary = {
+        {"scenario", sc.name().empty() ? fs::path(scenario_path).stem().string() : sc.name()},
+        {"station", antenna},
+        {"clock", lockstep ? "lockstep" : "realtime"},
+        {"servo_rate_hz", rate_hz},
+        {"feed_forward",
+         sc.has_feed_forward() ? json(sc.feed_forward()) : json(station.station.servo().rate_feed_forward())},
+        {"domain", dom},
+        {"sim_seconds", sim_s},
+        {"wall_seconds",
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()},
+        {"samples", records.size()},
+        {"segments", json::array()},
+        {"acks", ack_log}};
+    if (tracking) {
+      summary["target"] = target.name();
+      summary["epoch_utc"] = epoch_utc;
+      summary["truth"] = {
+          {"time_error_s", sc.truth().time_error_s()},
+          {"rf_misalignment_deg", std::vector<double>(sc.truth().rf_misalignment_deg().begin(),
+                                                      sc.truth().rf_misalignment_deg().end())}};
+      summary["plan"] = plan_json;
+      summary["alarms"] = alarm_log;
+    }
+    for (const auto& seg : segments) {
+      auto f = meridian::tools::segment_figures(records, seg);
+      meridian::tools::add_tracking(truth_records, seg, f);
+      summary["segments"].push_back(meridian::tools::segment_json(seg, f));
+    }
     std::ofstream(fs::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
-    std::printf("%-16s %-16s %7s %7s %10s %10s %8s %7s %8s %6s\n", "segment", "mode", "t0_s", "t1_s",
-                "rms_mrad", "max_mrad", "OS_pct", "rise_s", "settle_s", "PPI");
+    std::printf("%-16s %-16s %7s %7s %10s %10s %10s %10s %8s %7s %8s %6s\n", "segment", "mode", "t0_s",
+                "t1_s", "servo_rms", "servo_max", "track_rms", "track_max", "OS_pct", "rise_s", "settle_s",
+                "PPI");
     for (const auto& s : summary["segments"]) {
       std::printf("%-16s %-16s %7.2f %7.2f %10.4f %10.4f", s["label"].get<std::string>().c_str(),
                   s["mode"].get<std::string>().c_str(), s["t0_s"].get<double>(), s["t1_s"].get<double>(),
                   s["servo_error_rms_mrad"].get<double>(), s["servo_error_max_mrad"].get<double>());
+      if (s.contains("tracking_error_rms_mrad")) {
+        std::printf(" %10.4f %10.4f", s["tracking_error_rms_mrad"].get<double>(),
+                    s["tracking_error_max_mrad"].get<double>());
+      } else {
+        std::printf(" %10s %10s", "-", "-");
+      }
       if (s.contains("step")) {
         std::printf(" %8.1f %7.3f %8.3f %6.3f", s["step"]["overshoot_pct"].get<double>(),
                     s["step"]["rise_s"].get<double>(), s["step"]["settling_s"].get<double>(),
@@ -390,6 +624,7 @@ int main(int argc, char** argv) {
       }
       std::printf("\n");
     }
+    std::printf("(servo and tracking errors in mrad)\n");
     std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
                 summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(),
                 records.size(), out_dir.c_str());

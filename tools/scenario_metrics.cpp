@@ -41,6 +41,22 @@ SegmentFigures segment_figures(const std::vector<Record>& records, const Segment
   return f;
 }
 
+void add_tracking(const std::vector<TruthRecord>& truth, const Segment& seg, SegmentFigures& f) {
+  double sum2 = 0.0;
+  f.tracking_samples = 0;
+  f.tracking_error_max_mrad = 0.0;
+  for (const auto& r : truth) {
+    if (r.t_s < seg.t0_s - 1e-9 || r.t_s >= seg.t1_s - 1e-9 || !r.target_valid || r.target_el_rad < 0.0)
+      continue;
+    const double e = r.pointing_error_rad * 1e3;
+    sum2 += e * e;
+    f.tracking_error_max_mrad = std::max(f.tracking_error_max_mrad, e);
+    ++f.tracking_samples;
+  }
+  f.tracking_error_rms_mrad =
+      f.tracking_samples ? std::sqrt(sum2 / static_cast<double>(f.tracking_samples)) : 0.0;
+}
+
 nlohmann::json segment_json(const Segment& seg, const SegmentFigures& f) {
   nlohmann::json j = {{"label", seg.label},
                       {"mode", seg.mode},
@@ -49,6 +65,11 @@ nlohmann::json segment_json(const Segment& seg, const SegmentFigures& f) {
                       {"samples", f.samples},
                       {"servo_error_rms_mrad", f.servo_error_rms_mrad},
                       {"servo_error_max_mrad", f.servo_error_max_mrad}};
+  if (f.tracking_samples) {
+    j["tracking_error_rms_mrad"] = f.tracking_error_rms_mrad;
+    j["tracking_error_max_mrad"] = f.tracking_error_max_mrad;
+    j["tracking_samples"] = f.tracking_samples;
+  }
   if (f.has_step) {
     auto one = [](const meridian::control::StepMetrics& m, double size) {
       return nlohmann::json{{"size_deg", size * 57.29577951308232},

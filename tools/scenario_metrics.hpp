@@ -22,6 +22,14 @@ struct Record {
   std::array<double, 2> drive_ma{};
 };
 
+/// One sim truth sample: the angle between the true target and the antenna's RF axis.
+struct TruthRecord {
+  double t_s = 0.0;
+  bool target_valid = false;
+  double target_el_rad = 0.0;
+  double pointing_error_rad = 0.0;
+};
+
 struct Segment {
   std::string label;
   std::string mode;
@@ -40,10 +48,16 @@ struct SegmentFigures {
   int step_axis = 0;
   std::array<meridian::control::StepMetrics, 2> step{};
   std::array<double, 2> step_size_rad{};
+  std::size_t tracking_samples = 0;  // truth samples with the target known and above the horizon
+  double tracking_error_rms_mrad = 0.0;
+  double tracking_error_max_mrad = 0.0;
 };
 
 /// Servo error is the root-sum-square of the two axes' command-minus-encoder, in mrad.
 SegmentFigures segment_figures(const std::vector<Record>& records, const Segment& segment);
+/// Adds the tracking error (sim truth: true target vs true RF axis) over the segment, counting only
+/// samples whose target is known and above the horizon.
+void add_tracking(const std::vector<TruthRecord>& truth, const Segment& segment, SegmentFigures& f);
 
 /// The summary.json object of one segment.
 nlohmann::json segment_json(const Segment& segment, const SegmentFigures& f);

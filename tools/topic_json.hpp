@@ -1,10 +1,13 @@
 // JSON views of the catalogue's samples, for meridianctl and the scenario recorder.
 #pragma once
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "clockPubSubTypes.h"
 #include "commonPubSubTypes.h"
 #include "hardwarePubSubTypes.h"
+#include "pointingPubSubTypes.h"
 #include "predictPubSubTypes.h"
 #include "servoPubSubTypes.h"
 #include "simPubSubTypes.h"
@@ -134,7 +137,69 @@ inline json to_json(const meridian::msg::SimTruth& x) {
           {"tick", x.tick()},
           {"axis", axes},
           {"watchdog_tripped", x.watchdog_tripped()},
-          {"link_up", x.link_up()}};
+          {"link_up", x.link_up()},
+          {"target_valid", x.target_valid()},
+          {"target_az_rad", x.target_az_rad()},
+          {"target_el_rad", x.target_el_rad()},
+          {"rf_az_rad", x.rf_az_rad()},
+          {"rf_el_rad", x.rf_el_rad()},
+          {"pointing_error_rad", x.pointing_error_rad()}};
+}
+inline json to_json(const meridian::msg::AxisCommand& x) {
+  json axes = json::array();
+  for (const auto& a : x.axis())
+    axes.push_back({{"position_rad", a.position_rad()},
+                    {"velocity_rad_s", a.velocity_rad_s()},
+                    {"accel_rad_s2", a.accel_rad_s2()}});
+  return {
+      MERIDIAN_HEAD(x),           {"tick", x.tick()},       {"valid", x.valid()}, {"tracking", x.tracking()},
+      {"scanning", x.scanning()}, {"limited", x.limited()}, {"axis", axes},       {"target", x.target()}};
+}
+inline json to_json(const meridian::msg::PointingEvent& e) {
+  static const char* sev[] = {"info", "warning", "alarm"};
+  return {{"severity", sev[std::min(2, std::max(0, static_cast<int>(e.severity())))]},
+          {"code", e.code()},
+          {"text", e.text()},
+          {"from_tai_ns", e.from_tai_ns()},
+          {"to_tai_ns", e.to_tai_ns()}};
+}
+inline json to_json(const meridian::msg::PointingState& x) {
+  json events = json::array();
+  for (const auto& e : x.events()) events.push_back(to_json(e));
+  return {MERIDIAN_HEAD(x),
+          {"target", x.target()},
+          {"follow", x.follow()},
+          {"table_request_seq", x.table_request_seq()},
+          {"plan_from_tai_ns", x.plan_from_tai_ns()},
+          {"plan_to_tai_ns", x.plan_to_tai_ns()},
+          {"strategy", x.strategy()},
+          {"wrap_turns", x.wrap_turns()},
+          {"culmination_el_deg", x.culmination_el_rad() * 57.29577951308232},
+          {"culmination_tai_ns", x.culmination_tai_ns()},
+          {"planned_error_max_mrad", x.planned_error_max_rad() * 1e3},
+          {"feasible", x.feasible()},
+          {"time_bias_s", x.time_bias_s()},
+          {"position_bias_rad", {x.position_bias_rad()[0], x.position_bias_rad()[1]}},
+          {"scanning", x.scanning()},
+          {"scan_velocity_rad_s", x.scan_velocity_rad_s()},
+          {"scan_radius_rad", x.scan_radius_rad()},
+          {"events", events}};
+}
+inline json to_json(const meridian::msg::PointingRequest& x) {
+  return {MERIDIAN_HEAD(x),
+          {"action", static_cast<int>(x.action())},
+          {"target", x.target()},
+          {"value", {x.value()[0], x.value()[1]}}};
+}
+inline json to_json(const meridian::msg::Alarm& x) {
+  return {MERIDIAN_HEAD(x),
+          {"code", x.code()},
+          {"source", x.source()},
+          {"severity", x.severity()},
+          {"active", x.active()},
+          {"text", x.text()},
+          {"from_tai_ns", x.from_tai_ns()},
+          {"to_tai_ns", x.to_tai_ns()}};
 }
 inline json to_json(const meridian::msg::TargetRequest& x) {
   return {MERIDIAN_HEAD(x),

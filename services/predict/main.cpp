@@ -20,6 +20,8 @@ static_assert(static_cast<int>(msg::TARGET_TLE) == static_cast<int>(meridian::pr
 static_assert(static_cast<int>(msg::TARGET_MOON) == static_cast<int>(meridian::predict::TargetKind::kMoon));
 static_assert(static_cast<int>(msg::TARGET_FIXED_XY) ==
               static_cast<int>(meridian::predict::TargetKind::kFixedXy));
+static_assert(static_cast<int>(msg::TARGET_CIRCULAR) ==
+              static_cast<int>(meridian::predict::TargetKind::kCircular));
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +76,10 @@ int main(int argc, char** argv) {
         req.dec_rad = r.dec_rad();
         req.fixed1_rad = r.fixed1_rad();
         req.fixed2_rad = r.fixed2_rad();
+        req.circular.height_km = r.circular_height_km();
+        req.circular.cross_track_km = r.circular_cross_track_km();
+        req.circular.track_az_rad = r.circular_track_az_rad();
+        req.circular.tca = r.circular_tca_tai_ns();
         req.from = r.from_tai_ns();
         req.to = r.to_tai_ns();
         meridian::predict::Table out;
@@ -88,9 +94,10 @@ int main(int argc, char** argv) {
         table.request_seq(r.seq());
         table.target(out.target);
         table.kind(r.kind());
-        table.refracted(r.kind() == msg::TARGET_FIXED_AZEL || r.kind() == msg::TARGET_FIXED_XY ||
-                        ((r.kind() == msg::TARGET_STAR || r.kind() == msg::TARGET_SUN || r.kind() == msg::TARGET_MOON) &&
-                         weather.pressure_hpa > 0.0));
+        table.refracted(
+            r.kind() == msg::TARGET_FIXED_AZEL || r.kind() == msg::TARGET_FIXED_XY ||
+            ((r.kind() == msg::TARGET_STAR || r.kind() == msg::TARGET_SUN || r.kind() == msg::TARGET_MOON) &&
+             weather.pressure_hpa > 0.0));
         table.rows().clear();
         for (const auto& row : out.rows) {
           msg::PredictRow pr;

@@ -104,6 +104,23 @@ std::string build_table(const Request& request, const ma::GeodeticSite& site, Ta
         for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) out.rows.push_back(look(t));
         return "";
       }
+      case TargetKind::kCircular: {
+        const auto& c = r.circular;
+        if (!(c.height_km > 80 && c.height_km < 50000) || !std::isfinite(c.cross_track_km) ||
+            std::abs(c.cross_track_km) > 5000 || !std::isfinite(c.track_az_rad))
+          return "circular orbit needs 80 < height_km < 50000, |cross_track_km| <= 5000, a finite track "
+                 "azimuth";
+        out.target = r.name.empty() ? "circular " + std::to_string(c.height_km) + " km" : r.name;
+        if (r.to == 0) {
+          const std::string why =
+              next_pass([&](meridian::time::TaiNs t) { return ma::circular_look(c, t).el_rad; },
+                        5 * meridian::time::kNsPerSecond);
+          if (!why.empty()) return why;
+        }
+        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond)
+          out.rows.push_back(ma::circular_look(c, t));
+        return "";
+      }
       case TargetKind::kFixedAzEl:
       case TargetKind::kFixedXy: {
         if (r.to == 0) return "a fixed position needs an explicit span";

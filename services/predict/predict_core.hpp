@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "astro/circular_orbit.hpp"
 #include "astro/env_predict.hpp"
 #include "astro/sky.hpp"
 #include "astro/topocentric.hpp"
@@ -19,7 +20,8 @@ enum class TargetKind : int {
   kSun = 4,
   kMoon = 5,
   kFixedAzEl = 6,
-  kFixedXy = 7
+  kFixedXy = 7,
+  kCircular = 8
 };
 
 struct Request {
@@ -28,7 +30,8 @@ struct Request {
   std::string text;  // file content for TLE, OMM, ENV
   long norad = 0;
   double ra_rad = 0, dec_rad = 0;
-  double fixed1_rad = 0, fixed2_rad = 0;   // az/el or X/Y of a fixed position
+  double fixed1_rad = 0, fixed2_rad = 0;      // az/el or X/Y of a fixed position
+  meridian::astro::CircularOrbit circular{};  // kCircular
   meridian::time::TaiNs from = 0, to = 0;  // to == 0: the next pass after `from` (within a day), AOS to LOS
 };
 

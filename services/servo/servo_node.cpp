@@ -75,7 +75,11 @@ struct ServoNode::Impl {
       : station(s),
         opt(o),
         antenna(s.station.name()),
-        core(ServoParams::from_station(s.station, o.rate_hz)),
+        core([&] {
+          auto p = ServoParams::from_station(s.station, o.rate_hz);
+          if (o.feed_forward >= 0) p.rate_feed_forward = p.accel_feed_forward = o.feed_forward == 1;
+          return p;
+        }()),
         participant(s.profiles_path, o.domain, "meridian-servo"),
         encoder_reader(participant.reader<msg::EncoderPubSubType>(topic::kEncoder, QosClass::kControl)),
         mode_reader(participant.reader<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand)),

@@ -11,6 +11,7 @@ struct ServoNodeOptions {
   bool lockstep = true;
   std::uint32_t domain = 0;
   double rate_hz = 0.0;    // 0: the station's
+  int feed_forward = -1;   // -1: the station's; 0 off; 1 on (rate and acceleration)
   std::string stats_path;  // write loop statistics (JSON) here at exit
 };
 

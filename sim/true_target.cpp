@@ -1,0 +1,150 @@
+// The simulated sky.
+#include "true_target.hpp"
+
+#include <erfa.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "astro/circular_orbit.hpp"
+#include "astro/elements.hpp"
+#include "astro/env_predict.hpp"
+#include "astro/sgp4.hpp"
+#include "astro/sky.hpp"
+#include "astro/topocentric.hpp"
+#include "config/station.hpp"
+
+namespace meridian::sim {
+
+namespace ma = meridian::astro;
+namespace mp = meridian::pointing;
+using meridian::config::kDegToRad;
+
+struct TrueTarget::Impl {
+  enum class Kind { kTle, kStar, kCircular, kEnv } kind = Kind::kTle;
+  ma::GeodeticSite site;
+  ma::Weather weather;
+  double refa = 0, refb = 0;
+  std::unique_ptr<ma::Sgp4> sat;
+  double ra = 0, dec = 0;
+  ma::CircularOrbit orbit;
+  std::vector<ma::PredictPoint> env_rows;
+  double time_error_s = 0;
+  std::array<double, 2> misalign{0, 0};
+  mp::MountKind mount = mp::MountKind::kAzEl;
+  mp::PointingModel errors;
+};
+
+TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian::config::Station& st)
+    : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  m.site = {st.site().latitude_deg() * kDegToRad, st.site().longitude_deg() * kDegToRad,
+            st.site().height_m()};
+  const auto& w = st.weather();
+  m.weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
+  if (w.pressure_hpa() > 0)
+    eraRefco(w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um(), &m.refa, &m.refb);
+  m.mount = st.mount().type() == meridian::config::XY ? mp::MountKind::kXy : mp::MountKind::kAzEl;
+  constexpr double kArcsec = kDegToRad / 3600.0;
+  const auto& e = st.plant().mount_errors();
+  m.errors = {e.ia_arcsec() * kArcsec,   e.ie_arcsec() * kArcsec, e.ca_arcsec() * kArcsec,
+              e.npae_arcsec() * kArcsec, e.an_arcsec() * kArcsec, e.aw_arcsec() * kArcsec,
+              e.ecec_arcsec() * kArcsec, e.tf_arcsec() * kArcsec};
+  const auto& tr = spec.truth();
+  if (!std::isfinite(tr.time_error_s()) || std::abs(tr.time_error_s()) > 600)
+    throw std::runtime_error("truth.time_error_s: must be finite, within +-600 s");
+  m.time_error_s = tr.time_error_s();
+  if (tr.rf_misalignment_deg_size() != 0 && tr.rf_misalignment_deg_size() != 2)
+    throw std::runtime_error("truth.rf_misalignment_deg: none or two values");
+  for (int i = 0; i < tr.rf_misalignment_deg_size(); ++i) {
+    if (!std::isfinite(tr.rf_misalignment_deg(i)) || std::abs(tr.rf_misalignment_deg(i)) > 5)
+      throw std::runtime_error("truth.rf_misalignment_deg: must be finite, within +-5 deg");
+    m.misalign[static_cast<std::size_t>(i)] = tr.rf_misalignment_deg(i) * kDegToRad;
+  }
+  const auto& t = spec.target();
+  const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(spec.epoch_utc());
+  name_ = t.name();
+  const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
+                    (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0);
+  if (kinds != 1) throw std::runtime_error("target: exactly one of tle, ra_deg/dec_deg, circular, env");
+  if (t.has_tle()) {
+    m.kind = Impl::Kind::kTle;
+    const auto sets = ma::parse_tle("target.tle", t.tle());
+    if (sets.empty()) throw std::runtime_error("target.tle: no element set");
+    m.sat = std::make_unique<ma::Sgp4>(sets.front());
+    if (m.sat->init_error() != ma::Sgp4Error::kNone)
+      throw std::runtime_error(std::string("target.tle: SGP4: ") + ma::sgp4_error_text(m.sat->init_error()));
+    if (name_.empty()) name_ = sets.front().name;
+  } else if (t.has_circular()) {
+    m.kind = Impl::Kind::kCircular;
+    const auto& c = t.circular();
+    if (!(c.height_km() > 80 && c.height_km() < 50000))
+      throw std::runtime_error("target.circular.height_km: 80..50000");
+    m.orbit.height_km = c.height_km();
+    m.orbit.cross_track_km = c.cross_track_km();
+    m.orbit.track_az_rad = c.track_az_deg() * kDegToRad;
+    m.orbit.tca = epoch + meridian::time::nanoseconds(c.tca_s());
+  } else if (t.has_env()) {
+    m.kind = Impl::Kind::kEnv;
+    m.env_rows = ma::predict_table_from_env(ma::parse_env("target.env", t.env()));
+  } else {
+    m.kind = Impl::Kind::kStar;
+    if (!t.has_ra_deg() || !t.has_dec_deg() || !std::isfinite(t.ra_deg()) || std::abs(t.dec_deg()) > 90)
+      throw std::runtime_error("target: a star needs ra_deg and dec_deg (|dec| <= 90)");
+    m.ra = t.ra_deg() * kDegToRad;
+    m.dec = t.dec_deg() * kDegToRad;
+  }
+}
+
+TrueTarget::~TrueTarget() = default;
+
+bool TrueTarget::direction(meridian::time::TaiNs t, mp::Direction& out) const {
+  const auto& m = *impl_;
+  const meridian::time::TaiNs tt = t + meridian::time::nanoseconds(m.time_error_s);
+  switch (m.kind) {
+    case Impl::Kind::kTle: {
+      ma::PredictPoint p;
+      if (ma::satellite_look(*m.sat, m.site, tt, p) != ma::Sgp4Error::kNone) return false;
+      out = mp::refract(mp::direction_from_azel(p.az_rad, p.el_rad), m.refa, m.refb);
+      return true;
+    }
+    case Impl::Kind::kCircular: {
+      const auto p = ma::circular_look(m.orbit, tt);
+      out = mp::refract(mp::direction_from_azel(p.az_rad, p.el_rad), m.refa, m.refb);
+      return true;
+    }
+    case Impl::Kind::kStar: {
+      const auto p = ma::star_look(m.ra, m.dec, 0, 0, m.site, tt, m.weather);  // apparent (refracted)
+      out = mp::direction_from_azel(p.az_rad, p.el_rad);
+      return true;
+    }
+    case Impl::Kind::kEnv: {
+      // The report's Lagrange interpolation to 1 s, then linear between the seconds (ENV passes are
+      // slow: omega^2 dt^2 / 8 stays below 1e-7 rad for rates under 1 mrad/s).
+      if (m.env_rows.size() < 2 || tt < m.env_rows.front().tai || tt > m.env_rows.back().tai) return false;
+      const double s = meridian::time::seconds(tt - m.env_rows.front().tai);
+      const auto k = std::min(static_cast<std::size_t>(s), m.env_rows.size() - 2);
+      const double f = s - static_cast<double>(k);
+      const auto a = mp::direction_from_azel(m.env_rows[k].az_rad, m.env_rows[k].el_rad);
+      const auto b = mp::direction_from_azel(m.env_rows[k + 1].az_rad, m.env_rows[k + 1].el_rad);
+      mp::Direction d{a.e + f * (b.e - a.e), a.n + f * (b.n - a.n), a.u + f * (b.u - a.u)};
+      const double n = std::sqrt(d.e * d.e + d.n * d.n + d.u * d.u);
+      out = mp::refract({d.e / n, d.n / n, d.u / n}, m.refa, m.refb);
+      return true;
+    }
+  }
+  return false;
+}
+
+mp::Direction TrueTarget::rf_axis(double a1, double a2) const {
+  const auto& m = *impl_;
+  // The encoder reads the axis angles; the mechanical axis points where the mount's true geometric
+  // errors put it (the inverse of the model that would correct them); the RF axis is off that by the
+  // misalignment, across axis 2 on the sky and along it.
+  const auto t = mp::invert_model(m.errors, {a1, a2});
+  const double c = std::max(1e-6, std::abs(std::cos(t[1])));
+  return mp::direction_from_axes(m.mount, t[0] + m.misalign[0] / c, t[1] + m.misalign[1]);
+}
+
+}  // namespace meridian::sim

@@ -1,0 +1,35 @@
+// The simulated sky: the true target of a scenario (element set, star, circular orbit or ENV vectors),
+// run independently of the predicts and with the errors the scenario injects (a time error; the RF axis
+// misaligned from the mechanical axis), and the antenna's true RF axis from its true axis angles and the
+// simulated mount's geometric errors. Pure.
+#pragma once
+#include <array>
+#include <memory>
+#include <string>
+
+#include "config.pb.h"
+#include "pointing/mount.hpp"
+#include "scenario.pb.h"
+#include "time/tai.hpp"
+
+namespace meridian::sim {
+
+class TrueTarget {
+ public:
+  /// Throws std::runtime_error naming the field when the spec is unusable.
+  TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian::config::Station& station);
+  ~TrueTarget();
+  /// The apparent direction of the target at t; false when it cannot be computed (SGP4 failure, outside
+  /// the ENV span).
+  bool direction(meridian::time::TaiNs t, meridian::pointing::Direction& out) const;
+  /// Where the RF axis points for the true axis angles.
+  meridian::pointing::Direction rf_axis(double axis1_rad, double axis2_rad) const;
+  const std::string& name() const { return name_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string name_;
+};
+
+}  // namespace meridian::sim
