@@ -38,7 +38,8 @@ std::vector<double> follow(const std::vector<double>& req, const meridian::contr
   const double dt = 1.0 / kSubsteps;
   for (std::size_t k = 1; k < req.size(); ++k) {
     for (int j = 1; j <= kSubsteps; ++j) {
-      const auto t = static_cast<meridian::time::TaiNs>((static_cast<double>(k - 1) + j * dt) * 1e9);
+      // Whole nanoseconds from the table's start, never past its last sample.
+      const auto t = static_cast<meridian::time::TaiNs>(k - 1) * 1'000'000'000LL + j * (1'000'000'000LL / kSubsteps);
       const ProgramSample s = position_program(tab, pp, t, 0.0);
       sh.step_position(s.command_rad, s.rate_rad_s, dt);
     }

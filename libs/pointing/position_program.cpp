@@ -12,9 +12,11 @@ ProgramSample position_program(const AxisPredict& tab, const ProgramParams& p, m
   const auto& x = tab.angle_rad;
   if (x.size() < 2) return s;
   // Time bias: X'_pn = X_p(n + T_bias).
-  const double ts = meridian::time::seconds(t - tab.t0) + p.time_bias_s;
   const auto last = static_cast<double>(x.size() - 1);
-  if (!(ts >= 0.0) || ts > last) return s;
+  double ts = meridian::time::seconds(t - tab.t0) + p.time_bias_s;
+  // The table's own end points belong to it: ns -> s rounding must not push them out.
+  if (!(ts >= -1e-9) || ts > last + 1e-9) return s;
+  ts = std::clamp(ts, 0.0, last);
   const auto n = static_cast<std::size_t>(std::min(std::floor(ts), last - 1));
   const double f = ts - static_cast<double>(n);  // the report's m T within the second
   double value = 0, rate = 0, accel = 0;

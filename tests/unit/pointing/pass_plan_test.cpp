@@ -155,3 +155,13 @@ TEST(PassPlan, ShortTableIsRefused) {
   EXPECT_FALSE(p.feasible);
   EXPECT_TRUE(has(p, "SHORT"));
 }
+
+TEST(PassPlan, SlowStarLikeTrackHasNoEndEffects) {
+  // A star's pace (7e-5 rad/s): the plan must equal the track to the end samples.
+  const auto dirs = great_circle(180 * kDeg, 80 * kDeg, 7e-5);
+  std::vector<mp::Direction> part(dirs.begin() + static_cast<long>(dirs.size() / 2 - 500),
+                                  dirs.begin() + static_cast<long>(dirs.size() / 2 + 500));
+  const auto p = mp::plan_pass(azel(-270, 270, 88, 3, 6), {}, "star", kT0, part, true, 170 * kDeg);
+  EXPECT_LT(p.planned_error_max_rad, 1e-7);
+  EXPECT_FALSE(has(p, "LAG"));
+}
