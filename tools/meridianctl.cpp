@@ -92,6 +92,11 @@ std::map<std::string, EchoFn> catalogue() {
   add(topic::kPredictRequest, QosClass::kCommand, static_cast<msg::TargetRequestPubSubType*>(nullptr));
   add(topic::kPredictAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
   add(topic::kPredictTable, QosClass::kState, static_cast<msg::PredictTablePubSubType*>(nullptr));
+  add(topic::kPointingCommand, QosClass::kControl, static_cast<msg::AxisCommandPubSubType*>(nullptr));
+  add(topic::kPointingRequest, QosClass::kCommand, static_cast<msg::PointingRequestPubSubType*>(nullptr));
+  add(topic::kPointingAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
+  add(topic::kPointingState, QosClass::kState, static_cast<msg::PointingStatePubSubType*>(nullptr));
+  add(topic::kAlarm, QosClass::kState, static_cast<msg::AlarmPubSubType*>(nullptr));
   return m;
 }
 
@@ -554,6 +559,56 @@ int target(meridian::dds::Participant& p, const std::string& antenna, const Pred
   return 3;
 }
 
+/// meridianctl pointing ACTION [values]: one request to the pointing service, waiting for its ack.
+int pointing(meridian::dds::Participant& p, const std::string& antenna, const std::string& action,
+             const std::vector<double>& values, const std::string& target_name) {
+  static const std::map<std::string, msg::PointingAction> kActions = {
+      {"follow", msg::POINTING_FOLLOW},         {"release", msg::POINTING_RELEASE},
+      {"time-bias", msg::POINTING_TIME_BIAS},   {"position-bias", msg::POINTING_POSITION_BIAS},
+      {"scan-start", msg::POINTING_SCAN_START}, {"scan-stop", msg::POINTING_SCAN_STOP}};
+  const auto it = kActions.find(action);
+  if (it == kActions.end()) {
+    std::cerr << "meridianctl pointing: action is one of follow, release, time-bias S, position-bias D1 D2, "
+                 "scan-start [V_DEG_S R_DEG], scan-stop\n";
+    return 2;
+  }
+  msg::PointingRequest r;
+  r.antenna(antenna);
+  r.tai_ns(meridian::time::RealClock().now());
+  r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  r.action(it->second);
+  r.target(target_name);
+  for (std::size_t i = 0; i < 2 && i < values.size(); ++i)
+    r.value()[i] = action == "time-bias" ? values[i] : values[i] * meridian::config::kDegToRad;
+  if ((action == "time-bias" && values.size() != 1) || (action == "position-bias" && values.size() != 2)) {
+    std::cerr << "meridianctl pointing: time-bias takes seconds, position-bias two angles in degrees\n";
+    return 2;
+  }
+  auto writer = p.writer<msg::PointingRequestPubSubType>(topic::kPointingRequest, QosClass::kCommand);
+  auto acks = p.reader<msg::CommandAckPubSubType>(topic::kPointingAck, QosClass::kCommand);
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(20ms);
+  if (writer.matched() == 0) {
+    std::cerr << "meridianctl pointing: no pointing service on domain " << p.domain() << "\n";
+    return 3;
+  }
+  std::this_thread::sleep_for(100ms);
+  writer.write(r);
+  while (std::chrono::steady_clock::now() < end) {
+    msg::CommandAck ack;
+    if (!acks.wait(100ms)) continue;
+    while (acks.take(ack)) {
+      if (ack.command_seq() != r.seq()) continue;
+      std::cout << meridian::tools::ack_text(ack.status()) << ": " << ack.reason() << "\n";
+      if (ack.status() == msg::ACK_REJECTED) return 4;
+      if (ack.status() == msg::ACK_DONE) return 0;
+    }
+  }
+  std::cerr << "meridianctl pointing: no ack within 10 s\n";
+  return 3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -649,6 +704,15 @@ int main(int argc, char** argv) {
   tg->add_option("--from", ta.from, "start, ISO 8601 UTC")->required();
   tg->add_option("--to", ta.to, "end, ISO 8601 UTC (default: the next pass after --from, AOS to LOS)");
 
+  auto* pt = app.add_subcommand("pointing", "a request to the pointing service (waits for the ack)");
+  std::string pt_action, pt_target;
+  std::vector<double> pt_values;
+  pt->add_option("action", pt_action, "follow, release, time-bias, position-bias, scan-start, scan-stop")
+      ->required();
+  pt->add_option("values", pt_values,
+                 "time-bias: s; position-bias: deg deg; scan-start: deg/s deg (optional)");
+  pt->add_option("--target", pt_target, "follow: the predict table to follow (default: any)");
+
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   if (*de) return design(lat, dec, error, omega, motor, design_json);
@@ -680,6 +744,7 @@ int main(int argc, char** argv) {
     if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
     if (*tg) return target(participant, antenna, ta);
+    if (*pt) return pointing(participant, antenna, pt_action, pt_values, pt_target);
   } catch (const std::exception& e) {
     std::cerr << "meridianctl: " << e.what() << "\n";
     return 1;

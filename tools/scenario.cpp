@@ -591,6 +591,7 @@ int main(int argc, char** argv) {
     if (tracking) {
       summary["target"] = target.name();
       summary["epoch_utc"] = epoch_utc;
+      summary["epoch_tai_ns"] = epoch;
       summary["truth"] = {
           {"time_error_s", sc.truth().time_error_s()},
           {"rf_misalignment_deg", std::vector<double>(sc.truth().rf_misalignment_deg().begin(),

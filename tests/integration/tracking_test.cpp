@@ -1,0 +1,317 @@
+// Integration: PROGRAM track end to end, predict -> pointing -> servo -> gateway -> sim, every process real
+// and in lockstep, each test on its own DDS domain (212-219). Bounds are derived in each test.
+#include <map>
+
+#include "harness.hpp"
+
+namespace {
+
+struct Limits {
+  double min_deg, max_deg, rate_deg_s, accel_deg_s2;
+};
+// deploy/stations/sim40.pbtxt and sim34_azel.pbtxt.
+const std::array<Limits, 2> kXy = {Limits{-85, 85, 5, 10}, Limits{-85, 85, 5, 10}};
+const std::array<Limits, 2> kAzEl = {Limits{-270, 270, 3, 6}, Limits{5, 88, 3, 6}};
+constexpr double kPeriod = 0.05;
+
+struct Table {
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<std::string>> rows;
+  double num(std::size_t r, const std::string& c) const { return std::stod(rows[r][col.at(c)]); }
+  const std::string& str(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
+};
+
+Table table(const fs::path& file) {
+  Table t;
+  std::ifstream in(file);
+  std::string header;
+  std::getline(in, header);
+  std::stringstream hs(header);
+  std::string name;
+  for (std::size_t i = 0; std::getline(hs, name, ','); ++i) t.col[name] = i;
+  t.rows = csv(file);
+  return t;
+}
+
+/// No command ever leaves the software limits: every pointing command and every servo command; and in
+/// PROGRAM the servo's command never moves faster or accelerates harder than the axis allows.
+void expect_commands_within_limits(const fs::path& out, const std::array<Limits, 2>& lim) {
+  const Table p = table(out / "pointing.csv");
+  ASSERT_GT(p.rows.size(), 100u);
+  for (std::size_t r = 0; r < p.rows.size(); ++r) {
+    for (int i = 0; i < 2; ++i) {
+      const double v = p.num(r, "pos" + std::to_string(i + 1) + "_rad");
+      const auto& l = lim[static_cast<std::size_t>(i)];
+      ASSERT_GE(v, l.min_deg * kDeg - 1e-12) << "pointing row " << r;
+      ASSERT_LE(v, l.max_deg * kDeg + 1e-12) << "pointing row " << r;
+    }
+  }
+  const Table s = table(out / "servo_status.csv");
+  std::size_t program = 0;
+  for (std::size_t r = 0; r < s.rows.size(); ++r) {
+    for (int i = 0; i < 2; ++i) {
+      const std::string c = "cmd" + std::to_string(i + 1) + "_rad";
+      const auto& l = lim[static_cast<std::size_t>(i)];
+      ASSERT_GE(s.num(r, c), l.min_deg * kDeg - 1e-9) << "servo row " << r;
+      ASSERT_LE(s.num(r, c), l.max_deg * kDeg + 1e-9) << "servo row " << r;
+      if (r < 2 || s.str(r, "mode") != "PROGRAM" || s.str(r - 1, "mode") != "PROGRAM" ||
+          s.str(r - 2, "mode") != "PROGRAM" || s.num(r, "tick") - s.num(r - 2, "tick") != 2)
+        continue;
+      const double v1 = (s.num(r, c) - s.num(r - 1, c)) / kPeriod,
+                   v0 = (s.num(r - 1, c) - s.num(r - 2, c)) / kPeriod;
+      EXPECT_LE(std::abs(v1), l.rate_deg_s * kDeg * (1 + 1e-6) + 1e-9)
+          << "servo row " << r << " axis " << i + 1;
+      EXPECT_LE(std::abs(v1 - v0) / kPeriod, l.accel_deg_s2 * kDeg * (1 + 1e-6) + 1e-6) << "servo row " << r;
+      ++program;
+    }
+  }
+  EXPECT_GT(program, 100u);
+}
+
+bool has_event(const json& summary, const std::string& code) {
+  for (const auto& e : summary["plan"]["events"])
+    if (e["code"] == code) return true;
+  return false;
+}
+
+/// A copy of a shipped scenario with the station path made absolute and lines appended.
+fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {
+  std::ifstream in(kSrc + "/deploy/scenarios/" + shipped);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string key = "station: \"deploy/";
+  text.replace(text.find(key), key.size(), "station: \"" + kSrc + "/deploy/");
+  const std::string tle = "tle_file: \"data/";
+  if (text.find(tle) != std::string::npos)
+    text.replace(text.find(tle), tle.size(), "tle_file: \"" + kSrc + "/deploy/scenarios/data/");
+  fs::create_directories(dir);
+  const fs::path p = dir / shipped;
+  std::ofstream(p) << text << extra;
+  return p;
+}
+
+}  // namespace
+
+TEST(Tracking, ReferencePass1972ServoErrorAgainstTheReportAndFeedForward) {
+  // The report's section 4.2: a type II loop lags an accelerating command by theta''/K_a. Over a 160.9 km
+  // overhead pass the X axis accelerates at most 0.65 a^2 (a = v/h, its section 4.1); K_a, the low-frequency
+  // gain of the open loop, follows from the station's compensation: K_p C_gain A_gain times the rate loop's
+  // DC gain K_h / (1 + K_h B_gain K_v K_t) (u = A[K_p C e] - B[K_v tach], tach = K_t rate).
+  const double mu = 398600.4418, R = 6371.0, h = 160.9;
+  const double a = std::sqrt(mu / (R + h)) / h;
+  const double accel_max = 0.65 * a * a;
+  const double kh = 0.0149, ka = 186 * 12.1 * 1.96 * kh / (1 + kh * 0.75 * 8 * 100);
+  const double predicted_mrad = accel_max / ka * 1e3;
+  const fs::path dir = out_dir("ref");
+  const json off = scenario(
+      variant("reference_pass_1972.pbtxt", "feed_forward: false\n", dir / "cfg").string(), 212, dir / "off");
+  const json on = scenario(kSrc + "/deploy/scenarios/reference_pass_1972.pbtxt", 213, dir / "on");
+  const json* p_off = segment(off, "pass");
+  const json* p_on = segment(on, "pass");
+  ASSERT_TRUE(p_off && p_on);
+  const double off_max = (*p_off)["servo_error_max_mrad"], on_max = (*p_on)["servo_error_max_mrad"];
+  const double off_rms = (*p_off)["servo_error_rms_mrad"], on_rms = (*p_on)["servo_error_rms_mrad"];
+  std::printf(
+      "reference pass: K_a %.2f 1/s^2, peak accel %.5f rad/s^2 -> predicted lag %.3f mrad; measured "
+      "without feed-forward max %.3f rms %.3f, with max %.3f rms %.3f mrad; the report's 0.0419 mrad\n",
+      ka, accel_max, predicted_mrad, off_max, off_rms, on_max, on_rms);
+  // Without feed-forward the loop's lag is the type II prediction (tach ripple, friction and encoder
+  // quantisation add a little).
+  EXPECT_GT(off_max, 0.6 * predicted_mrad);
+  EXPECT_LT(off_max, 1.6 * predicted_mrad);
+  // The report's 0.0419 mrad is smaller than both: its equivalent sinusoid has an acceleration amplitude
+  // A w^2 = 1.28 * 0.0254^2 = 0.00083 rad/s^2 (not the 0.00153 peak) and its loop K_a = w_c^2 / 2 = 19.7
+  // (a plain lead-lag), where the 1972 compensation's C lead at 1/1.1 s leaves K_a near 6.6. Scaled by both
+  // ratios it is 0.0419 * 1.85 * 3.0 = 0.23 mrad, the prediction above.
+  EXPECT_GT(off_max, 0.0419);
+  EXPECT_NEAR(0.0419 * (accel_max / (1.28 * 0.0254 * 0.0254)) * ((6.28 * 6.28 / 2) / ka), predicted_mrad,
+              0.15 * predicted_mrad);
+  // Feed-forward of the command's rate (and acceleration, through A's lag) supplies the drive the motion
+  // needs, so the loop no longer needs an error to make it: what remains is friction, ripple and noise.
+  EXPECT_LT(on_max, 0.5 * off_max);
+  EXPECT_LT(on_rms, 0.4 * off_rms);
+  // No predict error was injected: the tracking error is the servo error (plus encoder quantisation).
+  EXPECT_LT((*p_on)["tracking_error_max_mrad"].get<double>(), on_max + 0.03);
+  EXPECT_EQ(on["plan"]["strategy"], "direct");
+  expect_commands_within_limits(dir / "on", kXy);
+}
+
+TEST(Tracking, LeoPassFromTleOnXy) {
+  // The pass culminates at 87.7 deg from 400 km: peak X rate about 1.1 deg/s, peak acceleration about
+  // 0.25 of the reference pass's, so the feed-forward loop's error stays below that pass's 0.11 mrad; the
+  // predicts (SGP4 in the predict service) and the truth (SGP4 in the sim) agree to micro-radians.
+  const fs::path dir = out_dir("leo-xy");
+  const json s = scenario(kSrc + "/deploy/scenarios/leo_pass_xy.pbtxt", 214, dir);
+  const json* pass = segment(s, "pass");
+  ASSERT_TRUE(pass);
+  ASSERT_TRUE(pass->contains("tracking_error_rms_mrad"));
+  EXPECT_LT((*pass)["tracking_error_rms_mrad"].get<double>(), 0.05);
+  EXPECT_LT((*pass)["tracking_error_max_mrad"].get<double>(), 0.2);
+  EXPECT_GT((*pass)["tracking_samples"].get<int>(), 7000);
+  EXPECT_EQ(s["plan"]["strategy"], "direct");
+  EXPECT_TRUE(s["plan"]["feasible"].get<bool>());
+  expect_commands_within_limits(dir, kXy);
+}
+
+TEST(Tracking, LeoKeyholePassOnAzElIsPlannedAnnouncedAndFlownAsPlanned) {
+  const fs::path dir = out_dir("leo-azel");
+  const json s = scenario(kSrc + "/deploy/scenarios/leo_keyhole_azel.pbtxt", 215, dir);
+  const json& plan = s["plan"];
+  ASSERT_TRUE(plan.contains("strategy"));
+  // Chosen and announced before AOS: the plan exists when time starts, culmination is minutes later.
+  EXPECT_NE(plan["strategy"].get<std::string>().find("pass-through"), std::string::npos);
+  EXPECT_TRUE(has_event(s, "KEYHOLE"));
+  EXPECT_TRUE(has_event(s, "RATE"));
+  EXPECT_TRUE(has_event(s, "WRAP"));
+  const double epoch = s["epoch_tai_ns"].get<double>();
+  EXPECT_GT((plan["culmination_tai_ns"].get<double>() - epoch) * 1e-9, 120.0);
+  EXPECT_GT(plan["culmination_el_deg"].get<double>(), 85.0);
+  // Flown as planned: the largest tracking error is the one the plan announced (the servo adds its own
+  // fraction of a milliradian), and away from the announced stretch the track is as good as on XY.
+  const json* pass = segment(s, "pass");
+  ASSERT_TRUE(pass);
+  const double planned = plan["planned_error_max_mrad"];
+  EXPECT_LT((*pass)["tracking_error_max_mrad"].get<double>(), planned + 1.0);
+  EXPECT_GT((*pass)["tracking_error_max_mrad"].get<double>(), 0.5 * planned);
+  double lag_from = 1e30, lag_to = -1e30;
+  for (const auto& e : plan["events"]) {
+    if (e["code"] != "LAG") continue;
+    lag_from = std::min(lag_from, (e["from_tai_ns"].get<double>() - epoch) * 1e-9);
+    lag_to = std::max(lag_to, (e["to_tai_ns"].get<double>() - epoch) * 1e-9);
+  }
+  ASSERT_LT(lag_from, lag_to);
+  const Table t = table(dir / "truth.csv");
+  double outside_max = 0;
+  std::size_t outside = 0;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const double ts = t.num(r, "t_s");
+    if (ts < 125 || ts > 515 || (ts > lag_from - 5 && ts < lag_to + 5) ||
+        t.num(r, "target_el_rad") < 10 * kDeg)
+      continue;
+    outside_max = std::max(outside_max, t.num(r, "pointing_error_rad") * 1e3);
+    ++outside;
+  }
+  EXPECT_GT(outside, 4000u);
+  EXPECT_LT(outside_max, 0.5);
+  expect_commands_within_limits(dir, kAzEl);
+}
+
+TEST(Tracking, StarCase2AcrossTheMeridian) {
+  const fs::path dir = out_dir("star");
+  const json s = scenario(kSrc + "/deploy/scenarios/star_case2.pbtxt", 216, dir);
+  const json* tr = segment(s, "transit");
+  ASSERT_TRUE(tr);
+  // A star moves at 1e-4 rad/s: the servo's lag is nil and refraction is modelled alike in predicts and sky.
+  EXPECT_LT((*tr)["tracking_error_rms_mrad"].get<double>(), 0.05);
+  EXPECT_LT((*tr)["tracking_error_max_mrad"].get<double>(), 0.15);
+  // The azimuth rate at transit, omega cos(dec) / sin(lat - dec), with the star's apparent declination of
+  // date: ICRS 29.0906 deg plus 26 years of precession, 20.04"/yr cos(RA) (the annual precession in
+  // declination), 29.235 deg; sidereal rate: 3.753e-4 rad/s. The 1956 report's 3.663e-4 is dec 29.0 with
+  // the solar rate; at transit the rate grows fast with declination (1/sin(lat - dec)), hence 2.5 %.
+  const double lat = 39 * kDeg, dec = (29.09056 + 26.0 * 20.04 / 3600 * std::cos(2.09708 * kDeg)) * kDeg;
+  const double expected = 7.2921159e-5 * std::cos(dec) / std::sin(lat - dec);
+  const Table p = table(dir / "pointing.csv");
+  double vmax = 0, cmin = 1e9, cmax = -1e9, jump = 0;
+  for (std::size_t r = 0; r < p.rows.size(); ++r) {
+    if (p.num(r, "t_s") < 60) continue;
+    vmax = std::max(vmax, std::abs(p.num(r, "vel1_rad_s")));
+    cmin = std::min(cmin, p.num(r, "pos1_rad"));
+    cmax = std::max(cmax, p.num(r, "pos1_rad"));
+    if (r > 0) jump = std::max(jump, std::abs(p.num(r, "pos1_rad") - p.num(r - 1, "pos1_rad")));
+  }
+  EXPECT_NEAR(vmax, expected, 0.01 * expected);
+  EXPECT_NEAR(vmax, 3.663e-4, 0.03 * 3.663e-4);
+  // Through due south without unwinding: the wrap sector holds 180 deg.
+  EXPECT_LT(cmin, M_PI);
+  EXPECT_GT(cmax, M_PI);
+  EXPECT_LT(jump, 1e-4);
+  expect_commands_within_limits(dir, kAzEl);
+}
+
+TEST(Tracking, LateJoiningPointingServicePicksUpThePredictTable) {
+  const int domain = 217;
+  const fs::path dir = out_dir("late");
+  fs::create_directories(dir);
+  const std::string station = kSrc + "/deploy/stations/sim40.pbtxt";
+  const std::string dom = std::to_string(domain);
+  const pid_t predict =
+      spawn({kBin + "/meridian-predict", "--station", station, "--domain", dom}, dir / "predict.log");
+  const std::string ctl = kBin + "/meridianctl --station " + station + " --domain " + dom + " ";
+  const CmdResult t = run(ctl + "target --tle " + kSrc +
+                          "/deploy/scenarios/data/meridian_leo.tle --from 2026-01-01T01:30:00Z");
+  EXPECT_EQ(t.rc, 0) << t.out;
+  // Only now does the pointing service start: the table reaches it from the state class's history.
+  const pid_t pointing =
+      spawn({kBin + "/meridian-pointing", "--station", station, "--domain", dom}, dir / "pointing.log");
+  bool planned = false;
+  json st;
+  for (int i = 0; i < 10 && !planned; ++i) {
+    const CmdResult e = run(ctl + "echo meridian/pointing/state --json --count 1 --timeout 5");
+    std::stringstream lines(e.out);
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.empty() || line[0] != '{') continue;
+      st = json::parse(line);
+      planned = st["target"] == "MERIDIAN-LEO";
+    }
+  }
+  EXPECT_TRUE(planned) << st.dump();
+  EXPECT_EQ(st["strategy"], "direct");
+  EXPECT_GT(st["culmination_el_deg"].get<double>(), 87.0);
+  terminate(pointing);
+  terminate(predict);
+}
+
+TEST(Tracking, TargetChangeMidPassIsClean) {
+  // Mid-pass the predict service is asked for another orbit (north to south); the pointing service
+  // replans and the servo's shaper carries the axes over within the rate and acceleration limits.
+  const fs::path dir = out_dir("retarget");
+  const fs::path sc =
+      variant("reference_pass_1972.pbtxt",
+              "timeline { at_s: 130 label: \"retarget\" retarget { name: \"NS-160.9\" circular { "
+              "height_km: 160.9 track_az_deg: 180 tca_s: 170 } } }\n"
+              "timeline { at_s: 160 label: \"new\" }\n",
+              dir / "cfg");
+  const json s = scenario(sc.string(), 218, dir / "run");
+  const Table st = table(dir / "run" / "servo_status.csv");
+  std::size_t after = 0;
+  for (std::size_t r = 0; r < st.rows.size(); ++r) {
+    if (st.num(r, "t_s") < 2) continue;
+    EXPECT_EQ(st.str(r, "mode"), "PROGRAM") << "row " << r;  // never braked, never faulted
+    if (st.num(r, "t_s") >= 160 && st.num(r, "t_s") < 225) {
+      EXPECT_LT(std::hypot(st.num(r, "err1_rad"), st.num(r, "err2_rad")), 0.5e-3) << "t " << st.num(r, "t_s");
+      ++after;
+    }
+  }
+  EXPECT_GT(after, 1000u);
+  const Table p = table(dir / "run" / "pointing.csv");
+  EXPECT_EQ(p.str(p.rows.size() - 1, "target"), "NS-160.9");
+  expect_commands_within_limits(dir / "run", kXy);
+}
+
+TEST(Tracking, SpiralScanAboutTheStar) {
+  // The 3.4 scan, 0.05 deg/s out to 0.5 deg, superimposed on the program track: the antenna leaves the
+  // star by the spiral's radius, reaches r_max at the end (z_max^2 = (5 pi / w)^2 = 78.6 s), then tracks.
+  const fs::path dir = out_dir("scan");
+  const fs::path sc =
+      variant("star_case2.pbtxt",
+              "timeline { at_s: 100 label: \"scan\" pointing: \"SCAN_START\" pointing_value: 0.05 "
+              "pointing_value: 0.5 }\ntimeline { at_s: 200 label: \"after\" }\n",
+              dir / "cfg");
+  std::string text;
+  {
+    std::ifstream in(sc);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  text.replace(text.find("duration_s: 1000"), 16, "duration_s: 300");
+  std::ofstream(sc) << text;
+  const json s = scenario(sc.string(), 219, dir / "run");
+  const json* scan = segment(s, "scan");
+  const json* after = segment(s, "after");
+  ASSERT_TRUE(scan && after);
+  EXPECT_NEAR((*scan)["tracking_error_max_mrad"].get<double>(), 0.5 * kDeg * 1e3, 0.1 * 0.5 * kDeg * 1e3);
+  EXPECT_LT((*after)["tracking_error_rms_mrad"].get<double>(), 0.05);
+}
