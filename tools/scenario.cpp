@@ -530,7 +530,7 @@ int main(int argc, char** argv) {
         truth_csv << ',' << tr.watchdog_tripped() << ',' << tr.link_up() << ',' << tr.target_valid() << ','
                   << tr.target_az_rad() << ',' << tr.target_el_rad() << ',' << tr.rf_az_rad() << ','
                   << tr.rf_el_rad() << ',' << tr.pointing_error_rad() << '\n';
-        truth_records.push_back({meridian::time::seconds(tr.tai_ns() - t0), tr.target_valid(),
+        truth_records.push_back({meridian::time::seconds(tr.tai_ns() - t0), tr.target_valid(), tr.target_az_rad(),
                                  tr.target_el_rad(), tr.pointing_error_rad()});
       }
       msg::AxisCommand pc;
@@ -626,6 +626,32 @@ int main(int argc, char** argv) {
       std::printf("\n");
     }
     std::printf("(servo and tracking errors in mrad)\n");
+    if (tracking && !truth_records.empty() && !records.empty()) {
+      // The tracking table: every 30 s of the run while the target is up.
+      std::printf("\n%-24s %8s %8s %8s %9s %9s %10s %10s\n", "utc", "t_s", "az_deg", "el_deg", "axis1_deg",
+                  "axis2_deg", "servo_mrad", "track_mrad");
+      std::size_t j = 0;
+      double next = 0.0;
+      for (const auto& tr : truth_records) {
+        if (tr.t_s + 1e-9 < next) continue;
+        next = std::floor(tr.t_s / 30.0 + 1e-9) * 30.0 + 30.0;
+        if (!tr.target_valid || tr.target_el_rad < 0) continue;
+        while (j + 1 < records.size() && records[j + 1].t_s <= tr.t_s + 1e-9) ++j;
+        const auto& r = records[j];
+        std::printf("%-24s %8.1f %8.3f %8.3f %9.3f %9.3f %10.4f %10.4f\n",
+                    meridian::time::iso_utc(epoch + meridian::time::nanoseconds(tr.t_s)).c_str(), tr.t_s,
+                    std::fmod(tr.target_az_rad * meridian::config::kRadToDeg + 360.0, 360.0),
+                    tr.target_el_rad * meridian::config::kRadToDeg, r.angle_rad[0] * meridian::config::kRadToDeg,
+                    r.angle_rad[1] * meridian::config::kRadToDeg, std::hypot(r.error_rad[0], r.error_rad[1]) * 1e3,
+                    tr.pointing_error_rad * 1e3);
+      }
+      if (plan_json.contains("strategy"))
+        std::printf("plan: %s, %s\n", plan_json["target"].get<std::string>().c_str(),
+                    plan_json["strategy"].get<std::string>().c_str());
+      for (const auto& e : plan_json.value("events", json::array()))
+        std::printf("  %-8s %-10s %s\n", e["severity"].get<std::string>().c_str(), e["code"].get<std::string>().c_str(),
+                    e["text"].get<std::string>().c_str());
+    }
     std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
                 summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(),
                 records.size(), out_dir.c_str());

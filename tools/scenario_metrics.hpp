@@ -26,6 +26,7 @@ struct Record {
 struct TruthRecord {
   double t_s = 0.0;
   bool target_valid = false;
+  double target_az_rad = 0.0;
   double target_el_rad = 0.0;
   double pointing_error_rad = 0.0;
 };
