@@ -1,0 +1,147 @@
+// PROGRAM mode: entry on a fresh pointing command only, feed-forward of its rate and acceleration, the
+// stale-command rules, and every limit still applied.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "closed_loop.hpp"
+#include "servo_core.hpp"
+
+namespace ms = meridian::servo;
+using meridian::testing::ClosedLoop;
+
+namespace {
+constexpr double kDeg = M_PI / 180;
+
+/// A pointing command for the tick's time from a trajectory of axis 1 (axis 2 held at y2).
+struct Program {
+  std::function<double(double)> pos, vel, acc;
+  double y2 = 0.349;
+  bool stale_after_set = false;
+  double stale_after_s = 1e9;
+  double t0 = -1;
+  void operator()(ms::ServoInput& in) {
+    const double t = static_cast<double>(in.now) * 1e-9;
+    if (t0 < 0) t0 = t;
+    const double s = t - t0;
+    in.program.valid = true;
+    in.program.tai = s < stale_after_s ? in.now : in.now - static_cast<long long>((s - stale_after_s) * 1e9);
+    const double ss = std::min(s, stale_after_s);
+    in.program.position_rad = {pos(ss), y2};
+    in.program.velocity_rad_s = {vel(ss), 0.0};
+    in.program.accel_rad_s2 = {acc(ss), 0.0};
+  }
+};
+
+Program sine(double a0, double amp, double w) {
+  Program p;
+  p.pos = [=](double t) { return a0 + amp * std::sin(w * t); };
+  p.vel = [=](double t) { return amp * w * std::cos(w * t); };
+  p.acc = [=](double t) { return -amp * w * w * std::sin(w * t); };
+  return p;
+}
+
+double max_error_over(ClosedLoop& loop, Program& prog, double from_s, double to_s) {
+  double m = 0;
+  const double start = loop.t();
+  while (loop.t() - start < to_s) {
+    const auto out = loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
+    if (loop.t() - start >= from_s) m = std::max(m, std::abs(out.axis[0].error_rad));
+  }
+  return m;
+}
+}  // namespace
+
+TEST(ServoProgram, RefusedWithoutAFreshPointingCommand) {
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);  // accepted, checked when due
+  const auto out = loop.tick();
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  ASSERT_EQ(out.refused_count, 1u);
+  EXPECT_NE(std::string(out.reason).find("pointing command"), std::string::npos);
+  // A command without a plan (valid = false) is no better.
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  const auto out2 = loop.tick(0.0, [](ms::ServoInput& in) {
+    in.program.tai = in.now;
+    in.program.valid = false;
+  });
+  EXPECT_EQ(out2.mode, ms::ServoMode::kStandby);
+}
+
+TEST(ServoProgram, FeedForwardRemovesTheLagOfASinusoidalTrack) {
+  // 10 deg at 0.2 rad/s: peak acceleration 7e-3 rad/s^2, a type II lag of theta''/K_a ~ 1 mrad without
+  // feed-forward (K_a ~ 6.6 1/s^2); the command's rate and acceleration fed forward remove most of it.
+  auto run = [](bool ff) {
+    ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
+      s.mutable_servo()->set_rate_feed_forward(ff);
+      s.mutable_servo()->set_accel_feed_forward(ff);
+    });
+    Program prog = sine(0.1745, 10 * kDeg, 0.2);
+    EXPECT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+    return max_error_over(loop, prog, 20.0, 52.0);
+  };
+  const double without = run(false), with = run(true);
+  EXPECT_GT(without, 0.5e-3);
+  EXPECT_LT(without, 2.0e-3);
+  EXPECT_LT(with, 0.2 * without);
+}
+
+TEST(ServoProgram, StaleCommandStopsThenBrakes) {
+  ClosedLoop loop;
+  Program prog;
+  prog.pos = [](double t) { return 0.1745 + 1 * kDeg * t; };
+  prog.vel = [](double) { return 1 * kDeg; };
+  prog.acc = [](double) { return 0.0; };
+  prog.stale_after_s = 5.0;
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  ms::ServoOutput out;
+  std::string reason_at_stop;
+  double t_stopping = -1, t_braked = -1;
+  for (int k = 0; k < 200; ++k) {
+    out = loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
+    const double t = loop.t();
+    if (t_stopping < 0 && std::string(out.reason).find("stale: stopping") != std::string::npos)
+      t_stopping = t;
+    if (t_braked < 0 && out.mode == ms::ServoMode::kStandby) t_braked = t;
+  }
+  // Held (stopping on the acceleration limit) once the command is older than stale_hold_s (0.15 s), braked
+  // once older than stale_brake_s (0.5 s). (loop.t() after a tick is one period past the tick's stamp.)
+  EXPECT_NEAR(t_stopping, 5.0 + 0.15 + 0.05, 0.06);
+  EXPECT_NEAR(t_braked, 5.0 + 0.5 + 0.05, 0.06);
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  for (const auto& a : out.axis) EXPECT_FALSE(a.brake_release);
+}
+
+TEST(ServoProgram, NonFiniteCommandIsNeverFollowed) {
+  ClosedLoop loop;
+  Program prog = sine(0.1745, 1 * kDeg, 0.2);
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  for (int k = 0; k < 40; ++k) loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
+  const double before = loop.angle(0);
+  ms::ServoOutput out;
+  for (int k = 0; k < 4; ++k) {
+    out = loop.tick(0.0, [&](ms::ServoInput& in) {
+      prog(in);
+      in.program.position_rad[0] = NAN;
+    });
+    EXPECT_TRUE(std::isfinite(out.axis[0].command_rad));
+    EXPECT_TRUE(std::isfinite(out.axis[0].valve_ma));
+  }
+  EXPECT_NE(std::string(out.reason).find("stale"), std::string::npos);
+  EXPECT_LT(std::abs(loop.angle(0) - before), 0.5 * kDeg);
+}
+
+TEST(ServoProgram, CommandBeyondTheSoftwareLimitIsHeldAtIt) {
+  ClosedLoop loop({}, 0.0, 80 * kDeg, 0.0);
+  Program prog;
+  prog.pos = [](double) { return 90 * kDeg; };
+  prog.vel = [](double) { return 0.0; };
+  prog.acc = [](double) { return 0.0; };
+  prog.y2 = 0.0;
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  for (int k = 0; k < 300; ++k) {
+    const auto out = loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
+    EXPECT_LE(out.axis[0].command_rad, 85 * kDeg + 1e-12);
+  }
+  EXPECT_NEAR(loop.angle(0), 85 * kDeg, 0.02 * kDeg);
+}
