@@ -315,3 +315,94 @@ TEST(Tracking, SpiralScanAboutTheStar) {
   EXPECT_NEAR((*scan)["tracking_error_max_mrad"].get<double>(), 0.5 * kDeg * 1e3, 0.1 * 0.5 * kDeg * 1e3);
   EXPECT_LT((*after)["tracking_error_rms_mrad"].get<double>(), 0.05);
 }
+
+namespace {
+/// A copy of a shipped station file with its profiles made absolute, `plant_extra` put inside its plant
+/// block and `extra` (top-level messages the file does not have) appended.
+fs::path station_variant(const std::string& shipped, const std::string& plant_extra, const std::string& extra,
+                         const fs::path& dir) {
+  std::ifstream in(kSrc + "/deploy/stations/" + shipped);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string plant = "plant { ";
+  text.replace(text.find(plant), plant.size(), plant + plant_extra + " ");
+  const std::string dds = "dds { domain: 0 }";
+  text.replace(text.find(dds), dds.size(), "dds { profiles: \"" + kSrc + "/deploy/profiles/meridian.xml\" }");
+  fs::create_directories(dir);
+  const fs::path p = dir / shipped;
+  std::ofstream(p) << text << extra;
+  return p;
+}
+
+fs::path scenario_on(const fs::path& station, const std::string& shipped, const std::string& extra,
+                     const fs::path& dir) {
+  const fs::path sc = variant(shipped, extra, dir);
+  std::ifstream in(sc);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string key = "station: \"";
+  const auto a = text.find(key) + key.size();
+  text.replace(a, text.find('"', a) - a, station.string());
+  std::ofstream(sc) << text;
+  return sc;
+}
+}  // namespace
+
+TEST(Tracking, PointingModelCorrectsTheMountsGeometricErrors) {
+  // The simulated mount has TPOINT-style errors (plant.mount_errors); without a model the antenna misses
+  // the star by about their size on the sky, with the same terms in pointing.model it does not, and an RF
+  // axis misaligned by 0.01 deg across shows as a steady 0.175 mrad.
+  const fs::path dir = out_dir("model");
+  const std::string errors =
+      "mount_errors { ia_arcsec: 60 ie_arcsec: -30 ca_arcsec: 20 npae_arcsec: 15 an_arcsec: 25 aw_arcsec: "
+      "-20 "
+      "tf_arcsec: 40 }";
+  const fs::path bare = station_variant("sim34_azel.pbtxt", errors, "", dir / "bare");
+  const fs::path modelled = station_variant("sim34_azel.pbtxt", errors,
+                                            "pointing { model { ia_arcsec: 60 ie_arcsec: -30 ca_arcsec: 20 "
+                                            "npae_arcsec: 15 an_arcsec: 25 aw_arcsec: -20 "
+                                            "tf_arcsec: 40 } }\n",
+                                            dir / "modelled");
+  auto shorter = [](const fs::path& sc) {
+    std::ifstream in(sc);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    text.replace(text.find("duration_s: 1000"), 16, "duration_s: 200");
+    std::ofstream(sc) << text;
+  };
+  const fs::path sc_bare = scenario_on(bare, "star_case2.pbtxt", "", dir / "s1");
+  const fs::path sc_model = scenario_on(modelled, "star_case2.pbtxt", "", dir / "s2");
+  const fs::path sc_mis =
+      scenario_on(modelled, "star_case2.pbtxt",
+                  "truth { rf_misalignment_deg: 0.01 rf_misalignment_deg: 0 }\n", dir / "s3");
+  for (const auto& p : {sc_bare, sc_model, sc_mis}) shorter(p);
+  const json a = scenario(sc_bare.string(), 220, dir / "r1");
+  const json b = scenario(sc_model.string(), 221, dir / "r2");
+  const json c = scenario(sc_mis.string(), 222, dir / "r3");
+  const json *ta = segment(a, "transit"), *tb = segment(b, "transit"), *tc = segment(c, "transit");
+  ASSERT_TRUE(ta && tb && tc);
+  const double arcsec_mrad = M_PI / 180 / 3600 * 1e3;
+  // Uncorrected: at 80 deg elevation the terms add up to tens of arcseconds on the sky (IA alone is
+  // 60" cos(80 deg) = 10", CA 20", NPAE 15" sin(80 deg), the tilts about 30", IE and TF 30-40").
+  EXPECT_GT((*ta)["tracking_error_rms_mrad"].get<double>(), 30 * arcsec_mrad);
+  EXPECT_LT((*ta)["tracking_error_max_mrad"].get<double>(), 200 * arcsec_mrad);
+  EXPECT_LT((*tb)["tracking_error_rms_mrad"].get<double>(), 0.05);
+  EXPECT_NEAR((*tc)["tracking_error_rms_mrad"].get<double>(), 0.01 * M_PI / 180 * 1e3, 0.03);
+}
+
+TEST(Tracking, InjectedTimeErrorShowsAsTrackingNotServoError) {
+  // The truth runs 0.05 s ahead of the predicts: the antenna trails the satellite by its angular rate
+  // times 0.05 s, 2.4 mrad at culmination of the reference pass (v / h = 0.0485 rad/s), while the servo,
+  // which follows its command, sees nothing.
+  const fs::path dir = out_dir("timeerr");
+  const fs::path sc = variant("reference_pass_1972.pbtxt", "truth { time_error_s: 0.05 }\n", dir / "cfg");
+  const json s = scenario(sc.string(), 223, dir / "run");
+  const json* pass = segment(s, "pass");
+  ASSERT_TRUE(pass);
+  const double a = std::sqrt(398600.4418 / (6371.0 + 160.9)) / 160.9;
+  EXPECT_NEAR((*pass)["tracking_error_max_mrad"].get<double>(), a * 0.05 * 1e3, 0.1 * a * 0.05 * 1e3);
+  EXPECT_LT((*pass)["servo_error_max_mrad"].get<double>(), 0.2);
+}
