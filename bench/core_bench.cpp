@@ -1,8 +1,11 @@
 // Cost of the periodic paths: one servo core tick, and one sim tick (a 20 Hz period of plant at 2 kHz).
 #include <benchmark/benchmark.h>
 
+#include "astro/circular_orbit.hpp"
 #include "astro/sgp4.hpp"
 #include "closed_loop.hpp"
+#include "pointing/pass_plan.hpp"
+#include "pointing_core.hpp"
 
 namespace ms = meridian::servo;
 
@@ -46,5 +49,42 @@ static void BM_Sgp4NearEarth(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Sgp4NearEarth);
+
+// The 1972 reference pass (160.9 km overhead) as a 1 s table on an AZEL mount: the whole plan (wrap,
+// keyhole candidates, shaping, model) that the pointing service makes before AOS, and one tick of it.
+static std::vector<meridian::pointing::TableRow> reference_rows() {
+  meridian::astro::CircularOrbit o;
+  o.cross_track_km = 5.0;
+  o.tca = 0;
+  std::vector<meridian::pointing::TableRow> rows;
+  for (long long k = -300; k <= 300; ++k) {
+    const auto p = meridian::astro::circular_look(o, k * 1'000'000'000LL);
+    if (p.el_rad > 0.1) rows.push_back({p.tai, p.az_rad, p.el_rad});
+  }
+  return rows;
+}
+
+static void BM_PassPlanKeyhole(benchmark::State& state) {
+  const auto st = meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim34_azel.pbtxt");
+  meridian::pointing::PointingCore core(meridian::pointing::PointingParams::from_station(st.station));
+  const auto rows = reference_rows();
+  for (auto _ : state) benchmark::DoNotOptimize(core.load("ref", rows, false, 0.0));
+  state.counters["rows"] = static_cast<double>(rows.size());
+}
+BENCHMARK(BM_PassPlanKeyhole)->Unit(benchmark::kMillisecond);
+
+static void BM_PointingTick(benchmark::State& state) {
+  const auto st = meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim34_azel.pbtxt");
+  meridian::pointing::PointingCore core(meridian::pointing::PointingParams::from_station(st.station));
+  const auto rows = reference_rows();
+  core.load("ref", rows, false, 0.0);
+  long long t = rows.front().tai;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(core.step(t));
+    t += 50'000'000;
+    if (t > rows.back().tai) t = rows.front().tai;
+  }
+}
+BENCHMARK(BM_PointingTick);
 
 BENCHMARK_MAIN();
