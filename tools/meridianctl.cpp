@@ -487,6 +487,36 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   return 0;
 }
 
+/// Writes a command once the service matches, then waits for its ack: 0 done, 4 rejected, 3 no service
+/// or no ack within 10 s.
+template <class PubSub, class Sample>
+int send_and_wait(meridian::dds::Participant& p, const char* command_topic, const char* ack_topic, Sample& r,
+                  const std::string& what) {
+  auto writer = p.writer<PubSub>(command_topic, QosClass::kCommand);
+  auto acks = p.reader<msg::CommandAckPubSubType>(ack_topic, QosClass::kCommand);
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(20ms);
+  if (writer.matched() == 0) {
+    std::cerr << "meridianctl " << what << ": no " << what << " service on domain " << p.domain() << "\n";
+    return 3;
+  }
+  std::this_thread::sleep_for(100ms);
+  writer.write(r);
+  while (std::chrono::steady_clock::now() < end) {
+    msg::CommandAck ack;
+    if (!acks.wait(100ms)) continue;
+    while (acks.take(ack)) {
+      if (ack.command_seq() != r.seq()) continue;
+      std::cout << meridian::tools::ack_text(ack.status()) << ": " << ack.reason() << "\n";
+      if (ack.status() == msg::ACK_REJECTED) return 4;
+      if (ack.status() == msg::ACK_DONE) return 0;
+    }
+  }
+  std::cerr << "meridianctl " << what << ": no ack within 10 s\n";
+  return 3;
+}
+
 int target(meridian::dds::Participant& p, const std::string& antenna, const PredictArgs& a) {
   msg::TargetRequest r;
   r.antenna(antenna);
@@ -534,29 +564,8 @@ int target(meridian::dds::Participant& p, const std::string& antenna, const Pred
     std::cerr << "meridianctl target: name a target: --tle, --omm, --env, --star, --sun or --moon\n";
     return 2;
   }
-  auto writer = p.writer<msg::TargetRequestPubSubType>(topic::kPredictRequest, QosClass::kCommand);
-  auto acks = p.reader<msg::CommandAckPubSubType>(topic::kPredictAck, QosClass::kCommand);
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(20ms);
-  if (writer.matched() == 0) {
-    std::cerr << "meridianctl target: no predict service on domain " << p.domain() << "\n";
-    return 3;
-  }
-  std::this_thread::sleep_for(100ms);
-  writer.write(r);
-  while (std::chrono::steady_clock::now() < end) {
-    msg::CommandAck ack;
-    if (!acks.wait(100ms)) continue;
-    while (acks.take(ack)) {
-      if (ack.command_seq() != r.seq()) continue;
-      std::cout << meridian::tools::ack_text(ack.status()) << ": " << ack.reason() << "\n";
-      if (ack.status() == msg::ACK_REJECTED) return 4;
-      if (ack.status() == msg::ACK_DONE) return 0;
-    }
-  }
-  std::cerr << "meridianctl target: no ack within 10 s\n";
-  return 3;
+  return send_and_wait<msg::TargetRequestPubSubType>(p, topic::kPredictRequest, topic::kPredictAck, r,
+                                                     "predict");
 }
 
 /// meridianctl pointing ACTION [values]: one request to the pointing service, waiting for its ack.
@@ -584,29 +593,8 @@ int pointing(meridian::dds::Participant& p, const std::string& antenna, const st
     std::cerr << "meridianctl pointing: time-bias takes seconds, position-bias two angles in degrees\n";
     return 2;
   }
-  auto writer = p.writer<msg::PointingRequestPubSubType>(topic::kPointingRequest, QosClass::kCommand);
-  auto acks = p.reader<msg::CommandAckPubSubType>(topic::kPointingAck, QosClass::kCommand);
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(20ms);
-  if (writer.matched() == 0) {
-    std::cerr << "meridianctl pointing: no pointing service on domain " << p.domain() << "\n";
-    return 3;
-  }
-  std::this_thread::sleep_for(100ms);
-  writer.write(r);
-  while (std::chrono::steady_clock::now() < end) {
-    msg::CommandAck ack;
-    if (!acks.wait(100ms)) continue;
-    while (acks.take(ack)) {
-      if (ack.command_seq() != r.seq()) continue;
-      std::cout << meridian::tools::ack_text(ack.status()) << ": " << ack.reason() << "\n";
-      if (ack.status() == msg::ACK_REJECTED) return 4;
-      if (ack.status() == msg::ACK_DONE) return 0;
-    }
-  }
-  std::cerr << "meridianctl pointing: no ack within 10 s\n";
-  return 3;
+  return send_and_wait<msg::PointingRequestPubSubType>(p, topic::kPointingRequest, topic::kPointingAck, r,
+                                                       "pointing");
 }
 
 }  // namespace

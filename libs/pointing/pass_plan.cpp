@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 namespace meridian::pointing {
 
@@ -39,7 +40,8 @@ std::vector<double> follow(const std::vector<double>& req, const meridian::contr
   for (std::size_t k = 1; k < req.size(); ++k) {
     for (int j = 1; j <= kSubsteps; ++j) {
       // Whole nanoseconds from the table's start, never past its last sample.
-      const auto t = static_cast<meridian::time::TaiNs>(k - 1) * 1'000'000'000LL + j * (1'000'000'000LL / kSubsteps);
+      const auto t =
+          static_cast<meridian::time::TaiNs>(k - 1) * 1'000'000'000LL + j * (1'000'000'000LL / kSubsteps);
       const ProgramSample s = position_program(tab, pp, t, 0.0);
       sh.step_position(s.command_rad, s.rate_rad_s, dt);
     }
@@ -174,26 +176,20 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
       return (r[b] - r[a]) / static_cast<double>(b - a);
     };
     auto accel = [&](std::size_t k) { return k == 0 || k + 1 == n ? 0.0 : r[k + 1] - 2 * r[k] + r[k - 1]; };
-    for (const auto& [a, b] :
-         stretches(n, [&](std::size_t k) { return std::abs(rate(k)) > lim.max_rate_rad_s; })) {
-      double worst = 0;
-      for (std::size_t k = a; k <= b; ++k) worst = std::max(worst, std::abs(rate(k)));
-      p.events.push_back(
-          {Severity::kAlarm, "RATE",
-           "axis " + std::to_string(i + 1) + " needs " +
-               fmt("%.2f deg/s, above its %.2f", worst * kRadToDeg, lim.max_rate_rad_s * kRadToDeg),
-           at(t0, a), at(t0, b)});
-    }
-    for (const auto& [a, b] :
-         stretches(n, [&](std::size_t k) { return std::abs(accel(k)) > lim.max_accel_rad_s2; })) {
-      double worst = 0;
-      for (std::size_t k = a; k <= b; ++k) worst = std::max(worst, std::abs(accel(k)));
-      p.events.push_back(
-          {Severity::kAlarm, "ACCEL",
-           "axis " + std::to_string(i + 1) + " needs " +
-               fmt("%.2f deg/s^2, above its %.2f", worst * kRadToDeg, lim.max_accel_rad_s2 * kRadToDeg),
-           at(t0, a), at(t0, b)});
-    }
+    // One announcement per stretch above a limit, with the worst value in it.
+    auto announce = [&](const char* code, const std::function<double(std::size_t)>& value, double limit,
+                        const char* unit) {
+      for (const auto& [a, b] : stretches(n, [&](std::size_t k) { return std::abs(value(k)) > limit; })) {
+        double worst = 0;
+        for (std::size_t k = a; k <= b; ++k) worst = std::max(worst, std::abs(value(k)));
+        p.events.push_back({Severity::kAlarm, code,
+                            "axis " + std::to_string(i + 1) + " needs " + fmt("%.2f", worst * kRadToDeg) +
+                                " " + unit + ", above its " + fmt("%.2f", limit * kRadToDeg),
+                            at(t0, a), at(t0, b)});
+      }
+    };
+    announce("RATE", rate, lim.max_rate_rad_s, "deg/s");
+    announce("ACCEL", accel, lim.max_accel_rad_s2, "deg/s^2");
   }
 
   const bool keyhole = azel && p.max_el_rad > mount.keyhole_el_rad;
