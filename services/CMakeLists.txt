@@ -1,3 +1,5 @@
 add_subdirectory(servo)
 add_subdirectory(predict)
 add_subdirectory(pointing)
+add_subdirectory(autotrack)
+add_subdirectory(augment)

@@ -1,4 +1,4 @@
-add_library(meridian_sim_core STATIC plant.cpp hardware_sim.cpp true_target.cpp)
+add_library(meridian_sim_core STATIC plant.cpp hardware_sim.cpp true_target.cpp receiver.cpp)
 target_include_directories(meridian_sim_core PUBLIC ${CMAKE_SOURCE_DIR}/libs ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(meridian_sim_core PUBLIC meridian_config meridian_proto meridian_time meridian_astro meridian_pointing)
 meridian_warnings(meridian_sim_core)

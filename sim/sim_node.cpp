@@ -12,6 +12,7 @@
 #include "config/text_proto.hpp"
 #include "dds/service.hpp"
 #include "hwlink/link.hpp"
+#include "receiver.hpp"
 #include "simPubSubTypes.h"
 #include "time/clock.hpp"
 #include "time/loop_stats.hpp"
@@ -37,6 +38,9 @@ struct SimNode::Impl {
   msg::SimTruth truth;
   std::unique_ptr<meridian::dds::ServiceStateWriter> state;
   std::unique_ptr<TrueTarget> target;
+  std::unique_ptr<ReceiverModel> receiver;
+  bool sky_valid = false;  // this tick's true target direction
+  meridian::pointing::Direction sky_dir;
   meridian::pointing::MountKind mount_kind = meridian::pointing::MountKind::kAzEl;
   int listen_fd = -1;
   meridian::hwlink::Connection conn;
@@ -75,6 +79,11 @@ struct SimNode::Impl {
         throw std::runtime_error(o.truth_path + ": " + e.what());
       }
     }
+    const double noise_mrad = target && target->noise_override_mrad() >= 0
+                                  ? target->noise_override_mrad()
+                                  : s.station.receiver().noise_rms_mrad();
+    receiver =
+        std::make_unique<ReceiverModel>(s.station.receiver(), noise_mrad * 1e-3, s.station.receiver().seed());
     mount_kind = s.station.mount().type() == meridian::config::XY ? meridian::pointing::MountKind::kXy
                                                                   : meridian::pointing::MountKind::kAzEl;
     listen_fd = meridian::hwlink::listen_tcp(o.host, o.port);
@@ -135,8 +144,11 @@ struct SimNode::Impl {
     }
     truth.watchdog_tripped(hw->watchdog_tripped());
     truth.link_up(conn.open());
+    truth.receiver_noise_rad({receiver->noise().value()[0], receiver->noise().value()[1]});
     meridian::pointing::Direction d;
     const bool valid = target && target->direction(hw->tai(), d);
+    sky_valid = valid;
+    sky_dir = d;
     truth.target_valid(valid);
     if (target) {
       const auto rf = target->rf_axis(truth.axis()[0].angle_rad(), truth.axis()[1].angle_rad());
@@ -191,6 +203,19 @@ struct SimNode::Impl {
   bool send_frame() {
     meridian::hw::FromHardware out;
     *out.mutable_frame() = hw->frame(opt.lockstep);
+    // The receiver sees the true target through the beam of the true RF axis.
+    double dx = M_PI / 2, dy = M_PI / 2;
+    const double t_s = static_cast<double>(hw->tick()) * opt.period_s;
+    const bool signal = target && sky_valid && sky_dir.u > 0.0 && !target->blanked(t_s);
+    if (signal)
+      target->offsets(hw->axis(0).state().load_angle_rad, hw->axis(1).state().load_angle_rad, sky_dir, dx,
+                      dy);
+    const ReceiverSample rs = receiver->sample(dx, dy, signal);
+    auto* rf = out.mutable_frame()->mutable_receiver();
+    rf->set_error_x_v(rs.error_x_v);
+    rf->set_error_y_v(rs.error_y_v);
+    rf->set_agc_v(rs.agc_v);
+    rf->set_lock(rs.lock);
     frame_tick = hw->tick();
     frame_sent = std::chrono::steady_clock::now();
     return conn.send(out);
@@ -242,6 +267,7 @@ struct SimNode::Impl {
         std::this_thread::sleep_for(std::chrono::duration<double>(opt.period_s));
       }
       hw->advance();
+      receiver->advance(opt.period_s);
     }
     return 0;
   }
@@ -274,6 +300,7 @@ struct SimNode::Impl {
       }
       std::this_thread::sleep_until(next);
       hw->advance();
+      receiver->advance(opt.period_s);
     }
     return 0;
   }

@@ -3,6 +3,7 @@
 
 #include <erfa.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -34,6 +35,13 @@ struct TrueTarget::Impl {
   std::array<double, 2> misalign{0, 0};
   mp::MountKind mount = mp::MountKind::kAzEl;
   mp::PointingModel errors;
+  std::vector<std::pair<double, double>> blank;
+  double noise_mrad = -1.0;
+  std::array<double, 2> rf_axes(double a1, double a2) const {
+    const auto t = mp::invert_model(errors, {a1, a2});
+    const double c = std::max(1e-6, std::abs(std::cos(t[1])));
+    return {t[0] + misalign[0] / c, t[1] + misalign[1]};
+  }
 };
 
 TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian::config::Station& st)
@@ -61,6 +69,16 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
     if (!std::isfinite(tr.rf_misalignment_deg(i)) || std::abs(tr.rf_misalignment_deg(i)) > 5)
       throw std::runtime_error("truth.rf_misalignment_deg: must be finite, within +-5 deg");
     m.misalign[static_cast<std::size_t>(i)] = tr.rf_misalignment_deg(i) * kDegToRad;
+  }
+  for (const auto& b : tr.signal_loss()) {
+    if (!(b.to_s() > b.from_s())) throw std::runtime_error("truth.signal_loss: needs from_s < to_s");
+    m.blank.push_back({b.from_s(), b.to_s()});
+  }
+  if (tr.has_receiver_noise_mrad()) {
+    if (!std::isfinite(tr.receiver_noise_mrad()) || tr.receiver_noise_mrad() < 0 ||
+        tr.receiver_noise_mrad() > 50)
+      throw std::runtime_error("truth.receiver_noise_mrad: must be within [0, 50]");
+    m.noise_mrad = tr.receiver_noise_mrad();
   }
   const auto& t = spec.target();
   const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(spec.epoch_utc());
@@ -138,13 +156,38 @@ bool TrueTarget::direction(meridian::time::TaiNs t, mp::Direction& out) const {
 }
 
 mp::Direction TrueTarget::rf_axis(double a1, double a2) const {
-  const auto& m = *impl_;
   // The encoder reads the axis angles; the mechanical axis points where the mount's true geometric
   // errors put it (the inverse of the model that would correct them); the RF axis is off that by the
   // misalignment, across axis 2 on the sky and along it.
-  const auto t = mp::invert_model(m.errors, {a1, a2});
-  const double c = std::max(1e-6, std::abs(std::cos(t[1])));
-  return mp::direction_from_axes(m.mount, t[0] + m.misalign[0] / c, t[1] + m.misalign[1]);
+  const auto b = impl_->rf_axes(a1, a2);
+  return mp::direction_from_axes(impl_->mount, b[0], b[1]);
 }
+
+void TrueTarget::offsets(double a1, double a2, const mp::Direction& d, double& dx, double& dy) const {
+  const auto b = impl_->rf_axes(a1, a2);
+  const double h = 1e-6;
+  auto unit = [](const mp::Direction& p, const mp::Direction& q) {
+    mp::Direction u{p.e - q.e, p.n - q.n, p.u - q.u};
+    const double n = std::sqrt(u.e * u.e + u.n * u.n + u.u * u.u);
+    return mp::Direction{u.e / n, u.n / n, u.u / n};
+  };
+  const auto k = impl_->mount;
+  const auto u1 =
+      unit(mp::direction_from_axes(k, b[0] + h, b[1]), mp::direction_from_axes(k, b[0] - h, b[1]));
+  const auto u2 =
+      unit(mp::direction_from_axes(k, b[0], b[1] + h), mp::direction_from_axes(k, b[0], b[1] - h));
+  dx = std::asin(std::clamp(d.e * u1.e + d.n * u1.n + d.u * u1.u, -1.0, 1.0));
+  dy = std::asin(std::clamp(d.e * u2.e + d.n * u2.n + d.u * u2.u, -1.0, 1.0));
+  const auto r = mp::direction_from_axes(k, b[0], b[1]);
+  if (d.e * r.e + d.n * r.n + d.u * r.u < 0) dx = dy = M_PI / 2;  // behind the antenna
+}
+
+bool TrueTarget::blanked(double t_s) const {
+  for (const auto& [a, b] : impl_->blank)
+    if (t_s >= a && t_s < b) return true;
+  return false;
+}
+
+double TrueTarget::noise_override_mrad() const { return impl_->noise_mrad; }
 
 }  // namespace meridian::sim

@@ -24,6 +24,14 @@ class TrueTarget {
   bool direction(meridian::time::TaiNs t, meridian::pointing::Direction& out) const;
   /// Where the RF axis points for the true axis angles.
   meridian::pointing::Direction rf_axis(double axis1_rad, double axis2_rad) const;
+  /// The target's offset from the RF axis (rad on the sky): along the direction axis 1 moves the beam and
+  /// along the direction axis 2 moves it, for the true axis angles.
+  void offsets(double axis1_rad, double axis2_rad, const meridian::pointing::Direction& target,
+               double& dx_rad, double& dy_rad) const;
+  /// Blanked (scenario loss of signal) at scenario time t_s.
+  bool blanked(double t_s) const;
+  /// The scenario's override of the receiver noise (mrad), or negative.
+  double noise_override_mrad() const;
   const std::string& name() const { return name_; }
 
  private:

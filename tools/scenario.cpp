@@ -126,7 +126,13 @@ int main(int argc, char** argv) {
   CLI::App app{"meridian-scenario: run a scripted scenario over real processes"};
   std::string scenario_path, out_dir;
   int domain = -1;
+  std::string mode_override;
+  double noise_override = -1.0;
   app.add_option("scenario", scenario_path, "scenario file (deploy/scenarios/*.pbtxt)")->required();
+  app.add_option("--track-mode", mode_override,
+                 "the mode timeline entries \"TRACK\" stand for (compare_modes runs)");
+  app.add_option("--receiver-noise-mrad", noise_override,
+                 "overrides the receiver noise (compare_modes runs)");
   app.add_option("--out", out_dir, "output folder")->required();
   app.add_option("--domain", domain, "DDS domain (default: derived from the pid, 100..199)");
   CLI11_PARSE(app, argc, argv);
@@ -182,10 +188,17 @@ int main(int argc, char** argv) {
       if (!(c.at_s() >= 0 && c.at_s() <= sc.duration_s()))
         throw file.error(where + ".at_s", "must be within [0, duration_s]");
       meridian::servo::ServoMode m;
-      if (c.has_mode() && !meridian::servo::parse_mode(c.mode().c_str(), m))
+      if (c.has_mode() && c.mode() == "TRACK") {
+        if (mode_override.empty() && sc.compare_modes_size() == 0)
+          throw file.error(where + ".mode", "TRACK stands for each of compare_modes; none given");
+        if (!mode_override.empty()) sc.mutable_timeline(i)->set_mode(mode_override);
+      }
+      if (c.has_mode() && c.mode() != "TRACK" && !meridian::servo::parse_mode(c.mode().c_str(), m))
         throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
+      if (c.has_acquire() && c.acquire() != "AUTOTRACK" && c.acquire() != "AUGMENT")
+        throw file.error(where + ".acquire", "AUTOTRACK or AUGMENT");
       if (!c.has_mode() && !c.has_kill() && !c.has_restart() && !c.has_retarget() && !c.has_pointing() &&
-          !c.has_label())
+          !c.has_label() && !c.has_acquire())
         throw file.error(where, "needs mode, kill, restart, retarget, pointing or a label");
       if ((c.has_retarget() || c.has_pointing()) && !tracking)
         throw file.error(where, "retarget and pointing commands need a scenario target");
@@ -206,6 +219,58 @@ int main(int argc, char** argv) {
         domain >= 0 ? static_cast<std::uint32_t>(domain) : 100 + static_cast<std::uint32_t>(getpid() % 100);
     const std::uint16_t port = free_port();
     const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
+    if (sc.compare_modes_size() > 0 && mode_override.empty()) {
+      // The comparison: every mode with the receiver noise and without it, one run each on its own domain.
+      json cmp = {{"scenario", sc.name()}, {"segment", "track"}, {"modes", json::object()}};
+      int k = 0;
+      for (const auto& m : sc.compare_modes()) {
+        json entry;
+        for (const bool noiseless : {false, true}) {
+          const std::string sub = m + (noiseless ? "-noiseless" : "");
+          std::string cmd = (bin / "meridian-scenario").string() + " " +
+                            fs::absolute(scenario_path).string() + " --out " +
+                            (fs::path(out_dir) / sub).string() + " --domain " + std::to_string(dom + k++) +
+                            " --track-mode " + m + (noiseless ? " --receiver-noise-mrad 0" : "") + " > " +
+                            (fs::path(out_dir) / (sub + ".log")).string() + " 2>&1";
+          spdlog::info("compare: {} {}", m, noiseless ? "without receiver noise" : "with receiver noise");
+          if (std::system(cmd.c_str()) != 0)
+            throw std::runtime_error("compare run " + sub + " failed; see " + out_dir + "/" + sub + ".log");
+          std::ifstream in(fs::path(out_dir) / sub / "summary.json");
+          const json r = json::parse(in);
+          for (const auto& seg : r["segments"]) {
+            if (seg["label"] != "track") continue;
+            entry[noiseless ? "noiseless" : "measured"] = seg;
+          }
+        }
+        if (!entry.contains("measured") || !entry.contains("noiseless"))
+          throw std::runtime_error("compare: the scenario needs a segment labelled \"track\"");
+        const auto& a = entry["measured"];
+        const auto& b = entry["noiseless"];
+        auto part = [](double total, double rest) {
+          return std::sqrt(std::max(0.0, total * total - rest * rest));
+        };
+        entry["tracking_error_rms_mrad"] = a["tracking_error_rms_mrad"];
+        entry["tracking_error_max_mrad"] = a["tracking_error_max_mrad"];
+        entry["parts"] = {
+            {"servo_lag_rms_mrad", b["servo_error_rms_mrad"]},
+            {"predict_error_rms_mrad", a.value("predict_error_rms_mrad", 0.0)},
+            {"without_receiver_noise_rms_mrad", b["tracking_error_rms_mrad"]},
+            {"receiver_noise_response_rms_mrad",
+             part(a["tracking_error_rms_mrad"].get<double>(), b["tracking_error_rms_mrad"].get<double>())}};
+        cmp["modes"][m] = entry;
+      }
+      std::ofstream(fs::path(out_dir) / "summary.json") << cmp.dump(2) << "\n";
+      std::printf("%-10s %10s %10s %10s %10s %10s\n", "mode", "track_rms", "track_max", "noise_rms",
+                  "nonoise_rms", "servo_rms");
+      for (const auto& [m, e] : cmp["modes"].items())
+        std::printf("%-10s %10.4f %10.4f %10.4f %10.4f %10.4f\n", m.c_str(),
+                    e["tracking_error_rms_mrad"].get<double>(), e["tracking_error_max_mrad"].get<double>(),
+                    e["parts"]["receiver_noise_response_rms_mrad"].get<double>(),
+                    e["parts"]["without_receiver_noise_rms_mrad"].get<double>(),
+                    e["parts"]["servo_lag_rms_mrad"].get<double>());
+      std::printf("(mrad, segment \"track\") -> %s/summary.json\n", out_dir.c_str());
+      return 0;
+    }
     const std::string clock = lockstep ? "sim" : "real";
     const std::string rate = std::to_string(rate_hz);
     std::vector<std::string> initial = {"0", "0"};
@@ -228,6 +293,7 @@ int main(int argc, char** argv) {
       meridian::scenario::TruthSpec spec;
       *spec.mutable_target() = target;
       *spec.mutable_truth() = sc.truth();
+      if (noise_override >= 0) spec.mutable_truth()->set_receiver_noise_mrad(noise_override);
       spec.set_epoch_utc(epoch_utc);
       std::string text;
       google::protobuf::TextFormat::PrintToString(spec, &text);
@@ -237,6 +303,19 @@ int main(int argc, char** argv) {
       sim_args.push_back(truth_path.string());
       procs["meridian-predict"] = std::make_unique<Process>("meridian-predict", args("meridian-predict", {}),
                                                             fs::path(out_dir) / "meridian-predict.log");
+      bool receiver = !mode_override.empty();
+      for (const auto& t : timeline) {
+        receiver = receiver || t.cmd->has_acquire() ||
+                   (t.cmd->has_mode() && (t.cmd->mode() == "AUTOTRACK" || t.cmd->mode() == "AUGMENT"));
+      }
+      if (receiver) {
+        procs["meridian-autotrack"] =
+            std::make_unique<Process>("meridian-autotrack", args("meridian-autotrack", {}),
+                                      fs::path(out_dir) / "meridian-autotrack.log");
+        procs["meridian-augment"] =
+            std::make_unique<Process>("meridian-augment", args("meridian-augment", {"--rate-hz", rate}),
+                                      fs::path(out_dir) / "meridian-augment.log");
+      }
       procs["meridian-pointing"] = std::make_unique<Process>(
           "meridian-pointing", args("meridian-pointing", {"--clock", clock, "--rate-hz", rate}),
           fs::path(out_dir) / "meridian-pointing.log");
@@ -272,6 +351,10 @@ int main(int argc, char** argv) {
     auto pointing_cmds =
         p.reader<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kRecordControl);
     auto alarms = p.reader<msg::AlarmPubSubType>(topic::kAlarm, QosClass::kState);
+    auto acquire_writer =
+        p.writer<msg::AcquireRequestPubSubType>(topic::kAutotrackRequest, QosClass::kCommand);
+    auto acquire_acks = p.reader<msg::CommandAckPubSubType>(topic::kAutotrackAck, QosClass::kCommand);
+    auto autotrack_state = p.reader<msg::AutotrackStatePubSubType>(topic::kAutotrackState, QosClass::kState);
     for (auto& [n, proc] : procs) proc->start();
 
     // Every process up and every command path matched before time starts.
@@ -291,6 +374,8 @@ int main(int argc, char** argv) {
                (seen.count("meridian-predict") && seen.count("meridian-pointing") &&
                 predict_writer.matched() > 0 && predict_acks.matched() > 0 && pointing_writer.matched() > 0 &&
                 pointing_state.matched() > 0 && pointing_cmds.matched() > 0));
+      for (const auto& [n, proc] : procs) ready = ready && seen.count(n);
+      if (procs.count("meridian-autotrack")) ready = ready && acquire_writer.matched() > 0;
       if (ready) break;
       for (auto& [n, proc] : procs) {
         if (!proc->alive())
@@ -309,6 +394,7 @@ int main(int argc, char** argv) {
     std::uint64_t cmd_seq = 1000;
     std::vector<json> ack_log;
     std::vector<json> alarm_log;
+    std::vector<json> autotrack_log;
     json plan_json;
     std::uint64_t predict_seq = 0;
     auto request_target = [&](const meridian::scenario::Target& t) {
@@ -414,6 +500,14 @@ int main(int argc, char** argv) {
         if (a.status() == msg::ACK_REJECTED)
           spdlog::warn("target request {} refused: {}", a.command_seq(), a.reason());
       }
+      while (acquire_acks.take(a)) {
+        ack_log.push_back(meridian::tools::to_json(a));
+        spdlog::info("acquisition {}: {}", meridian::tools::ack_text(a.status()), a.reason());
+      }
+      msg::AutotrackState as;
+      while (autotrack_state.take(as)) {
+        autotrack_log.push_back({{"tai_ns", as.tai_ns()}, {"phase", as.phase()}, {"text", as.text()}});
+      }
       msg::Alarm al;
       while (alarms.take(al)) alarm_log.push_back(meridian::tools::to_json(al));
       take_pointing_state();
@@ -483,6 +577,19 @@ int main(int argc, char** argv) {
           spdlog::info("t={:.2f} s: new target {}", sim_s, retargets[c].name());
           request_target(retargets[c]);
         }
+        if (c->has_acquire()) {
+          msg::AcquireRequest r;
+          r.antenna(antenna);
+          r.seq(++cmd_seq);
+          r.action(msg::ACQUIRE_START);
+          r.then_mode(c->acquire() == "AUTOTRACK" ? 4 : 5);
+          if (c->pointing_value_size() == 2) {
+            r.scan_velocity_rad_s(c->pointing_value(0) * meridian::config::kDegToRad);
+            r.scan_radius_rad(c->pointing_value(1) * meridian::config::kDegToRad);
+          }
+          spdlog::info("t={:.2f} s: acquisition, then {}", sim_s, c->acquire());
+          acquire_writer.write(r);
+        }
         if (c->has_pointing()) {
           msg::PointingRequest r;
           r.antenna(antenna);
@@ -530,8 +637,8 @@ int main(int argc, char** argv) {
         truth_csv << ',' << tr.watchdog_tripped() << ',' << tr.link_up() << ',' << tr.target_valid() << ','
                   << tr.target_az_rad() << ',' << tr.target_el_rad() << ',' << tr.rf_az_rad() << ','
                   << tr.rf_el_rad() << ',' << tr.pointing_error_rad() << '\n';
-        truth_records.push_back({meridian::time::seconds(tr.tai_ns() - t0), tr.target_valid(), tr.target_az_rad(),
-                                 tr.target_el_rad(), tr.pointing_error_rad()});
+        truth_records.push_back({meridian::time::seconds(tr.tai_ns() - t0), tr.target_valid(),
+                                 tr.target_az_rad(), tr.target_el_rad(), tr.pointing_error_rad()});
       }
       msg::AxisCommand pc;
       while (pointing_cmds.take(pc)) {
@@ -598,6 +705,7 @@ int main(int argc, char** argv) {
                                                       sc.truth().rf_misalignment_deg().end())}};
       summary["plan"] = plan_json;
       summary["alarms"] = alarm_log;
+      summary["autotrack"] = autotrack_log;
     }
     for (const auto& seg : segments) {
       auto f = meridian::tools::segment_figures(records, seg);
@@ -641,16 +749,17 @@ int main(int argc, char** argv) {
         std::printf("%-24s %8.1f %8.3f %8.3f %9.3f %9.3f %10.4f %10.4f\n",
                     meridian::time::iso_utc(epoch + meridian::time::nanoseconds(tr.t_s)).c_str(), tr.t_s,
                     std::fmod(tr.target_az_rad * meridian::config::kRadToDeg + 360.0, 360.0),
-                    tr.target_el_rad * meridian::config::kRadToDeg, r.angle_rad[0] * meridian::config::kRadToDeg,
-                    r.angle_rad[1] * meridian::config::kRadToDeg, std::hypot(r.error_rad[0], r.error_rad[1]) * 1e3,
-                    tr.pointing_error_rad * 1e3);
+                    tr.target_el_rad * meridian::config::kRadToDeg,
+                    r.angle_rad[0] * meridian::config::kRadToDeg,
+                    r.angle_rad[1] * meridian::config::kRadToDeg,
+                    std::hypot(r.error_rad[0], r.error_rad[1]) * 1e3, tr.pointing_error_rad * 1e3);
       }
       if (plan_json.contains("strategy"))
         std::printf("plan: %s, %s\n", plan_json["target"].get<std::string>().c_str(),
                     plan_json["strategy"].get<std::string>().c_str());
       for (const auto& e : plan_json.value("events", json::array()))
-        std::printf("  %-8s %-10s %s\n", e["severity"].get<std::string>().c_str(), e["code"].get<std::string>().c_str(),
-                    e["text"].get<std::string>().c_str());
+        std::printf("  %-8s %-10s %s\n", e["severity"].get<std::string>().c_str(),
+                    e["code"].get<std::string>().c_str(), e["text"].get<std::string>().c_str());
     }
     std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
                 summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(),

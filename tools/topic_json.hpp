@@ -12,6 +12,7 @@
 #include "servoPubSubTypes.h"
 #include "simPubSubTypes.h"
 #include "systemPubSubTypes.h"
+#include "trackPubSubTypes.h"
 
 namespace meridian::tools {
 

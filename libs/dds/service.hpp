@@ -84,6 +84,11 @@ inline constexpr const char* kPointingRequest = "meridian/pointing/request";
 inline constexpr const char* kPointingAck = "meridian/pointing/ack";
 inline constexpr const char* kPointingState = "meridian/pointing/state";
 inline constexpr const char* kAlarm = "meridian/alarm";
+inline constexpr const char* kTrackError = "meridian/autotrack/error";
+inline constexpr const char* kAutotrackRequest = "meridian/autotrack/request";
+inline constexpr const char* kAutotrackAck = "meridian/autotrack/ack";
+inline constexpr const char* kAutotrackState = "meridian/autotrack/state";
+inline constexpr const char* kCorrection = "meridian/augment/correction";
 }  // namespace topic
 
 }  // namespace meridian::dds

@@ -68,6 +68,7 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
   p.stale_brake_s = sv.stale_brake_s();
   p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
   p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
+  p.track_coast_s = s.autotrack().coast_s();
   for (int i = 0; i < 2; ++i) {
     p.limits[static_cast<std::size_t>(i)] = meridian::config::axis_limits_rad(s, i);
     p.stow_rad[static_cast<std::size_t>(i)] = s.mount().axis(i).stow_deg() * kDegToRad;
@@ -152,10 +153,9 @@ const char* ServoCore::validate(const ModeRequest& r) const {
       if (!active(mode_)) return "a test step starts from an active mode (position the axes first)";
       return nullptr;
     case ServoMode::kProgram:
-      return nullptr;  // the pointing command is checked when the mode is entered
     case ServoMode::kAutotrack:
     case ServoMode::kAugment:
-      return "mode needs autotrack/augment inputs, which this station does not run yet";
+      return nullptr;  // their inputs are checked when the mode is entered
     case ServoMode::kFault:
       return "FAULT is entered by the servo, not commanded";
   }
@@ -214,6 +214,30 @@ bool ServoCore::program_fresh(const ServoInput& in) const {
   return true;
 }
 
+bool ServoCore::track_fresh(const ServoInput& in) const {
+  const auto& t = in.track;
+  return t.valid && t.tai != 0 && meridian::time::seconds(in.now - t.tai) <= p_.stale_hold_s &&
+         std::isfinite(t.error_rad[0]) && std::isfinite(t.error_rad[1]);
+}
+
+bool ServoCore::correction_fresh(const ServoInput& in) const {
+  const auto& c = in.correction;
+  return c.valid && c.tai != 0 && meridian::time::seconds(in.now - c.tai) <= p_.stale_hold_s &&
+         std::isfinite(c.correction_rad[0]) && std::isfinite(c.correction_rad[1]) &&
+         std::isfinite(c.rate_rad_s[0]) && std::isfinite(c.rate_rad_s[1]);
+}
+
+double ServoCore::autotrack_error(std::size_t i, const ServoInput& in, double e, bool& limited) const {
+  const auto& lim = p_.limits[i];
+  const double enc = in.axis[i].angle_rad;
+  const double v = in.axis[i].tach_v / p_.tach_gain_v_rad_s;
+  const double brake = v * v / (2.0 * lim.max_accel_rad_s2);
+  const double hi = lim.max_rad - (v > 0 ? brake : 0.0), lo = lim.min_rad + (v < 0 ? brake : 0.0);
+  const double cmd = std::clamp(enc + e, std::min(lo, enc), std::max(hi, enc));
+  limited = cmd != enc + e;
+  return cmd - enc;
+}
+
 ServoOutput ServoCore::step(const ServoInput& in) {
   ServoOutput out;
   bool inputs_ok = in.encoder_tai != 0;
@@ -237,6 +261,11 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       why = "encoder invalid or stale: mode not entered";
     if (!why && r.mode == ServoMode::kProgram && !program_fresh(in))
       why = "no fresh, valid pointing command: PROGRAM not entered";
+    if (!why && r.mode == ServoMode::kAutotrack && !track_fresh(in))
+      why = "no valid track error (no signal): AUTOTRACK not entered";
+    if (!why && r.mode == ServoMode::kAugment && !(program_fresh(in) && correction_fresh(in)))
+      why = "AUGMENT needs a fresh pointing command and augment correction: not entered";
+    if (!why && r.mode == ServoMode::kAutotrack) track_ok_at_ = in.now;
     if (!why) {
       enter(r, in);
       if (out.applied_count < out.applied.size()) out.applied[out.applied_count++] = due->id;
@@ -249,6 +278,30 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   if (active(mode_) && (age_s > p_.stale_brake_s || (!inputs_ok && age_s > p_.stale_brake_s))) {
     mode_ = ServoMode::kStandby;
     reason_ = inputs_ok ? "encoder stale beyond stale_brake_s: braked" : "encoder invalid or stale: braked";
+  }
+  // AUGMENT without a fresh correction: PROGRAM on the predicts alone (announced).
+  if (mode_ == ServoMode::kAugment && !correction_fresh(in)) {
+    mode_ = ServoMode::kProgram;
+    reason_ = "augment correction stale or invalid: PROGRAM";
+  }
+  // AUTOTRACK: a short fade is coasted (zero error: the type II loop keeps its rate); a longer loss of
+  // signal goes to PROGRAM when the predicts are there, else holds the position. Never runs away.
+  bool coasting = false;
+  if (mode_ == ServoMode::kAutotrack) {
+    if (track_fresh(in)) {
+      track_ok_at_ = in.now;
+      if (std::strstr(reason_, "coasting")) reason_ = "commanded";
+    } else if (meridian::time::seconds(in.now - track_ok_at_) <= p_.track_coast_s) {
+      coasting = true;
+      reason_ = "track error invalid: coasting";
+    } else if (program_fresh(in)) {
+      mode_ = ServoMode::kProgram;
+      reason_ = "loss of signal: PROGRAM on the predicts";
+    } else {
+      mode_ = ServoMode::kManualPosition;
+      for (std::size_t i = 0; i < 2; ++i) active_.value[i] = shapers_[i].last().position_rad;
+      reason_ = "loss of signal and no predicts: holding position";
+    }
   }
   // PROGRAM without a fresh pointing command: stop on the acceleration limit and hold; braked when it
   // stays missing beyond stale_brake_s.
@@ -325,6 +378,24 @@ ServoOutput ServoCore::step(const ServoInput& in) {
         sh.reset(active_.value[i], 0.0);
         cmd = sh.last();
         break;
+      case ServoMode::kAugment:
+        // The predicts plus the filtered receiver error (section 4.5).
+        cmd = sh.step_position(in.program.position_rad[i] + in.correction.correction_rad[i],
+                               in.program.velocity_rad_s[i] + in.correction.rate_rad_s[i], p_.period_s);
+        if (!cmd.limited) cmd.accel_rad_s2 = in.program.accel_rad_s2[i];
+        break;
+      case ServoMode::kAutotrack: {
+        // The receiver closes the loop: the error is the track error (no feed-forward, as in 4.3); the
+        // shaper follows the antenna so that leaving AUTOTRACK is bumpless.
+        bool lim = false;
+        const double e = coasting ? 0.0 : autotrack_error(i, in, in.track.error_rad[i], lim);
+        const double rate = in.axis[i].tach_v / p_.tach_gain_v_rad_s;
+        sh.reset(in.axis[i].angle_rad + e, rate);
+        cmd = sh.last();
+        cmd.velocity_rad_s = 0.0;  // nothing fed forward
+        cmd.limited = lim;
+        break;
+      }
       case ServoMode::kProgram:
         if (program_ok) {
           cmd = sh.step_position(in.program.position_rad[i], in.program.velocity_rad_s[i], p_.period_s);
@@ -350,10 +421,10 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     const bool block_pos = ax.limit_pos || rate > overspeed;
     const bool block_neg = ax.limit_neg || rate < -overspeed;
     const bool ff = p_.rate_feed_forward;
-    const double u = loops_[i].step(o.error_rad, ff ? cmd.velocity_rad_s : 0.0,
-                                    ff && mode_ == ServoMode::kProgram ? cmd.accel_rad_s2 : 0.0, ax.tach_v,
-                                    block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma,
-                                    o.saturated);
+    const bool program_like = mode_ == ServoMode::kProgram || mode_ == ServoMode::kAugment;
+    const double u = loops_[i].step(
+        o.error_rad, ff ? cmd.velocity_rad_s : 0.0, ff && program_like ? cmd.accel_rad_s2 : 0.0, ax.tach_v,
+        block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma, o.saturated);
     if ((block_pos && u >= 0.0 && o.saturated) || (block_neg && u <= 0.0 && o.saturated)) o.limited = true;
     o.valve_ma = u;
     o.enable = true;

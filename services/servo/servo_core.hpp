@@ -44,6 +44,7 @@ struct ServoParams {
   double stale_brake_s = 0.5;
   double manual_rate_limit_rad_s = 0.035;
   double settle_band_rad = 1.7e-4;
+  double track_coast_s = 0.25;  // AUTOTRACK: invalid track error this long -> loss of signal
   std::array<meridian::control::AxisLimitsRad, 2> limits{};
   std::array<double, 2> stow_rad{0.0, 0.0};
 
@@ -68,11 +69,26 @@ struct ProgramInput {
   std::array<double, 2> accel_rad_s2{0.0, 0.0};
 };
 
+/// The autotrack service's angular track error (AUTOTRACK) and the augment correction (AUGMENT).
+struct TrackInput {
+  meridian::time::TaiNs tai = 0;
+  bool valid = false;
+  std::array<double, 2> error_rad{0.0, 0.0};  // axis frame
+};
+struct CorrectionInput {
+  meridian::time::TaiNs tai = 0;
+  bool valid = false;
+  std::array<double, 2> correction_rad{0.0, 0.0};
+  std::array<double, 2> rate_rad_s{0.0, 0.0};
+};
+
 struct ServoInput {
   meridian::time::TaiNs now = 0;          // station time of this tick
   meridian::time::TaiNs encoder_tai = 0;  // stamp of the newest encoder sample (0: none yet)
   std::array<AxisInput, 2> axis{};
   ProgramInput program{};
+  TrackInput track{};
+  CorrectionInput correction{};
 };
 
 struct AxisOutput {
@@ -144,6 +160,10 @@ class ServoCore {
  private:
   const char* validate(const ModeRequest& r) const;
   bool program_fresh(const ServoInput& in) const;
+  bool track_fresh(const ServoInput& in) const;
+  bool correction_fresh(const ServoInput& in) const;
+  /// AUTOTRACK: the loop error from the track error, within the software limits with braking distance.
+  double autotrack_error(std::size_t axis, const ServoInput& in, double error_rad, bool& limited) const;
   void enter(const ModeRequest& r, const ServoInput& in);
 
   ServoParams p_;
@@ -160,6 +180,7 @@ class ServoCore {
   std::array<Pending, 16> pending_{};
   bool stowed_ = false;
   bool holding_ = false;
+  meridian::time::TaiNs track_ok_at_ = 0;  // last tick with a valid track error
   const char* reason_ = "start-up";
 };
 

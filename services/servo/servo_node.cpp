@@ -17,6 +17,7 @@
 #include "servo_core.hpp"
 #include "time/clock.hpp"
 #include "time/loop_stats.hpp"
+#include "trackPubSubTypes.h"
 
 #include <fstream>
 
@@ -49,6 +50,8 @@ struct ServoNode::Impl {
   meridian::dds::Reader<msg::ModeCommand> mode_reader;
   meridian::dds::Reader<msg::ClockTick> clock_reader;
   meridian::dds::Reader<msg::AxisCommand> pointing_reader;
+  meridian::dds::Reader<msg::TrackError> track_reader;
+  meridian::dds::Reader<msg::Correction> correction_reader;
   meridian::dds::Writer<msg::DriveCommand> drive_writer;
   meridian::dds::Writer<msg::ServoStatus> status_writer;
   meridian::dds::AckWriter acks;
@@ -57,6 +60,10 @@ struct ServoNode::Impl {
   bool have_encoder = false;
   msg::AxisCommand pointing{};
   bool have_pointing = false;
+  msg::TrackError track{};
+  bool have_track = false;
+  msg::Correction correction{};
+  bool have_correction = false;
   msg::DriveCommand drive{};
   msg::ServoStatus status{};
   std::uint64_t last_tick = 0;
@@ -86,6 +93,9 @@ struct ServoNode::Impl {
         clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
         pointing_reader(
             participant.reader<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kControl)),
+        track_reader(participant.reader<msg::TrackErrorPubSubType>(topic::kTrackError, QosClass::kControl)),
+        correction_reader(
+            participant.reader<msg::CorrectionPubSubType>(topic::kCorrection, QosClass::kControl)),
         drive_writer(participant.writer<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
         status_writer(
             participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
@@ -139,6 +149,18 @@ struct ServoNode::Impl {
       pointing = c;
       have_pointing = true;
     }
+    msg::TrackError t;
+    while (track_reader.take(t)) {
+      if (t.antenna() != antenna) continue;
+      track = t;
+      have_track = true;
+    }
+    msg::Correction k;
+    while (correction_reader.take(k)) {
+      if (k.antenna() != antenna) continue;
+      correction = k;
+      have_correction = true;
+    }
   }
 
   ServoInput input() const {
@@ -153,6 +175,17 @@ struct ServoNode::Impl {
         in.program.velocity_rad_s[i] = pointing.axis()[i].velocity_rad_s();
         in.program.accel_rad_s2[i] = pointing.axis()[i].accel_rad_s2();
       }
+    }
+    if (have_track) {
+      in.track.tai = track.tai_ns();
+      in.track.valid = track.valid();
+      in.track.error_rad = {track.error_rad()[0], track.error_rad()[1]};
+    }
+    if (have_correction) {
+      in.correction.tai = correction.tai_ns();
+      in.correction.valid = correction.valid();
+      in.correction.correction_rad = {correction.correction_rad()[0], correction.correction_rad()[1]};
+      in.correction.rate_rad_s = {correction.rate_rad_s()[0], correction.rate_rad_s()[1]};
     }
     for (std::size_t i = 0; i < 2; ++i) {
       const auto& a = encoder.axis()[i];
@@ -262,7 +295,10 @@ struct ServoNode::Impl {
       auto fresh = [&] {
         const bool enc = have_encoder && encoder.tick() >= tk.tick() && encoder.tai_ns() >= tk.tai_ns();
         const bool pt = pointing_reader.matched() == 0 || (have_pointing && pointing.tick() >= tk.tick());
-        return enc && pt;
+        const bool tr = track_reader.matched() == 0 || (have_track && track.tick() >= tk.tick());
+        const bool co =
+            correction_reader.matched() == 0 || (have_correction && correction.tick() >= tk.tick());
+        return enc && pt && tr && co;
       };
       while (!fresh() && std::chrono::steady_clock::now() < deadline && !meridian::dds::stop_requested()) {
         encoder_reader.wait(1ms);
