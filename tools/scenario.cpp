@@ -674,7 +674,9 @@ int main(int argc, char** argv) {
       if (!segments.empty()) segments.back().t1_s = t.at_s;
       meridian::tools::Segment seg;
       seg.label = t.cmd->label();
-      seg.mode = t.cmd->has_mode() ? t.cmd->mode() : (segments.empty() ? "STANDBY" : segments.back().mode);
+      seg.mode = t.cmd->has_mode()      ? t.cmd->mode()
+                 : t.cmd->has_acquire() ? "ACQUIRE_" + t.cmd->acquire()
+                                        : (segments.empty() ? "STANDBY" : segments.back().mode);
       seg.t0_s = t.at_s;
       seg.t1_s = sc.duration_s();
       seg.step = seg.mode == "TEST" || seg.mode == "MANUAL_POSITION";

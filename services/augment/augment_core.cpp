@@ -14,7 +14,8 @@ double AugmentFilter::step(double e, bool integrate) {
     have_prev_ = false;
     return y_;
   }
-  const double ep = have_prev_ ? e_prev_ : e;
+  // The first sample after a reset or a freeze starts the trapezoid from zero: integration begins now.
+  const double ep = have_prev_ ? e_prev_ : 0.0;
   // Integrator K_f / s: y1_k = y1_{k-1} + K_f T/2 (e_k + e_{k-1}); held within the limit (anti-windup).
   const double y1_prev = y1_;
   y1_ = std::clamp(y1_ + 0.5 * kf_ * T_ * (e + ep), -limit_, limit_);

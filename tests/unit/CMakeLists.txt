@@ -17,7 +17,7 @@ target_compile_definitions(config_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOUR
 meridian_unit_test(time_test time/tai_test.cpp)
 target_link_libraries(time_test PRIVATE meridian_time)
 
-meridian_unit_test(sim_test sim/plant_test.cpp)
+meridian_unit_test(sim_test sim/plant_test.cpp sim/receiver_test.cpp)
 target_link_libraries(sim_test PRIVATE meridian_sim_core meridian_diag)
 target_compile_definitions(sim_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
@@ -45,3 +45,9 @@ target_link_libraries(predict_test PRIVATE meridian_predict_core)
 meridian_unit_test(pointing_test pointing/pointing_test.cpp pointing/mount_test.cpp pointing/pass_plan_test.cpp pointing/pointing_core_test.cpp)
 target_link_libraries(pointing_test PRIVATE meridian_pointing meridian_pointing_core meridian_astro)
 target_compile_definitions(pointing_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(autotrack_test autotrack/autotrack_core_test.cpp)
+target_link_libraries(autotrack_test PRIVATE meridian_autotrack_core)
+
+meridian_unit_test(augment_test augment/augment_core_test.cpp)
+target_link_libraries(augment_test PRIVATE meridian_augment_core)

@@ -209,7 +209,8 @@ TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
   // and dropped a tick later.
   ClosedLoop loop;
   const auto at = ClosedLoop::kEpoch + meridian::time::nanoseconds(1.0);
-  ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 7), nullptr);
+  ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 7),
+            nullptr);
   ms::ServoOutput out;
   for (int k = 0; k < 25; ++k) {
     out = loop.tick(0.0, [](ms::ServoInput& in) { in.encoder_tai -= meridian::time::nanoseconds(0.3); });

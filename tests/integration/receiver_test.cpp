@@ -1,0 +1,202 @@
+// Integration: the receiver tracking modes of the 1972 report (section 4), every process real and in
+// lockstep: sim (receiver), gateway, servo, predict, pointing, autotrack, augment. Domains 224-235.
+#include <map>
+
+#include "harness.hpp"
+
+namespace {
+
+struct Csv {
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<std::string>> rows;
+  double num(std::size_t r, const std::string& c) const { return std::stod(rows[r][col.at(c)]); }
+  const std::string& str(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
+};
+
+Csv read_csv(const fs::path& file) {
+  Csv t;
+  std::ifstream in(file);
+  std::string header, name;
+  std::getline(in, header);
+  std::stringstream hs(header);
+  for (std::size_t i = 0; std::getline(hs, name, ','); ++i) t.col[name] = i;
+  t.rows = csv(file);
+  return t;
+}
+
+/// X of an az/el direction (the report's X = atan(E/V)).
+double x_of(double az, double el) { return std::atan2(std::cos(el) * std::sin(az), std::sin(el)); }
+
+/// Signed X offset target - RF axis (rad) per truth row, averaged over [t0, t1).
+double mean_x_offset(const Csv& t, double t0, double t1) {
+  double s = 0;
+  int n = 0;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const double ts = t.num(r, "t_s");
+    if (ts < t0 || ts >= t1) continue;
+    s += x_of(t.num(r, "target_az_rad"), t.num(r, "target_el_rad")) -
+         x_of(t.num(r, "rf_az_rad"), t.num(r, "rf_el_rad"));
+    ++n;
+  }
+  return n ? s / n : NAN;
+}
+
+fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {
+  std::ifstream in(kSrc + "/deploy/scenarios/" + shipped);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string key = "station: \"deploy/";
+  text.replace(text.find(key), key.size(), "station: \"" + kSrc + "/deploy/");
+  fs::create_directories(dir);
+  const fs::path p = dir / shipped;
+  std::ofstream(p) << text << extra;
+  return p;
+}
+
+/// The servo command never steps by more than one period at the axis's maximum rate across a mode change
+/// into a shaped mode (PROGRAM, AUGMENT).
+void expect_bumpless(const fs::path& out, double max_rate_rad_s) {
+  const Csv s = read_csv(out / "servo_status.csv");
+  int switches = 0;
+  for (std::size_t r = 1; r < s.rows.size(); ++r) {
+    const std::string a = s.str(r - 1, "mode"), b = s.str(r, "mode");
+    if (a == b || (b != "PROGRAM" && b != "AUGMENT") || a == "STANDBY") continue;
+    ++switches;
+    for (const char* c : {"cmd1_rad", "cmd2_rad"})
+      EXPECT_LE(std::abs(s.num(r, c) - s.num(r - 1, c)), max_rate_rad_s * 0.05 * (1 + 1e-6))
+          << a << " -> " << b << " at t " << s.num(r, "t_s");
+  }
+  EXPECT_GT(switches, 0);
+}
+
+}  // namespace
+
+TEST(Receiver, ErrorBudgetAugmentationBeatsAutotrackAndProgram) {
+  // Section 4.5's comparison, measured. The analysis (per axis, continuous): autotrack noise response
+  // 0.995 sqrt(K_R w_c), augmentation 0.707 sqrt(K_R K_f), with K_R = 2 sigma^2 / (pi w_R). Two slips in
+  // the report make its figures small: K_R = 2 x 4 / (62.8 pi) is 0.0405, not 0.00404 (sqrt 10), and the
+  // response integral (1/2 pi j) int |G|^2 phi ds with phi defined one-sided (sigma^2 = int_0^inf phi)
+  // is pi times too small (sqrt pi). Corrected: 0.889 and 0.200 mrad per axis. Sampling the error channel
+  // at 20 Hz folds its spectrum into 0..10 Hz, raising the density the loop sees by T w_R / 2 = 1.57
+  // (x 1.25 in rms); the tracking error is an angle on the sky, both axes (x sqrt 2).
+  const double kr = 2 * 4.0 / (M_PI * 62.8);
+  const double fold = std::sqrt(0.05 * 62.8 / 2), axes = std::sqrt(2.0);
+  const double auto_noise = std::sqrt(M_PI) * 0.995 * std::sqrt(kr * 6.28) * fold * axes;
+  const double aug_noise = std::sqrt(M_PI) * 0.707 * std::sqrt(kr * 0.628) * fold * axes;
+  const fs::path dir = out_dir("budget");
+  const json s = scenario(kSrc + "/deploy/scenarios/error_budget_1972.pbtxt", 224, dir);
+  ASSERT_TRUE(s.contains("modes")) << s.dump();
+  const json& m = s["modes"];
+  const double at = m["AUTOTRACK"]["tracking_error_rms_mrad"], pr = m["PROGRAM"]["tracking_error_rms_mrad"],
+               ag = m["AUGMENT"]["tracking_error_rms_mrad"];
+  std::printf(
+      "error budget (rms mrad): AUTOTRACK %.3f PROGRAM %.3f AUGMENT %.3f; noise parts %.3f / %.3f "
+      "(predicted %.3f / %.3f)\n",
+      at, pr, ag, m["AUTOTRACK"]["parts"]["receiver_noise_response_rms_mrad"].get<double>(),
+      m["AUGMENT"]["parts"]["receiver_noise_response_rms_mrad"].get<double>(), auto_noise, aug_noise);
+  // The claim: augmentation about three times better than either (at least: below half of both).
+  EXPECT_LT(ag, 0.5 * at);
+  EXPECT_LT(ag, 0.5 * pr);
+  // Calibrated as the report assumes: the program error equals the autotrack error.
+  EXPECT_NEAR(pr / at, 1.0, 0.3);
+  // The noise responses against the corrected analysis.
+  const double an = m["AUTOTRACK"]["parts"]["receiver_noise_response_rms_mrad"];
+  const double gn = m["AUGMENT"]["parts"]["receiver_noise_response_rms_mrad"];
+  EXPECT_GT(an, 0.7 * auto_noise);
+  EXPECT_LT(an, 1.5 * auto_noise);
+  EXPECT_GT(gn, 0.7 * aug_noise);
+  EXPECT_LT(gn, 1.4 * aug_noise);
+  // PROGRAM has no receiver in its loop.
+  EXPECT_LT(m["PROGRAM"]["parts"]["receiver_noise_response_rms_mrad"].get<double>(), 0.05);
+}
+
+TEST(Receiver, Figure43SequenceAutotrackProgramAugment) {
+  const fs::path dir = out_dir("fig43");
+  const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 230, dir);
+  const Csv t = read_csv(dir / "truth.csv");
+  // AUTOTRACK tracks the RF axis onto the target: no mean offset beyond the noise's average.
+  const double in_auto = mean_x_offset(t, 95, 110);
+  // PROGRAM: the misalignment (1 mrad) and the late predicts (10 ms x the X rate) appear as an offset.
+  const double in_prog = mean_x_offset(t, 120, 135);
+  // AUGMENT: the filter takes it out, after one overshoot (K_f = 0.628 rad/s: a second-order response with
+  // damping 0.5, 16 % overshoot, settled within ~15 s).
+  const double settled = mean_x_offset(t, 170, 215);
+  std::printf("figure 4.3: mean X offset autotrack %.3f, program %.3f, augment (35-80 s in) %.3f mrad\n",
+              in_auto * 1e3, in_prog * 1e3, settled * 1e3);
+  EXPECT_LT(std::abs(in_auto), 0.3e-3);
+  EXPECT_GT(std::abs(in_prog), 1.0e-3);
+  EXPECT_LT(std::abs(settled), 0.15 * std::abs(in_prog));
+  // One overshoot: the 2 s means cross zero, and the far side peaks at a fraction of the offset.
+  double extreme = 0;
+  for (double a = 136; a < 170; a += 2) {
+    const double v = mean_x_offset(t, a, a + 2);
+    if (v * in_prog < 0) extreme = std::max(extreme, std::abs(v));
+  }
+  EXPECT_GT(extreme, 0.02 * std::abs(in_prog));
+  EXPECT_LT(extreme, 0.6 * std::abs(in_prog));
+  expect_bumpless(dir, 5 * kDeg);
+}
+
+TEST(Receiver, AcquisitionFromAOneDegreeOffsetByScan) {
+  const fs::path dir = out_dir("acq");
+  const json s = scenario(kSrc + "/deploy/scenarios/acquisition_xy.pbtxt", 231, dir);
+  std::vector<std::string> phases;
+  for (const auto& a : s["autotrack"]) phases.push_back(a["phase"]);
+  ASSERT_GE(phases.size(), 3u);
+  EXPECT_EQ(phases[phases.size() - 2], "SCANNING");
+  EXPECT_EQ(phases.back(), "ACQUIRED");
+  // Before the scan the 1 deg offset is beyond the beam; after acquisition AUTOTRACK holds the star within
+  // the noise response (~1.6 mrad rms on the sky).
+  const json* pre = segment(s, "preposition");
+  const json* trk = segment(s, "tracking");
+  ASSERT_TRUE(pre && trk);
+  const Csv st = read_csv(dir / "servo_status.csv");
+  EXPECT_EQ(st.str(st.rows.size() - 1, "mode"), "AUTOTRACK");
+  EXPECT_LT((*trk)["tracking_error_rms_mrad"].get<double>(), 2.5);
+  EXPECT_LT((*trk)["tracking_error_max_mrad"].get<double>(), 8.0);
+  const Csv t = read_csv(dir / "truth.csv");
+  double before = 0;
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (t.num(r, "t_s") > 15 && t.num(r, "t_s") < 20)
+      before = std::max(before, t.num(r, "pointing_error_rad"));
+  EXPECT_GT(before, 0.9 * kDeg);
+}
+
+TEST(Receiver, LossOfSignalMidPassIsSafeAndAnnounced) {
+  // AUTOTRACK on the reference pass; the signal fades for 10 s at 130 s. After the 0.25 s coast the servo
+  // goes to PROGRAM on the predicts (announced in its reason; the autotrack service raises its alarm) and the
+  // antenna stays on the target (no predict error injected): nothing runs away.
+  const fs::path dir = out_dir("los");
+  const fs::path sc =
+      variant("reference_pass_1972.pbtxt",
+              "truth { signal_loss { from_s: 130 to_s: 140 } }\ntimeline { at_s: 90 label: \"autotrack\" "
+              "mode: \"AUTOTRACK\" }\n"
+              "timeline { at_s: 130 label: \"fade\" }\ntimeline { at_s: 141 label: \"back\" }\n",
+              dir / "cfg");
+  const json s = scenario(sc.string(), 232, dir / "run");
+  const Csv st = read_csv(dir / "run" / "servo_status.csv");
+  double switched = -1;
+  for (std::size_t r = 1; r < st.rows.size(); ++r) {
+    if (st.num(r, "t_s") < 130) continue;
+    if (st.str(r, "mode") == "PROGRAM" && st.str(r - 1, "mode") == "AUTOTRACK") {
+      switched = st.num(r, "t_s");
+      break;
+    }
+  }
+  EXPECT_NEAR(switched, 130.25, 0.11);
+  bool reason = false;
+  const auto log = run("grep -c 'loss of signal: PROGRAM' " + (dir / "run" / "meridian-servo.log").string());
+  reason = std::atoi(log.out.c_str()) > 0;
+  EXPECT_TRUE(reason) << log.out;
+  bool alarm = false;
+  for (const auto& a : s["alarms"])
+    if (a["code"] == "autotrack.signal" && a["active"].get<bool>()) alarm = true;
+  EXPECT_TRUE(alarm);
+  const json* fade = segment(s, "fade");
+  ASSERT_TRUE(fade);
+  EXPECT_LT((*fade)["tracking_error_max_mrad"].get<double>(), 8.0);  // the autotrack noise it had, decaying
+  const json* back = segment(s, "back");
+  EXPECT_LT((*back)["tracking_error_max_mrad"].get<double>(), 0.5);  // PROGRAM: on the predicts
+  expect_bumpless(dir / "run", 5 * kDeg);
+}
