@@ -8,6 +8,6 @@ target_link_libraries(meridian_scenario_core PUBLIC meridian_control nlohmann_js
 meridian_warnings(meridian_scenario_core)
 
 add_executable(meridian-scenario scenario.cpp)
-target_link_libraries(meridian-scenario PRIVATE meridian_scenario_core meridian_dds meridian_config meridian_servo_core
+target_link_libraries(meridian-scenario PRIVATE meridian_scenario_core meridian_dds meridian_config meridian_servo_core meridian_sim_core
                       CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 meridian_warnings(meridian-scenario)

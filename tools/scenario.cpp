@@ -24,6 +24,7 @@
 #include "scenario_metrics.hpp"
 #include "servo_core.hpp"
 #include "topic_json.hpp"
+#include "true_target.hpp"
 
 namespace {
 
@@ -253,7 +254,8 @@ int main(int argc, char** argv) {
         entry["tracking_error_max_mrad"] = a["tracking_error_max_mrad"];
         entry["parts"] = {
             {"servo_lag_rms_mrad", b["servo_error_rms_mrad"]},
-            {"predict_error_rms_mrad", a.value("predict_error_rms_mrad", 0.0)},
+            {"predict_error_rms_mrad", a.at("predict_error_rms_mrad")},
+            {"predict_error_max_mrad", a.at("predict_error_max_mrad")},
             {"without_receiver_noise_rms_mrad", b["tracking_error_rms_mrad"]},
             {"receiver_noise_response_rms_mrad",
              part(a["tracking_error_rms_mrad"].get<double>(), b["tracking_error_rms_mrad"].get<double>())}};
@@ -288,9 +290,9 @@ int main(int argc, char** argv) {
     std::vector<std::string> sim_args = {
         "--clock",      clock,         "--port",  std::to_string(port), "--rate-hz", rate,
         "--wait-start", "--start-utc", epoch_utc, "--initial-deg",      initial[0],  initial[1]};
+    meridian::scenario::TruthSpec spec;
     if (tracking) {
       // The truth the sim computes tracking errors against, independent of the predicts.
-      meridian::scenario::TruthSpec spec;
       *spec.mutable_target() = target;
       *spec.mutable_truth() = sc.truth();
       if (noise_override >= 0) spec.mutable_truth()->set_receiver_noise_mrad(noise_override);
@@ -544,6 +546,8 @@ int main(int argc, char** argv) {
                  "target_valid,target_az_rad,target_el_rad,rf_az_rad,rf_el_rad,pointing_error_rad\n";
     truth_csv.precision(12);
     std::vector<meridian::tools::TruthRecord> truth_records;
+    std::vector<std::uint64_t> truth_ticks;
+    std::map<std::uint64_t, std::array<double, 2>> commands;  // pointing command per tick
     std::ofstream pointing_csv;
     if (tracking) {
       pointing_csv.open(fs::path(out_dir) / "pointing.csv");
@@ -639,10 +643,12 @@ int main(int argc, char** argv) {
                   << tr.rf_el_rad() << ',' << tr.pointing_error_rad() << '\n';
         truth_records.push_back({meridian::time::seconds(tr.tai_ns() - t0), tr.target_valid(),
                                  tr.target_az_rad(), tr.target_el_rad(), tr.pointing_error_rad()});
+        truth_ticks.push_back(tr.tick());
       }
       msg::AxisCommand pc;
       while (pointing_cmds.take(pc)) {
         if (!have_t0 || !pointing_csv.is_open()) continue;
+        if (pc.valid()) commands[pc.tick()] = {pc.axis()[0].position_rad(), pc.axis()[1].position_rad()};
         pointing_csv << pc.tick() << ',' << meridian::time::seconds(pc.tai_ns() - t0) << ',' << pc.valid()
                      << ',' << pc.tracking() << ',' << pc.scanning() << ',' << pc.limited();
         for (const auto& a : pc.axis())
@@ -666,6 +672,20 @@ int main(int argc, char** argv) {
     csv.close();
     truth_csv.close();
     if (pointing_csv.is_open()) pointing_csv.close();
+
+    if (tracking) {
+      // The predict error: the RF axis the pointing command alone would give (through the sim's own model
+      // of the mount and RF axis) against the true target.
+      const meridian::sim::TrueTarget sky(spec, station.station);
+      for (std::size_t i = 0; i < truth_records.size() && i < truth_ticks.size(); ++i) {
+        auto& r = truth_records[i];
+        const auto it = commands.find(truth_ticks[i]);
+        if (!r.target_valid || it == commands.end()) continue;
+        const auto rf = sky.rf_axis(it->second[0], it->second[1]);
+        r.predict_error_rad = meridian::pointing::separation(
+            rf, meridian::pointing::direction_from_azel(r.target_az_rad, r.target_el_rad));
+      }
+    }
 
     // Segments: each labelled command starts one, which runs to the next labelled command or the end.
     std::vector<meridian::tools::Segment> segments;

@@ -55,6 +55,19 @@ void add_tracking(const std::vector<TruthRecord>& truth, const Segment& seg, Seg
   }
   f.tracking_error_rms_mrad =
       f.tracking_samples ? std::sqrt(sum2 / static_cast<double>(f.tracking_samples)) : 0.0;
+  double p2 = 0.0;
+  f.predict_samples = 0;
+  f.predict_error_max_mrad = 0.0;
+  for (const auto& r : truth) {
+    if (r.t_s < seg.t0_s - 1e-9 || r.t_s >= seg.t1_s - 1e-9 || !r.target_valid || r.target_el_rad < 0.0 ||
+        !std::isfinite(r.predict_error_rad))
+      continue;
+    const double e = r.predict_error_rad * 1e3;
+    p2 += e * e;
+    f.predict_error_max_mrad = std::max(f.predict_error_max_mrad, e);
+    ++f.predict_samples;
+  }
+  f.predict_error_rms_mrad = f.predict_samples ? std::sqrt(p2 / static_cast<double>(f.predict_samples)) : 0.0;
 }
 
 nlohmann::json segment_json(const Segment& seg, const SegmentFigures& f) {
@@ -69,6 +82,12 @@ nlohmann::json segment_json(const Segment& seg, const SegmentFigures& f) {
     j["tracking_error_rms_mrad"] = f.tracking_error_rms_mrad;
     j["tracking_error_max_mrad"] = f.tracking_error_max_mrad;
     j["tracking_samples"] = f.tracking_samples;
+  }
+  if (f.predict_samples) {
+    // The error of the pointing command itself (predicts, misalignment, model): the antenna following its
+    // command exactly would have it.
+    j["predict_error_rms_mrad"] = f.predict_error_rms_mrad;
+    j["predict_error_max_mrad"] = f.predict_error_max_mrad;
   }
   if (f.has_step) {
     auto one = [](const meridian::control::StepMetrics& m, double size) {

@@ -1,6 +1,7 @@
 // Figures of a recorded scenario: per-segment servo error and step response. Pure.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ struct TruthRecord {
   double target_az_rad = 0.0;
   double target_el_rad = 0.0;
   double pointing_error_rad = 0.0;
+  double predict_error_rad = NAN;  // where the pointing command alone would put the RF axis, vs the target
 };
 
 struct Segment {
@@ -52,6 +54,9 @@ struct SegmentFigures {
   std::size_t tracking_samples = 0;  // truth samples with the target known and above the horizon
   double tracking_error_rms_mrad = 0.0;
   double tracking_error_max_mrad = 0.0;
+  std::size_t predict_samples = 0;
+  double predict_error_rms_mrad = 0.0;
+  double predict_error_max_mrad = 0.0;
 };
 
 /// Servo error is the root-sum-square of the two axes' command-minus-encoder, in mrad.
