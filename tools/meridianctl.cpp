@@ -97,6 +97,11 @@ std::map<std::string, EchoFn> catalogue() {
   add(topic::kPointingAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
   add(topic::kPointingState, QosClass::kState, static_cast<msg::PointingStatePubSubType*>(nullptr));
   add(topic::kAlarm, QosClass::kState, static_cast<msg::AlarmPubSubType*>(nullptr));
+  add(topic::kTrackError, QosClass::kControl, static_cast<msg::TrackErrorPubSubType*>(nullptr));
+  add(topic::kCorrection, QosClass::kControl, static_cast<msg::CorrectionPubSubType*>(nullptr));
+  add(topic::kAutotrackRequest, QosClass::kCommand, static_cast<msg::AcquireRequestPubSubType*>(nullptr));
+  add(topic::kAutotrackAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
+  add(topic::kAutotrackState, QosClass::kState, static_cast<msg::AutotrackStatePubSubType*>(nullptr));
   return m;
 }
 
@@ -692,6 +697,13 @@ int main(int argc, char** argv) {
   tg->add_option("--from", ta.from, "start, ISO 8601 UTC")->required();
   tg->add_option("--to", ta.to, "end, ISO 8601 UTC (default: the next pass after --from, AOS to LOS)");
 
+  auto* aq =
+      app.add_subcommand("acquire", "spiral scan until the AGC crosses the threshold, then a tracking mode");
+  std::string aq_mode = "autotrack";
+  std::vector<double> aq_values;
+  aq->add_option("then", aq_mode, "autotrack or augment")->check(CLI::IsMember({"autotrack", "augment"}));
+  aq->add_option("scan", aq_values, "V_DEG_S R_DEG (default: the station's)")->expected(0, 2);
+
   auto* pt = app.add_subcommand("pointing", "a request to the pointing service (waits for the ack)");
   std::string pt_action, pt_target;
   std::vector<double> pt_values;
@@ -733,6 +745,21 @@ int main(int argc, char** argv) {
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
     if (*tg) return target(participant, antenna, ta);
     if (*pt) return pointing(participant, antenna, pt_action, pt_values, pt_target);
+    if (*aq) {
+      msg::AcquireRequest r;
+      r.antenna(antenna);
+      r.tai_ns(meridian::time::RealClock().now());
+      r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+      r.action(msg::ACQUIRE_START);
+      r.then_mode(aq_mode == "augment" ? 5 : 4);
+      if (aq_values.size() == 2) {
+        r.scan_velocity_rad_s(aq_values[0] * meridian::config::kDegToRad);
+        r.scan_radius_rad(aq_values[1] * meridian::config::kDegToRad);
+      }
+      // Accepted at once; DONE when acquired (the scan may take a minute).
+      return send_and_wait<msg::AcquireRequestPubSubType>(participant, topic::kAutotrackRequest,
+                                                          topic::kAutotrackAck, r, "autotrack");
+    }
   } catch (const std::exception& e) {
     std::cerr << "meridianctl: " << e.what() << "\n";
     return 1;

@@ -227,6 +227,40 @@ inline json to_json(const meridian::msg::SimCommand& x) {
   return {MERIDIAN_HEAD(x), {"action", static_cast<int>(x.action())}};
 }
 
+inline json to_json(const meridian::msg::TrackError& x) {
+  return {MERIDIAN_HEAD(x),
+          {"tick", x.tick()},
+          {"valid", x.valid()},
+          {"error_rad", {x.error_rad()[0], x.error_rad()[1]}},
+          {"sky_error_rad", {x.sky_error_rad()[0], x.sky_error_rad()[1]}},
+          {"agc_v", x.agc_v()},
+          {"lock", x.lock()},
+          {"sensitivity_v_per_rad", x.sensitivity_v_per_rad()},
+          {"reason", x.reason()}};
+}
+inline json to_json(const meridian::msg::Correction& x) {
+  return {MERIDIAN_HEAD(x),
+          {"tick", x.tick()},
+          {"valid", x.valid()},
+          {"frozen", x.frozen()},
+          {"correction_rad", {x.correction_rad()[0], x.correction_rad()[1]}},
+          {"rate_rad_s", {x.rate_rad_s()[0], x.rate_rad_s()[1]}}};
+}
+inline json to_json(const meridian::msg::AcquireRequest& x) {
+  return {MERIDIAN_HEAD(x),
+          {"action", static_cast<int>(x.action())},
+          {"then_mode", x.then_mode()},
+          {"scan_velocity_rad_s", x.scan_velocity_rad_s()},
+          {"scan_radius_rad", x.scan_radius_rad()}};
+}
+inline json to_json(const meridian::msg::AutotrackState& x) {
+  return {MERIDIAN_HEAD(x),
+          {"phase", x.phase()},
+          {"text", x.text()},
+          {"signal", x.signal()},
+          {"agc_v", x.agc_v()}};
+}
+
 #undef MERIDIAN_HEAD
 
 }  // namespace meridian::tools
