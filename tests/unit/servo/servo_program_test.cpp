@@ -145,3 +145,108 @@ TEST(ServoProgram, CommandBeyondTheSoftwareLimitIsHeldAtIt) {
   }
   EXPECT_NEAR(loop.angle(0), 85 * kDeg, 0.02 * kDeg);
 }
+
+TEST(ServoAutotrack, EnteredOnlyOnAValidTrackError) {
+  ClosedLoop loop;
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), nullptr);
+  EXPECT_EQ(loop.tick().mode, ms::ServoMode::kStandby);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAugment), nullptr);
+  EXPECT_EQ(loop.tick().mode, ms::ServoMode::kStandby);
+}
+
+TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
+  // The receiver sees the target 1 mrad off on axis 1: the loop pulls the antenna onto it. A fade shorter
+  // than coast_s (0.25 s) is coasted; a longer one with predicts present goes to PROGRAM, announced.
+  ClosedLoop loop;
+  const double target = 0.1745 + 1e-3;
+  Program prog;
+  prog.pos = [&](double) { return target; };
+  prog.vel = [](double) { return 0.0; };
+  prog.acc = [](double) { return 0.0; };
+  double fade_from = 1e9, fade_to = 1e9;
+  auto inputs = [&](ms::ServoInput& in) {
+    prog(in);
+    const double s = loop.t();
+    in.track.tai = in.now;
+    in.track.valid = !(s >= fade_from && s < fade_to);
+    in.track.error_rad = {target - in.axis[0].angle_rad, 0.349 - in.axis[1].angle_rad};
+  };
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), nullptr);
+  ms::ServoOutput out;
+  for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
+  EXPECT_NEAR(loop.angle(0), target, 0.02e-3);
+  // A 0.15 s fade: coasted.
+  fade_from = loop.t();
+  fade_to = fade_from + 0.15;
+  bool coasted = false;
+  for (int k = 0; k < 20; ++k) {
+    out = loop.tick(0.0, inputs);
+    coasted = coasted || std::string(out.reason).find("coasting") != std::string::npos;
+    EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
+  }
+  EXPECT_TRUE(coasted);
+  // A 1 s fade: PROGRAM on the predicts, and the antenna stays put.
+  fade_from = loop.t();
+  fade_to = fade_from + 1.0;
+  for (int k = 0; k < 30; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
+  EXPECT_NE(std::string(out.reason).find("loss of signal"), std::string::npos);
+  EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
+}
+
+TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
+  ClosedLoop loop;
+  bool signal = true;
+  auto inputs = [&](ms::ServoInput& in) {
+    in.track.tai = in.now;
+    in.track.valid = signal;
+    in.track.error_rad = {0.0, 0.0};
+  };
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), nullptr);
+  for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
+  const double at = loop.angle(0);
+  signal = false;
+  ms::ServoOutput out;
+  for (int k = 0; k < 100; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kManualPosition);
+  EXPECT_NE(std::string(out.reason).find("holding position"), std::string::npos);
+  EXPECT_NEAR(loop.angle(0), at, 0.05e-3);
+}
+
+TEST(ServoAugment, AddsTheCorrectionAndDropsToProgramWhenItGoesStale) {
+  ClosedLoop loop;
+  Program prog;
+  prog.pos = [](double) { return 0.1745; };
+  prog.vel = [](double) { return 0.0; };
+  prog.acc = [](double) { return 0.0; };
+  bool fresh = true;
+  auto inputs = [&](ms::ServoInput& in) {
+    prog(in);
+    in.correction.tai = fresh ? in.now : in.now - 1'000'000'000LL;
+    in.correction.valid = true;
+    in.correction.correction_rad = {0.5e-3, -0.2e-3};
+  };
+  ASSERT_EQ(loop.request(ms::ServoMode::kAugment), nullptr);
+  ms::ServoOutput out;
+  for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kAugment);
+  EXPECT_NEAR(out.axis[0].command_rad, 0.1745 + 0.5e-3, 1e-9);
+  EXPECT_NEAR(loop.angle(0), 0.1745 + 0.5e-3, 0.02e-3);
+  fresh = false;
+  out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
+  EXPECT_NE(std::string(out.reason).find("augment correction"), std::string::npos);
+  // Bumpless: the command walks back within the rate and acceleration limits.
+  double prev = out.axis[0].command_rad;
+  for (int k = 0; k < 40; ++k) {
+    out = loop.tick(0.0, inputs);
+    EXPECT_LE(std::abs(out.axis[0].command_rad - prev), 5 * kDeg * 0.05 + 1e-12);
+    prev = out.axis[0].command_rad;
+  }
+  EXPECT_NEAR(out.axis[0].command_rad, 0.1745, 1e-9);
+}
