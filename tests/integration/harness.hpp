@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -119,6 +120,42 @@ inline void terminate(pid_t pid) {
   }
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
+}
+
+/// A CSV with its header, cells by column name.
+struct Csv {
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<std::string>> rows;
+  double num(std::size_t r, const std::string& c) const { return std::stod(rows[r][col.at(c)]); }
+  const std::string& str(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
+};
+
+inline Csv read_csv(const fs::path& file) {
+  Csv t;
+  std::ifstream in(file);
+  std::string header, name;
+  std::getline(in, header);
+  std::stringstream hs(header);
+  for (std::size_t i = 0; std::getline(hs, name, ','); ++i) t.col[name] = i;
+  t.rows = csv(file);
+  return t;
+}
+
+/// A copy of a shipped scenario with the station path (and a data/ TLE) made absolute and lines appended.
+inline fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {
+  std::ifstream in(kSrc + "/deploy/scenarios/" + shipped);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string key = "station: \"deploy/";
+  text.replace(text.find(key), key.size(), "station: \"" + kSrc + "/deploy/");
+  const std::string tle = "tle_file: \"data/";
+  if (text.find(tle) != std::string::npos)
+    text.replace(text.find(tle), tle.size(), "tle_file: \"" + kSrc + "/deploy/scenarios/data/");
+  fs::create_directories(dir);
+  const fs::path p = dir / shipped;
+  std::ofstream(p) << text << extra;
+  return p;
 }
 
 }  // namespace

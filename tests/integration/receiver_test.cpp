@@ -6,24 +6,6 @@
 
 namespace {
 
-struct Csv {
-  std::map<std::string, std::size_t> col;
-  std::vector<std::vector<std::string>> rows;
-  double num(std::size_t r, const std::string& c) const { return std::stod(rows[r][col.at(c)]); }
-  const std::string& str(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
-};
-
-Csv read_csv(const fs::path& file) {
-  Csv t;
-  std::ifstream in(file);
-  std::string header, name;
-  std::getline(in, header);
-  std::stringstream hs(header);
-  for (std::size_t i = 0; std::getline(hs, name, ','); ++i) t.col[name] = i;
-  t.rows = csv(file);
-  return t;
-}
-
 /// X of an az/el direction (the report's X = atan(E/V)).
 double x_of(double az, double el) { return std::atan2(std::cos(el) * std::sin(az), std::sin(el)); }
 
@@ -39,19 +21,6 @@ double mean_x_offset(const Csv& t, double t0, double t1) {
     ++n;
   }
   return n ? s / n : NAN;
-}
-
-fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {
-  std::ifstream in(kSrc + "/deploy/scenarios/" + shipped);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string key = "station: \"deploy/";
-  text.replace(text.find(key), key.size(), "station: \"" + kSrc + "/deploy/");
-  fs::create_directories(dir);
-  const fs::path p = dir / shipped;
-  std::ofstream(p) << text << extra;
-  return p;
 }
 
 /// The servo command never steps by more than one period at the axis's maximum rate across a mode change

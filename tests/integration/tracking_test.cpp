@@ -14,29 +14,10 @@ const std::array<Limits, 2> kXy = {Limits{-85, 85, 5, 10}, Limits{-85, 85, 5, 10
 const std::array<Limits, 2> kAzEl = {Limits{-270, 270, 3, 6}, Limits{5, 88, 3, 6}};
 constexpr double kPeriod = 0.05;
 
-struct Table {
-  std::map<std::string, std::size_t> col;
-  std::vector<std::vector<std::string>> rows;
-  double num(std::size_t r, const std::string& c) const { return std::stod(rows[r][col.at(c)]); }
-  const std::string& str(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
-};
-
-Table table(const fs::path& file) {
-  Table t;
-  std::ifstream in(file);
-  std::string header;
-  std::getline(in, header);
-  std::stringstream hs(header);
-  std::string name;
-  for (std::size_t i = 0; std::getline(hs, name, ','); ++i) t.col[name] = i;
-  t.rows = csv(file);
-  return t;
-}
-
 /// No command ever leaves the software limits: every pointing command and every servo command; and in
 /// PROGRAM the servo's command never moves faster or accelerates harder than the axis allows.
 void expect_commands_within_limits(const fs::path& out, const std::array<Limits, 2>& lim) {
-  const Table p = table(out / "pointing.csv");
+  const Csv p = read_csv(out / "pointing.csv");
   ASSERT_GT(p.rows.size(), 100u);
   for (std::size_t r = 0; r < p.rows.size(); ++r) {
     for (int i = 0; i < 2; ++i) {
@@ -46,7 +27,7 @@ void expect_commands_within_limits(const fs::path& out, const std::array<Limits,
       ASSERT_LE(v, l.max_deg * kDeg + 1e-12) << "pointing row " << r;
     }
   }
-  const Table s = table(out / "servo_status.csv");
+  const Csv s = read_csv(out / "servo_status.csv");
   std::size_t program = 0;
   for (std::size_t r = 0; r < s.rows.size(); ++r) {
     for (int i = 0; i < 2; ++i) {
@@ -72,23 +53,6 @@ bool has_event(const json& summary, const std::string& code) {
   for (const auto& e : summary["plan"]["events"])
     if (e["code"] == code) return true;
   return false;
-}
-
-/// A copy of a shipped scenario with the station path made absolute and lines appended.
-fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {
-  std::ifstream in(kSrc + "/deploy/scenarios/" + shipped);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string key = "station: \"deploy/";
-  text.replace(text.find(key), key.size(), "station: \"" + kSrc + "/deploy/");
-  const std::string tle = "tle_file: \"data/";
-  if (text.find(tle) != std::string::npos)
-    text.replace(text.find(tle), tle.size(), "tle_file: \"" + kSrc + "/deploy/scenarios/data/");
-  fs::create_directories(dir);
-  const fs::path p = dir / shipped;
-  std::ofstream(p) << text << extra;
-  return p;
 }
 
 }  // namespace
@@ -181,7 +145,7 @@ TEST(Tracking, LeoKeyholePassOnAzElIsPlannedAnnouncedAndFlownAsPlanned) {
     lag_to = std::max(lag_to, (e["to_tai_ns"].get<double>() - epoch) * 1e-9);
   }
   ASSERT_LT(lag_from, lag_to);
-  const Table t = table(dir / "truth.csv");
+  const Csv t = read_csv(dir / "truth.csv");
   double outside_max = 0;
   std::size_t outside = 0;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
@@ -211,7 +175,7 @@ TEST(Tracking, StarCase2AcrossTheMeridian) {
   // the solar rate; at transit the rate grows fast with declination (1/sin(lat - dec)), hence 2.5 %.
   const double lat = 39 * kDeg, dec = (29.09056 + 26.0 * 20.04 / 3600 * std::cos(2.09708 * kDeg)) * kDeg;
   const double expected = 7.2921159e-5 * std::cos(dec) / std::sin(lat - dec);
-  const Table p = table(dir / "pointing.csv");
+  const Csv p = read_csv(dir / "pointing.csv");
   double vmax = 0, cmin = 1e9, cmax = -1e9, jump = 0;
   for (std::size_t r = 0; r < p.rows.size(); ++r) {
     if (p.num(r, "t_s") < 60) continue;
@@ -274,7 +238,7 @@ TEST(Tracking, TargetChangeMidPassIsClean) {
               "timeline { at_s: 160 label: \"new\" }\n",
               dir / "cfg");
   const json s = scenario(sc.string(), 218, dir / "run");
-  const Table st = table(dir / "run" / "servo_status.csv");
+  const Csv st = read_csv(dir / "run" / "servo_status.csv");
   std::size_t after = 0;
   for (std::size_t r = 0; r < st.rows.size(); ++r) {
     if (st.num(r, "t_s") < 2) continue;
@@ -285,7 +249,7 @@ TEST(Tracking, TargetChangeMidPassIsClean) {
     }
   }
   EXPECT_GT(after, 1000u);
-  const Table p = table(dir / "run" / "pointing.csv");
+  const Csv p = read_csv(dir / "run" / "pointing.csv");
   EXPECT_EQ(p.str(p.rows.size() - 1, "target"), "NS-160.9");
   expect_commands_within_limits(dir / "run", kXy);
 }
