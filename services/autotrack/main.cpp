@@ -54,10 +54,14 @@ class Node {
       msg::Receiver r;
       while (receiver_.take(r)) {
         if (r.antenna() != antenna_) continue;
-        // The encoder of the same frame (the gateway writes it first); the newest one otherwise.
-        msg::Encoder e;
-        while (encoder_.take(e))
-          if (e.antenna() == antenna_) axis2_ = e.axis()[1].angle_rad();
+        // The encoder of the same frame (the gateway writes it just before), waited for briefly, so that a
+        // lockstep run repeats exactly; the newest one when it does not come.
+        take_encoder();
+        const auto until = std::chrono::steady_clock::now() + 20ms;
+        while (encoder_tick_ < r.tick() && std::chrono::steady_clock::now() < until) {
+          encoder_.wait(2ms);
+          take_encoder();
+        }
         handle(r);
       }
     }
@@ -66,6 +70,15 @@ class Node {
   }
 
  private:
+  void take_encoder() {
+    msg::Encoder e;
+    while (encoder_.take(e)) {
+      if (e.antenna() != antenna_) continue;
+      axis2_ = e.axis()[1].angle_rad();
+      encoder_tick_ = e.tick();
+    }
+  }
+
   void publish_state(const std::string& phase, const std::string& text) {
     state_.tai_ns(now_);
     state_.seq(state_.seq() + 1);
@@ -195,7 +208,7 @@ class Node {
   meridian::time::TaiNs now_ = 0;
   double axis2_ = 0.0, agc_ = 0.0, scan_v_ = 0.0, scan_r_ = 0.0;
   bool signal_ = false;
-  std::uint64_t alarm_seq_ = 0, out_seq_ = 0, acq_seq_ = 0;
+  std::uint64_t alarm_seq_ = 0, out_seq_ = 0, acq_seq_ = 0, encoder_tick_ = 0;
 };
 }  // namespace
 

@@ -1,5 +1,6 @@
 // Integration: the receiver tracking modes of the 1972 report (section 4), every process real and in
-// lockstep: sim (receiver), gateway, servo, predict, pointing, autotrack, augment. Domains 224-235.
+// lockstep: sim (receiver), gateway, servo, predict, pointing, autotrack, augment. Domains 224-232, 96-97
+// (DDS allows 0-232; the scenario runner picks 100-199 by default).
 #include <map>
 
 #include "harness.hpp"
@@ -168,4 +169,25 @@ TEST(Receiver, LossOfSignalMidPassIsSafeAndAnnounced) {
   const json* back = segment(s, "back");
   EXPECT_LT((*back)["tracking_error_max_mrad"].get<double>(), 0.5);  // PROGRAM: on the predicts
   expect_bumpless(dir / "run", 5 * kDeg);
+}
+
+TEST(Receiver, LockstepRunWithEveryServiceRepeatsExactly) {
+  // The figure 4.3 sequence runs all seven processes, the receiver noise included: twice, tick by tick
+  // identical (the noise is seeded; every service answers tick k and the servo waits for all of them).
+  const auto d1 = out_dir("det-all-1"), d2 = out_dir("det-all-2");
+  scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 96, d1);
+  scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 97, d2);
+  for (const char* file : {"servo_status.csv", "truth.csv", "pointing.csv"}) {
+    std::map<std::string, std::vector<std::string>> a, b;
+    for (auto& r : csv(d1 / file)) a[r[0]] = r;
+    for (auto& r : csv(d2 / file)) b[r[0]] = r;
+    std::size_t common = 0;
+    for (const auto& [tick, row] : a) {
+      const auto it = b.find(tick);
+      if (it == b.end()) continue;
+      ++common;
+      ASSERT_EQ(row, it->second) << file << " tick " << tick;
+    }
+    EXPECT_GE(common, 4500u) << file;  // 230 s at 20 Hz: 4600 ticks
+  }
 }
