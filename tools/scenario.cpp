@@ -151,12 +151,21 @@ int main(int argc, char** argv) {
     const bool lockstep = sc.clock() == meridian::scenario::LOCKSTEP;
     const double rate_hz = sc.servo_rate_hz() > 0 ? sc.servo_rate_hz() : station.station.servo().rate_hz();
     const fs::path scenario_dir = fs::absolute(scenario_path).parent_path();
-    const std::string epoch_utc = sc.has_start_utc() ? sc.start_utc() : kEpoch;
+    std::string epoch_utc = sc.has_start_utc() ? sc.start_utc() : kEpoch;
     meridian::time::TaiNs epoch_tai = 0;
     try {
       epoch_tai = meridian::time::parse_iso_utc(epoch_utc);
     } catch (const std::exception& e) {
       throw file.error("start_utc", e.what());
+    }
+    if (sc.clock() == meridian::scenario::REALTIME) {
+      // Real time: scenario time 0 is now (the sim runs on the system clock), whole seconds, a little
+      // ahead so that the predicts and the plan are ready before it.
+      const auto now = meridian::time::RealClock().now();
+      epoch_tai = (now / meridian::time::kNsPerSecond + 15) * meridian::time::kNsPerSecond;
+      epoch_utc = meridian::time::iso_utc(epoch_tai);
+      if (sc.has_start_utc())
+        spdlog::warn("start_utc is ignored in real time: scenario time 0 is {}", epoch_utc);
     }
     // A target with its files read in, checked to name exactly one kind.
     auto inline_target = [&](meridian::scenario::Target t, const std::string& where) {
@@ -515,8 +524,11 @@ int main(int argc, char** argv) {
       take_pointing_state();
     };
     meridian::time::TaiNs t0 = epoch;
-    if (lockstep) {
-      // Lockstep: every timed command is scheduled in sim time before time starts, so a run repeats exactly.
+    // A tracking scenario in real time also counts from its epoch (the predicts were asked for it).
+    const bool fixed_epoch = lockstep || tracking;
+    if (fixed_epoch) {
+      // Every timed command is scheduled in station time before time starts (lockstep: a run repeats
+      // exactly).
       for (const auto& t : timeline) {
         if (t.cmd->has_mode()) send_mode(*t.cmd, t0);
       }
@@ -536,7 +548,7 @@ int main(int argc, char** argv) {
 
     std::vector<meridian::tools::Record> records;
     std::size_t next_event = 0;
-    bool have_t0 = lockstep;
+    bool have_t0 = fixed_epoch;
     double sim_s = 0.0;
     std::ofstream csv(fs::path(out_dir) / "servo_status.csv");
     csv << "tick,t_s,mode,cmd1_rad,angle1_rad,err1_rad,drive1_ma,cmd2_rad,angle2_rad,err2_rad,drive2_ma\n";
@@ -558,6 +570,7 @@ int main(int argc, char** argv) {
     while (!meridian::dds::stop_requested() && sim_s < sc.duration_s()) {
       msg::ClockTick tk;
       while (clock_reader.take(tk)) {
+        if (tk.antenna() != antenna) continue;
         if (!have_t0) {
           t0 = tk.tai_ns();
           have_t0 = true;

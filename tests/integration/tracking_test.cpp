@@ -370,3 +370,25 @@ TEST(Tracking, InjectedTimeErrorShowsAsTrackingNotServoError) {
   EXPECT_NEAR((*pass)["tracking_error_max_mrad"].get<double>(), a * 0.05 * 1e3, 0.1 * a * 0.05 * 1e3);
   EXPECT_LT((*pass)["servo_error_max_mrad"].get<double>(), 0.2);
 }
+
+TEST(Tracking, ProgramTrackInRealTime) {
+  // The same processes on the system clock: a star tracked in PROGRAM at 20 Hz. Kochab (beta UMi, dec 74.2
+  // deg) never sets at 39 deg north (lowest 23 deg), so the test runs at any hour. Scenario time 0 is
+  // the runner's epoch (15 s after it starts, whole seconds); the slew to the star takes at most 18 s at
+  // 5 deg/s; then the track is as good as in lockstep (the servo answers each frame within ~1 ms).
+  const fs::path dir = out_dir("rt-track");
+  fs::create_directories(dir);
+  std::ofstream(dir / "rt.pbtxt") << "name: \"rt_star\"\nstation: \"" << kSrc
+                                  << "/deploy/stations/sim40.pbtxt\"\nclock: REALTIME\nduration_s: 28\n"
+                                     "target { name: \"Kochab\" ra_deg: 222.67636 dec_deg: 74.15550 }\n"
+                                     "predict_from_s: 0\npredict_to_s: 100\n"
+                                     "timeline { at_s: 0 label: \"preposition\" mode: \"PROGRAM\" }\n"
+                                     "timeline { at_s: 22 label: \"track\" }\n";
+  const json s = scenario((dir / "rt.pbtxt").string(), 95, dir / "run");
+  EXPECT_EQ(s["clock"], "realtime");
+  const json* t = segment(s, "track");
+  ASSERT_TRUE(t);
+  EXPECT_GT((*t)["tracking_samples"].get<int>(), 100);
+  EXPECT_LT((*t)["tracking_error_rms_mrad"].get<double>(), 0.1);
+  EXPECT_LT((*t)["tracking_error_max_mrad"].get<double>(), 0.5);
+}
