@@ -158,4 +158,21 @@ inline fs::path variant(const std::string& shipped, const std::string& extra, co
   return p;
 }
 
+/// Two runs of one scenario agree tick by tick in `file` (rows keyed by their first column; a row one
+/// recorder missed is skipped, not compared); at least `min_common` ticks are in both.
+inline void expect_same_ticks(const fs::path& d1, const fs::path& d2, const std::string& file,
+                              std::size_t min_common) {
+  std::map<std::string, std::vector<std::string>> a, b;
+  for (auto& r : csv(d1 / file)) a[r[0]] = r;
+  for (auto& r : csv(d2 / file)) b[r[0]] = r;
+  std::size_t common = 0;
+  for (const auto& [tick, row] : a) {
+    const auto it = b.find(tick);
+    if (it == b.end()) continue;
+    ++common;
+    ASSERT_EQ(row, it->second) << file << " tick " << tick;
+  }
+  EXPECT_GE(common, min_common) << file;
+}
+
 }  // namespace

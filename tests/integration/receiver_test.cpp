@@ -177,17 +177,7 @@ TEST(Receiver, LockstepRunWithEveryServiceRepeatsExactly) {
   const auto d1 = out_dir("det-all-1"), d2 = out_dir("det-all-2");
   scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 96, d1);
   scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 97, d2);
-  for (const char* file : {"servo_status.csv", "truth.csv", "pointing.csv"}) {
-    std::map<std::string, std::vector<std::string>> a, b;
-    for (auto& r : csv(d1 / file)) a[r[0]] = r;
-    for (auto& r : csv(d2 / file)) b[r[0]] = r;
-    std::size_t common = 0;
-    for (const auto& [tick, row] : a) {
-      const auto it = b.find(tick);
-      if (it == b.end()) continue;
-      ++common;
-      ASSERT_EQ(row, it->second) << file << " tick " << tick;
-    }
-    EXPECT_GE(common, 4500u) << file;  // 230 s at 20 Hz: 4600 ticks
-  }
+  // 230 s at 20 Hz: 4600 ticks.
+  for (const char* file : {"servo_status.csv", "truth.csv", "pointing.csv"})
+    expect_same_ticks(d1, d2, file, 4500);
 }

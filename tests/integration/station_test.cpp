@@ -82,19 +82,8 @@ TEST(Station, LockstepRunsRepeatExactly) {
   const auto d1 = out_dir("det1"), d2 = out_dir("det2");
   scenario(kSrc + "/deploy/scenarios/step.pbtxt", 204, d1);
   scenario(kSrc + "/deploy/scenarios/step.pbtxt", 205, d2);
-  for (const char* file : {"servo_status.csv", "truth.csv"}) {
-    std::map<std::string, std::vector<std::string>> a, b;
-    for (auto& r : csv(d1 / file)) a[r[0]] = r;
-    for (auto& r : csv(d2 / file)) b[r[0]] = r;
-    std::size_t common = 0;
-    for (const auto& [tick, row] : a) {
-      const auto it = b.find(tick);
-      if (it == b.end()) continue;
-      ++common;
-      ASSERT_EQ(row, it->second) << file << " tick " << tick;
-    }
-    EXPECT_GE(common, 275u) << file;  // 14 s at 20 Hz: 281 ticks, nearly all recorded in both runs
-  }
+  // 14 s at 20 Hz: 281 ticks, nearly all recorded in both runs.
+  for (const char* file : {"servo_status.csv", "truth.csv"}) expect_same_ticks(d1, d2, file, 275);
 }
 
 TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
