@@ -10,6 +10,7 @@
 #include "config/station.hpp"
 #include "dds/service.hpp"
 #include "servoPubSubTypes.h"
+#include "time/loop_stats.hpp"
 #include "trackPubSubTypes.h"
 
 namespace {
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
     msg::Correction c;
     c.antenna(antenna);
     bool augmenting = false;
+    meridian::time::DurationSamples compute;  // track error taken -> correction written
     while (!meridian::dds::stop_requested()) {
       msg::ServoStatus st;
       while (status.take(st))
@@ -60,6 +62,7 @@ int main(int argc, char** argv) {
       msg::TrackError e;
       while (errors.take(e)) {
         if (e.antenna() != antenna) continue;
+        const auto started = std::chrono::steady_clock::now();
         while (status.take(st))
           if (st.antenna() == antenna) augmenting = st.mode() == msg::MODE_AUGMENT;
         const bool integrate = augmenting && e.valid();
@@ -73,12 +76,14 @@ int main(int argc, char** argv) {
         c.valid(std::isfinite(c.correction_rad()[0]) && std::isfinite(c.correction_rad()[1]));
         c.frozen(!integrate);
         writer.write(c);
+        compute.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
         state.set(integrate ? msg::SERVICE_ENABLED : msg::SERVICE_STANDBY,
                   integrate ? "integrating"
                             : (augmenting ? "frozen: track error invalid" : "frozen: servo not in AUGMENT"));
       }
     }
     state.set(msg::SERVICE_STOPPED, "stopped");
+    spdlog::info("track error -> correction: {}", compute.json());
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("meridian-augment: {}", e.what());

@@ -13,6 +13,7 @@
 #include "pointing/spiral_scan.hpp"
 #include "pointingPubSubTypes.h"
 #include "servoPubSubTypes.h"
+#include "time/loop_stats.hpp"
 #include "trackPubSubTypes.h"
 
 namespace {
@@ -62,10 +63,13 @@ class Node {
           encoder_.wait(2ms);
           take_encoder();
         }
+        const auto started = std::chrono::steady_clock::now();
         handle(r);
+        compute_.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
       }
     }
     service_.set(msg::SERVICE_STOPPED, "stopped");
+    spdlog::info("receiver sample -> track error: {}", compute_.json());
     return 0;
   }
 
@@ -205,6 +209,7 @@ class Node {
   msg::TrackError track_{};
   msg::AutotrackState state_{};
   ma::Acquisition acq_;
+  meridian::time::DurationSamples compute_;
   meridian::time::TaiNs now_ = 0;
   double axis2_ = 0.0, agc_ = 0.0, scan_v_ = 0.0, scan_r_ = 0.0;
   bool signal_ = false;

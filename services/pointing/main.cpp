@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"sim", "real"}));
   app.add_option("--domain", domain, "DDS domain (default: the station file's)");
   app.add_option("--rate-hz", opt.rate_hz, "command rate (default: the station's servo rate)");
+  app.add_option("--stats", opt.stats_path, "write loop statistics (JSON) to this file at exit");
   CLI11_PARSE(app, argc, argv);
   meridian::dds::install_stop_handlers();
   try {

@@ -14,6 +14,9 @@
 #include "pointing_core.hpp"
 #include "predictPubSubTypes.h"
 #include "time/clock.hpp"
+#include "time/loop_stats.hpp"
+
+#include <fstream>
 
 namespace meridian::pointing {
 
@@ -48,6 +51,7 @@ struct PointingNode::Impl {
   double axis1_now = 0.0;
   bool have_encoder = false;
   std::uint64_t non_finite = 0;
+  meridian::time::DurationSamples compute;  // clock tick taken -> command written
 
   Impl(const meridian::config::StationFile& s, const PointingNodeOptions& o)
       : station(s),
@@ -249,6 +253,7 @@ struct PointingNode::Impl {
   }
 
   void iterate(std::uint64_t tick) {
+    const auto started = std::chrono::steady_clock::now();
     take_tables();
     take_requests();
     take_encoder();
@@ -276,6 +281,7 @@ struct PointingNode::Impl {
     if (!finite && ++non_finite % 100 == 1)
       spdlog::error("non-finite pointing command withheld ({})", non_finite);
     command_writer.write(command);
+    compute.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     service_state->set(d.valid ? msg::SERVICE_ENABLED : msg::SERVICE_STANDBY,
                        d.valid ? (d.tracking ? "tracking " : "holding for ") + command.target() : "no plan");
   }
@@ -329,6 +335,11 @@ int PointingNode::run() {
   impl_->publish_state();
   const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
   impl_->service_state->set(msg::SERVICE_STOPPED, "stopped");
+  spdlog::info("tick -> command: {}; non-finite commands withheld: {}", impl_->compute.json(),
+               impl_->non_finite);
+  if (!impl_->opt.stats_path.empty())
+    std::ofstream(impl_->opt.stats_path)
+        << "{\"compute\":" << impl_->compute.json() << ",\"non_finite\":" << impl_->non_finite << "}\n";
   return rc;
 }
 

@@ -12,7 +12,8 @@ namespace meridian::pointing {
 struct PointingNodeOptions {
   bool lockstep = true;  // answer the sim's clock ticks; else run at the servo rate on the real clock
   std::uint32_t domain = 0;
-  double rate_hz = 0.0;  // 0: the station's servo rate
+  double rate_hz = 0.0;    // 0: the station's servo rate
+  std::string stats_path;  // write loop statistics (JSON) here at exit
 };
 
 class PointingNode {
