@@ -523,6 +523,38 @@ int main(int argc, char** argv) {
       while (alarms.take(al)) alarm_log.push_back(meridian::tools::to_json(al));
       take_pointing_state();
     };
+    // Pointing requests and acquisitions, scheduled in station time (at = 0: at once).
+    auto send_pointing = [&](const meridian::scenario::Command& c, meridian::time::TaiNs at) {
+      msg::PointingRequest r;
+      r.antenna(antenna);
+      r.seq(++cmd_seq);
+      const std::string& a = c.pointing();
+      r.action(a == "FOLLOW"          ? msg::POINTING_FOLLOW
+               : a == "RELEASE"       ? msg::POINTING_RELEASE
+               : a == "TIME_BIAS"     ? msg::POINTING_TIME_BIAS
+               : a == "POSITION_BIAS" ? msg::POINTING_POSITION_BIAS
+               : a == "SCAN_START"    ? msg::POINTING_SCAN_START
+                                      : msg::POINTING_SCAN_STOP);
+      for (int i = 0; i < 2 && i < c.pointing_value_size(); ++i) {
+        const double v = c.pointing_value(i);
+        r.value()[static_cast<std::size_t>(i)] = a == "TIME_BIAS" ? v : v * meridian::config::kDegToRad;
+      }
+      r.at_tai_ns(at);
+      pointing_writer.write(r);
+    };
+    auto send_acquire = [&](const meridian::scenario::Command& c, meridian::time::TaiNs at) {
+      msg::AcquireRequest r;
+      r.antenna(antenna);
+      r.seq(++cmd_seq);
+      r.action(msg::ACQUIRE_START);
+      r.then_mode(c.acquire() == "AUTOTRACK" ? 4 : 5);
+      if (c.pointing_value_size() == 2) {
+        r.scan_velocity_rad_s(c.pointing_value(0) * meridian::config::kDegToRad);
+        r.scan_radius_rad(c.pointing_value(1) * meridian::config::kDegToRad);
+      }
+      r.at_tai_ns(at);
+      acquire_writer.write(r);
+    };
     meridian::time::TaiNs t0 = epoch;
     // A tracking scenario in real time also counts from its epoch (the predicts were asked for it).
     const bool fixed_epoch = lockstep || tracking;
@@ -531,6 +563,8 @@ int main(int argc, char** argv) {
       // exactly).
       for (const auto& t : timeline) {
         if (t.cmd->has_mode()) send_mode(*t.cmd, t0);
+        if (t.cmd->has_pointing()) send_pointing(*t.cmd, t0 + meridian::time::nanoseconds(t.at_s));
+        if (t.cmd->has_acquire()) send_acquire(*t.cmd, t0 + meridian::time::nanoseconds(t.at_s));
       }
       const auto until = std::chrono::steady_clock::now() + 10s;
       while (!pending_acks.empty() && std::chrono::steady_clock::now() < until) {
@@ -594,37 +628,8 @@ int main(int argc, char** argv) {
           spdlog::info("t={:.2f} s: new target {}", sim_s, retargets[c].name());
           request_target(retargets[c]);
         }
-        if (c->has_acquire()) {
-          msg::AcquireRequest r;
-          r.antenna(antenna);
-          r.seq(++cmd_seq);
-          r.action(msg::ACQUIRE_START);
-          r.then_mode(c->acquire() == "AUTOTRACK" ? 4 : 5);
-          if (c->pointing_value_size() == 2) {
-            r.scan_velocity_rad_s(c->pointing_value(0) * meridian::config::kDegToRad);
-            r.scan_radius_rad(c->pointing_value(1) * meridian::config::kDegToRad);
-          }
-          spdlog::info("t={:.2f} s: acquisition, then {}", sim_s, c->acquire());
-          acquire_writer.write(r);
-        }
-        if (c->has_pointing()) {
-          msg::PointingRequest r;
-          r.antenna(antenna);
-          r.seq(++cmd_seq);
-          const std::string& a = c->pointing();
-          r.action(a == "FOLLOW"          ? msg::POINTING_FOLLOW
-                   : a == "RELEASE"       ? msg::POINTING_RELEASE
-                   : a == "TIME_BIAS"     ? msg::POINTING_TIME_BIAS
-                   : a == "POSITION_BIAS" ? msg::POINTING_POSITION_BIAS
-                   : a == "SCAN_START"    ? msg::POINTING_SCAN_START
-                                          : msg::POINTING_SCAN_STOP);
-          for (int i = 0; i < 2 && i < c->pointing_value_size(); ++i) {
-            const double v = c->pointing_value(i);
-            r.value()[static_cast<std::size_t>(i)] = a == "TIME_BIAS" ? v : v * meridian::config::kDegToRad;
-          }
-          spdlog::info("t={:.2f} s: pointing {}", sim_s, a);
-          pointing_writer.write(r);
-        }
+        if (!fixed_epoch && c->has_acquire()) send_acquire(*c, 0);
+        if (!fixed_epoch && c->has_pointing()) send_pointing(*c, 0);
         ++next_event;
       }
       msg::ServoStatus s;

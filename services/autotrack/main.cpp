@@ -121,19 +121,31 @@ class Node {
         publish_state("IDLE", "acquisition stopped");
         continue;
       }
-      scan_v_ = q.scan_velocity_rad_s() > 0 ? q.scan_velocity_rad_s() : p_.scan_velocity_rad_s;
-      scan_r_ = q.scan_radius_rad() > 0 ? q.scan_radius_rad() : p_.scan_radius_rad;
-      const std::string why =
-          std::isfinite(scan_v_) && std::isfinite(scan_r_) && scan_v_ > 0 && scan_r_ > 0
-              ? acq_.start(now_, q.then_mode(), meridian::pointing::SpiralScan(scan_v_, scan_r_).duration_s())
-              : "scan velocity and radius must be > 0";
-      if (!why.empty()) {
-        acks_.send(now_, q.seq(), msg::ACK_REJECTED, why);
+      if (q.at_tai_ns() > now_) {
+        // Scheduled in station time: started with the first receiver sample at or after it.
+        scheduled_ = q;
+        has_scheduled_ = true;
+        acks_.send(now_, q.seq(), msg::ACK_ACCEPTED,
+                   "scheduled at " + meridian::time::iso_utc(q.at_tai_ns()));
         continue;
       }
-      acq_seq_ = q.seq();
-      acks_.send(now_, q.seq(), msg::ACK_ACCEPTED, "acquiring");
+      start(q);
     }
+  }
+
+  void start(const msg::AcquireRequest& q) {
+    scan_v_ = q.scan_velocity_rad_s() > 0 ? q.scan_velocity_rad_s() : p_.scan_velocity_rad_s;
+    scan_r_ = q.scan_radius_rad() > 0 ? q.scan_radius_rad() : p_.scan_radius_rad;
+    const std::string why =
+        std::isfinite(scan_v_) && std::isfinite(scan_r_) && scan_v_ > 0 && scan_r_ > 0
+            ? acq_.start(now_, q.then_mode(), meridian::pointing::SpiralScan(scan_v_, scan_r_).duration_s())
+            : "scan velocity and radius must be > 0";
+    if (!why.empty()) {
+      acks_.send(now_, q.seq(), msg::ACK_REJECTED, why);
+      return;
+    }
+    acq_seq_ = q.seq();
+    acks_.send(now_, q.seq(), msg::ACK_ACCEPTED, "acquiring");
   }
 
   void send_scan(bool start) {
@@ -158,6 +170,10 @@ class Node {
 
   void handle(const msg::Receiver& r) {
     now_ = r.tai_ns();
+    if (has_scheduled_ && scheduled_.at_tai_ns() <= now_) {
+      has_scheduled_ = false;
+      start(scheduled_);
+    }
     const ma::Track t = ma::convert(p_, {r.error_x_v(), r.error_y_v(), r.agc_v(), r.lock()}, axis2_);
     track_.tai_ns(r.tai_ns());
     track_.seq(track_.seq() + 1);
@@ -209,6 +225,8 @@ class Node {
   msg::TrackError track_{};
   msg::AutotrackState state_{};
   ma::Acquisition acq_;
+  msg::AcquireRequest scheduled_{};
+  bool has_scheduled_ = false;
   meridian::time::DurationSamples compute_;
   meridian::time::TaiNs now_ = 0;
   double axis2_ = 0.0, agc_ = 0.0, scan_v_ = 0.0, scan_r_ = 0.0;

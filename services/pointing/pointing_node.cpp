@@ -51,7 +51,8 @@ struct PointingNode::Impl {
   double axis1_now = 0.0;
   bool have_encoder = false;
   std::uint64_t non_finite = 0;
-  meridian::time::DurationSamples compute;  // clock tick taken -> command written
+  std::vector<msg::PointingRequest> pending;  // scheduled requests
+  meridian::time::DurationSamples compute;    // clock tick taken -> command written
 
   Impl(const meridian::config::StationFile& s, const PointingNodeOptions& o)
       : station(s),
@@ -195,67 +196,92 @@ struct PointingNode::Impl {
   void take_requests() {
     msg::PointingRequest r;
     while (request_reader.take(r)) {
-      auto ack = [&](msg::AckStatus st, const std::string& why) { acks.send(now(), r.seq(), st, why); };
       if (r.antenna() != antenna) {
-        ack(msg::ACK_REJECTED, "request for antenna '" + r.antenna() + "', this is '" + antenna + "'");
+        acks.send(now(), r.seq(), msg::ACK_REJECTED,
+                  "request for antenna '" + r.antenna() + "', this is '" + antenna + "'");
         continue;
       }
-      const double v0 = r.value()[0], v1 = r.value()[1];
-      if (!std::isfinite(v0) || !std::isfinite(v1)) {
-        ack(msg::ACK_REJECTED, "non-finite value");
+      if (r.at_tai_ns() > now()) {
+        // Scheduled in station time (a lockstep scenario's requests arrive before time starts).
+        acks.send(now(), r.seq(), msg::ACK_ACCEPTED,
+                  "scheduled at " + meridian::time::iso_utc(r.at_tai_ns()));
+        pending.push_back(r);
         continue;
       }
-      switch (r.action()) {
-        case msg::POINTING_FOLLOW:
-          follow = r.target();
-          ack(msg::ACK_DONE, follow.empty() ? "following any predict table" : "following " + follow);
-          break;
-        case msg::POINTING_RELEASE:
-          core.clear();
-          replan_alarms();
-          ack(msg::ACK_DONE, "plan released");
-          break;
-        case msg::POINTING_TIME_BIAS:
-          if (std::abs(v0) > 600.0) {
-            ack(msg::ACK_REJECTED, "time bias beyond +-600 s");
-            continue;
-          }
-          core.set_time_bias(v0);
-          ack(msg::ACK_DONE, "time bias " + std::to_string(v0) + " s");
-          break;
-        case msg::POINTING_POSITION_BIAS:
-          if (std::abs(v0) > 0.0873 || std::abs(v1) > 0.0873) {
-            ack(msg::ACK_REJECTED, "position bias beyond +-5 deg");
-            continue;
-          }
-          core.set_position_bias(v0, v1);
-          ack(msg::ACK_DONE, "position bias set");
-          break;
-        case msg::POINTING_SCAN_START: {
-          const std::string why = core.start_scan(now(), v0, v1);
-          if (!why.empty()) {
-            ack(msg::ACK_REJECTED, why);
-            continue;
-          }
-          ack(msg::ACK_DONE, "spiral scan started");
-          break;
-        }
-        case msg::POINTING_SCAN_STOP:
-          core.stop_scan();
-          ack(msg::ACK_DONE, "scan stopped");
-          break;
-        default:
-          ack(msg::ACK_REJECTED, "unknown action");
-          continue;
-      }
-      publish_state();
+      apply(r);
     }
+  }
+
+  /// Scheduled requests whose time has come, in time order.
+  void apply_due() {
+    std::stable_sort(pending.begin(), pending.end(),
+                     [](const msg::PointingRequest& a, const msg::PointingRequest& b) {
+                       return a.at_tai_ns() < b.at_tai_ns();
+                     });
+    while (!pending.empty() && pending.front().at_tai_ns() <= now()) {
+      apply(pending.front());
+      pending.erase(pending.begin());
+    }
+  }
+
+  void apply(const msg::PointingRequest& r) {
+    auto ack = [&](msg::AckStatus st, const std::string& why) { acks.send(now(), r.seq(), st, why); };
+    const double v0 = r.value()[0], v1 = r.value()[1];
+    if (!std::isfinite(v0) || !std::isfinite(v1)) {
+      ack(msg::ACK_REJECTED, "non-finite value");
+      return;
+    }
+    switch (r.action()) {
+      case msg::POINTING_FOLLOW:
+        follow = r.target();
+        ack(msg::ACK_DONE, follow.empty() ? "following any predict table" : "following " + follow);
+        break;
+      case msg::POINTING_RELEASE:
+        core.clear();
+        replan_alarms();
+        ack(msg::ACK_DONE, "plan released");
+        break;
+      case msg::POINTING_TIME_BIAS:
+        if (std::abs(v0) > 600.0) {
+          ack(msg::ACK_REJECTED, "time bias beyond +-600 s");
+          return;
+        }
+        core.set_time_bias(v0);
+        ack(msg::ACK_DONE, "time bias " + std::to_string(v0) + " s");
+        break;
+      case msg::POINTING_POSITION_BIAS:
+        if (std::abs(v0) > 0.0873 || std::abs(v1) > 0.0873) {
+          ack(msg::ACK_REJECTED, "position bias beyond +-5 deg");
+          return;
+        }
+        core.set_position_bias(v0, v1);
+        ack(msg::ACK_DONE, "position bias set");
+        break;
+      case msg::POINTING_SCAN_START: {
+        const std::string why = core.start_scan(now(), v0, v1);
+        if (!why.empty()) {
+          ack(msg::ACK_REJECTED, why);
+          return;
+        }
+        ack(msg::ACK_DONE, "spiral scan started");
+        break;
+      }
+      case msg::POINTING_SCAN_STOP:
+        core.stop_scan();
+        ack(msg::ACK_DONE, "scan stopped");
+        break;
+      default:
+        ack(msg::ACK_REJECTED, "unknown action");
+        return;
+    }
+    publish_state();
   }
 
   void iterate(std::uint64_t tick) {
     const auto started = std::chrono::steady_clock::now();
     take_tables();
     take_requests();
+    apply_due();
     take_encoder();
     const bool was_scanning = core.scanning();
     const Demand d = core.step(now());
