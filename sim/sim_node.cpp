@@ -41,7 +41,6 @@ struct SimNode::Impl {
   std::unique_ptr<ReceiverModel> receiver;
   bool sky_valid = false;  // this tick's true target direction
   meridian::pointing::Direction sky_dir;
-  meridian::pointing::MountKind mount_kind = meridian::pointing::MountKind::kAzEl;
   int listen_fd = -1;
   meridian::hwlink::Connection conn;
   bool started = false;
@@ -84,8 +83,7 @@ struct SimNode::Impl {
                                   : s.station.receiver().noise_rms_mrad();
     receiver =
         std::make_unique<ReceiverModel>(s.station.receiver(), noise_mrad * 1e-3, s.station.receiver().seed());
-    mount_kind = s.station.mount().type() == meridian::config::XY ? meridian::pointing::MountKind::kXy
-                                                                  : meridian::pointing::MountKind::kAzEl;
+
     listen_fd = meridian::hwlink::listen_tcp(o.host, o.port);
     started = !o.wait_start;
   }

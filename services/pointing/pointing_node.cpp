@@ -49,7 +49,6 @@ struct PointingNode::Impl {
   std::string follow;               // "" = any table
   std::uint64_t table_request_seq = 0;
   double axis1_now = 0.0;
-  bool have_encoder = false;
   std::uint64_t non_finite = 0;
   std::vector<msg::PointingRequest> pending;  // scheduled requests
   meridian::time::DurationSamples compute;    // clock tick taken -> command written
@@ -156,7 +155,6 @@ struct PointingNode::Impl {
       if (e.antenna() != antenna || !e.axis()[0].available() || !std::isfinite(e.axis()[0].angle_rad()))
         continue;
       axis1_now = e.axis()[0].angle_rad();
-      have_encoder = true;
     }
   }
 

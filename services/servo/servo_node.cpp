@@ -142,7 +142,8 @@ struct ServoNode::Impl {
     }
   }
 
-  void take_pointing() {
+  // The pointing command, track error and augment correction (the newest of each).
+  void take_inputs() {
     msg::AxisCommand c;
     while (pointing_reader.take(c)) {
       if (c.antenna() != antenna) continue;
@@ -197,7 +198,7 @@ struct ServoNode::Impl {
   void iterate(std::uint64_t tick, double period_s) {
     const auto started = std::chrono::steady_clock::now();
     take_commands();
-    take_pointing();
+    take_inputs();
     const ServoOutput out = core.step(input());
     for (std::size_t i = 0; i < out.applied_count; ++i)
       ack(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
@@ -291,7 +292,7 @@ struct ServoNode::Impl {
       // stamp.)
       // A matched pointing service answers every tick too: its command of tick k is waited for, so that
       // PROGRAM follows the same command in every run.
-      take_pointing();
+      take_inputs();
       auto fresh = [&] {
         const bool enc = have_encoder && encoder.tick() >= tk.tick() && encoder.tai_ns() >= tk.tai_ns();
         const bool pt = pointing_reader.matched() == 0 || (have_pointing && pointing.tick() >= tk.tick());
@@ -303,7 +304,7 @@ struct ServoNode::Impl {
       while (!fresh() && std::chrono::steady_clock::now() < deadline && !meridian::dds::stop_requested()) {
         encoder_reader.wait(1ms);
         take_encoders();
-        take_pointing();
+        take_inputs();
         msg::ClockTick next;
         while (clock_reader.take(next)) {
           if (next.antenna() == antenna && next.tick() > tk.tick()) pending_tick = next;
