@@ -1,6 +1,6 @@
 # Benchmarks: figures, not pass/fail timings. ./meridian bench runs them and stores bench/results/.
 add_executable(dds_pingpong dds_pingpong.cpp)
-target_link_libraries(dds_pingpong PRIVATE meridian_dds meridian_config CLI11::CLI11)
+target_link_libraries(dds_pingpong PRIVATE meridian_node meridian_config CLI11::CLI11)
 meridian_warnings(dds_pingpong)
 
 add_executable(loop_margins loop_margins.cpp)

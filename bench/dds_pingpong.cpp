@@ -8,12 +8,36 @@
 
 #include "clockPubSubTypes.h"
 #include "config/station.hpp"
-#include "dds/service.hpp"
+#include "dds/participant.hpp"
+#include "node/stop.hpp"
 #include "time/loop_stats.hpp"
 
 namespace msg = meridian::msg;
-using meridian::dds::QosClass;
+namespace fdds = eprosima::fastdds::dds;
 using namespace std::chrono_literals;
+
+namespace {
+// The benchmark's two topics are not station topics, so they are not in the catalogue: opened here with
+// the Fast DDS API itself, on the control class's profiles, so that the floor is the control class's.
+struct Endpoints {
+  fdds::DataWriter* out = nullptr;
+  fdds::DataReader* in = nullptr;
+};
+Endpoints open(meridian::dds::Participant& p, const char* out_name, const char* in_name) {
+  fdds::TypeSupport type(new msg::ClockTickPubSubType());
+  type.register_type(p.raw());
+  auto* pub = p.raw()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* sub = p.raw()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  auto* to = p.raw()->create_topic(out_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  auto* ti = p.raw()->create_topic(in_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  Endpoints e;
+  e.out = pub->create_datawriter_with_profile(to, meridian::dds::writer_profile(meridian::dds::QosClass::kControl));
+  e.in = sub->create_datareader_with_profile(
+      ti, meridian::dds::reader_profile(meridian::dds::QosClass::kControl, meridian::dds::ReaderDepth::kClass));
+  if (!e.out || !e.in) throw std::runtime_error("cannot open the ping-pong topics");
+  return e;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"dds_pingpong"};
@@ -24,25 +48,26 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain);
   app.add_option("--count", count);
   CLI11_PARSE(app, argc, argv);
-  meridian::dds::install_stop_handlers();
+  meridian::node::install_stop();
   meridian::dds::Participant p(profiles, static_cast<std::uint32_t>(domain), "pingpong-" + role);
   const bool ping = role == "ping";
-  auto out = p.writer<msg::ClockTickPubSubType>(ping ? "bench/ping" : "bench/pong", QosClass::kControl);
-  auto in = p.reader<msg::ClockTickPubSubType>(ping ? "bench/pong" : "bench/ping", QosClass::kControl);
+  const Endpoints e = open(p, ping ? "bench/ping" : "bench/pong", ping ? "bench/pong" : "bench/ping");
+  meridian::dds::Writer<msg::ClockTick> out(e.out, nullptr, "bench");
+  meridian::dds::Reader<msg::ClockTick> in(e.in, "bench");
   msg::ClockTick t;
   t.antenna("bench");
   if (!ping) {
-    while (!meridian::dds::stop_requested()) {
+    while (!meridian::node::stop_requested()) {
       if (!in.wait(100ms)) continue;
       while (in.take(t)) out.write(t);
     }
     return 0;
   }
-  while (out.matched() == 0 && !meridian::dds::stop_requested()) std::this_thread::sleep_for(10ms);
+  while (out.matched() == 0 && !meridian::node::stop_requested()) std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(500ms);
   meridian::time::DurationSamples rtt(static_cast<std::size_t>(count));
   int lost = 0;
-  for (int i = 0; i < count + 100 && !meridian::dds::stop_requested(); ++i) {
+  for (int i = 0; i < count + 100 && !meridian::node::stop_requested(); ++i) {
     t.seq(static_cast<std::uint64_t>(i));
     const auto t0 = std::chrono::steady_clock::now();
     out.write(t);

@@ -9,7 +9,7 @@ foreach(name IN LISTS IDL_FILES)
     OUTPUT ${out} ${GEN_DIR}/meridian/idl/${name}.h ${GEN_DIR}/meridian/idl/${name}PubSubTypes.h
     COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_DIR}/meridian/idl
     COMMAND ${FASTDDSGEN} -replace -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${GEN_DIR}/meridian/idl ${src} > /dev/null
-    DEPENDS ${src} ${CMAKE_CURRENT_SOURCE_DIR}/common.idl
+    DEPENDS ${src} ${CMAKE_CURRENT_SOURCE_DIR}/common.idl ${CMAKE_CURRENT_SOURCE_DIR}/servo.idl
     COMMENT "fastddsgen ${name}.idl")
   list(APPEND IDL_SOURCES ${out})
 endforeach()
@@ -18,6 +18,25 @@ target_include_directories(meridian_idl PUBLIC ${GEN_DIR} ${GEN_DIR}/meridian/id
 target_link_libraries(meridian_idl PUBLIC fastcdr fastrtps)
 target_compile_options(meridian_idl PRIVATE -w)
 set_target_properties(meridian_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# JSON both ways and the type tables, generated from the same IDL (idlgen.py): every field of every
+# topic, with nothing written by hand that could drop one.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(IDL_PATHS)
+foreach(name IN LISTS IDL_FILES)
+  list(APPEND IDL_PATHS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
+endforeach()
+set(JSON_GEN ${GEN_DIR}/meridian/json/idl_json.hpp ${GEN_DIR}/meridian/json/idl_json.cpp
+    ${GEN_DIR}/meridian/json/idl_types.cpp)
+add_custom_command(
+  OUTPUT ${JSON_GEN}
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py --out ${GEN_DIR}/meridian/json ${IDL_PATHS}
+  DEPENDS ${IDL_PATHS} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py
+  COMMENT "idlgen: JSON and type tables from the IDL")
+add_library(meridian_idl_json STATIC ${GEN_DIR}/meridian/json/idl_json.cpp ${GEN_DIR}/meridian/json/idl_types.cpp
+            ${CMAKE_SOURCE_DIR}/libs/idl/type_info.cpp ${CMAKE_SOURCE_DIR}/libs/idl/json_support.cpp)
+target_include_directories(meridian_idl_json PUBLIC ${GEN_DIR}/meridian/json ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_idl_json PUBLIC meridian_idl nlohmann_json::nlohmann_json)
 
 set(PROTO_FILES ${CMAKE_CURRENT_SOURCE_DIR}/hardware.proto ${CMAKE_CURRENT_SOURCE_DIR}/config.proto
     ${CMAKE_CURRENT_SOURCE_DIR}/scenario.proto)

@@ -1,132 +1,198 @@
-// Sim node: lockstep and real-time hardware loop.
+// Sim node: the hardware loop, one for lockstep and real time; only the wait for the drive differs.
 #include "sim_node.hpp"
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <thread>
+#include <deque>
 
-#include "clockPubSubTypes.h"
-#include "commonPubSubTypes.h"
 #include "config/text_proto.hpp"
-#include "dds/service.hpp"
+#include "dds/ack.hpp"
 #include "hwlink/link.hpp"
 #include "receiver.hpp"
-#include "simPubSubTypes.h"
-#include "time/clock.hpp"
 #include "time/loop_stats.hpp"
-#include "true_target.hpp"
-
-#include <fstream>
+#include "truth/true_target.hpp"
 
 namespace meridian::sim {
 
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+using steady = std::chrono::steady_clock;
+
+namespace {
+/// The sim's station time (its own tick), for the ServiceState and acks it writes.
+class SimTime final : public meridian::time::Clock {
+ public:
+  explicit SimTime(const HardwareSim*& hw, bool lockstep) : hw_(hw), lockstep_(lockstep) {}
+  meridian::time::TaiNs now() const override { return hw_ ? hw_->tai() : 0; }
+  bool lockstep() const override { return lockstep_; }
+
+ private:
+  const HardwareSim*& hw_;
+  bool lockstep_;
+};
+}  // namespace
 
 struct SimNode::Impl {
-  const meridian::config::StationFile& station;
+  meridian::node::Node& node;
   SimOptions opt;
-  meridian::time::RealClock real_clock;
+  std::string antenna;
+  double period_s;
   std::unique_ptr<HardwareSim> hw;
-  meridian::dds::Participant participant;
+  const HardwareSim* hw_view = nullptr;
+  SimTime sim_time;
   meridian::dds::Writer<msg::ClockTick> clock_writer;
   meridian::dds::Reader<msg::SimCommand> command_reader;
+  // Lockstep only: the drive writers' liveliness says whether anyone will answer a frame.
+  meridian::dds::Reader<msg::DriveCommand> drive_watch;
   meridian::dds::AckWriter acks;
   meridian::dds::Writer<msg::SimTruth> truth_writer;
+  meridian::node::ServiceStateWriter state;
   msg::SimTruth truth;
-  std::unique_ptr<meridian::dds::ServiceStateWriter> state;
-  std::unique_ptr<TrueTarget> target;
+  std::unique_ptr<meridian::truth::TrueTarget> target;
   std::unique_ptr<ReceiverModel> receiver;
   bool sky_valid = false;  // this tick's true target direction
   meridian::pointing::Direction sky_dir;
   int listen_fd = -1;
   meridian::hwlink::Connection conn;
   bool started = false;
+  struct Hold {
+    meridian::time::TaiNs at;
+    std::uint64_t seq;
+  };
+  std::deque<Hold> holds;  // pending, in arrival order
+  bool held = false;
   std::uint64_t clock_seq = 0;
   std::uint64_t refused = 0;
+  std::uint64_t unanswered = 0;
   // Frame out -> answering drive in, on the monotonic clock: the whole station's loop latency.
   meridian::time::DurationSamples latency;
-  std::chrono::steady_clock::time_point frame_sent{};
+  steady::time_point frame_sent{};
   std::uint64_t frame_tick = 0;
 
-  Impl(const meridian::config::StationFile& s, const SimOptions& o)
-      : station(s),
+  Impl(meridian::node::Node& n, const SimOptions& o)
+      : node(n),
         opt(o),
-        participant(s.profiles_path, o.domain, "meridian-sim"),
-        clock_writer(participant.writer<msg::ClockTickPubSubType>(meridian::dds::topic::kClock,
-                                                                  meridian::dds::QosClass::kControl)),
-        command_reader(participant.reader<msg::SimCommandPubSubType>(meridian::dds::topic::kSimCommand,
-                                                                     meridian::dds::QosClass::kCommand)),
-        acks(participant, meridian::dds::topic::kSimAck, s.station.name(), meridian::dds::topic::kSimCommand),
-        truth_writer(participant.writer<msg::SimTruthPubSubType>(meridian::dds::topic::kSimTruth,
-                                                                 meridian::dds::QosClass::kControl)) {
+        antenna(n.antenna()),
+        period_s(1.0 / n.rate_hz()),
+        sim_time(hw_view, o.lockstep),
+        clock_writer(n.participant().writer<topic::Clock>()),
+        command_reader(n.participant().reader<topic::SimCommand>()),
+        drive_watch(n.participant().reader<topic::Drive>()),
+        acks(meridian::dds::AckWriter::make<topic::SimAck, topic::SimCommand>(n.participant(), n.antenna())),
+        truth_writer(n.participant().writer<topic::SimTruth>()),
+        state(n.participant(), n.antenna(), "meridian-sim", sim_time) {
+    const auto& s = n.station();
     const meridian::time::TaiNs t0 =
-        o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : real_clock.now();
-    hw = std::make_unique<HardwareSim>(s.station, o.period_s, t0);
+        o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : meridian::time::RealClock().now();
+    hw = std::make_unique<HardwareSim>(s, period_s, t0);
+    hw_view = hw.get();
     hw->set_initial_angles(o.initial_deg[0] * meridian::config::kDegToRad,
                            o.initial_deg[1] * meridian::config::kDegToRad);
-    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, s.station.name(), "meridian-sim",
-                                                                real_clock);
     if (!o.truth_path.empty()) {
       meridian::scenario::TruthSpec spec;
       meridian::config::TextProtoFile file(o.truth_path, spec);
       try {
-        target = std::make_unique<TrueTarget>(spec, s.station);
+        target = std::make_unique<meridian::truth::TrueTarget>(spec, s);
       } catch (const std::exception& e) {
         throw std::runtime_error(o.truth_path + ": " + e.what());
       }
     }
-    const double noise_mrad = target && target->noise_override_mrad() >= 0
-                                  ? target->noise_override_mrad()
-                                  : s.station.receiver().noise_rms_mrad();
-    receiver =
-        std::make_unique<ReceiverModel>(s.station.receiver(), noise_mrad * 1e-3, s.station.receiver().seed());
-
-    listen_fd = meridian::hwlink::listen_tcp(o.host, o.port);
+    const double noise_mrad = target && target->noise_override_mrad() >= 0 ? target->noise_override_mrad()
+                                                                           : s.receiver().noise_rms_mrad();
+    receiver = std::make_unique<ReceiverModel>(s.receiver(), noise_mrad * 1e-3, s.receiver().seed());
+    const int port = o.port > 0 ? o.port : static_cast<int>(s.hardware().port());
+    listen_fd = meridian::hwlink::listen_tcp(s.hardware().host(), static_cast<std::uint16_t>(port));
+    spdlog::info("meridian-sim: hardware side on {}:{}, {} at {} Hz", s.hardware().host(), port,
+                 o.lockstep ? "lockstep (time master)" : "real time", 1.0 / period_s);
     started = !o.wait_start;
+    n.waiter().add(command_reader);
+
+  }
+
+  ~Impl() {
+    if (listen_fd >= 0) ::close(listen_fd);
   }
 
   void poll_commands() {
     msg::SimCommand c;
     while (command_reader.take(c)) {
-      if (c.antenna() != station.station.name()) {
+      if (c.antenna() != antenna) {
         acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED,
-                  "command for antenna '" + c.antenna() + "', this is '" + station.station.name() + "'");
-      } else if (c.action() == msg::SIM_START) {
-        started = true;
-        acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "started at tick " + std::to_string(hw->tick()));
-      } else {
-        meridian::dds::request_stop();
-        acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "stopping");
+                  "command for antenna '" + c.antenna() + "', this is '" + antenna + "'");
+        continue;
+      }
+      switch (c.action()) {
+        case msg::SIM_START:
+          started = true;
+          acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "started at tick " + std::to_string(hw->tick()));
+          break;
+        case msg::SIM_STOP:
+          acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "stopping at tick " + std::to_string(hw->tick()));
+          meridian::node::request_stop();
+          break;
+        case msg::SIM_HOLD:
+          if (c.at_tai_ns() < hw->tai()) {
+            acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED,
+                      "hold at " + meridian::time::iso_utc(c.at_tai_ns()) + " is in the past (now " +
+                          meridian::time::iso_utc(hw->tai()) + ")");
+          } else {
+            holds.push_back({c.at_tai_ns(), c.seq()});
+            acks.send(hw->tai(), c.seq(), msg::ACK_ACCEPTED,
+                      "holding at " + meridian::time::iso_utc(c.at_tai_ns()));
+          }
+          break;
+        case msg::SIM_RESUME:
+          acks.send(hw->tai(), c.seq(), held ? msg::ACK_DONE : msg::ACK_REJECTED,
+                    held ? "resumed at tick " + std::to_string(hw->tick()) : "not held");
+          held = false;
+          break;
+        default:
+          acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED,
+                    "unknown sim action " + std::to_string(static_cast<int>(c.action())));
+          break;
       }
     }
   }
 
+  /// A hold whose time has come: the sim stops before this tick.
+  bool hold_due() {
+    for (auto it = holds.begin(); it != holds.end(); ++it) {
+      if (it->at <= hw->tai()) {
+        acks.send(hw->tai(), it->seq, msg::ACK_DONE, "held at tick " + std::to_string(hw->tick()));
+        spdlog::info("held at tick {} ({})", hw->tick(), meridian::time::iso_utc(hw->tai()));
+        holds.erase(it);
+        return true;
+      }
+    }
+    return false;
+  }
+
   void accept_if_idle(int timeout_ms) {
     if (conn.open()) return;
-    const int fd = meridian::hwlink::accept_tcp(listen_fd, timeout_ms);
+    const int fd = meridian::hwlink::accept_tcp(listen_fd, timeout_ms, meridian::node::stop_fd());
     if (fd < 0) return;
     conn = meridian::hwlink::Connection(fd);
     meridian::hw::FromHardware hello;
     hello.mutable_hello()->set_hardware("meridian-sim");
-    hello.mutable_hello()->set_antenna(station.station.name());
-    hello.mutable_hello()->set_period_s(opt.period_s);
+    hello.mutable_hello()->set_antenna(antenna);
+    hello.mutable_hello()->set_period_s(period_s);
     hello.mutable_hello()->set_protocol_version(1);
     if (!conn.send(hello)) conn.close();
     spdlog::info("gateway connected at tick {}", hw->tick());
-    state->set(msg::SERVICE_ENABLED, "hardware link up");
+    state.set(msg::SERVICE_ENABLED, "hardware link up");
   }
 
   void drop(const std::string& why) {
     spdlog::warn("gateway link dropped at tick {}: {}", hw->tick(), why);
     conn.close();
-    state->set(msg::SERVICE_STANDBY, "hardware link down: " + why);
+    state.set(msg::SERVICE_STANDBY, "hardware link down: " + why);
   }
 
   void publish_truth() {
-    truth.antenna(station.station.name());
+    truth.antenna(antenna);
     truth.tai_ns(hw->tai());
     truth.seq(truth.seq() + 1);
     truth.tick(hw->tick());
@@ -141,6 +207,7 @@ struct SimNode::Impl {
       a.load_pressure_pa(st.load_pressure_pa);
     }
     truth.watchdog_tripped(hw->watchdog_tripped());
+    truth.drive_age_s(std::min(hw->since_valid_drive_s(), 1e9));
     truth.link_up(conn.open());
     truth.receiver_noise_rad({receiver->noise().value()[0], receiver->noise().value()[1]});
     meridian::pointing::Direction d;
@@ -167,11 +234,11 @@ struct SimNode::Impl {
   void publish_tick() {
     publish_truth();
     msg::ClockTick t;
-    t.antenna(station.station.name());
+    t.antenna(antenna);
     t.tai_ns(hw->tai());
     t.seq(++clock_seq);
     t.tick(hw->tick());
-    t.period_s(opt.period_s);
+    t.period_s(period_s);
     clock_writer.write(t);
   }
 
@@ -190,7 +257,7 @@ struct SimNode::Impl {
         return false;
       }
       if (m.drive().answers_tick() == frame_tick && frame_sent.time_since_epoch().count() != 0) {
-        latency.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - frame_sent).count());
+        latency.add(std::chrono::duration<double>(steady::now() - frame_sent).count());
         frame_sent = {};
       }
       return m.drive().answers_tick() == tick;
@@ -203,11 +270,10 @@ struct SimNode::Impl {
     *out.mutable_frame() = hw->frame(opt.lockstep);
     // The receiver sees the true target through the beam of the true RF axis.
     double dx = M_PI / 2, dy = M_PI / 2;
-    const double t_s = static_cast<double>(hw->tick()) * opt.period_s;
+    const double t_s = static_cast<double>(hw->tick()) * period_s;
     const bool signal = target && sky_valid && sky_dir.u > 0.0 && !target->blanked(t_s);
     if (signal)
-      target->offsets(hw->axis(0).state().load_angle_rad, hw->axis(1).state().load_angle_rad, sky_dir, dx,
-                      dy);
+      target->offsets(hw->axis(0).state().load_angle_rad, hw->axis(1).state().load_angle_rad, sky_dir, dx, dy);
     const ReceiverSample rs = receiver->sample(dx, dy, signal);
     auto* rf = out.mutable_frame()->mutable_receiver();
     rf->set_error_x_v(rs.error_x_v);
@@ -215,111 +281,109 @@ struct SimNode::Impl {
     rf->set_agc_v(rs.agc_v);
     rf->set_lock(rs.lock);
     frame_tick = hw->tick();
-    frame_sent = std::chrono::steady_clock::now();
+    frame_sent = steady::now();
     return conn.send(out);
   }
 
-  int run_lockstep() {
-    const auto wait = std::chrono::duration<double>(station.station.servo().lockstep_wait_s());
-    bool unanswered = false;
-    while (!meridian::dds::stop_requested()) {
-      poll_commands();
-      accept_if_idle(conn.open() ? 0 : 5);
-      if (!started) {
-        std::this_thread::sleep_for(5ms);
-        continue;
-      }
-      if (opt.duration_s > 0 && hw->tick() * opt.period_s >= opt.duration_s) break;
-      const std::uint64_t k = hw->tick();
-      publish_tick();
-      if (conn.open()) {
-        if (!send_frame()) drop("send failed");
-      }
-      if (conn.open()) {
-        // Lockstep: wait (bounded) for the drive that answers tick k. After a tick went unanswered the
-        // bound shrinks to one period, so a silent controller lets time run at the real rate (and the
-        // watchdog act) instead of crawling at one tick per lockstep_wait_s.
-        const auto bound =
-            unanswered ? std::chrono::duration<double>(opt.period_s) : std::chrono::duration<double>(wait);
-        const auto deadline = std::chrono::steady_clock::now() +
-                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(bound);
-        bool answered = false;
-        while (!answered && conn.open() && !meridian::dds::stop_requested()) {
-          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-              deadline - std::chrono::steady_clock::now());
-          if (left.count() <= 0) break;
-          meridian::hw::ToHardware m;
-          const auto r = conn.receive(m, static_cast<int>(std::min<long>(left.count(), 100)));
-          if (r == meridian::hwlink::ReadResult::kMessage) {
-            answered = handle(m, k);
-          } else if (r == meridian::hwlink::ReadResult::kClosed) {
-            drop("closed by peer");
-          } else if (r == meridian::hwlink::ReadResult::kError) {
-            drop(conn.error());
-          }
-        }
-        if (!answered && !unanswered) spdlog::warn("tick {} unanswered within the lockstep bound", k);
-        unanswered = !answered;
-      } else {
-        // Nobody drives: time goes on at the real rate so that the watchdog acts in sim time.
-        std::this_thread::sleep_for(std::chrono::duration<double>(opt.period_s));
-      }
-      hw->advance();
-      receiver->advance(opt.period_s);
-    }
-    return 0;
+  /// One message from the gateway within timeout_ms; true when it was the drive answering `k`.
+  bool receive_one(std::uint64_t k, int timeout_ms) {
+    meridian::hw::ToHardware m;
+    const auto r = conn.receive(m, timeout_ms, meridian::node::stop_fd());
+    if (r == meridian::hwlink::ReadResult::kMessage) return handle(m, k);
+    if (r == meridian::hwlink::ReadResult::kClosed) drop("closed by peer");
+    if (r == meridian::hwlink::ReadResult::kError) drop(conn.error());
+    return false;
   }
 
-  int run_realtime() {
-    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(opt.period_s));
-    auto next = std::chrono::steady_clock::now();
-    while (!meridian::dds::stop_requested()) {
+  /// Lockstep: the drive answering tick k, waited for as long as the link is up and a drive writer lives
+  /// (no wall-time bound but the guard, which counts as a hang). Nobody to drive: time goes on at the real
+  /// rate, so that the hardware watchdog acts in sim time.
+  void wait_drive_lockstep(std::uint64_t k) {
+    auto& clock = node.clock();
+    const auto guard = steady::now() + std::chrono::duration_cast<steady::duration>(std::chrono::duration<double>(
+                                           node.station().servo().lockstep_guard_s()));
+    bool answered = false;
+    while (!answered && conn.open() && !meridian::node::stop_requested()) {
+      if (drive_watch.alive_writers() == 0) {
+        clock.count_peer_lost();
+        break;
+      }
+      if (steady::now() >= guard) {
+        clock.count_expired();
+        spdlog::error("lockstep: no drive for tick {} from a live servo in {:.0f} s; going on without it "
+                      "(this run is not exact)",
+                      k, node.station().servo().lockstep_guard_s());
+        break;
+      }
+      node.participant().resend_to_late_readers();
+      answered = receive_one(k, 200);  // re-checks the servo's liveliness five times a second
+    }
+    if (!answered) {
+      ++unanswered;
+      meridian::node::sleep_for(std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::duration<double>(period_s)));
+    }
+  }
+
+  /// Real time: drives are applied as they arrive until the tick's deadline.
+  void wait_drive_realtime(std::uint64_t k, steady::time_point deadline) {
+    while (conn.open() && !meridian::node::stop_requested()) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - steady::now());
+      if (left.count() <= 0) break;
+      receive_one(k, static_cast<int>(left.count()));
+    }
+    std::this_thread::sleep_until(deadline);
+  }
+
+  int run() {
+    state.set(msg::SERVICE_STANDBY, "waiting for the gateway");
+    const auto period = std::chrono::duration_cast<steady::duration>(std::chrono::duration<double>(period_s));
+    auto next = steady::now();
+    while (!meridian::node::stop_requested()) {
       poll_commands();
+      if (!started || held) {
+        accept_if_idle(conn.open() ? 0 : 20);
+        node.waiter().wait_for(20ms);  // commands wake it; the link is re-checked 50 times a second
+        next = steady::now();
+        continue;
+      }
       accept_if_idle(0);
-      if (opt.duration_s > 0 && hw->tick() * opt.period_s >= opt.duration_s) break;
+      if (opt.duration_s > 0 && static_cast<double>(hw->tick()) * period_s >= opt.duration_s) break;
+      if (hold_due()) {
+        held = true;
+        continue;
+      }
+      const std::uint64_t k = hw->tick();
+      node.stats().begin();
       publish_tick();
       if (conn.open() && !send_frame()) drop("send failed");
-      next += period;
-      // Take commands until the tick's deadline, then integrate the period with the latest drive.
-      while (conn.open()) {
-        const auto left =
-            std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
-        if (left.count() <= 0) break;
-        meridian::hw::ToHardware m;
-        const auto r = conn.receive(m, static_cast<int>(left.count()));
-        if (r == meridian::hwlink::ReadResult::kMessage) {
-          handle(m, hw->tick());
-        } else if (r == meridian::hwlink::ReadResult::kClosed) {
-          drop("closed by peer");
-        } else if (r == meridian::hwlink::ReadResult::kError) {
-          drop(conn.error());
+      node.stats().end();
+      if (opt.lockstep) {
+        if (conn.open()) {
+          wait_drive_lockstep(k);
+        } else {
+          meridian::node::sleep_for(period);
         }
+      } else {
+        next += period;
+        wait_drive_realtime(k, next);
       }
-      std::this_thread::sleep_until(next);
       hw->advance();
-      receiver->advance(opt.period_s);
+      receiver->advance(period_s);
+      node.stats().maybe_publish();
     }
+    state.set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(hw->tick()));
+    spdlog::info("frame-to-drive latency: {}; ticks {}, unanswered {}", latency.json(), hw->tick(), unanswered);
+    node.stats().set_extra("frame_to_drive", latency.json());
+    node.stats().set_extra("ticks", std::to_string(hw->tick()));
+    node.stats().set_extra("unanswered", std::to_string(unanswered));
     return 0;
   }
 };
 
-SimNode::SimNode(const meridian::config::StationFile& station, const SimOptions& options)
-    : impl_(std::make_unique<Impl>(station, options)) {}
-SimNode::~SimNode() {
-  if (impl_ && impl_->listen_fd >= 0) ::close(impl_->listen_fd);
-}
-
-int SimNode::run() {
-  impl_->state->set(msg::SERVICE_STANDBY, "waiting for the gateway");
-  const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
-  impl_->state->set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(impl_->hw->tick()));
-  spdlog::info("frame-to-drive latency: {}", impl_->latency.json());
-  if (!impl_->opt.stats_path.empty()) {
-    std::ofstream(impl_->opt.stats_path)
-        << "{\"frame_to_drive\":" << impl_->latency.json() << ",\"ticks\":" << impl_->hw->tick() << "}\n";
-  }
-  return rc;
-}
+SimNode::SimNode(meridian::node::Node& node, const SimOptions& options)
+    : impl_(std::make_unique<Impl>(node, options)) {}
+SimNode::~SimNode() = default;
+int SimNode::run() { return impl_->run(); }
 
 }  // namespace meridian::sim

@@ -1,13 +1,21 @@
+add_library(meridian_tool_json STATIC tool_json.cpp)
+target_include_directories(meridian_tool_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(meridian_tool_json PUBLIC meridian_dds meridian_idl_json)
+meridian_warnings(meridian_tool_json)
+
 add_executable(meridianctl meridianctl.cpp)
-target_link_libraries(meridianctl PRIVATE meridian_dds meridian_config meridian_servo_core meridian_diag meridian_astro CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(meridianctl PRIVATE meridian_tool_json meridian_node meridian_servo_core meridian_diag
+                      meridian_astro meridian_predict_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 meridian_warnings(meridianctl)
 
-add_library(meridian_scenario_core STATIC scenario_metrics.cpp)
-target_include_directories(meridian_scenario_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/libs)
-target_link_libraries(meridian_scenario_core PUBLIC meridian_control nlohmann_json::nlohmann_json)
+# The scenario runner: validation (plan), figures (metrics), recording, report, the run itself.
+add_library(meridian_scenario_core STATIC scenario/metrics.cpp scenario/plan.cpp scenario/recorder.cpp
+            scenario/report.cpp scenario/runner.cpp)
+target_include_directories(meridian_scenario_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenario ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_scenario_core PUBLIC meridian_control meridian_node meridian_launch meridian_csv
+                      meridian_truth meridian_idl_json meridian_servo_core nlohmann_json::nlohmann_json spdlog::spdlog)
 meridian_warnings(meridian_scenario_core)
 
-add_executable(meridian-scenario scenario.cpp)
-target_link_libraries(meridian-scenario PRIVATE meridian_scenario_core meridian_dds meridian_config meridian_servo_core meridian_sim_core
-                      CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
+add_executable(meridian-scenario scenario/main.cpp)
+target_link_libraries(meridian-scenario PRIVATE meridian_scenario_core CLI11::CLI11)
 meridian_warnings(meridian-scenario)

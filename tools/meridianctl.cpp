@@ -11,23 +11,25 @@
 #include <sstream>
 #include <thread>
 
-#include "astro/sky.hpp"
 #include "astro/star_trajectory.hpp"
-#include "astro/topocentric.hpp"
 #include "config/station.hpp"
-#include "dds/service.hpp"
+#include "dds/catalogue.hpp"
+#include "dds/participant.hpp"
 #include "diag/burst_analysis.hpp"
+#include "idl_json.hpp"
+#include "node/stop.hpp"
+#include "predict_core.hpp"
 #include "servo_core.hpp"
-#include "topic_json.hpp"
+#include "time/clock.hpp"
+#include "tool_json.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
-using meridian::dds::QosClass;
 using meridian::tools::json;
-using meridian::tools::to_json;
+using meridian::tools::short_name;
 
 void flatten(const json& j, const std::string& prefix, std::string& out) {
   if (j.is_object()) {
@@ -41,18 +43,18 @@ void flatten(const json& j, const std::string& prefix, std::string& out) {
   }
 }
 
-template <class PubSub>
-int echo_topic(meridian::dds::Participant& p, const std::string& name, QosClass qos, int count, bool as_json,
-               double timeout_s) {
-  auto reader = p.reader<PubSub>(name, qos);
-  typename PubSub::type sample;
+/// Prints samples of one catalogue topic; every field through the JSON generated from the IDL.
+template <class Tag>
+int echo_topic(meridian::dds::Participant& p, int count, bool as_json, double timeout_s) {
+  auto reader = p.reader<Tag>();
+  typename Tag::Type sample;
   int seen = 0;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!meridian::dds::stop_requested() && (count <= 0 || seen < count)) {
+  while (!meridian::node::stop_requested() && (count <= 0 || seen < count)) {
     if (timeout_s > 0 && std::chrono::steady_clock::now() > end) break;
     if (!reader.wait(100ms)) continue;
-    while (reader.take(sample) && (count <= 0 || seen < count)) {
-      const json j = to_json(sample);
+    while ((count <= 0 || seen < count) && reader.take(sample)) {
+      const json j = sample;
       if (as_json) {
         std::cout << j.dump() << "\n";
       } else {
@@ -67,52 +69,14 @@ int echo_topic(meridian::dds::Participant& p, const std::string& name, QosClass 
   return (count > 0 && seen < count) ? 3 : 0;
 }
 
-using EchoFn = std::function<int(meridian::dds::Participant&, int, bool, double)>;
-std::map<std::string, EchoFn> catalogue() {
-  std::map<std::string, EchoFn> m;
-  auto add = [&m]<class T>(const char* name, QosClass q, T*) {
-    m[name] = [name, q](meridian::dds::Participant& p, int n, bool j, double t) {
-      return echo_topic<T>(p, name, q, n, j, t);
-    };
-  };
-  add(topic::kClock, QosClass::kControl, static_cast<msg::ClockTickPubSubType*>(nullptr));
-  add(topic::kEncoder, QosClass::kControl, static_cast<msg::EncoderPubSubType*>(nullptr));
-  add(topic::kReceiver, QosClass::kControl, static_cast<msg::ReceiverPubSubType*>(nullptr));
-  add(topic::kHealth, QosClass::kTelemetry, static_cast<msg::HealthPubSubType*>(nullptr));
-  add(topic::kDrive, QosClass::kControl, static_cast<msg::DriveCommandPubSubType*>(nullptr));
-  add(topic::kServoStatus, QosClass::kTelemetry, static_cast<msg::ServoStatusPubSubType*>(nullptr));
-  add(topic::kServoMode, QosClass::kCommand, static_cast<msg::ModeCommandPubSubType*>(nullptr));
-  add(topic::kServoAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
-  add(topic::kServiceState, QosClass::kState, static_cast<msg::ServiceStatePubSubType*>(nullptr));
-  add(topic::kSimCommand, QosClass::kCommand, static_cast<msg::SimCommandPubSubType*>(nullptr));
-  add(topic::kSimAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
-  add(topic::kSimTruth, QosClass::kControl, static_cast<msg::SimTruthPubSubType*>(nullptr));
-  add(topic::kBurstRequest, QosClass::kCommand, static_cast<msg::BurstRequestPubSubType*>(nullptr));
-  add(topic::kBurst, QosClass::kCommand, static_cast<msg::RawBurstPubSubType*>(nullptr));
-  add(topic::kPredictRequest, QosClass::kCommand, static_cast<msg::TargetRequestPubSubType*>(nullptr));
-  add(topic::kPredictAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
-  add(topic::kPredictTable, QosClass::kState, static_cast<msg::PredictTablePubSubType*>(nullptr));
-  add(topic::kPointingCommand, QosClass::kControl, static_cast<msg::AxisCommandPubSubType*>(nullptr));
-  add(topic::kPointingRequest, QosClass::kCommand, static_cast<msg::PointingRequestPubSubType*>(nullptr));
-  add(topic::kPointingAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
-  add(topic::kPointingState, QosClass::kState, static_cast<msg::PointingStatePubSubType*>(nullptr));
-  add(topic::kAlarm, QosClass::kState, static_cast<msg::AlarmPubSubType*>(nullptr));
-  add(topic::kTrackError, QosClass::kControl, static_cast<msg::TrackErrorPubSubType*>(nullptr));
-  add(topic::kCorrection, QosClass::kControl, static_cast<msg::CorrectionPubSubType*>(nullptr));
-  add(topic::kAutotrackRequest, QosClass::kCommand, static_cast<msg::AcquireRequestPubSubType*>(nullptr));
-  add(topic::kAutotrackAck, QosClass::kCommand, static_cast<msg::CommandAckPubSubType*>(nullptr));
-  add(topic::kAutotrackState, QosClass::kState, static_cast<msg::AutotrackStatePubSubType*>(nullptr));
-  return m;
-}
-
 int status(meridian::dds::Participant& p, const std::string& antenna, double wait_s, bool as_json) {
-  auto states = p.reader<msg::ServiceStatePubSubType>(topic::kServiceState, QosClass::kState);
-  auto servo = p.reader<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry);
+  auto states = p.reader<topic::ServiceState>();
+  auto servo = p.reader<topic::ServoStatus>();
   std::map<std::string, msg::ServiceState> seen;
   msg::ServoStatus st;
   bool have_servo = false;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-  while (std::chrono::steady_clock::now() < end && !meridian::dds::stop_requested()) {
+  while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested()) {
     msg::ServiceState s;
     while (states.take(s)) {
       if (antenna.empty() || s.antenna() == antenna) seen[s.antenna() + "/" + s.service()] = s;
@@ -128,27 +92,66 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
   }
   if (as_json) {
     json out = {{"services", json::array()}};
-    for (const auto& [k, s] : seen) out["services"].push_back(to_json(s));
-    if (have_servo) out["servo"] = to_json(st);
+    for (const auto& [k, s] : seen) out["services"].push_back(s);
+    if (have_servo) out["servo"] = st;
     std::cout << out.dump() << "\n";
   } else {
     std::printf("%-10s %-20s %-9s %-8s %s\n", "antenna", "service", "state", "pid", "reason");
     for (const auto& [k, s] : seen) {
       std::printf("%-10s %-20s %-9s %-8d %s\n", s.antenna().c_str(), s.service().c_str(),
-                  meridian::tools::state_text(s.state()), s.pid(), s.reason().c_str());
+                  short_name(msg::to_string(s.state())).c_str(), s.pid(), s.reason().c_str());
     }
     if (have_servo) {
       std::printf(
           "servo mode %s (%s); axis1 %.4f deg err %.4f mrad; axis2 %.4f deg err %.4f mrad; overruns %llu\n",
-          meridian::tools::mode_text(st.mode()), st.reason().c_str(),
-          st.axis()[0].angle_rad() * 57.29577951308232, st.axis()[0].error_rad() * 1e3,
-          st.axis()[1].angle_rad() * 57.29577951308232, st.axis()[1].error_rad() * 1e3,
+          short_name(msg::to_string(st.mode())).c_str(), st.reason().c_str(),
+          st.axis()[0].angle_rad() * meridian::config::kRadToDeg, st.axis()[0].error_rad() * 1e3,
+          st.axis()[1].angle_rad() * meridian::config::kRadToDeg, st.axis()[1].error_rad() * 1e3,
           static_cast<unsigned long long>(st.overruns()));
     } else {
       std::printf("servo: no status seen in %.1f s\n", wait_s);
     }
   }
   return seen.empty() ? 3 : 0;
+}
+
+/// Writes a command once its executor matches, then waits for its ack: 0 done, 4 rejected, 3 nobody there
+/// or no ack within `wait_s`. `accepted_is_enough`: a command that is done later (a scheduled one).
+template <class CommandTag, class AckTag>
+int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, const std::string& what,
+                  double wait_s = 10.0) {
+  auto writer = p.writer<CommandTag>();
+  auto acks = p.reader<AckTag>();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end &&
+         !meridian::node::stop_requested())
+    std::this_thread::sleep_for(20ms);
+  if (writer.matched() == 0) {
+    std::cerr << "meridianctl " << what << ": nobody listens on " << CommandTag::name << " (domain " << p.domain()
+              << ")\n";
+    return 3;
+  }
+  std::this_thread::sleep_for(100ms);  // let the ack path match too
+  if (!writer.write(r)) {
+    std::cerr << "meridianctl " << what << ": DDS refused the command\n";
+    return 3;
+  }
+  while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested()) {
+    msg::CommandAck ack;
+    if (!acks.wait(100ms)) continue;
+    while (acks.take(ack)) {
+      if (ack.command_seq() != r.seq()) continue;
+      std::cout << short_name(msg::to_string(ack.status())) << ": " << ack.reason() << "\n";
+      if (ack.status() == msg::ACK_REJECTED) return 4;
+      if (ack.status() == msg::ACK_DONE) return 0;
+    }
+  }
+  std::cerr << "meridianctl " << what << ": no ack within " << wait_s << " s\n";
+  return 3;
+}
+
+std::uint64_t command_seq() {
+  return static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
 }
 
 int mode(meridian::dds::Participant& p, const std::string& antenna, const std::string& mode_text,
@@ -158,48 +161,26 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
     std::cerr << "meridianctl: unknown mode '" << mode_text << "'\n";
     return 2;
   }
-  auto writer = p.writer<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand);
-  auto acks = p.reader<msg::CommandAckPubSubType>(topic::kServoAck, QosClass::kCommand);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-  while (writer.matched() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
-  if (writer.matched() == 0) {
-    std::cerr << "meridianctl: no servo is listening on " << topic::kServoMode << " (domain " << p.domain()
-              << ")\n";
-    return 3;
-  }
-  std::this_thread::sleep_for(100ms);  // let the ack reader match too
   msg::ModeCommand c;
   c.antenna(antenna);
   c.tai_ns(meridian::time::RealClock().now());
-  c.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  c.seq(command_seq());
   c.mode(static_cast<msg::ServoMode>(static_cast<int>(m)));
   values.resize(2, 0.0);
   c.value()[0] = values[0] * meridian::config::kDegToRad;
   c.value()[1] = values[1] * meridian::config::kDegToRad;
   c.source("meridianctl");
-  writer.write(c);
-  while (std::chrono::steady_clock::now() < end) {
-    msg::CommandAck a;
-    if (!acks.wait(100ms)) continue;
-    while (acks.take(a)) {
-      if (a.command_seq() != c.seq() || a.antenna() != antenna) continue;
-      std::cout << meridian::tools::ack_text(a.status()) << ": " << a.reason() << "\n";
-      if (a.status() == msg::ACK_REJECTED) return 4;
-      if (a.status() == msg::ACK_DONE) return 0;
-    }
-  }
-  std::cerr << "meridianctl: no ack within " << wait_s << " s\n";
-  return 3;
+  return send_and_wait<topic::ServoMode, topic::ServoAck>(p, c, "mode", wait_s);
 }
 
 int burst(meridian::dds::Participant& p, const std::string& antenna, const std::string& channel,
           double rate_hz, unsigned count, bool as_json, double wait_s) {
-  auto writer = p.writer<msg::BurstRequestPubSubType>(topic::kBurstRequest, QosClass::kCommand);
-  auto answers = p.reader<msg::RawBurstPubSubType>(topic::kBurst, QosClass::kCommand);
+  auto writer = p.writer<topic::BurstRequest>();
+  auto answers = p.reader<topic::Burst>();
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (writer.matched() == 0 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
   if (writer.matched() == 0) {
-    std::cerr << "meridianctl: no gateway is listening on " << topic::kBurstRequest << " (domain "
+    std::cerr << "meridianctl: no gateway is listening on " << topic::BurstRequest::name << " (domain "
               << p.domain() << ")\n";
     return 3;
   }
@@ -207,7 +188,7 @@ int burst(meridian::dds::Participant& p, const std::string& antenna, const std::
   msg::BurstRequest r;
   r.antenna(antenna);
   r.tai_ns(meridian::time::RealClock().now());
-  r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  r.seq(command_seq());
   r.channel(channel);
   r.rate_hz(rate_hz);
   r.count(count);
@@ -222,7 +203,7 @@ int burst(meridian::dds::Participant& p, const std::string& antenna, const std::
         return 4;
       }
       const auto dc = meridian::diag::dc_figures(b.samples());
-      json out = to_json(b);
+      json out = b;
       out["mean"] = dc.mean;
       out["ripple_rms"] = dc.ripple_rms;
       if (channel == "ac_mains") {
@@ -330,6 +311,63 @@ struct PredictArgs {
   bool passes = false, sun = false, moon = false;
 };
 
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The target of predict/target options as a predict-core request (files read in, degrees to radians).
+/// Returns "" or why the options do not name one target.
+std::string target_request(const PredictArgs& a, meridian::predict::Request& r) {
+  using meridian::config::kDegToRad;
+  using meridian::predict::TargetKind;
+  r.norad = a.norad;
+  if (!a.tle.empty()) {
+    r.kind = TargetKind::kTle;
+    r.source = a.tle;
+    r.text = slurp(a.tle);
+  } else if (!a.omm.empty()) {
+    r.kind = TargetKind::kOmm;
+    r.source = a.omm;
+    r.text = slurp(a.omm);
+  } else if (!a.env.empty()) {
+    r.kind = TargetKind::kEnv;
+    r.source = a.env;
+    r.text = slurp(a.env);
+  } else if (!a.star.empty()) {
+    double ra = 0, dec = 0, pmra = 0, pmdec = 0;
+    char extra = 0;
+    const int n = std::sscanf(a.star.c_str(), "%lf,%lf,%lf,%lf%c", &ra, &dec, &pmra, &pmdec, &extra);
+    if ((n != 2 && n != 4) || !(ra >= 0 && ra < 360) || !(std::abs(dec) <= 90))
+      return "--star wants RA_DEG,DEC_DEG[,PMRA_MAS_YR,PMDEC_MAS_YR] (ICRS, RA in [0, 360)), got '" + a.star + "'";
+    const double mas = kDegToRad / 3.6e6;
+    const double cd = std::cos(dec * kDegToRad);
+    r.kind = TargetKind::kStar;
+    r.ra_rad = ra * kDegToRad;
+    r.dec_rad = dec * kDegToRad;
+    // Catalogues give pmRA as mu_alpha cos(delta); ERFA wants dRA/dt.
+    r.pm_ra_rad_yr = std::abs(cd) > 1e-9 ? pmra * mas / cd : 0.0;
+    r.pm_dec_rad_yr = pmdec * mas;
+  } else if (a.sun) {
+    r.kind = TargetKind::kSun;
+  } else if (a.moon) {
+    r.kind = TargetKind::kMoon;
+  } else if (!a.fixed_azel.empty() || !a.fixed_xy.empty()) {
+    double f1 = 0, f2 = 0;
+    const std::string& txt = a.fixed_azel.empty() ? a.fixed_xy : a.fixed_azel;
+    if (std::sscanf(txt.c_str(), "%lf,%lf", &f1, &f2) != 2) return "--fixed-azel/--fixed-xy want A_DEG,B_DEG";
+    r.kind = a.fixed_azel.empty() ? TargetKind::kFixedXy : TargetKind::kFixedAzEl;
+    r.fixed1_rad = f1 * kDegToRad;
+    r.fixed2_rad = f2 * kDegToRad;
+  } else {
+    return "name a target: --tle, --omm, --env, --star, --sun or --moon";
+  }
+  return "";
+}
+
 // One CSV row: utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s (range columns empty when unknown).
 void print_row(const meridian::astro::PredictPoint& p, bool has_range) {
   const double d = meridian::config::kRadToDeg;
@@ -342,17 +380,10 @@ void print_row(const meridian::astro::PredictPoint& p, bool has_range) {
   }
 }
 
-void print_passes(const std::vector<meridian::astro::Pass>& passes) {
-  std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
-  for (const auto& p : passes) {
-    std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
-                meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
-                p.max_el_rad * meridian::config::kRadToDeg);
-  }
-}
-
+/// meridianctl predict: the predict service's own core (the same Target), printed as CSV.
 int predict(const PredictArgs& a, const std::string& station_path) {
   namespace ma = meridian::astro;
+  using meridian::config::kDegToRad;
   ma::GeodeticSite site;
   ma::Weather weather;  // with --site: no refraction
   double mask_deg = std::isfinite(a.mask_deg) ? a.mask_deg : 0.0;
@@ -364,213 +395,80 @@ int predict(const PredictArgs& a, const std::string& station_path) {
       std::cerr << "meridianctl predict: --site wants LAT_DEG,LON_DEG,HEIGHT_M, got '" << a.site << "'\n";
       return 2;
     }
-    site = {lat * meridian::config::kDegToRad, lon * meridian::config::kDegToRad, h};
+    site = {lat * kDegToRad, lon * kDegToRad, h};
   } else {
     const auto st = meridian::config::load_station(station_path);
     if (!std::isfinite(a.mask_deg)) mask_deg = st.station.site().elevation_mask_deg();
     const auto& w = st.station.weather();
     weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
-    site = {st.station.site().latitude_deg() * meridian::config::kDegToRad,
-            st.station.site().longitude_deg() * meridian::config::kDegToRad, st.station.site().height_m()};
+    site = {st.station.site().latitude_deg() * kDegToRad, st.station.site().longitude_deg() * kDegToRad,
+            st.station.site().height_m()};
   }
   const auto from = meridian::time::parse_iso_utc(a.from), to = meridian::time::parse_iso_utc(a.to);
   if (to < from) throw std::invalid_argument("--to must not be before --from");
-  if (!(a.step > 0) || a.step > 86400)
-    throw std::invalid_argument("--step must be within (0, 86400] seconds");
+  if (!(a.step > 0) || a.step > 86400) throw std::invalid_argument("--step must be within (0, 86400] seconds");
+  if (!std::isfinite(mask_deg) || std::abs(mask_deg) > 90) throw std::invalid_argument("--mask-deg within [-90, 90]");
   const auto step = meridian::time::nanoseconds(a.step);
   if ((to - from) / step > 10'000'000) throw std::invalid_argument("more than 10 million rows: widen --step");
-  if (!a.tle.empty() || !a.omm.empty()) {
-    const auto sets = !a.tle.empty() ? ma::load_tle(a.tle) : ma::load_omm(a.omm);
-    const ma::ElementSet* e = nullptr;
-    for (const auto& s : sets) {
-      if (a.norad == 0 || s.norad == a.norad) {
-        e = &s;
-        break;
-      }
-    }
-    if (!e)
-      throw std::invalid_argument("no element set for NORAD " + std::to_string(a.norad) + " in " +
-                                  (a.tle.empty() ? a.omm : a.tle));
-    const ma::Sgp4 sat(*e);
-    if (sat.init_error() != ma::Sgp4Error::kNone && sat.init_error() != ma::Sgp4Error::kSubOrbital) {
-      throw std::runtime_error("SGP4 refuses NORAD " + std::to_string(e->norad) + ": " +
-                               ma::sgp4_error_text(sat.init_error()));
-    }
-    if (a.passes) {
-      print_passes(ma::satellite_passes(sat, site, from, to, mask_deg * meridian::config::kDegToRad));
-      return 0;
-    }
-    std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
-    for (auto t = from; t <= to; t += step) {
-      ma::PredictPoint p;
-      const auto err = ma::satellite_look(sat, site, t, p);
-      if (err != ma::Sgp4Error::kNone && err != ma::Sgp4Error::kDecayed) {
-        std::cerr << "meridianctl predict: SGP4 stopped at " << meridian::time::iso_utc(t) << ": "
-                  << ma::sgp4_error_text(err) << "\n";
-        return 5;
-      }
-      print_row(p, true);
-    }
-    return 0;
-  }
-  if (!a.env.empty()) {
-    const auto env = ma::load_env(a.env);
-    const auto table = ma::predict_table_from_env(env);
-    if (a.passes) {
-      std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
-      // The ENV message is one pass: AOS and LOS where it crosses the horizon inside the table.
-      const ma::PredictPoint* best = nullptr;
-      meridian::time::TaiNs aos = 0, los = 0;
-      for (const auto& p : table) {
-        if (p.tai < from || p.tai > to || p.el_rad < mask_deg * meridian::config::kDegToRad) continue;
-        if (!aos) aos = p.tai;
-        los = p.tai;
-        if (!best || p.el_rad > best->el_rad) best = &p;
-      }
-      if (best) {
-        std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(aos).c_str(),
-                    meridian::time::iso_utc(best->tai).c_str(), meridian::time::iso_utc(los).c_str(),
-                    best->el_rad * meridian::config::kRadToDeg);
-      }
-      return 0;
-    }
-    std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
-    for (const auto& p : table) {
-      if (p.tai < from || p.tai > to) continue;
-      if ((p.tai - from) % step != 0) continue;
-      print_row(p, true);
-    }
-    return 0;
-  }
-  // Stars and radio sources, the Sun, the Moon: observed places through ERFA.
-  std::function<ma::PredictPoint(meridian::time::TaiNs)> look;
-  bool has_range = false;
-  if (!a.star.empty()) {
-    double ra = 0, dec = 0, pmra = 0, pmdec = 0;
-    const int n = std::sscanf(a.star.c_str(), "%lf,%lf,%lf,%lf", &ra, &dec, &pmra, &pmdec);
-    if ((n != 2 && n != 4) || !(ra >= 0 && ra < 360) || !(std::abs(dec) <= 90)) {
-      std::cerr << "meridianctl predict: --star wants RA_DEG,DEC_DEG[,PMRA_MAS_YR,PMDEC_MAS_YR] (ICRS, RA in "
-                   "[0, 360)), got '"
-                << a.star << "'\n";
-      return 2;
-    }
-    const double mas = meridian::config::kDegToRad / 3.6e6;
-    const double cd = std::cos(dec * meridian::config::kDegToRad);
-    // Catalogues give pmRA as mu_alpha cos(delta); ERFA wants dRA/dt.
-    const double pmra_rad = std::abs(cd) > 1e-9 ? pmra * mas / cd : 0.0;
-    look = [=](meridian::time::TaiNs t) {
-      return ma::star_look(ra * meridian::config::kDegToRad, dec * meridian::config::kDegToRad, pmra_rad,
-                           pmdec * mas, site, t, weather);
-    };
-  } else if (a.sun) {
-    look = [=](meridian::time::TaiNs t) { return ma::sun_look(site, t, weather); };
-    has_range = true;
-  } else if (a.moon) {
-    look = [=](meridian::time::TaiNs t) { return ma::moon_look(site, t, weather); };
-    has_range = true;
-  } else {
-    std::cerr << "meridianctl predict: name a target: --tle, --omm, --env, --star, --sun or --moon\n";
+  meridian::predict::Request req;
+  if (const std::string why = target_request(a, req); !why.empty()) {
+    std::cerr << "meridianctl predict: " << why << "\n";
     return 2;
   }
+  meridian::predict::Target target;
+  if (const std::string why = meridian::predict::Target::resolve(req, site, weather, target); !why.empty())
+    throw std::runtime_error(why);
   if (a.passes) {
-    // For stars, the Sun and the Moon: rise, transit and set.
-    const auto el = [&](meridian::time::TaiNs t) { return look(t).el_rad; };
-    print_passes(ma::passes_of(el, from, to, mask_deg * meridian::config::kDegToRad,
-                               120 * meridian::time::kNsPerSecond));
+    std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
+    for (const auto& p : target.passes(from, to, mask_deg * kDegToRad)) {
+      std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(), meridian::time::iso_utc(p.tca).c_str(),
+                  meridian::time::iso_utc(p.los).c_str(), p.max_el_rad * meridian::config::kRadToDeg);
+    }
     return 0;
   }
   std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
-  for (auto t = from; t <= to; t += step) {
-    auto p = look(t);
-    if (has_range) {
-      // Range rate from the neighbouring half-seconds (the Sun and the Moon move slowly enough for this).
-      p.range_rate_km_s = look(t + meridian::time::kNsPerSecond / 2).range_km -
-                          look(t - meridian::time::kNsPerSecond / 2).range_km;
+  if (req.kind == meridian::predict::TargetKind::kEnv) {
+    // An ENV message is its own table: its rows inside the window, on the step.
+    for (const auto& p : target.env_rows()) {
+      if (p.tai < from || p.tai > to || (p.tai - from) % step != 0) continue;
+      print_row(p, true);
     }
-    print_row(p, has_range);
+    return 0;
+  }
+  for (auto t = from; t <= to; t += step) {
+    ma::PredictPoint p;
+    std::string why;
+    if (target.look(t, p, why) == meridian::predict::LookStatus::kFailed) {
+      std::cerr << "meridianctl predict: stopped: " << why << "\n";
+      return 5;
+    }
+    print_row(p, target.has_range());
   }
   return 0;
 }
 
-/// Writes a command once the service matches, then waits for its ack: 0 done, 4 rejected, 3 no service
-/// or no ack within 10 s.
-template <class PubSub, class Sample>
-int send_and_wait(meridian::dds::Participant& p, const char* command_topic, const char* ack_topic, Sample& r,
-                  const std::string& what) {
-  auto writer = p.writer<PubSub>(command_topic, QosClass::kCommand);
-  auto acks = p.reader<msg::CommandAckPubSubType>(ack_topic, QosClass::kCommand);
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(20ms);
-  if (writer.matched() == 0) {
-    std::cerr << "meridianctl " << what << ": no " << what << " service on domain " << p.domain() << "\n";
-    return 3;
-  }
-  std::this_thread::sleep_for(100ms);
-  writer.write(r);
-  while (std::chrono::steady_clock::now() < end) {
-    msg::CommandAck ack;
-    if (!acks.wait(100ms)) continue;
-    while (acks.take(ack)) {
-      if (ack.command_seq() != r.seq()) continue;
-      std::cout << meridian::tools::ack_text(ack.status()) << ": " << ack.reason() << "\n";
-      if (ack.status() == msg::ACK_REJECTED) return 4;
-      if (ack.status() == msg::ACK_DONE) return 0;
-    }
-  }
-  std::cerr << "meridianctl " << what << ": no ack within 10 s\n";
-  return 3;
-}
-
 int target(meridian::dds::Participant& p, const std::string& antenna, const PredictArgs& a) {
+  meridian::predict::Request req;
+  if (const std::string why = target_request(a, req); !why.empty()) {
+    std::cerr << "meridianctl target: " << why << "\n";
+    return 2;
+  }
   msg::TargetRequest r;
   r.antenna(antenna);
   r.tai_ns(meridian::time::RealClock().now());
-  r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
-  r.norad(static_cast<std::int32_t>(a.norad));
+  r.seq(command_seq());
+  r.kind(static_cast<msg::TargetKind>(static_cast<int>(req.kind)));
+  r.text(req.text);
+  r.norad(static_cast<std::int32_t>(req.norad));
+  r.ra_rad(req.ra_rad);
+  r.dec_rad(req.dec_rad);
+  r.pm_ra_rad_yr(req.pm_ra_rad_yr);
+  r.pm_dec_rad_yr(req.pm_dec_rad_yr);
+  r.fixed1_rad(req.fixed1_rad);
+  r.fixed2_rad(req.fixed2_rad);
   r.from_tai_ns(meridian::time::parse_iso_utc(a.from));
   r.to_tai_ns(a.to.empty() ? 0 : meridian::time::parse_iso_utc(a.to));
-  auto slurp = [](const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error("cannot open " + path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  if (!a.tle.empty()) {
-    r.kind(msg::TARGET_TLE);
-    r.text(slurp(a.tle));
-  } else if (!a.omm.empty()) {
-    r.kind(msg::TARGET_OMM);
-    r.text(slurp(a.omm));
-  } else if (!a.env.empty()) {
-    r.kind(msg::TARGET_ENV);
-    r.text(slurp(a.env));
-  } else if (!a.star.empty()) {
-    double ra = 0, dec = 0;
-    if (std::sscanf(a.star.c_str(), "%lf,%lf", &ra, &dec) != 2)
-      throw std::invalid_argument("--star wants RA_DEG,DEC_DEG");
-    r.kind(msg::TARGET_STAR);
-    r.ra_rad(ra * meridian::config::kDegToRad);
-    r.dec_rad(dec * meridian::config::kDegToRad);
-  } else if (!a.fixed_azel.empty() || !a.fixed_xy.empty()) {
-    double f1 = 0, f2 = 0;
-    const std::string& txt = a.fixed_azel.empty() ? a.fixed_xy : a.fixed_azel;
-    if (std::sscanf(txt.c_str(), "%lf,%lf", &f1, &f2) != 2)
-      throw std::invalid_argument("--fixed-azel/--fixed-xy want A_DEG,B_DEG");
-    r.kind(a.fixed_azel.empty() ? msg::TARGET_FIXED_XY : msg::TARGET_FIXED_AZEL);
-    r.fixed1_rad(f1 * meridian::config::kDegToRad);
-    r.fixed2_rad(f2 * meridian::config::kDegToRad);
-  } else if (a.sun) {
-    r.kind(msg::TARGET_SUN);
-  } else if (a.moon) {
-    r.kind(msg::TARGET_MOON);
-  } else {
-    std::cerr << "meridianctl target: name a target: --tle, --omm, --env, --star, --sun or --moon\n";
-    return 2;
-  }
-  return send_and_wait<msg::TargetRequestPubSubType>(p, topic::kPredictRequest, topic::kPredictAck, r,
-                                                     "predict");
+  return send_and_wait<topic::PredictRequest, topic::PredictAck>(p, r, "target");
 }
 
 /// meridianctl pointing ACTION [values]: one request to the pointing service, waiting for its ack.
@@ -586,24 +484,33 @@ int pointing(meridian::dds::Participant& p, const std::string& antenna, const st
                  "scan-start [V_DEG_S R_DEG], scan-stop\n";
     return 2;
   }
+  if ((action == "time-bias" && values.size() != 1) || (action == "position-bias" && values.size() != 2) ||
+      (action == "scan-start" && values.size() != 0 && values.size() != 2)) {
+    std::cerr << "meridianctl pointing: time-bias takes seconds, position-bias two angles in degrees, "
+                 "scan-start none or deg/s and deg\n";
+    return 2;
+  }
   msg::PointingRequest r;
   r.antenna(antenna);
   r.tai_ns(meridian::time::RealClock().now());
-  r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  r.seq(command_seq());
   r.action(it->second);
   r.target(target_name);
   for (std::size_t i = 0; i < 2 && i < values.size(); ++i)
     r.value()[i] = action == "time-bias" ? values[i] : values[i] * meridian::config::kDegToRad;
-  if ((action == "time-bias" && values.size() != 1) || (action == "position-bias" && values.size() != 2)) {
-    std::cerr << "meridianctl pointing: time-bias takes seconds, position-bias two angles in degrees\n";
-    return 2;
+  return send_and_wait<topic::PointingRequest, topic::PointingAck>(p, r, "pointing");
+}
+
+int catalogue(bool markdown, const std::string& profiles) {
+  if (markdown) {
+    std::cout << meridian::tools::topics_markdown(profiles);
+  } else {
+    std::cout << meridian::tools::catalogue_json().dump(1) << "\n";
   }
-  return send_and_wait<msg::PointingRequestPubSubType>(p, topic::kPointingRequest, topic::kPointingAck, r,
-                                                       "pointing");
+  return 0;
 }
 
 }  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"meridianctl: Meridian station command line"};
   app.require_subcommand(1);
@@ -713,9 +620,23 @@ int main(int argc, char** argv) {
                  "time-bias: s; position-bias: deg deg; scan-start: deg/s deg (optional)");
   pt->add_option("--target", pt_target, "follow: the predict table to follow (default: any)");
 
+  auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
+  bool ca_md = false;
+  ca->add_flag("--markdown", ca_md, "docs/topics.md");
+
+  app.get_option("--domain")->check(CLI::Range(0, static_cast<int>(meridian::dds::kMaxDomain)));
   CLI11_PARSE(app, argc, argv);
-  meridian::dds::install_stop_handlers();
+  meridian::node::install_stop();
   if (*de) return design(lat, dec, error, omega, motor, design_json);
+  if (*ca) {
+    try {
+      const auto file = meridian::config::load_station(station_path);
+      return catalogue(ca_md, file.profiles_path);
+    } catch (const std::exception& e) {
+      std::cerr << "meridianctl catalogue: " << e.what() << "\n";
+      return 1;
+    }
+  }
   if (*pr) {
     try {
       return predict(pa, station_path);
@@ -731,15 +652,16 @@ int main(int argc, char** argv) {
     meridian::dds::Participant participant(station.profiles_path, d, "meridianctl");
     if (*st) return status(participant, antenna, status_wait, status_json);
     if (*echo) {
-      const auto cat = catalogue();
-      const auto it = cat.find(echo_topic_name);
-      if (it == cat.end()) {
+      int rc = 2;
+      const bool known = meridian::dds::visit_topic(echo_topic_name, [&](auto tag) {
+        rc = echo_topic<decltype(tag)>(participant, count, as_json, echo_timeout);
+      });
+      if (!known) {
         std::cerr << "meridianctl: unknown topic '" << echo_topic_name << "'; known:";
-        for (const auto& [k, v] : cat) std::cerr << " " << k;
+        for (const auto& t : meridian::dds::topics()) std::cerr << " " << t.name;
         std::cerr << "\n";
-        return 2;
       }
-      return it->second(participant, count, as_json, echo_timeout);
+      return rc;
     }
     if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
@@ -749,16 +671,15 @@ int main(int argc, char** argv) {
       msg::AcquireRequest r;
       r.antenna(antenna);
       r.tai_ns(meridian::time::RealClock().now());
-      r.seq(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+      r.seq(command_seq());
       r.action(msg::ACQUIRE_START);
-      r.then_mode(aq_mode == "augment" ? 5 : 4);
+      r.then_mode(aq_mode == "augment" ? msg::MODE_AUGMENT : msg::MODE_AUTOTRACK);
       if (aq_values.size() == 2) {
         r.scan_velocity_rad_s(aq_values[0] * meridian::config::kDegToRad);
         r.scan_radius_rad(aq_values[1] * meridian::config::kDegToRad);
       }
       // Accepted at once; DONE when acquired (the scan may take a minute).
-      return send_and_wait<msg::AcquireRequestPubSubType>(participant, topic::kAutotrackRequest,
-                                                          topic::kAutotrackAck, r, "autotrack");
+      return send_and_wait<topic::AutotrackRequest, topic::AutotrackAck>(participant, r, "acquire");
     }
   } catch (const std::exception& e) {
     std::cerr << "meridianctl: " << e.what() << "\n";

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Meridian QoS classes (DESIGN "Topics"). Every reader and writer takes its QoS from one of these
+<!-- Meridian QoS classes (docs/architecture.md "Topics and QoS"). Every reader and writer takes its QoS from one of these
      profiles by name; no QoS is set in code, so a writer and its readers cannot disagree. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -22,7 +22,7 @@
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
-    <!-- Encoder, axis command, drive, receiver, track error, correction: reliable, volatile, keep-last 1, deadline 3 servo periods (150 ms at 20 Hz), automatic liveliness. -->
+    <!-- Encoder, axis command, drive, receiver, track error, correction: reliable, volatile, keep-last 1, deadline 3 servo periods (150 ms at 20 Hz), automatic liveliness with a 2 s lease. -->
     <data_writer profile_name="control">
       <!-- Lost samples are repaired within a tenth of a second, not the default 3 s heartbeat. -->
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
@@ -31,7 +31,13 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>150000000</nanosec></period></deadline>
-        <liveliness><kind>AUTOMATIC</kind></liveliness>
+        <!-- A writer that stops (its process killed or frozen) is not alive after 2 s: a lockstep reader
+             waits for a live peer's sample and stops waiting for a dead one. -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period>
+        </liveliness>
       </qos>
     </data_writer>
     <data_reader profile_name="control">
@@ -40,15 +46,23 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>150000000</nanosec></period></deadline>
-        <liveliness><kind>AUTOMATIC</kind></liveliness>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
       </qos>
     </data_reader>
-    <!-- Servo status, health, loop statistics: best-effort, volatile, keep-last 1. -->
+    <!-- Servo status, health, loop statistics: best-effort, volatile, keep-last 1, automatic liveliness with a 2 s lease (readers keep the default, so any reader matches). -->
     <data_writer profile_name="telemetry">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period>
+        </liveliness>
       </qos>
     </data_writer>
     <data_reader profile_name="telemetry">

@@ -69,6 +69,8 @@ void validate(const TextProtoFile& file, const Station& s) {
     throw file.error("servo.rate_feedback_gain", "must be >= 0");
   if (!finite_positive(sv.stale_hold_s()) || !(sv.stale_brake_s() > sv.stale_hold_s()))
     throw file.error("servo.stale_brake_s", "needs 0 < stale_hold_s < stale_brake_s");
+  if (!(sv.lockstep_guard_s() >= 1.0 && sv.lockstep_guard_s() <= 3600.0))
+    throw file.error("servo.lockstep_guard_s", "must be within [1, 3600] s");
   if (s.plant().axis_size() > 2) throw file.error("plant.axis", "at most two entries (one per axis)");
   for (int i = 0; i < s.plant().axis_size(); ++i) {
     const auto& pa = s.plant().axis(i);

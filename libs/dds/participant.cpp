@@ -2,31 +2,32 @@
 #include "dds/participant.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <spdlog/spdlog.h>
 
 #include <mutex>
 
 namespace meridian::dds {
 
-const char* profile_name(QosClass qos) {
-  switch (qos) {
-    case QosClass::kControl:
-      return "control";
-    case QosClass::kTelemetry:
-      return "telemetry";
-    case QosClass::kState:
-      return "state";
-    case QosClass::kCommand:
-      return "command";
-    case QosClass::kRecordControl:
-      return "record_control";
-    case QosClass::kRecordTelemetry:
-      return "record_telemetry";
+const char* writer_profile(QosClass qos) { return qos_name(qos); }
+
+const char* reader_profile(QosClass qos, ReaderDepth depth) {
+  if (depth == ReaderDepth::kRecord) {
+    if (qos == QosClass::kControl) return "record_control";
+    if (qos == QosClass::kTelemetry) return "record_telemetry";
   }
-  return "control";
+  return qos_name(qos);
+}
+
+void WriteFailures::record(const char* topic) {
+  const auto n = ++count;
+  if (n == 1 || n % 100 == 0) spdlog::warn("DDS refused a write on {} ({} refused so far)", topic, n);
 }
 
 Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name)
     : domain_(domain) {
+  if (domain > kMaxDomain)
+    throw DdsError("DDS domain " + std::to_string(domain) + " is out of range: use 0.." +
+                   std::to_string(kMaxDomain) + " (Fast DDS's default port mapping)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   static std::mutex loaded_mutex;
   static std::string loaded;
@@ -59,18 +60,18 @@ Participant::~Participant() {
 }
 
 fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, QosClass qos) {
-  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, profile_name(qos));
+  fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, writer_profile(qos));
   if (!w)
     throw DdsError(std::string("cannot create writer on ") + topic->get_name() + " with profile " +
-                   profile_name(qos));
+                   writer_profile(qos));
   return w;
 }
 
-fdds::DataReader* Participant::make_reader(fdds::Topic* topic, QosClass qos) {
-  fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, profile_name(qos));
+fdds::DataReader* Participant::make_reader(fdds::Topic* topic, QosClass qos, ReaderDepth depth) {
+  fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, reader_profile(qos, depth));
   if (!r)
     throw DdsError(std::string("cannot create reader on ") + topic->get_name() + " with profile " +
-                   profile_name(qos));
+                   reader_profile(qos, depth));
   return r;
 }
 

@@ -1,5 +1,5 @@
-// The one thin DDS helper: a participant whose every reader and writer takes its QoS from a named
-// profile of deploy/profiles (control, telemetry, state, command) and never from code.
+// The one thin DDS helper: a participant whose readers and writers are opened by topic tag from the
+// catalogue (dds/catalogue.hpp), taking type and QoS profile from it, never from code.
 #pragma once
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -10,61 +10,121 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
 #include <stdexcept>
 #include <string>
+
+#include "dds/catalogue.hpp"
 
 namespace meridian::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
-/// QoS classes of DESIGN "Topics"; each names a data_writer and a data_reader profile. The two record
-/// classes are reader-only profiles with a deep history, for recorders of control and telemetry topics.
-enum class QosClass : std::uint8_t {
-  kControl = 0,
-  kTelemetry = 1,
-  kState = 2,
-  kCommand = 3,
-  kRecordControl = 4,
-  kRecordTelemetry = 5
-};
-const char* profile_name(QosClass qos);
+/// Reader history: the class's own, or the deep record profiles (record_control, record_telemetry) a
+/// recorder uses so that no sample of a lockstep run is overwritten before it is taken. State and command
+/// readers keep their class's profile either way.
+enum class ReaderDepth : std::uint8_t { kClass = 0, kRecord = 1 };
+
+/// Profile names in deploy/profiles/meridian.xml.
+const char* writer_profile(QosClass qos);
+const char* reader_profile(QosClass qos, ReaderDepth depth);
+
+/// Largest domain id Fast DDS accepts with the default port parameters (port base 7400, domain gain 250:
+/// the user unicast port of domain 232 is the last below 65536). Fast DDS aborts the process inside
+/// participant creation beyond it, so it is checked first.
+inline constexpr std::uint32_t kMaxDomain = 232;
 
 class DdsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
+/// Writes refused by DDS, per participant, with a throttled log line naming the topic.
+struct WriteFailures {
+  std::atomic<std::uint64_t> count{0};
+  void record(const char* topic);
+};
+
+/// The newest sample of a stream writer (control and telemetry classes), sent again to readers that
+/// match after it was written. These classes are volatile, so a reader that matches a moment late (a
+/// process restarted into a running station) would otherwise miss the sample of the tick everyone is
+/// waiting on; readers check stamps and ticks, so a repeat of the newest sample is harmless.
+class LastSampleBase {
+ public:
+  virtual ~LastSampleBase() = default;
+  virtual void resend_if_new_readers() = 0;
+};
+
+template <class T>
+class LastSample final : public LastSampleBase {
+ public:
+  explicit LastSample(fdds::DataWriter* w) : w_(w) {}
+  void store(const T& sample) {
+    std::lock_guard lock(mutex_);
+    last_ = sample;
+  }
+  void resend_if_new_readers() override {
+    fdds::PublicationMatchedStatus st;
+    if (w_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return;
+    const auto matched = static_cast<std::size_t>(std::max(0, st.current_count));
+    std::lock_guard lock(mutex_);
+    if (matched > seen_ && last_) w_->write(&*last_);
+    seen_ = matched;
+  }
+
+ private:
+  fdds::DataWriter* w_;
+  std::mutex mutex_;
+  std::optional<T> last_;
+  std::size_t seen_ = 0;
+};
+
 template <class T>
 class Writer {
  public:
   Writer() = default;
-  explicit Writer(fdds::DataWriter* w) : w_(w) {}
-  /// Publishes one sample; false when DDS refused it. Safe in the periodic path.
-  bool write(T& sample) { return w_ && w_->write(&sample); }
+  Writer(fdds::DataWriter* w, WriteFailures* failures, const char* topic,
+         std::shared_ptr<LastSample<T>> last = nullptr)
+      : w_(w), failures_(failures), topic_(topic), last_(std::move(last)) {}
+  /// Publishes one sample; false (counted, logged throttled) when DDS refused it. Safe in the periodic
+  /// path (a stream writer keeps a copy of its newest sample for late readers).
+  bool write(T& sample) {
+    if (last_) last_->store(sample);
+    if (w_ && w_->write(&sample)) return true;
+    if (failures_) failures_->record(topic_);
+    return false;
+  }
   fdds::DataWriter* raw() const { return w_; }
+  const char* topic() const { return topic_; }
   /// Number of matched readers.
   std::size_t matched() const {
     fdds::PublicationMatchedStatus st;
-    return (w_ && w_->get_publication_matched_status(st) == ReturnCodeOk())
+    return (w_ && w_->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK)
                ? static_cast<std::size_t>(st.current_count)
                : 0;
   }
 
  private:
-  static ReturnCode_t ReturnCodeOk() { return ReturnCode_t::RETCODE_OK; }
   fdds::DataWriter* w_ = nullptr;
+  WriteFailures* failures_ = nullptr;
+  const char* topic_ = "";
+  std::shared_ptr<LastSample<T>> last_;
 };
 
 template <class T>
 class Reader {
  public:
   Reader() = default;
-  explicit Reader(fdds::DataReader* r) : r_(r) {}
+  Reader(fdds::DataReader* r, const char* topic) : r_(r), topic_(topic) {}
   /// Takes the next valid sample; false when none is waiting. Safe in the periodic path.
   bool take(T& sample) {
     fdds::SampleInfo info;
@@ -73,7 +133,7 @@ class Reader {
     }
     return false;
   }
-  /// Blocks up to timeout for unread data.
+  /// Blocks up to timeout for unread data (tools only; loops wait on a node::Waiter).
   bool wait(std::chrono::nanoseconds timeout) {
     if (!r_) return false;
     const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
@@ -82,58 +142,89 @@ class Reader {
         static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>(ns.count())));
   }
   fdds::DataReader* raw() const { return r_; }
+  const char* topic() const { return topic_; }
   /// Number of matched writers.
   std::size_t matched() const {
     fdds::SubscriptionMatchedStatus st;
-    return (r_ && r_->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK) ? static_cast<std::size_t>(st.current_count) : 0;
+    return (r_ && r_->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK)
+               ? static_cast<std::size_t>(st.current_count)
+               : 0;
+  }
+  /// Matched writers not known to be dead: a writer that has not asserted its liveliness yet counts (it
+  /// has just matched); one that missed its lease (a killed or frozen process) does not.
+  std::size_t alive_writers() const {
+    fdds::LivelinessChangedStatus st;
+    if (!r_ || r_->get_liveliness_changed_status(st) != ReturnCode_t::RETCODE_OK) return 0;
+    const std::size_t m = matched();
+    const auto dead = static_cast<std::size_t>(std::max(0, st.not_alive_count));
+    return m > dead ? m - dead : 0;
   }
 
  private:
   fdds::DataReader* r_ = nullptr;
+  const char* topic_ = "";
 };
 
 /// A domain participant created from the profile file. Throws DdsError at start-up.
 class Participant {
  public:
+  /// `name` identifies the process in discovery. The domain must be within [0, kMaxDomain].
   Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  template <class PubSubType>
-  Writer<typename PubSubType::type> writer(const std::string& topic, QosClass qos) {
-    return Writer<typename PubSubType::type>(make_writer(topic_for<PubSubType>(topic), qos));
+  template <class Tag>
+  Writer<typename Tag::Type> writer() {
+    fdds::DataWriter* w = make_writer(topic_for<Tag>(), Tag::qos);
+    std::shared_ptr<LastSample<typename Tag::Type>> last;
+    if (Tag::qos == QosClass::kControl || Tag::qos == QosClass::kTelemetry) {
+      last = std::make_shared<LastSample<typename Tag::Type>>(w);
+      std::lock_guard lock(last_mutex_);
+      last_samples_.push_back(last);
+    }
+    return Writer<typename Tag::Type>(w, &failures_, Tag::name, last);
   }
-  template <class PubSubType>
-  Reader<typename PubSubType::type> reader(const std::string& topic, QosClass qos) {
-    return Reader<typename PubSubType::type>(make_reader(topic_for<PubSubType>(topic), qos));
+  /// Sends each stream writer's newest sample again to readers matched since it was written. Call from
+  /// the loop thread between its waits (node::Waiter does); cheap when nothing matched.
+  void resend_to_late_readers() {
+    std::lock_guard lock(last_mutex_);
+    for (auto& l : last_samples_) l->resend_if_new_readers();
+  }
+  template <class Tag>
+  Reader<typename Tag::Type> reader(ReaderDepth depth = ReaderDepth::kClass) {
+    return Reader<typename Tag::Type>(make_reader(topic_for<Tag>(), Tag::qos, depth), Tag::name);
   }
   std::uint32_t domain() const { return domain_; }
   fdds::DomainParticipant* raw() const { return participant_; }
+  std::uint64_t write_failures() const { return failures_.count.load(); }
 
  private:
-  template <class PubSubType>
-  fdds::Topic* topic_for(const std::string& name) {
-    auto it = topics_.find(name);
+  template <class Tag>
+  fdds::Topic* topic_for() {
+    auto it = topics_.find(Tag::name);
     if (it != topics_.end()) return it->second;
-    fdds::TypeSupport type(new PubSubType());
+    fdds::TypeSupport type(new typename Tag::PubSub());
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK &&
         participant_->find_type(type.get_type_name()).empty()) {
       throw DdsError("cannot register type " + type.get_type_name());
     }
-    fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    if (!topic) throw DdsError("cannot create topic " + name);
-    topics_[name] = topic;
+    fdds::Topic* topic = participant_->create_topic(Tag::name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!topic) throw DdsError(std::string("cannot create topic ") + Tag::name);
+    topics_[Tag::name] = topic;
     return topic;
   }
   fdds::DataWriter* make_writer(fdds::Topic* topic, QosClass qos);
-  fdds::DataReader* make_reader(fdds::Topic* topic, QosClass qos);
+  fdds::DataReader* make_reader(fdds::Topic* topic, QosClass qos, ReaderDepth depth);
 
   std::uint32_t domain_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
+  WriteFailures failures_;
+  std::mutex last_mutex_;
+  std::vector<std::shared_ptr<LastSampleBase>> last_samples_;
 };
 
 }  // namespace meridian::dds

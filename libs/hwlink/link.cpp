@@ -73,7 +73,7 @@ bool Connection::send(const google::protobuf::MessageLite& message) {
     const ssize_t n = ::send(fd_, out.data() + done, out.size() - done, MSG_NOSIGNAL);
     if (n < 0) {
       if (errno == EINTR) continue;
-      error_ = std::strerror(errno);
+      send_error_ = std::strerror(errno);
       return false;
     }
     done += static_cast<std::size_t>(n);
@@ -113,21 +113,22 @@ bool take_delimited(std::string& in, google::protobuf::MessageLite& message, boo
   return ok;
 }
 
-ReadResult Connection::receive(google::protobuf::MessageLite& message, int timeout_ms) {
+ReadResult Connection::receive(google::protobuf::MessageLite& message, int timeout_ms, int wake_fd) {
   if (fd_ < 0) return ReadResult::kClosed;
   bool malformed = false;
   if (take_delimited(in_, message, malformed, error_)) return ReadResult::kMessage;
   if (malformed) return ReadResult::kError;
   char buf[65536];
   for (;;) {
-    pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, timeout_ms);
+    pollfd p[2] = {{fd_, POLLIN, 0}, {wake_fd, POLLIN, 0}};
+    const int r = ::poll(p, wake_fd >= 0 ? 2 : 1, timeout_ms);
     if (r < 0 && errno == EINTR) continue;
     if (r < 0) {
       error_ = std::strerror(errno);
       return ReadResult::kError;
     }
-    if (r == 0) return ReadResult::kTimeout;
+    if (r == 0 || (wake_fd >= 0 && (p[1].revents & POLLIN) && !(p[0].revents & (POLLIN | POLLHUP))))
+      return ReadResult::kTimeout;
     const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
     if (n == 0) return ReadResult::kClosed;
     if (n < 0) {
@@ -156,9 +157,9 @@ int listen_tcp(const std::string& host, std::uint16_t port) {
   return fd;
 }
 
-int accept_tcp(int listen_fd, int timeout_ms) {
-  pollfd p{listen_fd, POLLIN, 0};
-  if (::poll(&p, 1, timeout_ms) <= 0) return -1;
+int accept_tcp(int listen_fd, int timeout_ms, int wake_fd) {
+  pollfd p[2] = {{listen_fd, POLLIN, 0}, {wake_fd, POLLIN, 0}};
+  if (::poll(p, wake_fd >= 0 ? 2 : 1, timeout_ms) <= 0 || !(p[0].revents & POLLIN)) return -1;
   return ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
 }
 

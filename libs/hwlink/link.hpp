@@ -26,8 +26,12 @@ class Connection {
   /// Writes one delimited message; false when the peer is gone.
   bool send(const google::protobuf::MessageLite& message);
   /// Waits up to timeout_ms for one whole message. A malformed message is kError with error() set.
-  ReadResult receive(google::protobuf::MessageLite& message, int timeout_ms);
+  /// `wake_fd` (e.g. the process's stop fd) readable ends the wait early as kTimeout.
+  ReadResult receive(google::protobuf::MessageLite& message, int timeout_ms, int wake_fd = -1);
+  /// Why the last receive failed (the reading thread's).
   const std::string& error() const { return error_; }
+  /// Why the last send failed (the writing thread's).
+  const std::string& send_error() const { return send_error_; }
   void close();
   /// Shuts the socket down so that a blocked receive in another thread returns.
   void shutdown();
@@ -36,6 +40,7 @@ class Connection {
   int fd_ = -1;
   std::string in_;
   std::string error_;
+  std::string send_error_;
 };
 
 /// Takes one whole varint-delimited message off the front of `buffer` into `message`. Returns true when
@@ -46,8 +51,8 @@ bool take_delimited(std::string& buffer, google::protobuf::MessageLite& message,
 
 /// Listening socket on host:port (SO_REUSEADDR). Throws std::runtime_error naming the address.
 int listen_tcp(const std::string& host, std::uint16_t port);
-/// Accepts one connection within timeout_ms; -1 when none.
-int accept_tcp(int listen_fd, int timeout_ms);
+/// Accepts one connection within timeout_ms (sooner when `wake_fd` becomes readable); -1 when none.
+int accept_tcp(int listen_fd, int timeout_ms, int wake_fd = -1);
 /// Connects within timeout_ms; -1 on failure with `error` set.
 int connect_tcp(const std::string& host, std::uint16_t port, int timeout_ms, std::string& error);
 

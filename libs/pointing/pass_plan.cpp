@@ -92,6 +92,30 @@ std::vector<std::pair<std::size_t, std::size_t>> stretches(std::size_t n, Pred p
 }
 }  // namespace
 
+const char* event_code_name(EventCode c) {
+  switch (c) {
+    case EventCode::kShort:
+      return "SHORT";
+    case EventCode::kRate:
+      return "RATE";
+    case EventCode::kAccel:
+      return "ACCEL";
+    case EventCode::kKeyhole:
+      return "KEYHOLE";
+    case EventCode::kXyKeyhole:
+      return "XY_KEYHOLE";
+    case EventCode::kLag:
+      return "LAG";
+    case EventCode::kWrap:
+      return "WRAP";
+    case EventCode::kWrapRange:
+      return "WRAP_RANGE";
+    case EventCode::kLimit:
+      return "LIMIT";
+  }
+  return "?";
+}
+
 const char* strategy_name(Strategy s) {
   switch (s) {
     case Strategy::kDirect:
@@ -116,7 +140,7 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
   if (n < 2) {
     p.feasible = false;
     p.events.push_back(
-        {Severity::kAlarm, "SHORT", "predict table of " + target + " has fewer than 2 rows", t0, t0});
+        {Severity::kSerious, EventCode::kShort, "predict table of " + target + " has fewer than 2 rows", t0, t0});
     return p;
   }
   p.target_dir.reserve(n);
@@ -177,19 +201,19 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
     };
     auto accel = [&](std::size_t k) { return k == 0 || k + 1 == n ? 0.0 : r[k + 1] - 2 * r[k] + r[k - 1]; };
     // One announcement per stretch above a limit, with the worst value in it.
-    auto announce = [&](const char* code, const std::function<double(std::size_t)>& value, double limit,
+    auto announce = [&](EventCode code, const std::function<double(std::size_t)>& value, double limit,
                         const char* unit) {
       for (const auto& [a, b] : stretches(n, [&](std::size_t k) { return std::abs(value(k)) > limit; })) {
         double worst = 0;
         for (std::size_t k = a; k <= b; ++k) worst = std::max(worst, std::abs(value(k)));
-        p.events.push_back({Severity::kAlarm, code,
+        p.events.push_back({Severity::kSerious, code,
                             "axis " + std::to_string(i + 1) + " needs " + fmt("%.2f", worst * kRadToDeg) +
                                 " " + unit + ", above its " + fmt("%.2f", limit * kRadToDeg),
                             at(t0, a), at(t0, b)});
       }
     };
-    announce("RATE", rate, lim.max_rate_rad_s, "deg/s");
-    announce("ACCEL", accel, lim.max_accel_rad_s2, "deg/s^2");
+    announce(EventCode::kRate, rate, lim.max_rate_rad_s, "deg/s");
+    announce(EventCode::kAccel, accel, lim.max_accel_rad_s2, "deg/s^2");
   }
 
   const bool keyhole = azel && p.max_el_rad > mount.keyhole_el_rad;
@@ -209,7 +233,7 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
       evaluate(flip);
       if (flip.error_max < best.error_max) best = std::move(flip);
     }
-    p.events.push_back({Severity::kInfo, "KEYHOLE",
+    p.events.push_back({Severity::kInfo, EventCode::kKeyhole,
                         "culmination at " + fmt("%.2f deg elevation", p.max_el_rad * kRadToDeg) +
                             " above the " + fmt("%.1f deg keyhole: ", mount.keyhole_el_rad * kRadToDeg) +
                             strategy_name(best.strategy) +
@@ -223,7 +247,7 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
     for (std::size_t k = a; k <= b; ++k) worst = std::max(worst, best.error[k]);
     const bool horizon = !azel && std::abs(p.target_dir[a].n) > 0.9;
     p.events.push_back(
-        {worst > 1e-3 ? Severity::kAlarm : Severity::kWarning, horizon ? "XY_KEYHOLE" : "LAG",
+        {worst > 1e-3 ? Severity::kSerious : Severity::kWarning, horizon ? EventCode::kXyKeyhole : EventCode::kLag,
          (horizon ? std::string("X/Y horizon keyhole: ") : std::string("rate-limited stretch: ")) +
              fmt("pointing error up to %.3f mrad", worst * 1e3),
          at(t0, a), at(t0, b)});
@@ -251,7 +275,7 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
     }
     for (auto& v : best.axes[0]) v += 2 * kPi * chosen;
     p.wrap_turns = chosen;
-    p.events.push_back({fits ? Severity::kInfo : Severity::kAlarm, fits ? "WRAP" : "WRAP_RANGE",
+    p.events.push_back({fits ? Severity::kInfo : Severity::kSerious, fits ? EventCode::kWrap : EventCode::kWrapRange,
                         fits ? fmt("azimuth sector %.1f .. %.1f deg for the whole pass",
                                    (lo + 2 * kPi * chosen) * kRadToDeg, (hi + 2 * kPi * chosen) * kRadToDeg)
                              : fmt("azimuth travel %.1f deg does not fit the %.1f deg cable-wrap range",
@@ -272,7 +296,7 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
     const auto& lim = mount.limits[static_cast<std::size_t>(i)];
     for (const auto& [a, b] :
          stretches(n, [&](std::size_t k) { return v[k] < lim.min_rad || v[k] > lim.max_rad; })) {
-      p.events.push_back({Severity::kAlarm, "LIMIT",
+      p.events.push_back({Severity::kSerious, EventCode::kLimit,
                           "axis " + std::to_string(i + 1) +
                               fmt(" beyond its software limits %.1f .. %.1f deg (held at the limit)",
                                   lim.min_rad * kRadToDeg, lim.max_rad * kRadToDeg),
@@ -282,7 +306,7 @@ PassPlan plan_pass(const MountConfig& mount, const PointingModel& model, const s
   }
   p.planned_error_max_rad = best.error_max;
   for (const auto& e : p.events) {
-    if (e.code == "RATE" || e.code == "ACCEL") p.feasible = p.feasible && best.error_max <= 1e-3;
+    if (e.code == EventCode::kRate || e.code == EventCode::kAccel) p.feasible = p.feasible && best.error_max <= 1e-3;
   }
   return p;
 }

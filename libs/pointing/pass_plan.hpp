@@ -25,12 +25,28 @@ struct MountConfig {
 enum class Strategy { kDirect = 0, kPassThrough = 1, kFlip = 2 };
 const char* strategy_name(Strategy s);
 
-enum class Severity { kInfo = 0, kWarning = 1, kAlarm = 2 };
+/// Mirrors meridian::msg::Severity (idl/common.idl): a plan's announcements are INFO, WARNING or SERIOUS.
+enum class Severity { kInfo = 0, kWarning = 1, kSerious = 2 };
+
+/// What an announcement is about. Mirrors meridian::msg::PlanEventCode (idl/pointing.idl) in order.
+enum class EventCode {
+  kShort = 0,      // the predict table has fewer than two rows
+  kRate = 1,       // a stretch needs more than an axis's maximum rate
+  kAccel = 2,      // ... or acceleration
+  kKeyhole = 3,    // AZEL: culmination above the zenith keyhole, and the strategy chosen
+  kXyKeyhole = 4,  // X-Y: a horizon keyhole stretch followed approximately
+  kLag = 5,        // a rate-limited stretch followed approximately
+  kWrap = 6,       // AZEL: the cable-wrap sector of the whole pass
+  kWrapRange = 7,  // ... does not fit the cable-wrap range
+  kLimit = 8,      // an axis beyond its software limits (held at the limit)
+};
+/// "SHORT", "RATE", ... (the code without the IDL prefix).
+const char* event_code_name(EventCode c);
 
 /// An announcement of the plan: what will happen, when, before it does.
 struct PlanEvent {
   Severity severity = Severity::kInfo;
-  std::string code;  // WRAP, KEYHOLE, RATE, ACCEL, LIMIT, WRAP_RANGE, SHORT
+  EventCode code = EventCode::kShort;
   std::string text;
   meridian::time::TaiNs from = 0, to = 0;
 };

@@ -17,25 +17,42 @@ AutotrackParams AutotrackParams::from_station(const meridian::config::Station& s
   return p;
 }
 
+const char* cause_text(TrackCause c) {
+  switch (c) {
+    case TrackCause::kValid:
+      return "valid";
+    case TrackCause::kNonFinite:
+      return "non-finite receiver sample";
+    case TrackCause::kNoLock:
+      return "receiver not locked";
+    case TrackCause::kLowAgc:
+      return "AGC below the threshold";
+    case TrackCause::kSaturated:
+      return "error channel saturated";
+  }
+  return "?";
+}
+
 Track convert(const AutotrackParams& p, const ReceiverIn& r, double axis2) {
   Track t;
   if (!std::isfinite(r.error_x_v) || !std::isfinite(r.error_y_v) || !std::isfinite(r.agc_v) ||
       !std::isfinite(axis2)) {
-    t.reason = "non-finite receiver sample";
+    t.cause = TrackCause::kNonFinite;
     return t;
   }
   t.sky_rad = {r.error_x_v / p.sensitivity_v_per_rad, r.error_y_v / p.sensitivity_v_per_rad};
   const double c = std::max(0.05, std::abs(std::cos(axis2)));
   t.axis_rad = {t.sky_rad[0] / c, t.sky_rad[1]};
   if (!r.lock) {
-    t.reason = "receiver not locked";
+    t.cause = TrackCause::kNoLock;
   } else if (r.agc_v < p.agc_threshold_v) {
-    t.reason = "AGC below the threshold";
+    t.cause = TrackCause::kLowAgc;
   } else if (std::abs(r.error_x_v) >= 0.999 * p.error_limit_v ||
              std::abs(r.error_y_v) >= 0.999 * p.error_limit_v) {
-    t.reason = "error channel saturated";
+    t.cause = TrackCause::kSaturated;
   } else {
     t.valid = true;
+    t.cause = TrackCause::kValid;
   }
   return t;
 }
@@ -56,10 +73,9 @@ const char* phase_name(Phase p) {
   return "?";
 }
 
-std::string Acquisition::start(meridian::time::TaiNs t, int then_mode, double duration_s) {
-  if (then_mode != 4 && then_mode != 5) return "acquisition ends in AUTOTRACK (4) or AUGMENT (5)";
-  if (!(duration_s > 0)) return "scan has no duration";
-  then_ = then_mode;
+std::string Acquisition::start(meridian::time::TaiNs t, ThenMode then, double duration_s) {
+  if (!(duration_s > 0) || !std::isfinite(duration_s)) return "scan has no duration";
+  then_ = then;
   t0_ = t;
   deadline_ = t + meridian::time::nanoseconds(duration_s + 1.0);
   valid_run_ = 0;
@@ -82,7 +98,7 @@ AcquireActions Acquisition::step(meridian::time::TaiNs t, const Track& track) {
         a.scan_stop = true;
         a.mode = then_;
         a.announce = std::string("signal acquired: AGC above the threshold, ") +
-                     (then_ == 4 ? "AUTOTRACK" : "AUGMENT");
+                     (then_ == ThenMode::kAutotrack ? "AUTOTRACK" : "AUGMENT");
         phase_ = Phase::kAcquired;
       } else if (t > deadline_) {
         a.scan_stop = true;

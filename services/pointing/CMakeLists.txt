@@ -4,5 +4,5 @@ target_link_libraries(meridian_pointing_core PUBLIC meridian_pointing meridian_c
 meridian_warnings(meridian_pointing_core)
 
 add_executable(meridian-pointing main.cpp pointing_node.cpp)
-target_link_libraries(meridian-pointing PRIVATE meridian_pointing_core meridian_dds CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(meridian-pointing PRIVATE meridian_pointing_core meridian_node)
 meridian_warnings(meridian-pointing)

@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "clockPubSubTypes.h"
-#include "dds/service.hpp"
+#include "dds/ack.hpp"
 #include "hardwarePubSubTypes.h"
 #include "pointingPubSubTypes.h"
 #include "pointing_core.hpp"
@@ -23,25 +23,35 @@ namespace meridian::pointing {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
-using meridian::dds::QosClass;
+
+namespace {
+msg::PlanStrategy wire_strategy(Strategy s) {
+  switch (s) {
+    case Strategy::kDirect:
+      return msg::STRATEGY_DIRECT;
+    case Strategy::kPassThrough:
+      return msg::STRATEGY_PASS_THROUGH;
+    case Strategy::kFlip:
+      return msg::STRATEGY_FLIP;
+  }
+  return msg::STRATEGY_NONE;
+}
+static_assert(static_cast<int>(msg::SEVERITY_SERIOUS) == static_cast<int>(Severity::kSerious));
+static_assert(static_cast<int>(msg::PLAN_LIMIT) == static_cast<int>(EventCode::kLimit));
+static_assert(static_cast<int>(msg::PLAN_XY_KEYHOLE) == static_cast<int>(EventCode::kXyKeyhole));
+}  // namespace
 
 struct PointingNode::Impl {
-  const meridian::config::StationFile& station;
-  PointingNodeOptions opt;
+  meridian::node::Node& node;
   std::string antenna;
-  meridian::time::RealClock real_clock;
-  meridian::time::TaiNs sim_now = 0;
   PointingCore core;
-  meridian::dds::Participant participant;
   meridian::dds::Reader<msg::PredictTable> table_reader;
-  meridian::dds::Reader<msg::ClockTick> clock_reader;
   meridian::dds::Reader<msg::Encoder> encoder_reader;
   meridian::dds::Reader<msg::PointingRequest> request_reader;
   meridian::dds::Writer<msg::AxisCommand> command_writer;
   meridian::dds::Writer<msg::PointingState> state_writer;
   meridian::dds::Writer<msg::Alarm> alarm_writer;
   meridian::dds::AckWriter acks;
-  std::unique_ptr<meridian::dds::ServiceStateWriter> service_state;
   msg::AxisCommand command{};
   msg::PointingState pstate{};
   std::uint64_t alarm_seq = 0;
@@ -51,34 +61,27 @@ struct PointingNode::Impl {
   double axis1_now = 0.0;
   std::uint64_t non_finite = 0;
   std::vector<msg::PointingRequest> pending;  // scheduled requests
-  meridian::time::DurationSamples compute;    // clock tick taken -> command written
 
-  Impl(const meridian::config::StationFile& s, const PointingNodeOptions& o)
-      : station(s),
-        opt(o),
-        antenna(s.station.name()),
-        core(PointingParams::from_station(s.station)),
-        participant(s.profiles_path, o.domain, "meridian-pointing"),
-        table_reader(participant.reader<msg::PredictTablePubSubType>(topic::kPredictTable, QosClass::kState)),
-        clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
-        encoder_reader(participant.reader<msg::EncoderPubSubType>(topic::kEncoder, QosClass::kControl)),
-        request_reader(
-            participant.reader<msg::PointingRequestPubSubType>(topic::kPointingRequest, QosClass::kCommand)),
-        command_writer(
-            participant.writer<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kControl)),
-        state_writer(
-            participant.writer<msg::PointingStatePubSubType>(topic::kPointingState, QosClass::kState)),
-        alarm_writer(participant.writer<msg::AlarmPubSubType>(topic::kAlarm, QosClass::kState)),
-        acks(participant, topic::kPointingAck, s.station.name(), topic::kPointingRequest) {
-    service_state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna,
-                                                                        "meridian-pointing", real_clock);
+  explicit Impl(meridian::node::Node& n)
+      : node(n),
+        antenna(n.antenna()),
+        core(PointingParams::from_station(n.station())),
+        table_reader(n.participant().reader<topic::PredictTable>()),
+        encoder_reader(n.participant().reader<topic::Encoder>()),
+        request_reader(n.participant().reader<topic::PointingRequest>()),
+        command_writer(n.participant().writer<topic::PointingCommand>()),
+        state_writer(n.participant().writer<topic::PointingState>()),
+        alarm_writer(n.participant().writer<topic::Alarm>()),
+        acks(meridian::dds::AckWriter::make<topic::PointingAck, topic::PointingRequest>(n.participant(),
+                                                                                       n.antenna())) {
+    n.waiter().add(table_reader).add(request_reader);
     command.antenna(antenna);
     pstate.antenna(antenna);
   }
 
-  meridian::time::TaiNs now() const { return opt.lockstep ? sim_now : real_clock.now(); }
+  meridian::time::TaiNs now() const { return node.clock().now(); }
 
-  void alarm(const std::string& code, int severity, bool active, const std::string& text,
+  void alarm(const std::string& code, msg::Severity severity, bool active, const std::string& text,
              meridian::time::TaiNs from = 0, meridian::time::TaiNs to = 0) {
     msg::Alarm a;
     a.antenna(antenna);
@@ -103,7 +106,7 @@ struct PointingNode::Impl {
     pstate.table_request_seq(table_request_seq);
     pstate.plan_from_tai_ns(p ? p->t0() : 0);
     pstate.plan_to_tai_ns(p ? p->t_end() : 0);
-    pstate.strategy(p ? strategy_name(p->strategy) : "");
+    pstate.strategy(p ? wire_strategy(p->strategy) : msg::STRATEGY_NONE);
     pstate.wrap_turns(p ? p->wrap_turns : 0);
     pstate.culmination_el_rad(p ? p->max_el_rad : 0.0);
     pstate.culmination_tai_ns(p ? p->culmination : 0);
@@ -119,8 +122,8 @@ struct PointingNode::Impl {
       for (const auto& e : p->events) {
         if (pstate.events().size() >= 64) break;
         msg::PointingEvent pe;
-        pe.severity(static_cast<int>(e.severity));
-        pe.code(e.code);
+        pe.severity(static_cast<msg::Severity>(static_cast<int>(e.severity)));
+        pe.code(static_cast<msg::PlanEventCode>(static_cast<int>(e.code)));
         pe.text(e.text);
         pe.from_tai_ns(e.from);
         pe.to_tai_ns(e.to);
@@ -131,20 +134,20 @@ struct PointingNode::Impl {
   }
 
   void replan_alarms() {
-    for (const auto& code : raised) alarm(code, 0, false, "cleared: new plan");
+    for (const auto& code : raised) alarm(code, msg::SEVERITY_INFO, false, "cleared: new plan");
     raised.clear();
     const PassPlan* p = core.plan();
     if (!p) return;
     int i = 0;
     for (const auto& e : p->events) {
-      spdlog::log(e.severity == Severity::kAlarm     ? spdlog::level::warn
-                  : e.severity == Severity::kWarning ? spdlog::level::warn
-                                                     : spdlog::level::info,
-                  "plan {}: {} {} ({} .. {})", p->target, e.code, e.text, meridian::time::iso_utc(e.from),
+      spdlog::log(e.severity == Severity::kInfo ? spdlog::level::info : spdlog::level::warn,
+                  "plan {}: {} {} ({} .. {})", p->target, event_code_name(e.code), e.text,
+                  meridian::time::iso_utc(e.from),
                   meridian::time::iso_utc(e.to));
       if (e.severity == Severity::kInfo) continue;
-      const std::string code = "pointing." + e.code + "." + std::to_string(i++);
-      alarm(code, static_cast<int>(e.severity), true, p->target + ": " + e.text, e.from, e.to);
+      const std::string code = std::string("pointing.") + event_code_name(e.code) + "." + std::to_string(i++);
+      alarm(code, static_cast<msg::Severity>(static_cast<int>(e.severity)), true, p->target + ": " + e.text,
+            e.from, e.to);
       raised.push_back(code);
     }
   }
@@ -165,7 +168,7 @@ struct PointingNode::Impl {
     const std::string why = core.load(t.target(), rows, t.refracted(), axis1_now);
     if (!why.empty()) {
       spdlog::warn("predict table {} refused: {}", t.seq(), why);
-      alarm("pointing.table", 2, true, why);
+      alarm("pointing.table", msg::SEVERITY_SERIOUS, true, why);
       raised.push_back("pointing.table");
       return;
     }
@@ -276,7 +279,7 @@ struct PointingNode::Impl {
   }
 
   void iterate(std::uint64_t tick) {
-    const auto started = std::chrono::steady_clock::now();
+    node.stats().begin();
     take_tables();
     take_requests();
     apply_due();
@@ -305,66 +308,31 @@ struct PointingNode::Impl {
     if (!finite && ++non_finite % 100 == 1)
       spdlog::error("non-finite pointing command withheld ({})", non_finite);
     command_writer.write(command);
-    compute.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-    service_state->set(d.valid ? msg::SERVICE_ENABLED : msg::SERVICE_STANDBY,
-                       d.valid ? (d.tracking ? "tracking " : "holding for ") + command.target() : "no plan");
+    node.stats().end();
+    node.state().set(d.valid ? msg::SERVICE_ENABLED : msg::SERVICE_STANDBY,
+                     d.valid ? (d.tracking ? "tracking " : "holding for ") + command.target() : "no plan");
+    node.stats().maybe_publish();
   }
 
-  int run_lockstep() {
-    std::uint64_t last = 0;
-    bool have = false;
-    while (!meridian::dds::stop_requested()) {
-      msg::ClockTick tk, newest;
-      bool got = false;
-      while (clock_reader.take(tk)) {
-        if (tk.antenna() != antenna || (have && tk.tick() <= last)) continue;
-        newest = tk;
-        got = true;
-      }
-      if (!got) {
-        take_tables();
-        take_requests();
-        clock_reader.wait(20ms);
-        continue;
-      }
-      have = true;
-      last = newest.tick();
-      sim_now = newest.tai_ns();
-      iterate(newest.tick());
-    }
-    return 0;
-  }
-
-  int run_realtime() {
-    const double rate = opt.rate_hz > 0 ? opt.rate_hz : station.station.servo().rate_hz();
-    const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(1.0 / rate));
-    auto next = std::chrono::steady_clock::now();
-    std::uint64_t tick = 0;
-    while (!meridian::dds::stop_requested()) {
-      iterate(tick++);
-      next += step;
-      std::this_thread::sleep_until(next);
-    }
+  int run() {
+    node.state().set(msg::SERVICE_STANDBY, "no plan");
+    publish_state();
+    // Every tick (lockstep: each meridian/clock tick; real time: the loop rate) one command. Tables and
+    // requests are taken while waiting too, so that a plan exists before time starts.
+    meridian::node::Tick tk;
+    auto on_wake = [&] {
+      take_tables();
+      take_requests();
+      return false;
+    };
+    while (node.clock().next(tk, node.waiter(), on_wake)) iterate(tk.k);
+    node.stats().set_extra("non_finite", std::to_string(non_finite));
     return 0;
   }
 };
 
-PointingNode::PointingNode(const meridian::config::StationFile& station, const PointingNodeOptions& options)
-    : impl_(std::make_unique<Impl>(station, options)) {}
+PointingNode::PointingNode(meridian::node::Node& node) : impl_(std::make_unique<Impl>(node)) {}
 PointingNode::~PointingNode() = default;
-
-int PointingNode::run() {
-  impl_->service_state->set(msg::SERVICE_STANDBY, "no plan");
-  impl_->publish_state();
-  const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
-  impl_->service_state->set(msg::SERVICE_STOPPED, "stopped");
-  spdlog::info("tick -> command: {}; non-finite commands withheld: {}", impl_->compute.json(),
-               impl_->non_finite);
-  if (!impl_->opt.stats_path.empty())
-    std::ofstream(impl_->opt.stats_path)
-        << "{\"compute\":" << impl_->compute.json() << ",\"non_finite\":" << impl_->non_finite << "}\n";
-  return rc;
-}
+int PointingNode::run() { return impl_->run(); }
 
 }  // namespace meridian::pointing

@@ -3,6 +3,6 @@ target_include_directories(meridian_predict_core PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(meridian_predict_core PUBLIC meridian_astro)
 meridian_warnings(meridian_predict_core)
 
-add_executable(meridian-predict main.cpp)
-target_link_libraries(meridian-predict PRIVATE meridian_predict_core meridian_dds meridian_config CLI11::CLI11 spdlog::spdlog)
+add_executable(meridian-predict main.cpp predict_node.cpp)
+target_link_libraries(meridian-predict PRIVATE meridian_predict_core meridian_node)
 meridian_warnings(meridian-predict)

@@ -1,8 +1,9 @@
-// Predict tables from target requests.
+// Targets and predict tables from target requests.
 #include "predict_core.hpp"
 
 #include <cmath>
 #include <functional>
+#include <optional>
 
 #include "astro/elements.hpp"
 #include "astro/sgp4.hpp"
@@ -11,31 +12,51 @@
 namespace meridian::predict {
 
 namespace ma = meridian::astro;
+using meridian::time::kNsPerSecond;
+using meridian::time::TaiNs;
 
-std::string build_table(const Request& request, const ma::GeodeticSite& site, Table& out,
-                        const ma::Weather& weather, double mask) {
-  out = Table{};
-  Request r = request;
-  // No end given: the next pass above the mask, found within a day of `from`.
-  auto next_pass = [&](const std::function<double(meridian::time::TaiNs)>& el,
-                       meridian::time::TaiNs step) -> std::string {
-    const auto passes = ma::passes_of(el, r.from, r.from + 86400 * meridian::time::kNsPerSecond, mask, step);
-    if (passes.empty()) return "no pass above the mask within a day of " + meridian::time::iso_utc(r.from);
-    r.from = passes.front().aos;
-    r.to = passes.front().los;
-    return "";
-  };
-  if (r.kind != TargetKind::kEnv && r.to != 0) {
-    if (r.to < r.from) return "to is before from";
-    if ((r.to - r.from) / meridian::time::kNsPerSecond + 1 > kMaxRows)
-      return "span longer than 20000 s: request a pass, not a day";
+struct Target::Impl {
+  Request r;
+  ma::GeodeticSite site;
+  ma::Weather weather;
+  std::string name;
+  std::optional<ma::Sgp4> sat;
+  ma::PredictPoint fixed{};
+  std::vector<ma::PredictPoint> env;
+};
+
+Target::Target() : impl_(std::make_unique<Impl>()) {}
+Target::~Target() = default;
+Target::Target(Target&&) noexcept = default;
+Target& Target::operator=(Target&&) noexcept = default;
+const std::string& Target::name() const { return impl_->name; }
+TargetKind Target::kind() const { return impl_->r.kind; }
+const std::vector<ma::PredictPoint>& Target::env_rows() const { return impl_->env; }
+
+bool Target::has_range() const {
+  switch (impl_->r.kind) {
+    case TargetKind::kStar:
+    case TargetKind::kFixedAzEl:
+    case TargetKind::kFixedXy:
+      return false;
+    default:
+      return true;
   }
+}
+
+std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, const ma::Weather& weather,
+                            Target& out) {
+  out = Target{};
+  auto& t = *out.impl_;
+  t.r = r;
+  t.site = site;
+  t.weather = weather;
   try {
     switch (r.kind) {
       case TargetKind::kTle:
       case TargetKind::kOmm: {
         const auto sets =
-            r.kind == TargetKind::kTle ? ma::parse_tle("request", r.text) : ma::parse_omm("request", r.text);
+            r.kind == TargetKind::kTle ? ma::parse_tle(r.source, r.text) : ma::parse_omm(r.source, r.text);
         const ma::ElementSet* e = nullptr;
         for (const auto& s : sets) {
           if (r.norad == 0 || s.norad == r.norad) {
@@ -43,114 +64,179 @@ std::string build_table(const Request& request, const ma::GeodeticSite& site, Ta
             break;
           }
         }
-        if (!e) return "no element set for NORAD " + std::to_string(r.norad);
-        const ma::Sgp4 sat(*e);
-        if (sat.init_error() != ma::Sgp4Error::kNone && sat.init_error() != ma::Sgp4Error::kSubOrbital) {
-          return std::string("SGP4: ") + ma::sgp4_error_text(sat.init_error());
-        }
-        out.target =
-            r.name.empty() ? (e->name.empty() ? "NORAD " + std::to_string(e->norad) : e->name) : r.name;
-        if (r.to == 0) {
-          const std::string why = next_pass(
-              [&](meridian::time::TaiNs t) {
-                ma::PredictPoint p;
-                return ma::satellite_look(sat, site, t, p) == ma::Sgp4Error::kNone ? p.el_rad : -M_PI;
-              },
-              10 * meridian::time::kNsPerSecond);
-          if (!why.empty()) return why;
-          if ((r.to - r.from) / meridian::time::kNsPerSecond + 1 > kMaxRows)
-            return "pass longer than 20000 s";
-        }
-        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) {
-          ma::PredictPoint p;
-          const auto err = ma::satellite_look(sat, site, t, p);
-          if (err != ma::Sgp4Error::kNone)
-            return "SGP4 at " + meridian::time::iso_utc(t) + ": " + ma::sgp4_error_text(err);
-          out.rows.push_back(p);
-        }
+        if (!e) return "no element set for NORAD " + std::to_string(r.norad) + " in " + r.source;
+        t.sat.emplace(*e);
+        if (t.sat->init_error() != ma::Sgp4Error::kNone && t.sat->init_error() != ma::Sgp4Error::kSubOrbital)
+          return "SGP4 refuses NORAD " + std::to_string(e->norad) + ": " + ma::sgp4_error_text(t.sat->init_error());
+        t.name = r.name.empty() ? (e->name.empty() ? "NORAD " + std::to_string(e->norad) : e->name) : r.name;
         return "";
       }
       case TargetKind::kEnv: {
-        const auto env = ma::parse_env("request", r.text);
-        out.target = r.name.empty() ? env.satellite : r.name;
-        out.rows = ma::predict_table_from_env(env);
-        if (static_cast<long>(out.rows.size()) > kMaxRows) return "ENV pass longer than 20000 s";
+        const auto env = ma::parse_env(r.source, r.text);
+        t.name = r.name.empty() ? env.satellite : r.name;
+        t.env = ma::predict_table_from_env(env);
         return "";
       }
       case TargetKind::kStar:
-      case TargetKind::kSun:
-      case TargetKind::kMoon: {
-        if (r.kind == TargetKind::kStar &&
-            (!std::isfinite(r.ra_rad) || !std::isfinite(r.dec_rad) || std::abs(r.dec_rad) > M_PI / 2)) {
+        if (!std::isfinite(r.ra_rad) || !std::isfinite(r.dec_rad) || std::abs(r.dec_rad) > M_PI / 2 ||
+            !std::isfinite(r.pm_ra_rad_yr) || !std::isfinite(r.pm_dec_rad_yr))
           return "star coordinates must be finite, |dec| <= 90 deg";
-        }
-        out.target = r.name.empty() ? (r.kind == TargetKind::kSun    ? "Sun"
-                                       : r.kind == TargetKind::kMoon ? "Moon"
-                                                                     : "star")
-                                    : r.name;
-        const auto look = [&](meridian::time::TaiNs t) {
-          return r.kind == TargetKind::kStar  ? ma::star_look(r.ra_rad, r.dec_rad, 0, 0, site, t, weather)
-                 : r.kind == TargetKind::kSun ? ma::sun_look(site, t, weather)
-                                              : ma::moon_look(site, t, weather);
-        };
-        if (r.to == 0) {
-          const std::string why = next_pass([&](meridian::time::TaiNs t) { return look(t).el_rad; },
-                                            120 * meridian::time::kNsPerSecond);
-          if (!why.empty()) return why;
-          if ((r.to - r.from) / meridian::time::kNsPerSecond + 1 > kMaxRows) {
-            return "the pass (rise to set) is longer than 20000 s: give an explicit span";
-          }
-        }
-        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) out.rows.push_back(look(t));
+        t.name = r.name.empty() ? "star" : r.name;
         return "";
-      }
+      case TargetKind::kSun:
+        t.name = r.name.empty() ? "Sun" : r.name;
+        return "";
+      case TargetKind::kMoon:
+        t.name = r.name.empty() ? "Moon" : r.name;
+        return "";
       case TargetKind::kCircular: {
         const auto& c = r.circular;
         if (!(c.height_km > 80 && c.height_km < 50000) || !std::isfinite(c.cross_track_km) ||
             std::abs(c.cross_track_km) > 5000 || !std::isfinite(c.track_az_rad))
           return "circular orbit needs 80 < height_km < 50000, |cross_track_km| <= 5000, a finite track "
                  "azimuth";
-        out.target = r.name.empty() ? "circular " + std::to_string(c.height_km) + " km" : r.name;
-        if (r.to == 0) {
-          const std::string why =
-              next_pass([&](meridian::time::TaiNs t) { return ma::circular_look(c, t).el_rad; },
-                        5 * meridian::time::kNsPerSecond);
-          if (!why.empty()) return why;
-        }
-        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond)
-          out.rows.push_back(ma::circular_look(c, t));
+        t.name = r.name.empty() ? "circular " + std::to_string(c.height_km) + " km" : r.name;
         return "";
       }
       case TargetKind::kFixedAzEl:
       case TargetKind::kFixedXy: {
-        if (r.to == 0) return "a fixed position needs an explicit span";
-        if (!std::isfinite(r.fixed1_rad) || !std::isfinite(r.fixed2_rad) ||
-            std::abs(r.fixed2_rad) > M_PI / 2 ||
-            (r.kind == TargetKind::kFixedXy && std::abs(r.fixed1_rad) > M_PI / 2)) {
+        if (!std::isfinite(r.fixed1_rad) || !std::isfinite(r.fixed2_rad) || std::abs(r.fixed2_rad) > M_PI / 2 ||
+            (r.kind == TargetKind::kFixedXy && std::abs(r.fixed1_rad) > M_PI / 2))
           return "fixed position out of range (|el|, |X|, |Y| <= 90 deg)";
-        }
-        ma::PredictPoint p;
         if (r.kind == TargetKind::kFixedAzEl) {
           const double c = std::cos(r.fixed2_rad);
-          const ma::Look l = ma::look_from_env(c * std::sin(r.fixed1_rad), c * std::cos(r.fixed1_rad),
-                                               std::sin(r.fixed2_rad));
-          p = {0, l.az_rad, l.el_rad, l.x_rad, l.y_rad, 0, 0};
+          const ma::Look l =
+              ma::look_from_env(c * std::sin(r.fixed1_rad), c * std::cos(r.fixed1_rad), std::sin(r.fixed2_rad));
+          t.fixed = {0, l.az_rad, l.el_rad, l.x_rad, l.y_rad, 0, 0};
         } else {
           const ma::Look l = ma::look_from_xy(r.fixed1_rad, r.fixed2_rad);
-          p = {0, l.az_rad, l.el_rad, r.fixed1_rad, r.fixed2_rad, 0, 0};
+          t.fixed = {0, l.az_rad, l.el_rad, r.fixed1_rad, r.fixed2_rad, 0, 0};
         }
-        out.target = r.name.empty() ? "fixed" : r.name;
-        for (auto t = r.from; t <= r.to; t += meridian::time::kNsPerSecond) {
-          p.tai = t;
-          out.rows.push_back(p);
-        }
+        t.name = r.name.empty() ? "fixed" : r.name;
         return "";
       }
     }
   } catch (const std::exception& e) {
     return e.what();
   }
-  return "unknown target kind";
+  return "unknown target kind " + std::to_string(static_cast<int>(r.kind));
+}
+
+LookStatus Target::look(TaiNs t, ma::PredictPoint& p, std::string& why) const {
+  const auto& x = *impl_;
+  switch (x.r.kind) {
+    case TargetKind::kTle:
+    case TargetKind::kOmm: {
+      const auto err = ma::satellite_look(*x.sat, x.site, t, p);
+      if (err == ma::Sgp4Error::kNone) return LookStatus::kOk;
+      why = "SGP4 at " + meridian::time::iso_utc(t) + ": " + ma::sgp4_error_text(err);
+      return err == ma::Sgp4Error::kDecayed ? LookStatus::kDecayed : LookStatus::kFailed;
+    }
+    case TargetKind::kEnv:
+      for (const auto& row : x.env) {
+        if (row.tai == t) {
+          p = row;
+          return LookStatus::kOk;
+        }
+      }
+      why = "the ENV table has no row at " + meridian::time::iso_utc(t);
+      return LookStatus::kFailed;
+    case TargetKind::kStar:
+      p = ma::star_look(x.r.ra_rad, x.r.dec_rad, x.r.pm_ra_rad_yr, x.r.pm_dec_rad_yr, x.site, t, x.weather);
+      return LookStatus::kOk;
+    case TargetKind::kSun:
+    case TargetKind::kMoon: {
+      auto at = [&](TaiNs u) {
+        return x.r.kind == TargetKind::kSun ? ma::sun_look(x.site, u, x.weather) : ma::moon_look(x.site, u, x.weather);
+      };
+      p = at(t);
+      // Range rate from the neighbouring half-seconds (the Sun and the Moon move slowly enough for this).
+      p.range_rate_km_s = at(t + kNsPerSecond / 2).range_km - at(t - kNsPerSecond / 2).range_km;
+      return LookStatus::kOk;
+    }
+    case TargetKind::kCircular:
+      p = ma::circular_look(x.r.circular, t);
+      return LookStatus::kOk;
+    case TargetKind::kFixedAzEl:
+    case TargetKind::kFixedXy:
+      p = x.fixed;
+      p.tai = t;
+      return LookStatus::kOk;
+  }
+  why = "unknown target kind";
+  return LookStatus::kFailed;
+}
+
+std::vector<ma::Pass> Target::passes(TaiNs from, TaiNs to, double mask) const {
+  const auto& x = *impl_;
+  switch (x.r.kind) {
+    case TargetKind::kTle:
+    case TargetKind::kOmm:
+      return ma::satellite_passes(*x.sat, x.site, from, to, mask);
+    case TargetKind::kEnv: {
+      // The ENV message is one pass: AOS and LOS where it is above the mask inside the window.
+      ma::Pass pass;
+      const ma::PredictPoint* best = nullptr;
+      for (const auto& p : x.env) {
+        if (p.tai < from || p.tai > to || p.el_rad < mask) continue;
+        if (!best) pass.aos = p.tai;
+        pass.los = p.tai;
+        if (!best || p.el_rad > best->el_rad) best = &p;
+      }
+      if (!best) return {};
+      pass.tca = best->tai;
+      pass.max_el_rad = best->el_rad;
+      return {pass};
+    }
+    case TargetKind::kFixedAzEl:
+    case TargetKind::kFixedXy:
+      return {};
+    default: {
+      // Stars, the Sun, the Moon, circular orbits: a scan every 2 min (5 s for a circular LEO pass).
+      const TaiNs step = (x.r.kind == TargetKind::kCircular ? 5 : 120) * kNsPerSecond;
+      const auto el = [&](TaiNs t) {
+        ma::PredictPoint p;
+        std::string why;
+        return look(t, p, why) == LookStatus::kFailed ? -M_PI : p.el_rad;
+      };
+      return ma::passes_of(el, from, to, mask, step);
+    }
+  }
+}
+
+std::string build_table(const Request& request, const ma::GeodeticSite& site, Table& out,
+                        const ma::Weather& weather, double mask) {
+  out = Table{};
+  Target target;
+  if (const std::string why = Target::resolve(request, site, weather, target); !why.empty()) return why;
+  out.target = target.name();
+  if (request.kind == TargetKind::kEnv) {
+    out.rows = target.env_rows();
+    if (static_cast<long>(out.rows.size()) > kMaxRows) return "ENV pass longer than 20000 s";
+    return "";
+  }
+  TaiNs from = request.from, to = request.to;
+  if (to != 0) {
+    if (to < from) return "to is before from";
+  } else {
+    if (request.kind == TargetKind::kFixedAzEl || request.kind == TargetKind::kFixedXy)
+      return "a fixed position needs an explicit span";
+    // No end given: the next pass above the mask, found within a day of `from`.
+    const auto passes = target.passes(from, from + 86400 * kNsPerSecond, mask);
+    if (passes.empty()) return "no pass above the mask within a day of " + meridian::time::iso_utc(from);
+    from = passes.front().aos;
+    to = passes.front().los;
+  }
+  if ((to - from) / kNsPerSecond + 1 > kMaxRows)
+    return request.to != 0 ? "span longer than 20000 s: request a pass, not a day"
+                           : "the pass (rise to set) is longer than 20000 s: give an explicit span";
+  for (TaiNs t = from; t <= to; t += kNsPerSecond) {
+    ma::PredictPoint p;
+    std::string why;
+    if (target.look(t, p, why) != LookStatus::kOk) return why;
+    out.rows.push_back(p);
+  }
+  return "";
 }
 
 }  // namespace meridian::predict

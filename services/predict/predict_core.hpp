@@ -1,6 +1,8 @@
-// The predict service's pure core: a target request in, a 1 s predict table or the reason it cannot be
-// made out. No DDS, no clocks.
+// The predict service's pure core: a target request resolved into a Target (element sets parsed, SGP4
+// initialised), which gives look angles at any time, passes over a mask, and the 1 s predict table the
+// service publishes. meridianctl predict uses the same Target. No DDS, no clocks.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,7 @@
 
 namespace meridian::predict {
 
+/// Mirrors meridian::msg::TargetKind (idl/predict.idl); the service static_asserts the values.
 enum class TargetKind : int {
   kTle = 0,
   kOmm = 1,
@@ -27,12 +30,50 @@ enum class TargetKind : int {
 struct Request {
   TargetKind kind = TargetKind::kTle;
   std::string name;
-  std::string text;  // file content for TLE, OMM, ENV
+  std::string source = "request";  // how parser errors name the text ("request", or a file path)
+  std::string text;                // file content for TLE, OMM, ENV
   long norad = 0;
-  double ra_rad = 0, dec_rad = 0;
+  double ra_rad = 0, dec_rad = 0;            // kStar: ICRS
+  double pm_ra_rad_yr = 0, pm_dec_rad_yr = 0;  // kStar: proper motion (dRA/dt, not mu_alpha cos dec)
   double fixed1_rad = 0, fixed2_rad = 0;      // az/el or X/Y of a fixed position
   meridian::astro::CircularOrbit circular{};  // kCircular
   meridian::time::TaiNs from = 0, to = 0;  // to == 0: the next pass after `from` (within a day), AOS to LOS
+};
+
+enum class LookStatus : std::uint8_t {
+  kOk = 0,
+  kDecayed = 1,  // SGP4 gave a point but the satellite has decayed
+  kFailed = 2,   // no point: the reason says why
+};
+
+/// A resolved target. Not for the periodic path (SGP4 and ERFA per call).
+class Target {
+ public:
+  /// Parses and checks the request's target (not its span). Returns "" or why not (parser errors name
+  /// the source, line and field).
+  static std::string resolve(const Request& request, const meridian::astro::GeodeticSite& site,
+                             const meridian::astro::Weather& weather, Target& out);
+  Target();
+  ~Target();
+  Target(Target&&) noexcept;
+  Target& operator=(Target&&) noexcept;
+
+  const std::string& name() const;
+  TargetKind kind() const;
+  /// Satellites, the Sun, the Moon and circular orbits have a range; stars and fixed positions do not.
+  bool has_range() const;
+  /// Where the target is seen from the site at `t` (the Sun's and the Moon's range rate from the
+  /// neighbouring half-seconds). ENV targets are tables: their rows only.
+  LookStatus look(meridian::time::TaiNs t, meridian::astro::PredictPoint& p, std::string& why) const;
+  /// Passes above the mask over [from, to] (crossings to 1 ms); ENV: the one pass its table holds.
+  std::vector<meridian::astro::Pass> passes(meridian::time::TaiNs from, meridian::time::TaiNs to,
+                                            double mask_rad) const;
+  /// ENV only: the message's own rows.
+  const std::vector<meridian::astro::PredictPoint>& env_rows() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 struct Table {
@@ -42,8 +83,8 @@ struct Table {
 
 constexpr long kMaxRows = 20001;
 
-/// Builds the table at 1 s over [from, to]. Returns "" and fills `out`, or the reason (parser errors name
-/// the line and field). Not for the periodic path.
+/// Builds the table at 1 s over [from, to] (to == 0: the next pass above the mask within a day). Returns
+/// "" and fills `out`, or the reason. Not for the periodic path.
 std::string build_table(const Request& request, const meridian::astro::GeodeticSite& site, Table& out,
                         const meridian::astro::Weather& weather = {}, double mask_rad = 0.0);
 

@@ -4,5 +4,5 @@ target_link_libraries(meridian_servo_core PUBLIC meridian_control meridian_confi
 meridian_warnings(meridian_servo_core)
 
 add_executable(meridian-servo main.cpp servo_node.cpp)
-target_link_libraries(meridian-servo PRIVATE meridian_servo_core meridian_dds CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(meridian-servo PRIVATE meridian_servo_core meridian_node)
 meridian_warnings(meridian-servo)

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstring>
+#include <strings.h>
 
 #include "config/station.hpp"
 
@@ -37,6 +37,80 @@ const char* mode_name(ServoMode mode) {
     if (m.mode == mode) return m.name;
   }
   return "UNKNOWN";
+}
+
+const char* cause_text(Cause cause) {
+  switch (cause) {
+    case Cause::kStartup:
+      return "start-up";
+    case Cause::kCommanded:
+      return "commanded";
+    case Cause::kStowed:
+      return "stowed";
+    case Cause::kNonFiniteValue:
+      return "non-finite value in the mode command";
+    case Cause::kOutsideLimits:
+      return "position outside the software limits";
+    case Cause::kRateAboveLimit:
+      return "rate above the manual rate limit";
+    case Cause::kTestStepTooLarge:
+      return "test step larger than 2 degrees";
+    case Cause::kTestNeedsActiveMode:
+      return "a test step starts from an active mode (position the axes first)";
+    case Cause::kFaultNotCommandable:
+      return "FAULT is entered by the servo, not commanded";
+    case Cause::kUnknownMode:
+      return "unknown mode";
+    case Cause::kQueueFull:
+      return "too many scheduled mode commands (16 pending)";
+    case Cause::kTestRefusedNotActive:
+      return "test step refused: not in an active mode";
+    case Cause::kEncoderBadNotEntered:
+      return "encoder invalid or stale: mode not entered";
+    case Cause::kNoPointingNotEntered:
+      return "no fresh, valid pointing command: PROGRAM not entered";
+    case Cause::kNoTrackNotEntered:
+      return "no valid track error (no signal): AUTOTRACK not entered";
+    case Cause::kAugmentInputsNotEntered:
+      return "AUGMENT needs a fresh pointing command and augment correction: not entered";
+    case Cause::kEncoderStaleBraked:
+      return "encoder stale beyond stale_brake_s: braked";
+    case Cause::kEncoderInvalidBraked:
+      return "encoder invalid or stale: braked";
+    case Cause::kCorrectionStaleProgram:
+      return "augment correction stale or invalid: PROGRAM";
+    case Cause::kTrackCoasting:
+      return "track error invalid: coasting";
+    case Cause::kSignalLostProgram:
+      return "loss of signal: PROGRAM on the predicts";
+    case Cause::kSignalLostHolding:
+      return "loss of signal and no predicts: holding position";
+    case Cause::kPointingStaleBraked:
+      return "pointing command stale beyond stale_brake_s: braked";
+    case Cause::kNoPlanBraked:
+      return "pointing service has no plan: braked";
+    case Cause::kPointingStaleStopping:
+      return "pointing command stale: stopping";
+    case Cause::kEncoderStaleHolding:
+      return "encoder stale: holding";
+    case Cause::kEncoderInvalidHolding:
+      return "encoder invalid: holding";
+    case Cause::kCount:
+      break;
+  }
+  return "?";
+}
+
+bool cause_brakes(Cause cause) {
+  switch (cause) {
+    case Cause::kEncoderStaleBraked:
+    case Cause::kEncoderInvalidBraked:
+    case Cause::kPointingStaleBraked:
+    case Cause::kNoPlanBraked:
+      return true;
+    default:
+      return false;
+  }
 }
 
 bool parse_mode(const char* text, ServoMode& mode) {
@@ -127,59 +201,60 @@ ServoCore::ServoCore(const ServoParams& params) : p_(params) {
   }
 }
 
-const char* ServoCore::validate(const ModeRequest& r) const {
+std::optional<Cause> ServoCore::validate(const ModeRequest& r) const {
   for (double v : r.value) {
-    if (!std::isfinite(v)) return "non-finite value in the mode command";
+    if (!std::isfinite(v)) return Cause::kNonFiniteValue;
   }
   switch (r.mode) {
     case ServoMode::kStandby:
     case ServoMode::kStow:
-      return nullptr;
+      return std::nullopt;
     case ServoMode::kManualPosition:
       for (std::size_t i = 0; i < 2; ++i) {
         if (r.value[i] < p_.limits[i].min_rad || r.value[i] > p_.limits[i].max_rad)
-          return "position outside the software limits";
+          return Cause::kOutsideLimits;
       }
-      return nullptr;
+      return std::nullopt;
     case ServoMode::kManualRate:
       for (double v : r.value) {
-        if (std::abs(v) > p_.manual_rate_limit_rad_s) return "rate above the manual rate limit";
+        if (std::abs(v) > p_.manual_rate_limit_rad_s) return Cause::kRateAboveLimit;
       }
-      return nullptr;
+      return std::nullopt;
     case ServoMode::kTest:
       for (double v : r.value) {
-        if (std::abs(v) > kMaxTestStepRad) return "test step larger than 2 degrees";
+        if (std::abs(v) > kMaxTestStepRad) return Cause::kTestStepTooLarge;
       }
-      if (!active(mode_)) return "a test step starts from an active mode (position the axes first)";
-      return nullptr;
+      if (!active(mode_)) return Cause::kTestNeedsActiveMode;
+      return std::nullopt;
     case ServoMode::kProgram:
     case ServoMode::kAutotrack:
     case ServoMode::kAugment:
-      return nullptr;  // their inputs are checked when the mode is entered
+      return std::nullopt;  // their inputs are checked when the mode is entered
     case ServoMode::kFault:
-      return "FAULT is entered by the servo, not commanded";
+      return Cause::kFaultNotCommandable;
   }
-  return "unknown mode";
+  return Cause::kUnknownMode;
 }
 
-const char* ServoCore::request(const ModeRequest& r, meridian::time::TaiNs at_tai, std::uint64_t id) {
-  if (const char* why = validate(r);
-      why && !(r.mode == ServoMode::kTest && at_tai != 0 && std::strstr(why, "active mode"))) {
+std::optional<Cause> ServoCore::request(const ModeRequest& r, meridian::time::TaiNs at_tai, std::uint64_t id) {
+  // A scheduled test step is checked for an active mode when it is due, not now.
+  if (const auto why = validate(r);
+      why && !(r.mode == ServoMode::kTest && at_tai != 0 && *why == Cause::kTestNeedsActiveMode)) {
     return why;
   }
   for (auto& slot : pending_) {
     if (!slot.used) {
       slot = Pending{r, at_tai, id, true};
-      return nullptr;
+      return std::nullopt;
     }
   }
-  return "too many scheduled mode commands (16 pending)";
+  return Cause::kQueueFull;
 }
 
 void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
   const bool from_rest = !active(mode_) || stowed_;
   if (r.mode == ServoMode::kTest && !active(mode_)) {
-    reason_ = "test step refused: not in an active mode";
+    cause_ = Cause::kTestRefusedNotActive;
     return;
   }
   if (active(r.mode) && from_rest) {
@@ -200,7 +275,7 @@ void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
   stowed_ = false;
   mode_ = r.mode;
   active_ = next;
-  reason_ = "commanded";
+  cause_ = Cause::kCommanded;
 }
 
 bool ServoCore::program_fresh(const ServoInput& in) const {
@@ -256,33 +331,30 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     if (!due) break;
     const ModeRequest r = due->request;
     due->used = false;
-    const char* why = validate(r);
-    if (!why && active(r.mode) && (!inputs_ok || age_s > p_.stale_hold_s))
-      why = "encoder invalid or stale: mode not entered";
-    if (!why && r.mode == ServoMode::kProgram && !program_fresh(in))
-      why = "no fresh, valid pointing command: PROGRAM not entered";
-    if (!why && r.mode == ServoMode::kAutotrack && !track_fresh(in))
-      why = "no valid track error (no signal): AUTOTRACK not entered";
+    std::optional<Cause> why = validate(r);
+    if (!why && active(r.mode) && (!inputs_ok || age_s > p_.stale_hold_s)) why = Cause::kEncoderBadNotEntered;
+    if (!why && r.mode == ServoMode::kProgram && !program_fresh(in)) why = Cause::kNoPointingNotEntered;
+    if (!why && r.mode == ServoMode::kAutotrack && !track_fresh(in)) why = Cause::kNoTrackNotEntered;
     if (!why && r.mode == ServoMode::kAugment && !(program_fresh(in) && correction_fresh(in)))
-      why = "AUGMENT needs a fresh pointing command and augment correction: not entered";
+      why = Cause::kAugmentInputsNotEntered;
     if (!why && r.mode == ServoMode::kAutotrack) track_ok_at_ = in.now;
     if (!why) {
       enter(r, in);
       if (out.applied_count < out.applied.size()) out.applied[out.applied_count++] = due->id;
     } else {
-      reason_ = why;
+      cause_ = *why;
       if (out.refused_count < out.refused.size()) out.refused[out.refused_count++] = due->id;
     }
   }
 
   if (active(mode_) && (age_s > p_.stale_brake_s || (!inputs_ok && age_s > p_.stale_brake_s))) {
     mode_ = ServoMode::kStandby;
-    reason_ = inputs_ok ? "encoder stale beyond stale_brake_s: braked" : "encoder invalid or stale: braked";
+    cause_ = inputs_ok ? Cause::kEncoderStaleBraked : Cause::kEncoderInvalidBraked;
   }
   // AUGMENT without a fresh correction: PROGRAM on the predicts alone (announced).
   if (mode_ == ServoMode::kAugment && !correction_fresh(in)) {
     mode_ = ServoMode::kProgram;
-    reason_ = "augment correction stale or invalid: PROGRAM";
+    cause_ = Cause::kCorrectionStaleProgram;
   }
   // AUTOTRACK: a short fade is coasted (zero error: the type II loop keeps its rate); a longer loss of
   // signal goes to PROGRAM when the predicts are there, else holds the position. Never runs away.
@@ -290,17 +362,17 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   if (mode_ == ServoMode::kAutotrack) {
     if (track_fresh(in)) {
       track_ok_at_ = in.now;
-      if (std::strstr(reason_, "coasting")) reason_ = "commanded";
+      if (cause_ == Cause::kTrackCoasting) cause_ = Cause::kCommanded;
     } else if (meridian::time::seconds(in.now - track_ok_at_) <= p_.track_coast_s) {
       coasting = true;
-      reason_ = "track error invalid: coasting";
+      cause_ = Cause::kTrackCoasting;
     } else if (program_fresh(in)) {
       mode_ = ServoMode::kProgram;
-      reason_ = "loss of signal: PROGRAM on the predicts";
+      cause_ = Cause::kSignalLostProgram;
     } else {
       mode_ = ServoMode::kManualPosition;
       for (std::size_t i = 0; i < 2; ++i) active_.value[i] = shapers_[i].last().position_rad;
-      reason_ = "loss of signal and no predicts: holding position";
+      cause_ = Cause::kSignalLostHolding;
     }
   }
   // PROGRAM without a fresh pointing command: stop on the acceleration limit and hold; braked when it
@@ -310,13 +382,12 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     const double p_age = in.program.tai == 0 ? 1e9 : meridian::time::seconds(in.now - in.program.tai);
     if (p_age > p_.stale_brake_s || !in.program.valid) {
       mode_ = ServoMode::kStandby;
-      reason_ = in.program.valid ? "pointing command stale beyond stale_brake_s: braked"
-                                 : "pointing service has no plan: braked";
+      cause_ = in.program.valid ? Cause::kPointingStaleBraked : Cause::kNoPlanBraked;
     } else {
-      reason_ = "pointing command stale: stopping";
+      cause_ = Cause::kPointingStaleStopping;
     }
-  } else if (mode_ == ServoMode::kProgram && std::strstr(reason_, "pointing command stale")) {
-    reason_ = "commanded";
+  } else if (mode_ == ServoMode::kProgram && cause_ == Cause::kPointingStaleStopping) {
+    cause_ = Cause::kCommanded;
   }
   const bool hold = active(mode_) && (!inputs_ok || age_s > p_.stale_hold_s);
 
@@ -330,9 +401,8 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       if (std::isfinite(in.axis[i].angle_rad)) shapers_[i].reset(in.axis[i].angle_rad, 0.0);
     }
     out.mode = mode_;
-    out.health =
-        mode_ == ServoMode::kStandby && std::strstr(reason_, "braked") ? Health::kBraked : Health::kOk;
-    out.reason = reason_;
+    out.health = mode_ == ServoMode::kStandby && cause_brakes(cause_) ? Health::kBraked : Health::kOk;
+    out.cause = cause_;
     return out;
   }
 
@@ -348,7 +418,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     holding_ = true;
     out.mode = mode_;
     out.health = Health::kHolding;
-    out.reason = inputs_ok ? "encoder stale: holding" : "encoder invalid: holding";
+    out.cause = inputs_ok ? Cause::kEncoderStaleHolding : Cause::kEncoderInvalidHolding;
     return out;
   }
   if (holding_) {
@@ -440,7 +510,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       o.enable = false;
     }
     stowed_ = true;
-    reason_ = "stowed";
+    cause_ = Cause::kStowed;
   }
   if (stowed_) {
     for (auto& l : loops_) l.reset();
@@ -451,7 +521,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     }
   }
   out.mode = mode_;
-  out.reason = reason_;
+  out.cause = cause_;
   return out;
 }
 

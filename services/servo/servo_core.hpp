@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <optional>
 
 #include "config.pb.h"
 #include "control/compensator.hpp"
@@ -25,6 +26,43 @@ enum class ServoMode : std::int32_t {
   kFault = 8,
 };
 const char* mode_name(ServoMode mode);
+
+/// Why the mode or health is what it is, or why a request was refused. Mirrors meridian::msg::ServoCause
+/// (idl/servo.idl) in order; the node static_asserts the count. Decisions read this, never its text.
+enum class Cause : std::uint8_t {
+  kStartup = 0,
+  kCommanded,
+  kStowed,
+  kNonFiniteValue,
+  kOutsideLimits,
+  kRateAboveLimit,
+  kTestStepTooLarge,
+  kTestNeedsActiveMode,
+  kFaultNotCommandable,
+  kUnknownMode,
+  kQueueFull,
+  kTestRefusedNotActive,
+  kEncoderBadNotEntered,
+  kNoPointingNotEntered,
+  kNoTrackNotEntered,
+  kAugmentInputsNotEntered,
+  kEncoderStaleBraked,
+  kEncoderInvalidBraked,
+  kCorrectionStaleProgram,
+  kTrackCoasting,
+  kSignalLostProgram,
+  kSignalLostHolding,
+  kPointingStaleBraked,
+  kNoPlanBraked,
+  kPointingStaleStopping,
+  kEncoderStaleHolding,
+  kEncoderInvalidHolding,
+  kCount
+};
+/// The cause in words (static text), for acks, status and logs.
+const char* cause_text(Cause cause);
+/// The servo set the brakes for this cause (as opposed to an operator's STANDBY).
+bool cause_brakes(Cause cause);
 /// Parses "STANDBY", "MANUAL_RATE", ... (case-insensitive); false when unknown.
 bool parse_mode(const char* text, ServoMode& mode);
 
@@ -108,7 +146,7 @@ struct ServoOutput {
   std::array<AxisOutput, 2> axis{};
   ServoMode mode = ServoMode::kStandby;
   Health health = Health::kOk;
-  const char* reason = "";                 // static text: why the mode or health is what it is
+  Cause cause = Cause::kStartup;           // why the mode or health is what it is
   std::array<std::uint64_t, 4> applied{};  // ids of requests that took effect this tick
   std::size_t applied_count = 0;
   std::array<std::uint64_t, 4> refused{};  // ids of scheduled requests no longer valid when due
@@ -147,9 +185,10 @@ class ServoCore {
  public:
   explicit ServoCore(const ServoParams& params);
 
-  /// Asks for a mode, now (at_tai == 0) or at station time at_tai. Returns nullptr when accepted, or
-  /// the reason it is refused (static text). Not for the periodic path's hot loop but allocation-free.
-  const char* request(const ModeRequest& request, meridian::time::TaiNs at_tai = 0, std::uint64_t id = 0);
+  /// Asks for a mode, now (at_tai == 0) or at station time at_tai. Returns nothing when accepted, or the
+  /// cause of the refusal. Allocation-free.
+  std::optional<Cause> request(const ModeRequest& request, meridian::time::TaiNs at_tai = 0,
+                               std::uint64_t id = 0);
 
   /// One servo tick. Safe in the periodic path.
   ServoOutput step(const ServoInput& input);
@@ -158,7 +197,7 @@ class ServoCore {
   const ServoParams& params() const { return p_; }
 
  private:
-  const char* validate(const ModeRequest& r) const;
+  std::optional<Cause> validate(const ModeRequest& r) const;
   bool program_fresh(const ServoInput& in) const;
   bool track_fresh(const ServoInput& in) const;
   bool correction_fresh(const ServoInput& in) const;
@@ -181,7 +220,7 @@ class ServoCore {
   bool stowed_ = false;
   bool holding_ = false;
   meridian::time::TaiNs track_ok_at_ = 0;  // last tick with a valid track error
-  const char* reason_ = "start-up";
+  Cause cause_ = Cause::kStartup;
 };
 
 }  // namespace meridian::servo

@@ -1,32 +1,20 @@
-// Servo node: readers and writers around ServoCore.
+// Servo node: readers and writers around ServoCore, one loop for lockstep and real time.
 #include "servo_node.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
-#include <optional>
-#include <thread>
 
-#include "clockPubSubTypes.h"
-#include "commonPubSubTypes.h"
-#include "dds/service.hpp"
-#include "hardwarePubSubTypes.h"
-#include "pointingPubSubTypes.h"
-#include "servoPubSubTypes.h"
+#include "dds/ack.hpp"
 #include "servo_core.hpp"
-#include "time/clock.hpp"
-#include "time/loop_stats.hpp"
-#include "trackPubSubTypes.h"
-
-#include <fstream>
 
 namespace meridian::servo {
 
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
-using meridian::dds::QosClass;
+using meridian::node::Await;
 
 static_assert(static_cast<int>(msg::MODE_STANDBY) == static_cast<int>(ServoMode::kStandby));
 static_assert(static_cast<int>(msg::MODE_MANUAL_RATE) == static_cast<int>(ServoMode::kManualRate));
@@ -37,25 +25,22 @@ static_assert(static_cast<int>(msg::MODE_AUGMENT) == static_cast<int>(ServoMode:
 static_assert(static_cast<int>(msg::MODE_STOW) == static_cast<int>(ServoMode::kStow));
 static_assert(static_cast<int>(msg::MODE_TEST) == static_cast<int>(ServoMode::kTest));
 static_assert(static_cast<int>(msg::MODE_FAULT) == static_cast<int>(ServoMode::kFault));
+static_assert(static_cast<int>(msg::CAUSE_ENCODER_INVALID_HOLDING) + 1 == static_cast<int>(Cause::kCount),
+              "idl/servo.idl ServoCause and servo_core.hpp Cause must list the same causes in order");
+static_assert(static_cast<int>(msg::CAUSE_SIGNAL_LOST_PROGRAM) == static_cast<int>(Cause::kSignalLostProgram));
 
 struct ServoNode::Impl {
-  const meridian::config::StationFile& station;
-  ServoNodeOptions opt;
+  meridian::node::Node& node;
   std::string antenna;
-  meridian::time::RealClock real_clock;
-  meridian::time::TaiNs sim_now = 0;
   ServoCore core;
-  meridian::dds::Participant participant;
   meridian::dds::Reader<msg::Encoder> encoder_reader;
   meridian::dds::Reader<msg::ModeCommand> mode_reader;
-  meridian::dds::Reader<msg::ClockTick> clock_reader;
   meridian::dds::Reader<msg::AxisCommand> pointing_reader;
   meridian::dds::Reader<msg::TrackError> track_reader;
   meridian::dds::Reader<msg::Correction> correction_reader;
   meridian::dds::Writer<msg::DriveCommand> drive_writer;
   meridian::dds::Writer<msg::ServoStatus> status_writer;
   meridian::dds::AckWriter acks;
-  std::unique_ptr<meridian::dds::ServiceStateWriter> state;
   msg::Encoder encoder{};
   bool have_encoder = false;
   msg::AxisCommand pointing{};
@@ -66,47 +51,31 @@ struct ServoNode::Impl {
   bool have_correction = false;
   msg::DriveCommand drive{};
   msg::ServoStatus status{};
-  std::uint64_t last_tick = 0;
-  bool have_tick = false;
-  std::optional<msg::ClockTick> pending_tick;
-  // Loop statistics.
-  std::chrono::steady_clock::time_point last_iteration{};
   double jitter_max_s = 0.0;
-  std::uint64_t overruns = 0;
-  std::uint64_t late_inputs = 0;
   ServoMode last_mode = ServoMode::kStandby;
-  meridian::time::DurationSamples jitter_samples;
-  meridian::time::DurationSamples compute_samples;  // encoder taken -> drive written
 
-  Impl(const meridian::config::StationFile& s, const ServoNodeOptions& o)
-      : station(s),
-        opt(o),
-        antenna(s.station.name()),
+  Impl(meridian::node::Node& n, const ServoNodeOptions& o)
+      : node(n),
+        antenna(n.antenna()),
         core([&] {
-          auto p = ServoParams::from_station(s.station, o.rate_hz);
+          auto p = ServoParams::from_station(n.station(), n.rate_hz());
           if (o.feed_forward >= 0) p.rate_feed_forward = p.accel_feed_forward = o.feed_forward == 1;
           return p;
         }()),
-        participant(s.profiles_path, o.domain, "meridian-servo"),
-        encoder_reader(participant.reader<msg::EncoderPubSubType>(topic::kEncoder, QosClass::kControl)),
-        mode_reader(participant.reader<msg::ModeCommandPubSubType>(topic::kServoMode, QosClass::kCommand)),
-        clock_reader(participant.reader<msg::ClockTickPubSubType>(topic::kClock, QosClass::kControl)),
-        pointing_reader(
-            participant.reader<msg::AxisCommandPubSubType>(topic::kPointingCommand, QosClass::kControl)),
-        track_reader(participant.reader<msg::TrackErrorPubSubType>(topic::kTrackError, QosClass::kControl)),
-        correction_reader(
-            participant.reader<msg::CorrectionPubSubType>(topic::kCorrection, QosClass::kControl)),
-        drive_writer(participant.writer<msg::DriveCommandPubSubType>(topic::kDrive, QosClass::kControl)),
-        status_writer(
-            participant.writer<msg::ServoStatusPubSubType>(topic::kServoStatus, QosClass::kTelemetry)),
-        acks(participant, topic::kServoAck, s.station.name(), topic::kServoMode) {
-    state = std::make_unique<meridian::dds::ServiceStateWriter>(participant, antenna, "meridian-servo",
-                                                                real_clock);
+        encoder_reader(n.participant().reader<topic::Encoder>()),
+        mode_reader(n.participant().reader<topic::ServoMode>()),
+        pointing_reader(n.participant().reader<topic::PointingCommand>()),
+        track_reader(n.participant().reader<topic::TrackError>()),
+        correction_reader(n.participant().reader<topic::Correction>()),
+        drive_writer(n.participant().writer<topic::Drive>()),
+        status_writer(n.participant().writer<topic::ServoStatus>()),
+        acks(meridian::dds::AckWriter::make<topic::ServoAck, topic::ServoMode>(n.participant(), n.antenna())) {
+    n.waiter().add(encoder_reader).add(mode_reader).add(pointing_reader).add(track_reader).add(correction_reader);
     drive.antenna(antenna);
     status.antenna(antenna);
   }
 
-  meridian::time::TaiNs now() const { return opt.lockstep ? sim_now : real_clock.now(); }
+  meridian::time::TaiNs now() const { return node.clock().now(); }
 
   void ack(std::uint64_t command_seq, msg::AckStatus st, const std::string& reason) {
     acks.send(now(), command_seq, st, reason);
@@ -120,12 +89,16 @@ struct ServoNode::Impl {
             "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
         continue;
       }
+      const auto m = static_cast<int>(c.mode());
+      if (m < 0 || m > static_cast<int>(ServoMode::kFault)) {
+        ack(c.seq(), msg::ACK_REJECTED, "mode " + std::to_string(m) + " is not a servo mode");
+        continue;
+      }
       ModeRequest r;
-      r.mode = static_cast<ServoMode>(static_cast<int>(c.mode()));
+      r.mode = static_cast<ServoMode>(m);
       r.value = {c.value()[0], c.value()[1]};
-      const char* why = core.request(r, c.at_tai_ns(), c.seq());
-      if (why) {
-        ack(c.seq(), msg::ACK_REJECTED, why);
+      if (const auto why = core.request(r, c.at_tai_ns(), c.seq())) {
+        ack(c.seq(), msg::ACK_REJECTED, cause_text(*why));
       } else {
         ack(c.seq(), msg::ACK_ACCEPTED,
             c.at_tai_ns() ? "scheduled at " + meridian::time::iso_utc(c.at_tai_ns()) : "accepted");
@@ -144,6 +117,7 @@ struct ServoNode::Impl {
 
   // The pointing command, track error and augment correction (the newest of each).
   void take_inputs() {
+    take_encoders();
     msg::AxisCommand c;
     while (pointing_reader.take(c)) {
       if (c.antenna() != antenna) continue;
@@ -195,14 +169,42 @@ struct ServoNode::Impl {
     return in;
   }
 
-  void iterate(std::uint64_t tick, double period_s) {
-    const auto started = std::chrono::steady_clock::now();
+  /// Lockstep: the inputs of tick k from every matched writer, waited for as long as each writer lives.
+  void await_inputs(const meridian::node::Tick& tk) {
+    auto& clock = node.clock();
+    auto& w = node.waiter();
+    const auto never = std::chrono::steady_clock::time_point::max();
+    // (The frame of tick k carries t_k; an "unavailable" sample the gateway repeats carries an older
+    // stamp.)
+    const auto enc = clock.await(
+        w, [&] { take_inputs(); },
+        [&] { return have_encoder && encoder.tick() >= tk.k && encoder.tai_ns() >= tk.tai; },
+        [&] { return encoder_reader.alive_writers() > 0; }, never);
+    bool late = enc != Await::kReady;
+    // A matched pointing, autotrack or augment service answers every tick too: its sample of tick k is
+    // waited for, so that the modes that use it follow the same input in every run.
+    auto input = [&](const auto& reader, const auto& have, const auto& sample) {
+      if (late || reader.matched() == 0) return;
+      const auto r = clock.await(
+          w, [&] { take_inputs(); }, [&] { return have && sample.tick() >= tk.k; },
+          [&] { return reader.alive_writers() > 0; }, never);
+      late = late || r == Await::kNewerTick || r == Await::kExpired || r == Await::kStop;
+    };
+    input(pointing_reader, have_pointing, pointing);
+    input(track_reader, have_track, track);
+    input(correction_reader, have_correction, correction);
+    if (late) node.stats().late_input();
+  }
+
+  void iterate(std::uint64_t tick) {
+    node.stats().begin();
     take_commands();
     take_inputs();
     const ServoOutput out = core.step(input());
     for (std::size_t i = 0; i < out.applied_count; ++i)
       ack(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
-    for (std::size_t i = 0; i < out.refused_count; ++i) ack(out.refused[i], msg::ACK_REJECTED, out.reason);
+    for (std::size_t i = 0; i < out.refused_count; ++i)
+      ack(out.refused[i], msg::ACK_REJECTED, cause_text(out.cause));
     drive.tai_ns(now());
     drive.seq(drive.seq() + 1);
     drive.tick(tick);
@@ -213,18 +215,12 @@ struct ServoNode::Impl {
       drive.brake_release()[i] = finite && out.axis[i].brake_release;
       drive.enable()[i] = finite && out.axis[i].enable;
     }
-    drive_writer.write(drive);
-    compute_samples.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    drive_writer.write(drive);  // a refused write is counted in the loop statistics and logged
 
-    const auto t = std::chrono::steady_clock::now();
-    double measured = period_s;
-    if (last_iteration.time_since_epoch().count() != 0 && !opt.lockstep) {
-      measured = std::chrono::duration<double>(t - last_iteration).count();
-    }
-    last_iteration = t;
-    const double jitter = std::abs(measured - period_s);
+    const auto& clock = node.clock();
+    const double measured = clock.lockstep() ? clock.period_s() : clock.last_interval_s();
+    const double jitter = clock.last_jitter_s();
     jitter_max_s = std::max(jitter_max_s, jitter);
-    if (!opt.lockstep) jitter_samples.add(jitter);
     status.tai_ns(now());
     status.seq(status.seq() + 1);
     status.tick(tick);
@@ -244,143 +240,66 @@ struct ServoNode::Impl {
     status.period_s(measured);
     status.jitter_s(jitter);
     status.jitter_max_s(jitter_max_s);
-    status.overruns(overruns);
-    status.late_inputs(late_inputs);
-    status.reason(out.reason);
+    status.overruns(clock.overruns());
+    status.late_inputs(node.stats().late_inputs());
+    status.cause(static_cast<msg::ServoCause>(static_cast<int>(out.cause)));
+    status.reason(cause_text(out.cause));
     status_writer.write(status);
+    node.stats().end();
     if (out.mode != last_mode || !finite) {
-      spdlog::info("servo mode {} ({})", mode_name(out.mode), out.reason);
+      spdlog::info("servo mode {} ({})", mode_name(out.mode), cause_text(out.cause));
       last_mode = out.mode;
     }
-    state->set(out.mode == ServoMode::kStandby ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
-               std::string(mode_name(out.mode)) + ": " + out.reason);
+    node.state().set(out.mode == ServoMode::kStandby ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
+                     std::string(mode_name(out.mode)) + ": " + cause_text(out.cause));
+    node.stats().maybe_publish();
   }
 
-  int run_lockstep() {
-    const auto wait = std::chrono::duration<double>(station.station.servo().lockstep_wait_s());
-    const double period = core.params().period_s;
-    while (!meridian::dds::stop_requested()) {
-      // Next clock tick from the sim (one seen while waiting for the last tick's encoder comes first).
-      msg::ClockTick tk;
-      bool got = false;
-      if (pending_tick) {
-        tk = *pending_tick;
-        pending_tick.reset();
-        got = true;
-      }
-      while (!got && clock_reader.take(tk)) {
-        if (tk.antenna() == antenna && (!have_tick || tk.tick() > last_tick)) got = true;
-      }
-      if (!got) {
-        take_commands();  // commands scheduled before time starts are acknowledged at once
-        clock_reader.wait(20ms);
-        continue;
-      }
-      // Skip to the newest tick when we fell behind (gateway gone, sim free-running).
-      msg::ClockTick newer;
-      while (clock_reader.take(newer)) {
-        if (newer.antenna() == antenna && newer.tick() > tk.tick()) tk = newer;
-      }
-      have_tick = true;
-      last_tick = tk.tick();
-      sim_now = tk.tai_ns();
-      // Wait, bounded, for the encoder of this tick; give up early only when a newer tick arrives (a
-      // repeated sample of this one is not a reason to answer without the encoder).
-      const auto deadline = std::chrono::steady_clock::now() + wait;
-      take_encoders();
-      // (The frame of tick k carries t_k; an "unavailable" sample the gateway repeats carries an older
-      // stamp.)
-      // A matched pointing service answers every tick too: its command of tick k is waited for, so that
-      // PROGRAM follows the same command in every run.
+  int run() {
+    auto& clock = node.clock();
+    // Ready only when the loop's paths are matched (encoder in, drive out, and the clock in lockstep), so
+    // that a scenario's tick 0 is not lost to discovery. Bounded: without a gateway the servo still runs,
+    // holding STANDBY with the reason.
+    node.state().set(msg::SERVICE_STARTING, "waiting for the encoder, drive and clock paths to match");
+    auto matched = [&] {
+      return encoder_reader.matched() > 0 && drive_writer.matched() > 0 &&
+             (!clock.lockstep() || node.clock_writers() > 0);
+    };
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (!matched() && std::chrono::steady_clock::now() < until && !meridian::node::stop_requested())
+      node.waiter().wait_for(20ms);  // matching wakes no WaitSet: re-checked at 50 Hz during start-up only
+    node.state().set(msg::SERVICE_STANDBY, matched() ? "STANDBY: start-up" : "STANDBY: no gateway matched yet");
+    // Real time: each iteration answers the newest hardware frame as soon as its encoder arrives; a
+    // fallback 1.25 periods after the previous iteration stands behind it, so that with no input the loop
+    // still runs (and the stale-input rules act) at the servo rate.
+    clock.set_fallback(1.25);
+    std::uint64_t last_answered = UINT64_MAX;
+    meridian::node::Tick tk;
+    // Every reader on the waiter is drained on each wake (a reader left with data would wake it again).
+    auto on_wake = [&] {
+      take_commands();  // commands scheduled before time starts are acknowledged at once
       take_inputs();
-      auto fresh = [&] {
-        const bool enc = have_encoder && encoder.tick() >= tk.tick() && encoder.tai_ns() >= tk.tai_ns();
-        const bool pt = pointing_reader.matched() == 0 || (have_pointing && pointing.tick() >= tk.tick());
-        const bool tr = track_reader.matched() == 0 || (have_track && track.tick() >= tk.tick());
-        const bool co =
-            correction_reader.matched() == 0 || (have_correction && correction.tick() >= tk.tick());
-        return enc && pt && tr && co;
-      };
-      while (!fresh() && std::chrono::steady_clock::now() < deadline && !meridian::dds::stop_requested()) {
-        encoder_reader.wait(1ms);
+      return !clock.lockstep() && have_encoder && encoder.tick() != last_answered;
+    };
+    while (clock.next(tk, node.waiter(), on_wake)) {
+      std::uint64_t tick = tk.k;
+      if (clock.lockstep()) {
+        await_inputs(tk);
+      } else {
         take_encoders();
-        take_inputs();
-        msg::ClockTick next;
-        while (clock_reader.take(next)) {
-          if (next.antenna() == antenna && next.tick() > tk.tick()) pending_tick = next;
-        }
-        if (pending_tick) break;
+        if (!have_encoder || encoder.tick() == last_answered) node.stats().late_input();
+        if (have_encoder) tick = encoder.tick();
+        last_answered = have_encoder ? encoder.tick() : last_answered;
       }
-      if (!fresh()) ++late_inputs;
-      iterate(tk.tick(), period);
-    }
-    return 0;
-  }
-
-  int run_realtime() {
-    // Each iteration answers the newest hardware frame as soon as its encoder sample arrives; an absolute
-    // deadline one period and a quarter after the last iteration stands behind it, so that with no input
-    // the loop still runs (and the stale-input rules act) at the servo rate. Waiting is on the reader,
-    // never in a DDS callback.
-    const double period = core.params().period_s;
-    const auto step = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(period));
-    const auto grace = step + step / 4;
-    auto deadline = std::chrono::steady_clock::now() + step;
-    std::uint64_t tick = 0, last_answered = UINT64_MAX;
-    while (!meridian::dds::stop_requested()) {
-      bool fresh = false;
-      while (!fresh && !meridian::dds::stop_requested()) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now >= deadline) break;
-        encoder_reader.wait(std::min<std::chrono::steady_clock::duration>(deadline - now, 10ms));
-        take_encoders();
-        fresh = have_encoder && encoder.tick() != last_answered;
-      }
-      if (!fresh) {
-        ++late_inputs;
-        if (have_encoder && std::chrono::steady_clock::now() > deadline + step) {
-          ++overruns;  // a whole period beyond the fallback deadline: the loop itself was late
-          if (overruns % 100 == 1) spdlog::warn("servo overran its deadline ({} so far)", overruns);
-        }
-      }
-      last_answered = have_encoder ? encoder.tick() : last_answered;
-      iterate(have_encoder ? encoder.tick() : tick, period);
-      ++tick;
-      deadline = std::chrono::steady_clock::now() + grace;
+      iterate(tick);
     }
     return 0;
   }
 };
 
-ServoNode::ServoNode(const meridian::config::StationFile& station, const ServoNodeOptions& options)
-    : impl_(std::make_unique<Impl>(station, options)) {}
+ServoNode::ServoNode(meridian::node::Node& node, const ServoNodeOptions& options)
+    : impl_(std::make_unique<Impl>(node, options)) {}
 ServoNode::~ServoNode() = default;
-
-int ServoNode::run() {
-  // Ready only when the loop's paths are matched (encoder in, drive out, and the clock in lockstep), so
-  // that a scenario's tick 0 is not lost to discovery. Bounded: without a gateway the servo still runs,
-  // holding STANDBY with the reason.
-  impl_->state->set(msg::SERVICE_STARTING, "waiting for the encoder, drive and clock paths to match");
-  const auto until = std::chrono::steady_clock::now() + 10s;
-  auto matched = [&] {
-    return impl_->encoder_reader.matched() > 0 && impl_->drive_writer.matched() > 0 &&
-           (!impl_->opt.lockstep || impl_->clock_reader.matched() > 0);
-  };
-  while (!matched() && std::chrono::steady_clock::now() < until && !meridian::dds::stop_requested())
-    std::this_thread::sleep_for(10ms);
-  impl_->state->set(msg::SERVICE_STANDBY,
-                    matched() ? "STANDBY: start-up" : "STANDBY: no gateway matched yet");
-  const int rc = impl_->opt.lockstep ? impl_->run_lockstep() : impl_->run_realtime();
-  impl_->state->set(msg::SERVICE_STOPPED, "stopped");
-  spdlog::info("period jitter: {}; compute: {}; overruns {}", impl_->jitter_samples.json(),
-               impl_->compute_samples.json(), impl_->overruns);
-  if (!impl_->opt.stats_path.empty()) {
-    std::ofstream(impl_->opt.stats_path)
-        << "{\"period_jitter\":" << impl_->jitter_samples.json()
-        << ",\"compute\":" << impl_->compute_samples.json() << ",\"overruns\":" << impl_->overruns << "}\n";
-  }
-  return rc;
-}
+int ServoNode::run() { return impl_->run(); }
 
 }  // namespace meridian::servo

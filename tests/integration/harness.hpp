@@ -21,6 +21,10 @@
 
 #include <gtest/gtest.h>
 
+#include "csv/csv.hpp"
+#include "launch/launcher.hpp"
+#include "launch/lease.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -52,10 +56,10 @@ inline fs::path out_dir(const std::string& name) {
   return d;
 }
 
-inline json scenario(const std::string& file, int domain, const fs::path& out) {
-  const CmdResult r = run(kBin + "/meridian-scenario " + file + " --out " + out.string() + " --domain " +
-                          std::to_string(domain));
-  EXPECT_EQ(r.rc, 0) << r.out;
+/// Runs a scenario (the runner takes a DDS domain from the allocator) and returns its summary.
+inline json scenario(const std::string& file, const fs::path& out, int expect_rc = 0) {
+  const CmdResult r = run(kBin + "/meridian-scenario " + file + " --out " + out.string());
+  EXPECT_EQ(r.rc, expect_rc) << r.out;
   std::ifstream in(out / "summary.json");
   if (!in) return json::object();
   return json::parse(in);
@@ -68,78 +72,41 @@ inline const json* segment(const json& summary, const std::string& label) {
   return nullptr;
 }
 
-inline std::vector<std::vector<std::string>> csv(const fs::path& file) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<std::string> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(cell);
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-inline std::uint16_t free_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
-inline pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = fopen(log.c_str(), "w");
-    if (f) {
-      dup2(fileno(f), 1);
-      dup2(fileno(f), 2);
-    }
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-inline void terminate(pid_t pid) {
-  kill(pid, SIGTERM);
-  for (int i = 0; i < 100; ++i) {
-    if (waitpid(pid, nullptr, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-}
-
-/// A CSV with its header, cells by column name.
-struct Csv {
-  std::map<std::string, std::size_t> col;
-  std::vector<std::vector<std::string>> rows;
-  double num(std::size_t r, const std::string& c) const { return std::stod(rows[r][col.at(c)]); }
-  const std::string& str(std::size_t r, const std::string& c) const { return rows[r][col.at(c)]; }
-};
+/// A CSV with its header, cells by column name (RFC 4180, as the runner writes it).
+using Csv = meridian::csv::Table;
 
 inline Csv read_csv(const fs::path& file) {
-  Csv t;
-  std::ifstream in(file);
-  std::string header, name;
-  std::getline(in, header);
-  std::stringstream hs(header);
-  for (std::size_t i = 0; std::getline(hs, name, ','); ++i) t.col[name] = i;
-  t.rows = csv(file);
-  return t;
+  std::ifstream in(file, std::ios::binary);
+  return meridian::csv::read_table(in);
 }
+
+/// The rows of a CSV file, without its header.
+inline std::vector<std::vector<std::string>> csv(const fs::path& file) { return read_csv(file).rows; }
+
+/// Processes of a test station on a domain of its own; every process is stopped when it goes, whatever
+/// the test did (an ASSERT between starts leaks nothing).
+struct LocalStation {
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  meridian::launch::Launcher procs;
+  fs::path dir;
+  std::string station;
+  explicit LocalStation(const std::string& name, std::string station_file = kSrc + "/deploy/stations/sim40.pbtxt")
+      : dir(out_dir(name)), station(std::move(station_file)) {
+    fs::create_directories(dir);
+  }
+  std::string domain() const { return std::to_string(lease.domain()); }
+  /// Starts build/bin/<exe> --station S --domain D extra...
+  meridian::launch::Process& start(const std::string& exe, std::vector<std::string> extra = {}) {
+    meridian::launch::ProcessSpec spec;
+    spec.name = exe;
+    spec.argv = {kBin + "/" + exe, "--station", station, "--domain", domain()};
+    spec.argv.insert(spec.argv.end(), extra.begin(), extra.end());
+    spec.log = dir / (exe + ".log");
+    return procs.start(spec);
+  }
+  /// "build/bin/meridianctl --station S --domain D "
+  std::string ctl() const { return kBin + "/meridianctl --station " + station + " --domain " + domain() + " "; }
+};
 
 /// A copy of a shipped scenario with the station path (and a data/ TLE) made absolute and lines appended.
 inline fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {

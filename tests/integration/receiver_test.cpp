@@ -1,5 +1,6 @@
 // Integration: the receiver tracking modes of the 1972 report (section 4), every process real and in
-// lockstep: sim (receiver), gateway, servo, predict, pointing, autotrack, augment. Domains 224-232, 96-97
+// lockstep: sim (receiver), gateway, servo, predict, pointing, autotrack, augment, each run on a DDS domain
+// of its own from the allocator.
 // (DDS allows 0-232; the scenario runner picks 100-199 by default).
 #include <map>
 
@@ -55,7 +56,7 @@ TEST(Receiver, ErrorBudgetAugmentationBeatsAutotrackAndProgram) {
   const double auto_noise = std::sqrt(M_PI) * 0.995 * std::sqrt(kr * 6.28) * fold * axes;
   const double aug_noise = std::sqrt(M_PI) * 0.707 * std::sqrt(kr * 0.628) * fold * axes;
   const fs::path dir = out_dir("budget");
-  const json s = scenario(kSrc + "/deploy/scenarios/error_budget_1972.pbtxt", 224, dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/error_budget_1972.pbtxt", dir);
   ASSERT_TRUE(s.contains("modes")) << s.dump();
   const json& m = s["modes"];
   const double at = m["AUTOTRACK"]["tracking_error_rms_mrad"], pr = m["PROGRAM"]["tracking_error_rms_mrad"],
@@ -83,7 +84,7 @@ TEST(Receiver, ErrorBudgetAugmentationBeatsAutotrackAndProgram) {
 
 TEST(Receiver, Figure43SequenceAutotrackProgramAugment) {
   const fs::path dir = out_dir("fig43");
-  const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 230, dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", dir);
   const Csv t = read_csv(dir / "truth.csv");
   // AUTOTRACK tracks the RF axis onto the target: no mean offset beyond the noise's average.
   const double in_auto = mean_x_offset(t, 95, 110);
@@ -110,12 +111,12 @@ TEST(Receiver, Figure43SequenceAutotrackProgramAugment) {
 
 TEST(Receiver, AcquisitionFromAOneDegreeOffsetByScan) {
   const fs::path dir = out_dir("acq");
-  const json s = scenario(kSrc + "/deploy/scenarios/acquisition_xy.pbtxt", 231, dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/acquisition_xy.pbtxt", dir);
   std::vector<std::string> phases;
   for (const auto& a : s["autotrack"]) phases.push_back(a["phase"]);
   ASSERT_GE(phases.size(), 3u);
-  EXPECT_EQ(phases[phases.size() - 2], "SCANNING");
-  EXPECT_EQ(phases.back(), "ACQUIRED");
+  EXPECT_EQ(phases[phases.size() - 2], "PHASE_SCANNING");
+  EXPECT_EQ(phases.back(), "PHASE_ACQUIRED");
   // Before the scan the 1 deg offset is beyond the beam; after acquisition AUTOTRACK holds the star within
   // the noise response (~1.6 mrad rms on the sky).
   const json* pre = segment(s, "preposition");
@@ -144,7 +145,7 @@ TEST(Receiver, LossOfSignalMidPassIsSafeAndAnnounced) {
               "mode: \"AUTOTRACK\" }\n"
               "timeline { at_s: 130 label: \"fade\" }\ntimeline { at_s: 141 label: \"back\" }\n",
               dir / "cfg");
-  const json s = scenario(sc.string(), 232, dir / "run");
+  const json s = scenario(sc.string(), dir / "run");
   const Csv st = read_csv(dir / "run" / "servo_status.csv");
   double switched = -1;
   for (std::size_t r = 1; r < st.rows.size(); ++r) {
@@ -175,8 +176,8 @@ TEST(Receiver, LockstepRunWithEveryServiceRepeatsExactly) {
   // The figure 4.3 sequence runs all seven processes, the receiver noise included: twice, tick by tick
   // identical (the noise is seeded; every service answers tick k and the servo waits for all of them).
   const auto d1 = out_dir("det-all-1"), d2 = out_dir("det-all-2");
-  scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 96, d1);
-  scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", 97, d2);
+  scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", d1);
+  scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", d2);
   // 230 s at 20 Hz: 4600 ticks.
   for (const char* file : {"servo_status.csv", "truth.csv", "pointing.csv"})
     expect_same_ticks(d1, d2, file, 4500);

@@ -29,8 +29,8 @@ TEST(Station, OneDegreeStepAt20HzAgainstTheNearContinuousLoop) {
   // about 44 % and 1.5 s. The report's type II index PPI_2 is 1.0 at its nominal (40 %, 1.5 s).
   const auto d20 = out_dir("step20");
   const auto dct = out_dir("stepct");
-  const json s20 = scenario(kSrc + "/deploy/scenarios/step.pbtxt", 201, d20);
-  const json sct = scenario(kSrc + "/tests/integration/scenarios/step_continuous.pbtxt", 202, dct);
+  const json s20 = scenario(kSrc + "/deploy/scenarios/step.pbtxt", d20);
+  const json sct = scenario(kSrc + "/tests/integration/scenarios/step_continuous.pbtxt", dct);
   const json* a = segment(s20, "step");
   const json* b = segment(sct, "step");
   ASSERT_TRUE(a && b);
@@ -55,7 +55,7 @@ TEST(Station, RampSteadyStateErrorGoesToZero) {
   // Type II: at 1 deg/s the servo error (command minus encoder) decays to zero; the last 4 s average
   // below 0.01 mrad on each axis.
   const auto dir = out_dir("ramp");
-  const json s = scenario(kSrc + "/tests/integration/scenarios/ramp.pbtxt", 203, dir);
+  const json s = scenario(kSrc + "/tests/integration/scenarios/ramp.pbtxt", dir);
   ASSERT_TRUE(segment(s, "ramp"));
   const auto rows = csv(dir / "servo_status.csv");
   ASSERT_GT(rows.size(), 400u);
@@ -80,15 +80,15 @@ TEST(Station, LockstepRunsRepeatExactly) {
   // The same scenario twice: every servo tick and every sim truth sample identical, tick by tick. (Servo
   // status is telemetry, best effort: a sample the recorder missed is skipped, not compared.)
   const auto d1 = out_dir("det1"), d2 = out_dir("det2");
-  scenario(kSrc + "/deploy/scenarios/step.pbtxt", 204, d1);
-  scenario(kSrc + "/deploy/scenarios/step.pbtxt", 205, d2);
+  scenario(kSrc + "/deploy/scenarios/step.pbtxt", d1);
+  scenario(kSrc + "/deploy/scenarios/step.pbtxt", d2);
   // 14 s at 20 Hz: 281 ticks, nearly all recorded in both runs.
   for (const char* file : {"servo_status.csv", "truth.csv"}) expect_same_ticks(d1, d2, file, 275);
 }
 
 TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
   const auto dir = out_dir("kill");
-  const json s = scenario(kSrc + "/tests/integration/scenarios/gateway_kill.pbtxt", 206, dir);
+  const json s = scenario(kSrc + "/tests/integration/scenarios/gateway_kill.pbtxt", dir);
   const auto truth = csv(dir / "truth.csv");
   ASSERT_GT(truth.size(), 100u);
   // Columns: tick,t_s,angle1,rate1,brake1,angle2,rate2,brake2,watchdog,link_up
@@ -140,29 +140,38 @@ TEST(Station, KilledGatewayBrakesWithin200MsAndRestartResumes) {
 }
 
 TEST(Station, KilledServoLetsTheHardwareWatchdogBrake) {
+  // The servo is killed at exactly 3.0 s of sim time (the runner holds the sim there): the last drive
+  // answered the tick before; the hardware watchdog trips once 200 ms of sim time have passed without a
+  // valid drive, and the brakes hold the axis. All measured in sim time, so a loaded machine cannot move
+  // it; time keeps running (at the real rate) once the servo's liveliness has lapsed.
   const auto dir = out_dir("servokill");
-  const json s = scenario(kSrc + "/tests/integration/scenarios/servo_kill.pbtxt", 210, dir);
-  const auto truth = csv(dir / "truth.csv");
-  double tripped = -1, braked = -1, rate_at_kill = 0;
-  for (const auto& r : truth) {
-    const double t = std::stod(r[1]);
-    if (t <= 3.0) rate_at_kill = std::abs(std::stod(r[3]));
-    if (t > 3.0 && tripped < 0 && r[8] == "1") tripped = t;
-    if (t > 3.0 && braked < 0 && std::stod(r[4]) > 0.9) braked = t;
+  const json s = scenario(kSrc + "/tests/integration/scenarios/servo_kill.pbtxt", dir);
+  const Csv truth = read_csv(dir / "truth.csv");
+  ASSERT_GT(truth.rows.size(), 100u);
+  double tripped = -1, braked = -1, rate_at_kill = 0, age_at_trip = -1;
+  for (std::size_t r = 0; r < truth.rows.size(); ++r) {
+    const double t = truth.num(r, "t_s");
+    if (t <= 3.0) rate_at_kill = std::abs(truth.num(r, "rate1_rad_s"));
+    if (t > 3.0 && tripped < 0 && truth.str(r, "watchdog") == "1") {
+      tripped = t;
+      age_at_trip = truth.num(r, "drive_age_s");
+    }
+    if (t > 3.0 && braked < 0 && truth.num(r, "brake1") > 0.9) braked = t;
   }
   EXPECT_GT(rate_at_kill, 1.0 * kDeg);
   ASSERT_GT(tripped, 0);
-  // The kill lands somewhere in the tick after 3.0 s as the runner sees it; the watchdog counts 200 ms of
-  // sim time from the last drive taken.
-  EXPECT_LE(tripped - 3.0, 0.2 + 0.15);
+  // The last drive answered tick 2.95 s; the watchdog trips at the first frame 200 ms or more after it.
+  EXPECT_GE(age_at_trip, 0.2 - 1e-9);
+  EXPECT_LE(age_at_trip, 0.2 + 0.05 + 1e-9);
+  EXPECT_LE(tripped - 2.95, 0.2 + 0.05 + 1e-9);
   EXPECT_LE(braked - tripped, 0.2);
   EXPECT_NEAR(s["sim_seconds"].get<double>(), 8.0, 0.1);
-  EXPECT_LT(s["wall_seconds"].get<double>(), 30.0);  // time kept running without a controller
+  EXPECT_TRUE(s["lockstep_exact"].get<bool>());  // the lost peer is the one the scenario killed
 }
 
 TEST(Station, StepPassesInRealTime) {
   const auto dir = out_dir("rt");
-  const json s = scenario(kSrc + "/tests/integration/scenarios/step_realtime.pbtxt", 207, dir);
+  const json s = scenario(kSrc + "/tests/integration/scenarios/step_realtime.pbtxt", dir);
   const json* st = segment(s, "step");
   ASSERT_TRUE(st && st->contains("step"));
   EXPECT_EQ(s["clock"], "realtime");
@@ -175,24 +184,12 @@ TEST(Station, StepPassesInRealTime) {
 }
 
 TEST(Station, MeridianctlStatusModeAndEcho) {
-  const int domain = 208;
-  const std::string port = std::to_string(free_port());
-  const fs::path dir = out_dir("ctl");
-  fs::create_directories(dir);
-  const std::string station = kSrc + "/deploy/stations/sim40.pbtxt";
-  const std::vector<std::string> common = {"--station", station, "--domain", std::to_string(domain)};
-  auto argv = [&](const std::string& exe, std::vector<std::string> extra) {
-    std::vector<std::string> a = {kBin + "/" + exe};
-    a.insert(a.end(), common.begin(), common.end());
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
-  const pid_t sim = spawn(
-      argv("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "0", "0"}), dir / "sim.log");
-  const pid_t gw = spawn(argv("meridian-gateway", {"--port", port}), dir / "gw.log");
-  const pid_t servo = spawn(argv("meridian-servo", {"--clock", "real"}), dir / "servo.log");
-  const std::string ctl =
-      kBin + "/meridianctl --station " + station + " --domain " + std::to_string(domain) + " ";
+  LocalStation station("ctl");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  station.start("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "0", "0"});
+  station.start("meridian-gateway", {"--port", port});
+  station.start("meridian-servo", {"--clock", "real"});
+  const std::string ctl = station.ctl();
 
   CmdResult st;
   for (int i = 0; i < 10; ++i) {
@@ -206,10 +203,10 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   const json status = json::parse(st.out);
   std::map<std::string, std::string> states;
   for (const auto& s : status["services"]) states[s["service"]] = s["state"];
-  EXPECT_EQ(states["meridian-sim"], "ENABLED");
-  EXPECT_EQ(states["meridian-gateway"], "ENABLED");
-  EXPECT_EQ(states["meridian-servo"], "STANDBY");
-  EXPECT_EQ(status["servo"]["mode"], "STANDBY");
+  EXPECT_EQ(states["meridian-sim"], "SERVICE_ENABLED");
+  EXPECT_EQ(states["meridian-gateway"], "SERVICE_ENABLED");
+  EXPECT_EQ(states["meridian-servo"], "SERVICE_STANDBY");
+  EXPECT_EQ(status["servo"]["mode"], "MODE_STANDBY");
 
   const CmdResult ok = run(ctl + "mode MANUAL_POSITION 1.5 -2");
   EXPECT_EQ(ok.rc, 0) << ok.out;
@@ -228,7 +225,7 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   while (std::getline(lines, line)) {
     if (line.empty() || line[0] != '{') continue;
     const json j = json::parse(line);
-    EXPECT_EQ(j["mode"], "MANUAL_POSITION");
+    EXPECT_EQ(j["mode"], "MODE_MANUAL_POSITION");
     angle = j["axis"][0]["angle_rad"].get<double>();
     ++n;
   }
@@ -236,7 +233,7 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   EXPECT_NEAR(angle, 1.5 * kDeg, 0.01 * kDeg);
   const CmdResult health = run(ctl + "echo meridian/hw/health --count 1 --timeout 10");
   EXPECT_EQ(health.rc, 0) << health.out;
-  EXPECT_NE(health.out.find("channels.p1_1.value="), std::string::npos) << health.out;
+  EXPECT_NE(health.out.find("name=p1_1"), std::string::npos) << health.out;
   const CmdResult mains = run(ctl + "burst ac_mains --rate 12000 --count 300 --json");
   ASSERT_EQ(mains.rc, 0) << mains.out;
   const json b = json::parse(mains.out.substr(mains.out.find('{')));
@@ -251,9 +248,6 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   EXPECT_EQ(unknown.rc, 2);
   EXPECT_NE(unknown.out.find("unknown topic"), std::string::npos);
 
-  terminate(servo);
-  terminate(gw);
-  terminate(sim);
 }
 
 TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
@@ -268,7 +262,7 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
   fs::create_directories(dir / "../profiles");
   for (const char* exe : {"meridian-servo", "meridian-sim", "meridian-gateway"}) {
     const CmdResult r =
-        run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string() + " --domain 209");
+        run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string());
     EXPECT_EQ(r.rc, 1) << exe << ": " << r.out;
     EXPECT_NE(r.out.find("bad.pbtxt:"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("servo.rate_hz: must be within [1, 2000] Hz"), std::string::npos) << r.out;
@@ -352,20 +346,16 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   // meridian-predict as a real process: a TLE target's table arrives whole on the state class, a
   // subscriber that joins afterwards still gets it, a new target replaces it, a bad request is refused in
   // its ack with the reason and leaves the active table as it was.
-  const int domain = 211;
-  const fs::path dir = out_dir("predictsvc");
-  fs::create_directories(dir);
+  LocalStation local("predictsvc");
+  const fs::path& dir = local.dir;
   std::ofstream(dir / "iss.tle")
       << "ISS (ZARYA)\n1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927\n"
          "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
   std::ofstream(dir / "bad.tle") << "1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2928\n"
                                     "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537\n";
-  const std::string station = kSrc + "/deploy/stations/sim40.pbtxt";
-  const pid_t svc =
-      spawn({kBin + "/meridian-predict", "--station", station, "--domain", std::to_string(domain)},
-            dir / "predict.log");
-  const std::string ctl =
-      kBin + "/meridianctl --station " + station + " --domain " + std::to_string(domain) + " ";
+  const std::string& station = local.station;
+  local.start("meridian-predict");
+  const std::string ctl = local.ctl();
   const CmdResult ok = run(ctl + "target --tle " + (dir / "iss.tle").string() +
                            " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
   EXPECT_EQ(ok.rc, 0) << ok.out;
@@ -385,7 +375,7 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
           " --from 2008-09-21T00:28:00Z --to 2008-09-21T00:28:00Z");
   const std::string row = one.out.substr(one.out.find('\n') + 1);
   const double el_cli = std::stod(row.substr(row.find(',', row.find(',') + 1) + 1));
-  EXPECT_NEAR(j["rows"][300][2].get<double>() * 180 / M_PI, el_cli, 1e-5);
+  EXPECT_NEAR(j["rows"][300]["el_rad"].get<double>() * 180 / M_PI, el_cli, 1e-5);
   const CmdResult bad = run(ctl + "target --tle " + (dir / "bad.tle").string() +
                             " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
   EXPECT_EQ(bad.rc, 4) << bad.out;
@@ -396,7 +386,6 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   j = table();
   EXPECT_EQ(j["target"], "Sun");
   EXPECT_EQ(j["rows"].size(), 601u);
-  terminate(svc);
 }
 
 TEST(Meridianctl, PassesRespectTheElevationMask) {

@@ -1,5 +1,5 @@
 // Integration: PROGRAM track end to end, predict -> pointing -> servo -> gateway -> sim, every process real
-// and in lockstep, each test on its own DDS domain (212-219). Bounds are derived in each test.
+// and in lockstep, each run on a DDS domain of its own from the allocator. Bounds are derived in each test.
 #include <map>
 
 #include "harness.hpp"
@@ -51,7 +51,7 @@ void expect_commands_within_limits(const fs::path& out, const std::array<Limits,
 
 bool has_event(const json& summary, const std::string& code) {
   for (const auto& e : summary["plan"]["events"])
-    if (e["code"] == code) return true;
+    if (e["code"] == "PLAN_" + code) return true;
   return false;
 }
 
@@ -69,8 +69,8 @@ TEST(Tracking, ReferencePass1972ServoErrorAgainstTheReportAndFeedForward) {
   const double predicted_mrad = accel_max / ka * 1e3;
   const fs::path dir = out_dir("ref");
   const json off = scenario(
-      variant("reference_pass_1972.pbtxt", "feed_forward: false\n", dir / "cfg").string(), 212, dir / "off");
-  const json on = scenario(kSrc + "/deploy/scenarios/reference_pass_1972.pbtxt", 213, dir / "on");
+      variant("reference_pass_1972.pbtxt", "feed_forward: false\n", dir / "cfg").string(), dir / "off");
+  const json on = scenario(kSrc + "/deploy/scenarios/reference_pass_1972.pbtxt", dir / "on");
   const json* p_off = segment(off, "pass");
   const json* p_on = segment(on, "pass");
   ASSERT_TRUE(p_off && p_on);
@@ -97,7 +97,7 @@ TEST(Tracking, ReferencePass1972ServoErrorAgainstTheReportAndFeedForward) {
   EXPECT_LT(on_rms, 0.4 * off_rms);
   // No predict error was injected: the tracking error is the servo error (plus encoder quantisation).
   EXPECT_LT((*p_on)["tracking_error_max_mrad"].get<double>(), on_max + 0.03);
-  EXPECT_EQ(on["plan"]["strategy"], "direct");
+  EXPECT_EQ(on["plan"]["strategy"], "STRATEGY_DIRECT");
   expect_commands_within_limits(dir / "on", kXy);
 }
 
@@ -106,41 +106,41 @@ TEST(Tracking, LeoPassFromTleOnXy) {
   // 0.25 of the reference pass's, so the feed-forward loop's error stays below that pass's 0.11 mrad; the
   // predicts (SGP4 in the predict service) and the truth (SGP4 in the sim) agree to micro-radians.
   const fs::path dir = out_dir("leo-xy");
-  const json s = scenario(kSrc + "/deploy/scenarios/leo_pass_xy.pbtxt", 214, dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/leo_pass_xy.pbtxt", dir);
   const json* pass = segment(s, "pass");
   ASSERT_TRUE(pass);
   ASSERT_TRUE(pass->contains("tracking_error_rms_mrad"));
   EXPECT_LT((*pass)["tracking_error_rms_mrad"].get<double>(), 0.05);
   EXPECT_LT((*pass)["tracking_error_max_mrad"].get<double>(), 0.2);
   EXPECT_GT((*pass)["tracking_samples"].get<int>(), 7000);
-  EXPECT_EQ(s["plan"]["strategy"], "direct");
+  EXPECT_EQ(s["plan"]["strategy"], "STRATEGY_DIRECT");
   EXPECT_TRUE(s["plan"]["feasible"].get<bool>());
   expect_commands_within_limits(dir, kXy);
 }
 
 TEST(Tracking, LeoKeyholePassOnAzElIsPlannedAnnouncedAndFlownAsPlanned) {
   const fs::path dir = out_dir("leo-azel");
-  const json s = scenario(kSrc + "/deploy/scenarios/leo_keyhole_azel.pbtxt", 215, dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/leo_keyhole_azel.pbtxt", dir);
   const json& plan = s["plan"];
   ASSERT_TRUE(plan.contains("strategy"));
   // Chosen and announced before AOS: the plan exists when time starts, culmination is minutes later.
-  EXPECT_NE(plan["strategy"].get<std::string>().find("pass-through"), std::string::npos);
+  EXPECT_EQ(plan["strategy"], "STRATEGY_PASS_THROUGH");
   EXPECT_TRUE(has_event(s, "KEYHOLE"));
   EXPECT_TRUE(has_event(s, "RATE"));
   EXPECT_TRUE(has_event(s, "WRAP"));
   const double epoch = s["epoch_tai_ns"].get<double>();
   EXPECT_GT((plan["culmination_tai_ns"].get<double>() - epoch) * 1e-9, 120.0);
-  EXPECT_GT(plan["culmination_el_deg"].get<double>(), 85.0);
+  EXPECT_GT(plan["culmination_el_rad"].get<double>(), 85.0 * kDeg);
   // Flown as planned: the largest tracking error is the one the plan announced (the servo adds its own
   // fraction of a milliradian), and away from the announced stretch the track is as good as on XY.
   const json* pass = segment(s, "pass");
   ASSERT_TRUE(pass);
-  const double planned = plan["planned_error_max_mrad"];
+  const double planned = plan["planned_error_max_rad"].get<double>() * 1e3;
   EXPECT_LT((*pass)["tracking_error_max_mrad"].get<double>(), planned + 1.0);
   EXPECT_GT((*pass)["tracking_error_max_mrad"].get<double>(), 0.5 * planned);
   double lag_from = 1e30, lag_to = -1e30;
   for (const auto& e : plan["events"]) {
-    if (e["code"] != "LAG") continue;
+    if (e["code"] != "PLAN_LAG") continue;
     lag_from = std::min(lag_from, (e["from_tai_ns"].get<double>() - epoch) * 1e-9);
     lag_to = std::max(lag_to, (e["to_tai_ns"].get<double>() - epoch) * 1e-9);
   }
@@ -163,7 +163,7 @@ TEST(Tracking, LeoKeyholePassOnAzElIsPlannedAnnouncedAndFlownAsPlanned) {
 
 TEST(Tracking, StarCase2AcrossTheMeridian) {
   const fs::path dir = out_dir("star");
-  const json s = scenario(kSrc + "/deploy/scenarios/star_case2.pbtxt", 216, dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/star_case2.pbtxt", dir);
   const json* tr = segment(s, "transit");
   ASSERT_TRUE(tr);
   // A star moves at 1e-4 rad/s: the servo's lag is nil and refraction is modelled alike in predicts and sky.
@@ -194,20 +194,14 @@ TEST(Tracking, StarCase2AcrossTheMeridian) {
 }
 
 TEST(Tracking, LateJoiningPointingServicePicksUpThePredictTable) {
-  const int domain = 217;
-  const fs::path dir = out_dir("late");
-  fs::create_directories(dir);
-  const std::string station = kSrc + "/deploy/stations/sim40.pbtxt";
-  const std::string dom = std::to_string(domain);
-  const pid_t predict =
-      spawn({kBin + "/meridian-predict", "--station", station, "--domain", dom}, dir / "predict.log");
-  const std::string ctl = kBin + "/meridianctl --station " + station + " --domain " + dom + " ";
+  LocalStation station("late");
+  station.start("meridian-predict");
+  const std::string ctl = station.ctl();
   const CmdResult t = run(ctl + "target --tle " + kSrc +
                           "/deploy/scenarios/data/meridian_leo.tle --from 2026-01-01T01:30:00Z");
   EXPECT_EQ(t.rc, 0) << t.out;
   // Only now does the pointing service start: the table reaches it from the state class's history.
-  const pid_t pointing =
-      spawn({kBin + "/meridian-pointing", "--station", station, "--domain", dom}, dir / "pointing.log");
+  station.start("meridian-pointing");
   bool planned = false;
   json st;
   for (int i = 0; i < 10 && !planned; ++i) {
@@ -221,10 +215,8 @@ TEST(Tracking, LateJoiningPointingServicePicksUpThePredictTable) {
     }
   }
   EXPECT_TRUE(planned) << st.dump();
-  EXPECT_EQ(st["strategy"], "direct");
-  EXPECT_GT(st["culmination_el_deg"].get<double>(), 87.0);
-  terminate(pointing);
-  terminate(predict);
+  EXPECT_EQ(st["strategy"], "STRATEGY_DIRECT");
+  EXPECT_GT(st["culmination_el_rad"].get<double>(), 87.0 * kDeg);
 }
 
 TEST(Tracking, TargetChangeMidPassIsClean) {
@@ -237,7 +229,7 @@ TEST(Tracking, TargetChangeMidPassIsClean) {
               "height_km: 160.9 track_az_deg: 180 tca_s: 170 } } }\n"
               "timeline { at_s: 160 label: \"new\" }\n",
               dir / "cfg");
-  const json s = scenario(sc.string(), 218, dir / "run");
+  const json s = scenario(sc.string(), dir / "run");
   const Csv st = read_csv(dir / "run" / "servo_status.csv");
   std::size_t after = 0;
   for (std::size_t r = 0; r < st.rows.size(); ++r) {
@@ -272,7 +264,7 @@ TEST(Tracking, SpiralScanAboutTheStar) {
   }
   text.replace(text.find("duration_s: 1000"), 16, "duration_s: 300");
   std::ofstream(sc) << text;
-  const json s = scenario(sc.string(), 219, dir / "run");
+  const json s = scenario(sc.string(), dir / "run");
   const json* scan = segment(s, "scan");
   const json* after = segment(s, "after");
   ASSERT_TRUE(scan && after);
@@ -343,9 +335,9 @@ TEST(Tracking, PointingModelCorrectsTheMountsGeometricErrors) {
       scenario_on(modelled, "star_case2.pbtxt",
                   "truth { rf_misalignment_deg: 0.01 rf_misalignment_deg: 0 }\n", dir / "s3");
   for (const auto& p : {sc_bare, sc_model, sc_mis}) shorter(p);
-  const json a = scenario(sc_bare.string(), 220, dir / "r1");
-  const json b = scenario(sc_model.string(), 221, dir / "r2");
-  const json c = scenario(sc_mis.string(), 222, dir / "r3");
+  const json a = scenario(sc_bare.string(), dir / "r1");
+  const json b = scenario(sc_model.string(), dir / "r2");
+  const json c = scenario(sc_mis.string(), dir / "r3");
   const json *ta = segment(a, "transit"), *tb = segment(b, "transit"), *tc = segment(c, "transit");
   ASSERT_TRUE(ta && tb && tc);
   const double arcsec_mrad = M_PI / 180 / 3600 * 1e3;
@@ -363,7 +355,7 @@ TEST(Tracking, InjectedTimeErrorShowsAsTrackingNotServoError) {
   // which follows its command, sees nothing.
   const fs::path dir = out_dir("timeerr");
   const fs::path sc = variant("reference_pass_1972.pbtxt", "truth { time_error_s: 0.05 }\n", dir / "cfg");
-  const json s = scenario(sc.string(), 223, dir / "run");
+  const json s = scenario(sc.string(), dir / "run");
   const json* pass = segment(s, "pass");
   ASSERT_TRUE(pass);
   const double a = std::sqrt(398600.4418 / (6371.0 + 160.9)) / 160.9;
@@ -384,7 +376,7 @@ TEST(Tracking, ProgramTrackInRealTime) {
                                      "predict_from_s: 0\npredict_to_s: 100\n"
                                      "timeline { at_s: 0 label: \"preposition\" mode: \"PROGRAM\" }\n"
                                      "timeline { at_s: 22 label: \"track\" }\n";
-  const json s = scenario((dir / "rt.pbtxt").string(), 95, dir / "run");
+  const json s = scenario((dir / "rt.pbtxt").string(), dir / "run");
   EXPECT_EQ(s["clock"], "realtime");
   const json* t = segment(s, "track");
   ASSERT_TRUE(t);

@@ -20,37 +20,40 @@ TEST(Autotrack, VoltsToAnglesThroughTheErrorSensitivity) {
 
 TEST(Autotrack, InvalidWithoutLockLowAgcSaturationOrNonFinite) {
   ma::AutotrackParams p;
-  EXPECT_FALSE(ma::convert(p, {0.1, 0.1, 8.0, false}, 0.5).valid);
-  EXPECT_FALSE(ma::convert(p, {0.1, 0.1, 6.0, true}, 0.5).valid);
+  EXPECT_EQ(ma::convert(p, {0.1, 0.1, 8.0, true}, 0.5).cause, ma::TrackCause::kValid);
+  EXPECT_EQ(ma::convert(p, {0.1, 0.1, 8.0, false}, 0.5).cause, ma::TrackCause::kNoLock);
+  EXPECT_EQ(ma::convert(p, {0.1, 0.1, 6.0, true}, 0.5).cause, ma::TrackCause::kLowAgc);
+  EXPECT_EQ(ma::convert(p, {10.0, 0.1, 8.0, true}, 0.5).cause, ma::TrackCause::kSaturated);
   EXPECT_FALSE(ma::convert(p, {10.0, 0.1, 8.0, true}, 0.5).valid);
   const auto n = ma::convert(p, {NAN, 0.1, 8.0, true}, 0.5);
   EXPECT_FALSE(n.valid);
-  EXPECT_STREQ(n.reason, "non-finite receiver sample");
+  EXPECT_EQ(n.cause, ma::TrackCause::kNonFinite);
+  EXPECT_STREQ(ma::cause_text(n.cause), "non-finite receiver sample");
 }
 
 TEST(Acquisition, ScansUntilThreeValidSamplesThenSwitches) {
   ma::Acquisition a;
-  EXPECT_NE(a.start(0, 3, 60.0), "");  // only AUTOTRACK or AUGMENT
-  ASSERT_EQ(a.start(0, 5, 60.0), "");
+  EXPECT_NE(a.start(0, ma::ThenMode::kAugment, 0.0), "");  // a scan needs a duration
+  ASSERT_EQ(a.start(0, ma::ThenMode::kAugment, 60.0), "");
   const ma::Track none;
   ma::Track ok;
   ok.valid = true;
   auto s = a.step(0, none);
   EXPECT_TRUE(s.program && s.scan_start);
   EXPECT_EQ(a.phase(), ma::Phase::kScanning);
-  EXPECT_EQ(a.step(1, ok).mode, -1);
-  EXPECT_EQ(a.step(2, none).mode, -1);  // a lone valid sample is not a signal
-  EXPECT_EQ(a.step(3, ok).mode, -1);
-  EXPECT_EQ(a.step(4, ok).mode, -1);
+  EXPECT_EQ(a.step(1, ok).mode, std::nullopt);
+  EXPECT_EQ(a.step(2, none).mode, std::nullopt);  // a lone valid sample is not a signal
+  EXPECT_EQ(a.step(3, ok).mode, std::nullopt);
+  EXPECT_EQ(a.step(4, ok).mode, std::nullopt);
   s = a.step(5, ok);
-  EXPECT_EQ(s.mode, 5);
+  EXPECT_EQ(s.mode, ma::ThenMode::kAugment);
   EXPECT_TRUE(s.scan_stop);
   EXPECT_EQ(a.phase(), ma::Phase::kAcquired);
 }
 
 TEST(Acquisition, FailsAfterTheWholeScanWithoutSignal) {
   ma::Acquisition a;
-  ASSERT_EQ(a.start(0, 4, 10.0), "");
+  ASSERT_EQ(a.start(0, ma::ThenMode::kAutotrack, 10.0), "");
   a.step(0, {});
   a.step(5'000'000'000LL, {});
   const auto s = a.step(12'000'000'000LL, {});

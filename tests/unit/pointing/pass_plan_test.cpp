@@ -37,7 +37,7 @@ mp::MountConfig azel(double az_min, double az_max, double el_max, double rate_de
 
 bool has(const mp::PassPlan& p, const std::string& code) {
   return std::any_of(p.events.begin(), p.events.end(),
-                     [&](const mp::PlanEvent& e) { return e.code == code; });
+                     [&](const mp::PlanEvent& e) { return code == mp::event_code_name(e.code); });
 }
 
 double max_step(const std::vector<double>& v) {
@@ -108,7 +108,7 @@ TEST(PassPlan, ZenithKeyholeIsCrossedWithinTheLimitsAndAnnounced) {
   EXPECT_LT(p.planned_error_max_rad, 0.012 * slew_s / 2);
   EXPECT_GT(p.planned_error_max_rad, 0.5 * kDeg);
   for (const auto& e : p.events) {
-    if (e.code == "KEYHOLE") {
+    if (e.code == mp::EventCode::kKeyhole) {
       EXPECT_EQ(e.from, p.culmination);
     }
   }

@@ -1,6 +1,7 @@
 // Test harness: the servo core closing the loop around the simulated hardware in lockstep, in one
 // process (the same cores the processes run, without DDS and TCP between them).
 #pragma once
+#include <optional>
 #include <complex>
 #include <functional>
 #include <string>
@@ -59,7 +60,7 @@ class ClosedLoop {
   void run(double seconds) {
     for (int k = 0; k < static_cast<int>(std::lround(seconds / params_.period_s)); ++k) tick();
   }
-  const char* request(meridian::servo::ServoMode mode, double v1 = 0.0, double v2 = 0.0) {
+  std::optional<meridian::servo::Cause> request(meridian::servo::ServoMode mode, double v1 = 0.0, double v2 = 0.0) {
     return core_.request(meridian::servo::ModeRequest{mode, {v1, v2}}, 0);
   }
   double angle(int axis) const { return hw_.axis(axis).state().load_angle_rad; }

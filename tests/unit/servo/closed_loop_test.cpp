@@ -15,9 +15,9 @@ constexpr double kDeg = M_PI / 180;
 meridian::control::StepMetrics step_of(double rate_hz, double size_rad,
                                        std::vector<double>* trace = nullptr) {
   ClosedLoop loop({}, rate_hz);
-  EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   loop.run(4.0);
-  EXPECT_EQ(loop.request(ms::ServoMode::kTest, size_rad, size_rad), nullptr);
+  EXPECT_EQ(loop.request(ms::ServoMode::kTest, size_rad, size_rad), std::nullopt);
   const double y0 = loop.angle(0);
   std::vector<double> t, y;
   const double t0 = loop.t();
@@ -36,7 +36,7 @@ TEST(ClosedLoop, CrossoverAndPhaseMarginAsSection4_2) {
   // report's 0.662 rad. Our loop measures 6.39 rad/s and 0.706 rad (bench/loop_margins,
   // services/servo/README.md).
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   double lo = 3.0, hi = 12.0;
   for (int i = 0; i < 7; ++i) {
     const double mid = std::sqrt(lo * hi);
@@ -96,9 +96,9 @@ TEST(ClosedLoop, RampErrorGoesToZeroTypeII) {
     ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
       s.mutable_servo()->set_rate_feed_forward(feed_forward);
     });
-    ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+    ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
     loop.run(2.0);
-    ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 1.0 * kDeg, -1.0 * kDeg), nullptr);
+    ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 1.0 * kDeg, -1.0 * kDeg), std::nullopt);
     double early = 0, late = 0, late_mean = 0;
     for (int k = 0; k < 400; ++k) {
       const double true_angle = loop.angle(0);  // at the tick's own time, before the plant advances

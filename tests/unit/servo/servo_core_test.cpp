@@ -29,7 +29,7 @@ TEST(ServoSafety, SoftwareLimitWithBrakingDistance) {
   // the axis follows with the loop's small overshoot (well inside the switch 1 deg beyond) and never
   // reaches the limit switch.
   ClosedLoop loop({}, 0.0, 80 * kDeg, 0.0);
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 2.0 * kDeg, 0.0), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 2.0 * kDeg, 0.0), std::nullopt);
   double max_angle = -1;
   for (int k = 0; k < 400; ++k) {
     const auto out = loop.tick();
@@ -47,7 +47,7 @@ TEST(ServoSafety, RateAndAccelerationLimitsOnASlew) {
   // A 60 deg slew: the measured rate stays within the 5 deg/s limit (plus the loop's small overshoot) and
   // the commanded acceleration within 10 deg/s^2.
   ClosedLoop loop({}, 0.0, -30 * kDeg, 0.0);
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 30 * kDeg, 0.0), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 30 * kDeg, 0.0), std::nullopt);
   double vmax = 0, v_prev = 0;
   for (int k = 0; k < 600; ++k) {
     const auto out = loop.tick();
@@ -63,9 +63,9 @@ TEST(ServoSafety, AntiWindupKeepsTheIntegratorStillWhileSaturated) {
   // Axis blocked (hydraulics cut at the hardware, drive saturates): the integrator of C must not run
   // away; once released the axis reaches the target without a large overshoot.
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   loop.run(2.0);
-  ASSERT_EQ(loop.request(ms::ServoMode::kTest, 2.0 * kDeg, 0.0), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kTest, 2.0 * kDeg, 0.0), std::nullopt);
   loop.cut_drive(true);  // the last drive stands until the hardware watchdog ... so keep it short
   int saturated = 0;
   for (int k = 0; k < 3; ++k) saturated += loop.tick().axis[0].saturated;
@@ -97,7 +97,7 @@ TEST(ServoSafety, AntiWindupFreezesTheIntegratorState) {
 
 TEST(ServoSafety, StaleInputHoldsThenBrakes) {
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   loop.run(2.0);
   meridian::time::TaiNs frozen = 0;
   auto stale = [&](ms::ServoInput& in) {
@@ -118,7 +118,7 @@ TEST(ServoSafety, StaleInputHoldsThenBrakes) {
 
 TEST(ServoSafety, NonFiniteInputIsRejectedAndNeverReachesTheDrive) {
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   loop.run(2.0);
   for (int k = 0; k < 5; ++k) {
     const auto out = loop.tick(0.0, [](ms::ServoInput& in) { in.axis[1].tach_v = NAN; });
@@ -134,20 +134,19 @@ TEST(ServoSafety, NonFiniteInputIsRejectedAndNeverReachesTheDrive) {
 
 TEST(ServoSafety, BadModeRequestsAreRefusedWithTheReason) {
   ClosedLoop loop;
-  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, NAN, 0.0),
-               "non-finite value in the mode command");
-  EXPECT_STREQ(loop.request(ms::ServoMode::kManualPosition, 90 * kDeg, 0.0),
-               "position outside the software limits");
-  EXPECT_STREQ(loop.request(ms::ServoMode::kManualRate, 3 * kDeg, 0.0), "rate above the manual rate limit");
-  EXPECT_NE(loop.request(ms::ServoMode::kTest, 0.5 * kDeg, 0.0), nullptr);  // not from STANDBY
-  EXPECT_NE(loop.request(ms::ServoMode::kFault), nullptr);
+  EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, NAN, 0.0), ms::Cause::kNonFiniteValue);
+  EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, 90 * kDeg, 0.0), ms::Cause::kOutsideLimits);
+  EXPECT_EQ(loop.request(ms::ServoMode::kManualRate, 3 * kDeg, 0.0), ms::Cause::kRateAboveLimit);
+  EXPECT_STREQ(ms::cause_text(ms::Cause::kOutsideLimits), "position outside the software limits");
+  EXPECT_NE(loop.request(ms::ServoMode::kTest, 0.5 * kDeg, 0.0), std::nullopt);  // not from STANDBY
+  EXPECT_NE(loop.request(ms::ServoMode::kFault), std::nullopt);
 }
 
 TEST(ServoSafety, LimitSwitchBlocksDriveIntoIt) {
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   loop.run(1.0);
-  ASSERT_EQ(loop.request(ms::ServoMode::kTest, 1.0 * kDeg, 0.0), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kTest, 1.0 * kDeg, 0.0), std::nullopt);
   for (int k = 0; k < 10; ++k) {
     const auto out = loop.tick(0.0, [](ms::ServoInput& in) { in.axis[0].limit_pos = true; });
     EXPECT_LE(out.axis[0].valve_ma, 0.0);
@@ -158,15 +157,15 @@ TEST(ServoModes, ChangesAreBumpless) {
   // MANUAL_RATE -> MANUAL_POSITION -> MANUAL_RATE: the command never steps by more than one period's
   // motion at the rate limit.
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 1.0 * kDeg, 0.5 * kDeg), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, 1.0 * kDeg, 0.5 * kDeg), std::nullopt);
   double prev = NAN;
   const double max_step = 5.0 * kDeg * 0.05;
   for (int k = 0; k < 300; ++k) {
     if (k == 100) {
-      ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.3, 0.4), nullptr);
+      ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.3, 0.4), std::nullopt);
     }
     if (k == 200) {
-      ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, -1.0 * kDeg, 0.0), nullptr);
+      ASSERT_EQ(loop.request(ms::ServoMode::kManualRate, -1.0 * kDeg, 0.0), std::nullopt);
     }
     const auto out = loop.tick();
     if (!std::isnan(prev)) {
@@ -178,11 +177,11 @@ TEST(ServoModes, ChangesAreBumpless) {
 
 TEST(ServoModes, StowArrivesAndSetsTheBrakes) {
   ClosedLoop loop({}, 0.0, 5 * kDeg, -3 * kDeg);
-  ASSERT_EQ(loop.request(ms::ServoMode::kStow), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kStow), std::nullopt);
   ms::ServoOutput out;
   for (int k = 0; k < 400; ++k) out = loop.tick();
   EXPECT_EQ(out.mode, ms::ServoMode::kStow);
-  EXPECT_STREQ(out.reason, "stowed");
+  EXPECT_EQ(out.cause, ms::Cause::kStowed);
   EXPECT_FALSE(out.axis[0].brake_release);
   EXPECT_NEAR(loop.angle(0), 0.0, 0.02 * kDeg);
   EXPECT_NEAR(loop.angle(1), 0.0, 0.02 * kDeg);
@@ -192,7 +191,7 @@ TEST(ServoModes, ScheduledRequestTakesEffectAtItsTime) {
   ClosedLoop loop;
   const auto at = ClosedLoop::kEpoch + meridian::time::nanoseconds(1.0);
   ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 42),
-            nullptr);
+            std::nullopt);
   ms::ServoOutput out;
   int k = 0;
   do {
@@ -210,7 +209,7 @@ TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
   ClosedLoop loop;
   const auto at = ClosedLoop::kEpoch + meridian::time::nanoseconds(1.0);
   ASSERT_EQ(loop.core().request(ms::ModeRequest{ms::ServoMode::kManualPosition, {0.1745, 0.349}}, at, 7),
-            nullptr);
+            std::nullopt);
   ms::ServoOutput out;
   for (int k = 0; k < 25; ++k) {
     out = loop.tick(0.0, [](ms::ServoInput& in) { in.encoder_tai -= meridian::time::nanoseconds(0.3); });
@@ -219,5 +218,5 @@ TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
   ASSERT_EQ(out.refused_count, 1u);
   EXPECT_EQ(out.refused[0], 7u);
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
-  EXPECT_STREQ(out.reason, "encoder invalid or stale: mode not entered");
+  EXPECT_EQ(out.cause, ms::Cause::kEncoderBadNotEntered);
 }

@@ -54,13 +54,13 @@ double max_error_over(ClosedLoop& loop, Program& prog, double from_s, double to_
 
 TEST(ServoProgram, RefusedWithoutAFreshPointingCommand) {
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);  // accepted, checked when due
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);  // accepted, checked when due
   const auto out = loop.tick();
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
   ASSERT_EQ(out.refused_count, 1u);
-  EXPECT_NE(std::string(out.reason).find("pointing command"), std::string::npos);
+  EXPECT_EQ(out.cause, ms::Cause::kNoPointingNotEntered);
   // A command without a plan (valid = false) is no better.
-  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
   const auto out2 = loop.tick(0.0, [](ms::ServoInput& in) {
     in.program.tai = in.now;
     in.program.valid = false;
@@ -77,7 +77,7 @@ TEST(ServoProgram, FeedForwardRemovesTheLagOfASinusoidalTrack) {
       s.mutable_servo()->set_accel_feed_forward(ff);
     });
     Program prog = sine(0.1745, 10 * kDeg, 0.2);
-    EXPECT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+    EXPECT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
     return max_error_over(loop, prog, 20.0, 52.0);
   };
   const double without = run(false), with = run(true);
@@ -93,14 +93,13 @@ TEST(ServoProgram, StaleCommandStopsThenBrakes) {
   prog.vel = [](double) { return 1 * kDeg; };
   prog.acc = [](double) { return 0.0; };
   prog.stale_after_s = 5.0;
-  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
   ms::ServoOutput out;
-  std::string reason_at_stop;
   double t_stopping = -1, t_braked = -1;
   for (int k = 0; k < 200; ++k) {
     out = loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
     const double t = loop.t();
-    if (t_stopping < 0 && std::string(out.reason).find("stale: stopping") != std::string::npos)
+    if (t_stopping < 0 && out.cause == ms::Cause::kPointingStaleStopping)
       t_stopping = t;
     if (t_braked < 0 && out.mode == ms::ServoMode::kStandby) t_braked = t;
   }
@@ -115,7 +114,7 @@ TEST(ServoProgram, StaleCommandStopsThenBrakes) {
 TEST(ServoProgram, NonFiniteCommandIsNeverFollowed) {
   ClosedLoop loop;
   Program prog = sine(0.1745, 1 * kDeg, 0.2);
-  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
   for (int k = 0; k < 40; ++k) loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
   const double before = loop.angle(0);
   ms::ServoOutput out;
@@ -127,7 +126,7 @@ TEST(ServoProgram, NonFiniteCommandIsNeverFollowed) {
     EXPECT_TRUE(std::isfinite(out.axis[0].command_rad));
     EXPECT_TRUE(std::isfinite(out.axis[0].valve_ma));
   }
-  EXPECT_NE(std::string(out.reason).find("stale"), std::string::npos);
+  EXPECT_EQ(out.cause, ms::Cause::kPointingStaleStopping);
   EXPECT_LT(std::abs(loop.angle(0) - before), 0.5 * kDeg);
 }
 
@@ -138,7 +137,7 @@ TEST(ServoProgram, CommandBeyondTheSoftwareLimitIsHeldAtIt) {
   prog.vel = [](double) { return 0.0; };
   prog.acc = [](double) { return 0.0; };
   prog.y2 = 0.0;
-  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
   for (int k = 0; k < 300; ++k) {
     const auto out = loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
     EXPECT_LE(out.axis[0].command_rad, 85 * kDeg + 1e-12);
@@ -148,9 +147,9 @@ TEST(ServoProgram, CommandBeyondTheSoftwareLimitIsHeldAtIt) {
 
 TEST(ServoAutotrack, EnteredOnlyOnAValidTrackError) {
   ClosedLoop loop;
-  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), std::nullopt);
   EXPECT_EQ(loop.tick().mode, ms::ServoMode::kStandby);
-  ASSERT_EQ(loop.request(ms::ServoMode::kAugment), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAugment), std::nullopt);
   EXPECT_EQ(loop.tick().mode, ms::ServoMode::kStandby);
 }
 
@@ -171,9 +170,9 @@ TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
     in.track.valid = !(s >= fade_from && s < fade_to);
     in.track.error_rad = {target - in.axis[0].angle_rad, 0.349 - in.axis[1].angle_rad};
   };
-  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
   for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
-  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), std::nullopt);
   ms::ServoOutput out;
   for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
@@ -184,7 +183,7 @@ TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
   bool coasted = false;
   for (int k = 0; k < 20; ++k) {
     out = loop.tick(0.0, inputs);
-    coasted = coasted || std::string(out.reason).find("coasting") != std::string::npos;
+    coasted = coasted || out.cause == ms::Cause::kTrackCoasting;
     EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
   }
   EXPECT_TRUE(coasted);
@@ -193,7 +192,7 @@ TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
   fade_to = fade_from + 1.0;
   for (int k = 0; k < 30; ++k) out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
-  EXPECT_NE(std::string(out.reason).find("loss of signal"), std::string::npos);
+  EXPECT_EQ(out.cause, ms::Cause::kSignalLostProgram);
   EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
 }
 
@@ -205,16 +204,16 @@ TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
     in.track.valid = signal;
     in.track.error_rad = {0.0, 0.0};
   };
-  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
   for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
-  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), std::nullopt);
   for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
   const double at = loop.angle(0);
   signal = false;
   ms::ServoOutput out;
   for (int k = 0; k < 100; ++k) out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kManualPosition);
-  EXPECT_NE(std::string(out.reason).find("holding position"), std::string::npos);
+  EXPECT_EQ(out.cause, ms::Cause::kSignalLostHolding);
   EXPECT_NEAR(loop.angle(0), at, 0.05e-3);
 }
 
@@ -231,7 +230,7 @@ TEST(ServoAugment, AddsTheCorrectionAndDropsToProgramWhenItGoesStale) {
     in.correction.valid = true;
     in.correction.correction_rad = {0.5e-3, -0.2e-3};
   };
-  ASSERT_EQ(loop.request(ms::ServoMode::kAugment), nullptr);
+  ASSERT_EQ(loop.request(ms::ServoMode::kAugment), std::nullopt);
   ms::ServoOutput out;
   for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kAugment);
@@ -240,7 +239,7 @@ TEST(ServoAugment, AddsTheCorrectionAndDropsToProgramWhenItGoesStale) {
   fresh = false;
   out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
-  EXPECT_NE(std::string(out.reason).find("augment correction"), std::string::npos);
+  EXPECT_EQ(out.cause, ms::Cause::kCorrectionStaleProgram);
   // Bumpless: the command walks back within the rate and acceleration limits.
   double prev = out.axis[0].command_rad;
   for (int k = 0; k < 40; ++k) {

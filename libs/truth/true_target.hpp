@@ -12,7 +12,7 @@
 #include "scenario.pb.h"
 #include "time/tai.hpp"
 
-namespace meridian::sim {
+namespace meridian::truth {
 
 class TrueTarget {
  public:
@@ -40,4 +40,4 @@ class TrueTarget {
   std::string name_;
 };
 
-}  // namespace meridian::sim
+}  // namespace meridian::truth

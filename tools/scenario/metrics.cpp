@@ -1,5 +1,5 @@
 // Scenario figures.
-#include "scenario_metrics.hpp"
+#include "metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

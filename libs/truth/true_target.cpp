@@ -1,5 +1,5 @@
 // The simulated sky.
-#include "true_target.hpp"
+#include "truth/true_target.hpp"
 
 #include <erfa.h>
 
@@ -16,7 +16,7 @@
 #include "astro/topocentric.hpp"
 #include "config/station.hpp"
 
-namespace meridian::sim {
+namespace meridian::truth {
 
 namespace ma = meridian::astro;
 namespace mp = meridian::pointing;
@@ -190,4 +190,4 @@ bool TrueTarget::blanked(double t_s) const {
 
 double TrueTarget::noise_override_mrad() const { return impl_->noise_mrad; }
 
-}  // namespace meridian::sim
+}  // namespace meridian::truth

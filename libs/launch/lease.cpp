@@ -1,0 +1,83 @@
+// Lock files for domains; bind-probing for ports.
+#include "launch/lease.hpp"
+
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/file.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace meridian::launch {
+
+namespace {
+const char* kDir = "/tmp/meridian-locks";
+
+int lock(const std::string& name) {
+  ::mkdir(kDir, 01777);
+  ::chmod(kDir, 01777);
+  const std::string path = std::string(kDir) + "/" + name;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd < 0) return -1;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+}  // namespace
+
+DomainLease DomainLease::acquire(std::uint32_t first, std::uint32_t last) {
+  if (last < first) throw std::runtime_error("empty domain range");
+  std::random_device rd;
+  const std::uint32_t n = last - first + 1;
+  const std::uint32_t start = rd() % n;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t d = first + (start + i) % n;
+    const int fd = lock("domain-" + std::to_string(d));
+    if (fd >= 0) return DomainLease(d, fd);
+  }
+  throw std::runtime_error("every DDS domain in [" + std::to_string(first) + ", " + std::to_string(last) +
+                           "] is held by another run (" + kDir + ")");
+}
+
+DomainLease::DomainLease(DomainLease&& o) noexcept : domain_(o.domain_), fd_(o.fd_) { o.fd_ = -1; }
+DomainLease& DomainLease::operator=(DomainLease&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    domain_ = o.domain_;
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+DomainLease::~DomainLease() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::uint16_t free_tcp_port() {
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    const int s = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (s < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    if (::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+        ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+      ::close(s);
+      continue;
+    }
+    ::close(s);
+    return ntohs(a.sin_port);
+  }
+  throw std::runtime_error("cannot find a free TCP port");
+}
+
+}  // namespace meridian::launch

@@ -1,0 +1,182 @@
+// The service skeleton.
+#include "node/node.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "config/text_proto.hpp"
+
+namespace meridian::node {
+
+namespace msg = meridian::msg;
+
+namespace {
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+}  // namespace
+
+ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
+                                       const std::string& service, const meridian::time::Clock& clock)
+    : writer_(participant.writer<meridian::dds::topic::ServiceState>()), clock_(clock) {
+  last_.antenna(antenna);
+  last_.service(service);
+  last_.host(host_name());
+  last_.pid(static_cast<std::int32_t>(getpid()));
+}
+
+void ServiceStateWriter::set(msg::ServiceStateKind state, const std::string& reason, bool force) {
+  if (written_ && !force && last_.state() == state && last_.reason() == reason) return;
+  last_.state(state);
+  last_.reason(reason);
+  last_.tai_ns(clock_.now());
+  last_.seq(last_.seq() + 1);
+  writer_.write(last_);
+  written_ = true;
+}
+
+LoopStats::LoopStats(meridian::dds::Participant& participant, const std::string& antenna,
+                     const std::string& service, const LoopClock& clock, bool lockstep)
+    : participant_(participant),
+      writer_(participant.writer<meridian::dds::topic::LoopStats>()),
+      clock_(clock),
+      compute_(100000),
+      jitter_(100000),
+      lockstep_(lockstep) {
+  sample_.antenna(antenna);
+  sample_.service(service);
+  sample_.lockstep(lockstep);
+  sample_.period_s(clock.period_s());
+}
+
+void LoopStats::end() {
+  if (started_.time_since_epoch().count() != 0)
+    compute_.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  started_ = {};
+  ++iterations_;
+  if (!lockstep_ && clock_.last_interval_s() > 0.0) jitter_.add(clock_.last_jitter_s());
+}
+
+void LoopStats::maybe_publish(bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - published_ < std::chrono::seconds(1)) return;
+  published_ = now;
+  // Percentiles sort a copy: about once a second, outside the tick's own work.
+  const auto c = compute_.summary();
+  const auto j = jitter_.summary();
+  sample_.tai_ns(clock_.now());
+  sample_.seq(sample_.seq() + 1);
+  sample_.iterations(iterations_);
+  sample_.compute_p50_s(c.p50);
+  sample_.compute_p99_s(c.p99);
+  sample_.compute_max_s(c.max);
+  sample_.jitter_p99_s(j.p99);
+  sample_.jitter_max_s(j.max);
+  sample_.overruns(clock_.overruns());
+  sample_.late_inputs(late_inputs_);
+  sample_.lockstep_expired(clock_.counters().expired);
+  sample_.peer_lost(clock_.counters().peer_lost);
+  sample_.write_failures(participant_.write_failures());
+  writer_.write(sample_);
+}
+
+std::string LoopStats::json() const {
+  return "{\"iterations\":" + std::to_string(iterations_) + ",\"lockstep\":" +
+         (lockstep_ ? "true" : "false") + ",\"compute\":" + compute_.json() +
+         ",\"jitter\":" + jitter_.json() + ",\"overruns\":" + std::to_string(clock_.overruns()) +
+         ",\"late_inputs\":" + std::to_string(late_inputs_) +
+         ",\"lockstep_expired\":" + std::to_string(clock_.counters().expired) +
+         ",\"peer_lost\":" + std::to_string(clock_.counters().peer_lost) +
+         ",\"newer_tick\":" + std::to_string(clock_.counters().newer_tick) +
+         ",\"write_failures\":" + std::to_string(participant_.write_failures()) + [&] {
+           std::string e;
+           for (const auto& [k, v] : extras_) e += ",\"" + k + "\":" + v;
+           return e;
+         }() + "}";
+}
+
+Node::Node(const Options& options) : options_(options) {
+  station_ = meridian::config::load_station(options.station_path);
+  antenna_ = station_.station.name();
+  const std::uint32_t domain =
+      options.domain >= 0 ? static_cast<std::uint32_t>(options.domain) : station_.station.dds().domain();
+  participant_ = std::make_unique<meridian::dds::Participant>(station_.profiles_path, domain, options.binary);
+  const double period = 1.0 / rate_hz();
+  waiter_ = std::make_unique<Waiter>();
+  prepare(*waiter_);
+  if (options.lockstep) {
+    clock_reader_.emplace(participant_->reader<meridian::dds::topic::Clock>());
+    waiter_->add(*clock_reader_);
+    clock_ = std::make_unique<LoopClock>(period, antenna_, &*clock_reader_,
+                                         station_.station.servo().lockstep_guard_s());
+  } else {
+    clock_ = std::make_unique<LoopClock>(period);
+  }
+  state_ = std::make_unique<ServiceStateWriter>(*participant_, antenna_, options.binary, *clock_);
+  stats_ = std::make_unique<LoopStats>(*participant_, antenna_, options.binary, *clock_,
+                                       options.lockstep || options.time_master);
+}
+
+Node::~Node() = default;
+
+double Node::rate_hz() const {
+  return options_.rate_hz > 0 ? options_.rate_hz : station_.station.servo().rate_hz();
+}
+
+void Node::finish() {
+  stats_->maybe_publish(true);
+  const std::string j = stats_->json();
+  spdlog::info("{} loop statistics: {}", options_.binary, j);
+  if (!options_.stats_path.empty()) {
+    std::ofstream out(options_.stats_path);
+    out << j << "\n";
+    if (!out) spdlog::error("cannot write loop statistics to {}", options_.stats_path);
+  }
+}
+
+Main::Main(std::string binary, std::string description, Features features)
+    : app_(binary + ": " + description), features_(features) {
+  options_.binary = std::move(binary);
+  app_.add_option("--station", options_.station_path, "station file (deploy/stations/*.pbtxt)")->required();
+  app_.add_option("--domain", options_.domain, "DDS domain (default: the station file's)")
+      ->check(CLI::Range(0, static_cast<int>(meridian::dds::kMaxDomain)));
+  app_.add_option("--log-level", options_.log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app_.add_option("--stats", options_.stats_path, "write loop statistics (JSON) to this file at exit");
+  if (features_.clock)
+    app_.add_option("--clock", clock_, "sim (lockstep on meridian/clock) or real")
+        ->check(CLI::IsMember({"sim", "real"}));
+  if (features_.rate)
+    app_.add_option("--rate-hz", options_.rate_hz, "loop rate (default: the station's servo rate)")
+        ->check(CLI::Range(1.0, 2000.0));
+}
+
+int Main::run(int argc, char** argv, const std::function<int(Node&)>& body) {
+  try {
+    app_.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app_.exit(e);
+  }
+  install_stop();
+  spdlog::set_level(spdlog::level::from_str(options_.log_level));
+  options_.lockstep = features_.clock && clock_ == "sim";
+  options_.time_master = time_master_ && time_master_();
+  try {
+    Node node(options_);
+    spdlog::info("{}: {} domain {} {}", options_.binary, node.antenna(), node.domain(),
+                 node.clock().lockstep() ? "lockstep" : "real time");
+    const int rc = body(node);
+    node.state().set(msg::SERVICE_STOPPED, "stopped");
+    node.finish();
+    return rc;
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", options_.binary, e.what());
+    return 1;
+  }
+}
+
+}  // namespace meridian::node

@@ -1,0 +1,167 @@
+// The service skeleton every Meridian process stands on: common options (--station --domain --log-level
+// --stats, and --clock/--rate-hz where the process has a periodic loop), the station file, the DDS
+// participant, the injected loop clock, the process's ServiceState and its loop statistics. A main only
+// wires: it builds a node::Main, adds its own options and runs its node's loop inside run().
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "config/station.hpp"
+#include "dds/catalogue.hpp"
+#include "dds/participant.hpp"
+#include "node/loop_clock.hpp"
+#include "node/stop.hpp"
+#include "node/waiter.hpp"
+#include "time/loop_stats.hpp"
+
+namespace meridian::node {
+
+struct Options {
+  std::string binary;  // e.g. "meridian-servo": the name in discovery and in ServiceState
+  std::string station_path;
+  int domain = -1;  // -1: the station file's
+  std::string log_level = "info";
+  std::string stats_path;  // loop statistics as JSON, written at exit
+  bool lockstep = false;   // --clock sim
+  bool time_master = false;  // the sim in lockstep: it makes the clock others follow (its own loop clock is real)
+  double rate_hz = 0.0;    // --rate-hz; 0: the station's servo rate
+};
+
+/// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
+class ServiceStateWriter {
+ public:
+  ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
+                     const std::string& service, const meridian::time::Clock& clock);
+  /// Publishes on a change of state or reason (or when `force`). Call on transitions, not every tick.
+  void set(meridian::msg::ServiceStateKind state, const std::string& reason, bool force = false);
+  meridian::msg::ServiceStateKind state() const { return last_.state(); }
+
+ private:
+  meridian::dds::Writer<meridian::msg::ServiceState> writer_;
+  const meridian::time::Clock& clock_;
+  meridian::msg::ServiceState last_;
+  bool written_ = false;
+};
+
+/// Loop statistics: compute time of each iteration and real-time jitter as percentiles, counters of
+/// overruns, late inputs, lockstep waits and refused writes; published about once a second on
+/// meridian/system/loop_stats and written as JSON at exit.
+class LoopStats {
+ public:
+  LoopStats(meridian::dds::Participant& participant, const std::string& antenna, const std::string& service,
+            const LoopClock& clock, bool lockstep);
+  /// Around the work of one iteration. Safe in the periodic path.
+  void begin() { started_ = std::chrono::steady_clock::now(); }
+  void end();
+  void late_input() { ++late_inputs_; }
+  std::uint64_t late_inputs() const { return late_inputs_; }
+  std::uint64_t iterations() const { return iterations_; }
+  /// Publishes when a second has passed since the last time (or `force`). Safe in the periodic path.
+  void maybe_publish(bool force = false);
+  const meridian::time::DurationSamples& compute() const { return compute_; }
+  const meridian::time::DurationSamples& jitter() const { return jitter_; }
+  /// A figure of the process's own for the exit summary, as a JSON value (e.g. the sim's latency); set
+  /// when the loop ends.
+  void set_extra(const std::string& key, std::string json_value) {
+    for (auto& [k, v] : extras_)
+      if (k == key) {
+        v = std::move(json_value);
+        return;
+      }
+    extras_.emplace_back(key, std::move(json_value));
+  }
+  /// {"iterations":..,"compute":{..},"jitter":{..},"overruns":..,...}
+  std::string json() const;
+
+ private:
+  meridian::dds::Participant& participant_;
+  meridian::dds::Writer<meridian::msg::LoopStats> writer_;
+  const LoopClock& clock_;
+  meridian::msg::LoopStats sample_;
+  meridian::time::DurationSamples compute_, jitter_;
+  std::chrono::steady_clock::time_point started_{}, published_{};
+  std::uint64_t iterations_ = 0, late_inputs_ = 0;
+  bool lockstep_;
+  std::vector<std::pair<std::string, std::string>> extras_;
+};
+
+class Node {
+ public:
+  /// Loads the station file (refused with file:line:col), creates the participant on the domain (range
+  /// checked) and the clock. Throws at start-up.
+  explicit Node(const Options& options);
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  const Options& options() const { return options_; }
+  const meridian::config::StationFile& station_file() const { return station_; }
+  const meridian::config::Station& station() const { return station_.station; }
+  const std::string& antenna() const { return antenna_; }
+  std::uint32_t domain() const { return participant_->domain(); }
+  meridian::dds::Participant& participant() { return *participant_; }
+  /// The loop clock: lockstep (--clock sim) or real time at the loop's rate.
+  LoopClock& clock() { return *clock_; }
+  /// The loop thread's waiter; the clock's reader is on it already.
+  Waiter& waiter() { return *waiter_; }
+  /// Prepares a waiter of the loop thread's own (one that is not waiter()): it sends this process's stream
+  /// samples again to late readers between waits.
+  void prepare(Waiter& w) {
+    w.set_hook([p = participant_.get()] { p->resend_to_late_readers(); });
+  }
+  ServiceStateWriter& state() { return *state_; }
+  LoopStats& stats() { return *stats_; }
+  /// Lockstep: writers matched on meridian/clock (0 in real time).
+  std::size_t clock_writers() const { return clock_reader_ ? clock_reader_->matched() : 0; }
+  /// The loop's rate: --rate-hz, else the station's servo rate.
+  double rate_hz() const;
+
+  /// Writes --stats and logs the summary; called by Main after the loop returns.
+  void finish();
+
+ private:
+  Options options_;
+  meridian::config::StationFile station_;
+  std::string antenna_;
+  std::unique_ptr<meridian::dds::Participant> participant_;
+  std::optional<meridian::dds::Reader<meridian::msg::ClockTick>> clock_reader_;
+  std::unique_ptr<LoopClock> clock_;
+  std::unique_ptr<Waiter> waiter_;
+  std::unique_ptr<ServiceStateWriter> state_;
+  std::unique_ptr<LoopStats> stats_;
+};
+
+struct Features {
+  bool clock = false;  // --clock sim|real (default sim: lockstep)
+  bool rate = false;   // --rate-hz
+};
+
+/// main() of a Meridian process.
+class Main {
+ public:
+  Main(std::string binary, std::string description, Features features = {});
+  /// Add the process's own options here before run().
+  CLI::App& cli() { return app_; }
+  /// The sim: asked after parsing whether it runs as the lockstep time master.
+  void set_time_master(std::function<bool()> f) { time_master_ = std::move(f); }
+  /// Parses the command line (2 on bad options), builds the Node, runs body(node) and returns its exit
+  /// code; a start-up error is one line "binary: what" and exit 1.
+  int run(int argc, char** argv, const std::function<int(Node&)>& body);
+
+ private:
+  CLI::App app_;
+  Options options_;
+  Features features_;
+  std::string clock_ = "sim";
+  std::function<bool()> time_master_;
+};
+
+}  // namespace meridian::node

@@ -1,0 +1,182 @@
+// Scenario validation.
+#include "plan.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include "config/text_proto.hpp"
+#include "idl_json.hpp"
+#include "servo_core.hpp"
+
+namespace meridian::scenario {
+
+namespace fs = std::filesystem;
+using meridian::config::kDegToRad;
+
+namespace {
+constexpr const char* kDefaultEpoch = "2026-01-01T00:00:00Z";
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
+const std::vector<std::string>& station_processes() {
+  static const std::vector<std::string> k = {"meridian-sim",      "meridian-gateway",   "meridian-servo",
+                                             "meridian-predict",  "meridian-pointing",  "meridian-autotrack",
+                                             "meridian-augment"};
+  return k;
+}
+
+std::string resolve_path(const std::string& p, const std::string& base) {
+  if (fs::path(p).is_absolute()) return p;
+  for (fs::path dir = base; !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / p)) return (dir / p).string();
+    if (dir == dir.parent_path()) break;
+  }
+  return fs::absolute(p).string();
+}
+
+Plan load_plan(const std::string& path, const std::string& track_mode) {
+  Plan plan;
+  plan.path = path;
+  plan.track_mode = track_mode;
+  auto& sc = plan.scenario;
+  meridian::config::TextProtoFile file(path, sc);
+  if (!(sc.duration_s() > 0)) throw file.error("duration_s", "must be > 0");
+  if (sc.duration_s() > 7 * 86400.0) throw file.error("duration_s", "at most a week");
+  if (sc.station().empty()) throw file.error("station", "missing");
+  if (sc.clock() == CLOCK_UNSET) throw file.error("clock", "LOCKSTEP or REALTIME");
+  if (sc.has_servo_rate_hz() && !(sc.servo_rate_hz() >= 1 && sc.servo_rate_hz() <= 2000))
+    throw file.error("servo_rate_hz", "must be within [1, 2000] Hz");
+  if (sc.initial().axis_deg_size() != 0 && sc.initial().axis_deg_size() != 2)
+    throw file.error("initial.axis_deg", "none or one angle per axis (two)");
+  for (double a : sc.initial().axis_deg())
+    if (!std::isfinite(a)) throw file.error("initial.axis_deg", "must be finite");
+  const std::string dir = fs::absolute(path).parent_path().string();
+  const std::string station_path = resolve_path(sc.station(), dir);
+  try {
+    plan.station = meridian::config::load_station(station_path);
+  } catch (const meridian::config::ConfigError& e) {
+    throw file.error("station", e.what());
+  }
+  plan.name = sc.name().empty() ? fs::path(path).stem().string() : sc.name();
+  plan.lockstep = sc.clock() == LOCKSTEP;
+  plan.rate_hz = sc.servo_rate_hz() > 0 ? sc.servo_rate_hz() : plan.station.station.servo().rate_hz();
+  plan.epoch_utc = sc.has_start_utc() ? sc.start_utc() : kDefaultEpoch;
+  try {
+    plan.epoch_tai = meridian::time::parse_iso_utc(plan.epoch_utc);
+  } catch (const std::exception& e) {
+    throw file.error("start_utc", e.what());
+  }
+  // A target with its files read in, checked to name exactly one kind.
+  auto inline_target = [&](Target t, const std::string& where) {
+    try {
+      if (t.has_tle_file()) t.set_tle(read_file(resolve_path(t.tle_file(), dir)));
+      if (t.has_env_file()) t.set_env(read_file(resolve_path(t.env_file(), dir)));
+    } catch (const std::exception& e) {
+      throw file.error(where, e.what());
+    }
+    t.clear_tle_file();
+    t.clear_env_file();
+    const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
+                      (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0);
+    if (kinds != 1) throw file.error(where, "exactly one of tle(_file), ra_deg/dec_deg, circular, env(_file)");
+    if ((t.has_ra_deg() && !(t.ra_deg() >= 0 && t.ra_deg() < 360)) ||
+        (t.has_dec_deg() && !(std::abs(t.dec_deg()) <= 90)))
+      throw file.error(where, "ra_deg within [0, 360), dec_deg within [-90, 90]");
+    return t;
+  };
+  if (sc.has_target()) plan.target = inline_target(sc.target(), "target");
+  for (const auto& m : sc.compare_modes()) {
+    if (m != "AUTOTRACK" && m != "PROGRAM" && m != "AUGMENT")
+      throw file.error("compare_modes", "each one of AUTOTRACK, PROGRAM, AUGMENT; got '" + m + "'");
+    plan.compare_modes.push_back(m);
+  }
+  for (int i = 0; i < sc.timeline_size(); ++i) {
+    const auto& c = sc.timeline(i);
+    const std::string where = "timeline[" + std::to_string(i) + "]";
+    if (!(c.at_s() >= 0 && c.at_s() <= sc.duration_s()))
+      throw file.error(where + ".at_s", "must be within [0, duration_s]");
+    Event ev;
+    ev.at_s = c.at_s();
+    ev.label = c.label();
+    const int actions = (c.has_mode() ? 1 : 0) + (c.has_kill() ? 1 : 0) + (c.has_restart() ? 1 : 0) +
+                        (c.has_retarget() ? 1 : 0) + (c.has_pointing() ? 1 : 0) + (c.has_acquire() ? 1 : 0);
+    if (actions == 0 && !c.has_label())
+      throw file.error(where, "needs mode, kill, restart, retarget, pointing, acquire or a label");
+    if (actions > 1) throw file.error(where, "one of mode, kill, restart, retarget, pointing, acquire per entry");
+    if (c.has_mode()) {
+      std::string m = c.mode();
+      if (m == "TRACK") {
+        if (track_mode.empty() && plan.compare_modes.empty())
+          throw file.error(where + ".mode", "TRACK stands for each of compare_modes; none given");
+        m = track_mode;
+      }
+      if (!m.empty()) {
+        meridian::servo::ServoMode sm;
+        if (!meridian::servo::parse_mode(m.c_str(), sm) || sm == meridian::servo::ServoMode::kFault)
+          throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
+        ev.mode = static_cast<meridian::msg::ServoMode>(static_cast<int>(sm));
+      }
+      if (c.value_deg_size() > 2) throw file.error(where + ".value_deg", "at most one value per axis");
+      for (int k = 0; k < c.value_deg_size(); ++k) {
+        if (!std::isfinite(c.value_deg(k))) throw file.error(where + ".value_deg", "must be finite");
+        ev.mode_value_rad[static_cast<std::size_t>(k)] = c.value_deg(k) * kDegToRad;
+      }
+    }
+    auto known_process = [&](const std::string& n, const std::string& field) {
+      const auto& all = station_processes();
+      if (std::find(all.begin(), all.end(), n) == all.end())
+        throw file.error(where + "." + field, "unknown process '" + n + "'");
+    };
+    if (c.has_kill()) {
+      known_process(c.kill(), "kill");
+      ev.kill = c.kill();
+    }
+    if (c.has_restart()) {
+      known_process(c.restart(), "restart");
+      ev.restart = c.restart();
+    }
+    if ((c.has_retarget() || c.has_pointing()) && !plan.target)
+      throw file.error(where, "retarget and pointing commands need a scenario target");
+    if (c.has_retarget()) ev.retarget = inline_target(c.retarget(), where + ".retarget");
+    if (c.has_pointing()) {
+      meridian::msg::PointingAction a;
+      if (!meridian::msg::from_string("POINTING_" + c.pointing(), a))
+        throw file.error(where + ".pointing",
+                         "one of FOLLOW, RELEASE, TIME_BIAS, POSITION_BIAS, SCAN_START, SCAN_STOP");
+      ev.pointing = a;
+      if (c.pointing_value_size() > 2) throw file.error(where + ".pointing_value", "at most two values");
+      for (int k = 0; k < c.pointing_value_size(); ++k) {
+        const double v = c.pointing_value(k);
+        if (!std::isfinite(v)) throw file.error(where + ".pointing_value", "must be finite");
+        // A time bias is in seconds; angles and the scan's deg/s become radians.
+        ev.pointing_value[static_cast<std::size_t>(k)] = a == meridian::msg::POINTING_TIME_BIAS ? v : v * kDegToRad;
+      }
+    }
+    if (c.has_acquire()) {
+      if (c.acquire() != "AUTOTRACK" && c.acquire() != "AUGMENT")
+        throw file.error(where + ".acquire", "AUTOTRACK or AUGMENT");
+      if (!plan.target) throw file.error(where + ".acquire", "an acquisition needs a scenario target");
+      ev.acquire = c.acquire() == "AUTOTRACK" ? meridian::msg::MODE_AUTOTRACK : meridian::msg::MODE_AUGMENT;
+      if (c.pointing_value_size() == 2) {
+        if (!(c.pointing_value(0) > 0 && c.pointing_value(1) > 0))
+          throw file.error(where + ".pointing_value", "scan velocity (deg/s) and radius (deg) must be > 0");
+        ev.scan = {c.pointing_value(0) * kDegToRad, c.pointing_value(1) * kDegToRad};
+      }
+    }
+    plan.receiver = plan.receiver || ev.acquire.has_value() ||
+                    (ev.mode && (*ev.mode == meridian::msg::MODE_AUTOTRACK || *ev.mode == meridian::msg::MODE_AUGMENT));
+    plan.timeline.push_back(ev);
+  }
+  if (!track_mode.empty()) plan.receiver = true;
+  std::stable_sort(plan.timeline.begin(), plan.timeline.end(),
+                   [](const Event& a, const Event& b) { return a.at_s < b.at_s; });
+  return plan;
+}
+
+}  // namespace meridian::scenario

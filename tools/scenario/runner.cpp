@@ -1,0 +1,565 @@
+// One scenario run over real processes.
+#include "runner.hpp"
+
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "google/protobuf/text_format.h"
+#include "idl_json.hpp"
+#include "launch/launcher.hpp"
+#include "launch/lease.hpp"
+#include "node/stop.hpp"
+#include "node/waiter.hpp"
+#include "pointing/mount.hpp"
+#include "recorder.hpp"
+#include "time/clock.hpp"
+#include "report.hpp"
+#include "truth/true_target.hpp"
+
+namespace meridian::scenario {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+using nlohmann::json;
+using steady = std::chrono::steady_clock;
+using meridian::time::TaiNs;
+
+namespace {
+
+/// The runner's DDS side: the commands it sends and the state and acks it follows.
+struct Station {
+  meridian::dds::Participant& p;
+  std::string antenna;
+  meridian::dds::Reader<msg::ServiceState> states;
+  meridian::dds::Reader<msg::ClockTick> clock;
+  meridian::dds::Reader<msg::CommandAck> servo_acks, predict_acks, pointing_acks, autotrack_acks, sim_acks;
+  meridian::dds::Writer<msg::ModeCommand> mode;
+  meridian::dds::Writer<msg::SimCommand> sim;
+  meridian::dds::Writer<msg::TargetRequest> predict;
+  meridian::dds::Writer<msg::PointingRequest> pointing;
+  meridian::dds::Writer<msg::AcquireRequest> acquire;
+  meridian::dds::Reader<msg::PointingState> pointing_state;
+  meridian::dds::Reader<msg::Alarm> alarms;
+  meridian::dds::Reader<msg::AutotrackState> autotrack_state;
+  std::map<std::string, msg::ServiceState> seen;  // by service name
+  std::vector<json> ack_log, alarm_log, autotrack_log;
+  json plan_json;
+  std::uint64_t seq = 1000;
+
+  Station(meridian::dds::Participant& part, std::string ant)
+      : p(part),
+        antenna(std::move(ant)),
+        states(p.reader<topic::ServiceState>()),
+        clock(p.reader<topic::Clock>()),
+        servo_acks(p.reader<topic::ServoAck>()),
+        predict_acks(p.reader<topic::PredictAck>()),
+        pointing_acks(p.reader<topic::PointingAck>()),
+        autotrack_acks(p.reader<topic::AutotrackAck>()),
+        sim_acks(p.reader<topic::SimAck>()),
+        mode(p.writer<topic::ServoMode>()),
+        sim(p.writer<topic::SimCommand>()),
+        predict(p.writer<topic::PredictRequest>()),
+        pointing(p.writer<topic::PointingRequest>()),
+        acquire(p.writer<topic::AutotrackRequest>()),
+        pointing_state(p.reader<topic::PointingState>()),
+        alarms(p.reader<topic::Alarm>()),
+        autotrack_state(p.reader<topic::AutotrackState>()) {}
+
+  void take_states() {
+    msg::ServiceState s;
+    while (states.take(s))
+      if (s.antenna() == antenna) seen[s.service()] = s;
+  }
+  bool take_pointing_state() {
+    msg::PointingState ps;
+    bool got = false;
+    while (pointing_state.take(ps)) {
+      if (ps.antenna() != antenna) continue;
+      plan_json = ps;
+      got = true;
+    }
+    return got;
+  }
+  /// Acks of every command topic into the log; returns the sim's.
+  std::vector<msg::CommandAck> take_acks(std::map<std::uint64_t, std::string>& pending_modes) {
+    msg::CommandAck a;
+    while (servo_acks.take(a)) {
+      ack_log.push_back(a);
+      if (a.status() != msg::ACK_DONE) pending_modes.erase(a.command_seq());
+      if (a.status() == msg::ACK_REJECTED) spdlog::warn("mode command {} refused: {}", a.command_seq(), a.reason());
+    }
+    for (auto* r : {&pointing_acks, &predict_acks, &autotrack_acks}) {
+      while (r->take(a)) {
+        ack_log.push_back(a);
+        if (a.status() == msg::ACK_REJECTED)
+          spdlog::warn("{} {} refused: {}", a.command_topic(), a.command_seq(), a.reason());
+      }
+    }
+    std::vector<msg::CommandAck> sim_out;
+    while (sim_acks.take(a)) {
+      ack_log.push_back(a);
+      sim_out.push_back(a);
+    }
+    msg::Alarm al;
+    while (alarms.take(al)) alarm_log.push_back(al);
+    msg::AutotrackState as;
+    while (autotrack_state.take(as)) autotrack_log.push_back(as);
+    take_pointing_state();
+    take_states();
+    return sim_out;
+  }
+  std::uint64_t send_sim(msg::SimAction action, TaiNs at = 0) {
+    msg::SimCommand c;
+    c.antenna(antenna);
+    c.seq(++seq);
+    c.action(action);
+    c.at_tai_ns(at);
+    sim.write(c);
+    return c.seq();
+  }
+};
+
+msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch, std::uint64_t seq) {
+  msg::TargetRequest r;
+  r.tai_ns(epoch);
+  r.seq(seq);
+  r.name(t.name());
+  if (t.has_tle()) {
+    r.kind(msg::TARGET_TLE);
+    r.text(t.tle());
+  } else if (t.has_env()) {
+    r.kind(msg::TARGET_ENV);
+    r.text(t.env());
+  } else if (t.has_circular()) {
+    r.kind(msg::TARGET_CIRCULAR);
+    r.circular_height_km(t.circular().height_km());
+    r.circular_cross_track_km(t.circular().cross_track_km());
+    r.circular_track_az_rad(t.circular().track_az_deg() * meridian::config::kDegToRad);
+    r.circular_tca_tai_ns(epoch + meridian::time::nanoseconds(t.circular().tca_s()));
+  } else {
+    r.kind(msg::TARGET_STAR);
+    r.ra_rad(t.ra_deg() * meridian::config::kDegToRad);
+    r.dec_rad(t.dec_deg() * meridian::config::kDegToRad);
+  }
+  r.from_tai_ns(epoch + meridian::time::nanoseconds(plan.scenario.predict_from_s()));
+  r.to_tai_ns(plan.scenario.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(plan.scenario.predict_to_s()) : 0);
+  return r;
+}
+
+json read_json_file(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return nullptr;
+  try {
+    return json::parse(in);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
+  const auto wall_start = steady::now();
+  const fs::path out = fs::absolute(o.out_dir);
+  fs::create_directories(out);
+  std::optional<meridian::launch::DomainLease> lease;
+  if (o.domain < 0) lease.emplace(meridian::launch::DomainLease::acquire());
+  const std::uint32_t dom = o.domain >= 0 ? static_cast<std::uint32_t>(o.domain) : lease->domain();
+  const std::uint16_t port = meridian::launch::free_tcp_port();
+  const auto& station = plan.station;
+  const std::string antenna = station.station.name();
+  const bool lockstep = plan.lockstep;
+  const bool tracking = plan.target.has_value();
+  // Real time: scenario time 0 is now (the sim runs on the system clock), whole seconds, a little ahead so
+  // that the predicts and the plan are ready before it.
+  TaiNs epoch = plan.epoch_tai;
+  std::string epoch_utc = plan.epoch_utc;
+  if (!lockstep) {
+    const auto now = meridian::time::RealClock().now();
+    epoch = (now / meridian::time::kNsPerSecond + 15) * meridian::time::kNsPerSecond;
+    epoch_utc = meridian::time::iso_utc(epoch);
+    if (plan.scenario.has_start_utc()) spdlog::warn("start_utc is ignored in real time: scenario time 0 is {}", epoch_utc);
+  }
+  const bool fixed_epoch = lockstep || tracking;
+
+  // The processes.
+  const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
+  const std::string clock = lockstep ? "sim" : "real";
+  const std::string rate = std::to_string(plan.rate_hz);
+  meridian::launch::Launcher launcher;
+  std::map<std::string, std::vector<std::string>> extra;
+  std::vector<std::string> initial = {"0", "0"};
+  if (plan.scenario.initial().axis_deg_size() == 2)
+    initial = {std::to_string(plan.scenario.initial().axis_deg(0)), std::to_string(plan.scenario.initial().axis_deg(1))};
+  extra["meridian-sim"] = {"--clock", clock, "--port", std::to_string(port), "--rate-hz", rate, "--wait-start",
+                           "--start-utc", epoch_utc, "--initial-deg", initial[0], initial[1]};
+  if (lockstep) {
+    // The sim ends a lockstep run itself at the scenario's duration (its tick 0 is the epoch), so that the
+    // last tick does not depend on when this runner sees it. In real time the runner stops it.
+    extra["meridian-sim"].push_back("--duration");
+    extra["meridian-sim"].push_back(std::to_string(plan.scenario.duration_s()));
+  }
+  extra["meridian-gateway"] = {"--port", std::to_string(port)};
+  extra["meridian-servo"] = {"--clock", clock, "--rate-hz", rate};
+  if (plan.scenario.has_feed_forward()) {
+    extra["meridian-servo"].push_back("--feed-forward");
+    extra["meridian-servo"].push_back(plan.scenario.feed_forward() ? "on" : "off");
+  }
+  meridian::scenario::TruthSpec spec;
+  if (tracking) {
+    // The truth the sim computes tracking errors against, independent of the predicts.
+    *spec.mutable_target() = *plan.target;
+    *spec.mutable_truth() = plan.scenario.truth();
+    if (o.noise_override_mrad >= 0) spec.mutable_truth()->set_receiver_noise_mrad(o.noise_override_mrad);
+    spec.set_epoch_utc(epoch_utc);
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(spec, &text);
+    const fs::path truth_path = out / "true_target.pbtxt";
+    std::ofstream(truth_path) << text;
+    extra["meridian-sim"].push_back("--truth");
+    extra["meridian-sim"].push_back(truth_path.string());
+    extra["meridian-predict"] = {};
+    extra["meridian-pointing"] = {"--clock", clock, "--rate-hz", rate};
+    if (plan.receiver) {
+      extra["meridian-autotrack"] = {"--clock", clock};
+      extra["meridian-augment"] = {"--clock", clock, "--rate-hz", rate};
+    }
+  }
+  auto spec_of = [&](const std::string& name, int start) {
+    meridian::launch::ProcessSpec ps;
+    ps.name = name;
+    ps.argv = {(bin / name).string(), "--station", station.path, "--domain", std::to_string(dom), "--stats",
+               (out / (name + "." + std::to_string(start) + ".stats.json")).string()};
+    ps.argv.insert(ps.argv.end(), extra[name].begin(), extra[name].end());
+    ps.log = out / (name + ".log");
+    return ps;
+  };
+  for (const auto& name : station_processes()) {
+    if (extra.count(name)) launcher.add(spec_of(name, 1));
+  }
+
+  meridian::dds::Participant participant(station.profiles_path, dom, "meridian-scenario");
+  Station st(participant, antenna);
+  Recorder rec(participant, antenna, out, tracking);
+  meridian::node::Waiter waiter;
+  waiter.add(st.clock).add(st.sim_acks).add(st.servo_acks).add(rec.status_reader()).add(rec.truth_reader());
+  for (auto& p : launcher.processes()) p->start();
+  spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan.name, dom, port,
+               launcher.processes().size(), lockstep ? "lockstep" : "real time");
+
+  auto fail_if_dead = [&](const char* when) {
+    if (auto* d = launcher.first_dead())
+      throw std::runtime_error(d->name() + " exited " + when + " (" + d->exit()->text() + "); see " +
+                               (out / (d->name() + ".log")).string());
+  };
+  // Every process up and every command path matched before time starts.
+  bool ready = false;
+  const auto ready_by = steady::now() + 30s;
+  auto up = [&](const std::string& n) { return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING; };
+  while (steady::now() < ready_by && !meridian::node::stop_requested()) {
+    st.take_states();
+    ready = st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED &&
+            up("meridian-servo") && st.mode.matched() > 0 && st.sim.matched() > 0 && st.sim_acks.matched() > 0 &&
+            rec.status_reader().matched() > 0 && rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
+            (!tracking || (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
+                           st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
+    for (const auto& p : launcher.processes()) ready = ready && st.seen.count(p->name());
+    if (launcher.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
+    if (ready) break;
+    fail_if_dead("during start-up");
+    waiter.wait_for(20ms);
+  }
+  if (!ready) {
+    std::string states_seen;
+    for (const auto& [k, v] : st.seen) states_seen += " " + k + "=" + msg::to_string(v.state());
+    throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
+  }
+
+  std::map<std::uint64_t, std::string> pending_modes;
+  std::uint64_t predict_seq = 0;
+  // Asks for a target and waits for its table and the plan made of it.
+  auto retarget = [&](const Target& t) {
+    msg::TargetRequest r = target_request(t, plan, epoch, ++predict_seq);
+    r.antenna(antenna);
+    st.predict.write(r);
+    std::string outcome;
+    const auto until = steady::now() + 60s;
+    while (outcome.empty() && steady::now() < until && !meridian::node::stop_requested()) {
+      st.predict_acks.wait(50ms);
+      msg::CommandAck a;
+      while (st.predict_acks.take(a)) {
+        st.ack_log.push_back(a);
+        if (a.command_seq() != r.seq()) continue;
+        if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("predict service refused the target: " + a.reason());
+        if (a.status() == msg::ACK_DONE) outcome = a.reason();
+      }
+    }
+    if (outcome.empty()) throw std::runtime_error("the predict service did not answer the target request in 60 s");
+    spdlog::info("predicts: {}", outcome);
+    const auto plan_by = steady::now() + 20s;
+    bool planned = false;
+    while (!planned && steady::now() < plan_by && !meridian::node::stop_requested()) {
+      st.pointing_state.wait(50ms);
+      if (st.take_pointing_state())
+        planned = st.plan_json["table_request_seq"].get<std::uint64_t>() == r.seq() &&
+                  !st.plan_json["target"].get<std::string>().empty();
+    }
+    if (!planned) throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
+    spdlog::info("plan: {} ({})", st.plan_json["strategy"].get<std::string>(), st.plan_json["events"].dump());
+  };
+  // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
+  if (tracking) retarget(*plan.target);
+
+  auto send_mode = [&](const Event& e, TaiNs t0) {
+    msg::ModeCommand mc;
+    mc.antenna(antenna);
+    mc.seq(++st.seq);
+    mc.tai_ns(t0);
+    mc.mode(*e.mode);
+    mc.value(e.mode_value_rad);
+    mc.at_tai_ns(t0 + meridian::time::nanoseconds(e.at_s));
+    mc.source("meridian-scenario");
+    st.mode.write(mc);
+    pending_modes[mc.seq()] = msg::to_string(*e.mode);
+  };
+  auto send_pointing = [&](const Event& e, TaiNs at) {
+    msg::PointingRequest r;
+    r.antenna(antenna);
+    r.seq(++st.seq);
+    r.action(*e.pointing);
+    r.value(e.pointing_value);
+    r.at_tai_ns(at);
+    st.pointing.write(r);
+  };
+  auto send_acquire = [&](const Event& e, TaiNs at) {
+    msg::AcquireRequest r;
+    r.antenna(antenna);
+    r.seq(++st.seq);
+    r.action(msg::ACQUIRE_START);
+    r.then_mode(*e.acquire);
+    r.scan_velocity_rad_s(e.scan[0]);
+    r.scan_radius_rad(e.scan[1]);
+    r.at_tai_ns(at);
+    st.acquire.write(r);
+  };
+  // Lockstep: the sim holds at each time the station itself is acted on (kill, restart, retarget), so
+  // that these happen at an exact tick.
+  std::map<std::uint64_t, double> holds;  // hold command seq -> scenario time
+  TaiNs t0 = epoch;
+  if (fixed_epoch) {
+    // Every timed command is scheduled in station time before time starts.
+    std::set<double> hold_times;
+    for (const auto& e : plan.timeline) {
+      if (e.mode) send_mode(e, t0);
+      if (e.pointing) send_pointing(e, t0 + meridian::time::nanoseconds(e.at_s));
+      if (e.acquire) send_acquire(e, t0 + meridian::time::nanoseconds(e.at_s));
+      if (lockstep && e.acts_on_station()) hold_times.insert(e.at_s);
+    }
+    for (double at : hold_times) holds[st.send_sim(msg::SIM_HOLD, t0 + meridian::time::nanoseconds(at))] = at;
+    const auto until = steady::now() + 10s;
+    std::size_t holds_accepted = 0;
+    while ((!pending_modes.empty() || holds_accepted < holds.size()) && steady::now() < until) {
+      waiter.wait_for(50ms);
+      for (const auto& a : st.take_acks(pending_modes)) {
+        if (!holds.count(a.command_seq())) continue;
+        if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("the sim refused a hold: " + a.reason());
+        ++holds_accepted;
+      }
+    }
+    if (!pending_modes.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
+    if (holds_accepted < holds.size()) throw std::runtime_error("the sim did not acknowledge the scenario's holds");
+    rec.set_epoch(t0);
+  }
+  st.send_sim(msg::SIM_START);
+
+  std::set<std::string> killed;
+  // A station event: kill, restart, retarget. Waits, bounded, for a restarted process to be up again.
+  auto act = [&](const Event& e, double sim_s) {
+    if (!e.kill.empty()) {
+      if (auto* p = launcher.find(e.kill)) {
+        spdlog::info("t={:.2f} s: killing {}", sim_s, e.kill);
+        p->signal(SIGKILL);
+        while (p->alive()) std::this_thread::sleep_for(1ms);
+        killed.insert(e.kill);
+      }
+    }
+    if (!e.restart.empty()) {
+      if (auto* p = launcher.find(e.restart)) {
+        spdlog::info("t={:.2f} s: restarting {}", sim_s, e.restart);
+        const auto old_pid = st.seen.count(e.restart) ? st.seen[e.restart].pid() : 0;
+        p->respec(spec_of(e.restart, p->starts() + 1));
+        p->start();
+        const auto until = steady::now() + 30s;
+        auto back = [&] {
+          st.take_states();
+          const auto it = st.seen.find(e.restart);
+          if (it == st.seen.end() || it->second.pid() == old_pid || it->second.pid() != p->pid() ||
+              it->second.state() == msg::SERVICE_STARTING)
+            return false;
+          // A restarted gateway counts once the sim has its link again.
+          return e.restart != "meridian-gateway" || st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED;
+        };
+        while (!back() && steady::now() < until) {
+          fail_if_dead("while restarting");
+          waiter.wait_for(20ms);
+        }
+        if (!back()) throw std::runtime_error(e.restart + " did not come back within 30 s of its restart");
+      }
+    }
+    if (e.retarget) {
+      spdlog::info("t={:.2f} s: new target {}", sim_s, e.retarget->name());
+      retarget(*e.retarget);
+    }
+  };
+
+  bool have_t0 = fixed_epoch;
+  double sim_s = 0.0;
+  std::size_t next_event = 0;
+  auto* sim_proc = launcher.find("meridian-sim");
+  while (!meridian::node::stop_requested() && sim_s < plan.scenario.duration_s()) {
+    if (!sim_proc->alive()) {
+      if (sim_proc->exit()->exited && sim_proc->exit()->code == 0) break;  // the duration ended
+      throw std::runtime_error("meridian-sim exited during the run (" + sim_proc->exit()->text() + "); see " +
+                               (out / "meridian-sim.log").string());
+    }
+    msg::ClockTick tk;
+    while (st.clock.take(tk)) {
+      if (tk.antenna() != antenna) continue;
+      if (!have_t0) {
+        t0 = tk.tai_ns();
+        have_t0 = true;
+        rec.set_epoch(t0);
+        for (const auto& e : plan.timeline)
+          if (e.mode) send_mode(e, t0);
+      }
+      sim_s = meridian::time::seconds(tk.tai_ns() - t0);
+    }
+    for (const auto& a : st.take_acks(pending_modes)) {
+      const auto it = holds.find(a.command_seq());
+      if (it == holds.end() || a.status() != msg::ACK_DONE) continue;
+      // Held exactly at this event time: act, then let time go on.
+      for (const auto& e : plan.timeline)
+        if (e.acts_on_station() && e.at_s == it->second) act(e, it->second);
+      st.send_sim(msg::SIM_RESUME);
+      holds.erase(it);
+    }
+    while (next_event < plan.timeline.size() && plan.timeline[next_event].at_s <= sim_s) {
+      const auto& e = plan.timeline[next_event];
+      if (!lockstep && e.acts_on_station()) act(e, sim_s);
+      if (!fixed_epoch && e.acquire) send_acquire(e, 0);
+      if (!fixed_epoch && e.pointing) send_pointing(e, 0);
+      ++next_event;
+    }
+    rec.drain();
+    if (auto* d = launcher.first_dead(); d && !killed.count(d->name()))
+      throw std::runtime_error(d->name() + " exited during the run (" + d->exit()->text() + "); see " +
+                               (out / (d->name() + ".log")).string());
+    waiter.wait_for(20ms);
+  }
+  // The sim ends its last tick; then everything else, last started first.
+  {
+    if (!lockstep) st.send_sim(msg::SIM_STOP);
+    const auto until = steady::now() + 10s;
+    while (sim_proc->alive() && steady::now() < until) {
+      rec.drain();
+      waiter.wait_for(5ms);
+    }
+    if (sim_proc->alive()) st.send_sim(msg::SIM_STOP);
+  }
+  rec.drain();
+  launcher.stop_all();
+  rec.drain();
+  st.take_acks(pending_modes);
+  rec.close();
+
+  // Was the run exact? Every process's own count of lockstep waits that hit their guard, or gave up on a
+  // peer that was not alive without the scenario having killed one.
+  json processes = json::object();
+  std::uint64_t expired = 0, peer_lost = 0;
+  for (const auto& p : launcher.processes()) {
+    json runs = json::array();
+    for (int k = 1; k <= p->starts(); ++k) {
+      const json s = read_json_file(out / (p->name() + "." + std::to_string(k) + ".stats.json"));
+      if (s.is_null()) continue;
+      expired += s.value("lockstep_expired", 0ULL);
+      peer_lost += s.value("peer_lost", 0ULL);
+      runs.push_back(s);
+    }
+    processes[p->name()] = {{"starts", p->starts()}, {"exit", p->exit() ? p->exit()->text() : "running"},
+                            {"loop_stats", runs}};
+  }
+  const bool peers_explained = peer_lost == 0 || !killed.empty();
+  const bool exact = lockstep && expired == 0 && peers_explained;
+
+  if (tracking) {
+    // The predict error: the RF axis the pointing command alone would give (through the sim's own model of
+    // the mount and RF axis) against the true target.
+    const meridian::truth::TrueTarget sky(spec, station.station);
+    auto& truth = rec.truth_records();
+    for (std::size_t i = 0; i < truth.size() && i < rec.truth_ticks().size(); ++i) {
+      auto& r = truth[i];
+      const auto it = rec.commands().find(rec.truth_ticks()[i]);
+      if (!r.target_valid || it == rec.commands().end()) continue;
+      const auto rf = sky.rf_axis(it->second[0], it->second[1]);
+      r.predict_error_rad =
+          meridian::pointing::separation(rf, meridian::pointing::direction_from_azel(r.target_az_rad, r.target_el_rad));
+    }
+  }
+  summary = {{"scenario", plan.name},
+             {"station", antenna},
+             {"clock", lockstep ? "lockstep" : "realtime"},
+             {"servo_rate_hz", plan.rate_hz},
+             {"feed_forward", plan.scenario.has_feed_forward() ? json(plan.scenario.feed_forward())
+                                                              : json(station.station.servo().rate_feed_forward())},
+             {"domain", dom},
+             {"sim_seconds", sim_s},
+             {"wall_seconds", std::chrono::duration<double>(steady::now() - wall_start).count()},
+             {"samples", rec.records().size()},
+             {"lockstep_exact", exact},
+             {"lockstep_waits_expired", expired},
+             {"lockstep_peers_lost", peer_lost},
+             {"servo_status_gaps", rec.status_gaps()},
+             {"processes", processes},
+             {"segments", json::array()},
+             {"acks", st.ack_log}};
+  if (tracking) {
+    summary["target"] = plan.target->name();
+    summary["epoch_utc"] = epoch_utc;
+    summary["epoch_tai_ns"] = epoch;
+    summary["truth"] = {{"time_error_s", plan.scenario.truth().time_error_s()},
+                        {"rf_misalignment_deg", std::vector<double>(plan.scenario.truth().rf_misalignment_deg().begin(),
+                                                                    plan.scenario.truth().rf_misalignment_deg().end())}};
+    summary["plan"] = st.plan_json;
+    summary["alarms"] = st.alarm_log;
+    summary["autotrack"] = st.autotrack_log;
+  }
+  for (const auto& seg : segments(plan)) {
+    auto f = meridian::tools::segment_figures(rec.records(), seg);
+    meridian::tools::add_tracking(rec.truth_records(), seg, f);
+    summary["segments"].push_back(meridian::tools::segment_json(seg, f));
+  }
+  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  print_run(summary, rec.records(), rec.truth_records(), epoch);
+  std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
+              summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(),
+              rec.records().size(), out.c_str());
+  if (lockstep && !exact) {
+    spdlog::error("lockstep run NOT exact: {} wait(s) hit the lockstep guard, {} gave up on a peer that was not "
+                  "alive{}; its figures do not repeat (see the processes' logs in {})",
+                  expired, peer_lost, peers_explained ? "" : " without any process being killed", out.string());
+    return RunResult::kNotExact;
+  }
+  return RunResult::kOk;
+}
+
+}  // namespace meridian::scenario
