@@ -25,6 +25,18 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET erfa)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
+# ./meridian test --sanitize thread|address: the whole tree instrumented (generated code included).
+set(MERIDIAN_SANITIZE "" CACHE STRING "thread, address (with undefined) or empty")
+if(MERIDIAN_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -g -O1)
+  add_link_options(-fsanitize=thread)
+elseif(MERIDIAN_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+elseif(NOT MERIDIAN_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "MERIDIAN_SANITIZE must be thread, address or empty")
+endif()
+
 # Our own code: warnings are errors. Generated code is compiled without our warning set.
 set(MERIDIAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Werror)
 function(meridian_warnings target)

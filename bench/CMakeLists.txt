@@ -16,5 +16,5 @@ target_compile_definitions(core_bench PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURC
 meridian_warnings(core_bench)
 
 add_executable(sgp4_batch sgp4_batch.cpp)
-target_link_libraries(sgp4_batch PRIVATE meridian_astro meridian_predict_core)
+target_link_libraries(sgp4_batch PRIVATE meridian_astro meridian_predict_core CLI11::CLI11)
 meridian_warnings(sgp4_batch)

@@ -50,6 +50,42 @@ static void BM_Sgp4NearEarth(benchmark::State& state) {
 }
 BENCHMARK(BM_Sgp4NearEarth);
 
+// A resonant deep-space orbit (a 12 h Molniya of the verification set, SDP4 with irez 2) stepped at 1 s
+// starting `days` after epoch: the resonance integration continues from where it is, so the cost per call
+// does not grow with the distance from epoch. `/cold` restarts from epoch on every call (a fresh
+// propagator each time), which is what every call cost before.
+static const meridian::astro::ElementSet& molniya() {
+  static const auto e = [] {
+    for (const auto& s : meridian::astro::load_tle("/usr/lib/python3/dist-packages/sgp4/SGP4-VER.TLE", {false, true})) {
+      const meridian::astro::Sgp4 p(s);
+      if (p.init_error() == meridian::astro::Sgp4Error::kNone && p.resonance() == 2) return s;
+    }
+    throw std::runtime_error("no half-day resonant set in SGP4-VER.TLE");
+  }();
+  return e;
+}
+static void BM_Sgp4Resonant(benchmark::State& state) {
+  const meridian::astro::Sgp4 prop(molniya());
+  meridian::astro::TemeState s;
+  double t = static_cast<double>(state.range(0)) * 1440.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(prop.propagate(t, s));
+    t += 1.0 / 60.0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Sgp4Resonant)->Arg(0)->Arg(7)->Arg(30);
+static void BM_Sgp4ResonantCold(benchmark::State& state) {
+  meridian::astro::TemeState s;
+  const double t = static_cast<double>(state.range(0)) * 1440.0;
+  for (auto _ : state) {
+    const meridian::astro::Sgp4 prop(molniya());
+    benchmark::DoNotOptimize(prop.propagate(t, s));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Sgp4ResonantCold)->Arg(0)->Arg(7)->Arg(30);
+
 // The 1972 reference pass (160.9 km overhead) as a 1 s table on an AZEL mount: the whole plan (wrap,
 // keyhole candidates, shaping, model) that the pointing service makes before AOS, and one tick of it.
 static std::vector<meridian::pointing::TableRow> reference_rows() {

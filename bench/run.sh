@@ -14,6 +14,24 @@ ncpu=$(nproc)
 tmp=$(mktemp -d /tmp/meridian-bench.XXXXXX)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$tmp"' EXIT
 
+# DDS domains from the allocator every test and run uses (libs/launch/lease.hpp): an exclusive lock on
+# /tmp/meridian-locks/domain-N, held by an open descriptor of this script until it exits.
+lease_domain() {
+  local dir=${MERIDIAN_LOCK_DIR:-/tmp/meridian-locks} d fd
+  mkdir -p "$dir"
+  for d in $(seq 20 220 | shuf); do
+    exec {fd}>"$dir/domain-$d"
+    if flock -n "$fd"; then
+      leased=$d
+      return 0
+    fi
+    exec {fd}>&-
+  done
+  echo "bench: every DDS domain is held" >&2
+  exit 1
+}
+free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+
 echo "== core costs (Google Benchmark)"
 "$bin/core_bench" --benchmark_format=json --benchmark_out="$res/core_bench.json" --benchmark_out_format=json | tail -n 5
 
@@ -24,21 +42,24 @@ echo "== loop margins at 20 Hz"
 "$bin/loop_margins" 20 | tee "$res/loop_margins_20hz.txt" | tail -n 1
 
 echo "== DDS ping-pong, two processes, control QoS (transport floor)"
-"$bin/dds_pingpong" pong --profiles "$profiles" --domain 231 &
+lease_domain
+"$bin/dds_pingpong" pong --profiles "$profiles" --domain "$leased" &
 pong=$!
-"$bin/dds_pingpong" ping --profiles "$profiles" --domain 231 --count 2000 | tee "$res/dds_pingpong.json"
+"$bin/dds_pingpong" ping --profiles "$profiles" --domain "$leased" --count 2000 | tee "$res/dds_pingpong.json"
 kill "$pong"; wait "$pong" 2>/dev/null || true
 
 echo "== real time: sim + gateway + servo at 20 Hz for 110 s (>= 2000 ticks), axes moving"
-port=47190
-"$bin/meridian-sim" --station "$station" --domain 232 --clock real --port $port --stats "$tmp/sim.json" > "$tmp/sim.log" 2>&1 &
+lease_domain
+dom=$leased
+port=$(free_port)
+"$bin/meridian-sim" --station "$station" --domain "$dom" --clock real --port "$port" --stats "$tmp/sim.json" > "$tmp/sim.log" 2>&1 &
 sim=$!
-"$bin/meridian-gateway" --station "$station" --domain 232 --port $port > "$tmp/gw.log" 2>&1 &
+"$bin/meridian-gateway" --station "$station" --domain "$dom" --port "$port" > "$tmp/gw.log" 2>&1 &
 gw=$!
-"$bin/meridian-servo" --station "$station" --domain 232 --clock real --stats "$tmp/servo.json" > "$tmp/servo.log" 2>&1 &
+"$bin/meridian-servo" --station "$station" --domain "$dom" --clock real --stats "$tmp/servo.json" > "$tmp/servo.log" 2>&1 &
 servo=$!
 sleep 3
-"$bin/meridianctl" --station "$station" --domain 232 mode MANUAL_RATE 0.5 -0.5 || true
+"$bin/meridianctl" --station "$station" --domain "$dom" mode MANUAL_RATE 0.5 -0.5 || true
 sleep 107
 kill -TERM $servo $gw $sim
 wait $servo $gw $sim 2>/dev/null || true
@@ -47,8 +68,8 @@ cp "$tmp/servo.json" "$res/realtime_servo_loop.json"
 cat "$res/realtime_frame_to_drive.json" "$res/realtime_servo_loop.json"
 
 echo "== lockstep: sim seconds per wall second"
-"$bin/meridian-scenario" "$root/deploy/scenarios/demo.pbtxt" --out "$tmp/demo" --domain 229 | tail -n 1
-"$bin/meridian-scenario" "$root/tests/integration/scenarios/step_continuous.pbtxt" --out "$tmp/ct" --domain 228 | tail -n 1
+"$bin/meridian-scenario" "$root/deploy/scenarios/demo.pbtxt" --out "$tmp/demo" | tail -n 1
+"$bin/meridian-scenario" "$root/tests/integration/scenarios/step_continuous.pbtxt" --out "$tmp/ct" | tail -n 1
 python3 - "$tmp/demo/summary.json" "$tmp/ct/summary.json" > "$res/lockstep_speed.json" <<'PY'
 import json, sys
 out = {}
@@ -76,7 +97,7 @@ print(f"Machine: {host}, {ncpu} cores. Produced by `./meridian bench` (bench/run
 print("| figure | p50 | p99 | max | samples |\n| --- | --- | --- | --- | --- |")
 print(f"| real time, encoder frame leaves the sim -> answering drive back (sim->gateway->DDS->servo->DDS->gateway->sim) | {ms(fd['p50_s'])} | {ms(fd['p99_s'])} | {ms(fd['max_s'])} | {fd['count']} |")
 print(f"| DDS ping-pong round trip, two processes, control QoS (floor: the loop has two DDS hops = one round trip) | {ms(pp['p50_s'])} | {ms(pp['p99_s'])} | {ms(pp['max_s'])} | {pp['count']} |")
-pj = sv["period_jitter"]
+pj = sv["jitter"]
 print(f"| servo iteration interval minus 50 ms (frame-triggered, 1.25-period fallback deadline) | {ms(pj['p50_s'])} | {ms(pj['p99_s'])} | {ms(pj['max_s'])} | {pj['count']} |")
 cp = sv["compute"]
 print(f"| servo iteration, commands + core + drive write | {ms(cp['p50_s'])} | {ms(cp['p99_s'])} | {ms(cp['max_s'])} | {cp['count']} |")

@@ -1,6 +1,8 @@
 // SGP4/SDP4 throughput on a catalogue-sized batch: N element sets (the verification set's 33, repeated with
 // their mean anomalies shifted so no two are alike) propagated over a day at 1 s; and the build time of
 // one full pass table through the predict core. Prints one JSON object.
+#include <CLI/CLI.hpp>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,8 +14,11 @@
 #include "predict_core.hpp"
 
 int main(int argc, char** argv) {
-  const int sets_wanted = argc > 1 ? std::atoi(argv[1]) : 2000;
-  const int seconds = argc > 2 ? std::atoi(argv[2]) : 86400;
+  CLI::App app{"sgp4_batch: SGP4/SDP4 throughput on N element sets over S seconds at 1 s (prints JSON)"};
+  int sets_wanted = 2000, seconds = 86400;
+  app.add_option("sets", sets_wanted, "element sets (the verification set's 33, shifted)")->check(CLI::Range(1, 1000000));
+  app.add_option("seconds", seconds, "seconds from epoch, one propagation each")->check(CLI::Range(1, 100000000));
+  CLI11_PARSE(app, argc, argv);
   const auto base =
       meridian::astro::load_tle("/usr/lib/python3/dist-packages/sgp4/SGP4-VER.TLE", {false, true});
   std::vector<meridian::astro::Sgp4> sats;

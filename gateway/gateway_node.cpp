@@ -112,7 +112,7 @@ struct GatewayNode::Impl {
       do {
         // In lockstep the wait is cut in 0.2 s steps: a reader that matched late (a restarted service)
         // gets the newest frame's samples again in between.
-        node.participant().resend_to_late_readers();
+        node.between_waits();
         const auto left = std::chrono::duration<double>(until - std::chrono::steady_clock::now()).count();
         r = conn.receive(m, static_cast<int>(std::min(lockstep ? 0.2 : timeout_s, std::max(0.0, left)) * 1000.0) + 1,
                          meridian::node::stop_fd());

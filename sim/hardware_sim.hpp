@@ -19,6 +19,11 @@ class HardwareSim {
   HardwareSim(const meridian::config::Station& station, double period_s, meridian::time::TaiNs t0);
 
   void set_initial_angles(double axis1_rad, double axis2_rad);
+  /// Moves the stamp of tick 0 (before the first advance only): a real-time sim started on command stamps
+  /// its frames from when it started, not from when the process did.
+  void set_epoch(meridian::time::TaiNs t0) {
+    if (tick_ == 0) t0_ = t0;
+  }
   /// Frame for the present tick k, stamped t_k.
   meridian::hw::Frame frame(bool lockstep);
   /// Takes a drive command. Invalid ones (non-finite, wrong axis count, answering a future tick) are

@@ -49,7 +49,6 @@ struct SimNode::Impl {
   meridian::dds::Reader<msg::DriveCommand> drive_watch;
   meridian::dds::AckWriter acks;
   meridian::dds::Writer<msg::SimTruth> truth_writer;
-  meridian::node::ServiceStateWriter state;
   msg::SimTruth truth;
   std::unique_ptr<meridian::truth::TrueTarget> target;
   std::unique_ptr<ReceiverModel> receiver;
@@ -82,8 +81,8 @@ struct SimNode::Impl {
         command_reader(n.participant().reader<topic::SimCommand>()),
         drive_watch(n.participant().reader<topic::Drive>()),
         acks(meridian::dds::AckWriter::make<topic::SimAck, topic::SimCommand>(n.participant(), n.antenna())),
-        truth_writer(n.participant().writer<topic::SimTruth>()),
-        state(n.participant(), n.antenna(), "meridian-sim", sim_time) {
+        truth_writer(n.participant().writer<topic::SimTruth>()) {
+    n.use_state_clock(sim_time);
     const auto& s = n.station();
     const meridian::time::TaiNs t0 =
         o.lockstep ? meridian::time::parse_iso_utc(o.start_utc) : meridian::time::RealClock().now();
@@ -126,6 +125,7 @@ struct SimNode::Impl {
       }
       switch (c.action()) {
         case msg::SIM_START:
+          if (opt.lockstep) await_servo();
           started = true;
           acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "started at tick " + std::to_string(hw->tick()));
           break;
@@ -157,6 +157,21 @@ struct SimNode::Impl {
     }
   }
 
+  /// Lockstep: time starts only once the servo's drive writer is matched here too (else the first tick
+  /// would not wait for it). Waits as the lockstep waits do: the guard is a hang, and counts.
+  void await_servo() {
+    const auto guard = steady::now() + std::chrono::duration_cast<steady::duration>(
+                                           std::chrono::duration<double>(node.station().servo().lockstep_guard_s()));
+    while (drive_watch.matched() == 0 && !meridian::node::stop_requested()) {
+      if (steady::now() >= guard) {
+        node.clock().count_expired();
+        spdlog::error("lockstep: no servo drive matched within {:.0f} s of the start", node.station().servo().lockstep_guard_s());
+        return;
+      }
+      node.waiter().wait_for(10ms);  // matching wakes no WaitSet: re-checked at 100 Hz, before time starts only
+    }
+  }
+
   /// A hold whose time has come: the sim stops before this tick.
   bool hold_due() {
     for (auto it = holds.begin(); it != holds.end(); ++it) {
@@ -182,13 +197,13 @@ struct SimNode::Impl {
     hello.mutable_hello()->set_protocol_version(1);
     if (!conn.send(hello)) conn.close();
     spdlog::info("gateway connected at tick {}", hw->tick());
-    state.set(msg::SERVICE_ENABLED, "hardware link up");
+    node.state().set(msg::SERVICE_ENABLED, "hardware link up");
   }
 
   void drop(const std::string& why) {
     spdlog::warn("gateway link dropped at tick {}: {}", hw->tick(), why);
     conn.close();
-    state.set(msg::SERVICE_STANDBY, "hardware link down: " + why);
+    node.state().set(msg::SERVICE_STANDBY, "hardware link down: " + why);
   }
 
   void publish_truth() {
@@ -315,7 +330,7 @@ struct SimNode::Impl {
                       k, node.station().servo().lockstep_guard_s());
         break;
       }
-      node.participant().resend_to_late_readers();
+      node.between_waits();
       answered = receive_one(k, 200);  // re-checks the servo's liveliness five times a second
     }
     if (!answered) {
@@ -336,7 +351,7 @@ struct SimNode::Impl {
   }
 
   int run() {
-    state.set(msg::SERVICE_STANDBY, "waiting for the gateway");
+    node.state().set(msg::SERVICE_STANDBY, "waiting for the gateway");
     const auto period = std::chrono::duration_cast<steady::duration>(std::chrono::duration<double>(period_s));
     auto next = steady::now();
     while (!meridian::node::stop_requested()) {
@@ -348,6 +363,8 @@ struct SimNode::Impl {
         continue;
       }
       accept_if_idle(0);
+      // Real time: frames are stamped from when time started (a START may come long after start-up).
+      if (!opt.lockstep && hw->tick() == 0) hw->set_epoch(meridian::time::RealClock().now());
       if (opt.duration_s > 0 && static_cast<double>(hw->tick()) * period_s >= opt.duration_s) break;
       if (hold_due()) {
         held = true;
@@ -372,7 +389,7 @@ struct SimNode::Impl {
       receiver->advance(period_s);
       node.stats().maybe_publish();
     }
-    state.set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(hw->tick()));
+    node.state().set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(hw->tick()));
     spdlog::info("frame-to-drive latency: {}; ticks {}, unanswered {}", latency.json(), hw->tick(), unanswered);
     node.stats().set_extra("frame_to_drive", latency.json());
     node.stats().set_extra("ticks", std::to_string(hw->tick()));

@@ -565,7 +565,7 @@ int main(int argc, char** argv) {
   de->add_option("--dec", dec, "declination, degrees")->required();
   de->add_option("--error-deg", error, "allowed tracking error, degrees")->required();
   de->add_option("--omega-rad-s", omega,
-                 "apparent rate of the stars (default sidereal; the report uses 7.272e-5)");
+                 "apparent rate of the stars (default sidereal; the 1956 report uses 7.272e-5)");
   de->add_option("--motor-max-rate-deg-s", motor,
                  "motor top speed for the near-zero-rate regions (default: this star's max)");
   de->add_flag("--json", design_json, "one JSON object");

@@ -20,6 +20,14 @@
           <transport_id>meridian_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <!-- A participant that stops announcing itself (its process killed) is dropped after 5 s instead
+             of Fast DDS's default 20 s; its writers' liveliness (2 s, below) usually tells sooner. -->
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
     <!-- Encoder, axis command, drive, receiver, track error, correction: reliable, volatile, keep-last 1, deadline 3 servo periods (150 ms at 20 Hz), automatic liveliness with a 2 s lease. -->

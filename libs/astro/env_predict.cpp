@@ -11,7 +11,7 @@ namespace meridian::astro {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr std::size_t kMaxVectors = 75;  // the report's limit for one pass
+constexpr std::size_t kMaxVectors = 75;  // the 1972 report's limit for one pass
 
 [[noreturn]] void fail(const std::string& name, int line, const std::string& field, const std::string& why) {
   throw PredictFileError(name + ":" + std::to_string(line) + ": " + field + ": " + why);

@@ -49,7 +49,7 @@ EnvPredict load_env(const std::string& path);
 /// Parses the X/Y acquisition format. Same errors.
 XyAcquisition parse_xy(const std::string& name, const std::string& text);
 
-/// The report's conversions of one vector: X = atan(E/V), Y = atan(N / sqrt(E^2 + V^2)), R, A = atan(E/N),
+/// The 1972 report's conversions of one vector: X = atan(E/V), Y = atan(N / sqrt(E^2 + V^2)), R, A = atan(E/N),
 /// E = atan(V / sqrt(E^2 + N^2)), each in its right quadrant. Azimuth in [0, 2 pi).
 struct Look {
   double x_rad = 0, y_rad = 0, az_rad = 0, el_rad = 0, range_km = 0;
@@ -83,7 +83,7 @@ struct PredictPoint {
   double az_rad = 0, el_rad = 0, x_rad = 0, y_rad = 0, range_km = 0, range_rate_km_s = 0;
 };
 
-/// ENV vectors to a 1 s predict table: X, Y and R interpolated by lagrange5_resample (the report's
+/// ENV vectors to a 1 s predict table: X, Y and R interpolated by lagrange5_resample (the 1972 report's
 /// method), az/el from the interpolated X/Y, range rate from the interpolating polynomial of R.
 std::vector<PredictPoint> predict_table_from_env(const EnvPredict& env);
 /// An X/Y acquisition message to a 1 s table (no range).

@@ -1,7 +1,8 @@
 // SGP4 and its deep-space part SDP4 ("improved" operation mode). Equations and their order follow the
 // revised algorithm (AIAA 2006-6753) so that the published verification output is reproduced to the
-// millimetre. The resonance integrator restarts from epoch on every call, which gives the same steps as
-// the published code's cached integrator and keeps propagate() const and thread-safe.
+// millimetre. The resonance integrator continues from the furthest 720-minute grid point reached (as the
+// published code does with its satrec), kept behind a mutex so that propagate() stays const and
+// thread-safe; the steps are the same as from epoch, so the results are too.
 #include "astro/sgp4.hpp"
 
 #include <cmath>
@@ -574,8 +575,15 @@ void Sgp4::dspace(double t, double& em, double& argpm, double& inclm, double& mm
   nodem += d.dnodt * t;
   mm += d.dmdt * t;
   if (d.irez == 0) return;
-  // Euler-Maclaurin integration of the resonance from epoch in 720-minute steps.
+  // Euler-Maclaurin integration of the resonance in 720-minute steps: from epoch, or from the furthest grid
+  // point already reached on the same side of epoch when t lies beyond it.
   double atime = 0.0, xni = no_, xli = d.xlamo, ft = 0.0;
+  if (const Checkpoint c = checkpoint_.get(); c.valid && c.atime * t > 0.0 && std::abs(c.atime) <= std::abs(t)) {
+    atime = c.atime;
+    xli = c.xli;
+    xni = c.xni;
+  }
+  const double start_atime = atime;
   const double delt = t > 0.0 ? stepp : stepn;
   double xndt = 0, xldot = 0, xnddt = 0;
   for (;;) {
@@ -611,6 +619,7 @@ void Sgp4::dspace(double t, double& em, double& argpm, double& inclm, double& mm
       break;
     }
   }
+  if (atime != start_atime) checkpoint_.offer({atime, xli, xni, true});
   nm = xni + xndt * ft + xnddt * ft * ft * 0.5;
   const double xl = xli + xldot * ft + xndt * ft * ft * 0.5;
   if (d.irez != 1) {

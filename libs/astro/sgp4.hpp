@@ -3,6 +3,8 @@
 // after construction.
 #pragma once
 #include <array>
+#include <cmath>
+#include <mutex>
 
 #include "astro/elements.hpp"
 
@@ -32,8 +34,12 @@ class Sgp4 {
   Sgp4Error init_error() const { return init_error_; }
   bool deep_space() const { return deep_; }
   double epoch_jd_utc() const { return epoch_jd_; }
-  /// State at tsince minutes from epoch. Safe in the periodic path (no allocation).
+  /// State at tsince minutes from epoch. Safe in the periodic path (no allocation) and from several
+  /// threads at once. A resonant (12 h or 24 h) orbit's integration continues from the furthest point
+  /// reached so far in the same direction, so its cost per call is flat however far from epoch.
   Sgp4Error propagate(double tsince_min, TemeState& out) const;
+  /// 0: no resonance, 1: synchronous (one day), 2: half-day (SDP4's irez).
+  int resonance() const { return ds_.irez; }
 
  private:
   double epoch_jd_ = 0;
@@ -66,6 +72,41 @@ class Sgp4 {
   // Secular lunar-solar rates and the resonance integration at t minutes.
   void dspace(double t, double& em, double& argpm, double& inclm, double& mm, double& nodem,
               double& nm) const;
+
+  // The resonance integrator's furthest grid point (720-minute steps from epoch), shared by every call.
+  // Continuing from it takes exactly the steps a restart from epoch would, so results are the same to the
+  // bit; the mutex makes the shared point safe, and the integration itself runs outside it.
+  struct Checkpoint {
+    double atime = 0.0, xli = 0.0, xni = 0.0;
+    bool valid = false;
+  };
+  class SharedCheckpoint {
+   public:
+    SharedCheckpoint() = default;
+    SharedCheckpoint(const SharedCheckpoint& o) : c_(o.get()) {}
+    SharedCheckpoint& operator=(const SharedCheckpoint& o) {
+      if (this != &o) set(o.get());
+      return *this;
+    }
+    Checkpoint get() const {
+      std::lock_guard lock(mutex_);
+      return c_;
+    }
+    void set(const Checkpoint& c) {
+      std::lock_guard lock(mutex_);
+      c_ = c;
+    }
+    /// Keeps `c` when it lies further from epoch than the one kept (or on the other side).
+    void offer(const Checkpoint& c) {
+      std::lock_guard lock(mutex_);
+      if (!c_.valid || c_.atime * c.atime < 0.0 || std::abs(c.atime) > std::abs(c_.atime)) c_ = c;
+    }
+
+   private:
+    mutable std::mutex mutex_;
+    Checkpoint c_;
+  };
+  mutable SharedCheckpoint checkpoint_;
 };
 
 }  // namespace meridian::astro

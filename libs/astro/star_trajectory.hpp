@@ -6,11 +6,11 @@
 
 namespace meridian::astro {
 
-/// Sidereal rate of the Earth, rad/s (the report uses the solar 2 pi / 86400 = 7.272e-5).
+/// Sidereal rate of the Earth, rad/s (the 1956 report uses the solar 2 pi / 86400 = 7.272e-5).
 constexpr double kSiderealRateRadS = 7.2921158553e-5;
 constexpr double kSolarRateRadS = 2.0 * 3.14159265358979323846 / 86400.0;
 
-/// The report's constants: A = cos(phi) tan(delta), B = sin(phi) (eq. 5), C = cos(phi - delta),
+/// The 1956 report's constants: A = cos(phi) tan(delta), B = sin(phi) (eq. 5), C = cos(phi - delta),
 /// D = 2 cos(phi) cos(delta) (eq. 12).
 struct StarGeometry {
   double a = 0, b = 0, c = 0, d = 0;
@@ -60,7 +60,7 @@ struct StarDesign {
   double bandwidth_rad_s = 0;                     // eq. (30): omega_1 = max |az rate| / error
 };
 
-/// The report as a tool. omega_rad_s: the stars' apparent rate (sidereal by default). motor_max_rate_rad_s:
+/// The 1956 report as a tool. omega_rad_s: the stars' apparent rate (sidereal by default). motor_max_rate_rad_s:
 /// the top speed the near-zero-rate regions are judged against (0: this star's maximum azimuth rate; the
 /// report's items (c), (d) judge every star against a mount designed for the fastest one). Not for the
 /// periodic path.

@@ -16,7 +16,7 @@ struct ContinuousSection {
   std::complex<double> response(double omega_rad_s) const;
 };
 
-/// Discrete section G(z) = (a0 z + a1) / (z + b1), the report's general form after (3.5).
+/// Discrete section G(z) = (a0 z + a1) / (z + b1), the 1972 report's general form after (3.5).
 struct DiscreteSection {
   double a0 = 0.0;
   double a1 = 0.0;
@@ -26,12 +26,12 @@ struct DiscreteSection {
   std::complex<double> response(double omega_rad_s, double period_s) const;
 };
 
-/// The report's W-transform (eqs. 3.1, 3.2): w = (z-1)/(z+1); every corner 1/tau of the section is
+/// The 1972 report's W-transform (eqs. 3.1, 3.2): w = (z-1)/(z+1); every corner 1/tau of the section is
 /// prewarped to v = tan(T/(2 tau)) so that the factor (tau s + 1) becomes (w/v + 1); a pure s (the
 /// integrator) maps to (2/T) w. Exact at DC and at every corner frequency. Start-up only.
 DiscreteSection discretise_w(const ContinuousSection& section, double period_s);
 
-/// Runs a DiscreteSection as the report's difference equations:
+/// Runs a DiscreteSection as the 1972 report's difference equations:
 ///   f(n) = in(n) - b1 f(n-1);  out(n) = a0 f(n) + a1 f(n-1).
 /// Safe in the periodic path (no allocation).
 class SectionFilter {

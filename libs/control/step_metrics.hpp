@@ -8,7 +8,7 @@ struct StepMetrics {
   double overshoot_pct = 0.0;  // peak beyond the final value, percent of the step
   double rise_s = 0.0;         // 10 % to 90 % of the step
   double settling_s = 0.0;     // from the step until the response stays within 5 % of the step
-  double ppi = 0.0;            // PPI_2 (type II) with the report's floors OS >= 40, ST >= 1.5
+  double ppi = 0.0;            // PPI_2 (type II) with the 1972 report's floors OS >= 40, ST >= 1.5
   double ppi_type1 = 0.0;      // PPI_1 with its floor ST >= 0.75
   bool settled = false;        // the response entered the 5 % band and stayed there
 };

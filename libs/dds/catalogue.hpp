@@ -67,7 +67,8 @@ const ProcessInfo* find_process(std::string_view binary);
 
 // X(tag, name, IDL type, QoS class, writers, readers, description)
 #define MERIDIAN_TOPICS(X)                                                                                 \
-  X(Clock, "meridian/clock", ClockTick, kControl, proc::Sim, proc::Servo | proc::Pointing | proc::Scenario, \
+  X(Clock, "meridian/clock", ClockTick, kControl, proc::Sim,                                              \
+    proc::Servo | proc::Pointing | proc::Autotrack | proc::Augment | proc::Scenario,                       \
     "lockstep station clock: tick k and its TAI stamp, the sim being the time master")                     \
   X(Encoder, "meridian/hw/encoder", Encoder, kControl, proc::Gateway,                                      \
     proc::Servo | proc::Pointing | proc::Autotrack,                                                        \

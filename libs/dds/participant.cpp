@@ -52,6 +52,18 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
   if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber");
 }
 
+std::vector<std::string> Participant::matched_inputs() const {
+  std::vector<std::string> out;
+  std::lock_guard lock(last_mutex_);
+  for (const auto& [name, r] : stream_readers_) {
+    fdds::SubscriptionMatchedStatus st;
+    if (r->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count > 0 &&
+        std::find(out.begin(), out.end(), name) == out.end())
+      out.emplace_back(name);
+  }
+  return out;
+}
+
 Participant::~Participant() {
   if (participant_) {
     participant_->delete_contained_entities();

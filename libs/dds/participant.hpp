@@ -193,8 +193,16 @@ class Participant {
   }
   template <class Tag>
   Reader<typename Tag::Type> reader(ReaderDepth depth = ReaderDepth::kClass) {
-    return Reader<typename Tag::Type>(make_reader(topic_for<Tag>(), Tag::qos, depth), Tag::name);
+    fdds::DataReader* r = make_reader(topic_for<Tag>(), Tag::qos, depth);
+    if (Tag::qos == QosClass::kControl || Tag::qos == QosClass::kTelemetry) {
+      std::lock_guard lock(last_mutex_);
+      stream_readers_.emplace_back(Tag::name, r);
+    }
+    return Reader<typename Tag::Type>(r, Tag::name);
   }
+  /// The stream topics (control, telemetry) this participant reads that have at least one matched writer,
+  /// in the order the readers were made. Not for the periodic path's every tick (one status call each).
+  std::vector<std::string> matched_inputs() const;
   std::uint32_t domain() const { return domain_; }
   fdds::DomainParticipant* raw() const { return participant_; }
   std::uint64_t write_failures() const { return failures_.count.load(); }
@@ -223,8 +231,9 @@ class Participant {
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
   WriteFailures failures_;
-  std::mutex last_mutex_;
+  mutable std::mutex last_mutex_;
   std::vector<std::shared_ptr<LastSampleBase>> last_samples_;
+  std::vector<std::pair<const char*, fdds::DataReader*>> stream_readers_;
 };
 
 }  // namespace meridian::dds

@@ -16,7 +16,7 @@ DcFigures dc_figures(const std::vector<double>& samples);
 /// Section 2.1: 200 consecutive samples starting at one within 10 % of the peak magnitude of zero give
 /// V_rms; the frequency is rate / N, N the samples between two polarity changes of the same sense.
 struct AcFigures {
-  bool valid = false;  // false: no 200-sample window starts near zero (the report resamples)
+  bool valid = false;  // false: no 200-sample window starts near zero (the 1972 report resamples)
   double v_rms = 0.0;
   double frequency_hz = 0.0;
   std::size_t first = 0;  // where the 200-sample window starts

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <stdexcept>
@@ -17,12 +18,16 @@
 namespace meridian::launch {
 
 namespace {
-const char* kDir = "/tmp/meridian-locks";
+std::string lock_dir() {
+  const char* env = std::getenv("MERIDIAN_LOCK_DIR");  // tests of the allocator use their own
+  return env && *env ? env : "/tmp/meridian-locks";
+}
 
 int lock(const std::string& name) {
-  ::mkdir(kDir, 01777);
-  ::chmod(kDir, 01777);
-  const std::string path = std::string(kDir) + "/" + name;
+  const std::string dir = lock_dir();
+  ::mkdir(dir.c_str(), 01777);
+  ::chmod(dir.c_str(), 01777);
+  const std::string path = dir + "/" + name;
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd < 0) return -1;
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -44,7 +49,7 @@ DomainLease DomainLease::acquire(std::uint32_t first, std::uint32_t last) {
     if (fd >= 0) return DomainLease(d, fd);
   }
   throw std::runtime_error("every DDS domain in [" + std::to_string(first) + ", " + std::to_string(last) +
-                           "] is held by another run (" + kDir + ")");
+                           "] is held by another run (" + lock_dir() + ")");
 }
 
 DomainLease::DomainLease(DomainLease&& o) noexcept : domain_(o.domain_), fd_(o.fd_) { o.fd_ = -1; }

@@ -1,6 +1,6 @@
 // One allocator of DDS domains and TCP ports for everything that starts processes on a shared machine
 // (tests, scenario runs, benchmarks): a domain is held by an exclusive lock on a file under
-// /tmp/meridian-locks for as long as its holder lives, so two test runs at once never share one; TCP
+// /tmp/meridian-locks (or $MERIDIAN_LOCK_DIR) for as long as its holder lives, so two test runs at once never share one; TCP
 // ports are probed by binding.
 #pragma once
 #include <cstdint>

@@ -22,15 +22,27 @@ std::string host_name() {
 
 ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
                                        const std::string& service, const meridian::time::Clock& clock)
-    : writer_(participant.writer<meridian::dds::topic::ServiceState>()), clock_(clock) {
+    : participant_(participant), writer_(participant.writer<meridian::dds::topic::ServiceState>()), clock_(clock) {
   last_.antenna(antenna);
   last_.service(service);
   last_.host(host_name());
   last_.pid(static_cast<std::int32_t>(getpid()));
 }
 
+void ServiceStateWriter::refresh_inputs() {
+  if (!written_) return;
+  auto inputs = participant_.matched_inputs();
+  if (inputs.size() > 32) inputs.resize(32);
+  if (inputs == last_.inputs()) return;
+  last_.inputs(inputs);
+  set(last_.state(), last_.reason(), true);
+}
+
 void ServiceStateWriter::set(msg::ServiceStateKind state, const std::string& reason, bool force) {
   if (written_ && !force && last_.state() == state && last_.reason() == reason) return;
+  auto inputs = participant_.matched_inputs();
+  if (inputs.size() > 32) inputs.resize(32);
+  last_.inputs(inputs);
   last_.state(state);
   last_.reason(reason);
   last_.tai_ns(clock_.now());
@@ -122,6 +134,10 @@ Node::Node(const Options& options) : options_(options) {
 }
 
 Node::~Node() = default;
+
+void Node::use_state_clock(const meridian::time::Clock& clock) {
+  state_ = std::make_unique<ServiceStateWriter>(*participant_, antenna_, options_.binary, clock);
+}
 
 double Node::rate_hz() const {
   return options_.rate_hz > 0 ? options_.rate_hz : station_.station.servo().rate_hz();

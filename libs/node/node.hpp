@@ -43,8 +43,11 @@ class ServiceStateWriter {
   /// Publishes on a change of state or reason (or when `force`). Call on transitions, not every tick.
   void set(meridian::msg::ServiceStateKind state, const std::string& reason, bool force = false);
   meridian::msg::ServiceStateKind state() const { return last_.state(); }
+  /// Publishes again when the set of matched inputs changed (called between waits by the node).
+  void refresh_inputs();
 
  private:
+  meridian::dds::Participant& participant_;
   meridian::dds::Writer<meridian::msg::ServiceState> writer_;
   const meridian::time::Clock& clock_;
   meridian::msg::ServiceState last_;
@@ -115,8 +118,16 @@ class Node {
   /// Prepares a waiter of the loop thread's own (one that is not waiter()): it sends this process's stream
   /// samples again to late readers between waits.
   void prepare(Waiter& w) {
-    w.set_hook([p = participant_.get()] { p->resend_to_late_readers(); });
+    w.set_hook([this] { between_waits(); });
   }
+  /// What a loop does between its waits: stream samples again to late readers, the ServiceState again
+  /// when its matched inputs changed. Loops that wait on something else than a Waiter call it themselves.
+  void between_waits() {
+    participant_->resend_to_late_readers();
+    if (state_) state_->refresh_inputs();
+  }
+  /// The sim stamps its ServiceState with its own station time.
+  void use_state_clock(const meridian::time::Clock& clock);
   ServiceStateWriter& state() { return *state_; }
   LoopStats& stats() { return *stats_; }
   /// Lockstep: writers matched on meridian/clock (0 in real time).

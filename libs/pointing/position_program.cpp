@@ -18,7 +18,7 @@ ProgramSample position_program(const AxisPredict& tab, const ProgramParams& p, m
   if (!(ts >= -1e-9) || ts > last + 1e-9) return s;
   ts = std::clamp(ts, 0.0, last);
   const auto n = static_cast<std::size_t>(std::min(std::floor(ts), last - 1));
-  const double f = ts - static_cast<double>(n);  // the report's m T within the second
+  const double f = ts - static_cast<double>(n);  // the 1972 report's m T within the second
   double value = 0, rate = 0, accel = 0;
   if (p.interpolation == Interpolation::kLinear || x.size() < 4) {
     // X_pm = X'_pn + (X'_p(n+1) - X'_pn) m T / 1 s.

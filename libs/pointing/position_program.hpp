@@ -1,5 +1,5 @@
 // The 1972 report's antenna position program (section 3.2): predicts at one a second, operator time bias,
-// interpolation to the servo rate (the report's linear formula, or a smooth cubic with continuous
+// interpolation to the servo rate (the 1972 report's linear formula, or a smooth cubic with continuous
 // velocity), position bias, encoder correction constant, the mount's limits and the servo error limit.
 // Pure; safe in the periodic path once the table is loaded.
 #pragma once

@@ -6,9 +6,9 @@
 namespace meridian::pointing {
 
 struct SpiralScan {
-  /// v: tangential velocity (rad/s), r_max: outer radius (rad). Exact constants of the report's
+  /// v: tangential velocity (rad/s), r_max: outer radius (rad). Exact constants of the 1972 report's
   /// derivation: a w = 2 v and a z_max = r_max with w z_max = 5 pi give a = sqrt(2/(5 pi)) sqrt(v r_max)
-  /// (the report's 0.36) and w = sqrt(10 pi) sqrt(v / r_max) (its 5.6).
+  /// (the 1972 report's 0.36) and w = sqrt(10 pi) sqrt(v / r_max) (its 5.6).
   SpiralScan(double v_rad_s, double r_max_rad);
   /// Offset (rad) added to the command t seconds after the scan started; zero after it ends.
   void offset(double t_s, double& x_rad, double& y_rad) const;

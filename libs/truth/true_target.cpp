@@ -138,7 +138,7 @@ bool TrueTarget::direction(meridian::time::TaiNs t, mp::Direction& out) const {
       return true;
     }
     case Impl::Kind::kEnv: {
-      // The report's Lagrange interpolation to 1 s, then linear between the seconds (ENV passes are
+      // The 1972 report's Lagrange interpolation to 1 s, then linear between the seconds (ENV passes are
       // slow: omega^2 dt^2 / 8 stays below 1e-7 rad for rates under 1 mrad/s).
       if (m.env_rows.size() < 2 || tt < m.env_rows.front().tai || tt > m.env_rows.back().tai) return false;
       const double s = meridian::time::seconds(tt - m.env_rows.front().tai);

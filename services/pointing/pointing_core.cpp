@@ -99,7 +99,7 @@ Demand PointingCore::step(meridian::time::TaiNs t) {
     pp.interpolation = p_.interpolation;
     const ProgramSample s = position_program(plan_->axis[i], pp, t_eval, 0.0);
     auto& a = d.axis[i];
-    // The encoder correction constant: the report's servo error E_xm = X'_pm - X_em + X_corr, so the
+    // The encoder correction constant: the 1972 report's servo error E_xm = X'_pm - X_em + X_corr, so the
     // servo is given X'_pm + X_corr to follow.
     a.position_rad = s.command_rad + p_.encoder_correction_rad[i];
     a.velocity_rad_s = d.tracking ? s.rate_rad_s : 0.0;

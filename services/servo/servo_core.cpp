@@ -265,7 +265,7 @@ void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
   }
   ModeRequest next = r;
   if (r.mode == ServoMode::kTest) {
-    // A raw step relative to where the command is now (the report's section 2.11 test).
+    // A raw step relative to where the command is now (the 1972 report's section 2.11 test).
     for (std::size_t i = 0; i < 2; ++i) {
       const double target = shapers_[i].last().position_rad + r.value[i];
       next.value[i] = std::clamp(target, p_.limits[i].min_rad, p_.limits[i].max_rad);

@@ -1,6 +1,6 @@
 // The servo's pure core: the 1972 report's digital compensation (A, B, C by the W transform) closing a
 // type II position loop around the tachometer-fed rate path, the operating modes, and every safety rule
-// of DESIGN "Modes and safety". Plain structs in and out, time passed in; no DDS, threads or clocks.
+// of docs/architecture.md "Modes and safety". Plain structs in and out, time passed in; no DDS, threads or clocks.
 #pragma once
 #include <array>
 #include <cstdint>

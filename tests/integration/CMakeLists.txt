@@ -5,3 +5,11 @@ target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE
 meridian_warnings(integration_test)
 add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario meridianctl)
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT 300)
+
+# The saturated-machine run: alone, so that its busy processes slow nothing else.
+add_executable(integration_load_test load_test.cpp)
+target_link_libraries(integration_load_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch)
+target_compile_definitions(integration_load_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+meridian_warnings(integration_load_test)
+add_dependencies(integration_load_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario)
+gtest_discover_tests(integration_load_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)

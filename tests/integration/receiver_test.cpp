@@ -8,7 +8,7 @@
 
 namespace {
 
-/// X of an az/el direction (the report's X = atan(E/V)).
+/// X of an az/el direction (the 1972 report's X = atan(E/V)).
 double x_of(double az, double el) { return std::atan2(std::cos(el) * std::sin(az), std::sin(el)); }
 
 /// Signed X offset target - RF axis (rad) per truth row, averaged over [t0, t1).
@@ -46,7 +46,7 @@ void expect_bumpless(const fs::path& out, double max_rate_rad_s) {
 TEST(Receiver, ErrorBudgetAugmentationBeatsAutotrackAndProgram) {
   // Section 4.5's comparison, measured. The analysis (per axis, continuous): autotrack noise response
   // 0.995 sqrt(K_R w_c), augmentation 0.707 sqrt(K_R K_f), with K_R = 2 sigma^2 / (pi w_R). Two slips in
-  // the report make its figures small: K_R = 2 x 4 / (62.8 pi) is 0.0405, not 0.00404 (sqrt 10), and the
+  // the 1972 report make its figures small: K_R = 2 x 4 / (62.8 pi) is 0.0405, not 0.00404 (sqrt 10), and the
   // response integral (1/2 pi j) int |G|^2 phi ds with phi defined one-sided (sigma^2 = int_0^inf phi)
   // is pi times too small (sqrt pi). Corrected: 0.889 and 0.200 mrad per axis. Sampling the error channel
   // at 20 Hz folds its spectrum into 0..10 Hz, raising the density the loop sees by T w_R / 2 = 1.57
@@ -69,7 +69,7 @@ TEST(Receiver, ErrorBudgetAugmentationBeatsAutotrackAndProgram) {
   // The claim: augmentation about three times better than either (at least: below half of both).
   EXPECT_LT(ag, 0.5 * at);
   EXPECT_LT(ag, 0.5 * pr);
-  // Calibrated as the report assumes: the program error equals the autotrack error.
+  // Calibrated as the 1972 report assumes: the program error equals the autotrack error.
   EXPECT_NEAR(pr / at, 1.0, 0.3);
   // The noise responses against the corrected analysis.
   const double an = m["AUTOTRACK"]["parts"]["receiver_noise_response_rms_mrad"];

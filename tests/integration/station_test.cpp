@@ -26,7 +26,7 @@ using nlohmann::json;
 TEST(Station, OneDegreeStepAt20HzAgainstTheNearContinuousLoop) {
   // Figure 3.3a: digital compensation at 20 samples/s against the analog amplifier, here the same
   // compensators at 1 kHz. The 20 Hz step: about 41 % overshoot and 1.5 s to settle in 5 %; the 1 kHz loop
-  // about 44 % and 1.5 s. The report's type II index PPI_2 is 1.0 at its nominal (40 %, 1.5 s).
+  // about 44 % and 1.5 s. The 1972 report's type II index PPI_2 is 1.0 at its nominal (40 %, 1.5 s).
   const auto d20 = out_dir("step20");
   const auto dct = out_dir("stepct");
   const json s20 = scenario(kSrc + "/deploy/scenarios/step.pbtxt", d20);

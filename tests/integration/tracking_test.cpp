@@ -58,7 +58,7 @@ bool has_event(const json& summary, const std::string& code) {
 }  // namespace
 
 TEST(Tracking, ReferencePass1972ServoErrorAgainstTheReportAndFeedForward) {
-  // The report's section 4.2: a type II loop lags an accelerating command by theta''/K_a. Over a 160.9 km
+  // The 1972 report's section 4.2: a type II loop lags an accelerating command by theta''/K_a. Over a 160.9 km
   // overhead pass the X axis accelerates at most 0.65 a^2 (a = v/h, its section 4.1); K_a, the low-frequency
   // gain of the open loop, follows from the station's compensation: K_p C_gain A_gain times the rate loop's
   // DC gain K_h / (1 + K_h B_gain K_v K_t) (u = A[K_p C e] - B[K_v tach], tach = K_t rate).
@@ -78,13 +78,13 @@ TEST(Tracking, ReferencePass1972ServoErrorAgainstTheReportAndFeedForward) {
   const double off_rms = (*p_off)["servo_error_rms_mrad"], on_rms = (*p_on)["servo_error_rms_mrad"];
   std::printf(
       "reference pass: K_a %.2f 1/s^2, peak accel %.5f rad/s^2 -> predicted lag %.3f mrad; measured "
-      "without feed-forward max %.3f rms %.3f, with max %.3f rms %.3f mrad; the report's 0.0419 mrad\n",
+      "without feed-forward max %.3f rms %.3f, with max %.3f rms %.3f mrad; the 1972 report's 0.0419 mrad\n",
       ka, accel_max, predicted_mrad, off_max, off_rms, on_max, on_rms);
   // Without feed-forward the loop's lag is the type II prediction (tach ripple, friction and encoder
   // quantisation add a little).
   EXPECT_GT(off_max, 0.6 * predicted_mrad);
   EXPECT_LT(off_max, 1.6 * predicted_mrad);
-  // The report's 0.0419 mrad is smaller than both: its equivalent sinusoid has an acceleration amplitude
+  // The 1972 report's 0.0419 mrad is smaller than both: its equivalent sinusoid has an acceleration amplitude
   // A w^2 = 1.28 * 0.0254^2 = 0.00083 rad/s^2 (not the 0.00153 peak) and its loop K_a = w_c^2 / 2 = 19.7
   // (a plain lead-lag), where the 1972 compensation's C lead at 1/1.1 s leaves K_a near 6.6. Scaled by both
   // ratios it is 0.0419 * 1.85 * 3.0 = 0.23 mrad, the prediction above.

@@ -51,3 +51,17 @@ target_link_libraries(autotrack_test PRIVATE meridian_autotrack_core)
 
 meridian_unit_test(augment_test augment/augment_core_test.cpp)
 target_link_libraries(augment_test PRIVATE meridian_augment_core)
+
+meridian_unit_test(csv_test csv/csv_test.cpp)
+target_link_libraries(csv_test PRIVATE meridian_csv)
+
+meridian_unit_test(launch_test launch/launcher_test.cpp)
+target_link_libraries(launch_test PRIVATE meridian_launch)
+
+meridian_unit_test(node_test node/node_test.cpp)
+target_link_libraries(node_test PRIVATE meridian_node meridian_launch)
+target_compile_definitions(node_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(catalogue_test dds/catalogue_test.cpp)
+target_link_libraries(catalogue_test PRIVATE meridian_tool_json meridian_idl_json)
+target_compile_definitions(catalogue_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -10,9 +10,11 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <algorithm>
 #include <set>
 
 #include "google/protobuf/text_format.h"
+#include "dds/catalogue.hpp"
 #include "idl_json.hpp"
 #include "launch/launcher.hpp"
 #include "launch/lease.hpp"
@@ -262,6 +264,26 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
       throw std::runtime_error(d->name() + " exited " + when + " (" + d->exit()->text() + "); see " +
                                (out / (d->name() + ".log")).string());
   };
+  // The stream inputs each process must have matched before time starts (from the catalogue: what it reads
+  // of what the started processes write), so that no one's first lockstep wait misses a peer.
+  meridian::dds::ProcessSet started_set = 0;
+  for (const auto& p : launcher.processes())
+    if (const auto* info = meridian::dds::find_process(p->name()))
+      started_set |= meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
+  auto inputs_matched = [&](const std::string& name) {
+    const auto* info = meridian::dds::find_process(name);
+    const auto it = st.seen.find(name);
+    if (!info || it == st.seen.end()) return false;
+    const auto me = meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
+    for (const auto& t : meridian::dds::topics()) {
+      const bool stream = t.qos == meridian::dds::QosClass::kControl || t.qos == meridian::dds::QosClass::kTelemetry;
+      if (!stream || !(t.readers & me) || !(t.writers & started_set)) continue;
+      if (t.id == meridian::dds::TopicId::kClock && !lockstep) continue;
+      const auto& in = it->second.inputs();
+      if (std::find(in.begin(), in.end(), t.name) == in.end()) return false;
+    }
+    return true;
+  };
   // Every process up and every command path matched before time starts.
   bool ready = false;
   const auto ready_by = steady::now() + 30s;
@@ -273,7 +295,7 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
             rec.status_reader().matched() > 0 && rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
             (!tracking || (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
                            st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
-    for (const auto& p : launcher.processes()) ready = ready && st.seen.count(p->name());
+    for (const auto& p : launcher.processes()) ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
     if (launcher.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
     if (ready) break;
     fail_if_dead("during start-up");
@@ -281,7 +303,8 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
   }
   if (!ready) {
     std::string states_seen;
-    for (const auto& [k, v] : st.seen) states_seen += " " + k + "=" + msg::to_string(v.state());
+    for (const auto& [k, v] : st.seen)
+      states_seen += " " + k + "=" + msg::to_string(v.state()) + (inputs_matched(k) ? "" : " (inputs not all matched)");
     throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
   }
 
@@ -404,7 +427,7 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
           st.take_states();
           const auto it = st.seen.find(e.restart);
           if (it == st.seen.end() || it->second.pid() == old_pid || it->second.pid() != p->pid() ||
-              it->second.state() == msg::SERVICE_STARTING)
+              it->second.state() == msg::SERVICE_STARTING || !inputs_matched(e.restart))
             return false;
           // A restarted gateway counts once the sim has its link again.
           return e.restart != "meridian-gateway" || st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED;

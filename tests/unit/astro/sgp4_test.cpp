@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 namespace ma = meridian::astro;
 
@@ -93,4 +94,36 @@ TEST(Sgp4, VerificationSet) {
   std::printf("SGP4: %d sets end on an error where the reference does\n", error_cases);
   EXPECT_EQ(near_cases + deep_cases, 33);
   EXPECT_EQ(deep_cases, 24);
+}
+
+TEST(Sgp4, ResonantOrbitsGiveTheSameStateWhateverTheOrderOfCalls) {
+  // The resonance integration continues from the furthest point it has reached; that must not change a
+  // single bit of any state: times in a scrambled order, backwards, on both sides of epoch and from several
+  // threads at once give what a fresh propagator gives for each time alone.
+  std::ifstream probe(kDir + "SGP4-VER.TLE");
+  if (!probe) GTEST_SKIP() << "python3-sgp4's verification files are not installed";
+  const auto sets = ma::load_tle(kDir + "SGP4-VER.TLE", ma::TleOptions{false, true});
+  const std::vector<double> times = {43200.0, -1440.0, 10080.0, 720.0, 100.0, 30.0 * 1440, 29.5 * 1440,
+                                     -7200.0, 7.0 * 1440 + 0.5, 0.0};
+  int resonant = 0;
+  for (const auto& e : sets) {
+    const ma::Sgp4 shared(e);
+    if (shared.init_error() != ma::Sgp4Error::kNone || shared.resonance() == 0) continue;
+    ++resonant;
+    std::vector<ma::TemeState> alone(times.size()), in_turn(times.size()), threaded(times.size());
+    std::vector<ma::Sgp4Error> err(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) err[i] = ma::Sgp4(e).propagate(times[i], alone[i]);
+    for (std::size_t i = 0; i < times.size(); ++i) EXPECT_EQ(shared.propagate(times[i], in_turn[i]), err[i]);
+    std::vector<std::thread> pool;
+    for (std::size_t i = 0; i < times.size(); ++i)
+      pool.emplace_back([&, i] { shared.propagate(times[i], threaded[i]); });
+    for (auto& t : pool) t.join();
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      if (err[i] != ma::Sgp4Error::kNone) continue;
+      EXPECT_EQ(in_turn[i].r_km, alone[i].r_km) << e.norad << " t=" << times[i];
+      EXPECT_EQ(in_turn[i].v_km_s, alone[i].v_km_s) << e.norad << " t=" << times[i];
+      EXPECT_EQ(threaded[i].r_km, alone[i].r_km) << e.norad << " t=" << times[i];
+    }
+  }
+  EXPECT_GE(resonant, 5);  // the verification set's 12 h and 24 h resonant cases
 }

@@ -1,5 +1,5 @@
 // The 1956 NRL report's Case 1 (phi 39, delta 49) and Case 2 (phi 39, delta 29), from its own equations.
-// The report's numbers use the solar rate omega = 2 pi / 86400 = 7.272e-5 rad/s, so these tests do too;
+// The 1956 report's numbers use the solar rate omega = 2 pi / 86400 = 7.272e-5 rad/s, so these tests do too;
 // meridianctl design uses the sidereal rate by default (0.27 % faster).
 #include "astro/star_trajectory.hpp"
 
@@ -19,7 +19,7 @@ TEST(StarTrajectory, ConstantsOfCase1AndCase2) {
   EXPECT_NEAR(c2.a, 0.43078, 1e-5);
   EXPECT_NEAR(c2.b, 0.62932, 1e-5);
   EXPECT_NEAR(c2.c, 0.98481, 1e-5);
-  EXPECT_NEAR(c2.d, 1.35942, 2e-5);  // the report multiplies rounded factors: 2 * 0.77715 * 0.87462
+  EXPECT_NEAR(c2.d, 1.35942, 2e-5);  // the 1956 report multiplies rounded factors: 2 * 0.77715 * 0.87462
   const auto c1 = ma::star_geometry(39 * kDeg, 49 * kDeg);
   EXPECT_NEAR(c1.c, 0.98481, 1e-5);
   EXPECT_NEAR(c1.d, 1.01971, 2e-5);
@@ -46,7 +46,7 @@ TEST(StarTrajectory, MaximumAzimuthRateAtTransitEq9) {
 }
 
 TEST(StarTrajectory, RiseAndSetHourAnglesEq15) {
-  // +-158 deg 40 min (Case 1) and +-116 deg 40 min (Case 2), to the report's minute of arc.
+  // +-158 deg 40 min (Case 1) and +-116 deg 40 min (Case 2), to the 1956 report's minute of arc.
   EXPECT_NEAR(ma::star_design(39, 49, 0.25, kW).rise_hour_angle_deg, 158 + 40 / 60.0, 1 / 60.0);
   EXPECT_NEAR(ma::star_design(39, 29, 0.25, kW).rise_hour_angle_deg, 116 + 40 / 60.0, 1 / 60.0);
   // The elevation there is zero by eq. (12).
@@ -57,7 +57,7 @@ TEST(StarTrajectory, RiseAndSetHourAnglesEq15) {
 }
 
 TEST(StarTrajectory, AzimuthAccelerationNearTransit) {
-  // The report estimates 4.28e-6 deg/s^2 from the slope of the rate between 5 and 10 deg of hour angle
+  // The 1956 report estimates 4.28e-6 deg/s^2 from the slope of the rate between 5 and 10 deg of hour angle
   // ("in the vicinity of 7.5 deg"). The same slope from eq. (8) reproduces it; the true maximum of eq. (10)
   // is a little higher, 4.42e-6 deg/s^2 at 7.0 deg.
   const auto g = ma::star_geometry(39 * kDeg, 29 * kDeg);
@@ -76,13 +76,13 @@ TEST(StarTrajectory, AzimuthAccelerationNearTransit) {
 
 TEST(StarTrajectory, ElevationRateAndAccelerationEqs25To28) {
   // Case 2: max |dh/dt| = 0.1943 deg/min (eq. 27), at omega t ~ 47.15 deg where h ~ 50.23 deg (eqs. 25,
-  // 26; the report solved eq. 24 by trial, the exact root is 46.8 deg, h = 50.4 deg).
+  // 26; the 1956 report solved eq. 24 by trial, the exact root is 46.8 deg, h = 50.4 deg).
   const auto d = ma::star_design(39, 29, 0.25, kW);
   EXPECT_NEAR(d.max_el_rate_deg_min, 0.1943, 0.0005);
   EXPECT_NEAR(d.max_el_rate_hour_angle_deg, 47.15, 0.5);
   EXPECT_NEAR(d.max_el_rate_elevation_deg, 50.23, 0.3);
   EXPECT_NEAR(d.max_el_deg, 80.0, 1e-12);
-  // Eq. (28) at the horizon: -omega^2 cos(phi) cos(delta) cos(omega t). The report evaluates it with omega
+  // Eq. (28) at the horizon: -omega^2 cos(phi) cos(delta) cos(omega t). The 1956 report evaluates it with omega
   // in degrees per minute squared (1/16), which leaves a factor 180/pi in its 0.0297 (Case 1) and 0.01906
   // (Case 2) "degree per minute per minute": the right figures are 5.18e-4 and 3.33e-4 deg/min^2.
   const auto d1 = ma::star_design(39, 49, 0.25, kW);

@@ -35,11 +35,11 @@ TEST(Compensator, BTwentyHertzMatchesEquation3_4) {
 }
 
 TEST(Compensator, CTwentyHertzMatchesEquation3_5) {
-  // C(z) = (13.62 z - 13.0) / (z - 1). Recomputed by hand from the report's own rules:
+  // C(z) = (13.62 z - 13.0) / (z - 1). Recomputed by hand from the 1972 report's own rules:
   // v = tan(0.909 * 0.025) = 0.022730, 1/v = 43.995, integrator s -> (2/T) w = 40 w, so
-  // a0 = 12.1 (43.995 + 1) / 40 = 13.611 and a1 = 12.1 (1 - 43.995) / 40 = -13.006. The report's 13.62
+  // a0 = 12.1 (43.995 + 1) / 40 = 13.611 and a1 = 12.1 (1 - 43.995) / 40 = -13.006. The 1972 report's 13.62
   // is 0.07 % off: its rounding of 1/v (an unprewarped 1.1*40+1 = 45 gives 13.6125 too). The test holds
-  // the recomputed value and the report's to 0.01.
+  // the recomputed value and the 1972 report's to 0.01.
   const auto d = mc::discretise_w(kC, 0.05);
   EXPECT_NEAR(d.a0, 13.611, 1e-3);
   EXPECT_NEAR(d.a0, 13.62, 1e-2);
@@ -84,7 +84,7 @@ TEST(Compensator, FrequencyResponseApproachesContinuousAsRateRises) {
 }
 
 TEST(Compensator, DifferenceEquationsGiveTheStepResponseOfTheContinuousLag) {
-  // A's step response 1.96 (1 - exp(-t/0.47)) against the discrete section run as the report's
+  // A's step response 1.96 (1 - exp(-t/0.47)) against the discrete section run as the 1972 report's
   // difference equations. The bilinear transform treats the input as trapezoidal between samples, so a
   // sampled step acts as a step half a period later: sample n matches the continuous response at
   // (n + 1/2) T, here within 0.5 % of the final value.

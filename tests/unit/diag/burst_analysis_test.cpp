@@ -15,7 +15,7 @@ TEST(BurstAnalysis, AcRmsAndFrequencyOfASine) {
     s.push_back(120 * std::sqrt(2.0) * std::sin(2 * M_PI * 60 * k / 12000.0 + 1.0));
   const auto f = md::ac_figures(s, 12000);
   ASSERT_TRUE(f.valid) << f.why;
-  EXPECT_NEAR(f.v_rms, 120.0, 0.12);       // the report's 0.1 %
+  EXPECT_NEAR(f.v_rms, 120.0, 0.12);       // the 1972 report's 0.1 %
   EXPECT_NEAR(f.frequency_hz, 60.0, 0.3);  // its 0.5 %
   EXPECT_LE(std::abs(s[f.first]), 0.1 * 120 * std::sqrt(2.0));
 }

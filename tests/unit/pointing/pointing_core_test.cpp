@@ -53,7 +53,7 @@ TEST(PointingCore, TimeBiasReadsThePredictLaterAndPositionBiasAdds) {
   ASSERT_EQ(core.load("t", rows(100), true, 0.0), "");
   const auto t = kT0 + 30 * kS;
   const double base = core.step(t).axis[1].position_rad;
-  core.set_time_bias(2.0);  // the report's T_bias: X'_pn = X_p(n + T_bias)
+  core.set_time_bias(2.0);  // the 1972 report's T_bias: X'_pn = X_p(n + T_bias)
   EXPECT_NEAR(core.step(t).axis[1].position_rad - base, 0.04 * kDeg, 1e-9);
   core.set_time_bias(0.0);
   core.set_position_bias(0.1 * kDeg, -0.2 * kDeg);

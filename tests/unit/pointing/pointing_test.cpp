@@ -9,14 +9,14 @@
 namespace mp = meridian::pointing;
 
 TEST(SpiralScan, ConstantsMatchTheReportsRoundedOnes) {
-  // a = 0.36 sqrt(v r_max), w = 5.6 sqrt(v / r_max) in the report; exact: sqrt(2/(5 pi)), sqrt(10 pi).
+  // a = 0.36 sqrt(v r_max), w = 5.6 sqrt(v / r_max) in the 1972 report; exact: sqrt(2/(5 pi)), sqrt(10 pi).
   const mp::SpiralScan s(1.0, 1.0);
   EXPECT_NEAR(s.a(), 0.36, 0.005);
   EXPECT_NEAR(s.omega(), 5.6, 0.01);
 }
 
 TEST(SpiralScan, TwoAndAHalfTurnsOutToRmax) {
-  const double v = 1.0 * M_PI / 180, r = 2.0 * M_PI / 180;  // the report's 1 deg/s, a 2 deg scan
+  const double v = 1.0 * M_PI / 180, r = 2.0 * M_PI / 180;  // the 1972 report's 1 deg/s, a 2 deg scan
   const mp::SpiralScan s(v, r);
   // Count the turns by unwrapping the angle of (X, Y) from its start along +X (w z -> 0 as t -> 0).
   double turns = 0, prev = 0, x = 0, y = 0;
@@ -57,7 +57,7 @@ TEST(PositionProgram, LinearInterpolationTimeAndPositionBias) {
   for (int i = 0; i < 10; ++i) tab.angle_rad.push_back(0.1 * i + 0.01 * i * i);
   mp::ProgramParams p;
   const auto at = [&](double s) { return tab.t0 + meridian::time::nanoseconds(s); };
-  // The report's X_pm = X_pn + (X_p(n+1) - X_pn) m T: at 3.25 s, a quarter of the way from 3 to 4.
+  // The 1972 report's X_pm = X_pn + (X_p(n+1) - X_pn) m T: at 3.25 s, a quarter of the way from 3 to 4.
   auto s = mp::position_program(tab, p, at(3.25), 0.0);
   ASSERT_TRUE(s.valid);
   EXPECT_NEAR(s.command_rad, tab.angle_rad[3] + 0.25 * (tab.angle_rad[4] - tab.angle_rad[3]), 1e-12);

@@ -57,7 +57,7 @@ TEST(ClosedLoop, OneDegreeStepAt20HzMatchesTheNearContinuousLoop) {
   // Figure 3.3a: the step with digital compensation at 20 samples/s against the analog amplifier. The
   // analog reference here is the same compensators discretised at 1 kHz (their responses differ from the
   // continuous sections by < 0.1 % below 6.28 rad/s, compensator_test). Figures at 20 Hz: about 41 %
-  // overshoot, 1.5 s settling; at 1 kHz about 44 % and 1.5 s: the report's nominal PPI_2 point.
+  // overshoot, 1.5 s settling; at 1 kHz about 44 % and 1.5 s: the 1972 report's nominal PPI_2 point.
   std::vector<double> y20, y1k;
   const auto m20 = step_of(20.0, 1.0 * kDeg, &y20);
   const auto m1k = step_of(1000.0, 1.0 * kDeg, &y1k);

@@ -1,4 +1,4 @@
-// Every safety rule of DESIGN "Modes and safety", driven through the pure servo core.
+// Every safety rule of docs/architecture.md "Modes and safety", driven through the pure servo core.
 #include "servo_core.hpp"
 
 #include <gtest/gtest.h>

@@ -56,7 +56,7 @@ TEST(Plant, LockedRotorResonanceIsNearFiveHertz) {
 TEST(Plant, BrakesStopTheAxisWithAFiniteDeceleration) {
   // Section 2.5: at constant speed the valve is centred and the brakes applied; the tachometer is sampled
   // at 800 Hz, K_a is the first sample at or below 0.9 V_ave and K_b the first at or below 0.1 V_ave, and
-  // the deceleration is the 0.8 v0 lost over (K_b - K_a)/800 s (the report's expression does the same
+  // the deceleration is the 0.8 v0 lost over (K_b - K_a)/800 s (the 1972 report's expression does the same
   // with a sum over the samples; its OCR is unreadable). The brake and friction torque alone would stop
   // the whole axis at (T_brake + T_coulomb) / (J_motor + J_load); the centred valve adds hydraulic braking
   // through the damping valve, at most up to the crossport relief pressure, and the motor's own inertia is
@@ -111,7 +111,7 @@ TEST(Plant, BreakawayTorqueMeasuredAsInSection2_6) {
 }
 
 TEST(Plant, HydraulicConstantsOfSection2_9AreMeasurable) {
-  // Run at 4 deg/s and 1 deg/s, read the pressures and flows, and recover the constants the report's
+  // Run at 4 deg/s and 1 deg/s, read the pressures and flows, and recover the constants the 1972 report's
   // section 2.9 computes: filter constants, line drops, leakages (two equations, two unknowns), valve gain.
   const auto& p = meridian::config::plant_axis(station(), 0);
   struct Point {
@@ -121,7 +121,7 @@ TEST(Plant, HydraulicConstantsOfSection2_9AreMeasurable) {
   auto measure = [&](double target_rad_s) {
     auto m = axis_model();
     m.reset(0.0);
-    // Find the valve current for the target speed (the report runs the rate loop; bisection here).
+    // Find the valve current for the target speed (the 1972 report runs the rate loop; bisection here).
     double lo = 0.0, hi = 10.0;
     for (int i = 0; i < 30; ++i) {
       auto t = axis_model();
@@ -217,7 +217,7 @@ TEST(HardwareSim, RefusesNonFiniteAndStaleDrives) {
 }
 
 TEST(HardwareSim, AcMainsBurstMeasuredAsInSection2_1) {
-  // 300 samples at 12 kHz of the simulated mains, measured by the report's section 2.1 method
+  // 300 samples at 12 kHz of the simulated mains, measured by the 1972 report's section 2.1 method
   // (libs/diag, itself tested on exact sines): 120 V within 0.2 % (noise included), 60 Hz within one sample.
   ms::HardwareSim hw(station(), 0.05, 1'767'225'637'000'000'000LL);
   meridian::hw::BurstRequest r;
