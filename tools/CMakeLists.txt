@@ -5,7 +5,7 @@ meridian_warnings(meridian_tool_json)
 
 add_executable(meridianctl meridianctl.cpp)
 target_link_libraries(meridianctl PRIVATE meridian_tool_json meridian_node meridian_servo_core meridian_diag
-                      meridian_astro meridian_predict_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+                      meridian_astro meridian_predict_wire CLI11::CLI11 nlohmann_json::nlohmann_json)
 meridian_warnings(meridianctl)
 
 # The scenario runner: validation (plan), figures (metrics), recording, report, the run itself.
@@ -13,7 +13,7 @@ add_library(meridian_scenario_core STATIC scenario/metrics.cpp scenario/plan.cpp
             scenario/report.cpp scenario/runner.cpp)
 target_include_directories(meridian_scenario_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenario ${CMAKE_SOURCE_DIR}/libs)
 target_link_libraries(meridian_scenario_core PUBLIC meridian_control meridian_node meridian_launch meridian_csv
-                      meridian_truth meridian_idl_json meridian_servo_core nlohmann_json::nlohmann_json spdlog::spdlog)
+                      meridian_truth meridian_idl_json meridian_servo_core meridian_predict_wire nlohmann_json::nlohmann_json spdlog::spdlog)
 meridian_warnings(meridian_scenario_core)
 
 add_executable(meridian-scenario scenario/main.cpp)

@@ -19,6 +19,7 @@
 #include "idl_json.hpp"
 #include "node/stop.hpp"
 #include "predict_core.hpp"
+#include "predict_wire.hpp"
 #include "servo_core.hpp"
 #include "time/clock.hpp"
 #include "tool_json.hpp"
@@ -453,21 +454,12 @@ int target(meridian::dds::Participant& p, const std::string& antenna, const Pred
     std::cerr << "meridianctl target: " << why << "\n";
     return 2;
   }
-  msg::TargetRequest r;
+  req.from = meridian::time::parse_iso_utc(a.from);
+  req.to = a.to.empty() ? 0 : meridian::time::parse_iso_utc(a.to);
+  msg::TargetRequest r = meridian::predict::to_wire(req);
   r.antenna(antenna);
   r.tai_ns(meridian::time::RealClock().now());
   r.seq(command_seq());
-  r.kind(static_cast<msg::TargetKind>(static_cast<int>(req.kind)));
-  r.text(req.text);
-  r.norad(static_cast<std::int32_t>(req.norad));
-  r.ra_rad(req.ra_rad);
-  r.dec_rad(req.dec_rad);
-  r.pm_ra_rad_yr(req.pm_ra_rad_yr);
-  r.pm_dec_rad_yr(req.pm_dec_rad_yr);
-  r.fixed1_rad(req.fixed1_rad);
-  r.fixed2_rad(req.fixed2_rad);
-  r.from_tai_ns(meridian::time::parse_iso_utc(a.from));
-  r.to_tai_ns(a.to.empty() ? 0 : meridian::time::parse_iso_utc(a.to));
   return send_and_wait<topic::PredictRequest, topic::PredictAck>(p, r, "target");
 }
 

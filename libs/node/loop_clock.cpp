@@ -42,7 +42,18 @@ bool LoopClock::poll_ticks() {
   return pending_;
 }
 
+void LoopClock::observe() {
+  if (!lockstep() || tick_driven_) return;
+  meridian::msg::ClockTick t;
+  while (reader_->take(t)) {
+    if (t.antenna() != antenna_) continue;
+    std::lock_guard lock(mutex_);
+    tai_ = std::max(tai_, t.tai_ns());
+  }
+}
+
 bool LoopClock::next(Tick& t, Waiter& w, const std::function<bool()>& on_wake) {
+  tick_driven_ = true;
   if (lockstep()) {
     for (;;) {
       if (stop_requested()) return false;
@@ -114,7 +125,7 @@ Await LoopClock::await(Waiter& w, const std::function<void()>& refresh, const st
     if (stop_requested()) return Await::kStop;
     const auto now = steady::now();
     if (lockstep()) {
-      if (poll_ticks()) {
+      if (tick_driven_ && poll_ticks()) {
         ++counters_.newer_tick;
         return Await::kNewerTick;
       }

@@ -59,10 +59,14 @@ class LoopClock final : public meridian::time::Clock {
   /// previous one (the servo answers each frame as it arrives, at worst 1.25 periods apart).
   void set_fallback(double factor) { fallback_ = factor; }
 
-  /// Waits for `ready()`. Lockstep: as long as `alive()` holds, no newer tick arrives and the guard has not
-  /// expired; real time: until `deadline`. `refresh` runs on every wake before ready() (taking samples).
+  /// Waits for `ready()`. Lockstep: as long as `alive()` holds, the guard has not expired and (in a loop
+  /// driven by next()) no newer tick arrives; real time: until `deadline`. `refresh` runs on every wake before ready() (taking samples).
   Await await(Waiter& w, const std::function<void()>& refresh, const std::function<bool()>& ready,
               const std::function<bool()>& alive, std::chrono::steady_clock::time_point deadline);
+
+  /// Lockstep loops driven by samples rather than ticks (autotrack, augment): keeps now() at the newest
+  /// tick seen. Does nothing for a loop that takes its ticks from next(). Called between waits.
+  void observe();
 
   const LockstepCounters& counters() const { return counters_; }
   /// For loops that wait on something other than DDS (the sim on its hardware link).
@@ -87,6 +91,7 @@ class LoopClock final : public meridian::time::Clock {
   std::uint64_t last_k_ = 0;
   bool have_ = false;
   bool pending_ = false;
+  bool tick_driven_ = false;  // next() has been called: clock samples are its, and a newer one cuts a wait
   meridian::msg::ClockTick pending_tick_{};
   // Real time.
   std::chrono::steady_clock::time_point start_{}, deadline_{}, last_tick_at_{};

@@ -124,6 +124,7 @@ class Node {
   /// when its matched inputs changed. Loops that wait on something else than a Waiter call it themselves.
   void between_waits() {
     participant_->resend_to_late_readers();
+    if (clock_) clock_->observe();
     if (state_) state_->refresh_inputs();
   }
   /// The sim stamps its ServiceState with its own station time.
@@ -137,6 +138,29 @@ class Node {
 
   /// Writes --stats and logs the summary; called by Main after the loop returns.
   void finish();
+
+  /// The loop of a service driven by one reader's samples (autotrack by the receiver, augment by the track
+  /// error, predict by requests): until stop, `idle()` first, then each sample of this antenna through
+  /// `handle` (timed in the loop statistics); with nothing to take, a wait on `w` (which must hold the
+  /// reader). `idle` must drain every other reader on `w`.
+  template <class T, class Idle, class Handle>
+  void run_on_samples(Waiter& w, meridian::dds::Reader<T>& reader, Idle idle, Handle handle) {
+    T sample;
+    while (!stop_requested()) {
+      idle();
+      bool any = false;
+      while (reader.take(sample)) {
+        if (sample.antenna() != antenna_) continue;
+        any = true;
+        handle(sample);
+      }
+      if (any) {
+        stats_->maybe_publish();
+      } else {
+        w.wait_for(std::chrono::seconds(1));
+      }
+    }
+  }
 
  private:
   Options options_;

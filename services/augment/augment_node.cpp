@@ -29,6 +29,7 @@ struct AugmentNode::Impl {
   bool augmenting = false;
   bool have_status = false;
   std::uint64_t status_tick = 0;
+  meridian::time::TaiNs status_tai = 0;
 
   explicit Impl(meridian::node::Node& n)
       : node(n),
@@ -50,9 +51,10 @@ struct AugmentNode::Impl {
   void take_status() {
     msg::ServoStatus st;
     while (status.take(st)) {
-      if (st.antenna() != antenna) continue;
+      if (st.antenna() != antenna || (have_status && st.tai_ns() < status_tai)) continue;
       augmenting = st.mode() == msg::MODE_AUGMENT;
       status_tick = st.tick();
+      status_tai = st.tai_ns();
       have_status = true;
     }
   }
@@ -77,28 +79,19 @@ struct AugmentNode::Impl {
   int run() {
     node.state().set(msg::SERVICE_STANDBY, "frozen: servo not in AUGMENT");
     auto& clock = node.clock();
-    while (!meridian::node::stop_requested()) {
-      take_status();
-      msg::TrackError e;
-      bool any = false;
-      while (errors.take(e)) {
-        if (e.antenna() != antenna) continue;
-        any = true;
-        // The servo's mode as of the tick before (its status of tick k-1): in lockstep waited for as long
-        // as the servo lives, so that the filter integrates on the same ticks in every run.
-        if (clock.lockstep() && e.tick() > 0 && status.matched() > 0) {
-          const auto out = clock.await(
-              waiter, [&] { take_status(); }, [&] { return have_status && status_tick + 1 >= e.tick(); },
-              [&] { return status.alive_writers() > 0; }, std::chrono::steady_clock::time_point::max());
-          if (out != Await::kReady) node.stats().late_input();
-        }
-        node.stats().begin();
-        handle(e);
-        node.stats().end();
+    node.run_on_samples(waiter, errors, [&] { take_status(); }, [&](const msg::TrackError& e) {
+      // The servo's mode as of the tick before (its status of tick k-1): in lockstep waited for as long as
+      // the servo lives, so that the filter integrates on the same ticks in every run.
+      if (clock.lockstep() && e.tick() > 0 && status.matched() > 0) {
+        const auto out = clock.await(
+            waiter, [&] { take_status(); }, [&] { return have_status && status_tick + 1 >= e.tick(); },
+            [&] { return status.alive_writers() > 0; }, std::chrono::steady_clock::time_point::max());
+        if (out != Await::kReady) node.stats().late_input();
       }
-      if (any) node.stats().maybe_publish();
-      if (!any) waiter.wait_for(1s);
-    }
+      node.stats().begin();
+      handle(e);
+      node.stats().end();
+    });
     return 0;
   }
 };

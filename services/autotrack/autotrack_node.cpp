@@ -40,6 +40,7 @@ struct AutotrackNode::Impl {
   msg::AcquireRequest scheduled{};
   bool has_scheduled = false;
   meridian::time::TaiNs now = 0;  // the stamp of the receiver sample in hand
+  meridian::time::TaiNs encoder_tai = 0;
   double axis2 = 0.0, agc = 0.0, scan_v = 0.0, scan_r = 0.0;
   bool signal = false;
   std::uint64_t alarm_seq = 0, out_seq = 0, acq_seq = 0, encoder_tick = 0;
@@ -67,9 +68,10 @@ struct AutotrackNode::Impl {
   void take_encoder() {
     msg::Encoder e;
     while (encoder.take(e)) {
-      if (e.antenna() != antenna) continue;
+      if (e.antenna() != antenna || e.tai_ns() < encoder_tai) continue;  // a repeat is never newer
       axis2 = e.axis()[1].angle_rad();
       encoder_tick = e.tick();
+      encoder_tai = e.tai_ns();
     }
   }
 
@@ -213,29 +215,23 @@ struct AutotrackNode::Impl {
     node.state().set(msg::SERVICE_STANDBY, "no receiver sample yet");
     publish_state(Phase::kIdle, "no acquisition");
     auto& clock = node.clock();
-    while (!meridian::node::stop_requested()) {
+    auto idle = [&] {
       take_requests();
-      msg::Receiver r;
-      // The encoder is taken only once its receiver sample is in hand, below; when none is, the encoder
+      // The encoder is taken only once its receiver sample is in hand (below); when none is, the encoder
       // reader is drained here so that it does not keep waking the loop.
       if (!receiver_has_data()) take_encoder();
-      bool any = false;
-      while (receiver.take(r)) {
-        if (r.antenna() != antenna) continue;
-        any = true;
-        // The encoder of the same frame (the gateway writes it just before): in lockstep waited for as
-        // long as the gateway lives, so that a run repeats exactly; in real time briefly, else the newest.
-        const auto out = clock.await(
-            waiter, [&] { take_encoder(); }, [&] { return encoder_tick >= r.tick(); },
-            [&] { return encoder.alive_writers() > 0; }, std::chrono::steady_clock::now() + 20ms);
-        if (out != Await::kReady) node.stats().late_input();
-        node.stats().begin();
-        handle(r);
-        node.stats().end();
-      }
-      if (any) node.stats().maybe_publish();
-      if (!any) waiter.wait_for(1s);
-    }
+    };
+    node.run_on_samples(waiter, receiver, idle, [&](const msg::Receiver& r) {
+      // The encoder of the same frame (the gateway writes it just before): in lockstep waited for as long
+      // as the gateway lives, so that a run repeats exactly; in real time briefly, else the newest.
+      const auto out = clock.await(
+          waiter, [&] { take_encoder(); }, [&] { return encoder_tick >= r.tick(); },
+          [&] { return encoder.alive_writers() > 0; }, std::chrono::steady_clock::now() + 20ms);
+      if (out != Await::kReady) node.stats().late_input();
+      node.stats().begin();
+      handle(r);
+      node.stats().end();
+    });
     return 0;
   }
 };

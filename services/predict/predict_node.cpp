@@ -7,17 +7,13 @@
 
 #include "dds/ack.hpp"
 #include "predict_core.hpp"
+#include "predict_wire.hpp"
 
 namespace meridian::predict {
 
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
-
-static_assert(static_cast<int>(msg::TARGET_TLE) == static_cast<int>(TargetKind::kTle));
-static_assert(static_cast<int>(msg::TARGET_MOON) == static_cast<int>(TargetKind::kMoon));
-static_assert(static_cast<int>(msg::TARGET_FIXED_XY) == static_cast<int>(TargetKind::kFixedXy));
-static_assert(static_cast<int>(msg::TARGET_CIRCULAR) == static_cast<int>(TargetKind::kCircular));
 
 struct PredictNode::Impl {
   meridian::node::Node& node;
@@ -51,35 +47,10 @@ struct PredictNode::Impl {
     acks.send(node.clock().now(), r.seq(), st, why);
   }
 
-  static Request to_core(const msg::TargetRequest& r) {
-    Request req;
-    req.kind = static_cast<TargetKind>(static_cast<int>(r.kind()));
-    req.name = r.name();
-    req.text = r.text();
-    req.norad = r.norad();
-    req.ra_rad = r.ra_rad();
-    req.dec_rad = r.dec_rad();
-    req.pm_ra_rad_yr = r.pm_ra_rad_yr();
-    req.pm_dec_rad_yr = r.pm_dec_rad_yr();
-    req.fixed1_rad = r.fixed1_rad();
-    req.fixed2_rad = r.fixed2_rad();
-    req.circular.height_km = r.circular_height_km();
-    req.circular.cross_track_km = r.circular_cross_track_km();
-    req.circular.track_az_rad = r.circular_track_az_rad();
-    req.circular.tca = r.circular_tca_tai_ns();
-    req.from = r.from_tai_ns();
-    req.to = r.to_tai_ns();
-    return req;
-  }
-
   void handle(const msg::TargetRequest& r) {
-    if (r.antenna() != antenna) {
-      ack(r, msg::ACK_REJECTED, "request for antenna '" + r.antenna() + "', this is '" + antenna + "'");
-      return;
-    }
     ack(r, msg::ACK_ACCEPTED, "computing");
     Table out;
-    const std::string why = build_table(to_core(r), site, out, weather, mask_rad);
+    const std::string why = build_table(from_wire(r), site, out, weather, mask_rad);
     if (!why.empty()) {
       spdlog::warn("target request {} refused: {}", r.seq(), why);
       ack(r, msg::ACK_REJECTED, why);  // the active table, if any, stays as it was
@@ -116,18 +87,12 @@ struct PredictNode::Impl {
 
   int run() {
     node.state().set(msg::SERVICE_STANDBY, "no target");
-    while (!meridian::node::stop_requested()) {
-      msg::TargetRequest r;
-      bool any = false;
-      while (requests.take(r)) {
-        any = true;
-        node.stats().begin();
-        handle(r);
-        node.stats().end();
-      }
-      if (any) node.stats().maybe_publish(true);
-      node.waiter().wait_for(1s);
-    }
+    node.run_on_samples(node.waiter(), requests, [] {}, [&](const msg::TargetRequest& r) {
+      node.stats().begin();
+      handle(r);
+      node.stats().end();
+      node.stats().maybe_publish(true);
+    });
     return 0;
   }
 };

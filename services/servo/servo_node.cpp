@@ -109,7 +109,8 @@ struct ServoNode::Impl {
   void take_encoders() {
     msg::Encoder e;
     while (encoder_reader.take(e)) {
-      if (e.antenna() != antenna) continue;
+      // The newest by its stamp (a repeat sent to a late reader is never newer).
+      if (e.antenna() != antenna || (have_encoder && e.tai_ns() < encoder.tai_ns())) continue;
       encoder = e;
       have_encoder = true;
     }
@@ -120,19 +121,19 @@ struct ServoNode::Impl {
     take_encoders();
     msg::AxisCommand c;
     while (pointing_reader.take(c)) {
-      if (c.antenna() != antenna) continue;
+      if (c.antenna() != antenna || (have_pointing && c.tai_ns() < pointing.tai_ns())) continue;
       pointing = c;
       have_pointing = true;
     }
     msg::TrackError t;
     while (track_reader.take(t)) {
-      if (t.antenna() != antenna) continue;
+      if (t.antenna() != antenna || (have_track && t.tai_ns() < track.tai_ns())) continue;
       track = t;
       have_track = true;
     }
     msg::Correction k;
     while (correction_reader.take(k)) {
-      if (k.antenna() != antenna) continue;
+      if (k.antenna() != antenna || (have_correction && k.tai_ns() < correction.tai_ns())) continue;
       correction = k;
       have_correction = true;
     }

@@ -1,6 +1,6 @@
 # Integration tests: real processes on localhost, a unique DDS domain per test, lockstep sim unless named.
 add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp)
-target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch)
+target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_test)
 add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario meridianctl)

@@ -21,6 +21,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+#include "dds/participant.hpp"
 #include "harness.hpp"
 
 TEST(Station, OneDegreeStepAt20HzAgainstTheNearContinuousLoop) {
@@ -258,15 +259,73 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
   text << in.rdbuf();
   std::string s = text.str();
   s.replace(s.find("rate_hz: 20"), 11, "rate_hz: -20");
+  // The profiles path made absolute, so the file is refused for its rate alone (and nothing is written
+  // outside the test's folder).
+  const std::string rel = "profiles: \"../profiles/meridian.xml\"";
+  s.replace(s.find(rel), rel.size(), "profiles: \"" + kSrc + "/deploy/profiles/meridian.xml\"");
   std::ofstream(dir / "bad.pbtxt") << s;
-  fs::create_directories(dir / "../profiles");
-  for (const char* exe : {"meridian-servo", "meridian-sim", "meridian-gateway"}) {
-    const CmdResult r =
-        run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string());
+  for (const char* exe : {"meridian-servo", "meridian-sim", "meridian-gateway", "meridian-predict",
+                          "meridian-pointing", "meridian-autotrack", "meridian-augment"}) {
+    const CmdResult r = run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string());
     EXPECT_EQ(r.rc, 1) << exe << ": " << r.out;
     EXPECT_NE(r.out.find("bad.pbtxt:"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("servo.rate_hz: must be within [1, 2000] Hz"), std::string::npos) << r.out;
   }
+  // A domain Fast DDS cannot map is refused on the command line, naming the option.
+  const CmdResult far = run(kBin + "/meridian-servo --station " + kSrc + "/deploy/stations/sim40.pbtxt --domain 300");
+  EXPECT_NE(far.rc, 0);
+  EXPECT_NE(far.out.find("--domain"), std::string::npos) << far.out;
+  EXPECT_NE(far.out.find("300"), std::string::npos) << far.out;
+}
+
+TEST(Station, SimCommandsOtherThanStopDoNotStopTheSim) {
+  // Before: every sim command but START stopped the sim. Now a hold in the past, a resume when not held and
+  // an action the sim does not know are each refused with the reason, and the sim goes on; STOP stops it.
+  LocalStation station("simcmd");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  auto& sim = station.start("meridian-sim", {"--clock", "sim", "--port", port, "--wait-start"});
+  meridian::dds::Participant p(kSrc + "/deploy/profiles/meridian.xml", station.lease.domain(), "test");
+  auto cmd = p.writer<meridian::dds::topic::SimCommand>();
+  auto acks = p.reader<meridian::dds::topic::SimAck>();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((cmd.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_GT(cmd.matched(), 0u);
+  std::uint64_t seq = 0;
+  auto send = [&](meridian::msg::SimAction action, std::int64_t at = 0) {
+    meridian::msg::SimCommand c;
+    c.antenna("sim40");
+    c.seq(++seq);
+    c.action(action);
+    c.at_tai_ns(at);
+    cmd.write(c);
+    meridian::msg::CommandAck a;
+    const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < by) {
+      if (!acks.wait(std::chrono::milliseconds(100))) continue;
+      while (acks.take(a))
+        if (a.command_seq() == seq) return a;
+    }
+    ADD_FAILURE() << "no ack for action " << static_cast<int>(action);
+    return a;
+  };
+  auto a = send(meridian::msg::SIM_HOLD, 1);  // 1970: long past
+  EXPECT_EQ(a.status(), meridian::msg::ACK_REJECTED);
+  EXPECT_NE(a.reason().find("in the past"), std::string::npos) << a.reason();
+  a = send(meridian::msg::SIM_RESUME);
+  EXPECT_EQ(a.status(), meridian::msg::ACK_REJECTED);
+  EXPECT_EQ(a.reason(), "not held");
+  a = send(static_cast<meridian::msg::SimAction>(77));
+  EXPECT_EQ(a.status(), meridian::msg::ACK_REJECTED);
+  EXPECT_EQ(a.reason(), "unknown sim action 77");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(sim.alive());
+  a = send(meridian::msg::SIM_STOP);
+  EXPECT_EQ(a.status(), meridian::msg::ACK_DONE);
+  for (int i = 0; i < 300 && sim.alive(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_FALSE(sim.alive());
+  ASSERT_TRUE(sim.exit());
+  EXPECT_EQ(sim.exit()->code, 0);
 }
 
 TEST(Meridianctl, DesignReproducesTheNrlCase2) {

@@ -225,7 +225,7 @@ TEST(Tracking, TargetChangeMidPassIsClean) {
   const fs::path dir = out_dir("retarget");
   const fs::path sc =
       variant("reference_pass_1972.pbtxt",
-              "timeline { at_s: 130 label: \"retarget\" retarget { name: \"NS-160.9\" circular { "
+              "timeline { at_s: 130 label: \"retarget\" retarget { name: \"NS, \\\"160.9\\\" km\" circular { "
               "height_km: 160.9 track_az_deg: 180 tca_s: 170 } } }\n"
               "timeline { at_s: 160 label: \"new\" }\n",
               dir / "cfg");
@@ -242,7 +242,8 @@ TEST(Tracking, TargetChangeMidPassIsClean) {
   }
   EXPECT_GT(after, 1000u);
   const Csv p = read_csv(dir / "run" / "pointing.csv");
-  EXPECT_EQ(p.str(p.rows.size() - 1, "target"), "NS-160.9");
+  // A name with a comma and quotes stays one CSV field (RFC 4180).
+  EXPECT_EQ(p.str(p.rows.size() - 1, "target"), "NS, \"160.9\" km");
   expect_commands_within_limits(dir / "run", kXy);
 }
 

@@ -21,6 +21,7 @@
 #include "node/stop.hpp"
 #include "node/waiter.hpp"
 #include "pointing/mount.hpp"
+#include "predict_wire.hpp"
 #include "recorder.hpp"
 #include "time/clock.hpp"
 #include "report.hpp"
@@ -132,29 +133,32 @@ struct Station {
 };
 
 msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch, std::uint64_t seq) {
-  msg::TargetRequest r;
+  using meridian::config::kDegToRad;
+  using meridian::predict::TargetKind;
+  meridian::predict::Request q;
+  q.name = t.name();
+  if (t.has_tle()) {
+    q.kind = TargetKind::kTle;
+    q.text = t.tle();
+  } else if (t.has_env()) {
+    q.kind = TargetKind::kEnv;
+    q.text = t.env();
+  } else if (t.has_circular()) {
+    q.kind = TargetKind::kCircular;
+    q.circular.height_km = t.circular().height_km();
+    q.circular.cross_track_km = t.circular().cross_track_km();
+    q.circular.track_az_rad = t.circular().track_az_deg() * kDegToRad;
+    q.circular.tca = epoch + meridian::time::nanoseconds(t.circular().tca_s());
+  } else {
+    q.kind = TargetKind::kStar;
+    q.ra_rad = t.ra_deg() * kDegToRad;
+    q.dec_rad = t.dec_deg() * kDegToRad;
+  }
+  q.from = epoch + meridian::time::nanoseconds(plan.scenario.predict_from_s());
+  q.to = plan.scenario.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(plan.scenario.predict_to_s()) : 0;
+  msg::TargetRequest r = meridian::predict::to_wire(q);
   r.tai_ns(epoch);
   r.seq(seq);
-  r.name(t.name());
-  if (t.has_tle()) {
-    r.kind(msg::TARGET_TLE);
-    r.text(t.tle());
-  } else if (t.has_env()) {
-    r.kind(msg::TARGET_ENV);
-    r.text(t.env());
-  } else if (t.has_circular()) {
-    r.kind(msg::TARGET_CIRCULAR);
-    r.circular_height_km(t.circular().height_km());
-    r.circular_cross_track_km(t.circular().cross_track_km());
-    r.circular_track_az_rad(t.circular().track_az_deg() * meridian::config::kDegToRad);
-    r.circular_tca_tai_ns(epoch + meridian::time::nanoseconds(t.circular().tca_s()));
-  } else {
-    r.kind(msg::TARGET_STAR);
-    r.ra_rad(t.ra_deg() * meridian::config::kDegToRad);
-    r.dec_rad(t.dec_deg() * meridian::config::kDegToRad);
-  }
-  r.from_tai_ns(epoch + meridian::time::nanoseconds(plan.scenario.predict_from_s()));
-  r.to_tai_ns(plan.scenario.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(plan.scenario.predict_to_s()) : 0);
   return r;
 }
 
@@ -168,152 +172,172 @@ json read_json_file(const fs::path& p) {
   }
 }
 
-}  // namespace
+/// One run, phase by phase: the processes, start-up, the target, the schedule, the run, the end, the
+/// exactness and the summary.
+class Run {
+ public:
+  Run(const Plan& plan, const RunOptions& o)
+      : plan_(plan),
+        o_(o),
+        out_(fs::absolute(o.out_dir)),
+        lockstep_(plan.lockstep),
+        tracking_(plan.target.has_value()),
+        fixed_epoch_(lockstep_ || tracking_) {}
 
-RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
-  const auto wall_start = steady::now();
-  const fs::path out = fs::absolute(o.out_dir);
-  fs::create_directories(out);
-  std::optional<meridian::launch::DomainLease> lease;
-  if (o.domain < 0) lease.emplace(meridian::launch::DomainLease::acquire());
-  const std::uint32_t dom = o.domain >= 0 ? static_cast<std::uint32_t>(o.domain) : lease->domain();
-  const std::uint16_t port = meridian::launch::free_tcp_port();
-  const auto& station = plan.station;
-  const std::string antenna = station.station.name();
-  const bool lockstep = plan.lockstep;
-  const bool tracking = plan.target.has_value();
-  // Real time: scenario time 0 is now (the sim runs on the system clock), whole seconds, a little ahead so
-  // that the predicts and the plan are ready before it.
-  TaiNs epoch = plan.epoch_tai;
-  std::string epoch_utc = plan.epoch_utc;
-  if (!lockstep) {
-    const auto now = meridian::time::RealClock().now();
-    epoch = (now / meridian::time::kNsPerSecond + 15) * meridian::time::kNsPerSecond;
-    epoch_utc = meridian::time::iso_utc(epoch);
-    if (plan.scenario.has_start_utc()) spdlog::warn("start_utc is ignored in real time: scenario time 0 is {}", epoch_utc);
+  RunResult go(json& summary) {
+    fs::create_directories(out_);
+    if (o_.domain < 0) lease_.emplace(meridian::launch::DomainLease::acquire());
+    dom_ = o_.domain >= 0 ? static_cast<std::uint32_t>(o_.domain) : lease_->domain();
+    port_ = meridian::launch::free_tcp_port();
+    set_epoch();
+    define_processes();
+    meridian::dds::Participant participant(plan_.station.profiles_path, dom_, "meridian-scenario");
+    Station st(participant, plan_.station.station.name());
+    Recorder rec(participant, st.antenna, out_, tracking_);
+    st_ = &st;
+    rec_ = &rec;
+    waiter_.add(st.clock).add(st.sim_acks).add(st.servo_acks).add(rec.status_reader()).add(rec.truth_reader());
+    for (auto& p : launcher_.processes()) p->start();
+    spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan_.name, dom_, port_,
+                 launcher_.processes().size(), lockstep_ ? "lockstep" : "real time");
+    wait_ready();
+    // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
+    if (tracking_) retarget(*plan_.target);
+    schedule();
+    st.send_sim(msg::SIM_START);
+    run_until_the_end();
+    finish();
+    return report(summary);
   }
-  const bool fixed_epoch = lockstep || tracking;
 
-  // The processes.
-  const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
-  const std::string clock = lockstep ? "sim" : "real";
-  const std::string rate = std::to_string(plan.rate_hz);
-  meridian::launch::Launcher launcher;
-  std::map<std::string, std::vector<std::string>> extra;
-  std::vector<std::string> initial = {"0", "0"};
-  if (plan.scenario.initial().axis_deg_size() == 2)
-    initial = {std::to_string(plan.scenario.initial().axis_deg(0)), std::to_string(plan.scenario.initial().axis_deg(1))};
-  extra["meridian-sim"] = {"--clock", clock, "--port", std::to_string(port), "--rate-hz", rate, "--wait-start",
-                           "--start-utc", epoch_utc, "--initial-deg", initial[0], initial[1]};
-  if (lockstep) {
-    // The sim ends a lockstep run itself at the scenario's duration (its tick 0 is the epoch), so that the
-    // last tick does not depend on when this runner sees it. In real time the runner stops it.
-    extra["meridian-sim"].push_back("--duration");
-    extra["meridian-sim"].push_back(std::to_string(plan.scenario.duration_s()));
+ private:
+  void set_epoch() {
+    // Real time: scenario time 0 is now (the sim runs on the system clock), whole seconds, a little ahead
+    // so that the predicts and the plan are ready before it.
+    epoch_ = plan_.epoch_tai;
+    epoch_utc_ = plan_.epoch_utc;
+    if (!lockstep_) {
+      const auto now = meridian::time::RealClock().now();
+      epoch_ = (now / meridian::time::kNsPerSecond + 15) * meridian::time::kNsPerSecond;
+      epoch_utc_ = meridian::time::iso_utc(epoch_);
+      if (plan_.scenario.has_start_utc())
+        spdlog::warn("start_utc is ignored in real time: scenario time 0 is {}", epoch_utc_);
+    }
+    t0_ = epoch_;
   }
-  extra["meridian-gateway"] = {"--port", std::to_string(port)};
-  extra["meridian-servo"] = {"--clock", clock, "--rate-hz", rate};
-  if (plan.scenario.has_feed_forward()) {
-    extra["meridian-servo"].push_back("--feed-forward");
-    extra["meridian-servo"].push_back(plan.scenario.feed_forward() ? "on" : "off");
-  }
-  meridian::scenario::TruthSpec spec;
-  if (tracking) {
-    // The truth the sim computes tracking errors against, independent of the predicts.
-    *spec.mutable_target() = *plan.target;
-    *spec.mutable_truth() = plan.scenario.truth();
-    if (o.noise_override_mrad >= 0) spec.mutable_truth()->set_receiver_noise_mrad(o.noise_override_mrad);
-    spec.set_epoch_utc(epoch_utc);
-    std::string text;
-    google::protobuf::TextFormat::PrintToString(spec, &text);
-    const fs::path truth_path = out / "true_target.pbtxt";
-    std::ofstream(truth_path) << text;
-    extra["meridian-sim"].push_back("--truth");
-    extra["meridian-sim"].push_back(truth_path.string());
-    extra["meridian-predict"] = {};
-    extra["meridian-pointing"] = {"--clock", clock, "--rate-hz", rate};
-    if (plan.receiver) {
-      extra["meridian-autotrack"] = {"--clock", clock};
-      extra["meridian-augment"] = {"--clock", clock, "--rate-hz", rate};
+
+  void define_processes() {
+    const std::string clock = lockstep_ ? "sim" : "real";
+    const std::string rate = std::to_string(plan_.rate_hz);
+    std::vector<std::string> initial = {"0", "0"};
+    const auto& init = plan_.scenario.initial();
+    if (init.axis_deg_size() == 2) initial = {std::to_string(init.axis_deg(0)), std::to_string(init.axis_deg(1))};
+    extra_["meridian-sim"] = {"--clock", clock, "--port", std::to_string(port_), "--rate-hz", rate, "--wait-start",
+                              "--start-utc", epoch_utc_, "--initial-deg", initial[0], initial[1]};
+    if (lockstep_) {
+      // The sim ends a lockstep run itself at the scenario's duration (its tick 0 is the epoch), so that the
+      // last tick does not depend on when this runner sees it. In real time the runner stops it.
+      extra_["meridian-sim"].push_back("--duration");
+      extra_["meridian-sim"].push_back(std::to_string(plan_.scenario.duration_s()));
+    }
+    extra_["meridian-gateway"] = {"--port", std::to_string(port_)};
+    extra_["meridian-servo"] = {"--clock", clock, "--rate-hz", rate};
+    if (plan_.scenario.has_feed_forward()) {
+      extra_["meridian-servo"].push_back("--feed-forward");
+      extra_["meridian-servo"].push_back(plan_.scenario.feed_forward() ? "on" : "off");
+    }
+    if (tracking_) {
+      // The truth the sim computes tracking errors against, independent of the predicts.
+      *spec_.mutable_target() = *plan_.target;
+      *spec_.mutable_truth() = plan_.scenario.truth();
+      if (o_.noise_override_mrad >= 0) spec_.mutable_truth()->set_receiver_noise_mrad(o_.noise_override_mrad);
+      spec_.set_epoch_utc(epoch_utc_);
+      std::string text;
+      google::protobuf::TextFormat::PrintToString(spec_, &text);
+      const fs::path truth_path = out_ / "true_target.pbtxt";
+      std::ofstream(truth_path) << text;
+      extra_["meridian-sim"].push_back("--truth");
+      extra_["meridian-sim"].push_back(truth_path.string());
+      extra_["meridian-predict"] = {};
+      extra_["meridian-pointing"] = {"--clock", clock, "--rate-hz", rate};
+      if (plan_.receiver) {
+        extra_["meridian-autotrack"] = {"--clock", clock};
+        extra_["meridian-augment"] = {"--clock", clock, "--rate-hz", rate};
+      }
+    }
+    for (const auto& name : station_processes()) {
+      if (!extra_.count(name)) continue;
+      launcher_.add(spec_of(name, 1));
+      if (const auto* info = meridian::dds::find_process(name))
+        started_ |= meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
     }
   }
-  auto spec_of = [&](const std::string& name, int start) {
+
+  meridian::launch::ProcessSpec spec_of(const std::string& name, int start) {
+    static const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
     meridian::launch::ProcessSpec ps;
     ps.name = name;
-    ps.argv = {(bin / name).string(), "--station", station.path, "--domain", std::to_string(dom), "--stats",
-               (out / (name + "." + std::to_string(start) + ".stats.json")).string()};
-    ps.argv.insert(ps.argv.end(), extra[name].begin(), extra[name].end());
-    ps.log = out / (name + ".log");
+    ps.argv = {(bin / name).string(), "--station", plan_.station.path, "--domain", std::to_string(dom_), "--stats",
+               (out_ / (name + "." + std::to_string(start) + ".stats.json")).string()};
+    ps.argv.insert(ps.argv.end(), extra_[name].begin(), extra_[name].end());
+    ps.log = out_ / (name + ".log");
     return ps;
-  };
-  for (const auto& name : station_processes()) {
-    if (extra.count(name)) launcher.add(spec_of(name, 1));
   }
 
-  meridian::dds::Participant participant(station.profiles_path, dom, "meridian-scenario");
-  Station st(participant, antenna);
-  Recorder rec(participant, antenna, out, tracking);
-  meridian::node::Waiter waiter;
-  waiter.add(st.clock).add(st.sim_acks).add(st.servo_acks).add(rec.status_reader()).add(rec.truth_reader());
-  for (auto& p : launcher.processes()) p->start();
-  spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan.name, dom, port,
-               launcher.processes().size(), lockstep ? "lockstep" : "real time");
-
-  auto fail_if_dead = [&](const char* when) {
-    if (auto* d = launcher.first_dead())
+  void fail_if_dead(const char* when) {
+    if (auto* d = launcher_.first_dead(); d && !killed_.count(d->name()))
       throw std::runtime_error(d->name() + " exited " + when + " (" + d->exit()->text() + "); see " +
-                               (out / (d->name() + ".log")).string());
-  };
-  // The stream inputs each process must have matched before time starts (from the catalogue: what it reads
-  // of what the started processes write), so that no one's first lockstep wait misses a peer.
-  meridian::dds::ProcessSet started_set = 0;
-  for (const auto& p : launcher.processes())
-    if (const auto* info = meridian::dds::find_process(p->name()))
-      started_set |= meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
-  auto inputs_matched = [&](const std::string& name) {
+                               (out_ / (d->name() + ".log")).string());
+  }
+
+  /// The stream inputs a process must have matched before time starts (from the catalogue: what it reads of
+  /// what the started processes write), so that no one's first lockstep wait misses a peer.
+  bool inputs_matched(const std::string& name) {
     const auto* info = meridian::dds::find_process(name);
-    const auto it = st.seen.find(name);
-    if (!info || it == st.seen.end()) return false;
+    const auto it = st_->seen.find(name);
+    if (!info || it == st_->seen.end()) return false;
     const auto me = meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
     for (const auto& t : meridian::dds::topics()) {
       const bool stream = t.qos == meridian::dds::QosClass::kControl || t.qos == meridian::dds::QosClass::kTelemetry;
-      if (!stream || !(t.readers & me) || !(t.writers & started_set)) continue;
-      if (t.id == meridian::dds::TopicId::kClock && !lockstep) continue;
+      if (!stream || !(t.readers & me) || !(t.writers & started_)) continue;
+      if (t.id == meridian::dds::TopicId::kClock && !lockstep_) continue;
       const auto& in = it->second.inputs();
       if (std::find(in.begin(), in.end(), t.name) == in.end()) return false;
     }
     return true;
-  };
-  // Every process up and every command path matched before time starts.
-  bool ready = false;
-  const auto ready_by = steady::now() + 30s;
-  auto up = [&](const std::string& n) { return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING; };
-  while (steady::now() < ready_by && !meridian::node::stop_requested()) {
-    st.take_states();
-    ready = st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED &&
-            up("meridian-servo") && st.mode.matched() > 0 && st.sim.matched() > 0 && st.sim_acks.matched() > 0 &&
-            rec.status_reader().matched() > 0 && rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
-            (!tracking || (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
-                           st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
-    for (const auto& p : launcher.processes()) ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
-    if (launcher.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
-    if (ready) break;
-    fail_if_dead("during start-up");
-    waiter.wait_for(20ms);
   }
-  if (!ready) {
+
+  /// Every process up with its inputs matched, and every command path of this runner matched.
+  void wait_ready() {
+    auto& st = *st_;
+    auto& rec = *rec_;
+    bool ready = false;
+    const auto ready_by = steady::now() + 30s;
+    auto up = [&](const std::string& n) { return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING; };
+    while (steady::now() < ready_by && !meridian::node::stop_requested()) {
+      st.take_states();
+      ready = st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED &&
+              up("meridian-servo") && st.mode.matched() > 0 && st.sim.matched() > 0 && st.sim_acks.matched() > 0 &&
+              rec.status_reader().matched() > 0 && rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
+              (!tracking_ || (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
+                              st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
+      for (const auto& p : launcher_.processes()) ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
+      if (launcher_.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
+      if (ready) return;
+      fail_if_dead("during start-up");
+      waiter_.wait_for(20ms);
+    }
     std::string states_seen;
     for (const auto& [k, v] : st.seen)
       states_seen += " " + k + "=" + msg::to_string(v.state()) + (inputs_matched(k) ? "" : " (inputs not all matched)");
     throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
   }
 
-  std::map<std::uint64_t, std::string> pending_modes;
-  std::uint64_t predict_seq = 0;
-  // Asks for a target and waits for its table and the plan made of it.
-  auto retarget = [&](const Target& t) {
-    msg::TargetRequest r = target_request(t, plan, epoch, ++predict_seq);
-    r.antenna(antenna);
+  /// Asks for a target and waits for its table and the plan made of it.
+  void retarget(const Target& t) {
+    auto& st = *st_;
+    msg::TargetRequest r = target_request(t, plan_, epoch_, ++predict_seq_);
+    r.antenna(st.antenna);
     st.predict.write(r);
     std::string outcome;
     const auto until = steady::now() + 60s;
@@ -339,85 +363,81 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
     }
     if (!planned) throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
     spdlog::info("plan: {} ({})", st.plan_json["strategy"].get<std::string>(), st.plan_json["events"].dump());
-  };
-  // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
-  if (tracking) retarget(*plan.target);
+  }
 
-  auto send_mode = [&](const Event& e, TaiNs t0) {
+  void send_mode(const Event& e, TaiNs t0) {
     msg::ModeCommand mc;
-    mc.antenna(antenna);
-    mc.seq(++st.seq);
+    mc.antenna(st_->antenna);
+    mc.seq(++st_->seq);
     mc.tai_ns(t0);
     mc.mode(*e.mode);
     mc.value(e.mode_value_rad);
     mc.at_tai_ns(t0 + meridian::time::nanoseconds(e.at_s));
     mc.source("meridian-scenario");
-    st.mode.write(mc);
-    pending_modes[mc.seq()] = msg::to_string(*e.mode);
-  };
-  auto send_pointing = [&](const Event& e, TaiNs at) {
+    st_->mode.write(mc);
+    pending_modes_[mc.seq()] = msg::to_string(*e.mode);
+  }
+  void send_pointing(const Event& e, TaiNs at) {
     msg::PointingRequest r;
-    r.antenna(antenna);
-    r.seq(++st.seq);
+    r.antenna(st_->antenna);
+    r.seq(++st_->seq);
     r.action(*e.pointing);
     r.value(e.pointing_value);
     r.at_tai_ns(at);
-    st.pointing.write(r);
-  };
-  auto send_acquire = [&](const Event& e, TaiNs at) {
+    st_->pointing.write(r);
+  }
+  void send_acquire(const Event& e, TaiNs at) {
     msg::AcquireRequest r;
-    r.antenna(antenna);
-    r.seq(++st.seq);
+    r.antenna(st_->antenna);
+    r.seq(++st_->seq);
     r.action(msg::ACQUIRE_START);
     r.then_mode(*e.acquire);
     r.scan_velocity_rad_s(e.scan[0]);
     r.scan_radius_rad(e.scan[1]);
     r.at_tai_ns(at);
-    st.acquire.write(r);
-  };
-  // Lockstep: the sim holds at each time the station itself is acted on (kill, restart, retarget), so
-  // that these happen at an exact tick.
-  std::map<std::uint64_t, double> holds;  // hold command seq -> scenario time
-  TaiNs t0 = epoch;
-  if (fixed_epoch) {
-    // Every timed command is scheduled in station time before time starts.
+    st_->acquire.write(r);
+  }
+
+  /// Every timed command scheduled in station time before time starts; in lockstep the sim holds at each
+  /// time the station itself is acted on (kill, restart, retarget), so that these happen at an exact tick.
+  void schedule() {
+    if (!fixed_epoch_) return;
     std::set<double> hold_times;
-    for (const auto& e : plan.timeline) {
-      if (e.mode) send_mode(e, t0);
-      if (e.pointing) send_pointing(e, t0 + meridian::time::nanoseconds(e.at_s));
-      if (e.acquire) send_acquire(e, t0 + meridian::time::nanoseconds(e.at_s));
-      if (lockstep && e.acts_on_station()) hold_times.insert(e.at_s);
+    for (const auto& e : plan_.timeline) {
+      if (e.mode) send_mode(e, t0_);
+      if (e.pointing) send_pointing(e, t0_ + meridian::time::nanoseconds(e.at_s));
+      if (e.acquire) send_acquire(e, t0_ + meridian::time::nanoseconds(e.at_s));
+      if (lockstep_ && e.acts_on_station()) hold_times.insert(e.at_s);
     }
-    for (double at : hold_times) holds[st.send_sim(msg::SIM_HOLD, t0 + meridian::time::nanoseconds(at))] = at;
+    for (double at : hold_times) holds_[st_->send_sim(msg::SIM_HOLD, t0_ + meridian::time::nanoseconds(at))] = at;
     const auto until = steady::now() + 10s;
     std::size_t holds_accepted = 0;
-    while ((!pending_modes.empty() || holds_accepted < holds.size()) && steady::now() < until) {
-      waiter.wait_for(50ms);
-      for (const auto& a : st.take_acks(pending_modes)) {
-        if (!holds.count(a.command_seq())) continue;
+    while ((!pending_modes_.empty() || holds_accepted < holds_.size()) && steady::now() < until) {
+      waiter_.wait_for(50ms);
+      for (const auto& a : st_->take_acks(pending_modes_)) {
+        if (!holds_.count(a.command_seq())) continue;
         if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("the sim refused a hold: " + a.reason());
         ++holds_accepted;
       }
     }
-    if (!pending_modes.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
-    if (holds_accepted < holds.size()) throw std::runtime_error("the sim did not acknowledge the scenario's holds");
-    rec.set_epoch(t0);
+    if (!pending_modes_.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
+    if (holds_accepted < holds_.size()) throw std::runtime_error("the sim did not acknowledge the scenario's holds");
+    rec_->set_epoch(t0_);
   }
-  st.send_sim(msg::SIM_START);
 
-  std::set<std::string> killed;
-  // A station event: kill, restart, retarget. Waits, bounded, for a restarted process to be up again.
-  auto act = [&](const Event& e, double sim_s) {
+  /// A station event: kill, restart, retarget. Waits, bounded, for a restarted process to be up again.
+  void act(const Event& e, double sim_s) {
+    auto& st = *st_;
     if (!e.kill.empty()) {
-      if (auto* p = launcher.find(e.kill)) {
+      if (auto* p = launcher_.find(e.kill)) {
         spdlog::info("t={:.2f} s: killing {}", sim_s, e.kill);
         p->signal(SIGKILL);
         while (p->alive()) std::this_thread::sleep_for(1ms);
-        killed.insert(e.kill);
+        killed_.insert(e.kill);
       }
     }
     if (!e.restart.empty()) {
-      if (auto* p = launcher.find(e.restart)) {
+      if (auto* p = launcher_.find(e.restart)) {
         spdlog::info("t={:.2f} s: restarting {}", sim_s, e.restart);
         const auto old_pid = st.seen.count(e.restart) ? st.seen[e.restart].pid() : 0;
         p->respec(spec_of(e.restart, p->starts() + 1));
@@ -434,7 +454,7 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
         };
         while (!back() && steady::now() < until) {
           fail_if_dead("while restarting");
-          waiter.wait_for(20ms);
+          waiter_.wait_for(20ms);
         }
         if (!back()) throw std::runtime_error(e.restart + " did not come back within 30 s of its restart");
       }
@@ -443,146 +463,189 @@ RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
       spdlog::info("t={:.2f} s: new target {}", sim_s, e.retarget->name());
       retarget(*e.retarget);
     }
-  };
+  }
 
-  bool have_t0 = fixed_epoch;
-  double sim_s = 0.0;
-  std::size_t next_event = 0;
-  auto* sim_proc = launcher.find("meridian-sim");
-  while (!meridian::node::stop_requested() && sim_s < plan.scenario.duration_s()) {
-    if (!sim_proc->alive()) {
-      if (sim_proc->exit()->exited && sim_proc->exit()->code == 0) break;  // the duration ended
-      throw std::runtime_error("meridian-sim exited during the run (" + sim_proc->exit()->text() + "); see " +
-                               (out / "meridian-sim.log").string());
-    }
-    msg::ClockTick tk;
-    while (st.clock.take(tk)) {
-      if (tk.antenna() != antenna) continue;
-      if (!have_t0) {
-        t0 = tk.tai_ns();
-        have_t0 = true;
-        rec.set_epoch(t0);
-        for (const auto& e : plan.timeline)
-          if (e.mode) send_mode(e, t0);
+  /// Records until the sim ends the run (lockstep) or the duration has passed (real time).
+  void run_until_the_end() {
+    auto& st = *st_;
+    bool have_t0 = fixed_epoch_;
+    std::size_t next_event = 0;
+    auto* sim = launcher_.find("meridian-sim");
+    while (!meridian::node::stop_requested() && sim_s_ < plan_.scenario.duration_s()) {
+      if (!sim->alive()) {
+        if (sim->exit()->exited && sim->exit()->code == 0) break;  // the duration ended
+        throw std::runtime_error("meridian-sim exited during the run (" + sim->exit()->text() + "); see " +
+                                 (out_ / "meridian-sim.log").string());
       }
-      sim_s = meridian::time::seconds(tk.tai_ns() - t0);
+      msg::ClockTick tk;
+      while (st.clock.take(tk)) {
+        if (tk.antenna() != st.antenna) continue;
+        if (!have_t0) {
+          t0_ = tk.tai_ns();
+          have_t0 = true;
+          rec_->set_epoch(t0_);
+          for (const auto& e : plan_.timeline)
+            if (e.mode) send_mode(e, t0_);
+        }
+        sim_s_ = meridian::time::seconds(tk.tai_ns() - t0_);
+      }
+      for (const auto& a : st.take_acks(pending_modes_)) {
+        const auto it = holds_.find(a.command_seq());
+        if (it == holds_.end() || a.status() != msg::ACK_DONE) continue;
+        // Held exactly at this event time: act, then let time go on.
+        for (const auto& e : plan_.timeline)
+          if (e.acts_on_station() && e.at_s == it->second) act(e, it->second);
+        st.send_sim(msg::SIM_RESUME);
+        holds_.erase(it);
+      }
+      while (next_event < plan_.timeline.size() && plan_.timeline[next_event].at_s <= sim_s_) {
+        const auto& e = plan_.timeline[next_event];
+        if (!lockstep_ && e.acts_on_station()) act(e, sim_s_);
+        if (!fixed_epoch_ && e.acquire) send_acquire(e, 0);
+        if (!fixed_epoch_ && e.pointing) send_pointing(e, 0);
+        ++next_event;
+      }
+      rec_->drain();
+      fail_if_dead("during the run");
+      waiter_.wait_for(20ms);
     }
-    for (const auto& a : st.take_acks(pending_modes)) {
-      const auto it = holds.find(a.command_seq());
-      if (it == holds.end() || a.status() != msg::ACK_DONE) continue;
-      // Held exactly at this event time: act, then let time go on.
-      for (const auto& e : plan.timeline)
-        if (e.acts_on_station() && e.at_s == it->second) act(e, it->second);
-      st.send_sim(msg::SIM_RESUME);
-      holds.erase(it);
-    }
-    while (next_event < plan.timeline.size() && plan.timeline[next_event].at_s <= sim_s) {
-      const auto& e = plan.timeline[next_event];
-      if (!lockstep && e.acts_on_station()) act(e, sim_s);
-      if (!fixed_epoch && e.acquire) send_acquire(e, 0);
-      if (!fixed_epoch && e.pointing) send_pointing(e, 0);
-      ++next_event;
-    }
-    rec.drain();
-    if (auto* d = launcher.first_dead(); d && !killed.count(d->name()))
-      throw std::runtime_error(d->name() + " exited during the run (" + d->exit()->text() + "); see " +
-                               (out / (d->name() + ".log")).string());
-    waiter.wait_for(20ms);
   }
-  // The sim ends its last tick; then everything else, last started first.
-  {
-    if (!lockstep) st.send_sim(msg::SIM_STOP);
+
+  /// The sim ends its last tick; then everything else, last started first.
+  void finish() {
+    auto* sim = launcher_.find("meridian-sim");
+    if (!lockstep_) st_->send_sim(msg::SIM_STOP);
     const auto until = steady::now() + 10s;
-    while (sim_proc->alive() && steady::now() < until) {
-      rec.drain();
-      waiter.wait_for(5ms);
+    while (sim->alive() && steady::now() < until) {
+      rec_->drain();
+      waiter_.wait_for(5ms);
     }
-    if (sim_proc->alive()) st.send_sim(msg::SIM_STOP);
+    if (sim->alive()) st_->send_sim(msg::SIM_STOP);
+    rec_->drain();
+    launcher_.stop_all();
+    rec_->drain();
+    st_->take_acks(pending_modes_);
+    rec_->close();
   }
-  rec.drain();
-  launcher.stop_all();
-  rec.drain();
-  st.take_acks(pending_modes);
-  rec.close();
 
-  // Was the run exact? Every process's own count of lockstep waits that hit their guard, or gave up on a
-  // peer that was not alive without the scenario having killed one.
-  json processes = json::object();
-  std::uint64_t expired = 0, peer_lost = 0;
-  for (const auto& p : launcher.processes()) {
-    json runs = json::array();
-    for (int k = 1; k <= p->starts(); ++k) {
-      const json s = read_json_file(out / (p->name() + "." + std::to_string(k) + ".stats.json"));
-      if (s.is_null()) continue;
-      expired += s.value("lockstep_expired", 0ULL);
-      peer_lost += s.value("peer_lost", 0ULL);
-      runs.push_back(s);
+  RunResult report(json& summary) {
+    auto& rec = *rec_;
+    auto& st = *st_;
+    // Was the run exact? Every process's own count of lockstep waits that hit their guard, gave up on a
+    // peer that was not alive, or answered without an input.
+    json processes = json::object();
+    std::uint64_t expired = 0, peer_lost = 0, late = 0;
+    for (const auto& p : launcher_.processes()) {
+      json runs = json::array();
+      for (int k = 1; k <= p->starts(); ++k) {
+        const json s = read_json_file(out_ / (p->name() + "." + std::to_string(k) + ".stats.json"));
+        if (s.is_null()) continue;
+        expired += s.value("lockstep_expired", 0ULL);
+        peer_lost += s.value("peer_lost", 0ULL);
+        late += s.value("late_inputs", 0ULL) + s.value("newer_tick", 0ULL);
+        runs.push_back(s);
+      }
+      processes[p->name()] = {{"starts", p->starts()}, {"exit", p->exit() ? p->exit()->text() : "running"},
+                              {"loop_stats", runs}};
     }
-    processes[p->name()] = {{"starts", p->starts()}, {"exit", p->exit() ? p->exit()->text() : "running"},
-                            {"loop_stats", runs}};
+    // Lost peers and inputs answered without are explained only by a process the scenario killed.
+    const bool peers_explained = (peer_lost == 0 && late == 0) || !killed_.empty();
+    const bool exact = lockstep_ && expired == 0 && peers_explained;
+    if (tracking_) {
+      // The predict error: the RF axis the pointing command alone would give (through the sim's own model
+      // of the mount and RF axis) against the true target.
+      const meridian::truth::TrueTarget sky(spec_, plan_.station.station);
+      auto& truth = rec.truth_records();
+      for (std::size_t i = 0; i < truth.size() && i < rec.truth_ticks().size(); ++i) {
+        auto& r = truth[i];
+        const auto it = rec.commands().find(rec.truth_ticks()[i]);
+        if (!r.target_valid || it == rec.commands().end()) continue;
+        const auto rf = sky.rf_axis(it->second[0], it->second[1]);
+        r.predict_error_rad = meridian::pointing::separation(
+            rf, meridian::pointing::direction_from_azel(r.target_az_rad, r.target_el_rad));
+      }
+    }
+    const auto& station = plan_.station.station;
+    summary = {{"scenario", plan_.name},
+               {"station", st.antenna},
+               {"clock", lockstep_ ? "lockstep" : "realtime"},
+               {"servo_rate_hz", plan_.rate_hz},
+               {"feed_forward", plan_.scenario.has_feed_forward() ? json(plan_.scenario.feed_forward())
+                                                                 : json(station.servo().rate_feed_forward())},
+               {"domain", dom_},
+               {"sim_seconds", sim_s_},
+               {"wall_seconds", std::chrono::duration<double>(steady::now() - wall_start_).count()},
+               {"samples", rec.records().size()},
+               {"lockstep_exact", exact},
+               {"lockstep_waits_expired", expired},
+               {"lockstep_peers_lost", peer_lost},
+               {"lockstep_late_inputs", late},
+               {"servo_status_gaps", rec.status_gaps()},
+               {"processes", processes},
+               {"segments", json::array()},
+               {"acks", st.ack_log}};
+    if (tracking_) {
+      summary["target"] = plan_.target->name();
+      summary["epoch_utc"] = epoch_utc_;
+      summary["epoch_tai_ns"] = epoch_;
+      const auto& truth = plan_.scenario.truth();
+      summary["truth"] = {
+          {"time_error_s", truth.time_error_s()},
+          {"rf_misalignment_deg",
+           std::vector<double>(truth.rf_misalignment_deg().begin(), truth.rf_misalignment_deg().end())}};
+      summary["plan"] = st.plan_json;
+      summary["alarms"] = st.alarm_log;
+      summary["autotrack"] = st.autotrack_log;
+    }
+    for (const auto& seg : segments(plan_)) {
+      auto f = meridian::tools::segment_figures(rec.records(), seg);
+      meridian::tools::add_tracking(rec.truth_records(), seg, f);
+      summary["segments"].push_back(meridian::tools::segment_json(seg, f));
+    }
+    std::ofstream(out_ / "summary.json") << summary.dump(2) << "\n";
+    print_run(summary, rec.records(), rec.truth_records(), epoch_);
+    std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s_,
+                summary["wall_seconds"].get<double>(), sim_s_ / summary["wall_seconds"].get<double>(),
+                rec.records().size(), out_.c_str());
+    if (lockstep_ && !exact) {
+      spdlog::error("lockstep run NOT exact: {} wait(s) hit the lockstep guard, {} gave up on a peer that was not "
+                    "alive, {} input(s) were answered without{}; its figures do not repeat (see the processes' "
+                    "logs and stats in {})",
+                    expired, peer_lost, late, peers_explained ? "" : " and no process was killed", out_.string());
+      return RunResult::kNotExact;
+    }
+    return RunResult::kOk;
   }
-  const bool peers_explained = peer_lost == 0 || !killed.empty();
-  const bool exact = lockstep && expired == 0 && peers_explained;
 
-  if (tracking) {
-    // The predict error: the RF axis the pointing command alone would give (through the sim's own model of
-    // the mount and RF axis) against the true target.
-    const meridian::truth::TrueTarget sky(spec, station.station);
-    auto& truth = rec.truth_records();
-    for (std::size_t i = 0; i < truth.size() && i < rec.truth_ticks().size(); ++i) {
-      auto& r = truth[i];
-      const auto it = rec.commands().find(rec.truth_ticks()[i]);
-      if (!r.target_valid || it == rec.commands().end()) continue;
-      const auto rf = sky.rf_axis(it->second[0], it->second[1]);
-      r.predict_error_rad =
-          meridian::pointing::separation(rf, meridian::pointing::direction_from_azel(r.target_az_rad, r.target_el_rad));
-    }
-  }
-  summary = {{"scenario", plan.name},
-             {"station", antenna},
-             {"clock", lockstep ? "lockstep" : "realtime"},
-             {"servo_rate_hz", plan.rate_hz},
-             {"feed_forward", plan.scenario.has_feed_forward() ? json(plan.scenario.feed_forward())
-                                                              : json(station.station.servo().rate_feed_forward())},
-             {"domain", dom},
-             {"sim_seconds", sim_s},
-             {"wall_seconds", std::chrono::duration<double>(steady::now() - wall_start).count()},
-             {"samples", rec.records().size()},
-             {"lockstep_exact", exact},
-             {"lockstep_waits_expired", expired},
-             {"lockstep_peers_lost", peer_lost},
-             {"servo_status_gaps", rec.status_gaps()},
-             {"processes", processes},
-             {"segments", json::array()},
-             {"acks", st.ack_log}};
-  if (tracking) {
-    summary["target"] = plan.target->name();
-    summary["epoch_utc"] = epoch_utc;
-    summary["epoch_tai_ns"] = epoch;
-    summary["truth"] = {{"time_error_s", plan.scenario.truth().time_error_s()},
-                        {"rf_misalignment_deg", std::vector<double>(plan.scenario.truth().rf_misalignment_deg().begin(),
-                                                                    plan.scenario.truth().rf_misalignment_deg().end())}};
-    summary["plan"] = st.plan_json;
-    summary["alarms"] = st.alarm_log;
-    summary["autotrack"] = st.autotrack_log;
-  }
-  for (const auto& seg : segments(plan)) {
-    auto f = meridian::tools::segment_figures(rec.records(), seg);
-    meridian::tools::add_tracking(rec.truth_records(), seg, f);
-    summary["segments"].push_back(meridian::tools::segment_json(seg, f));
-  }
-  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
-  print_run(summary, rec.records(), rec.truth_records(), epoch);
-  std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s,
-              summary["wall_seconds"].get<double>(), sim_s / summary["wall_seconds"].get<double>(),
-              rec.records().size(), out.c_str());
-  if (lockstep && !exact) {
-    spdlog::error("lockstep run NOT exact: {} wait(s) hit the lockstep guard, {} gave up on a peer that was not "
-                  "alive{}; its figures do not repeat (see the processes' logs in {})",
-                  expired, peer_lost, peers_explained ? "" : " without any process being killed", out.string());
-    return RunResult::kNotExact;
-  }
-  return RunResult::kOk;
+  const Plan& plan_;
+  const RunOptions& o_;
+  const steady::time_point wall_start_ = steady::now();
+  const fs::path out_;
+  const bool lockstep_, tracking_, fixed_epoch_;
+  std::optional<meridian::launch::DomainLease> lease_;
+  std::uint32_t dom_ = 0;
+  std::uint16_t port_ = 0;
+  TaiNs epoch_ = 0, t0_ = 0;
+  std::string epoch_utc_;
+  std::map<std::string, std::vector<std::string>> extra_;
+  meridian::dds::ProcessSet started_ = 0;
+  meridian::scenario::TruthSpec spec_;
+  meridian::launch::Launcher launcher_;
+  meridian::node::Waiter waiter_;
+  Station* st_ = nullptr;
+  Recorder* rec_ = nullptr;
+  std::map<std::uint64_t, std::string> pending_modes_;
+  std::map<std::uint64_t, double> holds_;  // hold command seq -> scenario time
+  std::set<std::string> killed_;
+  std::uint64_t predict_seq_ = 0;
+  double sim_s_ = 0.0;
+};
+
+}  // namespace
+
+RunResult run(const Plan& plan, const RunOptions& o, json& summary) {
+  Run r(plan, o);
+  return r.go(summary);
 }
 
 }  // namespace meridian::scenario
