@@ -39,6 +39,10 @@ endif()
 
 # Our own code: warnings are errors. Generated code is compiled without our warning set.
 set(MERIDIAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Werror)
+if(MERIDIAN_SANITIZE STREQUAL "address")
+  # GCC 12 warns maybe-uninitialized inside std::regex and std::function under ASan: false positives.
+  list(APPEND MERIDIAN_WARNINGS -Wno-maybe-uninitialized)
+endif()
 function(meridian_warnings target)
   target_compile_options(${target} PRIVATE ${MERIDIAN_WARNINGS})
 endfunction()

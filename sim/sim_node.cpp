@@ -112,6 +112,7 @@ struct SimNode::Impl {
   }
 
   ~Impl() {
+    node.restore_state_clock();  // sim_time goes with this object
     if (listen_fd >= 0) ::close(listen_fd);
   }
 

@@ -22,7 +22,7 @@ std::string host_name() {
 
 ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
                                        const std::string& service, const meridian::time::Clock& clock)
-    : participant_(participant), writer_(participant.writer<meridian::dds::topic::ServiceState>()), clock_(clock) {
+    : participant_(participant), writer_(participant.writer<meridian::dds::topic::ServiceState>()), clock_(&clock) {
   last_.antenna(antenna);
   last_.service(service);
   last_.host(host_name());
@@ -45,7 +45,7 @@ void ServiceStateWriter::set(msg::ServiceStateKind state, const std::string& rea
   last_.inputs(inputs);
   last_.state(state);
   last_.reason(reason);
-  last_.tai_ns(clock_.now());
+  last_.tai_ns(clock_->now());
   last_.seq(last_.seq() + 1);
   writer_.write(last_);
   written_ = true;
@@ -134,10 +134,6 @@ Node::Node(const Options& options) : options_(options) {
 }
 
 Node::~Node() = default;
-
-void Node::use_state_clock(const meridian::time::Clock& clock) {
-  state_ = std::make_unique<ServiceStateWriter>(*participant_, antenna_, options_.binary, clock);
-}
 
 double Node::rate_hz() const {
   return options_.rate_hz > 0 ? options_.rate_hz : station_.station.servo().rate_hz();

@@ -45,11 +45,13 @@ class ServiceStateWriter {
   meridian::msg::ServiceStateKind state() const { return last_.state(); }
   /// Publishes again when the set of matched inputs changed (called between waits by the node).
   void refresh_inputs();
+  /// The clock the stamps come from (it must outlive its use here).
+  void set_clock(const meridian::time::Clock& clock) { clock_ = &clock; }
 
  private:
   meridian::dds::Participant& participant_;
   meridian::dds::Writer<meridian::msg::ServiceState> writer_;
-  const meridian::time::Clock& clock_;
+  const meridian::time::Clock* clock_;
   meridian::msg::ServiceState last_;
   bool written_ = false;
 };
@@ -127,8 +129,10 @@ class Node {
     if (clock_) clock_->observe();
     if (state_) state_->refresh_inputs();
   }
-  /// The sim stamps its ServiceState with its own station time.
-  void use_state_clock(const meridian::time::Clock& clock);
+  /// The sim stamps its ServiceState with its own station time while it runs; the node's clock again
+  /// when that time is gone (restore_state_clock, before the sim's clock is destroyed).
+  void use_state_clock(const meridian::time::Clock& clock) { state_->set_clock(clock); }
+  void restore_state_clock() { state_->set_clock(*clock_); }
   ServiceStateWriter& state() { return *state_; }
   LoopStats& stats() { return *stats_; }
   /// Lockstep: writers matched on meridian/clock (0 in real time).

@@ -1,10 +1,16 @@
 # Integration tests: real processes on localhost, a unique DDS domain per test, lockstep sim unless named.
+# Instrumented (sanitizer) builds run several times slower: their bound grows with them.
+if(MERIDIAN_SANITIZE)
+  set(MERIDIAN_IT_TIMEOUT 1800)
+else()
+  set(MERIDIAN_IT_TIMEOUT 300)
+endif()
 add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp)
 target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_test)
 add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario meridianctl)
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT 300)
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
 
 # The saturated-machine run: alone, so that its busy processes slow nothing else.
 add_executable(integration_load_test load_test.cpp)
@@ -12,4 +18,4 @@ target_link_libraries(integration_load_test PRIVATE GTest::gtest_main nlohmann_j
 target_compile_definitions(integration_load_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_load_test)
 add_dependencies(integration_load_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario)
-gtest_discover_tests(integration_load_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)
+gtest_discover_tests(integration_load_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE)

@@ -548,6 +548,14 @@ class Run {
       processes[p->name()] = {{"starts", p->starts()}, {"exit", p->exit() ? p->exit()->text() : "running"},
                               {"loop_stats", runs}};
     }
+    // Every process the scenario did not kill must have stopped cleanly on SIGTERM (exit code 0): a crash
+    // or a sanitizer's report at exit fails the run.
+    std::string bad_exits;
+    for (const auto& p : launcher_.processes()) {
+      if (killed_.count(p->name()) || !p->exit()) continue;
+      if (!p->exit()->exited || p->exit()->code != 0)
+        bad_exits += " " + p->name() + " (" + p->exit()->text() + ")";
+    }
     // Lost peers and inputs answered without are explained only by a process the scenario killed.
     const bool peers_explained = (peer_lost == 0 && late == 0) || !killed_.empty();
     const bool exact = lockstep_ && expired == 0 && peers_explained;
@@ -607,6 +615,10 @@ class Run {
     std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s_,
                 summary["wall_seconds"].get<double>(), sim_s_ / summary["wall_seconds"].get<double>(),
                 rec.records().size(), out_.c_str());
+    if (!bad_exits.empty()) {
+      spdlog::error("processes did not stop cleanly:{}; see their logs in {}", bad_exits, out_.string());
+      return RunResult::kFailed;
+    }
     if (lockstep_ && !exact) {
       spdlog::error("lockstep run NOT exact: {} wait(s) hit the lockstep guard, {} gave up on a peer that was not "
                     "alive, {} input(s) were answered without{}; its figures do not repeat (see the processes' "
