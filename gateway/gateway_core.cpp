@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "hwlink/link.hpp"
+
 namespace meridian::gateway {
 
 void to_encoder(const meridian::hw::Frame& f, const GatewayParams& p, bool available, std::uint64_t seq,
@@ -11,6 +13,8 @@ void to_encoder(const meridian::hw::Frame& f, const GatewayParams& p, bool avail
   out.tai_ns(f.tai_ns());
   out.seq(seq);
   out.tick(f.tick());
+  out.watchdog_tripped(f.watchdog_tripped());
+  out.interlock_open(f.has_health() && !f.health().interlocks_ok());
   for (int i = 0; i < 2; ++i) {
     auto& a = out.axis()[static_cast<std::size_t>(i)];
     if (i >= f.axis_size()) {
@@ -78,6 +82,27 @@ void to_receiver(const meridian::hw::Frame& f, const GatewayParams& p, std::uint
   out.error_y_v(f.receiver().error_y_v());
   out.agc_v(f.receiver().agc_v());
   out.lock(f.receiver().lock());
+}
+
+std::string check_hello(const meridian::hw::Hello& h, const GatewayParams& p) {
+  if (h.protocol_version() != meridian::hwlink::kProtocolVersion)
+    return "hardware speaks protocol version " + std::to_string(h.protocol_version()) + ", this gateway " +
+           std::to_string(meridian::hwlink::kProtocolVersion);
+  if (h.antenna() != p.antenna) return "hardware is antenna '" + h.antenna() + "', station is '" + p.antenna + "'";
+  if (!(std::isfinite(h.period_s()) && h.period_s() >= p.min_period_s && h.period_s() <= p.max_period_s))
+    return "implausible frame period " + std::to_string(h.period_s()) + " s (must be within [" +
+           std::to_string(p.min_period_s) + ", " + std::to_string(p.max_period_s) + "] s)";
+  return "";
+}
+
+std::string non_finite_axes(const meridian::hw::Frame& f) {
+  std::string out;
+  for (int i = 0; i < f.axis_size(); ++i) {
+    const auto& a = f.axis(i);
+    if (!(std::isfinite(a.encoder_rad()) && std::isfinite(a.tach_v())))
+      out += (out.empty() ? "axis " : ", axis ") + std::to_string(i + 1);
+  }
+  return out;
 }
 
 std::string to_hardware(const meridian::msg::DriveCommand& d, const GatewayParams& p,

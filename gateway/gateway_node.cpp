@@ -5,11 +5,13 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "gateway_core.hpp"
 #include "hwlink/link.hpp"
@@ -19,6 +21,33 @@ namespace meridian::gateway {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
+
+namespace {
+/// A cause that repeats (a peer that keeps refusing) is logged once, then counted.
+class RepeatedCause {
+ public:
+  void report(const std::string& cause) {
+    if (cause == last_) {
+      if (++count_ % 100 == 0) spdlog::warn("{} (repeated {} times)", cause, count_);
+      return;
+    }
+    if (count_ > 1) spdlog::warn("{} (repeated {} times in all)", last_, count_);
+    last_ = cause;
+    count_ = 1;
+    spdlog::warn("{}", cause);
+  }
+  void clear() {
+    last_.clear();
+    count_ = 0;
+  }
+  std::uint64_t count() const { return count_; }
+  const std::string& last() const { return last_; }
+
+ private:
+  std::string last_;
+  std::uint64_t count_ = 0;
+};
+}  // namespace
 
 struct GatewayNode::Impl {
   meridian::node::Node& node;
@@ -41,6 +70,14 @@ struct GatewayNode::Impl {
   msg::Receiver receiver_sample;
   msg::Health health_sample;
   std::uint64_t encoder_seq = 0, receiver_seq = 0, health_seq = 0;
+  meridian::node::AlarmWriter alarms;
+  meridian::node::SingleInstance single;
+  std::string standing_by;                // the gateway this one yields to ("" when it serves)
+  std::vector<std::string> refused_seen;  // later gateways already announced
+  bool owned_link = false;  // this gateway has served the antenna: its unavailable samples mean "link lost"
+  RepeatedCause faults;
+  std::atomic<std::uint64_t> foreign_drives{0};  // drives from a second writer, refused (forwarder thread)
+  std::uint64_t foreign_announced = 0;
 
   Impl(meridian::node::Node& n, int p)
       : node(n),
@@ -50,10 +87,56 @@ struct GatewayNode::Impl {
         health(n.participant().writer<topic::Health>()),
         drives(n.participant().reader<topic::Drive>()),
         burst_requests(n.participant().reader<topic::BurstRequest>()),
-        bursts(n.participant().writer<topic::Burst>()) {
+        bursts(n.participant().writer<topic::Burst>()),
+        alarms(n.participant(), n.antenna(), "meridian-gateway"),
+        single(n.participant(), n.state()) {
     params.antenna = n.antenna();
+    // The hardware's frames come at the servo's rate or faster: a Hello announcing a slower period
+    // than 1.5 station periods is refused, and frame loss is judged against twice the accepted period.
+    params.max_period_s = 1.5 / n.station().servo().rate_hz();
     params.tach_gain_v_rad_s = n.station().servo().tach_gain_v_rad_s();
     params.drive_limit_ma = n.station().servo().drive_limit_ma();
+  }
+
+  void fault(const std::string& why) {
+    node.state().set(msg::SERVICE_FAULT, why);
+    faults.report(why);
+  }
+
+  /// One gateway per antenna: an earlier one serving the same antenna makes this one stand by (it never
+  /// connects or publishes) until that one is gone. Returns true while standing by.
+  bool stand_by() {
+    const auto v = single.check();
+    const auto t = node.clock().now();
+    for (const auto& who : v.refused) {
+      if (std::find(refused_seen.begin(), refused_seen.end(), who) != refused_seen.end()) continue;
+      refused_seen.push_back(who);
+      spdlog::warn("a second gateway for antenna '{}' ({}) was told to stand by: this one serves", params.antenna,
+                   who);
+    }
+    if (!v.yield_to.empty()) {
+      if (standing_by != v.yield_to) {
+        standing_by = v.yield_to;
+        const std::string why = "another gateway serves antenna '" + params.antenna + "' (" + v.yield_to +
+                                "): this one stands by, connects to nothing and publishes no hardware samples";
+        spdlog::error("{}", why);
+        alarms.raise("gateway.duplicate", msg::SEVERITY_SERIOUS, why, t);
+        node.state().set(msg::SERVICE_FAULT, why);
+      }
+      return true;
+    }
+    if (!standing_by.empty()) {
+      spdlog::info("the gateway this one stood by for ({}) is gone: taking over", standing_by);
+      alarms.clear("gateway.duplicate", "the other gateway is gone; this one serves", t);
+      standing_by.clear();
+    }
+    if (const auto n = foreign_drives.load(); n != foreign_announced) {
+      if (foreign_announced == 0)
+        alarms.raise("gateway.second_drive", msg::SEVERITY_SERIOUS,
+                     "drive samples from a second writer refused: one servo per antenna", t);
+      foreign_announced = n;
+    }
+    return false;
   }
 
   int run() {
@@ -62,87 +145,116 @@ struct GatewayNode::Impl {
     std::thread forwarder([this] { forward(); });
     const auto& hw = node.station().hardware();
     spdlog::info("meridian-gateway: hardware at {}:{}", hw.host(), port);
+    // Another gateway of this antenna already running is known before connecting.
+    single.settle();
     double backoff = hw.reconnect_min_s();
+    auto pause = [&] {
+      meridian::node::sleep_for(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(backoff)));
+      backoff = std::min(backoff * 2.0, hw.reconnect_max_s());
+    };
     while (!meridian::node::stop_requested()) {
+      if (stand_by()) {
+        meridian::node::sleep_for(200ms);
+        continue;
+      }
       std::string err;
       const int fd = meridian::hwlink::connect_tcp(hw.host(), port, 500, err);
       if (fd < 0) {
-        state.set(msg::SERVICE_FAULT, "hardware unreachable: " + err);
+        fault("hardware unreachable: " + err);
         publish_unavailable();
-        meridian::node::sleep_for(std::chrono::duration_cast<std::chrono::nanoseconds>(
-            std::chrono::duration<double>(backoff)));
-        backoff = std::min(backoff * 2.0, hw.reconnect_max_s());
+        pause();
         continue;
       }
-      backoff = hw.reconnect_min_s();
       {
         std::lock_guard lock(mutex);
         conn = meridian::hwlink::Connection(fd);
         have_frame = false;
       }
-      spdlog::info("connected to hardware at {}:{}", hw.host(), port);
-      state.set(msg::SERVICE_STANDBY, "hardware link up, no frame yet");
-      read_frames();
+      state.set(msg::SERVICE_STANDBY, "connected to hardware, waiting for its Hello");
+      const bool served = read_frames();
       {
         std::lock_guard lock(mutex);
         conn.close();
         have_frame = false;
       }
       publish_unavailable();
+      // A link that served frames is retried at once; one that never got that far (no or a wrong Hello,
+      // garbage, a peer that hangs up) backs off, doubling up to reconnect_max_s.
+      if (served) {
+        backoff = hw.reconnect_min_s();
+      } else {
+        pause();
+      }
     }
     {
       std::lock_guard lock(mutex);
       conn.shutdown();
     }
     forwarder.join();
+    if (faults.count() > 1) spdlog::warn("{} (repeated {} times in all)", faults.last(), faults.count());
     return 0;
   }
 
-  void read_frames() {
+  /// Serves one connection. Returns whether frames were served after a valid Hello.
+  bool read_frames() {
     auto& state = node.state();
+    const auto& hw = node.station().hardware();
     double period_s = 1.0 / node.station().servo().rate_hz();
     bool lockstep = true;
+    bool hello = false, served = false;
+    const auto hello_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(hw.hello_timeout_s());
     while (!meridian::node::stop_requested()) {
-      // Two periods without a frame: the axes are unavailable. In lockstep the sim is the time master and
-      // may legitimately wait for the servo's peers; only a wait beyond the lockstep guard is a fault.
-      const double timeout_s = lockstep ? node.station().servo().lockstep_guard_s() : 2.0 * period_s;
+      // Before the Hello: hello_timeout_s. Then two accepted periods without a frame make the axes
+      // unavailable; in lockstep the sim is the time master and may legitimately wait for the servo's
+      // peers, so only a wait beyond the lockstep guard is a fault.
+      const auto until = !hello ? hello_until
+                                : std::chrono::steady_clock::now() +
+                                      std::chrono::duration<double>(lockstep ? node.station().servo().lockstep_guard_s()
+                                                                             : 2.0 * period_s);
       meridian::hw::FromHardware m;
       auto r = meridian::hwlink::ReadResult::kTimeout;
-      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
       do {
         // In lockstep the wait is cut in 0.2 s steps: a reader that matched late (a restarted service)
         // gets the newest frame's samples again in between.
         node.between_waits();
         const auto left = std::chrono::duration<double>(until - std::chrono::steady_clock::now()).count();
-        r = conn.receive(m, static_cast<int>(std::min(lockstep ? 0.2 : timeout_s, std::max(0.0, left)) * 1000.0) + 1,
-                         meridian::node::stop_fd());
-      } while (r == meridian::hwlink::ReadResult::kTimeout && lockstep && !meridian::node::stop_requested() &&
-               std::chrono::steady_clock::now() < until);
-      if (meridian::node::stop_requested()) return;
+        const double step = hello && !lockstep ? left : std::min(0.2, left);
+        r = conn.receive(m, static_cast<int>(std::max(0.0, step) * 1000.0) + 1, meridian::node::stop_fd());
+      } while (r == meridian::hwlink::ReadResult::kTimeout && (lockstep || !hello) &&
+               !meridian::node::stop_requested() && std::chrono::steady_clock::now() < until);
+      if (meridian::node::stop_requested()) return served;
       if (r == meridian::hwlink::ReadResult::kTimeout) {
-        state.set(msg::SERVICE_FAULT, lockstep ? "no hardware frame within the lockstep guard"
-                                               : "no hardware frame within two periods");
+        if (!hello) {
+          fault("no Hello from the hardware within hello_timeout_s (" + std::to_string(hw.hello_timeout_s()) + " s)");
+          return served;
+        }
+        fault(lockstep ? "no hardware frame within the lockstep guard" : "no hardware frame within two periods");
         publish_unavailable();
         continue;
       }
       if (r == meridian::hwlink::ReadResult::kClosed) {
-        state.set(msg::SERVICE_FAULT, "hardware closed the connection");
-        return;
+        fault(hello ? "hardware closed the connection" : "hardware closed the connection before its Hello");
+        return served;
       }
       if (r == meridian::hwlink::ReadResult::kError) {
-        state.set(msg::SERVICE_FAULT, "malformed message from hardware: " + conn.error());
-        return;
+        fault("malformed message from hardware: " + conn.error());
+        return served;
       }
       if (m.has_hello()) {
-        period_s = m.hello().period_s() > 0 && std::isfinite(m.hello().period_s()) ? m.hello().period_s() : period_s;
-        spdlog::info("hardware '{}' antenna '{}' period {} s", m.hello().hardware(), m.hello().antenna(),
-                     period_s);
-        if (m.hello().antenna() != params.antenna) {
-          state.set(msg::SERVICE_FAULT, "hardware is antenna '" + m.hello().antenna() + "', station is '" +
-                                            params.antenna + "'");
-          return;
+        if (hello) continue;  // a repeated Hello changes nothing
+        if (const std::string why = check_hello(m.hello(), params); !why.empty()) {
+          fault("hardware refused: " + why);
+          return served;
         }
+        hello = true;
+        period_s = m.hello().period_s();
+        spdlog::info("hardware '{}' antenna '{}' period {} s protocol {}", m.hello().hardware(), m.hello().antenna(),
+                     period_s, m.hello().protocol_version());
         continue;
+      }
+      if (!hello) {
+        fault("hardware refused: it sent a message before its Hello");
+        return served;
       }
       if (m.has_burst()) {
         publish_burst(m.burst());
@@ -152,15 +264,17 @@ struct GatewayNode::Impl {
       const auto& f = m.frame();
       lockstep = f.lockstep();
       if (f.axis_size() != 2) {
-        state.set(msg::SERVICE_FAULT, "hardware frame with " + std::to_string(f.axis_size()) + " axes");
+        fault("hardware frame with " + std::to_string(f.axis_size()) + " axes");
         continue;
       }
+      if (stand_by()) return served;  // another gateway serves this antenna
       node.stats().begin();
       {
         std::lock_guard lock(mutex);
         latest = f;
         have_frame = true;
       }
+      served = owned_link = true;
       to_encoder(f, params, true, ++encoder_seq, encoder_sample);
       encoder.write(encoder_sample);
       to_receiver(f, params, ++receiver_seq, receiver_sample);
@@ -168,13 +282,23 @@ struct GatewayNode::Impl {
       to_health(f, params, true, ++health_seq, health_sample);
       health.write(health_sample);
       node.stats().end();
-      state.set(msg::SERVICE_ENABLED,
-                f.watchdog_tripped() ? "link up; hardware watchdog tripped (brakes set)" : "link up");
+      if (const std::string bad = non_finite_axes(f); !bad.empty()) {
+        state.set(msg::SERVICE_DEGRADED, "link up; " + bad + ": encoder or tach not finite, published unavailable");
+      } else {
+        state.set(msg::SERVICE_ENABLED,
+                  f.watchdog_tripped() ? "link up; hardware watchdog tripped (brakes set)" : "link up");
+      }
+      if (faults.count() > 1) spdlog::info("link up after: {} (repeated {} times)", faults.last(), faults.count());
+      faults.clear();
       node.stats().maybe_publish();
     }
+    return served;
   }
 
+  /// "The axes do not answer", only from the gateway that served the antenna (a standing-by or never
+  /// connected gateway says nothing on the shared topic).
   void publish_unavailable() {
+    if (!owned_link || !standing_by.empty()) return;
     meridian::hw::Frame f;
     {
       std::lock_guard lock(mutex);
@@ -252,9 +376,28 @@ struct GatewayNode::Impl {
     w.add(drives).add(burst_requests);
     msg::DriveCommand d;
     std::uint64_t refused = 0;
+    // One servo per antenna: drives are taken from one writer; another writer's are refused while that
+    // one is heard (a silence of 0.5 s hands the drive to the next writer).
+    eprosima::fastdds::dds::InstanceHandle_t owner, writer;
+    bool have_owner = false;
+    auto owner_heard = std::chrono::steady_clock::now();
     while (!meridian::node::stop_requested()) {
       forward_bursts();
-      while (drives.take(d)) {
+      while (drives.take(d, writer)) {
+        if (d.antenna() != params.antenna) continue;
+        const auto t = std::chrono::steady_clock::now();
+        if (!have_owner || (writer != owner && t - owner_heard > 500ms)) {
+          if (have_owner) spdlog::warn("drive now from another writer: the previous one is silent");
+          owner = writer;
+          have_owner = true;
+        }
+        if (writer != owner) {
+          if (foreign_drives.fetch_add(1) % 100 == 0)
+            spdlog::warn("drive from a second writer refused ({} so far): one servo per antenna",
+                         foreign_drives.load());
+          continue;
+        }
+        owner_heard = t;
         meridian::hw::ToHardware out;
         std::lock_guard lock(mutex);
         const std::string why = to_hardware(d, params, latest.tick(), have_frame && conn.open(), out);

@@ -10,6 +10,7 @@ foreach(name IN LISTS IDL_FILES)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_DIR}/meridian/idl
     COMMAND ${FASTDDSGEN} -replace -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${GEN_DIR}/meridian/idl ${src} > /dev/null
     DEPENDS ${src} ${CMAKE_CURRENT_SOURCE_DIR}/common.idl ${CMAKE_CURRENT_SOURCE_DIR}/servo.idl
+            ${CMAKE_CURRENT_SOURCE_DIR}/predict.idl
     COMMENT "fastddsgen ${name}.idl")
   list(APPEND IDL_SOURCES ${out})
 endforeach()

@@ -111,6 +111,8 @@ struct SimNode::Impl {
 
   }
 
+  std::uint64_t refused_clients = 0;
+
   ~Impl() {
     node.restore_state_clock();  // sim_time goes with this object
     if (listen_fd >= 0) ::close(listen_fd);
@@ -187,7 +189,18 @@ struct SimNode::Impl {
   }
 
   void accept_if_idle(int timeout_ms) {
-    if (conn.open()) return;
+    if (conn.open()) {
+      // One controller at a time: a second one is accepted only to be refused, said and counted.
+      const int extra = meridian::hwlink::accept_tcp(listen_fd, 0, -1);
+      if (extra >= 0) {
+        ::close(extra);
+        ++refused_clients;
+        spdlog::warn("a second controller connected while one is served: refused ({} so far)", refused_clients);
+        node.state().set(msg::SERVICE_ENABLED, "hardware link up; refused " + std::to_string(refused_clients) +
+                                                   " second controller(s)");
+      }
+      return;
+    }
     const int fd = meridian::hwlink::accept_tcp(listen_fd, timeout_ms, meridian::node::stop_fd());
     if (fd < 0) return;
     conn = meridian::hwlink::Connection(fd);
@@ -195,7 +208,7 @@ struct SimNode::Impl {
     hello.mutable_hello()->set_hardware("meridian-sim");
     hello.mutable_hello()->set_antenna(antenna);
     hello.mutable_hello()->set_period_s(period_s);
-    hello.mutable_hello()->set_protocol_version(1);
+    hello.mutable_hello()->set_protocol_version(meridian::hwlink::kProtocolVersion);
     if (!conn.send(hello)) conn.close();
     spdlog::info("gateway connected at tick {}", hw->tick());
     node.state().set(msg::SERVICE_ENABLED, "hardware link up");

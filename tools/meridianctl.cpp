@@ -132,7 +132,18 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
               << ")\n";
     return 3;
   }
-  std::this_thread::sleep_for(100ms);  // let the ack path match too
+  // Let discovery settle: the ack path matched, and the count of command readers unchanged for 300 ms
+  // (the command class is never replayed: a reader that matches after the write never sees it).
+  for (auto [n, since] = std::pair{writer.matched(), std::chrono::steady_clock::now()};
+       std::chrono::steady_clock::now() < end && !meridian::node::stop_requested();) {
+    std::this_thread::sleep_for(20ms);
+    if (writer.matched() != n) {
+      n = writer.matched();
+      since = std::chrono::steady_clock::now();
+    } else if (acks.matched() > 0 && std::chrono::steady_clock::now() - since >= 300ms) {
+      break;
+    }
+  }
   if (!writer.write(r)) {
     std::cerr << "meridianctl " << what << ": DDS refused the command\n";
     return 3;
@@ -143,7 +154,7 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
     while (acks.take(ack)) {
       if (ack.command_seq() != r.seq()) continue;
       std::cout << short_name(msg::to_string(ack.status())) << ": " << ack.reason() << "\n";
-      if (ack.status() == msg::ACK_REJECTED) return 4;
+      if (ack.status() == msg::ACK_REJECTED || ack.status() == msg::ACK_SUPERSEDED) return 4;
       if (ack.status() == msg::ACK_DONE) return 0;
     }
   }
@@ -162,6 +173,21 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
     std::cerr << "meridianctl: unknown mode '" << mode_text << "'\n";
     return 2;
   }
+  // Exactly the values the mode takes: one per axis for the manual modes and TEST, none otherwise.
+  using meridian::servo::ServoMode;
+  const std::size_t needed =
+      m == ServoMode::kManualPosition || m == ServoMode::kManualRate || m == ServoMode::kTest ? 2 : 0;
+  if (values.size() != needed) {
+    std::cerr << "meridianctl mode " << mode_text << ": needs " << needed << " value" << (needed == 1 ? "" : "s")
+              << (needed ? " (one per axis)" : "") << ", got " << values.size() << "\n";
+    return 2;
+  }
+  for (double v : values) {
+    if (!std::isfinite(v)) {
+      std::cerr << "meridianctl mode " << mode_text << ": values must be finite numbers\n";
+      return 2;
+    }
+  }
   msg::ModeCommand c;
   c.antenna(antenna);
   c.tai_ns(meridian::time::RealClock().now());
@@ -172,6 +198,18 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
   c.value()[1] = values[1] * meridian::config::kDegToRad;
   c.source("meridianctl");
   return send_and_wait<topic::ServoMode, topic::ServoAck>(p, c, "mode", wait_s);
+}
+
+/// meridianctl reset: leave FAULT for STANDBY once its cause is gone.
+int reset(meridian::dds::Participant& p, const std::string& antenna, double wait_s) {
+  msg::ModeCommand c;
+  c.antenna(antenna);
+  c.tai_ns(meridian::time::RealClock().now());
+  c.seq(command_seq());
+  c.mode(msg::MODE_STANDBY);
+  c.fault_reset(true);
+  c.source("meridianctl");
+  return send_and_wait<topic::ServoMode, topic::ServoAck>(p, c, "reset", wait_s);
 }
 
 int burst(meridian::dds::Participant& p, const std::string& antenna, const std::string& channel,
@@ -231,8 +269,15 @@ int burst(meridian::dds::Participant& p, const std::string& antenna, const std::
 }
 
 int design(double lat_deg, double dec_deg, double error_deg, double omega, double motor_deg_s, bool as_json) {
-  if (!(std::abs(lat_deg) <= 90) || !(std::abs(dec_deg) <= 90) || !(error_deg > 0)) {
-    std::cerr << "meridianctl design: needs |lat| <= 90, |dec| <= 90 and error > 0 degrees\n";
+  // The model's azimuth rates grow without bound toward the poles (a star at the pole does not move).
+  const char* why = nullptr;
+  if (!(std::abs(lat_deg) <= 89.9)) why = "--lat must be within +-89.9 degrees";
+  else if (!(std::abs(dec_deg) <= 89.9)) why = "--dec must be within +-89.9 degrees (a star at the pole does not move)";
+  else if (!(error_deg > 0 && error_deg <= 10)) why = "--error-deg must be within (0, 10] degrees";
+  else if (!(omega > 0 && omega <= 1e-2)) why = "--omega-rad-s must be within (0, 0.01] rad/s (sidereal: 7.29e-5)";
+  else if (!(motor_deg_s >= 0 && motor_deg_s <= 360)) why = "--motor-max-rate-deg-s must be within [0, 360] deg/s";
+  if (why) {
+    std::cerr << "meridianctl design: " << why << "\n";
     return 2;
   }
   const auto d = meridian::astro::star_design(lat_deg, dec_deg, error_deg, omega,
@@ -391,9 +436,11 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   if (!a.site.empty()) {
     double lat = 0, lon = 0, h = 0;
     char extra = 0;
-    if (std::sscanf(a.site.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &h, &extra) != 3 || std::abs(lat) > 90 ||
-        std::abs(lon) > 360 || !std::isfinite(h)) {
-      std::cerr << "meridianctl predict: --site wants LAT_DEG,LON_DEG,HEIGHT_M, got '" << a.site << "'\n";
+    if (std::sscanf(a.site.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &h, &extra) != 3 || !(std::abs(lat) <= 90) ||
+        !(lon >= -180 && lon <= 360) || !(h >= -500 && h <= 9000)) {
+      std::cerr << "meridianctl predict: --site wants LAT_DEG,LON_DEG,HEIGHT_M (|lat| <= 90, lon -180..360, "
+                   "height -500..9000 m), got '"
+                << a.site << "'\n";
       return 2;
     }
     site = {lat * kDegToRad, lon * kDegToRad, h};
@@ -410,7 +457,10 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   if (!(a.step > 0) || a.step > 86400) throw std::invalid_argument("--step must be within (0, 86400] seconds");
   if (!std::isfinite(mask_deg) || std::abs(mask_deg) > 90) throw std::invalid_argument("--mask-deg within [-90, 90]");
   const auto step = meridian::time::nanoseconds(a.step);
-  if ((to - from) / step > 10'000'000) throw std::invalid_argument("more than 10 million rows: widen --step");
+  // Rows are bounded by the step; a pass search chooses its own step, so only its span is bounded.
+  if (!a.passes && (to - from) / step > 10'000'000) throw std::invalid_argument("more than 10 million rows: widen --step");
+  if (a.passes && to - from > meridian::time::nanoseconds(400 * 86400.0))
+    throw std::invalid_argument("--passes searches at most 400 days");
   meridian::predict::Request req;
   if (const std::string why = target_request(a, req); !why.empty()) {
     std::cerr << "meridianctl predict: " << why << "\n";
@@ -510,13 +560,14 @@ int main(int argc, char** argv) {
   int domain = -1;
   std::string antenna;
   app.add_option("--station", station_path, "station file (antenna name, domain and profiles)");
-  app.add_option("--domain", domain, "DDS domain (default: the station file's)");
+  app.add_option("--domain", domain, "DDS domain (default: the station file's)")
+      ->check(CLI::Range(0, static_cast<int>(meridian::dds::kMaxDomain)));
   app.add_option("--antenna", antenna, "antenna key (default: the station's name)");
 
   auto* st = app.add_subcommand("status", "every process's ServiceState and the servo mode");
   double status_wait = 1.5;
   bool status_json = false;
-  st->add_option("--wait", status_wait, "seconds to listen");
+  st->add_option("--wait", status_wait, "seconds to listen")->check(CLI::Range(0.1, 3600.0));
   st->add_flag("--json", status_json, "one JSON object");
 
   auto* echo = app.add_subcommand("echo", "print samples of a topic, one line each");
@@ -525,8 +576,10 @@ int main(int argc, char** argv) {
   bool as_json = false;
   double echo_timeout = 0.0;
   echo->add_option("topic", echo_topic_name, "topic, e.g. meridian/servo/status")->required();
-  echo->add_option("--count", count, "stop after N samples (exit 3 if fewer arrive before --timeout)");
-  echo->add_option("--timeout", echo_timeout, "give up after this many seconds (0: never)");
+  echo->add_option("--count", count, "stop after N samples (exit 3 if fewer arrive before --timeout)")
+      ->check(CLI::Range(0, 100000000));
+  echo->add_option("--timeout", echo_timeout, "give up after this many seconds (0: never)")
+      ->check(CLI::Range(0.0, 7 * 86400.0));
   echo->add_flag("--json", as_json, "JSON lines");
 
   auto* md = app.add_subcommand("mode", "command a servo mode and wait for its ack");
@@ -535,7 +588,8 @@ int main(int argc, char** argv) {
   double mode_wait = 5.0;
   md->add_option("mode", mode_name, "STANDBY, MANUAL_RATE, MANUAL_POSITION, STOW, TEST")->required();
   md->add_option("values", values, "per axis: degrees (MANUAL_POSITION, TEST step) or deg/s (MANUAL_RATE)");
-  md->add_option("--wait", mode_wait, "seconds to wait for the ack");
+  md->add_option("--wait", mode_wait, "seconds to wait for the ack")->check(CLI::Range(0.1, 3600.0));
+  auto* rs = app.add_subcommand("reset", "leave FAULT for a braked STANDBY (refused while the cause lasts)");
 
   auto* bu = app.add_subcommand("burst",
                                 "raw samples of one hardware channel, with the 1972 section 2.1/2.2 figures");
@@ -544,8 +598,8 @@ int main(int argc, char** argv) {
   unsigned burst_count = 300;
   bool burst_json = false;
   bu->add_option("channel", burst_channel, "ac_mains, dc_28v, dc_p15v, dc_n15v, tach1, tach2")->required();
-  bu->add_option("--rate", burst_rate, "samples per second (<= 12000)");
-  bu->add_option("--count", burst_count, "samples (<= 4096)");
+  bu->add_option("--rate", burst_rate, "samples per second (<= 12000)")->check(CLI::Range(1.0, 12000.0));
+  bu->add_option("--count", burst_count, "samples (<= 4096)")->check(CLI::Range(1u, 4096u));
   bu->add_flag("--json", burst_json, "one JSON object with the samples");
 
   auto* de = app.add_subcommand(
@@ -571,7 +625,8 @@ int main(int argc, char** argv) {
   pr->add_option("--star", pa.star, "RA_DEG,DEC_DEG (ICRS)");
   pr->add_flag("--sun", pa.sun);
   pr->add_flag("--moon", pa.moon);
-  pr->add_option("--norad", pa.norad, "catalogue number to pick from the file (default: the first)");
+  pr->add_option("--norad", pa.norad, "catalogue number to pick from the file (default: the first)")
+      ->check(CLI::Range(0, 999999999));
   pr->add_option("--from", pa.from, "start, ISO 8601 UTC")->required();
   pr->add_option("--to", pa.to, "end, ISO 8601 UTC")->required();
   pr->add_option("--step", pa.step, "seconds between rows");
@@ -592,7 +647,7 @@ int main(int argc, char** argv) {
   tg->add_flag("--moon", ta.moon);
   tg->add_option("--fixed-azel", ta.fixed_azel, "AZ_DEG,EL_DEG: a fixed position");
   tg->add_option("--fixed-xy", ta.fixed_xy, "X_DEG,Y_DEG: a fixed position");
-  tg->add_option("--norad", ta.norad, "element set to pick");
+  tg->add_option("--norad", ta.norad, "element set to pick")->check(CLI::Range(0, 999999999));
   tg->add_option("--from", ta.from, "start, ISO 8601 UTC")->required();
   tg->add_option("--to", ta.to, "end, ISO 8601 UTC (default: the next pass after --from, AOS to LOS)");
 
@@ -656,6 +711,7 @@ int main(int argc, char** argv) {
       return rc;
     }
     if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
+    if (*rs) return reset(participant, antenna, mode_wait);
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
     if (*tg) return target(participant, antenna, ta);
     if (*pt) return pointing(participant, antenna, pt_action, pt_values, pt_target);

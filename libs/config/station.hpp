@@ -20,6 +20,9 @@ StationFile load_station(const std::string& path);
 /// ConfigError. For tools and fuzzers.
 meridian::config::Station parse_station_text(const std::string& name, const std::string& text);
 
+/// A number (integer or floating) field of the station schema: each has a range in idl/config.proto.
+bool is_numeric_field(const google::protobuf::FieldDescriptor* field);
+
 /// Software limits, rate and acceleration limits of axis 0 or 1, in radians.
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis);
 

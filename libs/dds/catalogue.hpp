@@ -90,8 +90,9 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Servo, "operating mode commands, now or at a station time")                                      \
   X(ServoAck, "meridian/servo/ack", CommandAck, kCommand, proc::Servo, proc::Ctl | proc::Scenario,         \
     "acknowledgements of mode commands")                                                                   \
-  X(ServiceState, "meridian/system/state", ServiceState, kState, proc::All, proc::Ctl | proc::Scenario,    \
-    "each process's lifecycle state with its reason, host and pid")                                        \
+  X(ServiceState, "meridian/system/state", ServiceState, kState, proc::All,                                 \
+    proc::Ctl | proc::Scenario | proc::Gateway | proc::Servo,                                              \
+    "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per antenna)") \
   X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry, proc::Services, proc::Ctl,             \
     "each process's loop: iterations, compute time, jitter, overruns, late inputs, lockstep waits, write failures") \
   X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario, proc::Sim,                   \
@@ -114,9 +115,10 @@ const ProcessInfo* find_process(std::string_view binary);
   X(PointingAck, "meridian/pointing/ack", CommandAck, kCommand, proc::Pointing, proc::Ctl | proc::Scenario, \
     "acknowledgements of pointing requests")                                                               \
   X(PointingState, "meridian/pointing/state", PointingState, kState, proc::Pointing,                       \
-    proc::Ctl | proc::Scenario, "the active plan: target, strategy, announcements, biases, scan")          \
-  X(Alarm, "meridian/alarm", Alarm, kState, proc::Pointing | proc::Autotrack, proc::Ctl | proc::Scenario,  \
-    "conditions raised and cleared, one instance per antenna and code")                                    \
+    proc::Ctl | proc::Scenario | proc::Predict,                                                            \
+    "the active plan: target, strategy, announcements, biases, scan, and the request behind it")          \
+  X(Alarm, "meridian/alarm", Alarm, kState, proc::Pointing | proc::Autotrack | proc::Servo | proc::Gateway,  \
+    proc::Ctl | proc::Scenario, "conditions raised and cleared, one instance per antenna and code")        \
   X(TrackError, "meridian/autotrack/error", TrackError, kControl, proc::Autotrack,                         \
     proc::Servo | proc::Augment, "angular track error from the receiver, one per receiver sample")         \
   X(AutotrackRequest, "meridian/autotrack/request", AcquireRequest, kCommand, proc::Ctl | proc::Scenario,  \

@@ -133,6 +133,17 @@ class Reader {
     }
     return false;
   }
+  /// Takes the next valid sample and the handle of the writer that wrote it.
+  bool take(T& sample, fdds::InstanceHandle_t& writer) {
+    fdds::SampleInfo info;
+    while (r_ && r_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        writer = info.publication_handle;
+        return true;
+      }
+    }
+    return false;
+  }
   /// Blocks up to timeout for unread data (tools only; loops wait on a node::Waiter).
   bool wait(std::chrono::nanoseconds timeout) {
     if (!r_) return false;

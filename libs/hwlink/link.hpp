@@ -8,6 +8,9 @@
 
 namespace meridian::hwlink {
 
+/// Version of the hardware protocol (idl/hardware.proto) this build speaks; the Hello carries it.
+constexpr std::uint32_t kProtocolVersion = 1;
+
 enum class ReadResult : std::uint8_t { kMessage = 0, kTimeout = 1, kClosed = 2, kError = 3 };
 
 /// One connected stream. Not thread-safe: one reader thread and one writer thread at most, each

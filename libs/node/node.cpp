@@ -1,6 +1,13 @@
 // The service skeleton.
 #include "node/node.hpp"
 
+#include <algorithm>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
+#include <mutex>
+#include <tuple>
+#include <utility>
+
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -27,6 +34,7 @@ ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, 
   last_.service(service);
   last_.host(host_name());
   last_.pid(static_cast<std::int32_t>(getpid()));
+  last_.started_tai_ns(meridian::time::RealClock().now());
 }
 
 void ServiceStateWriter::refresh_inputs() {
@@ -134,6 +142,131 @@ Node::Node(const Options& options) : options_(options) {
 }
 
 Node::~Node() = default;
+
+class SingleInstance::Gone : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& st) override {
+    if (st.current_count_change < 0) add(st.last_publication_handle);
+  }
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& st) override {
+    if (st.not_alive_count_change > 0) add(st.last_publication_handle);
+  }
+  std::vector<eprosima::fastdds::dds::InstanceHandle_t> take() {
+    std::lock_guard lock(mutex_);
+    return std::exchange(gone_, {});
+  }
+
+ private:
+  void add(const eprosima::fastdds::dds::InstanceHandle_t& h) {
+    std::lock_guard lock(mutex_);
+    gone_.push_back(h);
+  }
+  std::mutex mutex_;
+  std::vector<eprosima::fastdds::dds::InstanceHandle_t> gone_;
+};
+
+SingleInstance::SingleInstance(meridian::dds::Participant& participant, const ServiceStateWriter& self)
+    : reader_(participant.reader<meridian::dds::topic::ServiceState>()), self_(self), gone_(std::make_unique<Gone>()) {
+  using eprosima::fastdds::dds::StatusMask;
+  reader_.raw()->set_listener(gone_.get(),
+                              StatusMask::subscription_matched() << StatusMask::liveliness_changed());
+}
+
+SingleInstance::~SingleInstance() {
+  if (reader_.raw()) reader_.raw()->set_listener(nullptr);
+}
+
+std::string SingleInstance::describe(const meridian::msg::ServiceState& s) {
+  return s.service() + " pid " + std::to_string(s.pid()) + " on " + s.host();
+}
+
+SingleInstance::Verdict SingleInstance::settle(std::chrono::milliseconds limit) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto n = reader_.matched();
+  auto since = start;
+  Verdict v = check();
+  while (clock::now() < start + limit && !stop_requested()) {
+    if (clock::now() >= start + std::chrono::milliseconds(500) && clock::now() - since >= std::chrono::milliseconds(400))
+      break;
+    reader_.wait(std::chrono::milliseconds(20));
+    v = check();
+    if (reader_.matched() != n) {
+      n = reader_.matched();
+      since = clock::now();
+    }
+  }
+  return v;
+}
+
+SingleInstance::Verdict SingleInstance::check() {
+  for (const auto& h : gone_->take()) {
+    rivals_.erase(std::remove_if(rivals_.begin(), rivals_.end(), [&](const Rival& r) { return r.writer == h; }),
+                  rivals_.end());
+  }
+  meridian::msg::ServiceState s;
+  eprosima::fastdds::dds::InstanceHandle_t writer;
+  const auto& me = self_.sample();
+  while (reader_.take(s, writer)) {
+    if (s.antenna() != me.antenna() || s.service() != me.service()) continue;
+    if (s.host() == me.host() && s.pid() == me.pid()) continue;  // this process
+    const std::string who = describe(s);
+    auto it = std::find_if(rivals_.begin(), rivals_.end(), [&](const Rival& r) { return r.who == who; });
+    if (s.state() == meridian::msg::SERVICE_STOPPED) {
+      if (it != rivals_.end()) rivals_.erase(it);
+      continue;
+    }
+    // The earlier start keeps the antenna; a tie goes to the smaller host and pid.
+    const bool earlier = s.started_tai_ns() < me.started_tai_ns() ||
+                         (s.started_tai_ns() == me.started_tai_ns() &&
+                          std::make_pair(s.host(), s.pid()) < std::make_pair(me.host(), me.pid()));
+    if (it == rivals_.end()) {
+      rivals_.push_back({who, earlier, writer});
+    } else {
+      it->earlier = earlier;
+      it->writer = writer;
+    }
+  }
+  Verdict v;
+  for (const auto& r : rivals_) {
+    if (r.earlier) v.yield_to = r.who;
+    else v.refused.push_back(r.who);
+  }
+  return v;
+}
+
+AlarmWriter::AlarmWriter(meridian::dds::Participant& participant, std::string antenna, std::string source)
+    : writer_(participant.writer<meridian::dds::topic::Alarm>()), antenna_(std::move(antenna)), source_(std::move(source)) {}
+
+void AlarmWriter::set(const std::string& code, bool active, meridian::msg::Severity severity,
+                      const std::string& text, meridian::time::TaiNs now, meridian::time::TaiNs from,
+                      meridian::time::TaiNs to) {
+  meridian::msg::Alarm a;
+  a.antenna(antenna_);
+  a.code(code);
+  a.tai_ns(now);
+  a.seq(++seq_);
+  a.source(source_);
+  a.severity(severity);
+  a.active(active);
+  a.text(text);
+  a.from_tai_ns(from);
+  a.to_tai_ns(to);
+  writer_.write(a);
+  const auto it = std::find(active_.begin(), active_.end(), code);
+  if (active && it == active_.end()) active_.push_back(code);
+  if (!active && it != active_.end()) active_.erase(it);
+}
+
+void AlarmWriter::clear(const std::string& code, const std::string& text, meridian::time::TaiNs now) {
+  if (active(code)) set(code, false, meridian::msg::SEVERITY_INFO, text, now);
+}
+
+bool AlarmWriter::active(const std::string& code) const {
+  return std::find(active_.begin(), active_.end(), code) != active_.end();
+}
 
 double Node::rate_hz() const {
   return options_.rate_hz > 0 ? options_.rate_hz : station_.station.servo().rate_hz();

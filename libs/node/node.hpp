@@ -47,6 +47,8 @@ class ServiceStateWriter {
   void refresh_inputs();
   /// The clock the stamps come from (it must outlive its use here).
   void set_clock(const meridian::time::Clock& clock) { clock_ = &clock; }
+  /// The sample as last published (identity: antenna, service, host, pid, start time).
+  const meridian::msg::ServiceState& sample() const { return last_; }
 
  private:
   meridian::dds::Participant& participant_;
@@ -54,6 +56,64 @@ class ServiceStateWriter {
   const meridian::time::Clock* clock_;
   meridian::msg::ServiceState last_;
   bool written_ = false;
+};
+
+/// One process of a kind per antenna (the gateway, the servo): watches meridian/system/state for
+/// another live instance of the same service and antenna. Of two, the one started earlier keeps the
+/// antenna (a tie goes to the smaller host and pid); the other yields: it says why and does nothing
+/// that moves the antenna. A stopped or vanished instance (its state sample gone with its writer) no
+/// longer counts once it has published STOPPED.
+class SingleInstance {
+ public:
+  SingleInstance(meridian::dds::Participant& participant, const ServiceStateWriter& self);
+  ~SingleInstance();
+  SingleInstance(const SingleInstance&) = delete;
+  SingleInstance& operator=(const SingleInstance&) = delete;
+  struct Verdict {
+    std::string yield_to;               // an earlier instance: this one must yield ("" when none)
+    std::vector<std::string> refused;   // later instances that yield to this one
+  };
+  /// Reads what arrived since the last call. Cheap; call between waits (not in the periodic path).
+  Verdict check();
+  /// Start-up: reads until discovery has settled (the writers of meridian/system/state matched to this
+  /// reader unchanged for 0.4 s, and at least 0.5 s), at most `limit`, so that an instance already
+  /// running is known before anything is written.
+  Verdict settle(std::chrono::milliseconds limit = std::chrono::milliseconds(3000));
+
+ private:
+  struct Rival {
+    std::string who;
+    bool earlier = false;
+    eprosima::fastdds::dds::InstanceHandle_t writer;
+  };
+  class Gone;  // DDS listener: writers that unmatched or lost their liveliness
+  static std::string describe(const meridian::msg::ServiceState& s);
+  meridian::dds::Reader<meridian::msg::ServiceState> reader_;
+  const ServiceStateWriter& self_;
+  std::unique_ptr<Gone> gone_;
+  std::vector<Rival> rivals_;
+};
+
+/// The process's alarm conditions on meridian/alarm (state class, one instance per antenna and code):
+/// raised with a severity and text, cleared with a text; the monitor evaluates and latches them.
+class AlarmWriter {
+ public:
+  AlarmWriter(meridian::dds::Participant& participant, std::string antenna, std::string source);
+  void set(const std::string& code, bool active, meridian::msg::Severity severity, const std::string& text,
+           meridian::time::TaiNs now, meridian::time::TaiNs from = 0, meridian::time::TaiNs to = 0);
+  void raise(const std::string& code, meridian::msg::Severity severity, const std::string& text,
+             meridian::time::TaiNs now) {
+    set(code, true, severity, text, now);
+  }
+  /// Clears the code if it is raised (nothing is written otherwise).
+  void clear(const std::string& code, const std::string& text, meridian::time::TaiNs now);
+  bool active(const std::string& code) const;
+
+ private:
+  meridian::dds::Writer<meridian::msg::Alarm> writer_;
+  std::string antenna_, source_;
+  std::uint64_t seq_ = 0;
+  std::vector<std::string> active_;
 };
 
 /// Loop statistics: compute time of each iteration and real-time jitter as percentiles, counters of

@@ -112,6 +112,8 @@ const char* event_code_name(EventCode c) {
       return "WRAP_RANGE";
     case EventCode::kLimit:
       return "LIMIT";
+    case EventCode::kEnd:
+      return "END";
   }
   return "?";
 }

@@ -39,6 +39,7 @@ enum class EventCode {
   kWrap = 6,       // AZEL: the cable-wrap sector of the whole pass
   kWrapRange = 7,  // ... does not fit the cable-wrap range
   kLimit = 8,      // an axis beyond its software limits (held at the limit)
+  kEnd = 9,        // the table ends with the target still up: the antenna holds at its last point
 };
 /// "SHORT", "RATE", ... (the code without the IDL prefix).
 const char* event_code_name(EventCode c);

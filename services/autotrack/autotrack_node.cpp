@@ -31,7 +31,7 @@ struct AutotrackNode::Impl {
   meridian::dds::Writer<msg::AutotrackState> state_writer;
   meridian::dds::Writer<msg::ModeCommand> mode_writer;
   meridian::dds::Writer<msg::PointingRequest> pointing_writer;
-  meridian::dds::Writer<msg::Alarm> alarm_writer;
+  meridian::node::AlarmWriter alarms;
   meridian::dds::AckWriter acks;
   meridian::node::Waiter waiter;  // samples drive this loop, not clock ticks
   msg::TrackError track{};
@@ -43,7 +43,7 @@ struct AutotrackNode::Impl {
   meridian::time::TaiNs encoder_tai = 0;
   double axis2 = 0.0, agc = 0.0, scan_v = 0.0, scan_r = 0.0;
   bool signal = false;
-  std::uint64_t alarm_seq = 0, out_seq = 0, acq_seq = 0, encoder_tick = 0;
+  std::uint64_t out_seq = 0, acq_seq = 0, encoder_tick = 0;
 
   explicit Impl(meridian::node::Node& n)
       : node(n),
@@ -56,7 +56,7 @@ struct AutotrackNode::Impl {
         state_writer(n.participant().writer<topic::AutotrackState>()),
         mode_writer(n.participant().writer<topic::ServoMode>()),
         pointing_writer(n.participant().writer<topic::PointingRequest>()),
-        alarm_writer(n.participant().writer<topic::Alarm>()),
+        alarms(n.participant(), n.antenna(), "meridian-autotrack"),
         acks(meridian::dds::AckWriter::make<topic::AutotrackAck, topic::AutotrackRequest>(n.participant(),
                                                                                          n.antenna())) {
     n.prepare(waiter);
@@ -87,16 +87,7 @@ struct AutotrackNode::Impl {
   }
 
   void alarm(const std::string& code, bool active, const std::string& text) {
-    msg::Alarm a;
-    a.antenna(antenna);
-    a.code(code);
-    a.tai_ns(now);
-    a.seq(++alarm_seq);
-    a.source("meridian-autotrack");
-    a.severity(active ? msg::SEVERITY_WARNING : msg::SEVERITY_INFO);
-    a.active(active);
-    a.text(text);
-    alarm_writer.write(a);
+    alarms.set(code, active, active ? msg::SEVERITY_WARNING : msg::SEVERITY_INFO, text, now);
   }
 
   void take_requests() {

@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "config/station.hpp"
+#include "time/tai.hpp"
 
 namespace meridian::pointing {
 
@@ -24,6 +26,7 @@ PointingParams PointingParams::from_station(const meridian::config::Station& s) 
   p.model = {m.ia_arcsec() * kArcsec,   m.ie_arcsec() * kArcsec, m.ca_arcsec() * kArcsec,
              m.npae_arcsec() * kArcsec, m.an_arcsec() * kArcsec, m.aw_arcsec() * kArcsec,
              m.ecec_arcsec() * kArcsec, m.tf_arcsec() * kArcsec};
+  p.elevation_mask_rad = s.site().elevation_mask_deg() * kDegToRad;
   p.interpolation =
       pt.interpolation() == meridian::config::LINEAR ? Interpolation::kLinear : Interpolation::kCubic;
   if (pt.encoder_correction_deg_size() == 2)
@@ -42,8 +45,12 @@ PointingParams PointingParams::from_station(const meridian::config::Station& s) 
 PointingCore::PointingCore(const PointingParams& params) : p_(params) {}
 
 std::string PointingCore::load(const std::string& target, const std::vector<TableRow>& rows, bool refracted,
-                               double axis1_now) {
+                               double axis1_now, meridian::time::TaiNs now) {
   if (rows.size() < 2) return "predict table of '" + target + "' has fewer than two rows";
+  if (now != 0 && rows.back().tai < now)
+    return "predict table of '" + target + "' spans " + meridian::time::iso_utc(rows.front().tai) + " .. " +
+           meridian::time::iso_utc(rows.back().tai) + ", wholly before now (" + meridian::time::iso_utc(now) +
+           "): nothing ahead to fly, the antenna does not move";
   std::vector<Direction> dirs;
   dirs.reserve(rows.size());
   for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -57,6 +64,15 @@ std::string PointingCore::load(const std::string& target, const std::vector<Tabl
   }
   scan_.reset();
   plan_ = plan_pass(p_.mount, p_.model, target, rows.front().tai, dirs, refracted, axis1_now);
+  constexpr double kUp = 0.5 * 0.017453292519943295;  // a table ending this far above the mask ends mid-pass
+  if (rows.back().el_rad > p_.elevation_mask_rad + kUp) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the table ends at %s with the target at %.1f deg elevation: the antenna holds at the last "
+                  "point from then",
+                  meridian::time::iso_utc(rows.back().tai).c_str(), rows.back().el_rad * 57.29577951308232);
+    plan_->events.push_back({Severity::kWarning, EventCode::kEnd, text, rows.back().tai, rows.back().tai});
+  }
   return "";
 }
 

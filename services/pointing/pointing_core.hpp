@@ -21,6 +21,7 @@ struct PointingParams {
   std::array<double, 2> encoder_correction_rad{0.0, 0.0};
   double scan_velocity_rad_s = 0.0;  // spiral defaults
   double scan_radius_rad = 0.0;
+  double elevation_mask_rad = 0.0;  // a table ending above this ends mid-pass
 
   /// From a validated station file (mount, pointing block, weather for refraction).
   static PointingParams from_station(const meridian::config::Station& station);
@@ -47,9 +48,12 @@ class PointingCore {
  public:
   explicit PointingCore(const PointingParams& params);
 
-  /// Plans a new table (replacing the old plan); rows at 1 s. Returns "" or why it cannot be planned.
+  /// Plans a new table (replacing the old plan); rows at 1 s. Returns "" or why it cannot be planned;
+  /// a refused table leaves the old plan. A table that ends before `now` (station time, 0: unknown) is
+  /// refused: there is nothing ahead to fly. A table that ends with the target still above the mask is
+  /// planned with an END announcement: the antenna holds at its last point from then.
   std::string load(const std::string& target, const std::vector<TableRow>& rows, bool refracted,
-                   double axis1_now_rad);
+                   double axis1_now_rad, meridian::time::TaiNs now = 0);
   void clear();
 
   void set_time_bias(double seconds) { time_bias_s_ = seconds; }

@@ -38,6 +38,7 @@ msg::PlanStrategy wire_strategy(Strategy s) {
 }
 static_assert(static_cast<int>(msg::SEVERITY_SERIOUS) == static_cast<int>(Severity::kSerious));
 static_assert(static_cast<int>(msg::PLAN_LIMIT) == static_cast<int>(EventCode::kLimit));
+static_assert(static_cast<int>(msg::PLAN_END) == static_cast<int>(EventCode::kEnd));
 static_assert(static_cast<int>(msg::PLAN_XY_KEYHOLE) == static_cast<int>(EventCode::kXyKeyhole));
 }  // namespace
 
@@ -50,13 +51,13 @@ struct PointingNode::Impl {
   meridian::dds::Reader<msg::PointingRequest> request_reader;
   meridian::dds::Writer<msg::AxisCommand> command_writer;
   meridian::dds::Writer<msg::PointingState> state_writer;
-  meridian::dds::Writer<msg::Alarm> alarm_writer;
+  meridian::node::AlarmWriter alarms;
   meridian::dds::AckWriter acks;
   msg::AxisCommand command{};
   msg::PointingState pstate{};
-  std::uint64_t alarm_seq = 0;
   std::vector<std::string> raised;  // alarm codes of the current plan
   std::string follow;               // "" = any table
+  msg::TargetRequest active_request{};  // behind the plan: published for a restarted predict service
   std::uint64_t table_request_seq = 0;
   double axis1_now = 0.0;
   std::uint64_t non_finite = 0;
@@ -71,7 +72,7 @@ struct PointingNode::Impl {
         request_reader(n.participant().reader<topic::PointingRequest>()),
         command_writer(n.participant().writer<topic::PointingCommand>()),
         state_writer(n.participant().writer<topic::PointingState>()),
-        alarm_writer(n.participant().writer<topic::Alarm>()),
+        alarms(n.participant(), n.antenna(), "meridian-pointing"),
         acks(meridian::dds::AckWriter::make<topic::PointingAck, topic::PointingRequest>(n.participant(),
                                                                                        n.antenna())) {
     n.waiter().add(table_reader).add(request_reader);
@@ -83,18 +84,7 @@ struct PointingNode::Impl {
 
   void alarm(const std::string& code, msg::Severity severity, bool active, const std::string& text,
              meridian::time::TaiNs from = 0, meridian::time::TaiNs to = 0) {
-    msg::Alarm a;
-    a.antenna(antenna);
-    a.code(code);
-    a.tai_ns(now());
-    a.seq(++alarm_seq);
-    a.source("meridian-pointing");
-    a.severity(severity);
-    a.active(active);
-    a.text(text);
-    a.from_tai_ns(from);
-    a.to_tai_ns(to);
-    alarm_writer.write(a);
+    alarms.set(code, active, severity, text, now(), from, to);
   }
 
   void publish_state() {
@@ -130,6 +120,7 @@ struct PointingNode::Impl {
         pstate.events().push_back(pe);
       }
     }
+    pstate.request(p ? active_request : msg::TargetRequest{});
     state_writer.write(pstate);
   }
 
@@ -162,10 +153,18 @@ struct PointingNode::Impl {
   }
 
   void load_table(const msg::PredictTable& t) {
+    // The same table again (a restarted predict service resuming the request pointing keeps): the plan
+    // in flight stays.
+    if (core.plan() && t.request_seq() == table_request_seq && t.target() == core.plan()->target &&
+        t.rows().size() == core.plan()->size()) {
+      spdlog::info("predict table {} for {} is the one flown (request {}): plan kept", t.seq(), t.target(),
+                   t.request_seq());
+      return;
+    }
     std::vector<TableRow> rows;
     rows.reserve(t.rows().size());
     for (const auto& r : t.rows()) rows.push_back({r.tai_ns(), r.az_rad(), r.el_rad()});
-    const std::string why = core.load(t.target(), rows, t.refracted(), axis1_now);
+    const std::string why = core.load(t.target(), rows, t.refracted(), axis1_now, now());
     if (!why.empty()) {
       spdlog::warn("predict table {} refused: {}", t.seq(), why);
       alarm("pointing.table", msg::SEVERITY_SERIOUS, true, why);
@@ -173,6 +172,7 @@ struct PointingNode::Impl {
       return;
     }
     table_request_seq = t.request_seq();
+    active_request = t.request();
     const PassPlan* p = core.plan();
     spdlog::info("planned {}: {} rows from {}, {}, wrap {} turns, culmination {:.2f} deg at {}, feasible {}",
                  p->target, p->size(), meridian::time::iso_utc(p->t0()), strategy_name(p->strategy),

@@ -204,8 +204,24 @@ std::vector<ma::Pass> Target::passes(TaiNs from, TaiNs to, double mask) const {
   }
 }
 
-std::string build_table(const Request& request, const ma::GeodeticSite& site, Table& out,
-                        const ma::Weather& weather, double mask) {
+namespace {
+std::string check_span(const Request& request, const Table& out, TaiNs now) {
+  if (out.rows.empty()) return "the table is empty";
+  const TaiNs first = out.rows.front().tai, last = out.rows.back().tai;
+  if (request.to != 0 && (first > request.from + kNsPerSecond || last + kNsPerSecond < request.to))
+    return "the table covers " + meridian::time::iso_utc(first) + " .. " + meridian::time::iso_utc(last) +
+           ", not the span asked for (" + meridian::time::iso_utc(request.from) + " .. " +
+           meridian::time::iso_utc(request.to) + ")";
+  if (now != 0 && last < now)
+    return "the table (" + meridian::time::iso_utc(first) + " .. " + meridian::time::iso_utc(last) +
+           ") lies wholly before now (" + meridian::time::iso_utc(now) + "): nothing ahead to fly";
+  return "";
+}
+}  // namespace
+
+namespace {
+std::string build_rows(const Request& request, const ma::GeodeticSite& site, Table& out,
+                       const ma::Weather& weather, double mask) {
   out = Table{};
   Target target;
   if (const std::string why = Target::resolve(request, site, weather, target); !why.empty()) return why;
@@ -237,6 +253,14 @@ std::string build_table(const Request& request, const ma::GeodeticSite& site, Ta
     out.rows.push_back(p);
   }
   return "";
+}
+
+}  // namespace
+
+std::string build_table(const Request& request, const ma::GeodeticSite& site, Table& out,
+                        const ma::Weather& weather, double mask, TaiNs now) {
+  const std::string why = build_rows(request, site, out, weather, mask);
+  return why.empty() ? check_span(request, out, now) : why;
 }
 
 }  // namespace meridian::predict

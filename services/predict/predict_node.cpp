@@ -24,22 +24,25 @@ struct PredictNode::Impl {
   meridian::dds::Reader<msg::TargetRequest> requests;
   meridian::dds::AckWriter acks;
   meridian::dds::Writer<msg::PredictTable> tables;
+  meridian::dds::Reader<msg::PointingState> pointing_states;
   msg::PredictTable table;
   std::uint64_t table_seq = 0;
+  bool answered = false;  // a request was answered (or resumed) since start
 
   explicit Impl(meridian::node::Node& n)
       : node(n),
         antenna(n.antenna()),
         requests(n.participant().reader<topic::PredictRequest>()),
         acks(meridian::dds::AckWriter::make<topic::PredictAck, topic::PredictRequest>(n.participant(), n.antenna())),
-        tables(n.participant().writer<topic::PredictTable>()) {
+        tables(n.participant().writer<topic::PredictTable>()),
+        pointing_states(n.participant().reader<topic::PointingState>()) {
     const auto& s = n.station();
     site = {s.site().latitude_deg() * meridian::config::kDegToRad,
             s.site().longitude_deg() * meridian::config::kDegToRad, s.site().height_m()};
     const auto& w = s.weather();
     weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
     mask_rad = s.site().elevation_mask_deg() * meridian::config::kDegToRad;
-    n.waiter().add(requests);
+    n.waiter().add(requests).add(pointing_states);
     table.antenna(antenna);
   }
 
@@ -47,10 +50,23 @@ struct PredictNode::Impl {
     acks.send(node.clock().now(), r.seq(), st, why);
   }
 
-  void handle(const msg::TargetRequest& r) {
-    ack(r, msg::ACK_ACCEPTED, "computing");
+  /// A restarted predict service has forgotten its target: the pointing service keeps the request behind
+  /// the plan it flies on the state class, and this resumes it (once, before any new request).
+  void resume_from_pointing() {
+    msg::PointingState ps;
+    while (pointing_states.take(ps)) {
+      if (answered || ps.antenna() != antenna || ps.target().empty() || ps.request().seq() == 0) continue;
+      spdlog::info("resuming the target the pointing service flies: {} (request {})", ps.target(), ps.request().seq());
+      handle(ps.request(), true);
+    }
+  }
+
+  void handle(const msg::TargetRequest& r, bool resumed = false) {
+    answered = true;
+    if (!resumed) ack(r, msg::ACK_ACCEPTED, "computing");
     Table out;
-    const std::string why = build_table(from_wire(r), site, out, weather, mask_rad);
+    // "Now" is the asker's station time (the request's stamp): a table wholly before it is refused.
+    const std::string why = build_table(from_wire(r), site, out, weather, mask_rad, r.tai_ns());
     if (!why.empty()) {
       spdlog::warn("target request {} refused: {}", r.seq(), why);
       ack(r, msg::ACK_REJECTED, why);  // the active table, if any, stays as it was
@@ -59,6 +75,7 @@ struct PredictNode::Impl {
     table.tai_ns(node.clock().now());
     table.seq(++table_seq);
     table.request_seq(r.seq());
+    table.request(r);
     table.target(out.target);
     table.kind(r.kind());
     table.refracted(
@@ -81,13 +98,14 @@ struct PredictNode::Impl {
       ack(r, msg::ACK_REJECTED, "DDS refused the table");
       return;
     }
-    node.state().set(msg::SERVICE_ENABLED, "target " + out.target);
+    node.state().set(msg::SERVICE_ENABLED, (resumed ? "target (resumed) " : "target ") + out.target);
+    if (resumed) return;
     ack(r, msg::ACK_DONE, "table of " + std::to_string(out.rows.size()) + " rows for " + out.target);
   }
 
   int run() {
     node.state().set(msg::SERVICE_STANDBY, "no target");
-    node.run_on_samples(node.waiter(), requests, [] {}, [&](const msg::TargetRequest& r) {
+    node.run_on_samples(node.waiter(), requests, [&] { resume_from_pointing(); }, [&](const msg::TargetRequest& r) {
       node.stats().begin();
       handle(r);
       node.stats().end();

@@ -95,6 +95,26 @@ const char* cause_text(Cause cause) {
       return "encoder stale: holding";
     case Cause::kEncoderInvalidHolding:
       return "encoder invalid: holding";
+    case Cause::kEncoderImplausibleHolding:
+      return "encoder implausible (range, step or tach): holding";
+    case Cause::kEncoderFault:
+      return "encoder implausible beyond stale_brake_s: FAULT, braked";
+    case Cause::kDriveStall:
+      return "drive beyond the stall fraction without motion in its sense (stall or runaway): FAULT, braked";
+    case Cause::kWatchdogFault:
+      return "hardware watchdog tripped while driving: FAULT, braked";
+    case Cause::kInterlockFault:
+      return "safety interlock open: FAULT, braked";
+    case Cause::kInFault:
+      return "in FAULT: reset it first (meridianctl reset)";
+    case Cause::kFaultCausePresent:
+      return "reset refused: the cause of the FAULT is still present";
+    case Cause::kFaultReset:
+      return "FAULT reset: STANDBY";
+    case Cause::kNotInFault:
+      return "reset refused: not in FAULT";
+    case Cause::kSuperseded:
+      return "superseded by a later command in the same tick";
     case Cause::kCount:
       break;
   }
@@ -107,6 +127,18 @@ bool cause_brakes(Cause cause) {
     case Cause::kEncoderInvalidBraked:
     case Cause::kPointingStaleBraked:
     case Cause::kNoPlanBraked:
+      return true;
+    default:
+      return cause_faults(cause);
+  }
+}
+
+bool cause_faults(Cause cause) {
+  switch (cause) {
+    case Cause::kEncoderFault:
+    case Cause::kDriveStall:
+    case Cause::kWatchdogFault:
+    case Cause::kInterlockFault:
       return true;
     default:
       return false;
@@ -143,9 +175,18 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
   p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
   p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
   p.track_coast_s = s.autotrack().coast_s();
+  p.stall_drive_fraction = sv.stall_drive_fraction();
+  p.stall_time_s = sv.stall_time_s();
+  p.stall_min_rate_rad_s = sv.stall_min_rate_deg_s() * kDegToRad;
+  p.encoder_step_margin = sv.encoder_step_margin();
+  p.tach_encoder_tolerance_rad_s = sv.tach_encoder_tolerance_deg_s() * kDegToRad;
   for (int i = 0; i < 2; ++i) {
-    p.limits[static_cast<std::size_t>(i)] = meridian::config::axis_limits_rad(s, i);
-    p.stow_rad[static_cast<std::size_t>(i)] = s.mount().axis(i).stow_deg() * kDegToRad;
+    const auto k = static_cast<std::size_t>(i);
+    const auto& ax = s.mount().axis(i);
+    p.limits[k] = meridian::config::axis_limits_rad(s, i);
+    p.stow_rad[k] = ax.stow_deg() * kDegToRad;
+    p.mechanical_min_rad[k] = (ax.min_deg() - ax.end_stop_margin_deg()) * kDegToRad;
+    p.mechanical_max_rad[k] = (ax.max_deg() + ax.end_stop_margin_deg()) * kDegToRad;
   }
   return p;
 }
@@ -202,6 +243,7 @@ ServoCore::ServoCore(const ServoParams& params) : p_(params) {
 }
 
 std::optional<Cause> ServoCore::validate(const ModeRequest& r) const {
+  if (mode_ == ServoMode::kFault) return r.mode == ServoMode::kFault ? Cause::kFaultNotCommandable : Cause::kInFault;
   for (double v : r.value) {
     if (!std::isfinite(v)) return Cause::kNonFiniteValue;
   }
@@ -249,6 +291,87 @@ std::optional<Cause> ServoCore::request(const ModeRequest& r, meridian::time::Ta
     }
   }
   return Cause::kQueueFull;
+}
+
+std::optional<Cause> ServoCore::reset_fault(std::uint64_t id) {
+  if (mode_ != ServoMode::kFault) return Cause::kNotInFault;
+  reset_pending_ = true;
+  reset_id_ = id;
+  return std::nullopt;
+}
+
+void ServoCore::fault(Cause cause, int axis) {
+  mode_ = ServoMode::kFault;
+  cause_ = fault_cause_ = cause;
+  fault_axis_ = axis;
+  for (auto& w : watch_) w.stall_since = 0;
+}
+
+std::optional<Cause> ServoCore::fault_present(const ServoInput& in) const {
+  if (in.interlock_open || in.watchdog_tripped) return Cause::kFaultCausePresent;
+  if (in.encoder_tai == 0 || meridian::time::seconds(in.now - in.encoder_tai) > p_.stale_hold_s)
+    return Cause::kFaultCausePresent;
+  for (const auto& w : watch_) {
+    if (w.bad_since != 0 && (w.good_since == 0 || meridian::time::seconds(in.encoder_tai - w.good_since) <
+                                                       p_.stale_hold_s - 1e-9))
+      return Cause::kFaultCausePresent;  // not yet plausible again for stale_hold_s
+  }
+  return std::nullopt;
+}
+
+void ServoCore::check_encoder(const ServoInput& in) {
+  if (in.encoder_tai == 0 || in.encoder_tai == checked_tai_) return;  // no new sample
+  constexpr double kQuantumRad = 1e-4;   // encoder resolution and timing slack in the step test
+  constexpr double kMismatchTauS = 0.25;  // low-pass of the encoder-minus-tach rate
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& a = in.axis[i];
+    auto& w = watch_[i];
+    const bool ok = a.available && std::isfinite(a.angle_rad) && std::isfinite(a.tach_v);
+    bool implausible = false;
+    if (ok) {
+      const double tach_rate = a.tach_v / p_.tach_gain_v_rad_s;
+      if (a.angle_rad < p_.mechanical_min_rad[i] || a.angle_rad > p_.mechanical_max_rad[i]) {
+        implausible = true;  // beyond the end stops: no axis can be there
+      } else if (w.have_ref) {
+        const double dt = meridian::time::seconds(in.encoder_tai - w.ref_tai);
+        const double allowed = p_.encoder_step_margin * p_.limits[i].max_rate_rad_s * std::max(dt, 0.0) + kQuantumRad;
+        if (std::abs(a.angle_rad - w.ref_angle) > allowed) {
+          implausible = true;  // a jump no drive can make: the reference stays the last plausible sample
+        } else {
+          if (dt > 0.0 && dt <= kMismatchTauS) {
+            const double mismatch = (a.angle_rad - w.ref_angle) / dt - 0.5 * (tach_rate + w.ref_tach_rate);
+            w.mismatch_lp += std::min(1.0, dt / kMismatchTauS) * (mismatch - w.mismatch_lp);
+            if (std::abs(w.mismatch_lp) > p_.tach_encoder_tolerance_rad_s + 0.25 * std::abs(tach_rate))
+              implausible = true;  // the encoder and the tach disagree on the motion
+          } else {
+            w.mismatch_lp = 0.0;  // after a gap the two cannot be compared
+          }
+          w.ref_angle = a.angle_rad;
+          w.ref_tai = in.encoder_tai;
+          w.ref_tach_rate = tach_rate;
+        }
+      } else {
+        w.have_ref = true;
+        w.ref_angle = a.angle_rad;
+        w.ref_tai = in.encoder_tai;
+        w.ref_tach_rate = tach_rate;
+      }
+    }
+    w.valid = ok && !implausible;
+    // A stretch of invalid samples lasts until the axis has been valid for stale_hold_s.
+    if (!w.valid) {
+      if (w.bad_since == 0) w.bad_since = in.encoder_tai;
+      w.good_since = 0;
+      w.implausible = w.implausible || implausible;
+    } else if (w.bad_since != 0) {
+      // An unavailable or non-finite stretch ends after stale_hold_s of valid samples; an implausible one
+      // does not end by itself: an encoder that has lied is trusted again only after a FAULT reset.
+      if (w.good_since == 0) w.good_since = in.encoder_tai;
+      if (!w.implausible && meridian::time::seconds(in.encoder_tai - w.good_since) >= p_.stale_hold_s - 1e-9)
+        w.bad_since = w.good_since = 0;
+    }
+  }
+  checked_tai_ = in.encoder_tai;
 }
 
 void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
@@ -315,11 +438,47 @@ double ServoCore::autotrack_error(std::size_t i, const ServoInput& in, double e,
 
 ServoOutput ServoCore::step(const ServoInput& in) {
   ServoOutput out;
+  check_encoder(in);
   bool inputs_ok = in.encoder_tai != 0;
-  for (const auto& a : in.axis) {
-    inputs_ok = inputs_ok && a.available && std::isfinite(a.angle_rad) && std::isfinite(a.tach_v);
+  bool implausible = false;
+  double bad_age_s = 0.0;
+  int bad_axis = -1;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& w = watch_[i];
+    if (w.bad_since == 0) continue;
+    inputs_ok = false;
+    implausible = implausible || w.implausible;
+    const double age = meridian::time::seconds(in.now - w.bad_since);
+    if (age >= bad_age_s) {
+      bad_age_s = age;
+      bad_axis = bad_axis == -1 ? static_cast<int>(i) : -1;
+    }
   }
+  if (watch_[0].bad_since != 0 && watch_[1].bad_since != 0) bad_axis = -1;
   const double age_s = in.encoder_tai == 0 ? 1e9 : meridian::time::seconds(in.now - in.encoder_tai);
+  auto outcome = [&](std::uint64_t id, ServoOutput::Outcome::Kind kind, Cause cause, ServoMode mode) {
+    if (out.outcome_count < out.outcomes.size()) out.outcomes[out.outcome_count++] = {id, kind, cause, mode};
+  };
+
+  // A reset asked for last tick: STANDBY (braked) when the cause is gone.
+  if (reset_pending_) {
+    reset_pending_ = false;
+    if (mode_ != ServoMode::kFault) {
+      outcome(reset_id_, ServoOutput::Outcome::kRefused, Cause::kNotInFault, ServoMode::kStandby);
+    } else if (fault_present(in)) {
+      outcome(reset_id_, ServoOutput::Outcome::kRefused, Cause::kFaultCausePresent, ServoMode::kStandby);
+    } else {
+      mode_ = ServoMode::kStandby;
+      cause_ = Cause::kFaultReset;
+      fault_axis_ = -1;
+      for (auto& w : watch_) {
+        w.bad_since = w.good_since = 0;
+        w.implausible = false;
+        w.mismatch_lp = 0.0;
+      }
+      outcome(reset_id_, ServoOutput::Outcome::kDone, Cause::kFaultReset, ServoMode::kStandby);
+    }
+  }
 
   // Scheduled and immediate requests, earliest first. An active mode is not entered on invalid or stale
   // inputs: the request is refused with the reason rather than entered and dropped at once.
@@ -339,17 +498,38 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       why = Cause::kAugmentInputsNotEntered;
     if (!why && r.mode == ServoMode::kAutotrack) track_ok_at_ = in.now;
     if (!why) {
+      // An earlier command of this tick that took effect is superseded by this one.
+      for (std::size_t k = 0; k < out.outcome_count; ++k) {
+        auto& o = out.outcomes[k];
+        if (o.kind == ServoOutput::Outcome::kDone && o.cause != Cause::kFaultReset) {
+          o.kind = ServoOutput::Outcome::kSuperseded;
+          o.cause = Cause::kSuperseded;
+        }
+      }
       enter(r, in);
-      if (out.applied_count < out.applied.size()) out.applied[out.applied_count++] = due->id;
+      outcome(due->id, ServoOutput::Outcome::kDone, Cause::kCommanded, r.mode);
     } else {
-      cause_ = *why;
-      if (out.refused_count < out.refused.size()) out.refused[out.refused_count++] = due->id;
+      if (mode_ != ServoMode::kFault) cause_ = *why;
+      outcome(due->id, ServoOutput::Outcome::kRefused, *why, r.mode);
     }
   }
 
-  if (active(mode_) && (age_s > p_.stale_brake_s || (!inputs_ok && age_s > p_.stale_brake_s))) {
+  // FAULT: an open interlock in any mode; while driving, a watchdog that stays tripped or an encoder
+  // implausible beyond stale_brake_s. Braked STANDBY: an encoder stale or invalid beyond stale_brake_s.
+  const bool driving = active(mode_) && !stowed_;
+  tripped_since_ = in.watchdog_tripped && driving ? (tripped_since_ ? tripped_since_ : in.now) : 0;
+  if (mode_ != ServoMode::kFault && in.interlock_open) {
+    fault(Cause::kInterlockFault, -1);
+  } else if (driving && tripped_since_ && meridian::time::seconds(in.now - tripped_since_) > p_.stale_brake_s) {
+    fault(Cause::kWatchdogFault, -1);
+  } else if (active(mode_) && implausible && bad_age_s > p_.stale_brake_s) {
+    fault(Cause::kEncoderFault, bad_axis);
+  } else if (active(mode_) && age_s > p_.stale_brake_s) {
     mode_ = ServoMode::kStandby;
-    cause_ = inputs_ok ? Cause::kEncoderStaleBraked : Cause::kEncoderInvalidBraked;
+    cause_ = Cause::kEncoderStaleBraked;
+  } else if (active(mode_) && !inputs_ok && bad_age_s > p_.stale_brake_s) {
+    mode_ = ServoMode::kStandby;
+    cause_ = Cause::kEncoderInvalidBraked;
   }
   // AUGMENT without a fresh correction: PROGRAM on the predicts alone (announced).
   if (mode_ == ServoMode::kAugment && !correction_fresh(in)) {
@@ -391,20 +571,24 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   }
   const bool hold = active(mode_) && (!inputs_ok || age_s > p_.stale_hold_s);
 
-  if (!active(mode_)) {
+  auto braked = [&] {
     for (std::size_t i = 0; i < 2; ++i) {
       auto& o = out.axis[i];
+      o = AxisOutput{};
       o.brake_release = false;
       o.enable = false;
       o.command_rad = in.axis[i].angle_rad;
       loops_[i].reset();
+      watch_[i].stall_since = 0;
       if (std::isfinite(in.axis[i].angle_rad)) shapers_[i].reset(in.axis[i].angle_rad, 0.0);
     }
     out.mode = mode_;
-    out.health = mode_ == ServoMode::kStandby && cause_brakes(cause_) ? Health::kBraked : Health::kOk;
+    out.health = cause_brakes(cause_) ? Health::kBraked : Health::kOk;
     out.cause = cause_;
+    out.fault_axis = mode_ == ServoMode::kFault ? fault_axis_ : -1;
     return out;
-  }
+  };
+  if (!active(mode_)) return braked();
 
   if (hold) {
     // Inputs missing or too old: centre the valves, keep the brakes released briefly, freeze every state.
@@ -415,10 +599,13 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       o.valve_ma = 0.0;
       o.command_rad = shapers_[i].last().position_rad;
     }
+    for (auto& w : watch_) w.stall_since = 0;
     holding_ = true;
     out.mode = mode_;
     out.health = Health::kHolding;
-    out.cause = inputs_ok ? Cause::kEncoderStaleHolding : Cause::kEncoderInvalidHolding;
+    out.cause = inputs_ok ? Cause::kEncoderStaleHolding
+                          : (implausible ? Cause::kEncoderImplausibleHolding : Cause::kEncoderInvalidHolding);
+    out.fault_axis = inputs_ok ? -1 : bad_axis;
     return out;
   }
   if (holding_) {
@@ -431,6 +618,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   }
 
   bool all_settled = true;
+  int stalled = -1;
   for (std::size_t i = 0; i < 2; ++i) {
     auto& sh = shapers_[i];
     meridian::control::AxisCommand cmd;
@@ -497,10 +685,33 @@ ServoOutput ServoCore::step(const ServoInput& in) {
         block_neg ? 0.0 : -p_.drive_limit_ma, block_pos ? 0.0 : p_.drive_limit_ma, o.saturated);
     if ((block_pos && u >= 0.0 && o.saturated) || (block_neg && u <= 0.0 && o.saturated)) o.limited = true;
     o.valve_ma = u;
+    // Stall / runaway: a drive held beyond the stall fraction in one sense must move the axis that way,
+    // by the encoder and by the tach, in every stall_time_s window.
+    auto& w = watch_[i];
+    if (std::abs(u) >= p_.stall_drive_fraction * p_.drive_limit_ma) {
+      const int sense = u > 0.0 ? 1 : -1;
+      if (w.stall_since == 0 || w.stall_sign != sense) {
+        w.stall_since = in.now;
+        w.stall_sign = sense;
+        w.stall_angle = ax.angle_rad;
+      } else if (const double held = meridian::time::seconds(in.now - w.stall_since); held >= p_.stall_time_s) {
+        const double moved = sense * (ax.angle_rad - w.stall_angle);
+        const double tach_rate = sense * rate;
+        if (moved < p_.stall_min_rate_rad_s * held || tach_rate < p_.stall_min_rate_rad_s) stalled = static_cast<int>(i);
+        w.stall_since = in.now;
+        w.stall_angle = ax.angle_rad;
+      }
+    } else {
+      w.stall_since = 0;
+    }
     o.enable = true;
     o.brake_release = true;
     all_settled = all_settled && std::abs(o.error_rad) < p_.settle_band_rad && cmd.velocity_rad_s == 0.0 &&
                   std::abs(p_.stow_rad[i] - cmd.position_rad) < 1e-12;
+  }
+  if (stalled >= 0) {
+    fault(Cause::kDriveStall, stalled);
+    return braked();
   }
   if (mode_ == ServoMode::kStow && all_settled) {
     // Stowed: brakes on, hydraulics off, mode stays STOW.

@@ -57,12 +57,24 @@ enum class Cause : std::uint8_t {
   kPointingStaleStopping,
   kEncoderStaleHolding,
   kEncoderInvalidHolding,
+  kEncoderImplausibleHolding,
+  kEncoderFault,
+  kDriveStall,
+  kWatchdogFault,
+  kInterlockFault,
+  kInFault,
+  kFaultCausePresent,
+  kFaultReset,
+  kNotInFault,
+  kSuperseded,
   kCount
 };
 /// The cause in words (static text), for acks, status and logs.
 const char* cause_text(Cause cause);
 /// The servo set the brakes for this cause (as opposed to an operator's STANDBY).
 bool cause_brakes(Cause cause);
+/// The cause puts the servo in FAULT (left only by an acknowledged reset once the cause is gone).
+bool cause_faults(Cause cause);
 /// Parses "STANDBY", "MANUAL_RATE", ... (case-insensitive); false when unknown.
 bool parse_mode(const char* text, ServoMode& mode);
 
@@ -83,6 +95,17 @@ struct ServoParams {
   double manual_rate_limit_rad_s = 0.035;
   double settle_band_rad = 1.7e-4;
   double track_coast_s = 0.25;  // AUTOTRACK: invalid track error this long -> loss of signal
+  // Stall / runaway: |drive| >= stall_drive_fraction * drive_limit_ma in one sense for stall_time_s must
+  // show encoder and tach motion of stall_min_rate_rad_s in that sense.
+  double stall_drive_fraction = 0.8;
+  double stall_time_s = 1.0;
+  double stall_min_rate_rad_s = 0.05 * 0.017453292519943295;
+  // Encoder plausibility: mechanical range (software limits widened by the end-stop margin), a step per
+  // frame of at most encoder_step_margin * max rate * dt, encoder and tach rates within the tolerance.
+  double encoder_step_margin = 2.0;
+  double tach_encoder_tolerance_rad_s = 0.017453292519943295;
+  std::array<double, 2> mechanical_min_rad{-3.2, -3.2};
+  std::array<double, 2> mechanical_max_rad{3.2, 3.2};
   std::array<meridian::control::AxisLimitsRad, 2> limits{};
   std::array<double, 2> stow_rad{0.0, 0.0};
 
@@ -124,6 +147,8 @@ struct ServoInput {
   meridian::time::TaiNs now = 0;          // station time of this tick
   meridian::time::TaiNs encoder_tai = 0;  // stamp of the newest encoder sample (0: none yet)
   std::array<AxisInput, 2> axis{};
+  bool watchdog_tripped = false;  // the hardware's drive watchdog (in the encoder sample)
+  bool interlock_open = false;    // a hardware safety interlock is open (in the encoder sample)
   ProgramInput program{};
   TrackInput track{};
   CorrectionInput correction{};
@@ -147,10 +172,17 @@ struct ServoOutput {
   ServoMode mode = ServoMode::kStandby;
   Health health = Health::kOk;
   Cause cause = Cause::kStartup;           // why the mode or health is what it is
-  std::array<std::uint64_t, 4> applied{};  // ids of requests that took effect this tick
-  std::size_t applied_count = 0;
-  std::array<std::uint64_t, 4> refused{};  // ids of scheduled requests no longer valid when due
-  std::size_t refused_count = 0;
+  /// What became of each request that fell due this tick (as many as can be pending): in effect,
+  /// superseded by a later one of the same tick, or refused with the cause.
+  struct Outcome {
+    std::uint64_t id = 0;
+    enum Kind : std::uint8_t { kDone, kSuperseded, kRefused } kind = kDone;
+    Cause cause = Cause::kCommanded;
+    ServoMode mode = ServoMode::kStandby;  // the mode asked for
+  };
+  std::array<Outcome, 17> outcomes{};
+  std::size_t outcome_count = 0;
+  int fault_axis = -1;  // the axis a FAULT or an encoder hold concerns (0, 1), -1 both or none
 };
 
 struct ModeRequest {
@@ -190,6 +222,10 @@ class ServoCore {
   std::optional<Cause> request(const ModeRequest& request, meridian::time::TaiNs at_tai = 0,
                                std::uint64_t id = 0);
 
+  /// Asks to leave FAULT for STANDBY (braked). Takes effect on the next tick when the cause is gone
+  /// (else that tick refuses it with kFaultCausePresent); refused at once when not in FAULT.
+  std::optional<Cause> reset_fault(std::uint64_t id = 0);
+
   /// One servo tick. Safe in the periodic path.
   ServoOutput step(const ServoInput& input);
 
@@ -204,6 +240,11 @@ class ServoCore {
   /// AUTOTRACK: the loop error from the track error, within the software limits with braking distance.
   double autotrack_error(std::size_t axis, const ServoInput& in, double error_rad, bool& limited) const;
   void enter(const ModeRequest& r, const ServoInput& in);
+  /// Encoder plausibility of each axis on a new sample; updates the bad stretches.
+  void check_encoder(const ServoInput& in);
+  /// The fault cause still present (for a reset), or nothing.
+  std::optional<Cause> fault_present(const ServoInput& in) const;
+  void fault(Cause cause, int axis);
 
   ServoParams p_;
   ServoMode mode_ = ServoMode::kStandby;
@@ -217,6 +258,29 @@ class ServoCore {
     bool used = false;
   };
   std::array<Pending, 16> pending_{};
+  // Per axis: the last plausible encoder sample, the low-passed encoder-minus-tach rate, the stretch of
+  // invalid samples (ends after stale_hold_s valid), and the stall window.
+  struct AxisWatch {
+    bool have_ref = false;
+    double ref_angle = 0.0;
+    meridian::time::TaiNs ref_tai = 0;
+    double ref_tach_rate = 0.0;
+    double mismatch_lp = 0.0;
+    bool valid = false;                   // this sample
+    meridian::time::TaiNs bad_since = 0;  // first invalid sample of the stretch (0: none)
+    meridian::time::TaiNs good_since = 0; // first valid sample after it
+    bool implausible = false;             // an implausible sample in the stretch
+    meridian::time::TaiNs stall_since = 0;
+    int stall_sign = 0;
+    double stall_angle = 0.0;
+  };
+  std::array<AxisWatch, 2> watch_{};
+  meridian::time::TaiNs checked_tai_ = 0;  // encoder sample last checked
+  meridian::time::TaiNs tripped_since_ = 0;  // watchdog seen tripped while driving since
+  Cause fault_cause_ = Cause::kStartup;
+  int fault_axis_ = -1;
+  bool reset_pending_ = false;
+  std::uint64_t reset_id_ = 0;
   bool stowed_ = false;
   bool holding_ = false;
   meridian::time::TaiNs track_ok_at_ = 0;  // last tick with a valid track error

@@ -1,6 +1,7 @@
 // Servo node: readers and writers around ServoCore, one loop for lockstep and real time.
 #include "servo_node.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -25,7 +26,7 @@ static_assert(static_cast<int>(msg::MODE_AUGMENT) == static_cast<int>(ServoMode:
 static_assert(static_cast<int>(msg::MODE_STOW) == static_cast<int>(ServoMode::kStow));
 static_assert(static_cast<int>(msg::MODE_TEST) == static_cast<int>(ServoMode::kTest));
 static_assert(static_cast<int>(msg::MODE_FAULT) == static_cast<int>(ServoMode::kFault));
-static_assert(static_cast<int>(msg::CAUSE_ENCODER_INVALID_HOLDING) + 1 == static_cast<int>(Cause::kCount),
+static_assert(static_cast<int>(msg::CAUSE_SUPERSEDED) + 1 == static_cast<int>(Cause::kCount),
               "idl/servo.idl ServoCause and servo_core.hpp Cause must list the same causes in order");
 static_assert(static_cast<int>(msg::CAUSE_SIGNAL_LOST_PROGRAM) == static_cast<int>(Cause::kSignalLostProgram));
 
@@ -41,8 +42,17 @@ struct ServoNode::Impl {
   meridian::dds::Writer<msg::DriveCommand> drive_writer;
   meridian::dds::Writer<msg::ServoStatus> status_writer;
   meridian::dds::AckWriter acks;
+  meridian::node::AlarmWriter alarms;
+  meridian::node::SingleInstance single;
+  std::string standing_by;  // an earlier servo of this antenna drives it: this one writes no drive
+  std::vector<std::string> refused_seen;
   msg::Encoder encoder{};
   bool have_encoder = false;
+  // One gateway per antenna: encoder samples are taken from one writer; a second writer's are refused
+  // (counted, alarmed) while the first is fresh (stale_hold_s of station time hands over).
+  eprosima::fastdds::dds::InstanceHandle_t encoder_owner;
+  bool have_encoder_owner = false;
+  std::uint64_t foreign_encoders = 0;
   msg::AxisCommand pointing{};
   bool have_pointing = false;
   msg::TrackError track{};
@@ -53,6 +63,7 @@ struct ServoNode::Impl {
   msg::ServoStatus status{};
   double jitter_max_s = 0.0;
   ServoMode last_mode = ServoMode::kStandby;
+  Cause last_cause = Cause::kStartup;
 
   Impl(meridian::node::Node& n, const ServoNodeOptions& o)
       : node(n),
@@ -69,7 +80,9 @@ struct ServoNode::Impl {
         correction_reader(n.participant().reader<topic::Correction>()),
         drive_writer(n.participant().writer<topic::Drive>()),
         status_writer(n.participant().writer<topic::ServoStatus>()),
-        acks(meridian::dds::AckWriter::make<topic::ServoAck, topic::ServoMode>(n.participant(), n.antenna())) {
+        acks(meridian::dds::AckWriter::make<topic::ServoAck, topic::ServoMode>(n.participant(), n.antenna())),
+        alarms(n.participant(), n.antenna(), "meridian-servo"),
+        single(n.participant(), n.state()) {
     n.waiter().add(encoder_reader).add(mode_reader).add(pointing_reader).add(track_reader).add(correction_reader);
     drive.antenna(antenna);
     status.antenna(antenna);
@@ -84,12 +97,28 @@ struct ServoNode::Impl {
   void take_commands() {
     msg::ModeCommand c;
     while (mode_reader.take(c)) {
+      if (!standing_by.empty()) {
+        spdlog::warn("command {} from '{}' ignored: standing by for {}", c.seq(), c.source(), standing_by);
+        continue;  // the servo that drives answers it
+      }
       if (c.antenna() != antenna) {
         ack(c.seq(), msg::ACK_REJECTED,
             "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
         continue;
       }
+      if (c.fault_reset()) {
+        spdlog::info("command {} from '{}': reset FAULT", c.seq(), c.source());
+        if (const auto why = core.reset_fault(c.seq())) {
+          ack(c.seq(), msg::ACK_REJECTED, cause_text(*why));
+        } else {
+          ack(c.seq(), msg::ACK_ACCEPTED, "reset asked: next tick, if the cause is gone");
+        }
+        continue;
+      }
       const auto m = static_cast<int>(c.mode());
+      spdlog::info("command {} from '{}': {}{}", c.seq(), c.source(),
+                   m >= 0 && m <= static_cast<int>(ServoMode::kFault) ? mode_name(static_cast<ServoMode>(m)) : "?",
+                   c.at_tai_ns() ? " at " + meridian::time::iso_utc(c.at_tai_ns()) : std::string());
       if (m < 0 || m > static_cast<int>(ServoMode::kFault)) {
         ack(c.seq(), msg::ACK_REJECTED, "mode " + std::to_string(m) + " is not a servo mode");
         continue;
@@ -108,12 +137,57 @@ struct ServoNode::Impl {
 
   void take_encoders() {
     msg::Encoder e;
-    while (encoder_reader.take(e)) {
+    eprosima::fastdds::dds::InstanceHandle_t writer;
+    while (encoder_reader.take(e, writer)) {
+      if (e.antenna() != antenna) continue;
+      const bool owner_stale =
+          have_encoder && meridian::time::seconds(e.tai_ns() - encoder.tai_ns()) > core.params().stale_hold_s;
+      if (!have_encoder_owner || (writer != encoder_owner && owner_stale)) {
+        if (have_encoder_owner) spdlog::warn("encoder now from another writer: the previous one went stale");
+        encoder_owner = writer;
+        have_encoder_owner = true;
+      }
+      if (writer != encoder_owner) {
+        if (foreign_encoders++ == 0) {
+          const std::string why = "encoder samples of antenna '" + antenna +
+                                  "' from a second writer refused: one gateway per antenna";
+          spdlog::error("{}", why);
+          alarms.raise("servo.second_encoder", msg::SEVERITY_SERIOUS, why, now());
+        }
+        continue;
+      }
       // The newest by its stamp (a repeat sent to a late reader is never newer).
-      if (e.antenna() != antenna || (have_encoder && e.tai_ns() < encoder.tai_ns())) continue;
+      if (have_encoder && e.tai_ns() < encoder.tai_ns()) continue;
       encoder = e;
       have_encoder = true;
     }
+  }
+
+  /// One servo per antenna: of two, the later stands by (writes no drive, says why) until the other
+  /// is gone.
+  bool stand_by() {
+    const auto v = single.check();
+    for (const auto& who : v.refused) {
+      if (std::find(refused_seen.begin(), refused_seen.end(), who) != refused_seen.end()) continue;
+      refused_seen.push_back(who);
+      spdlog::warn("a second servo for antenna '{}' ({}) was told to stand by: this one drives", antenna, who);
+    }
+    if (!v.yield_to.empty()) {
+      if (standing_by != v.yield_to) {
+        standing_by = v.yield_to;
+        const std::string why = "another servo drives antenna '" + antenna + "' (" + v.yield_to +
+                                "): this one stands by and writes no drive";
+        spdlog::error("{}", why);
+        alarms.raise("servo.duplicate", msg::SEVERITY_SERIOUS, why, now());
+      }
+      return true;
+    }
+    if (!standing_by.empty()) {
+      spdlog::info("the servo this one stood by for ({}) is gone: taking over in STANDBY", standing_by);
+      alarms.clear("servo.duplicate", "the other servo is gone; this one drives", now());
+      standing_by.clear();
+    }
+    return false;
   }
 
   // The pointing command, track error and augment correction (the newest of each).
@@ -167,8 +241,40 @@ struct ServoNode::Impl {
       const auto& a = encoder.axis()[i];
       in.axis[i] = AxisInput{a.angle_rad(), a.tach_v(), a.limit_pos(), a.limit_neg(), a.available()};
     }
+    in.watchdog_tripped = have_encoder && encoder.watchdog_tripped();
+    in.interlock_open = have_encoder && encoder.interlock_open();
     return in;
   }
+
+  /// Alarms for what the servo decided on its own: FAULT (critical, until reset) and a braking for a
+  /// stale or invalid input (serious, with the measured age and the loop's jitter, until the input is
+  /// good again).
+  void announce(const ServoInput& in, const ServoOutput& out, const std::string& reason, double jitter_s) {
+    const auto t = now();
+    if (cause_faults(out.cause)) alarms.raise("servo.fault", msg::SEVERITY_CRITICAL, reason, t);
+    if (out.cause == Cause::kFaultReset) alarms.clear("servo.fault", "FAULT reset by the operator", t);
+    auto age_s = [&](meridian::time::TaiNs stamp) {
+      return stamp == 0 ? std::string("never received") : fmt::format("{:.3f} s old", meridian::time::seconds(t - stamp));
+    };
+    const std::string timing = fmt::format("loop jitter {:.1f} ms (max {:.1f} ms), {} overruns", jitter_s * 1e3,
+                                           jitter_max_s * 1e3, node.clock().overruns());
+    switch (out.cause) {
+      case Cause::kEncoderStaleBraked:
+      case Cause::kEncoderInvalidBraked:
+        alarms.raise("servo.input_brake", msg::SEVERITY_SERIOUS,
+                     fmt::format("{}: encoder {}; {}", reason, age_s(in.encoder_tai), timing), t);
+        break;
+      case Cause::kPointingStaleBraked:
+        alarms.raise("servo.input_brake", msg::SEVERITY_SERIOUS,
+                     fmt::format("{}: pointing command {}; {}", reason, age_s(in.program.tai), timing), t);
+        break;
+      default:
+        if (active_mode(out.mode)) alarms.clear("servo.input_brake", "inputs good: " + reason, t);
+        break;
+    }
+  }
+
+  static bool active_mode(ServoMode m) { return m != ServoMode::kStandby && m != ServoMode::kFault; }
 
   /// Lockstep: the inputs of tick k from every matched writer, waited for as long as each writer lives.
   void await_inputs(const meridian::node::Tick& tk) {
@@ -201,18 +307,41 @@ struct ServoNode::Impl {
     node.stats().begin();
     take_commands();
     take_inputs();
-    const ServoOutput out = core.step(input());
-    for (std::size_t i = 0; i < out.applied_count; ++i)
-      ack(out.applied[i], msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
-    for (std::size_t i = 0; i < out.refused_count; ++i)
-      ack(out.refused[i], msg::ACK_REJECTED, cause_text(out.cause));
+    const bool yielded = stand_by();
+    const ServoInput in = input();
+    const ServoOutput out = core.step(in);
+    if (yielded) {
+      // Standing by: the core follows the encoder in STANDBY; nothing is written but the state.
+      node.state().set(msg::SERVICE_FAULT, "standing by: another servo drives antenna '" + antenna + "' (" +
+                                               standing_by + ")");
+      node.stats().end();
+      return;
+    }
+    for (std::size_t i = 0; i < out.outcome_count; ++i) {
+      const auto& o = out.outcomes[i];
+      const char* asked = mode_name(o.mode);
+      switch (o.kind) {
+        case ServoOutput::Outcome::kDone:
+          ack(o.id, msg::ACK_DONE, std::string("in effect: ") + mode_name(out.mode));
+          spdlog::info("command {} ({}) in effect: {}", o.id, asked, mode_name(out.mode));
+          break;
+        case ServoOutput::Outcome::kSuperseded:
+          ack(o.id, msg::ACK_SUPERSEDED, cause_text(o.cause));
+          spdlog::info("command {} ({}) superseded in the same tick", o.id, asked);
+          break;
+        case ServoOutput::Outcome::kRefused:
+          ack(o.id, msg::ACK_REJECTED, cause_text(o.cause));
+          spdlog::info("command {} ({}) refused when due: {}", o.id, asked, cause_text(o.cause));
+          break;
+      }
+    }
     drive.tai_ns(now());
     drive.seq(drive.seq() + 1);
     drive.tick(tick);
-    bool finite = true;
+    // A non-finite drive on either axis sets the brakes of both: the pair goes safe together.
+    const bool finite = std::isfinite(out.axis[0].valve_ma) && std::isfinite(out.axis[1].valve_ma);
     for (std::size_t i = 0; i < 2; ++i) {
-      finite = finite && std::isfinite(out.axis[i].valve_ma);
-      drive.valve_ma()[i] = std::isfinite(out.axis[i].valve_ma) ? out.axis[i].valve_ma : 0.0;
+      drive.valve_ma()[i] = finite ? out.axis[i].valve_ma : 0.0;
       drive.brake_release()[i] = finite && out.axis[i].brake_release;
       drive.enable()[i] = finite && out.axis[i].enable;
     }
@@ -244,15 +373,23 @@ struct ServoNode::Impl {
     status.overruns(clock.overruns());
     status.late_inputs(node.stats().late_inputs());
     status.cause(static_cast<msg::ServoCause>(static_cast<int>(out.cause)));
-    status.reason(cause_text(out.cause));
+    status.fault_axis(static_cast<std::int16_t>(out.fault_axis + 1));
+    const std::string reason = out.fault_axis >= 0 ? std::string(cause_text(out.cause)) + " (axis " +
+                                                         std::to_string(out.fault_axis + 1) + ")"
+                                                   : std::string(cause_text(out.cause));
+    status.reason(reason);
     status_writer.write(status);
     node.stats().end();
-    if (out.mode != last_mode || !finite) {
-      spdlog::info("servo mode {} ({})", mode_name(out.mode), cause_text(out.cause));
+    if (out.mode != last_mode || out.cause != last_cause || !finite) {
+      spdlog::info("servo mode {} ({})", mode_name(out.mode), reason);
+      announce(in, out, reason, jitter);
       last_mode = out.mode;
+      last_cause = out.cause;
     }
-    node.state().set(out.mode == ServoMode::kStandby ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
-                     std::string(mode_name(out.mode)) + ": " + cause_text(out.cause));
+    node.state().set(out.mode == ServoMode::kStandby ? msg::SERVICE_STANDBY
+                     : out.mode == ServoMode::kFault ? msg::SERVICE_FAULT
+                                                     : msg::SERVICE_ENABLED,
+                     std::string(mode_name(out.mode)) + ": " + reason);
     node.stats().maybe_publish();
   }
 
@@ -266,6 +403,8 @@ struct ServoNode::Impl {
       return encoder_reader.matched() > 0 && drive_writer.matched() > 0 &&
              (!clock.lockstep() || node.clock_writers() > 0);
     };
+    // Another servo of this antenna already running is known before any drive is written.
+    single.settle();
     const auto until = std::chrono::steady_clock::now() + 10s;
     while (!matched() && std::chrono::steady_clock::now() < until && !meridian::node::stop_requested())
       node.waiter().wait_for(20ms);  // matching wakes no WaitSet: re-checked at 50 Hz during start-up only

@@ -269,7 +269,7 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
     const CmdResult r = run(kBin + "/" + exe + " --station " + (dir / "bad.pbtxt").string());
     EXPECT_EQ(r.rc, 1) << exe << ": " << r.out;
     EXPECT_NE(r.out.find("bad.pbtxt:"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("servo.rate_hz: must be within [1, 2000] Hz"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("servo.rate_hz: is -20, must be >= 1 and <= 2000"), std::string::npos) << r.out;
   }
   // A domain Fast DDS cannot map is refused on the command line, naming the option.
   const CmdResult far = run(kBin + "/meridian-servo --station " + kSrc + "/deploy/stations/sim40.pbtxt --domain 300");

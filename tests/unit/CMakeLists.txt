@@ -21,7 +21,8 @@ meridian_unit_test(sim_test sim/plant_test.cpp sim/receiver_test.cpp)
 target_link_libraries(sim_test PRIVATE meridian_sim_core meridian_diag)
 target_compile_definitions(sim_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-meridian_unit_test(servo_test servo/servo_core_test.cpp servo/closed_loop_test.cpp servo/servo_program_test.cpp)
+meridian_unit_test(servo_test servo/servo_core_test.cpp servo/closed_loop_test.cpp servo/servo_program_test.cpp
+                   servo/servo_fault_test.cpp)
 target_link_libraries(servo_test PRIVATE meridian_servo_core meridian_sim_core)
 target_include_directories(servo_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/servo)
 target_compile_definitions(servo_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

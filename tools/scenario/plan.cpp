@@ -63,6 +63,35 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
   } catch (const meridian::config::ConfigError& e) {
     throw file.error("station", e.what());
   }
+  // The true starting angles must lie within the software limits (the sim starts the axes there).
+  for (int i = 0; i < sc.initial().axis_deg_size(); ++i) {
+    const auto& ax = plan.station.station.mount().axis(i);
+    if (sc.initial().axis_deg(i) < ax.min_deg() || sc.initial().axis_deg(i) > ax.max_deg())
+      throw file.error("initial.axis_deg[" + std::to_string(i) + "]",
+                       "must lie within the software limits of axis " + std::to_string(i + 1) + " [" +
+                           std::to_string(ax.min_deg()) + ", " + std::to_string(ax.max_deg()) + "] deg");
+  }
+  const auto& tr = sc.truth();
+  if (!std::isfinite(tr.time_error_s()) || std::abs(tr.time_error_s()) > 3600.0)
+    throw file.error("truth.time_error_s", "must be finite and within +-3600 s");
+  if (tr.rf_misalignment_deg_size() != 0 && tr.rf_misalignment_deg_size() != 2)
+    throw file.error("truth.rf_misalignment_deg", "none or two values (across, along axis 2)");
+  for (double v : tr.rf_misalignment_deg())
+    if (!std::isfinite(v) || std::abs(v) > 5.0)
+      throw file.error("truth.rf_misalignment_deg", "must be finite and within +-5 degrees");
+  if (tr.has_receiver_noise_mrad() &&
+      !(std::isfinite(tr.receiver_noise_mrad()) && tr.receiver_noise_mrad() >= 0 && tr.receiver_noise_mrad() <= 1000))
+    throw file.error("truth.receiver_noise_mrad", "must be within [0, 1000] mrad");
+  for (int i = 0; i < tr.signal_loss_size(); ++i) {
+    const auto& iv = tr.signal_loss(i);
+    const std::string where = "truth.signal_loss[" + std::to_string(i) + "]";
+    if (!(std::isfinite(iv.from_s()) && std::isfinite(iv.to_s()) && iv.from_s() >= 0 && iv.from_s() < iv.to_s()))
+      throw file.error(where, "needs 0 <= from_s < to_s (finite)");
+    if (iv.from_s() > sc.duration_s()) throw file.error(where + ".from_s", "lies beyond duration_s");
+  }
+  if (!std::isfinite(sc.predict_from_s()) || !std::isfinite(sc.predict_to_s()) || sc.predict_from_s() < -86400 ||
+      (sc.predict_to_s() != 0 && sc.predict_to_s() <= sc.predict_from_s()))
+    throw file.error("predict_to_s", "needs predict_from_s < predict_to_s (or 0: the next pass), finite");
   plan.name = sc.name().empty() ? fs::path(path).stem().string() : sc.name();
   plan.lockstep = sc.clock() == LOCKSTEP;
   plan.rate_hz = sc.servo_rate_hz() > 0 ? sc.servo_rate_hz() : plan.station.station.servo().rate_hz();
@@ -88,6 +117,17 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     if ((t.has_ra_deg() && !(t.ra_deg() >= 0 && t.ra_deg() < 360)) ||
         (t.has_dec_deg() && !(std::abs(t.dec_deg()) <= 90)))
       throw file.error(where, "ra_deg within [0, 360), dec_deg within [-90, 90]");
+    if (t.has_circular()) {
+      const auto& c = t.circular();
+      if (!(std::isfinite(c.height_km()) && c.height_km() >= 100 && c.height_km() <= 50000))
+        throw file.error(where + ".circular.height_km", "must be within [100, 50000] km");
+      if (!(std::isfinite(c.cross_track_km()) && std::abs(c.cross_track_km()) <= 5000))
+        throw file.error(where + ".circular.cross_track_km", "must be within +-5000 km");
+      if (!(std::isfinite(c.track_az_deg()) && std::abs(c.track_az_deg()) <= 360))
+        throw file.error(where + ".circular.track_az_deg", "must be within +-360 degrees");
+      if (!(std::isfinite(c.tca_s()) && std::abs(c.tca_s()) <= 7 * 86400.0))
+        throw file.error(where + ".circular.tca_s", "must be finite and within a week");
+    }
     return t;
   };
   if (sc.has_target()) plan.target = inline_target(sc.target(), "target");
@@ -122,7 +162,14 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
           throw file.error(where + ".mode", "unknown mode '" + c.mode() + "'");
         ev.mode = static_cast<meridian::msg::ServoMode>(static_cast<int>(sm));
       }
-      if (c.value_deg_size() > 2) throw file.error(where + ".value_deg", "at most one value per axis");
+      // Exactly the values the mode takes: one per axis for the manual modes and TEST, none otherwise.
+      const bool takes_values = ev.mode && (*ev.mode == meridian::msg::MODE_MANUAL_POSITION ||
+                                            *ev.mode == meridian::msg::MODE_MANUAL_RATE ||
+                                            *ev.mode == meridian::msg::MODE_TEST);
+      if (c.value_deg_size() != (takes_values ? 2 : 0))
+        throw file.error(where + ".value_deg", std::string("mode ") + c.mode() + " takes " +
+                                                   (takes_values ? "one value per axis (two)" : "no values") +
+                                                   ", got " + std::to_string(c.value_deg_size()));
       for (int k = 0; k < c.value_deg_size(); ++k) {
         if (!std::isfinite(c.value_deg(k))) throw file.error(where + ".value_deg", "must be finite");
         ev.mode_value_rad[static_cast<std::size_t>(k)] = c.value_deg(k) * kDegToRad;

@@ -6,6 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <unistd.h>
+
+#include <google/protobuf/text_format.h>
 
 #include "config/text_proto.hpp"
 
@@ -13,7 +17,8 @@ namespace mcfg = meridian::config;
 
 namespace {
 std::string write(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "meridian_config_test";
+  // One folder per process: two test runs at once on one machine do not share files.
+  const auto dir = std::filesystem::temp_directory_path() / ("meridian_config_test." + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::ofstream(path) << text;
@@ -77,7 +82,7 @@ TEST(StationFile, OutOfRangeValueNamesTheFieldAndItsPlace) {
   std::string body = good_body();
   body.replace(body.find("latitude_deg: 39"), 16, "latitude_deg: 99");
   const std::string e = refusal("lat.pbtxt", body);
-  EXPECT_NE(e.find("lat.pbtxt:2:8: site.latitude_deg: must be within [-90, 90]"), std::string::npos) << e;
+  EXPECT_NE(e.find("lat.pbtxt:2:8: site.latitude_deg: is 99, must be >= -90 and <= 90"), std::string::npos) << e;
 }
 
 TEST(StationFile, InvertedLimitsOnTheSecondAxis) {
@@ -93,7 +98,7 @@ TEST(StationFile, ElevationMaskRange) {
   std::string body = good_body();
   body.replace(body.find("height_m: 50 }"), 14, "height_m: 50 elevation_mask_deg: 95 }");
   const std::string e = refusal("mask.pbtxt", body);
-  EXPECT_NE(e.find("site.elevation_mask_deg: must be within [-5, 90)"), std::string::npos) << e;
+  EXPECT_NE(e.find("site.elevation_mask_deg: is 95, must be >= -5 and < 90"), std::string::npos) << e;
 }
 
 TEST(StationFile, NanIsRefused) {
@@ -128,5 +133,143 @@ TEST(StationFile, UnreadableFile) {
     FAIL();
   } catch (const mcfg::ConfigError& e) {
     EXPECT_STREQ(e.what(), "/nonexistent/station.pbtxt:1:1: cannot open the file");
+  }
+}
+
+namespace {
+namespace pb = google::protobuf;
+
+// A station with every message present, so that every numeric field of the schema can be reached.
+std::string full_body() {
+  return good_body() +
+         "servo { rate_hz: 20 }\nplant { rate_hz: 2000 axis { } mount_errors { } }\nhardware { port: 47100 }\n"
+         "weather { }\npointing { model { } encoder_correction_deg: 0 encoder_correction_deg: 0 }\n"
+         "receiver { }\nautotrack { }\naugment { }\n";
+}
+
+struct FieldRef {
+  std::string path;              // e.g. "mount.axis[0].max_rate_deg_s"
+  std::vector<const pb::FieldDescriptor*> chain;
+};
+
+void collect(const pb::Descriptor* d, const std::string& prefix, std::vector<const pb::FieldDescriptor*> chain,
+             std::vector<FieldRef>& out) {
+  for (int f = 0; f < d->field_count(); ++f) {
+    const auto* fd = d->field(f);
+    auto c = chain;
+    c.push_back(fd);
+    if (fd->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      collect(fd->message_type(), prefix + fd->name() + (fd->is_repeated() ? "[0]." : "."), c, out);
+    } else if (mcfg::is_numeric_field(fd)) {
+      out.push_back({prefix + fd->name() + (fd->is_repeated() ? "[0]" : ""), c});
+    }
+  }
+}
+
+/// Sets the field the chain names (element 0 of repeated fields) to v, through reflection.
+void set_number(pb::Message& root, const std::vector<const pb::FieldDescriptor*>& chain, double v) {
+  pb::Message* m = &root;
+  for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
+    const auto* r = m->GetReflection();
+    m = chain[i]->is_repeated() ? r->MutableRepeatedMessage(m, chain[i], 0) : r->MutableMessage(m, chain[i]);
+  }
+  const auto* fd = chain.back();
+  const auto* r = m->GetReflection();
+  using F = pb::FieldDescriptor;
+  const bool rep = fd->is_repeated();
+  switch (fd->cpp_type()) {
+    case F::CPPTYPE_DOUBLE:
+      rep ? r->SetRepeatedDouble(m, fd, 0, v) : r->SetDouble(m, fd, v);
+      break;
+    case F::CPPTYPE_FLOAT:
+      rep ? r->SetRepeatedFloat(m, fd, 0, static_cast<float>(v)) : r->SetFloat(m, fd, static_cast<float>(v));
+      break;
+    case F::CPPTYPE_UINT32:
+      rep ? r->SetRepeatedUInt32(m, fd, 0, static_cast<std::uint32_t>(v))
+          : r->SetUInt32(m, fd, static_cast<std::uint32_t>(v));
+      break;
+    case F::CPPTYPE_INT32:
+      rep ? r->SetRepeatedInt32(m, fd, 0, static_cast<std::int32_t>(v)) : r->SetInt32(m, fd, static_cast<std::int32_t>(v));
+      break;
+    case F::CPPTYPE_UINT64:
+      rep ? r->SetRepeatedUInt64(m, fd, 0, static_cast<std::uint64_t>(v))
+          : r->SetUInt64(m, fd, static_cast<std::uint64_t>(v));
+      break;
+    case F::CPPTYPE_INT64:
+      rep ? r->SetRepeatedInt64(m, fd, 0, static_cast<std::int64_t>(v)) : r->SetInt64(m, fd, static_cast<std::int64_t>(v));
+      break;
+    default:
+      break;
+  }
+}
+
+/// Values just outside the field's declared range that its type can hold (and NaN, infinity for floats).
+std::vector<double> violations(const pb::FieldDescriptor* fd) {
+  const auto& o = fd->options();
+  using F = pb::FieldDescriptor;
+  const bool floating = fd->cpp_type() == F::CPPTYPE_DOUBLE || fd->cpp_type() == F::CPPTYPE_FLOAT;
+  const bool is_unsigned = fd->cpp_type() == F::CPPTYPE_UINT32 || fd->cpp_type() == F::CPPTYPE_UINT64;
+  const double type_max = fd->cpp_type() == F::CPPTYPE_UINT32 ? 4294967295.0 : 1.8e19;
+  std::vector<double> out;
+  auto below = [&](double lo, bool inclusive) {
+    const double v = floating ? (inclusive ? lo - std::max(1e-3, std::abs(lo) * 0.5) : lo) : (inclusive ? lo - 1 : lo);
+    if (!is_unsigned || v >= 0) out.push_back(v);
+  };
+  auto above = [&](double hi, bool inclusive) {
+    const double v = floating ? (inclusive ? hi + std::max(1e-3, std::abs(hi) * 0.5) : hi) : (inclusive ? hi + 1 : hi);
+    if (floating || v <= type_max) out.push_back(v);
+  };
+  if (o.HasExtension(mcfg::ge)) below(o.GetExtension(mcfg::ge), true);
+  if (o.HasExtension(mcfg::gt)) below(o.GetExtension(mcfg::gt), false);
+  if (o.HasExtension(mcfg::le)) above(o.GetExtension(mcfg::le), true);
+  if (o.HasExtension(mcfg::lt)) above(o.GetExtension(mcfg::lt), false);
+  if (floating) {
+    out.push_back(std::nan(""));
+    out.push_back(HUGE_VAL);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(StationFile, EveryNumericFieldHasARangeAndAViolationIsRefusedWhereItStands) {
+  const auto base = mcfg::parse_station_text("base.pbtxt", full_body());
+  std::vector<FieldRef> fields;
+  collect(mcfg::Station::descriptor(), "", {}, fields);
+  ASSERT_GT(fields.size(), 100u);
+  const std::regex where(R"(^t\.pbtxt:[0-9]+:[0-9]+: )");
+  std::size_t refused = 0;
+  for (const auto& f : fields) {
+    const auto& o = f.chain.back()->options();
+    EXPECT_TRUE(o.HasExtension(mcfg::ge) || o.HasExtension(mcfg::gt) || o.HasExtension(mcfg::le) ||
+                o.HasExtension(mcfg::lt))
+        << f.path << " has no range in idl/config.proto";
+    for (const double v : violations(f.chain.back())) {
+      mcfg::Station s = base;
+      set_number(s, f.chain, v);
+      std::string text;
+      ASSERT_TRUE(pb::TextFormat::PrintToString(s, &text));
+      std::string e;
+      try {
+        mcfg::parse_station_text("t.pbtxt", text);
+      } catch (const mcfg::ConfigError& err) {
+        e = err.what();
+      }
+      EXPECT_NE(e.find(f.path + ": "), std::string::npos) << f.path << " = " << v << " was not refused: " << e;
+      EXPECT_TRUE(std::regex_search(e, where)) << e;
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 2 * fields.size());
+}
+
+TEST(StationFile, EmptyOrMalformedProfilesAreRefusedAtTheLineThatNamesThem) {
+  for (const auto& [name, xml] : {std::pair{"empty.xml", std::string()},
+                                  std::pair{"broken.xml", std::string("<dds><profiles><participant")},
+                                  std::pair{"other.xml", std::string("<dds><profiles/></dds>")}}) {
+    const std::string xml_path = write(name, xml);
+    std::string body = good_body();
+    body.replace(body.find(kProfiles), kProfiles.size(), "dds { profiles: \"" + xml_path + "\" }\n");
+    const std::string e = refusal("p.pbtxt", body);
+    EXPECT_NE(e.find("p.pbtxt:8:7: dds.profiles: "), std::string::npos) << name << ": " << e;
   }
 }

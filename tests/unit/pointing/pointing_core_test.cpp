@@ -109,3 +109,45 @@ TEST(PointingCore, BadTablesAreRefusedAndTheOldPlanStays) {
   ASSERT_NE(core.plan(), nullptr);
   EXPECT_EQ(core.plan()->target, "good");
 }
+
+TEST(PointingCore, ATableWhollyBeforeNowIsRefusedAndThePlanInFlightStays) {
+  mp::PointingCore core(params());
+  ASSERT_EQ(core.load("first", rows(100), true, 0.0, kT0 - 10 * kS), "");
+  // The same kind of table, but it ended a minute ago.
+  const std::string why = core.load("old", rows(100), true, 0.0, kT0 + 160 * kS);
+  EXPECT_NE(why.find("wholly before now"), std::string::npos) << why;
+  ASSERT_NE(core.plan(), nullptr);
+  EXPECT_EQ(core.plan()->target, "first");
+  // Without a plan in flight, a refused table leaves none: no command to move for.
+  mp::PointingCore empty(params());
+  EXPECT_NE(empty.load("old", rows(100), true, 0.0, kT0 + 160 * kS), "");
+  EXPECT_FALSE(empty.step(kT0 + 161 * kS).valid);
+  // A table still running at now, or starting later, is flown.
+  EXPECT_EQ(empty.load("late", rows(100), true, 0.0, kT0 + 50 * kS), "");
+  EXPECT_EQ(empty.load("ahead", rows(100), true, 0.0, kT0 - 3600 * kS), "");
+}
+
+TEST(PointingCore, ATableEndingMidPassAnnouncesTheHoldAtItsEnd) {
+  mp::PointingCore core(params());
+  ASSERT_EQ(core.load("cut", rows(100), true, 0.0), "");  // ends at 22 deg elevation
+  const auto* plan = core.plan();
+  ASSERT_NE(plan, nullptr);
+  bool announced = false;
+  for (const auto& e : plan->events) {
+    if (e.code != mp::EventCode::kEnd) continue;
+    announced = true;
+    EXPECT_EQ(e.from, kT0 + 99 * kS);
+    EXPECT_NE(e.text.find("holds at the last point"), std::string::npos) << e.text;
+  }
+  EXPECT_TRUE(announced);
+  const auto after = core.step(kT0 + 120 * kS);
+  EXPECT_TRUE(after.valid);
+  EXPECT_FALSE(after.tracking);
+  EXPECT_EQ(after.axis[0].velocity_rad_s, 0.0);
+  EXPECT_EQ(after.axis[1].velocity_rad_s, 0.0);
+  // A table that sets below the mask ends without the announcement.
+  std::vector<mp::TableRow> setting;
+  for (int k = 0; k < 100; ++k) setting.push_back({kT0 + k * kS, 100 * kDeg, (20 - 0.2 * k) * kDeg});
+  ASSERT_EQ(core.load("set", setting, true, 0.0), "");
+  for (const auto& e : core.plan()->events) EXPECT_NE(e.code, mp::EventCode::kEnd) << e.text;
+}

@@ -82,3 +82,14 @@ TEST(PredictCore, FixedPositions) {
   r.fixed2_rad = 2.0;
   EXPECT_NE(mp::build_table(r, kSite, t).find("out of range"), std::string::npos);
 }
+
+TEST(PredictCore, ATableWhollyBeforeNowOrShortOfItsSpanIsRefused) {
+  // 2008 elements, a 2008 span, asked in 2026: nothing ahead to fly.
+  mp::Request r = iss();
+  r.to = r.from + 600 * mt::kNsPerSecond;
+  mp::Table t;
+  const std::string why = mp::build_table(r, kSite, t, {}, 0.0, mt::parse_iso_utc("2026-12-15T00:00:00Z"));
+  EXPECT_NE(why.find("wholly before now"), std::string::npos) << why;
+  EXPECT_EQ(mp::build_table(r, kSite, t, {}, 0.0, r.from + 300 * mt::kNsPerSecond), "");  // still running
+  EXPECT_EQ(mp::build_table(r, kSite, t, {}, 0.0, 0), "");                                // now unknown
+}

@@ -35,6 +35,8 @@ class ClosedLoop {
     meridian::servo::ServoInput in;
     in.now = f.tai_ns();
     in.encoder_tai = f.tai_ns();
+    in.watchdog_tripped = f.watchdog_tripped();
+    in.interlock_open = f.has_health() && !f.health().interlocks_ok();
     for (int i = 0; i < 2; ++i) {
       auto& a = in.axis[static_cast<std::size_t>(i)];
       a.angle_rad = f.axis(i).encoder_rad() - (i == 0 ? measurement_offset_rad : 0.0);

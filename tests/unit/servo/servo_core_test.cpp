@@ -126,8 +126,10 @@ TEST(ServoSafety, NonFiniteInputIsRejectedAndNeverReachesTheDrive) {
     EXPECT_EQ(out.axis[0].valve_ma, 0.0);
     EXPECT_EQ(out.health, ms::Health::kHolding);
   }
-  // Fresh, finite inputs again: control resumes where the axes are, without a jump.
-  const auto out = loop.tick();
+  // Fresh, finite inputs again for stale_hold_s: control resumes where the axes are, without a jump.
+  auto out = loop.tick();
+  EXPECT_EQ(out.health, ms::Health::kHolding);
+  for (int k = 0; k < 3; ++k) out = loop.tick();
   EXPECT_EQ(out.health, ms::Health::kOk);
   EXPECT_LT(std::abs(out.axis[0].error_rad), 0.01 * kDeg);
 }
@@ -199,8 +201,9 @@ TEST(ServoModes, ScheduledRequestTakesEffectAtItsTime) {
     ++k;
   } while (out.mode == ms::ServoMode::kStandby && k < 100);
   EXPECT_EQ(k, 21);  // tick 20 is t = 1.0 s
-  ASSERT_EQ(out.applied_count, 1u);
-  EXPECT_EQ(out.applied[0], 42u);
+  ASSERT_EQ(out.outcome_count, 1u);
+  EXPECT_EQ(out.outcomes[0].id, 42u);
+  EXPECT_EQ(out.outcomes[0].kind, ms::ServoOutput::Outcome::kDone);
 }
 
 TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
@@ -213,10 +216,11 @@ TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
   ms::ServoOutput out;
   for (int k = 0; k < 25; ++k) {
     out = loop.tick(0.0, [](ms::ServoInput& in) { in.encoder_tai -= meridian::time::nanoseconds(0.3); });
-    if (out.refused_count) break;
+    if (out.outcome_count) break;
   }
-  ASSERT_EQ(out.refused_count, 1u);
-  EXPECT_EQ(out.refused[0], 7u);
+  ASSERT_EQ(out.outcome_count, 1u);
+  EXPECT_EQ(out.outcomes[0].id, 7u);
+  EXPECT_EQ(out.outcomes[0].kind, ms::ServoOutput::Outcome::kRefused);
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
   EXPECT_EQ(out.cause, ms::Cause::kEncoderBadNotEntered);
 }

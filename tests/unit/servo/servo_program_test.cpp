@@ -57,7 +57,8 @@ TEST(ServoProgram, RefusedWithoutAFreshPointingCommand) {
   ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);  // accepted, checked when due
   const auto out = loop.tick();
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
-  ASSERT_EQ(out.refused_count, 1u);
+  ASSERT_EQ(out.outcome_count, 1u);
+  EXPECT_EQ(out.outcomes[0].kind, ms::ServoOutput::Outcome::kRefused);
   EXPECT_EQ(out.cause, ms::Cause::kNoPointingNotEntered);
   // A command without a plan (valid = false) is no better.
   ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
