@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -55,6 +56,14 @@ inline fs::path out_dir(const std::string& name) {
   fs::remove_all(d);
   return d;
 }
+
+/// UTC `seconds` from now, ISO 8601 to the second (a real-time station's "now" moves with the clock).
+inline std::string utc_of(std::time_t t) {
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+inline std::string utc_in(double seconds) { return utc_of(std::time(nullptr) + static_cast<std::time_t>(seconds)); }
 
 /// Runs a scenario (the runner takes a DDS domain from the allocator) and returns its summary.
 inline json scenario(const std::string& file, const fs::path& out, int expect_rc = 0) {

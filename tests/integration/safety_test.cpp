@@ -275,17 +275,6 @@ TEST(Safety, OneGatewayAndOneServoPerAntenna) {
   })) << back.out;
 }
 
-namespace {
-std::string utc_in(double seconds) {
-  const auto t = std::chrono::system_clock::now() + std::chrono::duration_cast<std::chrono::seconds>(
-                                                         std::chrono::duration<double>(seconds));
-  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&tt));
-  return buf;
-}
-}  // namespace
-
 TEST(Safety, TablesInThePastAreRefusedAndRestartsResumeTheTarget) {
   LocalStation station("resume");
   auto& predict = station.start("meridian-predict");
@@ -316,4 +305,72 @@ TEST(Safety, TablesInThePastAreRefusedAndRestartsResumeTheTarget) {
   fs::remove(plog);
   pointing.start();
   EXPECT_TRUE(eventually(15, [&] { return read_text(plog).find("planned") != std::string::npos; })) << read_text(plog);
+}
+
+TEST(Safety, EveryValueIsCheckedWhereItEnters) {
+  const std::string st = kSrc + "/deploy/stations/sim40.pbtxt";
+  // Command lines: each option within the range of the station field it overrides.
+  struct Cli {
+    std::string cmd, option;
+  };
+  for (const Cli& c : {Cli{"meridian-servo --station " + st + " --rate-hz 10000", "--rate-hz"},
+                       Cli{"meridian-servo --station " + st + " --domain -5", "--domain"},
+                       Cli{"meridian-gateway --station " + st + " --port 99999", "--port"},
+                       Cli{"meridian-gateway --station " + st + " --port 0", "--port"},
+                       Cli{"meridian-sim --station " + st + " --port 65536", "--port"},
+                       Cli{"meridian-sim --station " + st + " --duration inf", "--duration"},
+                       Cli{"meridianctl --station " + st + " --domain 999 status", "--domain"}}) {
+    const CmdResult r = run(kBin + "/" + c.cmd);
+    EXPECT_NE(r.rc, 0) << c.cmd << ": " << r.out;
+    EXPECT_NE(r.out.find(c.option), std::string::npos) << c.cmd << ": " << r.out;
+  }
+  const CmdResult init = run(kBin + "/meridian-sim --station " + st + " --initial-deg 120 0 --clock real");
+  EXPECT_EQ(init.rc, 1) << init.out;
+  EXPECT_NE(init.out.find("outside its software limits"), std::string::npos) << init.out;
+  // Scenario values, refused at load with file:line:col.
+  const fs::path dir = out_dir("values");
+  struct Bad {
+    std::string name, replace, with, expect;  // `replace` in the shipped file becomes `with` ("": appended)
+  };
+  for (const Bad& b :
+       {Bad{"initial", "initial { axis_deg: 10 axis_deg: 20 }", "initial { axis_deg: 120 axis_deg: -200 }",
+            "initial.axis_deg[0]: must lie within"},
+        Bad{"one_initial", "initial { axis_deg: 10 axis_deg: 20 }", "initial { axis_deg: 10 }", "initial.axis_deg"},
+        Bad{"loss", "", "truth { signal_loss { from_s: 9 to_s: 3 } }", "truth.signal_loss[0]: needs 0 <= from_s < to_s"},
+        Bad{"values", "", "timeline { at_s: 1 mode: \"MANUAL_POSITION\" value_deg: 5 }",
+            "takes one value per axis (two), got 1"},
+        Bad{"kill", "", "timeline { at_s: 1 kill: \"meridian-nope\" }", "unknown process 'meridian-nope'"},
+        Bad{"rate", "", "servo_rate_hz: -5", "servo_rate_hz"},
+        Bad{"inf", "duration_s: 14", "duration_s: inf", "duration_s"}}) {
+    fs::path p = variant("step.pbtxt", b.replace.empty() ? b.with + "\n" : "", dir / b.name);
+    if (!b.replace.empty()) {
+      std::string text = read_text(p);
+      ASSERT_NE(text.find(b.replace), std::string::npos) << b.name;
+      text.replace(text.find(b.replace), b.replace.size(), b.with);
+      std::ofstream(p) << text;
+    }
+    const CmdResult r = run(kBin + "/meridian-scenario " + p.string() + " --out " + (dir / b.name / "out").string());
+    EXPECT_EQ(r.rc, 1) << b.name << ": " << r.out;
+    EXPECT_NE(r.out.find(b.expect), std::string::npos) << b.name << ": " << r.out;
+    EXPECT_NE(r.out.find("step.pbtxt:"), std::string::npos) << b.name << ": " << r.out;
+  }
+  // meridianctl's own inputs.
+  const std::string ctl = kBin + "/meridianctl --station " + st + " ";
+  const CmdResult nan_site = run(ctl + "predict --site nan,0,0 --star 10,20 --from 2026-01-01T00:00:00Z "
+                                       "--to 2026-01-01T00:01:00Z --step 10");
+  EXPECT_EQ(nan_site.rc, 2) << nan_site.out;
+  EXPECT_NE(nan_site.out.find("--site wants LAT_DEG,LON_DEG,HEIGHT_M"), std::string::npos) << nan_site.out;
+  EXPECT_EQ(nan_site.out.find("utc,az_deg"), std::string::npos) << nan_site.out;  // no rows, only the refusal
+  for (const std::string& d : {std::string("--dec 90"), std::string("--dec 30 --omega-rad-s -1"),
+                               std::string("--dec 30 --error-deg 1e308")}) {
+    const std::string args = d.find("--error-deg") == std::string::npos ? d + " --error-deg 0.25" : d;
+    const CmdResult r = run(ctl + "design --lat 39 " + args);
+    EXPECT_EQ(r.rc, 2) << args << ": " << r.out;
+  }
+  // A year of passes: the search chooses its own step (no --step needed for --passes).
+  const fs::path tle = kSrc + "/deploy/scenarios/data/meridian_leo.tle";
+  const CmdResult year = run(ctl + "predict --tle " + tle.string() +
+                             " --from 2026-01-01T00:00:00Z --to 2026-12-31T00:00:00Z --passes --step 1");
+  EXPECT_EQ(year.rc, 0) << year.out.substr(0, 400);
+  EXPECT_GT(std::count(year.out.begin(), year.out.end(), '\n'), 300);
 }

@@ -402,9 +402,10 @@ TEST(Meridianctl, PredictSunAndStar) {
 }
 
 TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
-  // meridian-predict as a real process: a TLE target's table arrives whole on the state class, a
-  // subscriber that joins afterwards still gets it, a new target replaces it, a bad request is refused in
-  // its ack with the reason and leaves the active table as it was.
+  // meridian-predict as a real process: a target's table arrives whole on the state class, a subscriber
+  // that joins afterwards still gets it, a new target replaces it, a bad request is refused in its ack
+  // with the reason and leaves the active table as it was. The station runs in real time: its tables
+  // lie ahead of now (a table wholly in the past is refused).
   LocalStation local("predictsvc");
   const fs::path& dir = local.dir;
   std::ofstream(dir / "iss.tle")
@@ -415,10 +416,15 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   const std::string& station = local.station;
   local.start("meridian-predict");
   const std::string ctl = local.ctl();
-  const CmdResult ok = run(ctl + "target --tle " + (dir / "iss.tle").string() +
-                           " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
+  const CmdResult past = run(ctl + "target --tle " + (dir / "iss.tle").string() +
+                             " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
+  EXPECT_EQ(past.rc, 4) << past.out;
+  EXPECT_NE(past.out.find("wholly before now"), std::string::npos) << past.out;
+  const std::time_t t0 = std::time(nullptr) + 60;
+  const std::string from = utc_of(t0), mid = utc_of(t0 + 300), to = utc_of(t0 + 660);
+  const CmdResult ok = run(ctl + "target --star 279.2347,38.7837 --from " + from + " --to " + to);
   EXPECT_EQ(ok.rc, 0) << ok.out;
-  EXPECT_NE(ok.out.find("DONE: table of 661 rows for ISS (ZARYA)"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("DONE: table of 661 rows"), std::string::npos) << ok.out;
   // A late joiner: started after the table was written.
   auto table = [&] {
     const CmdResult t = run(ctl + "echo meridian/predict/table --count 1 --json --timeout 10");
@@ -426,21 +432,20 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
     return json::parse(t.out.substr(t.out.find('{')));
   };
   json j = table();
-  EXPECT_EQ(j["target"], "ISS (ZARYA)");
+  const std::string star = j["target"];
+  EXPECT_FALSE(star.empty());
   ASSERT_EQ(j["rows"].size(), 661u);
   // Each row agrees with meridianctl predict for the same site (the station's) and time.
-  const CmdResult one =
-      run(kBin + "/meridianctl --station " + station + " predict --tle " + (dir / "iss.tle").string() +
-          " --from 2008-09-21T00:28:00Z --to 2008-09-21T00:28:00Z");
+  const CmdResult one = run(kBin + "/meridianctl --station " + station + " predict --star 279.2347,38.7837 --from " +
+                            mid + " --to " + mid);
   const std::string row = one.out.substr(one.out.find('\n') + 1);
   const double el_cli = std::stod(row.substr(row.find(',', row.find(',') + 1) + 1));
   EXPECT_NEAR(j["rows"][300]["el_rad"].get<double>() * 180 / M_PI, el_cli, 1e-5);
-  const CmdResult bad = run(ctl + "target --tle " + (dir / "bad.tle").string() +
-                            " --from 2008-09-21T00:23:00Z --to 2008-09-21T00:34:00Z");
+  const CmdResult bad = run(ctl + "target --tle " + (dir / "bad.tle").string() + " --from " + from + " --to " + to);
   EXPECT_EQ(bad.rc, 4) << bad.out;
   EXPECT_NE(bad.out.find("REJECTED: request:1:69: checksum"), std::string::npos) << bad.out;
-  EXPECT_EQ(table()["target"], "ISS (ZARYA)");  // untouched
-  const CmdResult sun = run(ctl + "target --sun --from 2026-12-21T17:00:00Z --to 2026-12-21T17:10:00Z");
+  EXPECT_EQ(table()["target"], star);  // untouched
+  const CmdResult sun = run(ctl + "target --sun --from " + from + " --to " + utc_of(t0 + 600));
   EXPECT_EQ(sun.rc, 0) << sun.out;
   j = table();
   EXPECT_EQ(j["target"], "Sun");

@@ -197,8 +197,8 @@ TEST(Tracking, LateJoiningPointingServicePicksUpThePredictTable) {
   LocalStation station("late");
   station.start("meridian-predict");
   const std::string ctl = station.ctl();
-  const CmdResult t = run(ctl + "target --tle " + kSrc +
-                          "/deploy/scenarios/data/meridian_leo.tle --from 2026-01-01T01:30:00Z");
+  // A real-time station: the table lies ahead of now.
+  const CmdResult t = run(ctl + "target --star 279.2347,38.7837 --from " + utc_in(30) + " --to " + utc_in(900));
   EXPECT_EQ(t.rc, 0) << t.out;
   // Only now does the pointing service start: the table reaches it from the state class's history.
   station.start("meridian-pointing");
@@ -211,12 +211,12 @@ TEST(Tracking, LateJoiningPointingServicePicksUpThePredictTable) {
     while (std::getline(lines, line)) {
       if (line.empty() || line[0] != '{') continue;
       st = json::parse(line);
-      planned = st["target"] == "MERIDIAN-LEO";
+      planned = !st["target"].get<std::string>().empty();
     }
   }
   EXPECT_TRUE(planned) << st.dump();
   EXPECT_EQ(st["strategy"], "STRATEGY_DIRECT");
-  EXPECT_GT(st["culmination_el_rad"].get<double>(), 87.0 * kDeg);
+  EXPECT_EQ(st["request"]["kind"], "TARGET_STAR");  // the request behind the plan, for a predict restart
 }
 
 TEST(Tracking, TargetChangeMidPassIsClean) {
