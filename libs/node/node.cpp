@@ -189,7 +189,8 @@ SingleInstance::Verdict SingleInstance::settle(std::chrono::milliseconds limit) 
   auto since = start;
   Verdict v = check();
   while (clock::now() < start + limit && !stop_requested()) {
-    if (clock::now() >= start + std::chrono::milliseconds(500) && clock::now() - since >= std::chrono::milliseconds(400))
+    if (clock::now() >= start + std::chrono::milliseconds(500) && clock::now() - since >= std::chrono::milliseconds(400) &&
+        heard_.size() >= n)
       break;
     reader_.wait(std::chrono::milliseconds(20));
     v = check();
@@ -205,11 +206,13 @@ SingleInstance::Verdict SingleInstance::check() {
   for (const auto& h : gone_->take()) {
     rivals_.erase(std::remove_if(rivals_.begin(), rivals_.end(), [&](const Rival& r) { return r.writer == h; }),
                   rivals_.end());
+    heard_.erase(std::remove(heard_.begin(), heard_.end(), h), heard_.end());
   }
   meridian::msg::ServiceState s;
   eprosima::fastdds::dds::InstanceHandle_t writer;
   const auto& me = self_.sample();
   while (reader_.take(s, writer)) {
+    if (std::find(heard_.begin(), heard_.end(), writer) == heard_.end()) heard_.push_back(writer);
     if (s.antenna() != me.antenna() || s.service() != me.service()) continue;
     if (s.host() == me.host() && s.pid() == me.pid()) continue;  // this process
     const std::string who = describe(s);

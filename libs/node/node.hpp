@@ -76,8 +76,8 @@ class SingleInstance {
   /// Reads what arrived since the last call. Cheap; call between waits (not in the periodic path).
   Verdict check();
   /// Start-up: reads until discovery has settled (the writers of meridian/system/state matched to this
-  /// reader unchanged for 0.4 s, and at least 0.5 s), at most `limit`, so that an instance already
-  /// running is known before anything is written.
+  /// reader unchanged for 0.4 s, a sample received from each of them, and at least 0.5 s), at most
+  /// `limit`, so that an instance already running is known before anything is written.
   Verdict settle(std::chrono::milliseconds limit = std::chrono::milliseconds(3000));
 
  private:
@@ -92,6 +92,7 @@ class SingleInstance {
   const ServiceStateWriter& self_;
   std::unique_ptr<Gone> gone_;
   std::vector<Rival> rivals_;
+  std::vector<eprosima::fastdds::dds::InstanceHandle_t> heard_;  // writers a sample came from
 };
 
 /// The process's alarm conditions on meridian/alarm (state class, one instance per antenna and code):
