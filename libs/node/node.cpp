@@ -29,7 +29,9 @@ std::string host_name() {
 
 ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
                                        const std::string& service, const meridian::time::Clock& clock)
-    : participant_(participant), writer_(participant.writer<meridian::dds::topic::ServiceState>()), clock_(&clock) {
+    : participant_(participant),
+      writer_(participant.writer<meridian::dds::topic::ServiceState>()),
+      clock_(&clock) {
   last_.antenna(antenna);
   last_.service(service);
   last_.host(host_name());
@@ -105,18 +107,20 @@ void LoopStats::maybe_publish(bool force) {
 }
 
 std::string LoopStats::json() const {
-  return "{\"iterations\":" + std::to_string(iterations_) + ",\"lockstep\":" +
-         (lockstep_ ? "true" : "false") + ",\"compute\":" + compute_.json() +
+  return "{\"iterations\":" + std::to_string(iterations_) +
+         ",\"lockstep\":" + (lockstep_ ? "true" : "false") + ",\"compute\":" + compute_.json() +
          ",\"jitter\":" + jitter_.json() + ",\"overruns\":" + std::to_string(clock_.overruns()) +
          ",\"late_inputs\":" + std::to_string(late_inputs_) +
          ",\"lockstep_expired\":" + std::to_string(clock_.counters().expired) +
          ",\"peer_lost\":" + std::to_string(clock_.counters().peer_lost) +
          ",\"newer_tick\":" + std::to_string(clock_.counters().newer_tick) +
-         ",\"write_failures\":" + std::to_string(participant_.write_failures()) + [&] {
+         ",\"write_failures\":" + std::to_string(participant_.write_failures()) +
+         [&] {
            std::string e;
            for (const auto& [k, v] : extras_) e += ",\"" + k + "\":" + v;
            return e;
-         }() + "}";
+         }() +
+         "}";
 }
 
 Node::Node(const Options& options) : options_(options) {
@@ -168,10 +172,12 @@ class SingleInstance::Gone : public eprosima::fastdds::dds::DataReaderListener {
 };
 
 SingleInstance::SingleInstance(meridian::dds::Participant& participant, const ServiceStateWriter& self)
-    : reader_(participant.reader<meridian::dds::topic::ServiceState>()), self_(self), gone_(std::make_unique<Gone>()) {
+    : reader_(participant.reader<meridian::dds::topic::ServiceState>()),
+      self_(self),
+      gone_(std::make_unique<Gone>()) {
   using eprosima::fastdds::dds::StatusMask;
-  reader_.raw()->set_listener(gone_.get(),
-                              StatusMask::subscription_matched() << StatusMask::liveliness_changed());
+  reader_.raw()->set_listener(gone_.get(), StatusMask::subscription_matched()
+                                               << StatusMask::liveliness_changed());
 }
 
 SingleInstance::~SingleInstance() {
@@ -189,8 +195,8 @@ SingleInstance::Verdict SingleInstance::settle(std::chrono::milliseconds limit) 
   auto since = start;
   Verdict v = check();
   while (clock::now() < start + limit && !stop_requested()) {
-    if (clock::now() >= start + std::chrono::milliseconds(500) && clock::now() - since >= std::chrono::milliseconds(400) &&
-        heard_.size() >= n)
+    if (clock::now() >= start + std::chrono::milliseconds(500) &&
+        clock::now() - since >= std::chrono::milliseconds(400) && heard_.size() >= n)
       break;
     reader_.wait(std::chrono::milliseconds(20));
     v = check();
@@ -204,8 +210,9 @@ SingleInstance::Verdict SingleInstance::settle(std::chrono::milliseconds limit) 
 
 SingleInstance::Verdict SingleInstance::check() {
   for (const auto& h : gone_->take()) {
-    rivals_.erase(std::remove_if(rivals_.begin(), rivals_.end(), [&](const Rival& r) { return r.writer == h; }),
-                  rivals_.end());
+    rivals_.erase(
+        std::remove_if(rivals_.begin(), rivals_.end(), [&](const Rival& r) { return r.writer == h; }),
+        rivals_.end());
     heard_.erase(std::remove(heard_.begin(), heard_.end(), h), heard_.end());
   }
   meridian::msg::ServiceState s;
@@ -234,14 +241,18 @@ SingleInstance::Verdict SingleInstance::check() {
   }
   Verdict v;
   for (const auto& r : rivals_) {
-    if (r.earlier) v.yield_to = r.who;
-    else v.refused.push_back(r.who);
+    if (r.earlier)
+      v.yield_to = r.who;
+    else
+      v.refused.push_back(r.who);
   }
   return v;
 }
 
 AlarmWriter::AlarmWriter(meridian::dds::Participant& participant, std::string antenna, std::string source)
-    : writer_(participant.writer<meridian::dds::topic::Alarm>()), antenna_(std::move(antenna)), source_(std::move(source)) {}
+    : writer_(participant.writer<meridian::dds::topic::Alarm>()),
+      antenna_(std::move(antenna)),
+      source_(std::move(source)) {}
 
 void AlarmWriter::set(const std::string& code, bool active, meridian::msg::Severity severity,
                       const std::string& text, meridian::time::TaiNs now, meridian::time::TaiNs from,

@@ -31,8 +31,9 @@ struct Options {
   std::string log_level = "info";
   std::string stats_path;  // loop statistics as JSON, written at exit
   bool lockstep = false;   // --clock sim
-  bool time_master = false;  // the sim in lockstep: it makes the clock others follow (its own loop clock is real)
-  double rate_hz = 0.0;    // --rate-hz; 0: the station's servo rate
+  bool time_master =
+      false;             // the sim in lockstep: it makes the clock others follow (its own loop clock is real)
+  double rate_hz = 0.0;  // --rate-hz; 0: the station's servo rate
 };
 
 /// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
@@ -70,8 +71,8 @@ class SingleInstance {
   SingleInstance(const SingleInstance&) = delete;
   SingleInstance& operator=(const SingleInstance&) = delete;
   struct Verdict {
-    std::string yield_to;               // an earlier instance: this one must yield ("" when none)
-    std::vector<std::string> refused;   // later instances that yield to this one
+    std::string yield_to;              // an earlier instance: this one must yield ("" when none)
+    std::vector<std::string> refused;  // later instances that yield to this one
   };
   /// Reads what arrived since the last call. Cheap; call between waits (not in the periodic path).
   Verdict check();

@@ -63,7 +63,9 @@ inline std::string utc_of(std::time_t t) {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
 }
-inline std::string utc_in(double seconds) { return utc_of(std::time(nullptr) + static_cast<std::time_t>(seconds)); }
+inline std::string utc_in(double seconds) {
+  return utc_of(std::time(nullptr) + static_cast<std::time_t>(seconds));
+}
 
 /// Runs a scenario (the runner takes a DDS domain from the allocator) and returns its summary.
 inline json scenario(const std::string& file, const fs::path& out, int expect_rc = 0) {
@@ -99,7 +101,8 @@ struct LocalStation {
   meridian::launch::Launcher procs;
   fs::path dir;
   std::string station;
-  explicit LocalStation(const std::string& name, std::string station_file = kSrc + "/deploy/stations/sim40.pbtxt")
+  explicit LocalStation(const std::string& name,
+                        std::string station_file = kSrc + "/deploy/stations/sim40.pbtxt")
       : dir(out_dir(name)), station(std::move(station_file)) {
     fs::create_directories(dir);
   }
@@ -114,7 +117,9 @@ struct LocalStation {
     return procs.start(spec);
   }
   /// "build/bin/meridianctl --station S --domain D "
-  std::string ctl() const { return kBin + "/meridianctl --station " + station + " --domain " + domain() + " "; }
+  std::string ctl() const {
+    return kBin + "/meridianctl --station " + station + " --domain " + domain() + " ";
+  }
 };
 
 /// A copy of a shipped scenario with the station path (and a data/ TLE) made absolute and lines appended.

@@ -102,8 +102,8 @@ TEST(Safety, TheHardwareHandshakeIsCheckedAndARefusingPeerIsBackedOffFrom) {
   std::vector<std::unique_ptr<FakeHardware>> peers;
   for (const auto& c : cases) {
     const auto port = meridian::launch::free_tcp_port();
-    peers.push_back(std::make_unique<FakeHardware>(port, c.b, [](std::uint64_t, meridian::hw::Frame&,
-                                                                 const FakeHardware::Drive&) {}));
+    peers.push_back(std::make_unique<FakeHardware>(
+        port, c.b, [](std::uint64_t, meridian::hw::Frame&, const FakeHardware::Drive&) {}));
     stations.push_back(std::make_unique<LocalStation>("handshake-" + c.name));
     stations.back()->start("meridian-gateway", {"--port", std::to_string(port)});
   }
@@ -154,7 +154,8 @@ TEST(Safety, ANonFiniteAxisBrakesBothAxesAndTheyStayBraked) {
   for (const auto& d : drives) {
     if (d.tick < from + 14) continue;
     ++after;
-    if (d.brake_release[0] || d.brake_release[1] || d.valve_ma[0] != 0.0 || d.valve_ma[1] != 0.0) ++released_late;
+    if (d.brake_release[0] || d.brake_release[1] || d.valve_ma[0] != 0.0 || d.valve_ma[1] != 0.0)
+      ++released_late;
   }
   EXPECT_GT(after, 40);
   EXPECT_EQ(released_late, 0);
@@ -238,12 +239,14 @@ TEST(Safety, OneGatewayAndOneServoPerAntenna) {
   // A second gateway and a second servo for the same antenna and port.
   meridian::launch::ProcessSpec g2;
   g2.name = "gateway-2";
-  g2.argv = {kBin + "/meridian-gateway", "--station", station.station, "--domain", station.domain(), "--port", port};
+  g2.argv = {
+      kBin + "/meridian-gateway", "--station", station.station, "--domain", station.domain(), "--port", port};
   g2.log = station.dir / "gateway-2.log";
   station.procs.start(g2);
   meridian::launch::ProcessSpec s2;
   s2.name = "servo-2";
-  s2.argv = {kBin + "/meridian-servo", "--station", station.station, "--domain", station.domain(), "--clock", "real"};
+  s2.argv = {kBin + "/meridian-servo", "--station", station.station, "--domain",
+             station.domain(),         "--clock",   "real"};
   s2.log = station.dir / "servo-2.log";
   station.procs.start(s2);
   ASSERT_TRUE(eventually(10, [&] { return read_text(g2.log).find("stands by") != std::string::npos; }))
@@ -290,23 +293,27 @@ TEST(Safety, TablesInThePastAreRefusedAndRestartsResumeTheTarget) {
   EXPECT_EQ(old.rc, 4) << old.out;
   EXPECT_NE(old.out.find("wholly before now"), std::string::npos) << old.out;
   // A fixed position for the next 20 minutes is planned and flown.
-  const CmdResult ok = run(station.ctl() + "target --fixed-xy 10,20 --from " + utc_in(-5) + " --to " + utc_in(1200));
+  const CmdResult ok =
+      run(station.ctl() + "target --fixed-xy 10,20 --from " + utc_in(-5) + " --to " + utc_in(1200));
   ASSERT_EQ(ok.rc, 0) << ok.out;
   const fs::path plog = station.dir / "meridian-pointing.log";
-  ASSERT_TRUE(eventually(10, [&] { return read_text(plog).find("planned") != std::string::npos; })) << read_text(plog);
+  ASSERT_TRUE(eventually(10, [&] { return read_text(plog).find("planned") != std::string::npos; }))
+      << read_text(plog);
   // The predict service dies and comes back: it resumes the request the pointing service keeps, and the
   // plan in flight stays.
   predict.signal(SIGKILL);
   predict.stop();
   predict.start();
-  ASSERT_TRUE(eventually(15, [&] { return read_text(plog).find("plan kept") != std::string::npos; })) << read_text(plog);
+  ASSERT_TRUE(eventually(15, [&] { return read_text(plog).find("plan kept") != std::string::npos; }))
+      << read_text(plog);
   EXPECT_NE(read_text(station.dir / "meridian-predict.log").find("resuming the target"), std::string::npos);
   // Then the pointing service: it gets the table from the restarted predict service and plans again.
   pointing.signal(SIGKILL);
   pointing.stop();
   fs::remove(plog);
   pointing.start();
-  EXPECT_TRUE(eventually(15, [&] { return read_text(plog).find("planned") != std::string::npos; })) << read_text(plog);
+  EXPECT_TRUE(eventually(15, [&] { return read_text(plog).find("planned") != std::string::npos; }))
+      << read_text(plog);
 }
 
 TEST(Safety, EveryValueIsCheckedWhereItEnters) {
@@ -337,8 +344,10 @@ TEST(Safety, EveryValueIsCheckedWhereItEnters) {
   for (const Bad& b :
        {Bad{"initial", "initial { axis_deg: 10 axis_deg: 20 }", "initial { axis_deg: 120 axis_deg: -200 }",
             "initial.axis_deg[0]: must lie within"},
-        Bad{"one_initial", "initial { axis_deg: 10 axis_deg: 20 }", "initial { axis_deg: 10 }", "initial.axis_deg"},
-        Bad{"loss", "", "truth { signal_loss { from_s: 9 to_s: 3 } }", "truth.signal_loss[0]: needs 0 <= from_s < to_s"},
+        Bad{"one_initial", "initial { axis_deg: 10 axis_deg: 20 }", "initial { axis_deg: 10 }",
+            "initial.axis_deg"},
+        Bad{"loss", "", "truth { signal_loss { from_s: 9 to_s: 3 } }",
+            "truth.signal_loss[0]: needs 0 <= from_s < to_s"},
         Bad{"values", "", "timeline { at_s: 1 mode: \"MANUAL_POSITION\" value_deg: 5 }",
             "takes one value per axis (two), got 1"},
         Bad{"kill", "", "timeline { at_s: 1 kill: \"meridian-nope\" }", "unknown process 'meridian-nope'"},
@@ -351,15 +360,17 @@ TEST(Safety, EveryValueIsCheckedWhereItEnters) {
       text.replace(text.find(b.replace), b.replace.size(), b.with);
       std::ofstream(p) << text;
     }
-    const CmdResult r = run(kBin + "/meridian-scenario " + p.string() + " --out " + (dir / b.name / "out").string());
+    const CmdResult r =
+        run(kBin + "/meridian-scenario " + p.string() + " --out " + (dir / b.name / "out").string());
     EXPECT_EQ(r.rc, 1) << b.name << ": " << r.out;
     EXPECT_NE(r.out.find(b.expect), std::string::npos) << b.name << ": " << r.out;
     EXPECT_NE(r.out.find("step.pbtxt:"), std::string::npos) << b.name << ": " << r.out;
   }
   // meridianctl's own inputs.
   const std::string ctl = kBin + "/meridianctl --station " + st + " ";
-  const CmdResult nan_site = run(ctl + "predict --site nan,0,0 --star 10,20 --from 2026-01-01T00:00:00Z "
-                                       "--to 2026-01-01T00:01:00Z --step 10");
+  const CmdResult nan_site = run(ctl +
+                                 "predict --site nan,0,0 --star 10,20 --from 2026-01-01T00:00:00Z "
+                                 "--to 2026-01-01T00:01:00Z --step 10");
   EXPECT_EQ(nan_site.rc, 2) << nan_site.out;
   EXPECT_NE(nan_site.out.find("--site wants LAT_DEG,LON_DEG,HEIGHT_M"), std::string::npos) << nan_site.out;
   EXPECT_EQ(nan_site.out.find("utc,az_deg"), std::string::npos) << nan_site.out;  // no rows, only the refusal

@@ -248,7 +248,6 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   const CmdResult unknown = run(ctl + "echo meridian/nope --count 1");
   EXPECT_EQ(unknown.rc, 2);
   EXPECT_NE(unknown.out.find("unknown topic"), std::string::npos);
-
 }
 
 TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
@@ -272,7 +271,8 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
     EXPECT_NE(r.out.find("servo.rate_hz: is -20, must be >= 1 and <= 2000"), std::string::npos) << r.out;
   }
   // A domain Fast DDS cannot map is refused on the command line, naming the option.
-  const CmdResult far = run(kBin + "/meridian-servo --station " + kSrc + "/deploy/stations/sim40.pbtxt --domain 300");
+  const CmdResult far =
+      run(kBin + "/meridian-servo --station " + kSrc + "/deploy/stations/sim40.pbtxt --domain 300");
   EXPECT_NE(far.rc, 0);
   EXPECT_NE(far.out.find("--domain"), std::string::npos) << far.out;
   EXPECT_NE(far.out.find("300"), std::string::npos) << far.out;
@@ -436,12 +436,13 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   EXPECT_FALSE(star.empty());
   ASSERT_EQ(j["rows"].size(), 661u);
   // Each row agrees with meridianctl predict for the same site (the station's) and time.
-  const CmdResult one = run(kBin + "/meridianctl --station " + station + " predict --star 279.2347,38.7837 --from " +
-                            mid + " --to " + mid);
+  const CmdResult one = run(kBin + "/meridianctl --station " + station +
+                            " predict --star 279.2347,38.7837 --from " + mid + " --to " + mid);
   const std::string row = one.out.substr(one.out.find('\n') + 1);
   const double el_cli = std::stod(row.substr(row.find(',', row.find(',') + 1) + 1));
   EXPECT_NEAR(j["rows"][300]["el_rad"].get<double>() * 180 / M_PI, el_cli, 1e-5);
-  const CmdResult bad = run(ctl + "target --tle " + (dir / "bad.tle").string() + " --from " + from + " --to " + to);
+  const CmdResult bad =
+      run(ctl + "target --tle " + (dir / "bad.tle").string() + " --from " + from + " --to " + to);
   EXPECT_EQ(bad.rc, 4) << bad.out;
   EXPECT_NE(bad.out.find("REJECTED: request:1:69: checksum"), std::string::npos) << bad.out;
   EXPECT_EQ(table()["target"], star);  // untouched
