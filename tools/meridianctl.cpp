@@ -132,15 +132,17 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
               << ")\n";
     return 3;
   }
-  // Let discovery settle: the ack path matched, and the count of command readers unchanged for 300 ms
-  // (the command class is never replayed: a reader that matches after the write never sees it).
+  // Let discovery settle: the count of command readers unchanged for 300 ms and an ack writer matched for
+  // each of them (every executor answers; a reader that only records lets this wait 1.5 s at most). The
+  // command class is never replayed, so a reader that matches after the write sees only the repeats below.
   for (auto [n, since] = std::pair{writer.matched(), std::chrono::steady_clock::now()};
        std::chrono::steady_clock::now() < end && !meridian::node::stop_requested();) {
     std::this_thread::sleep_for(20ms);
+    const auto stable = std::chrono::steady_clock::now() - since;
     if (writer.matched() != n) {
       n = writer.matched();
       since = std::chrono::steady_clock::now();
-    } else if (acks.matched() > 0 && std::chrono::steady_clock::now() - since >= 300ms) {
+    } else if (acks.matched() > 0 && stable >= 300ms && (acks.matched() >= n || stable >= 1500ms)) {
       break;
     }
   }
@@ -148,11 +150,21 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
     std::cerr << "meridianctl " << what << ": DDS refused the command\n";
     return 3;
   }
+  // Until the first answer the command is written again every second: the executor may have matched
+  // after the write (discovery on a busy machine is not bounded by the settling above), and it answers
+  // each (writer, seq) once.
+  bool answered = false;
+  auto resend_at = std::chrono::steady_clock::now() + 1s;
   while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested()) {
     msg::CommandAck ack;
+    if (!answered && std::chrono::steady_clock::now() >= resend_at) {
+      writer.write(r);
+      resend_at += 1s;
+    }
     if (!acks.wait(100ms)) continue;
     while (acks.take(ack)) {
       if (ack.command_seq() != r.seq()) continue;
+      answered = true;
       std::cout << short_name(msg::to_string(ack.status())) << ": " << ack.reason() << "\n";
       if (ack.status() == msg::ACK_REJECTED || ack.status() == msg::ACK_SUPERSEDED) return 4;
       if (ack.status() == msg::ACK_DONE) return 0;

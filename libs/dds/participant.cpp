@@ -23,6 +23,22 @@ void WriteFailures::record(const char* topic) {
   if (n == 1 || n % 100 == 0) spdlog::warn("DDS refused a write on {} ({} refused so far)", topic, n);
 }
 
+bool CommandRepeats::first(const fdds::InstanceHandle_t& writer, std::uint64_t seq) {
+  for (const auto& s : seen_) {
+    if (s.seq == seq && s.writer == writer) {
+      ++dropped_;
+      return false;
+    }
+  }
+  if (seen_.size() < kDepth) {
+    seen_.push_back({writer, seq});
+  } else {
+    seen_[next_] = {writer, seq};
+    next_ = (next_ + 1) % kDepth;
+  }
+  return true;
+}
+
 Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name)
     : domain_(domain) {
   if (domain > kMaxDomain)

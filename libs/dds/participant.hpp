@@ -120,30 +120,52 @@ class Writer {
   std::shared_ptr<LastSample<T>> last_;
 };
 
+/// The command class is never replayed, so a sender whose command found no ack writes it again (a
+/// reader that matched after the first write never saw it). A command reader hands each (writer, seq)
+/// over once: the repeats of the last 64 commands are dropped and counted.
+class CommandRepeats {
+ public:
+  /// True the first time this writer's `seq` is seen.
+  bool first(const fdds::InstanceHandle_t& writer, std::uint64_t seq);
+  std::uint64_t dropped() const { return dropped_; }
+
+ private:
+  struct Seen {
+    fdds::InstanceHandle_t writer;
+    std::uint64_t seq = 0;
+  };
+  std::vector<Seen> seen_;  // a ring of the newest kDepth
+  std::size_t next_ = 0;
+  std::uint64_t dropped_ = 0;
+  static constexpr std::size_t kDepth = 64;
+};
+
 template <class T>
 class Reader {
  public:
   Reader() = default;
-  Reader(fdds::DataReader* r, const char* topic) : r_(r), topic_(topic) {}
+  Reader(fdds::DataReader* r, const char* topic, std::shared_ptr<CommandRepeats> repeats = nullptr)
+      : r_(r), topic_(topic), repeats_(std::move(repeats)) {}
   /// Takes the next valid sample; false when none is waiting. Safe in the periodic path.
   bool take(T& sample) {
-    fdds::SampleInfo info;
-    while (r_ && r_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return true;
-    }
-    return false;
+    fdds::InstanceHandle_t writer;
+    return take(sample, writer);
   }
   /// Takes the next valid sample and the handle of the writer that wrote it.
   bool take(T& sample, fdds::InstanceHandle_t& writer) {
     fdds::SampleInfo info;
     while (r_ && r_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
-        writer = info.publication_handle;
-        return true;
+      if (!info.valid_data) continue;
+      if constexpr (requires { sample.seq(); }) {
+        if (repeats_ && !repeats_->first(info.publication_handle, sample.seq())) continue;
       }
+      writer = info.publication_handle;
+      return true;
     }
     return false;
   }
+  /// Repeated commands dropped (command-class readers; 0 for the others).
+  std::uint64_t repeats_dropped() const { return repeats_ ? repeats_->dropped() : 0; }
   /// Blocks up to timeout for unread data (tools only; loops wait on a node::Waiter).
   bool wait(std::chrono::nanoseconds timeout) {
     if (!r_) return false;
@@ -174,6 +196,7 @@ class Reader {
  private:
   fdds::DataReader* r_ = nullptr;
   const char* topic_ = "";
+  std::shared_ptr<CommandRepeats> repeats_;
 };
 
 /// A domain participant created from the profile file. Throws DdsError at start-up.
@@ -209,7 +232,8 @@ class Participant {
       std::lock_guard lock(last_mutex_);
       stream_readers_.emplace_back(Tag::name, r);
     }
-    return Reader<typename Tag::Type>(r, Tag::name);
+    return Reader<typename Tag::Type>(
+        r, Tag::name, Tag::qos == QosClass::kCommand ? std::make_shared<CommandRepeats>() : nullptr);
   }
   /// The stream topics (control, telemetry) this participant reads that have at least one matched writer,
   /// in the order the readers were made. Not for the periodic path's every tick (one status call each).

@@ -63,6 +63,6 @@ meridian_unit_test(node_test node/node_test.cpp)
 target_link_libraries(node_test PRIVATE meridian_node meridian_launch)
 target_compile_definitions(node_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-meridian_unit_test(catalogue_test dds/catalogue_test.cpp)
+meridian_unit_test(catalogue_test dds/catalogue_test.cpp dds/repeats_test.cpp)
 target_link_libraries(catalogue_test PRIVATE meridian_tool_json meridian_idl_json)
 target_compile_definitions(catalogue_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
