@@ -1,6 +1,6 @@
 # Generated DDS types (fastddsgen) and protobuf messages (protoc), built into the tree, never committed.
 set(GEN_DIR ${CMAKE_BINARY_DIR}/gen)
-set(IDL_FILES clock common hardware servo system sim predict pointing track)
+set(IDL_FILES clock common hardware servo system sim predict pointing track monitor)
 set(IDL_SOURCES)
 foreach(name IN LISTS IDL_FILES)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)

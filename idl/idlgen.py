@@ -215,6 +215,9 @@ class Parser:
         name_tok = self.next()
         if name_tok[0] != "ident":
             raise self.err(f"{struct_name}: expected a member name, found '{name_tok[1]}'", name_tok[2])
+        if name_tok[1].startswith("_"):
+            # An escaped identifier (IDL 7.2.3: "_component" is the member "component", a keyword otherwise).
+            name_tok = (name_tok[0], name_tok[1][1:], name_tok[2])
         array = 0
         if self.peek()[1] == "[":
             self.next()

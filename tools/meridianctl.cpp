@@ -22,6 +22,8 @@
 #include "predict_wire.hpp"
 #include "servo_core.hpp"
 #include "time/clock.hpp"
+#include "ctl_alarms.hpp"
+#include "ctl_command.hpp"
 #include "tool_json.hpp"
 
 namespace {
@@ -30,6 +32,8 @@ using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
 using meridian::tools::json;
+using meridian::tools::command_seq;
+using meridian::tools::send_and_wait;
 using meridian::tools::short_name;
 
 void flatten(const json& j, const std::string& prefix, std::string& out) {
@@ -114,68 +118,6 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
     }
   }
   return seen.empty() ? 3 : 0;
-}
-
-/// Writes a command once its executor matches, then waits for its ack: 0 done, 4 rejected, 3 nobody there
-/// or no ack within `wait_s`. `accepted_is_enough`: a command that is done later (a scheduled one).
-template <class CommandTag, class AckTag>
-int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, const std::string& what,
-                  double wait_s = 10.0) {
-  auto writer = p.writer<CommandTag>();
-  auto acks = p.reader<AckTag>();
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-  while ((writer.matched() == 0 || acks.matched() == 0) && std::chrono::steady_clock::now() < end &&
-         !meridian::node::stop_requested())
-    std::this_thread::sleep_for(20ms);
-  if (writer.matched() == 0) {
-    std::cerr << "meridianctl " << what << ": nobody listens on " << CommandTag::name << " (domain " << p.domain()
-              << ")\n";
-    return 3;
-  }
-  // Let discovery settle: the count of command readers unchanged for 300 ms and an ack writer matched for
-  // each of them (every executor answers; a reader that only records lets this wait 1.5 s at most). The
-  // command class is never replayed, so a reader that matches after the write sees only the repeats below.
-  for (auto [n, since] = std::pair{writer.matched(), std::chrono::steady_clock::now()};
-       std::chrono::steady_clock::now() < end && !meridian::node::stop_requested();) {
-    std::this_thread::sleep_for(20ms);
-    const auto stable = std::chrono::steady_clock::now() - since;
-    if (writer.matched() != n) {
-      n = writer.matched();
-      since = std::chrono::steady_clock::now();
-    } else if (acks.matched() > 0 && stable >= 300ms && (acks.matched() >= n || stable >= 1500ms)) {
-      break;
-    }
-  }
-  if (!writer.write(r)) {
-    std::cerr << "meridianctl " << what << ": DDS refused the command\n";
-    return 3;
-  }
-  // Until the first answer the command is written again every second: the executor may have matched
-  // after the write (discovery on a busy machine is not bounded by the settling above), and it answers
-  // each (writer, seq) once.
-  bool answered = false;
-  auto resend_at = std::chrono::steady_clock::now() + 1s;
-  while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested()) {
-    msg::CommandAck ack;
-    if (!answered && std::chrono::steady_clock::now() >= resend_at) {
-      writer.write(r);
-      resend_at += 1s;
-    }
-    if (!acks.wait(100ms)) continue;
-    while (acks.take(ack)) {
-      if (ack.command_seq() != r.seq()) continue;
-      answered = true;
-      std::cout << short_name(msg::to_string(ack.status())) << ": " << ack.reason() << "\n";
-      if (ack.status() == msg::ACK_REJECTED || ack.status() == msg::ACK_SUPERSEDED) return 4;
-      if (ack.status() == msg::ACK_DONE) return 0;
-    }
-  }
-  std::cerr << "meridianctl " << what << ": no ack within " << wait_s << " s\n";
-  return 3;
-}
-
-std::uint64_t command_seq() {
-  return static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
 }
 
 int mode(meridian::dds::Participant& p, const std::string& antenna, const std::string& mode_text,
@@ -679,6 +621,32 @@ int main(int argc, char** argv) {
                  "time-bias: s; position-bias: deg deg; scan-start: deg/s deg (optional)");
   pt->add_option("--target", pt_target, "follow: the predict table to follow (default: any)");
 
+  auto* al = app.add_subcommand("alarms", "the monitor's alarms: raised or latched ones, all, or the history");
+  bool al_json = false, al_all = false, al_history = false;
+  std::string al_db;
+  std::size_t al_limit = 200;
+  double al_wait = 1.5;
+  al->add_flag("--json", al_json, "one JSON array");
+  al->add_flag("--all", al_all, "every record, also those back to NORMAL");
+  al->add_flag("--history", al_history, "what happened to each alarm, from the monitor's database");
+  al->add_option("--database", al_db, "the alarm database (default: the station file's monitor.database)");
+  al->add_option("--limit", al_limit, "history rows, newest")->check(CLI::Range(1, 1000000));
+  al->add_option("--wait", al_wait, "seconds to listen for records")->check(CLI::Range(0.1, 60.0));
+  meridian::tools::MonitorAsk ask;
+  auto* ak = app.add_subcommand("ack", "acknowledge an alarm (it leaves when acknowledged and clear)");
+  ak->add_option("code", ask.code, "alarm code")->required();
+  ak->add_option("--user", ask.user, "who acknowledges")->required();
+  auto* mu = app.add_subcommand("mute", "mute (shelve) an alarm for a while: still evaluated and recorded");
+  mu->add_option("code", ask.code, "alarm code")->required();
+  mu->add_option("--for", ask.duration_s, "seconds")->required()->check(CLI::Range(1.0, 604800.0));
+  mu->add_option("--user", ask.user, "who mutes")->required();
+  mu->add_option("--why", ask.why, "why")->required();
+  auto* um = app.add_subcommand("unmute", "end a mute before its time");
+  um->add_option("code", ask.code, "alarm code")->required();
+  um->add_option("--user", ask.user, "who unmutes")->required();
+  auto* in = app.add_subcommand("initialize", "run the monitor's initialization: READY or NOT_READY with the reason");
+  in->add_option("--user", ask.user, "who asks");
+
   auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
   bool ca_md = false;
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
@@ -710,6 +678,16 @@ int main(int argc, char** argv) {
     const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
     meridian::dds::Participant participant(station.profiles_path, d, "meridianctl");
     if (*st) return status(participant, antenna, status_wait, status_json);
+    if (*al) {
+      if (al_history)
+        return meridian::tools::alarm_history(al_db.empty() ? station.station.monitor().database() : al_db, antenna,
+                                              al_json, al_limit);
+      return meridian::tools::alarms(participant, antenna, al_json, al_all, al_wait);
+    }
+    if (*ak || *mu || *um || *in) {
+      ask.kind = *ak ? "ack" : *mu ? "mute" : *um ? "unmute" : "initialize";
+      return meridian::tools::monitor_request(participant, antenna, ask);
+    }
     if (*echo) {
       int rc = 2;
       const bool known = meridian::dds::visit_topic(echo_topic_name, [&](auto tag) {

@@ -139,6 +139,19 @@ void validate(const TextProtoFile& file, const Station& s) {
   }
   if (s.hardware().reconnect_max_s() < s.hardware().reconnect_min_s())
     throw file.error("hardware.reconnect_max_s", "must be >= hardware.reconnect_min_s");
+  const auto& mo = s.monitor();
+  if (!(mo.oil_warning_c() < mo.oil_critical_c()))
+    throw file.error("monitor.oil_critical_c", "must be above monitor.oil_warning_c");
+  if (mo.database().empty()) throw file.error("monitor.database", "must name a file");
+  for (int i = 0; i < mo.limit_size(); ++i) {
+    const auto& l = mo.limit(i);
+    const std::string p = "monitor.limit[" + std::to_string(i) + "].";
+    if (l.code().empty()) throw file.error(p + "code", "missing: the alarm this limit raises");
+    if (l.channel().empty()) throw file.error(p + "channel", "missing: the health channel it watches");
+    if (!l.has_min() && !l.has_max() && !l.has_ripple_max())
+      throw file.error(p + "min", "a limit needs min, max or ripple_max");
+    if (l.has_min() && l.has_max() && !(l.min() < l.max())) throw file.error(p + "max", "must be above min");
+  }
 }
 
 /// The profiles file must exist and be Fast DDS XML (checked here, so that its error names the line

@@ -10,6 +10,7 @@
 #include "clockPubSubTypes.h"
 #include "commonPubSubTypes.h"
 #include "hardwarePubSubTypes.h"
+#include "monitorPubSubTypes.h"
 #include "pointingPubSubTypes.h"
 #include "predictPubSubTypes.h"
 #include "servoPubSubTypes.h"
@@ -33,6 +34,7 @@ const char* qos_name(QosClass qos);
   X(Pointing, "meridian-pointing", "services/pointing", "pass plan and one axis command per tick")         \
   X(Autotrack, "meridian-autotrack", "services/autotrack", "receiver volts to track errors; acquisition")  \
   X(Augment, "meridian-augment", "services/augment", "program-track correction from the track error")      \
+  X(Monitor, "meridian-monitor", "services/monitor", "alarms, health limits, liveness, initialization")      \
   X(Scenario, "meridian-scenario", "tools", "scripted runs and their records")                             \
   X(Ctl, "meridianctl", "tools", "the operator's command line")
 
@@ -51,7 +53,7 @@ MERIDIAN_PROCESSES(MERIDIAN_X)
 #undef MERIDIAN_X
 inline constexpr ProcessSet All = (ProcessSet{1} << static_cast<unsigned>(Process::kCount)) - 1;
 /// Every process of a station that runs a loop (not the tools).
-inline constexpr ProcessSet Services = Sim | Gateway | Servo | Predict | Pointing | Autotrack | Augment;
+inline constexpr ProcessSet Services = Sim | Gateway | Servo | Predict | Pointing | Autotrack | Augment | Monitor;
 }  // namespace proc
 
 struct ProcessInfo {
@@ -68,14 +70,14 @@ const ProcessInfo* find_process(std::string_view binary);
 // X(tag, name, IDL type, QoS class, writers, readers, description)
 #define MERIDIAN_TOPICS(X)                                                                                 \
   X(Clock, "meridian/clock", ClockTick, kControl, proc::Sim,                                              \
-    proc::Servo | proc::Pointing | proc::Autotrack | proc::Augment | proc::Scenario,                       \
+    proc::Servo | proc::Pointing | proc::Autotrack | proc::Augment | proc::Monitor | proc::Scenario,       \
     "lockstep station clock: tick k and its TAI stamp, the sim being the time master")                     \
   X(Encoder, "meridian/hw/encoder", Encoder, kControl, proc::Gateway,                                      \
-    proc::Servo | proc::Pointing | proc::Autotrack,                                                        \
+    proc::Servo | proc::Pointing | proc::Autotrack | proc::Monitor,                                        \
     "per axis encoder angle, tach, limit switches, brake, valve current, one per hardware frame")          \
   X(Receiver, "meridian/hw/receiver", Receiver, kControl, proc::Gateway, proc::Autotrack,                  \
     "receiver error volts, AGC and lock, one per hardware frame")                                          \
-  X(Health, "meridian/hw/health", Health, kTelemetry, proc::Gateway, 0,                                    \
+  X(Health, "meridian/hw/health", Health, kTelemetry, proc::Gateway, proc::Monitor,                                   \
     "slow health channels (supplies, pressures, flows, temperatures), interlocks, breakers, link")         \
   X(Drive, "meridian/hw/drive", DriveCommand, kControl, proc::Servo, proc::Gateway | proc::Sim,            \
     "valve drive, brake release and enable per axis for the hardware tick it answers (the sim reads "      \
@@ -85,15 +87,15 @@ const ProcessInfo* find_process(std::string_view binary);
   X(Burst, "meridian/hw/burst", RawBurst, kCommand, proc::Gateway, proc::Ctl,                              \
     "the raw samples answering a burst request, or why it was refused")                                    \
   X(ServoStatus, "meridian/servo/status", ServoStatus, kTelemetry, proc::Servo,                            \
-    proc::Augment | proc::Scenario, "servo mode with its cause, per axis command, angle, error and drive, loop timing") \
-  X(ServoMode, "meridian/servo/mode", ModeCommand, kCommand, proc::Ctl | proc::Scenario | proc::Autotrack, \
-    proc::Servo, "operating mode commands, now or at a station time")                                      \
-  X(ServoAck, "meridian/servo/ack", CommandAck, kCommand, proc::Servo, proc::Ctl | proc::Scenario,         \
+    proc::Augment | proc::Scenario | proc::Monitor, "servo mode with its cause, per axis command, angle, error and drive, loop timing") \
+  X(ServoMode, "meridian/servo/mode", ModeCommand, kCommand,                                              \
+    proc::Ctl | proc::Scenario | proc::Autotrack | proc::Monitor, proc::Servo, "operating mode commands, now or at a station time")                                      \
+  X(ServoAck, "meridian/servo/ack", CommandAck, kCommand, proc::Servo, proc::Ctl | proc::Scenario | proc::Monitor,        \
     "acknowledgements of mode commands")                                                                   \
   X(ServiceState, "meridian/system/state", ServiceState, kState, proc::All,                                 \
-    proc::Ctl | proc::Scenario | proc::Gateway | proc::Servo,                                              \
+    proc::Ctl | proc::Scenario | proc::Gateway | proc::Servo | proc::Monitor,                              \
     "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per antenna)") \
-  X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry, proc::Services, proc::Ctl,             \
+  X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry, proc::Services, proc::Ctl | proc::Monitor,            \
     "each process's loop: iterations, compute time, jitter, overruns, late inputs, lockstep waits, write failures") \
   X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario, proc::Sim,                   \
     "start, hold at a station time, resume or stop the simulated station")                                 \
@@ -118,7 +120,7 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Ctl | proc::Scenario | proc::Predict,                                                            \
     "the active plan: target, strategy, announcements, biases, scan, and the request behind it")          \
   X(Alarm, "meridian/alarm", Alarm, kState, proc::Pointing | proc::Autotrack | proc::Servo | proc::Gateway,  \
-    proc::Ctl | proc::Scenario, "conditions raised and cleared, one instance per antenna and code")        \
+    proc::Monitor | proc::Ctl, "conditions raised and cleared by the services, one instance per antenna and code") \
   X(TrackError, "meridian/autotrack/error", TrackError, kControl, proc::Autotrack,                         \
     proc::Servo | proc::Augment, "angular track error from the receiver, one per receiver sample")         \
   X(AutotrackRequest, "meridian/autotrack/request", AcquireRequest, kCommand, proc::Ctl | proc::Scenario,  \
@@ -128,7 +130,15 @@ const ProcessInfo* find_process(std::string_view binary);
   X(AutotrackState, "meridian/autotrack/state", AutotrackState, kState, proc::Autotrack,                   \
     proc::Ctl | proc::Scenario, "acquisition phase, signal and AGC")                                       \
   X(Correction, "meridian/augment/correction", Correction, kControl, proc::Augment, proc::Servo,           \
-    "program-track correction added to the pointing command in AUGMENT, one per track error")
+    "program-track correction added to the pointing command in AUGMENT, one per track error")              \
+  X(AlarmState, "meridian/monitor/alarm", AlarmState, kState, proc::Monitor, proc::Ctl | proc::Scenario,   \
+    "the monitor's alarm records: phase, severity, raise and clear, acknowledgement, mute, safety action") \
+  X(MonitorRequest, "meridian/monitor/request", MonitorRequest, kCommand, proc::Ctl | proc::Scenario,      \
+    proc::Monitor, "acknowledge, mute or unmute an alarm; run the initialization")                         \
+  X(MonitorAck, "meridian/monitor/ack", CommandAck, kCommand, proc::Monitor, proc::Ctl | proc::Scenario,   \
+    "acknowledgements of monitor requests")                                                                \
+  X(StationReadiness, "meridian/monitor/readiness", StationReadiness, kState, proc::Monitor,               \
+    proc::Ctl | proc::Scenario, "READY or NOT_READY with the initialization's checks")
 
 enum class TopicId : std::uint8_t {
 #define MERIDIAN_X(tag, name, type, qos, writers, readers, desc) k##tag,

@@ -37,6 +37,26 @@ ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, 
   last_.host(host_name());
   last_.pid(static_cast<std::int32_t>(getpid()));
   last_.started_tai_ns(meridian::time::RealClock().now());
+  beat_ = std::thread([this] { beat(); });
+}
+
+void ServiceStateWriter::beat() {
+  std::unique_lock lock(mutex_);
+  while (!beat_stop_) {
+    beat_cv_.wait_for(lock, kHeartbeat, [this] { return beat_stop_; });
+    if (beat_stop_ || !written_) continue;
+    last_.heartbeat(last_.heartbeat() + 1);
+    writer_.write(last_);
+  }
+}
+
+ServiceStateWriter::~ServiceStateWriter() {
+  {
+    std::lock_guard lock(mutex_);
+    beat_stop_ = true;
+  }
+  beat_cv_.notify_all();
+  beat_.join();
 }
 
 void ServiceStateWriter::refresh_inputs() {
@@ -44,14 +64,14 @@ void ServiceStateWriter::refresh_inputs() {
   auto inputs = participant_.matched_inputs();
   if (inputs.size() > 32) inputs.resize(32);
   if (inputs == last_.inputs()) return;
-  last_.inputs(inputs);
-  set(last_.state(), last_.reason(), true);
+  set(last_.state(), last_.reason(), true);  // takes the inputs again
 }
 
 void ServiceStateWriter::set(msg::ServiceStateKind state, const std::string& reason, bool force) {
   if (written_ && !force && last_.state() == state && last_.reason() == reason) return;
   auto inputs = participant_.matched_inputs();
   if (inputs.size() > 32) inputs.resize(32);
+  std::lock_guard lock(mutex_);
   last_.inputs(inputs);
   last_.state(state);
   last_.reason(reason);

@@ -8,7 +8,10 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <optional>
 #include <string>
 #include <utility>
@@ -50,6 +53,9 @@ class ServiceStateWriter {
   void set_clock(const meridian::time::Clock& clock) { clock_ = &clock; }
   /// The sample as last published (identity: antenna, service, host, pid, start time).
   const meridian::msg::ServiceState& sample() const { return last_; }
+  ~ServiceStateWriter();
+  ServiceStateWriter(const ServiceStateWriter&) = delete;
+  ServiceStateWriter& operator=(const ServiceStateWriter&) = delete;
 
  private:
   meridian::dds::Participant& participant_;
@@ -57,6 +63,17 @@ class ServiceStateWriter {
   const meridian::time::Clock* clock_;
   meridian::msg::ServiceState last_;
   bool written_ = false;
+  // Writes the sample again every kHeartbeat with its heartbeat counted up: the monitor's liveness of a
+  // process (DDS liveliness is not used: Fast DDS 2.9 reports a lost writer only with its participant's
+  // 5 s lease while any other participant is alive, Fast-DDS issue 4373).
+  void beat();
+  std::mutex mutex_;  // last_ between set() and the heartbeat thread
+  std::condition_variable beat_cv_;
+  bool beat_stop_ = false;
+  std::thread beat_;
+
+ public:
+  static constexpr std::chrono::milliseconds kHeartbeat{500};
 };
 
 /// One process of a kind per antenna (the gateway, the servo): watches meridian/system/state for

@@ -161,9 +161,19 @@ TEST(Receiver, LossOfSignalMidPassIsSafeAndAnnounced) {
   reason = std::atoi(log.out.c_str()) > 0;
   EXPECT_TRUE(reason) << log.out;
   bool alarm = false;
-  for (const auto& a : s["alarms"])
+  for (const auto& a : s["conditions"])
     if (a["code"] == "autotrack.signal" && a["active"].get<bool>()) alarm = true;
   EXPECT_TRUE(alarm);
+  // The monitor's record of it, in scenario time.
+  bool recorded = false;
+  for (const auto& a : s["alarms"]) {
+    if (a["code"] != "autotrack.signal") continue;
+    recorded = true;
+    EXPECT_EQ(a["component"], "receiver");
+    EXPECT_EQ(a["severity"], "WARNING");
+    EXPECT_GT(a["raised_s"].get<double>(), 100.0) << a.dump();
+  }
+  EXPECT_TRUE(recorded) << s["alarms"].dump(1);
   const json* fade = segment(s, "fade");
   ASSERT_TRUE(fade);
   EXPECT_LT((*fade)["tracking_error_max_mrad"].get<double>(), 8.0);  // the autotrack noise it had, decaying

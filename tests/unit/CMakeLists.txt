@@ -66,3 +66,7 @@ target_compile_definitions(node_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE
 meridian_unit_test(catalogue_test dds/catalogue_test.cpp dds/repeats_test.cpp)
 target_link_libraries(catalogue_test PRIVATE meridian_tool_json meridian_idl_json)
 target_compile_definitions(catalogue_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(monitor_test monitor/alarm_book_test.cpp monitor/alarm_store_test.cpp monitor/rules_test.cpp)
+target_link_libraries(monitor_test PRIVATE meridian_monitor_core)
+target_compile_definitions(monitor_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

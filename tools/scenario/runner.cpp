@@ -53,7 +53,10 @@ struct Station {
   meridian::dds::Writer<msg::AcquireRequest> acquire;
   meridian::dds::Reader<msg::PointingState> pointing_state;
   meridian::dds::Reader<msg::Alarm> alarms;
+  meridian::dds::Reader<msg::AlarmState> alarm_states;
   meridian::dds::Reader<msg::AutotrackState> autotrack_state;
+  // The monitor's alarms of the run, one entry per raise: (code, raised) -> its newest record.
+  std::map<std::pair<std::string, TaiNs>, msg::AlarmState> episodes;
   std::map<std::string, msg::ServiceState> seen;  // by service name
   std::vector<json> ack_log, alarm_log, autotrack_log;
   json plan_json;
@@ -76,6 +79,7 @@ struct Station {
         acquire(p.writer<topic::AutotrackRequest>()),
         pointing_state(p.reader<topic::PointingState>()),
         alarms(p.reader<topic::Alarm>()),
+        alarm_states(p.reader<topic::AlarmState>()),
         autotrack_state(p.reader<topic::AutotrackState>()) {}
 
   void take_states() {
@@ -115,6 +119,10 @@ struct Station {
     }
     msg::Alarm al;
     while (alarms.take(al)) alarm_log.push_back(al);
+    msg::AlarmState as_;
+    while (alarm_states.take(as_)) {
+      if (as_.antenna() == antenna && as_.raised_tai_ns() != 0) episodes[{as_.code(), as_.raised_tai_ns()}] = as_;
+    }
     msg::AutotrackState as;
     while (autotrack_state.take(as)) autotrack_log.push_back(as);
     take_pointing_state();
@@ -241,6 +249,7 @@ class Run {
       extra_["meridian-sim"].push_back(std::to_string(plan_.scenario.duration_s()));
     }
     extra_["meridian-gateway"] = {"--port", std::to_string(port_)};
+    extra_["meridian-monitor"] = {"--clock", clock, "--database", (out_ / "alarms.sqlite").string()};
     extra_["meridian-servo"] = {"--clock", clock, "--rate-hz", rate};
     if (plan_.scenario.has_feed_forward()) {
       extra_["meridian-servo"].push_back("--feed-forward");
@@ -602,8 +611,27 @@ class Run {
           {"rf_misalignment_deg",
            std::vector<double>(truth.rf_misalignment_deg().begin(), truth.rf_misalignment_deg().end())}};
       summary["plan"] = st.plan_json;
-      summary["alarms"] = st.alarm_log;
+      summary["conditions"] = st.alarm_log;
       summary["autotrack"] = st.autotrack_log;
+    }
+    // The monitor's alarms, in scenario time (from the epoch).
+    summary["alarms"] = json::array();
+    for (const auto& [key, a] : st.episodes) {
+      auto rel = [&](TaiNs t) { return t == 0 ? json(nullptr) : json(static_cast<double>(t - epoch_) * 1e-9); };
+      auto bare = [](const char* idl) {  // SEVERITY_CRITICAL -> CRITICAL
+        const std::string s = idl;
+        return s.substr(s.find('_') + 1);
+      };
+      summary["alarms"].push_back({{"code", a.code()},
+                                   {"component", a.component()},
+                                   {"severity", bare(msg::to_string(a.highest()))},
+                                   {"raised_s", rel(a.raised_tai_ns())},
+                                   {"cleared_s", rel(a.cleared_tai_ns())},
+                                   {"acknowledged_by", a.acknowledged_by().empty() ? json(nullptr)
+                                                                                   : json(a.acknowledged_by())},
+                                   {"action", bare(msg::to_string(a.action()))},
+                                   {"action_result", a.action_result()},
+                                   {"text", a.text()}});
     }
     for (const auto& seg : segments(plan_)) {
       auto f = meridian::tools::segment_figures(rec.records(), seg);

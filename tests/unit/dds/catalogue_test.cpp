@@ -42,7 +42,11 @@ std::map<std::string, std::vector<std::string>> idl_members() {
         current.clear();
         continue;
       }
-      if (!current.empty() && std::regex_search(code, m, member)) out[current].push_back(m[1]);
+      if (!current.empty() && std::regex_search(code, m, member)) {
+        const std::string name = m[1];
+        // IDL escapes a keyword with a leading underscore: "_component" is the member "component".
+        out[current].push_back(name.starts_with("_") ? name.substr(1) : name);
+      }
     }
   }
   return out;

@@ -1,0 +1,561 @@
+#include "monitor_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "alarm_book.hpp"
+#include "alarm_store.hpp"
+#include "dds/ack.hpp"
+#include "idl_json.hpp"
+#include "rules.hpp"
+
+namespace meridian::monitor {
+
+using namespace std::chrono_literals;
+namespace msg = meridian::msg;
+namespace topic = meridian::dds::topic;
+namespace fdds = eprosima::fastdds::dds;
+using meridian::time::seconds;
+
+namespace {
+
+/// Writers of meridian/system/state that unmatched (from DDS's thread).
+class StateWriters : public fdds::DataReaderListener {
+ public:
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
+    if (st.current_count_change < 0) add(st.last_publication_handle);
+  }
+  std::vector<fdds::InstanceHandle_t> take() {
+    std::lock_guard lock(mutex_);
+    return std::exchange(gone_, {});
+  }
+
+ private:
+  void add(const fdds::InstanceHandle_t& h) {
+    std::lock_guard lock(mutex_);
+    gone_.push_back(h);
+  }
+  std::mutex mutex_;
+  std::vector<fdds::InstanceHandle_t> gone_;
+};
+
+msg::Severity wire(Severity s) { return static_cast<msg::Severity>(static_cast<int>(s)); }
+Severity core(msg::Severity s) {
+  const int v = static_cast<int>(s);
+  return v >= 0 && v <= 3 ? static_cast<Severity>(v) : Severity::kCritical;
+}
+
+const std::vector<std::string> kDefaultExpected = {"meridian-gateway", "meridian-servo", "meridian-predict",
+                                                   "meridian-pointing"};
+
+}  // namespace
+
+struct MonitorNode::Impl {
+  meridian::node::Node& node;
+  std::string antenna;
+  AlarmBook book;
+  Rules rules;
+  AlarmStore store;
+  meridian::dds::Reader<msg::Alarm> conditions;
+  meridian::dds::Reader<msg::Health> health;
+  meridian::dds::Reader<msg::Encoder> encoder;
+  meridian::dds::Reader<msg::ServiceState> states;
+  meridian::dds::Reader<msg::LoopStats> loops;
+  meridian::dds::Reader<msg::ServoStatus> servo_status;
+  meridian::dds::Reader<msg::CommandAck> servo_acks;
+  meridian::dds::Reader<msg::MonitorRequest> requests;
+  meridian::dds::Writer<msg::AlarmState> alarm_writer;
+  meridian::dds::Writer<msg::StationReadiness> readiness_writer;
+  meridian::dds::Writer<msg::ModeCommand> servo_mode;
+  meridian::dds::AckWriter acks;
+  meridian::node::Waiter waiter;
+  StateWriters writers_listener;
+  std::uint64_t alarm_seq = 0, readiness_seq = 0, mode_seq = 0;
+
+  // What the monitor knows of the station.
+  struct Service {
+    msg::ServiceState last;
+    bool lost = false;
+    fdds::InstanceHandle_t writer;
+    std::chrono::steady_clock::time_point heard;  // the newest sample (heartbeats every 0.5 s)
+  };
+  std::map<std::string, Service> services;  // by service name, this antenna
+  msg::Health last_health;
+  bool have_health = false;
+  msg::Encoder last_encoder;
+  bool have_encoder = false;
+  msg::ServoStatus last_status;
+  bool have_status = false;
+  double servo_period_s = 0.05;
+  struct PendingAction {
+    std::vector<std::string> codes;
+    msg::ServoMode mode;
+    TaiNs deadline;
+  };
+  std::map<std::uint64_t, PendingAction> pending_actions;  // by command seq
+  TaiNs first_seen = 0;
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  bool initialized = false;
+  std::vector<std::string> expected;
+  double synchro_tolerance_rad;
+  double link_timeout_s;
+  double liveness_s;
+
+  Impl(meridian::node::Node& n, const MonitorOptions& o)
+      : node(n),
+        antenna(n.antenna()),
+        rules(n.station()),
+        store(o.database.empty() ? n.station().monitor().database() : o.database),
+        conditions(n.participant().reader<topic::Alarm>()),
+        health(n.participant().reader<topic::Health>()),
+        encoder(n.participant().reader<topic::Encoder>()),
+        states(n.participant().reader<topic::ServiceState>()),
+        loops(n.participant().reader<topic::LoopStats>()),
+        servo_status(n.participant().reader<topic::ServoStatus>()),
+        servo_acks(n.participant().reader<topic::ServoAck>()),
+        requests(n.participant().reader<topic::MonitorRequest>()),
+        alarm_writer(n.participant().writer<topic::AlarmState>()),
+        readiness_writer(n.participant().writer<topic::StationReadiness>()),
+        servo_mode(n.participant().writer<topic::ServoMode>()),
+        acks(meridian::dds::AckWriter::make<topic::MonitorAck, topic::MonitorRequest>(n.participant(), n.antenna())) {
+    const auto& m = n.station().monitor();
+    for (const auto& s : m.expected_service()) expected.push_back(s);
+    if (expected.empty()) expected = kDefaultExpected;
+    synchro_tolerance_rad = m.synchro_tolerance_deg() * meridian::config::kDegToRad;
+    link_timeout_s = m.link_timeout_s();
+    liveness_s = m.liveness_s();
+    servo_period_s = 1.0 / n.station().servo().rate_hz();
+    states.raw()->set_listener(&writers_listener, fdds::StatusMask::subscription_matched());
+    n.prepare(waiter);
+    waiter.add(conditions).add(health).add(encoder).add(states).add(loops).add(servo_status).add(servo_acks).add(
+        requests);
+    // A restarted monitor: every record as the database had it, published again.
+    const auto loaded = store.load(antenna);
+    for (const auto& r : loaded) {
+      book.restore(r);
+      publish(r);
+    }
+    const auto active = std::count_if(loaded.begin(), loaded.end(), [](const Record& r) { return r.active; });
+    spdlog::info("meridian-monitor: database {}: {} alarm records ({} active), {} history rows", store.path(),
+                 loaded.size(), active, store.history_rows());
+  }
+
+  ~Impl() {
+    if (states.raw()) states.raw()->set_listener(nullptr);
+  }
+
+  TaiNs now() const { return node.clock().now(); }
+
+  void publish(const Record& r) {
+    msg::AlarmState a;
+    a.antenna(antenna);
+    a.code(r.code);
+    a.tai_ns(r.changed);
+    a.seq(++alarm_seq);
+    a.component(r.component);
+    a.phase(static_cast<msg::AlarmPhase>(static_cast<int>(r.phase)));
+    a.active(r.active);
+    a.severity(wire(r.severity));
+    a.highest(wire(r.highest));
+    a.text(r.text);
+    a.source(r.source);
+    a.raised_tai_ns(r.raised);
+    a.cleared_tai_ns(r.cleared);
+    a.raises(r.raises);
+    a.acknowledged_by(r.acknowledged_by);
+    a.acknowledged_tai_ns(r.acknowledged);
+    a.muted_until_tai_ns(r.muted_until);
+    a.muted_by(r.muted_by);
+    a.mute_why(r.mute_why);
+    a.action(static_cast<msg::SafetyAction>(static_cast<int>(r.action)));
+    a.action_result(r.action_result);
+    alarm_writer.write(a);
+  }
+
+  /// The safety actions of the alarms raised in this pass, as one servo command (STOW over STANDBY): two
+  /// commands in one servo tick would supersede each other.
+  void ask_actions() {
+    const auto asked = book.take_actions();
+    if (asked.empty()) return;
+    Action strongest = Action::kNone;
+    std::vector<std::string> codes;
+    for (const auto& a : asked) {
+      strongest = std::max(strongest, a.action);
+      codes.push_back(a.code);
+    }
+    msg::ModeCommand c;
+    c.antenna(antenna);
+    c.tai_ns(now());
+    // Unique across monitor restarts: the station time in ns, made strictly increasing.
+    mode_seq = std::max<std::uint64_t>(mode_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(now(), 0)));
+    c.seq(mode_seq);
+    c.mode(strongest == Action::kStow ? msg::MODE_STOW : msg::MODE_STANDBY);
+    std::string list;
+    for (const auto& code : codes) list += (list.empty() ? "" : ", ") + code;
+    c.source("meridian-monitor (" + list + ")");
+    const bool sent = servo_mode.write(c);
+    const std::string what = std::string("asked the servo for ") + action_name(strongest);
+    spdlog::warn("alarm {}: {}", list, what);
+    for (const auto& code : codes) {
+      if (!sent) {
+        book.action_result(code, what + ": DDS refused the command", now());
+        failed_action(code, "DDS refused the command");
+      } else {
+        book.action_result(code, what + ": waiting for its answer", now());
+      }
+    }
+    if (sent) pending_actions[mode_seq] = {codes, c.mode(), now() + meridian::time::nanoseconds(2.0)};
+  }
+
+  void failed_action(const std::string& code, const std::string& why) {
+    book.report("monitor.action_failed", true, Severity::kCritical,
+                "the safety action of " + code + " was not carried out (" + why + "): " +
+                    find_rule("monitor.action_failed")->text,
+                "meridian-monitor", now());
+  }
+
+  void take_servo_acks() {
+    msg::CommandAck a;
+    while (servo_acks.take(a)) {
+      const auto it = pending_actions.find(a.command_seq());
+      if (it == pending_actions.end()) continue;
+      const std::string result = std::string("servo ") + msg::to_string(a.status()) + ": " + a.reason();
+      for (const auto& code : it->second.codes) book.action_result(code, result, now());
+      if (a.status() == msg::ACK_REJECTED || a.status() == msg::ACK_SUPERSEDED) {
+        for (const auto& code : it->second.codes) failed_action(code, result);
+        pending_actions.erase(it);
+      } else if (a.status() == msg::ACK_DONE) {
+        spdlog::info("safety action: {}", result);
+        if (book.active("monitor.action_failed"))
+          book.report("monitor.action_failed", false, Severity::kCritical, "the safety action is done",
+                      "meridian-monitor", now());
+        pending_actions.erase(it);
+      }
+    }
+    for (auto it = pending_actions.begin(); it != pending_actions.end();) {
+      if (now() >= it->second.deadline) {
+        for (const auto& code : it->second.codes) {
+          book.action_result(code, "no answer from the servo within 2 s", now());
+          failed_action(code, "no answer from the servo within 2 s");
+        }
+        it = pending_actions.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  void take_requests() {
+    msg::MonitorRequest r;
+    while (requests.take(r)) {
+      if (r.antenna() != antenna) {
+        acks.send(now(), r.seq(), msg::ACK_REJECTED,
+                  "request for antenna '" + r.antenna() + "', this monitor watches '" + antenna + "'");
+        continue;
+      }
+      std::optional<std::string> refused;
+      std::string done;
+      switch (r.kind()) {
+        case msg::MONITOR_ACK:
+          refused = book.acknowledge(r.code(), r.user(), now());
+          done = "acknowledged " + r.code() + " by " + r.user();
+          break;
+        case msg::MONITOR_MUTE:
+          refused = book.mute(r.code(), r.user(), r.why(), r.duration_s(), now());
+          done = "muted " + r.code() + " by " + r.user();
+          break;
+        case msg::MONITOR_UNMUTE:
+          refused = book.unmute(r.code(), r.user(), now());
+          done = "unmuted " + r.code() + " by " + r.user();
+          break;
+        case msg::MONITOR_INITIALIZE:
+          done = initialize("asked by " + (r.user().empty() ? std::string("the operator") : r.user()));
+          break;
+        default:
+          refused = "request kind " + std::to_string(static_cast<int>(r.kind())) + " is not a monitor request";
+      }
+      if (refused) {
+        spdlog::warn("request {}: refused: {}", r.seq(), *refused);
+        acks.send(now(), r.seq(), msg::ACK_REJECTED, *refused);
+      } else {
+        spdlog::info("request {}: {}", r.seq(), done);
+        acks.send(now(), r.seq(), msg::ACK_DONE, done);
+      }
+    }
+  }
+
+  void take_conditions() {
+    msg::Alarm a;
+    while (conditions.take(a)) {
+      if (a.antenna() != antenna) continue;
+      book.report(a.code(), a.active(), core(a.severity()), a.text(), a.source(), now());
+    }
+  }
+
+  bool alive(const std::string& service) const {
+    const auto it = services.find(service);
+    return it != services.end() && !it->second.lost && it->second.last.state() != msg::SERVICE_STOPPED;
+  }
+
+  void take_states() {
+    msg::ServiceState s;
+    fdds::InstanceHandle_t writer;
+    const auto& me = node.state().sample();
+    while (states.take(s, writer)) {
+      if (s.antenna() != antenna || s.service() == me.service()) continue;
+      auto& known = services[s.service()];
+      const bool restarted = known.last.pid() != 0 && (known.last.pid() != s.pid() || known.last.host() != s.host());
+      if (restarted) {
+        // The conditions the old process reported die with it: the new one reports its own.
+        for (const auto& [code, r] : book.records()) {
+          if (r.active && r.source == s.service())
+            book.report(code, false, r.severity, "cleared: the reporting process restarted", s.service(), now());
+        }
+      }
+      known.last = s;
+      known.writer = writer;
+      known.heard = std::chrono::steady_clock::now();
+      known.lost = false;
+      book.observe("service." + short_name(s.service()) + ".lost", false, Severity::kSerious, "", now());
+    }
+    // Gone: its writer unmatched (the participant's lease, 5 s), or silent beyond monitor.liveness_s
+    // (real time: a process is alive or not whatever the station clock does).
+    const auto gone = writers_listener.take();
+    const auto wall = std::chrono::steady_clock::now();
+    for (auto& [name, known] : services) {
+      if (known.lost || known.last.state() == msg::SERVICE_STOPPED) continue;  // a STOPPED one said goodbye
+      const double silent_s = std::chrono::duration<double>(wall - known.heard).count();
+      const bool unmatched = std::find(gone.begin(), gone.end(), known.writer) != gone.end();
+      if (!unmatched && silent_s <= liveness_s) continue;
+      known.lost = true;
+      const std::string text =
+          fmt::format("{} (pid {} on {}) is gone: {}. {}", name, known.last.pid(), known.last.host(),
+                      unmatched ? "its participant left" : fmt::format("silent for {:.1f} s", silent_s),
+                      find_rule("service.x.lost")->text);
+      spdlog::error("{}", text);
+      book.observe("service." + short_name(name) + ".lost", true, Severity::kSerious, text, now());
+    }
+  }
+
+  static std::string short_name(const std::string& service) {
+    return service.starts_with("meridian-") ? service.substr(9) : service;
+  }
+
+  void observe(const std::vector<Observation>& obs) {
+    for (const auto& o : obs) book.observe(o.code, o.holds, o.severity, o.text, now(), o.debounce_s, o.clear_s);
+  }
+
+  void take_health() {
+    msg::Health h;
+    bool any = false;
+    while (health.take(h)) {
+      if (h.antenna() != antenna) continue;
+      last_health = h;
+      have_health = any = true;
+    }
+    if (!any) return;
+    std::vector<ChannelReading> ch;
+    for (const auto& c : last_health.channels()) ch.push_back({c.name(), c.value(), c.ripple()});
+    const bool interlocks_ok =
+        last_health.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
+    observe(rules.health(ch, interlocks_ok, last_health.breakers_ok(), book));
+  }
+
+  void take_encoder() {
+    msg::Encoder e;
+    bool any = false;
+    while (encoder.take(e)) {
+      if (e.antenna() != antenna) continue;
+      if (have_encoder && e.tai_ns() < last_encoder.tai_ns()) continue;
+      last_encoder = e;
+      have_encoder = any = true;
+    }
+    if (!any) return;
+    const bool pos[2] = {last_encoder.axis()[0].limit_pos(), last_encoder.axis()[1].limit_pos()};
+    const bool neg[2] = {last_encoder.axis()[0].limit_neg(), last_encoder.axis()[1].limit_neg()};
+    observe(rules.encoder(pos, neg, last_encoder.watchdog_tripped(), alive("meridian-servo")));
+  }
+
+  void take_loops() {
+    msg::LoopStats l;
+    while (loops.take(l)) {
+      if (l.antenna() != antenna || l.service() != "meridian-servo") continue;
+      const double period = l.period_s() > 0 ? l.period_s() : servo_period_s;
+      observe(rules.servo_loop(now(), l.overruns(), l.compute_p99_s(), period, book));
+    }
+    msg::ServoStatus st;
+    while (servo_status.take(st)) {
+      if (st.antenna() != antenna) continue;
+      last_status = st;
+      have_status = true;
+    }
+  }
+
+  /// The initialization (report section 1): every expected service up, the hardware link live, interlocks
+  /// and breakers closed, brakes as the servo's mode wants them, encoders finite and agreeing with the
+  /// synchros. Publishes and stores the verdict; returns its one-line summary.
+  std::string initialize(const std::string& why) {
+    msg::StationReadiness r;
+    r.antenna(antenna);
+    r.tai_ns(now());
+    r.seq(++readiness_seq);
+    auto check = [&](const char* name, bool ok, const std::string& text) {
+      msg::ReadinessCheck c;
+      c.name(name);
+      c.ok(ok);
+      c.text(text);
+      r.checks().push_back(c);
+      return ok;
+    };
+    std::string missing;
+    for (const auto& s : expected) {
+      const auto it = services.find(s);
+      if (!alive(s)) {
+        missing += (missing.empty() ? "" : ", ") + s + (it == services.end() ? " (never seen)" : " (gone)");
+      } else if (it->second.last.state() == msg::SERVICE_FAULT) {
+        missing += (missing.empty() ? "" : ", ") + s + " (FAULT: " + it->second.last.reason() + ")";
+      }
+    }
+    check("services", missing.empty(), missing.empty() ? "every expected service is up" : "not up: " + missing);
+    const double age = have_encoder ? seconds(now() - last_encoder.tai_ns()) : -1;
+    const bool available = have_encoder && last_encoder.axis()[0].available() && last_encoder.axis()[1].available();
+    const bool link_ok = have_health && last_health.link_up() && have_encoder && age <= link_timeout_s && available;
+    check("hardware_link", link_ok,
+          !have_encoder  ? "no encoder sample"
+          : !link_ok     ? (age > link_timeout_s ? "newest encoder sample " + std::to_string(age) + " s old"
+                            : !available      ? "an axis is not available"
+                                              : "the gateway reports the link down")
+                         : "encoder samples arrive, both axes available");
+    const bool safe = have_health && last_health.interlocks_ok() && last_health.breakers_ok() &&
+                      !(have_encoder && last_encoder.interlock_open());
+    check("interlocks", safe,
+          !have_health ? "no health sample" : safe ? "interlocks and breakers closed" : "an interlock or breaker is open");
+    std::string brakes_text;
+    bool brakes_ok = have_status && have_encoder;
+    if (!have_status) {
+      brakes_text = "no servo status";
+    } else if (have_encoder) {
+      const auto mode = last_status.mode();
+      const bool braked_mode = mode == msg::MODE_STANDBY || mode == msg::MODE_FAULT;
+      for (int i = 0; i < 2; ++i) {
+        const bool engaged = last_encoder.axis()[i].brake_engaged();
+        if (braked_mode && !engaged) {
+          brakes_ok = false;
+          brakes_text += "axis " + std::to_string(i + 1) + " brake released in " + msg::to_string(mode) + "; ";
+        }
+      }
+      if (brakes_ok) brakes_text = std::string("brakes as ") + msg::to_string(mode) + " wants them";
+    } else {
+      brakes_text = "no encoder sample";
+    }
+    check("brakes", brakes_ok, brakes_text);
+    std::string enc_text;
+    bool enc_ok = have_encoder && have_health;
+    for (int i = 0; i < 2 && enc_ok; ++i) {
+      const double a = last_encoder.axis()[i].angle_rad();
+      double synchro = NAN;
+      for (const auto& c : last_health.channels())
+        if (c.name() == "synchro_" + std::to_string(i + 1)) synchro = c.value();
+      if (!std::isfinite(a)) {
+        enc_ok = false;
+        enc_text = "axis " + std::to_string(i + 1) + " encoder not finite";
+      } else if (!std::isfinite(synchro)) {
+        enc_ok = false;
+        enc_text = "axis " + std::to_string(i + 1) + " has no synchro reading";
+      } else {
+        const double d = std::remainder(a - synchro, 2 * M_PI);
+        if (std::abs(d) > synchro_tolerance_rad) {
+          enc_ok = false;
+          enc_text = fmt::format("axis {} encoder and synchro differ by {:.3f} deg (limit {:.3f})", i + 1,
+                                 d * meridian::config::kRadToDeg, synchro_tolerance_rad * meridian::config::kRadToDeg);
+        }
+      }
+    }
+    if (!have_encoder || !have_health) enc_text = "no encoder or health sample";
+    if (enc_ok) enc_text = "encoders finite and within the synchro tolerance";
+    check("encoders", enc_ok, enc_text);
+    r.verdict(msg::READINESS_READY);
+    r.reason("all checks passed");
+    for (const auto& c : r.checks()) {
+      if (!c.ok()) {
+        r.verdict(msg::READINESS_NOT_READY);
+        r.reason(c.name() + ": " + c.text());
+        break;
+      }
+    }
+    readiness_writer.write(r);
+    nlohmann::json j;
+    msg::to_json(j, r);
+    store.save_readiness(antenna, r.tai_ns(), msg::to_string(r.verdict()), j.dump());
+    const std::string line = std::string(msg::to_string(r.verdict())) + " (" + why + "): " + r.reason();
+    spdlog::info("initialization: {}", line);
+    node.state().set(r.verdict() == msg::READINESS_READY ? msg::SERVICE_ENABLED : msg::SERVICE_DEGRADED,
+                     std::string("station ") + msg::to_string(r.verdict()) + ": " + r.reason());
+    initialized = true;
+    return line;
+  }
+
+  void commit() {
+    const auto changed = book.take_changed();
+    const auto events = book.take_events();
+    if (changed.empty() && events.empty()) return;
+    std::vector<Record> rows;
+    for (const auto& code : changed) rows.push_back(*book.find(code));
+    // Stored before published: what an operator saw is never lost with the process.
+    store.save(antenna, rows, events);
+    for (const auto& r : rows) publish(r);
+    for (const auto& e : events) {
+      if (e.kind == "raised")
+        spdlog::warn("alarm {} raised ({}): {}", e.code, severity_name(e.severity), e.text);
+      else if (e.kind != "severity")
+        spdlog::info("alarm {} {}{}{}", e.code, e.kind, e.user.empty() ? "" : " by " + e.user,
+                     e.text.empty() ? "" : ": " + e.text);
+    }
+  }
+
+  int run() {
+    node.state().set(msg::SERVICE_STARTING, "watching");
+    while (!meridian::node::stop_requested()) {
+      waiter.wait_for(100ms);
+      node.stats().begin();
+      const TaiNs t = now();
+      take_requests();
+      take_states();
+      take_conditions();
+      take_encoder();
+      take_health();
+      take_loops();
+      if (have_encoder || have_health) {
+        if (first_seen == 0) first_seen = t;
+        observe({rules.link(t, have_encoder ? last_encoder.tai_ns() : 0, alive("meridian-gateway"),
+                            !have_health || last_health.link_up())});
+      }
+      take_servo_acks();
+      book.tick(t);
+      ask_actions();
+      commit();
+      // The initialization at start: once the hardware has been heard for 2 s of station time (or 10 s
+      // after start without it), and again on request.
+      if (!initialized && ((first_seen != 0 && seconds(t - first_seen) >= 2.0) ||
+                           std::chrono::steady_clock::now() - started > 10s))
+        initialize("at start");
+      node.stats().end();
+      node.stats().maybe_publish();
+    }
+    commit();
+    return 0;
+  }
+};
+
+MonitorNode::MonitorNode(meridian::node::Node& node, const MonitorOptions& options)
+    : impl_(std::make_unique<Impl>(node, options)) {}
+MonitorNode::~MonitorNode() = default;
+int MonitorNode::run() { return impl_->run(); }
+
+}  // namespace meridian::monitor

@@ -1,0 +1,214 @@
+// The monitor over real processes: alarms raised from the hardware's health, their safety action carried
+// out by the servo, acknowledged, muted, expiring, cleared; a monitor killed and restarted loses nothing;
+// a killed service is an alarm, its restart clears it.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <nlohmann/json.hpp>
+
+#include "fake_hardware.hpp"
+#include "harness.hpp"
+#include "time/clock.hpp"
+
+namespace {
+
+using meridian::testing::FakeHardware;
+using namespace meridian::testing;
+using json = nlohmann::json;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+template <class Pred>
+bool eventually(double seconds, Pred pred) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return pred();
+}
+
+/// The monitor's records by code (meridianctl alarms --all --json).
+std::map<std::string, json> records(const LocalStation& st) {
+  const CmdResult r = run(st.ctl() + "alarms --all --json --wait 1");
+  std::map<std::string, json> out;
+  const auto at = r.out.find('[');
+  if (at == std::string::npos) return out;
+  for (const auto& a : json::parse(r.out.substr(at, r.out.find('\n', at) - at))) out[a["code"]] = a;
+  return out;
+}
+
+std::string phase(const std::map<std::string, json>& rec, const std::string& code) {
+  const auto it = rec.find(code);
+  return it == rec.end() ? "absent" : it->second["phase"].get<std::string>();
+}
+
+json history(const LocalStation& st, const fs::path& db) {
+  const CmdResult r = run(st.ctl() + "alarms --history --json --database " + db.string());
+  const auto at = r.out.find('[');
+  return at == std::string::npos ? json::array() : json::parse(r.out.substr(at, r.out.find('\n', at) - at));
+}
+
+std::size_t count_kind(const json& h, const std::string& code, const std::string& kind) {
+  std::size_t n = 0;
+  for (const auto& e : h) n += e["code"] == code && e["kind"] == kind;
+  return n;
+}
+
+TEST(Monitor, AnAlarmIsRaisedActedOnAcknowledgedMutedExpiredAndClearedAndARestartLosesNothing) {
+  LocalStation station("monitor_alarms");
+  const auto port = meridian::launch::free_tcp_port();
+  std::atomic<double> oil{30.0};
+  FakeHardware::Behaviour b;
+  b.hello = FakeHardware::hello("sim40");
+  FakeHardware hw(port, b, [&](std::uint64_t, meridian::hw::Frame& f, const FakeHardware::Drive&) {
+    f.mutable_axis(0)->set_encoder_rad(0.1);
+    f.mutable_axis(1)->set_encoder_rad(0.2);
+    for (int i = 0; i < 2; ++i) f.mutable_axis(i)->set_p1_pa(13.8e6);  // the pump's supply pressure
+    auto add = [&](const char* name, const char* unit, double v) {
+      auto* c = f.mutable_health()->add_channels();
+      c->set_name(name);
+      c->set_unit(unit);
+      c->set_value(v);
+    };
+    add("oil_temp", "degC", oil.load());
+  });
+  const fs::path db = station.dir / "alarms.sqlite";
+  station.start("meridian-gateway", {"--port", std::to_string(port)});
+  station.start("meridian-servo", {"--clock", "real"});
+  auto* monitor = &station.start("meridian-monitor", {"--clock", "real", "--database", db.string()});
+  CmdResult go;
+  ASSERT_TRUE(eventually(15, [&] {
+    go = run(station.ctl() + "mode MANUAL_POSITION 5.729578 11.459156");
+    return go.rc == 0;
+  })) << go.out;
+  CmdResult none = run(station.ctl() + "alarms");
+  EXPECT_EQ(none.rc, 0) << none.out;
+  EXPECT_NE(none.out.find("no alarm raised or latched"), std::string::npos) << none.out;
+
+  // The oil overheats: oil.hot (CRITICAL) asks the servo for a braked STANDBY; oil.warm (WARNING) too.
+  oil = 72.0;
+  std::map<std::string, json> rec;
+  ASSERT_TRUE(eventually(20, [&] {
+    rec = records(station);
+    return phase(rec, "oil.hot") == "ALARM_ACTIVE" && phase(rec, "oil.warm") == "ALARM_ACTIVE" &&
+           rec["oil.hot"]["action_result"].get<std::string>().find("ACK_DONE") != std::string::npos;
+  })) << json(rec).dump(1);
+  EXPECT_EQ(rec["oil.hot"]["severity"], "SEVERITY_CRITICAL");
+  EXPECT_EQ(rec["oil.hot"]["component"], "hydraulic_cooling");
+  EXPECT_EQ(rec["oil.hot"]["action"], "ACTION_STANDBY");
+  EXPECT_NE(rec["oil.hot"]["text"].get<std::string>().find("oil_temp 72 degC above its maximum 60 degC"),
+            std::string::npos)
+      << rec["oil.hot"].dump();
+  const CmdResult active = run(station.ctl() + "alarms");
+  EXPECT_EQ(active.rc, 1) << active.out;  // an alarm is active
+  EXPECT_NE(active.out.find("oil.hot"), std::string::npos) << active.out;
+  const CmdResult mode = run(station.ctl() + "echo meridian/servo/status --count 1 --json --timeout 5");
+  EXPECT_NE(mode.out.find("\"MODE_STANDBY\""), std::string::npos) << mode.out;
+
+  // Acknowledged: still active. Muted with a user, a reason and an end.
+  const CmdResult no_user = run(station.ctl() + "ack oil.hot");
+  EXPECT_NE(no_user.rc, 0);
+  EXPECT_NE(no_user.out.find("--user is required"), std::string::npos) << no_user.out;
+  const CmdResult ack = run(station.ctl() + "ack oil.hot --user ana");
+  EXPECT_EQ(ack.rc, 0) << ack.out;
+  const CmdResult again = run(station.ctl() + "ack oil.hot --user bo");
+  EXPECT_EQ(again.rc, 4) << again.out;
+  EXPECT_NE(again.out.find("acknowledged already by ana"), std::string::npos) << again.out;
+  const CmdResult mute = run(station.ctl() + "mute oil.warm --for 4 --user bo --why 'cooler being serviced'");
+  EXPECT_EQ(mute.rc, 0) << mute.out;
+  rec = records(station);
+  EXPECT_EQ(phase(rec, "oil.hot"), "ALARM_ACKED");
+  EXPECT_TRUE(rec["oil.hot"]["active"].get<bool>());
+  EXPECT_EQ(rec["oil.hot"]["acknowledged_by"], "ana");
+  EXPECT_EQ(rec["oil.warm"]["muted_by"], "bo");
+  EXPECT_EQ(rec["oil.warm"]["mute_why"], "cooler being serviced");
+  const std::size_t rows_before = history(station, db).size();
+
+  // The monitor is killed and restarted: every record, acknowledgement, mute and history row is there.
+  monitor->signal(SIGKILL);
+  monitor->stop();
+  monitor->start();
+  std::map<std::string, json> after;
+  ASSERT_TRUE(eventually(15, [&] {
+    after = records(station);
+    return after.count("oil.hot") && after.count("oil.warm");
+  }));
+  EXPECT_EQ(phase(after, "oil.hot"), "ALARM_ACKED") << json(after).dump(1);
+  EXPECT_EQ(after["oil.hot"]["acknowledged_by"], "ana");
+  EXPECT_EQ(after["oil.hot"]["raised_tai_ns"], rec["oil.hot"]["raised_tai_ns"]);
+  EXPECT_EQ(after["oil.hot"]["raises"], 1);
+  EXPECT_EQ(after["oil.warm"]["muted_by"], "bo");
+  EXPECT_GE(history(station, db).size(), rows_before);
+
+  // The mute ends on its own; the oil cools: oil.hot (acknowledged) leaves, oil.warm latches until
+  // acknowledged.
+  ASSERT_TRUE(eventually(10, [&] { return records(station)["oil.warm"]["muted_until_tai_ns"] == 0; }));
+  oil = 30.0;
+  ASSERT_TRUE(eventually(25, [&] {
+    rec = records(station);
+    return phase(rec, "oil.hot") == "ALARM_NORMAL" && phase(rec, "oil.warm") == "ALARM_LATCHED";
+  })) << json(rec).dump(1);
+  EXPECT_EQ(run(station.ctl() + "ack oil.warm --user bo").rc, 0);
+  EXPECT_EQ(phase(records(station), "oil.warm"), "ALARM_NORMAL");
+  const json h = history(station, db);
+  EXPECT_EQ(count_kind(h, "oil.hot", "raised"), 1u) << h.dump(1);
+  EXPECT_EQ(count_kind(h, "oil.hot", "acknowledged"), 1u);
+  EXPECT_GE(count_kind(h, "oil.hot", "action"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.hot", "cleared"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.hot", "normal"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.warm", "muted"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.warm", "mute_expired"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.warm", "normal"), 1u);
+  const CmdResult text = run(station.ctl() + "alarms --history --database " + db.string());
+  EXPECT_NE(text.out.find("by ana"), std::string::npos) << text.out;
+}
+
+TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
+  LocalStation station("monitor_liveness");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  const fs::path db = station.dir / "alarms.sqlite";
+  station.start("meridian-sim", {"--clock", "real", "--port", port});
+  station.start("meridian-gateway", {"--port", port});
+  station.start("meridian-predict");
+  station.start("meridian-pointing", {"--clock", "real"});
+  auto* servo = &station.start("meridian-servo", {"--clock", "real"});
+  station.start("meridian-monitor", {"--clock", "real", "--database", db.string()});
+  // The initialization finds every expected service up, the link live, brakes set in STANDBY.
+  const fs::path mlog = station.dir / "meridian-monitor.log";
+  ASSERT_TRUE(eventually(20, [&] { return read_text(mlog).find("initialization: READINESS_READY") != std::string::npos; }))
+      << read_text(mlog);
+  const auto killed = meridian::time::RealClock().now();
+  servo->signal(SIGKILL);
+  std::map<std::string, json> rec;
+  ASSERT_TRUE(eventually(10, [&] {
+    rec = records(station);
+    return phase(rec, "service.servo.lost") == "ALARM_ACTIVE";
+  })) << json(rec).dump(1);
+  // Detection is bounded by the state writer's lease (1.5 s) and its assertion period (0.25 s); the
+  // monitor wakes every 0.1 s. The figure is printed for the note.
+  const double after_s = static_cast<double>(rec["service.servo.lost"]["raised_tai_ns"].get<std::int64_t>() - killed) * 1e-9;
+  std::printf("service.servo.lost raised %.2f s after SIGKILL\n", after_s);
+  EXPECT_LT(after_s, 2.0);
+  EXPECT_NE(rec["service.servo.lost"]["text"].get<std::string>().find("meridian-servo (pid"), std::string::npos);
+  // Initialization on request: NOT_READY, naming the servo.
+  const CmdResult init = run(station.ctl() + "initialize --user ana");
+  EXPECT_EQ(init.rc, 0) << init.out;
+  EXPECT_NE(init.out.find("READINESS_NOT_READY"), std::string::npos) << init.out;
+  EXPECT_NE(init.out.find("meridian-servo (gone)"), std::string::npos) << init.out;
+  servo->stop();
+  servo->start();
+  ASSERT_TRUE(eventually(10, [&] {
+    rec = records(station);
+    return phase(rec, "service.servo.lost") == "ALARM_LATCHED";
+  })) << json(rec).dump(1);
+  EXPECT_FALSE(rec["service.servo.lost"]["active"].get<bool>());
+}
+
+}  // namespace
