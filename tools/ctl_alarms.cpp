@@ -57,17 +57,20 @@ int alarms(meridian::dds::Participant& p, const std::string& antenna, bool as_js
     std::cout << "no alarm" << (all ? " on record" : " raised or latched") << "\n";
     return 0;
   }
-  std::printf("%-26s %-8s %-8s %-9s %-20s %-18s %s\n", "code", "phase", "severity", "component", "raised", "ack",
-              "text");
+  std::printf("%-26s %-8s %-8s %-9s %-20s %-18s %s\n", "code", "phase", "severity", "component", "raised",
+              "ack", "text");
   for (const auto& [k, a] : seen) {
     if (!all && a.phase() == msg::ALARM_NORMAL) continue;
     std::string ack = a.acknowledged_by().empty() ? "-" : a.acknowledged_by();
     std::string text = a.text();
-    if (a.muted_until_tai_ns() != 0) text = "[muted by " + a.muted_by() + " until " + when(a.muted_until_tai_ns()) + ": " + a.mute_why() + "] " + text;
+    if (a.muted_until_tai_ns() != 0)
+      text = "[muted by " + a.muted_by() + " until " + when(a.muted_until_tai_ns()) + ": " + a.mute_why() +
+             "] " + text;
     if (!a.action_result().empty()) text += " [action: " + a.action_result() + "]";
     std::printf("%-26s %-8s %-8s %-9s %-20s %-18s %s\n", a.code().c_str(),
-                short_name(msg::to_string(a.phase())).c_str(), short_name(msg::to_string(a.severity())).c_str(),
-                a.component().c_str(), when(a.raised_tai_ns()).substr(0, 19).c_str(), ack.c_str(), text.c_str());
+                short_name(msg::to_string(a.phase())).c_str(),
+                short_name(msg::to_string(a.severity())).c_str(), a.component().c_str(),
+                when(a.raised_tai_ns()).substr(0, 19).c_str(), ack.c_str(), text.c_str());
   }
   return any_active ? 1 : 0;
 }
@@ -93,8 +96,9 @@ int alarm_history(const std::string& database, const std::string& antenna, bool 
     }
     if (rows.empty()) std::cout << "no history in " << database << "\n";
     for (const auto& r : rows) {
-      std::printf("%s %-8s %-26s %-13s %-8s %s%s\n", when(r.event.t).c_str(), r.antenna.c_str(), r.event.code.c_str(),
-                  r.event.kind.c_str(), meridian::monitor::severity_name(r.event.severity),
+      std::printf("%s %-8s %-26s %-13s %-8s %s%s\n", when(r.event.t).c_str(), r.antenna.c_str(),
+                  r.event.code.c_str(), r.event.kind.c_str(),
+                  meridian::monitor::severity_name(r.event.severity),
                   r.event.user.empty() ? "" : ("by " + r.event.user + ": ").c_str(), r.event.text.c_str());
     }
     return 0;

@@ -28,8 +28,8 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
          !meridian::node::stop_requested())
     std::this_thread::sleep_for(20ms);
   if (writer.matched() == 0) {
-    std::cerr << "meridianctl " << what << ": nobody listens on " << CommandTag::name << " (domain " << p.domain()
-              << ")\n";
+    std::cerr << "meridianctl " << what << ": nobody listens on " << CommandTag::name << " (domain "
+              << p.domain() << ")\n";
     return 3;
   }
   // Let discovery settle: the count of command readers unchanged for 300 ms and an ack writer matched for
@@ -66,7 +66,8 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
       if (ack.command_seq() != r.seq()) continue;
       answered = true;
       std::cout << short_name(meridian::msg::to_string(ack.status())) << ": " << ack.reason() << "\n";
-      if (ack.status() == meridian::msg::ACK_REJECTED || ack.status() == meridian::msg::ACK_SUPERSEDED) return 4;
+      if (ack.status() == meridian::msg::ACK_REJECTED || ack.status() == meridian::msg::ACK_SUPERSEDED)
+        return 4;
       if (ack.status() == meridian::msg::ACK_DONE) return 0;
     }
   }
@@ -77,6 +78,5 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
 inline std::uint64_t command_seq() {
   return static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
 }
-
 
 }  // namespace meridian::tools

@@ -43,11 +43,13 @@ void AlarmBook::touch(Record& r, TaiNs now) {
   if (std::find(changed_.begin(), changed_.end(), r.code) == changed_.end()) changed_.push_back(r.code);
 }
 
-void AlarmBook::event(const Record& r, const char* kind, TaiNs t, const std::string& user, const std::string& text) {
+void AlarmBook::event(const Record& r, const char* kind, TaiNs t, const std::string& user,
+                      const std::string& text) {
   events_.push_back({t, r.code, kind, r.severity, user, text});
 }
 
-void AlarmBook::raise(Record& r, Severity severity, const std::string& text, const std::string& source, TaiNs now) {
+void AlarmBook::raise(Record& r, Severity severity, const std::string& text, const std::string& source,
+                      TaiNs now) {
   if (const auto* rule = find_rule(r.code)) severity = std::max(severity, rule->severity);
   const bool was_normal = r.phase == Phase::kNormal;
   r.active = true;
@@ -81,8 +83,8 @@ void AlarmBook::clear(Record& r, const std::string& text, TaiNs now) {
   }
 }
 
-void AlarmBook::observe(const std::string& code, bool holds, Severity severity, const std::string& text, TaiNs now,
-                        double debounce_s, double clear_s) {
+void AlarmBook::observe(const std::string& code, bool holds, Severity severity, const std::string& text,
+                        TaiNs now, double debounce_s, double clear_s) {
   const auto* rule = find_rule(code);
   if (debounce_s < 0) debounce_s = rule ? rule->debounce_s : 0.0;
   if (clear_s < 0) clear_s = rule ? rule->clear_s : 0.0;
@@ -129,18 +131,21 @@ void AlarmBook::report(const std::string& code, bool active, Severity severity, 
   }
 }
 
-std::optional<std::string> AlarmBook::acknowledge(const std::string& code, const std::string& user, TaiNs now) {
+std::optional<std::string> AlarmBook::acknowledge(const std::string& code, const std::string& user,
+                                                  TaiNs now) {
   if (user.empty()) return "an acknowledgement needs a user (--user NAME)";
   const auto it = records_.find(code);
   if (it == records_.end()) return "no alarm '" + code + "' on record";
   auto& r = it->second;
   if (r.phase == Phase::kNormal) return "alarm '" + code + "' is not raised: nothing to acknowledge";
   if (r.phase == Phase::kAcked)
-    return "alarm '" + code + "' was acknowledged already by " + r.acknowledged_by + "; it leaves when it clears";
+    return "alarm '" + code + "' was acknowledged already by " + r.acknowledged_by +
+           "; it leaves when it clears";
   r.acknowledged_by = user;
   r.acknowledged = now;
   r.highest = r.severity;
-  event(r, "acknowledged", now, user, r.active ? "acknowledged while active" : "acknowledged after it cleared");
+  event(r, "acknowledged", now, user,
+        r.active ? "acknowledged while active" : "acknowledged after it cleared");
   if (r.phase == Phase::kLatched) {
     r.phase = Phase::kNormal;
     event(r, "normal", now, user, "acknowledged and clear");
@@ -151,8 +156,8 @@ std::optional<std::string> AlarmBook::acknowledge(const std::string& code, const
   return std::nullopt;
 }
 
-std::optional<std::string> AlarmBook::mute(const std::string& code, const std::string& user, const std::string& why,
-                                           double duration_s, TaiNs now) {
+std::optional<std::string> AlarmBook::mute(const std::string& code, const std::string& user,
+                                           const std::string& why, double duration_s, TaiNs now) {
   if (user.empty()) return "a mute needs a user (--user NAME)";
   if (why.empty()) return "a mute needs a reason (--why TEXT)";
   if (!std::isfinite(duration_s) || duration_s <= 0 || duration_s > 7 * 86400.0)
@@ -164,7 +169,8 @@ std::optional<std::string> AlarmBook::mute(const std::string& code, const std::s
   r.muted_by = user;
   r.mute_why = why;
   touch(r, now);
-  event(r, "muted", now, user, why + " (for " + std::to_string(static_cast<long long>(std::lround(duration_s))) + " s)");
+  event(r, "muted", now, user,
+        why + " (for " + std::to_string(static_cast<long long>(std::lround(duration_s))) + " s)");
   return std::nullopt;
 }
 

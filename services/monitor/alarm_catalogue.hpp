@@ -21,12 +21,12 @@ struct AlarmRule {
   const char* component;  // the part of the station at fault (components())
   Severity severity;
   Action action;
-  const char* source;     // "monitor" for the monitor's own rules, else the service that reports it
+  const char* source;  // "monitor" for the monitor's own rules, else the service that reports it
   const char* raises;
   const char* clears;
-  const char* text;       // what the operator is told: what is wrong, what to do
-  double debounce_s;      // the monitor's rules: the condition holds this long before it is raised
-  double clear_s;         // ... and is gone this long before it is cleared
+  const char* text;   // what the operator is told: what is wrong, what to do
+  double debounce_s;  // the monitor's rules: the condition holds this long before it is raised
+  double clear_s;     // ... and is gone this long before it is cleared
 };
 
 std::span<const AlarmRule> catalogue();

@@ -56,13 +56,16 @@ AlarmStore::AlarmStore(const std::string& path, bool read_only) : path_(path) {
   exec("PRAGMA synchronous=FULL");
   exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
   exec(
-      "CREATE TABLE IF NOT EXISTS alarms (antenna TEXT NOT NULL, code TEXT NOT NULL, component TEXT, phase INTEGER, "
-      "active INTEGER, severity INTEGER, highest INTEGER, text TEXT, source TEXT, changed INTEGER, raised INTEGER, "
+      "CREATE TABLE IF NOT EXISTS alarms (antenna TEXT NOT NULL, code TEXT NOT NULL, component TEXT, phase "
+      "INTEGER, "
+      "active INTEGER, severity INTEGER, highest INTEGER, text TEXT, source TEXT, changed INTEGER, raised "
+      "INTEGER, "
       "cleared INTEGER, raises INTEGER, acknowledged_by TEXT, acknowledged INTEGER, muted_until INTEGER, "
       "muted_by TEXT, mute_why TEXT, action INTEGER, action_result TEXT, PRIMARY KEY (antenna, code))");
   exec(
       "CREATE TABLE IF NOT EXISTS history (id INTEGER PRIMARY KEY AUTOINCREMENT, antenna TEXT NOT NULL, "
-      "code TEXT NOT NULL, tai_ns INTEGER NOT NULL, kind TEXT NOT NULL, severity INTEGER, user TEXT, text TEXT)");
+      "code TEXT NOT NULL, tai_ns INTEGER NOT NULL, kind TEXT NOT NULL, severity INTEGER, user TEXT, text "
+      "TEXT)");
   exec(
       "CREATE TABLE IF NOT EXISTS readiness (id INTEGER PRIMARY KEY AUTOINCREMENT, antenna TEXT NOT NULL, "
       "tai_ns INTEGER NOT NULL, verdict TEXT NOT NULL, report TEXT NOT NULL)");
@@ -96,7 +99,8 @@ void AlarmStore::exec(const char* sql) const {
 
 std::vector<Record> AlarmStore::load(const std::string& antenna) const {
   Stmt q(db_,
-         "SELECT code, component, phase, active, severity, highest, text, source, changed, raised, cleared, raises, "
+         "SELECT code, component, phase, active, severity, highest, text, source, changed, raised, cleared, "
+         "raises, "
          "acknowledged_by, acknowledged, muted_until, muted_by, mute_why, action, action_result FROM alarms "
          "WHERE antenna = ?1 ORDER BY code",
          path_);
@@ -110,7 +114,8 @@ std::vector<Record> AlarmStore::load(const std::string& antenna) const {
     const auto phase = q.integer(2);
     const auto sev = q.integer(4), hi = q.integer(5), act = q.integer(17);
     if (phase < 0 || phase > 3 || sev < 0 || sev > 3 || hi < 0 || hi > 3 || act < 0 || act > 2)
-      throw StoreError("alarm database " + path_ + ": alarm '" + r.code + "' has an out-of-range phase, severity or action");
+      throw StoreError("alarm database " + path_ + ": alarm '" + r.code +
+                       "' has an out-of-range phase, severity or action");
     r.phase = static_cast<Phase>(phase);
     r.active = q.integer(3) != 0;
     r.severity = static_cast<Severity>(sev);
@@ -140,12 +145,14 @@ void AlarmStore::save(const std::string& antenna, const std::vector<Record>& rec
   exec("BEGIN IMMEDIATE");
   try {
     for (const auto& r : records) {
-      Stmt s(db_,
-             "INSERT OR REPLACE INTO alarms (antenna, code, component, phase, active, severity, highest, text, "
-             "source, changed, raised, cleared, raises, acknowledged_by, acknowledged, muted_until, muted_by, "
-             "mute_why, action, action_result) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, "
-             "?15, ?16, ?17, ?18, ?19, ?20)",
-             path_);
+      Stmt s(
+          db_,
+          "INSERT OR REPLACE INTO alarms (antenna, code, component, phase, active, severity, highest, text, "
+          "source, changed, raised, cleared, raises, acknowledged_by, acknowledged, muted_until, muted_by, "
+          "mute_why, action, action_result) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
+          "?14, "
+          "?15, ?16, ?17, ?18, ?19, ?20)",
+          path_);
       s.bind(1, antenna).bind(2, r.code).bind(3, r.component).bind(4, static_cast<long long>(r.phase));
       s.bind(5, static_cast<long long>(r.active)).bind(6, static_cast<long long>(r.severity));
       s.bind(7, static_cast<long long>(r.highest)).bind(8, r.text).bind(9, r.source).bind(10, r.changed);
@@ -156,10 +163,15 @@ void AlarmStore::save(const std::string& antenna, const std::vector<Record>& rec
     }
     for (const auto& e : events) {
       Stmt s(db_,
-             "INSERT INTO history (antenna, code, tai_ns, kind, severity, user, text) VALUES (?1, ?2, ?3, ?4, ?5, "
+             "INSERT INTO history (antenna, code, tai_ns, kind, severity, user, text) VALUES (?1, ?2, ?3, "
+             "?4, ?5, "
              "?6, ?7)",
              path_);
-      s.bind(1, antenna).bind(2, e.code).bind(3, e.t).bind(4, e.kind).bind(5, static_cast<long long>(e.severity));
+      s.bind(1, antenna)
+          .bind(2, e.code)
+          .bind(3, e.t)
+          .bind(4, e.kind)
+          .bind(5, static_cast<long long>(e.severity));
       s.bind(6, e.user).bind(7, e.text);
       if (s.step() != SQLITE_DONE) fail("writing the history of '" + e.code + "'");
     }
@@ -178,10 +190,11 @@ void AlarmStore::save_readiness(const std::string& antenna, TaiNs t, const std::
 }
 
 std::vector<HistoryRow> AlarmStore::history(const std::string& antenna, std::size_t limit) const {
-  Stmt q(db_,
-         "SELECT antenna, code, tai_ns, kind, severity, user, text FROM (SELECT * FROM history WHERE ?1 = '' OR "
-         "antenna = ?1 ORDER BY id DESC LIMIT ?2) ORDER BY id",
-         path_);
+  Stmt q(
+      db_,
+      "SELECT antenna, code, tai_ns, kind, severity, user, text FROM (SELECT * FROM history WHERE ?1 = '' OR "
+      "antenna = ?1 ORDER BY id DESC LIMIT ?2) ORDER BY id",
+      path_);
   q.bind(1, antenna).bind(2, static_cast<long long>(limit));
   std::vector<HistoryRow> out;
   int rc;

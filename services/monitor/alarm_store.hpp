@@ -34,7 +34,8 @@ class AlarmStore {
   std::vector<Record> load(const std::string& antenna) const;
   /// The records and the events, in one transaction.
   void save(const std::string& antenna, const std::vector<Record>& records, const std::vector<Event>& events);
-  void save_readiness(const std::string& antenna, TaiNs t, const std::string& verdict, const std::string& json);
+  void save_readiness(const std::string& antenna, TaiNs t, const std::string& verdict,
+                      const std::string& json);
   /// The newest `limit` history rows of the antenna ("" for all), oldest first.
   std::vector<HistoryRow> history(const std::string& antenna, std::size_t limit) const;
   std::size_t history_rows() const;

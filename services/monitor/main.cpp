@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
       return 0;
     }
   }
-  meridian::node::Main m("meridian-monitor", "alarms, health limits, liveness and initialization", {.clock = true});
+  meridian::node::Main m("meridian-monitor", "alarms, health limits, liveness and initialization",
+                         {.clock = true});
   meridian::monitor::MonitorOptions opt;
   m.cli().add_option("--database", opt.database, "alarm database (SQLite): overrides the station file's");
   bool catalogue = false;

@@ -123,7 +123,8 @@ struct MonitorNode::Impl {
         alarm_writer(n.participant().writer<topic::AlarmState>()),
         readiness_writer(n.participant().writer<topic::StationReadiness>()),
         servo_mode(n.participant().writer<topic::ServoMode>()),
-        acks(meridian::dds::AckWriter::make<topic::MonitorAck, topic::MonitorRequest>(n.participant(), n.antenna())) {
+        acks(meridian::dds::AckWriter::make<topic::MonitorAck, topic::MonitorRequest>(n.participant(),
+                                                                                      n.antenna())) {
     const auto& m = n.station().monitor();
     for (const auto& s : m.expected_service()) expected.push_back(s);
     if (expected.empty()) expected = kDefaultExpected;
@@ -133,8 +134,14 @@ struct MonitorNode::Impl {
     servo_period_s = 1.0 / n.station().servo().rate_hz();
     states.raw()->set_listener(&writers_listener, fdds::StatusMask::subscription_matched());
     n.prepare(waiter);
-    waiter.add(conditions).add(health).add(encoder).add(states).add(loops).add(servo_status).add(servo_acks).add(
-        requests);
+    waiter.add(conditions)
+        .add(health)
+        .add(encoder)
+        .add(states)
+        .add(loops)
+        .add(servo_status)
+        .add(servo_acks)
+        .add(requests);
     // A restarted monitor: every record as the database had it, published again.
     const auto loaded = store.load(antenna);
     for (const auto& r : loaded) {
@@ -215,8 +222,8 @@ struct MonitorNode::Impl {
 
   void failed_action(const std::string& code, const std::string& why) {
     book.report("monitor.action_failed", true, Severity::kCritical,
-                "the safety action of " + code + " was not carried out (" + why + "): " +
-                    find_rule("monitor.action_failed")->text,
+                "the safety action of " + code + " was not carried out (" + why +
+                    "): " + find_rule("monitor.action_failed")->text,
                 "meridian-monitor", now());
   }
 
@@ -278,7 +285,8 @@ struct MonitorNode::Impl {
           done = initialize("asked by " + (r.user().empty() ? std::string("the operator") : r.user()));
           break;
         default:
-          refused = "request kind " + std::to_string(static_cast<int>(r.kind())) + " is not a monitor request";
+          refused =
+              "request kind " + std::to_string(static_cast<int>(r.kind())) + " is not a monitor request";
       }
       if (refused) {
         spdlog::warn("request {}: refused: {}", r.seq(), *refused);
@@ -310,12 +318,14 @@ struct MonitorNode::Impl {
     while (states.take(s, writer)) {
       if (s.antenna() != antenna || s.service() == me.service()) continue;
       auto& known = services[s.service()];
-      const bool restarted = known.last.pid() != 0 && (known.last.pid() != s.pid() || known.last.host() != s.host());
+      const bool restarted =
+          known.last.pid() != 0 && (known.last.pid() != s.pid() || known.last.host() != s.host());
       if (restarted) {
         // The conditions the old process reported die with it: the new one reports its own.
         for (const auto& [code, r] : book.records()) {
           if (r.active && r.source == s.service())
-            book.report(code, false, r.severity, "cleared: the reporting process restarted", s.service(), now());
+            book.report(code, false, r.severity, "cleared: the reporting process restarted", s.service(),
+                        now());
         }
       }
       known.last = s;
@@ -348,7 +358,8 @@ struct MonitorNode::Impl {
   }
 
   void observe(const std::vector<Observation>& obs) {
-    for (const auto& o : obs) book.observe(o.code, o.holds, o.severity, o.text, now(), o.debounce_s, o.clear_s);
+    for (const auto& o : obs)
+      book.observe(o.code, o.holds, o.severity, o.text, now(), o.debounce_s, o.clear_s);
   }
 
   void take_health() {
@@ -422,20 +433,25 @@ struct MonitorNode::Impl {
         missing += (missing.empty() ? "" : ", ") + s + " (FAULT: " + it->second.last.reason() + ")";
       }
     }
-    check("services", missing.empty(), missing.empty() ? "every expected service is up" : "not up: " + missing);
+    check("services", missing.empty(),
+          missing.empty() ? "every expected service is up" : "not up: " + missing);
     const double age = have_encoder ? seconds(now() - last_encoder.tai_ns()) : -1;
-    const bool available = have_encoder && last_encoder.axis()[0].available() && last_encoder.axis()[1].available();
-    const bool link_ok = have_health && last_health.link_up() && have_encoder && age <= link_timeout_s && available;
+    const bool available =
+        have_encoder && last_encoder.axis()[0].available() && last_encoder.axis()[1].available();
+    const bool link_ok =
+        have_health && last_health.link_up() && have_encoder && age <= link_timeout_s && available;
     check("hardware_link", link_ok,
-          !have_encoder  ? "no encoder sample"
-          : !link_ok     ? (age > link_timeout_s ? "newest encoder sample " + std::to_string(age) + " s old"
-                            : !available      ? "an axis is not available"
-                                              : "the gateway reports the link down")
-                         : "encoder samples arrive, both axes available");
+          !have_encoder ? "no encoder sample"
+          : !link_ok    ? (age > link_timeout_s ? "newest encoder sample " + std::to_string(age) + " s old"
+                           : !available         ? "an axis is not available"
+                                                : "the gateway reports the link down")
+                        : "encoder samples arrive, both axes available");
     const bool safe = have_health && last_health.interlocks_ok() && last_health.breakers_ok() &&
                       !(have_encoder && last_encoder.interlock_open());
     check("interlocks", safe,
-          !have_health ? "no health sample" : safe ? "interlocks and breakers closed" : "an interlock or breaker is open");
+          !have_health ? "no health sample"
+          : safe       ? "interlocks and breakers closed"
+                       : "an interlock or breaker is open");
     std::string brakes_text;
     bool brakes_ok = have_status && have_encoder;
     if (!have_status) {
@@ -447,7 +463,8 @@ struct MonitorNode::Impl {
         const bool engaged = last_encoder.axis()[i].brake_engaged();
         if (braked_mode && !engaged) {
           brakes_ok = false;
-          brakes_text += "axis " + std::to_string(i + 1) + " brake released in " + msg::to_string(mode) + "; ";
+          brakes_text +=
+              "axis " + std::to_string(i + 1) + " brake released in " + msg::to_string(mode) + "; ";
         }
       }
       if (brakes_ok) brakes_text = std::string("brakes as ") + msg::to_string(mode) + " wants them";
@@ -473,7 +490,8 @@ struct MonitorNode::Impl {
         if (std::abs(d) > synchro_tolerance_rad) {
           enc_ok = false;
           enc_text = fmt::format("axis {} encoder and synchro differ by {:.3f} deg (limit {:.3f})", i + 1,
-                                 d * meridian::config::kRadToDeg, synchro_tolerance_rad * meridian::config::kRadToDeg);
+                                 d * meridian::config::kRadToDeg,
+                                 synchro_tolerance_rad * meridian::config::kRadToDeg);
         }
       }
     }

@@ -99,15 +99,19 @@ std::vector<Observation> Rules::health(const std::vector<ChannelReading>& channe
     if (!std::isfinite(c->value)) {
       why = l.channel + " is not a finite number";
     } else if (l.min && c->value < *l.min + h) {
-      why = fmt::format("{} {} {} below its minimum {} {}", l.channel, num(c->value), l.unit, num(*l.min), l.unit);
+      why = fmt::format("{} {} {} below its minimum {} {}", l.channel, num(c->value), l.unit, num(*l.min),
+                        l.unit);
     } else if (l.max && c->value > *l.max - h) {
-      why = fmt::format("{} {} {} above its maximum {} {}", l.channel, num(c->value), l.unit, num(*l.max), l.unit);
+      why = fmt::format("{} {} {} above its maximum {} {}", l.channel, num(c->value), l.unit, num(*l.max),
+                        l.unit);
     } else if (l.ripple_max && c->ripple > *l.ripple_max - (was ? 0.1 * *l.ripple_max : 0.0)) {
-      why = fmt::format("{} ripple {} {} above {} {}", l.channel, num(c->ripple), l.unit, num(*l.ripple_max), l.unit);
+      why = fmt::format("{} ripple {} {} above {} {}", l.channel, num(c->ripple), l.unit, num(*l.ripple_max),
+                        l.unit);
     }
     const auto* rule = find_rule(l.code);
     const std::string text = why.empty() ? "" : why + ": " + (rule ? rule->text : "");
-    out.push_back({l.code, !why.empty(), rule ? rule->severity : Severity::kWarning, text, l.debounce_s, l.clear_s});
+    out.push_back(
+        {l.code, !why.empty(), rule ? rule->severity : Severity::kWarning, text, l.debounce_s, l.clear_s});
   }
   for (const auto& f : filters_) {
     const auto* dp = find(f.dp);
@@ -121,34 +125,38 @@ std::vector<Observation> Rules::health(const std::vector<ChannelReading>& channe
     const double limit = filter_factor_ * f.k_nominal * (book.active(f.code) ? 0.9 : 1.0);
     const bool holds = it->second > limit;
     const auto* rule = find_rule(f.code);
-    out.push_back({f.code, holds, rule->severity,
-                   holds ? fmt::format("{}/{}^2 = {} Pa/(m3/s)^2, nominal {}, limit {}: {}", f.dp, f.q, num(it->second),
-                                       num(f.k_nominal), num(filter_factor_ * f.k_nominal), rule->text)
-                         : ""});
+    out.push_back(
+        {f.code, holds, rule->severity,
+         holds ? fmt::format("{}/{}^2 = {} Pa/(m3/s)^2, nominal {}, limit {}: {}", f.dp, f.q, num(it->second),
+                             num(f.k_nominal), num(filter_factor_ * f.k_nominal), rule->text)
+               : ""});
   }
   out.push_back({"interlock.open", !interlocks_ok, Severity::kCritical,
-                 interlocks_ok ? "" : std::string("the hardware reports an interlock open: ") +
-                                          find_rule("interlock.open")->text});
+                 interlocks_ok ? ""
+                               : std::string("the hardware reports an interlock open: ") +
+                                     find_rule("interlock.open")->text});
   out.push_back({"breaker.tripped", !breakers_ok, Severity::kSerious,
-                 breakers_ok ? "" : std::string("the hardware reports a breaker tripped: ") +
-                                        find_rule("breaker.tripped")->text});
+                 breakers_ok ? ""
+                             : std::string("the hardware reports a breaker tripped: ") +
+                                   find_rule("breaker.tripped")->text});
   return out;
 }
 
-std::vector<Observation> Rules::encoder(const bool limit_pos[2], const bool limit_neg[2], bool watchdog_tripped,
-                                        bool servo_alive) const {
+std::vector<Observation> Rules::encoder(const bool limit_pos[2], const bool limit_neg[2],
+                                        bool watchdog_tripped, bool servo_alive) const {
   std::vector<Observation> out;
   for (int i = 0; i < 2; ++i) {
     const bool made = limit_pos[i] || limit_neg[i];
     out.push_back({"limit." + std::to_string(i + 1), made, Severity::kSerious,
-                   made ? fmt::format("axis {} {} limit switch made: {}", i + 1, limit_pos[i] ? "upper" : "lower",
-                                      find_rule("limit.1")->text)
+                   made ? fmt::format("axis {} {} limit switch made: {}", i + 1,
+                                      limit_pos[i] ? "upper" : "lower", find_rule("limit.1")->text)
                         : ""});
   }
   const bool wd = watchdog_tripped && servo_alive;
-  out.push_back({"hw.watchdog", wd, Severity::kSerious,
-                 wd ? std::string("hardware watchdog tripped with a servo alive: ") + find_rule("hw.watchdog")->text
-                    : ""});
+  out.push_back(
+      {"hw.watchdog", wd, Severity::kSerious,
+       wd ? std::string("hardware watchdog tripped with a servo alive: ") + find_rule("hw.watchdog")->text
+          : ""});
   return out;
 }
 
@@ -165,8 +173,8 @@ Observation Rules::link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, boo
   return {"link.down", holds, Severity::kCritical, text};
 }
 
-std::vector<Observation> Rules::servo_loop(TaiNs now, std::uint64_t overruns, double compute_p99_s, double period_s,
-                                           const AlarmBook& book) {
+std::vector<Observation> Rules::servo_loop(TaiNs now, std::uint64_t overruns, double compute_p99_s,
+                                           double period_s, const AlarmBook& book) {
   std::vector<Observation> out;
   // Overruns counted over the window: the counter now against the oldest one inside the window.
   if (!overruns_.empty() && overruns < overruns_.back().second) overruns_.clear();  // the servo restarted
@@ -176,8 +184,8 @@ std::vector<Observation> Rules::servo_loop(TaiNs now, std::uint64_t overruns, do
   const std::uint64_t in_window = overruns - overruns_.front().second;
   const bool many = in_window > overruns_max_;
   out.push_back({"servo.overruns", many, Severity::kWarning,
-                 many ? fmt::format("{} servo overruns within {:.0f} s (at most {}): {}", in_window, overrun_window_s_,
-                                    overruns_max_, find_rule("servo.overruns")->text)
+                 many ? fmt::format("{} servo overruns within {:.0f} s (at most {}): {}", in_window,
+                                    overrun_window_s_, overruns_max_, find_rule("servo.overruns")->text)
                       : ""});
   if (period_s > 0 && std::isfinite(compute_p99_s)) {
     const double budget = budget_fraction_ * period_s * (book.active("servo.latency") ? 0.8 : 1.0);

@@ -49,16 +49,16 @@ class Rules {
 
   /// One health sample: every limit and filter rule, the interlocks (the health's or the encoder's flag)
   /// and breakers.
-  std::vector<Observation> health(const std::vector<ChannelReading>& channels, bool interlocks_ok, bool breakers_ok,
-                                  const AlarmBook& book);
+  std::vector<Observation> health(const std::vector<ChannelReading>& channels, bool interlocks_ok,
+                                  bool breakers_ok, const AlarmBook& book);
   /// One encoder sample's flags: limit switches, watchdog (only while a servo is alive).
   std::vector<Observation> encoder(const bool limit_pos[2], const bool limit_neg[2], bool watchdog_tripped,
                                    bool servo_alive) const;
   /// The link rule from the encoder's arrival (station time of the newest sample, 0 when none yet).
   Observation link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, bool link_up) const;
   /// The servo's loop statistics: overruns within the window, compute p99 against its period.
-  std::vector<Observation> servo_loop(TaiNs now, std::uint64_t overruns, double compute_p99_s, double period_s,
-                                      const AlarmBook& book);
+  std::vector<Observation> servo_loop(TaiNs now, std::uint64_t overruns, double compute_p99_s,
+                                      double period_s, const AlarmBook& book);
 
  private:
   std::vector<Limit> limits_;

@@ -182,8 +182,9 @@ TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
   station.start("meridian-monitor", {"--clock", "real", "--database", db.string()});
   // The initialization finds every expected service up, the link live, brakes set in STANDBY.
   const fs::path mlog = station.dir / "meridian-monitor.log";
-  ASSERT_TRUE(eventually(20, [&] { return read_text(mlog).find("initialization: READINESS_READY") != std::string::npos; }))
-      << read_text(mlog);
+  ASSERT_TRUE(eventually(20, [&] {
+    return read_text(mlog).find("initialization: READINESS_READY") != std::string::npos;
+  })) << read_text(mlog);
   const auto killed = meridian::time::RealClock().now();
   servo->signal(SIGKILL);
   std::map<std::string, json> rec;
@@ -193,10 +194,12 @@ TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
   })) << json(rec).dump(1);
   // Detection is bounded by the state writer's lease (1.5 s) and its assertion period (0.25 s); the
   // monitor wakes every 0.1 s. The figure is printed for the note.
-  const double after_s = static_cast<double>(rec["service.servo.lost"]["raised_tai_ns"].get<std::int64_t>() - killed) * 1e-9;
+  const double after_s =
+      static_cast<double>(rec["service.servo.lost"]["raised_tai_ns"].get<std::int64_t>() - killed) * 1e-9;
   std::printf("service.servo.lost raised %.2f s after SIGKILL\n", after_s);
   EXPECT_LT(after_s, 2.0);
-  EXPECT_NE(rec["service.servo.lost"]["text"].get<std::string>().find("meridian-servo (pid"), std::string::npos);
+  EXPECT_NE(rec["service.servo.lost"]["text"].get<std::string>().find("meridian-servo (pid"),
+            std::string::npos);
   // Initialization on request: NOT_READY, naming the servo.
   const CmdResult init = run(station.ctl() + "initialize --user ana");
   EXPECT_EQ(init.rc, 0) << init.out;

@@ -144,7 +144,8 @@ std::string full_body() {
   return good_body() +
          "servo { rate_hz: 20 }\nplant { rate_hz: 2000 axis { } mount_errors { } }\nhardware { port: 47100 }\n"
          "weather { }\npointing { model { } encoder_correction_deg: 0 encoder_correction_deg: 0 }\n"
-         "receiver { }\nautotrack { }\naugment { }\n";
+         "receiver { }\nautotrack { }\naugment { }\n"
+         "monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" max: 45 } }\n";
 }
 
 struct FieldRef {
@@ -271,5 +272,24 @@ TEST(StationFile, EmptyOrMalformedProfilesAreRefusedAtTheLineThatNamesThem) {
     body.replace(body.find(kProfiles), kProfiles.size(), "dds { profiles: \"" + xml_path + "\" }\n");
     const std::string e = refusal("p.pbtxt", body);
     EXPECT_NE(e.find("p.pbtxt:8:7: dds.profiles: "), std::string::npos) << name << ": " << e;
+  }
+}
+
+TEST(StationFile, MonitorLimitsAreCheckedWhereTheyStand) {
+  struct Case {
+    const char* text;
+    const char* want;
+  };
+  for (const Case c : {Case{"monitor { oil_warning_c: 70 oil_critical_c: 60 }", "monitor.oil_critical_c: must be above"},
+                       Case{"monitor { limit { channel: \"oil_temp\" max: 45 } }", "monitor.limit[0].code: missing"},
+                       Case{"monitor { limit { code: \"oil.warm\" max: 45 } }", "monitor.limit[0].channel: missing"},
+                       Case{"monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" } }",
+                            "monitor.limit[0].min: a limit needs min, max or ripple_max"},
+                       Case{"monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" min: 50 max: 40 } }",
+                            "monitor.limit[0].max: must be above min"},
+                       Case{"monitor { database: \"\" }", "monitor.database: must name a file"}}) {
+    const std::string e = refusal("m.pbtxt", good_body() + c.text + "\n");
+    EXPECT_NE(e.find(c.want), std::string::npos) << c.text << ": " << e;
+    EXPECT_NE(e.find("m.pbtxt:"), std::string::npos) << e;
   }
 }

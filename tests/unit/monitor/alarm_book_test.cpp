@@ -47,7 +47,8 @@ TEST(AlarmBook, AcknowledgeDoesNotClearAndALatchedAlarmLeavesOnlyAcknowledgedAnd
   AlarmBook b;
   b.report("servo.input_brake", true, Severity::kSerious, "encoder stale", "meridian-servo", 10 * kS);
   EXPECT_EQ(b.find("servo.input_brake")->phase, Phase::kActive);
-  EXPECT_EQ(b.acknowledge("servo.input_brake", "", 11 * kS).value(), "an acknowledgement needs a user (--user NAME)");
+  EXPECT_EQ(b.acknowledge("servo.input_brake", "", 11 * kS).value(),
+            "an acknowledgement needs a user (--user NAME)");
   EXPECT_FALSE(b.acknowledge("servo.input_brake", "ana", 11 * kS));
   const auto* r = b.find("servo.input_brake");
   EXPECT_TRUE(r->active);
@@ -65,7 +66,8 @@ TEST(AlarmBook, AcknowledgeDoesNotClearAndALatchedAlarmLeavesOnlyAcknowledgedAnd
   EXPECT_FALSE(b.acknowledge("servo.input_brake", "bo", 22 * kS));
   EXPECT_EQ(b.find("servo.input_brake")->phase, Phase::kNormal);
   EXPECT_EQ(b.find("servo.input_brake")->raises, 2u);
-  EXPECT_NE(b.acknowledge("servo.input_brake", "bo", 23 * kS)->find("nothing to acknowledge"), std::string::npos);
+  EXPECT_NE(b.acknowledge("servo.input_brake", "bo", 23 * kS)->find("nothing to acknowledge"),
+            std::string::npos);
   EXPECT_NE(b.acknowledge("no.such", "bo", 23 * kS)->find("no alarm 'no.such'"), std::string::npos);
 }
 

@@ -22,9 +22,10 @@ meridian::config::Station station() {
 }
 
 std::vector<ChannelReading> healthy() {
-  return {{"ac_mains", 120.0, 0}, {"ac_mains_freq", 60.0, 0}, {"dc_28v", 28.0, 0.05}, {"dc_p15v", 15.0, 0.02},
-          {"dc_n15v", -15.0, 0.02}, {"oil_temp", 30.0, 0},   {"p1_1", 13.8e6, 0},     {"p1_2", 13.8e6, 0},
-          {"dp1_1", 0.0, 0},        {"q1_1", 3e-7, 0}};
+  return {{"ac_mains", 120.0, 0},  {"ac_mains_freq", 60.0, 0}, {"dc_28v", 28.0, 0.05},
+          {"dc_p15v", 15.0, 0.02}, {"dc_n15v", -15.0, 0.02},   {"oil_temp", 30.0, 0},
+          {"p1_1", 13.8e6, 0},     {"p1_2", 13.8e6, 0},        {"dp1_1", 0.0, 0},
+          {"q1_1", 3e-7, 0}};
 }
 
 const Observation* find(const std::vector<Observation>& obs, const std::string& code) {
@@ -50,7 +51,8 @@ TEST(Rules, SupplyPressureHasHysteresis) {
             std::string::npos)
       << find(o, "hyd.supply_low.1")->text;
   for (const auto& x : o) b.observe(x.code, x.holds, x.severity, x.text, 0, x.debounce_s, x.clear_s);
-  for (const auto& x : o) b.observe(x.code, x.holds, x.severity, x.text, 1'000'000'000, x.debounce_s, x.clear_s);
+  for (const auto& x : o)
+    b.observe(x.code, x.holds, x.severity, x.text, 1'000'000'000, x.debounce_s, x.clear_s);
   ASSERT_TRUE(b.active("hyd.supply_low.1"));
   // Just above the limit is not enough to clear: the band narrows by 2 % of the supply.
   ch[6].value = 11.9e6;
@@ -109,7 +111,8 @@ TEST(Rules, StationFileLimitsReplaceTheDerivedOnesAndMustNameACataloguedCode) {
     Rules bad(s);
     FAIL() << "an unknown code was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("monitor.limit[0].code: 'oil.lukewarm'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("monitor.limit[0].code: 'oil.lukewarm'"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -123,7 +126,8 @@ TEST(Rules, OverrunsAreCountedOverTheWindow) {
   EXPECT_FALSE(find(r.servo_loop(0, 100, 0.001, 0.05, b), "servo.overruns")->holds);  // old overruns
   EXPECT_FALSE(find(r.servo_loop(10 * kS, 105, 0.001, 0.05, b), "servo.overruns")->holds);
   EXPECT_TRUE(find(r.servo_loop(20 * kS, 106, 0.001, 0.05, b), "servo.overruns")->holds);
-  EXPECT_FALSE(find(r.servo_loop(75 * kS, 106, 0.001, 0.05, b), "servo.overruns")->holds);  // the early overruns left the window
+  EXPECT_FALSE(find(r.servo_loop(75 * kS, 106, 0.001, 0.05, b), "servo.overruns")
+                   ->holds);  // the early overruns left the window
   EXPECT_TRUE(find(r.servo_loop(76 * kS, 106, 0.04, 0.05, b), "servo.latency")->holds);
 }
 
