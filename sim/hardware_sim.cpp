@@ -1,6 +1,9 @@
 // Simulated hardware: frames, commands, watchdog, health and bursts.
 #include "hardware_sim.hpp"
 
+#include <cstdio>
+#include <stdexcept>
+
 #include <algorithm>
 #include <cmath>
 
@@ -35,6 +38,8 @@ HardwareSim::HardwareSim(const meridian::config::Station& station, double period
             PlantAxisModel(plant_of(station, 1), limits_of(station, 1), station.plant().seed() * 2 + 2)},
       mains_v_rms_(station.plant().mains_v_rms()),
       mains_hz_(station.plant().mains_hz()),
+      nominal_v_rms_(station.plant().mains_v_rms()),
+      nominal_hz_(station.plant().mains_hz()),
       oil_temp_c_(station.plant().start_oil_temp_c()),
       rng_(station.plant().seed()) {
   // The mains is not locked to the station clock.
@@ -83,9 +88,9 @@ meridian::hw::Frame HardwareSim::frame(bool lockstep) {
   auto* h = f.mutable_health();
   channel(*h, "ac_mains", "V", mains_v_rms_ * (1.0 + 0.002 * noise_(rng_)), 0.0);
   channel(*h, "ac_mains_freq", "Hz", mains_hz_ + 0.01 * noise_(rng_), 0.0);
-  channel(*h, "dc_28v", "V", 28.0 + 0.01 * noise_(rng_), 0.05);
-  channel(*h, "dc_p15v", "V", 15.0 + 0.005 * noise_(rng_), 0.02);
-  channel(*h, "dc_n15v", "V", -15.0 + 0.005 * noise_(rng_), 0.02);
+  channel(*h, "dc_28v", "V", 28.0 + 0.01 * noise_(rng_), 0.05 * dc_ripple_factor_);
+  channel(*h, "dc_p15v", "V", 15.0 + 0.005 * noise_(rng_), 0.02 * dc_ripple_factor_);
+  channel(*h, "dc_n15v", "V", -15.0 + 0.005 * noise_(rng_), 0.02 * dc_ripple_factor_);
   channel(*h, "oil_temp", "degC", oil_temp_c_, 0.0);
   h->set_oil_temp_c(oil_temp_c_);
   h->set_interlocks_ok(true);
@@ -130,7 +135,7 @@ void HardwareSim::advance() {
     power_w += hy.q1 * (hy.p1 - hy.p5);
   }
   // Oil warms with hydraulic power and cools toward 25 degC (time constant ~ 30 min).
-  oil_temp_c_ += period_s_ * (power_w * 2e-6 - (oil_temp_c_ - 25.0) / 1800.0);
+  oil_temp_c_ += period_s_ * (power_w * 2e-6 - oil_cooling_factor_ * (oil_temp_c_ - 25.0) / 1800.0);
   ++tick_;
 }
 
@@ -141,9 +146,12 @@ double HardwareSim::sample_channel(const std::string& ch, double t_s, bool& know
            0.2 * noise_(rng_);
   }
   if (ch == "dc_28v")
-    return 28.0 + 0.05 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 6.0 * mains_hz_ * t_s) + 0.003 * noise_(rng_);
-  if (ch == "dc_p15v") return 15.0 + 0.02 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
-  if (ch == "dc_n15v") return -15.0 + 0.02 * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
+    return 28.0 + 0.05 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 6.0 * mains_hz_ * t_s) +
+           0.003 * noise_(rng_);
+  if (ch == "dc_p15v")
+    return 15.0 + 0.02 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
+  if (ch == "dc_n15v")
+    return -15.0 + 0.02 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
   if (ch == "tach1" || ch == "tach2") return axes_[ch == "tach1" ? 0 : 1].tach_v();
   known = false;
   return 0.0;
@@ -168,6 +176,41 @@ meridian::hw::RawBurst HardwareSim::burst(const meridian::hw::BurstRequest& r) {
     b.set_error("unknown channel '" + r.channel() + "'");
   }
   return b;
+}
+
+std::string HardwareSim::inject(int axis, const std::string& parameter, std::optional<double> factor,
+                                std::optional<double> value) {
+  if (axis == 1 || axis == 2)
+    return "axis " + std::to_string(axis) + " " + axes_[axis - 1].inject(parameter, factor, value);
+  if (axis != 0) throw std::invalid_argument("axis " + std::to_string(axis) + ": 1, 2, or 0 for the plant");
+  if (factor.has_value() == value.has_value())
+    throw std::invalid_argument(parameter + ": give a factor or a value, not both or neither");
+  struct Knob {
+    const char* name;
+    double* target;
+    double nominal;
+    double lo, hi;
+  };
+  const Knob knobs[] = {{"mains_v_rms", &mains_v_rms_, nominal_v_rms_, 0.0, 1000.0},
+                        {"mains_hz", &mains_hz_, nominal_hz_, 1.0, 1000.0},
+                        {"dc_ripple", &dc_ripple_factor_, 1.0, 0.0, 1000.0},
+                        {"oil_cooling", &oil_cooling_factor_, 1.0, 0.0, 100.0}};
+  for (const auto& k : knobs) {
+    if (parameter != k.name) continue;
+    const double v = factor ? k.nominal * *factor : *value;
+    if (!std::isfinite(v) || v < k.lo || v > k.hi)
+      throw std::invalid_argument(parameter + " " + std::to_string(v) + " is outside [" +
+                                  std::to_string(k.lo) + ", " + std::to_string(k.hi) + "]");
+    const double was = *k.target;
+    *k.target = v;
+    char text[160];
+    std::snprintf(text, sizeof text, "plant %s %.4g -> %.4g (nominal %.4g)", k.name, was, v, k.nominal);
+    return text;
+  }
+  throw std::invalid_argument(
+      "'" + parameter +
+      "' is not a plant fault: mains_v_rms, mains_hz, dc_ripple, oil_cooling (axis 0), or "
+      "a plant.axis field with --axis 1|2");
 }
 
 }  // namespace meridian::sim

@@ -2,6 +2,8 @@
 // bursts, and the hardware watchdog. Pure: the node passes commands in and takes frames out.
 #pragma once
 #include <array>
+#include <optional>
+#include <string>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -44,6 +46,13 @@ class HardwareSim {
 
   static constexpr double kWatchdogS = 0.2;
 
+  /// A fault on axis 1 or 2 (PlantAxisModel::inject), or on the plant (axis 0): "mains_v_rms" and
+  /// "mains_hz" (the station file's plant fields), "dc_ripple" (factor on the DC supplies' ripple) and
+  /// "oil_cooling" (factor on the oil cooler's heat removal; 0: the cooler has failed). Factor 1 undoes it.
+  /// Returns what changed; throws std::invalid_argument naming what is wrong.
+  std::string inject(int axis, const std::string& parameter, std::optional<double> factor,
+                     std::optional<double> value);
+
  private:
   double sample_channel(const std::string& channel, double t_s, bool& known);
 
@@ -59,6 +68,9 @@ class HardwareSim {
   bool ever_valid_ = false;
   bool watchdog_tripped_ = true;
   double mains_v_rms_, mains_hz_;
+  double nominal_v_rms_, nominal_hz_;
+  double dc_ripple_factor_ = 1.0;
+  double oil_cooling_factor_ = 1.0;
   double mains_phase_ = 0.0;
   double oil_temp_c_;
   std::mt19937_64 rng_;

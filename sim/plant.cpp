@@ -3,6 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "config/station.hpp"
 
 namespace meridian::sim {
 
@@ -15,12 +19,49 @@ double sgn(double v) { return (v > 0) - (v < 0); }
 
 PlantAxisModel::PlantAxisModel(const meridian::config::PlantAxis& p, const AxisLimitsDeg& limits,
                                std::uint64_t seed)
-    : p_(p), limits_(limits), rng_(seed) {
+    : p_(p), nominal_(p), limits_(limits), rng_(seed) {
+  derive();
+  reset(0.0);
+}
+
+void PlantAxisModel::derive() {
   const double w = 2.0 * M_PI * p_.locked_rotor_hz();
   k_s_ = p_.load_inertia_kg_m2() * w * w;
   c_s_ = 2.0 * p_.structure_damping() * std::sqrt(k_s_ * p_.load_inertia_kg_m2());
   k_stop_ = 20.0 * k_s_;
-  reset(0.0);
+}
+
+std::string PlantAxisModel::inject(const std::string& parameter, std::optional<double> factor,
+                                   std::optional<double> value) {
+  if (factor.has_value() == value.has_value())
+    throw std::invalid_argument(parameter + ": give a factor or a value, not both or neither");
+  if (factor && !(std::isfinite(*factor) && *factor >= 0))
+    throw std::invalid_argument(parameter + ": factor must be a finite number >= 0");
+  if (parameter == "encoder_stuck_bit") {
+    const double bits = p_.encoder_bits();
+    const double b = value ? *value : (*factor == 1.0 ? -1.0 : std::nan(""));
+    if (!(b == -1.0 || (b >= 0 && b < bits && b == std::floor(b))))
+      throw std::invalid_argument("encoder_stuck_bit: value is a bit from 0 to " +
+                                  std::to_string(p_.encoder_bits() - 1) + ", or -1 (factor 1) to free it");
+    const int was = stuck_bit_;
+    stuck_bit_ = static_cast<int>(b);
+    return "encoder_stuck_bit " + std::to_string(was) + " -> " + std::to_string(stuck_bit_);
+  }
+  const auto* fd = meridian::config::PlantAxis::descriptor()->FindFieldByName(parameter);
+  if (!fd || fd->cpp_type() != google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE || fd->is_repeated())
+    throw std::invalid_argument(
+        "'" + parameter + "' is not a fault: a plant.axis number of the station file, or encoder_stuck_bit");
+  const auto* r = p_.GetReflection();
+  const double nominal = nominal_.GetReflection()->GetDouble(nominal_, fd);
+  const double was = r->GetDouble(p_, fd);
+  const double now = factor ? nominal * *factor : *value;
+  if (const auto why = meridian::config::range_violation(fd, now); !why.empty())
+    throw std::invalid_argument(parameter + " " + why);
+  r->SetDouble(&p_, fd, now);
+  derive();
+  char text[160];
+  std::snprintf(text, sizeof text, "%s %.4g -> %.4g (nominal %.4g)", parameter.c_str(), was, now, nominal);
+  return text;
 }
 
 void PlantAxisModel::reset(double angle_rad) {
@@ -166,7 +207,9 @@ double PlantAxisModel::tach_v() { return tach_clean_v() + p_.tach_noise_v() * no
 
 double PlantAxisModel::encoder_rad() const {
   const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(p_.encoder_bits()));
-  return std::round(s_.load_angle_rad / lsb) * lsb;
+  auto count = static_cast<long long>(std::round(s_.load_angle_rad / lsb));
+  if (stuck_bit_ >= 0) count |= (1LL << stuck_bit_);  // a stuck bit (negative counts: two's complement)
+  return static_cast<double>(count) * lsb;
 }
 
 bool PlantAxisModel::limit_pos() const {

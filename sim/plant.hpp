@@ -3,7 +3,9 @@
 // finite deceleration, end stops; tachometer and encoder as the hardware reads them. Pure: time passed in.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <random>
+#include <string>
 
 #include "config.pb.h"
 
@@ -60,7 +62,15 @@ class PlantAxisModel {
   double structure_stiffness() const { return k_s_; }
   const meridian::config::PlantAxis& params() const { return p_; }
 
+  /// A fault: the PlantAxis field `parameter` (idl/config.proto) set to its nominal (station file) value
+  /// times `factor`, or to `value`, within the field's declared range; or "encoder_stuck_bit" (value: the
+  /// bit, 0 the least significant, stuck at 1; -1 frees it). Factor 1 undoes a fault. Returns what
+  /// changed, e.g. "supply_pressure_pa 1.38e+07 -> 6.9e+06"; throws std::invalid_argument naming the
+  /// parameter and why. The nominal values (the station file's) never change.
+  std::string inject(const std::string& parameter, std::optional<double> factor, std::optional<double> value);
+
  private:
+  void derive();  // the quantities computed from the parameters
   struct Deriv {
     double dtm, dwm, dtl, dwl, dpl, div, dbr;
   };
@@ -69,6 +79,8 @@ class PlantAxisModel {
   double return_flow_estimate_ = 0;
 
   meridian::config::PlantAxis p_;
+  meridian::config::PlantAxis nominal_;
+  int stuck_bit_ = -1;
   AxisLimitsDeg limits_;
   AxisState s_{};
   double k_s_ = 0, c_s_ = 0;

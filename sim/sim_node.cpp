@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <deque>
+#include <optional>
 
 #include "config/text_proto.hpp"
 #include "dds/ack.hpp"
@@ -61,7 +62,8 @@ struct SimNode::Impl {
     meridian::time::TaiNs at;
     std::uint64_t seq;
   };
-  std::deque<Hold> holds;  // pending, in arrival order
+  std::deque<Hold> holds;               // pending, in arrival order
+  std::vector<msg::SimCommand> faults;  // scheduled, applied at their tick
   bool held = false;
   std::uint64_t clock_seq = 0;
   std::uint64_t refused = 0;
@@ -108,7 +110,6 @@ struct SimNode::Impl {
                  o.lockstep ? "lockstep (time master)" : "real time", 1.0 / period_s);
     started = !o.wait_start;
     n.waiter().add(command_reader);
-
   }
 
   std::uint64_t refused_clients = 0;
@@ -147,6 +148,15 @@ struct SimNode::Impl {
                       "holding at " + meridian::time::iso_utc(c.at_tai_ns()));
           }
           break;
+        case msg::SIM_FAULT:
+          if (c.at_tai_ns() > hw->tai()) {
+            faults.push_back(c);
+            acks.send(hw->tai(), c.seq(), msg::ACK_ACCEPTED,
+                      "fault " + c.parameter() + " scheduled at " + meridian::time::iso_utc(c.at_tai_ns()));
+          } else {
+            apply_fault(c);
+          }
+          break;
         case msg::SIM_RESUME:
           acks.send(hw->tai(), c.seq(), held ? msg::ACK_DONE : msg::ACK_REJECTED,
                     held ? "resumed at tick " + std::to_string(hw->tick()) : "not held");
@@ -163,15 +173,44 @@ struct SimNode::Impl {
   /// Lockstep: time starts only once the servo's drive writer is matched here too (else the first tick
   /// would not wait for it). Waits as the lockstep waits do: the guard is a hang, and counts.
   void await_servo() {
-    const auto guard = steady::now() + std::chrono::duration_cast<steady::duration>(
-                                           std::chrono::duration<double>(node.station().servo().lockstep_guard_s()));
+    const auto guard =
+        steady::now() + std::chrono::duration_cast<steady::duration>(
+                            std::chrono::duration<double>(node.station().servo().lockstep_guard_s()));
     while (drive_watch.matched() == 0 && !meridian::node::stop_requested()) {
       if (steady::now() >= guard) {
         node.clock().count_expired();
-        spdlog::error("lockstep: no servo drive matched within {:.0f} s of the start", node.station().servo().lockstep_guard_s());
+        spdlog::error("lockstep: no servo drive matched within {:.0f} s of the start",
+                      node.station().servo().lockstep_guard_s());
         return;
       }
-      node.waiter().wait_for(10ms);  // matching wakes no WaitSet: re-checked at 100 Hz, before time starts only
+      node.waiter().wait_for(
+          10ms);  // matching wakes no WaitSet: re-checked at 100 Hz, before time starts only
+    }
+  }
+
+  void apply_fault(const msg::SimCommand& c) {
+    try {
+      const std::optional<double> factor = c.by_value() ? std::nullopt : std::optional<double>(c.factor());
+      const std::optional<double> value = c.by_value() ? std::optional<double>(c.value()) : std::nullopt;
+      const std::string what = hw->inject(static_cast<int>(c.axis()), c.parameter(), factor, value);
+      spdlog::warn("fault at tick {}: {}", hw->tick(), what);
+      acks.send(hw->tai(), c.seq(), msg::ACK_DONE,
+                "fault at tick " + std::to_string(hw->tick()) + ": " + what);
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("fault refused: {}", e.what());
+      acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED, std::string("fault refused: ") + e.what());
+    }
+  }
+
+  /// Scheduled faults whose time has come, in arrival order, before the tick's frame.
+  void faults_due() {
+    for (auto it = faults.begin(); it != faults.end();) {
+      if (it->at_tai_ns() <= hw->tai()) {
+        apply_fault(*it);
+        it = faults.erase(it);
+      } else {
+        ++it;
+      }
     }
   }
 
@@ -195,9 +234,10 @@ struct SimNode::Impl {
       if (extra >= 0) {
         ::close(extra);
         ++refused_clients;
-        spdlog::warn("a second controller connected while one is served: refused ({} so far)", refused_clients);
-        node.state().set(msg::SERVICE_ENABLED, "hardware link up; refused " + std::to_string(refused_clients) +
-                                                   " second controller(s)");
+        spdlog::warn("a second controller connected while one is served: refused ({} so far)",
+                     refused_clients);
+        node.state().set(msg::SERVICE_ENABLED, "hardware link up; refused " +
+                                                   std::to_string(refused_clients) + " second controller(s)");
       }
       return;
     }
@@ -302,7 +342,8 @@ struct SimNode::Impl {
     const double t_s = static_cast<double>(hw->tick()) * period_s;
     const bool signal = target && sky_valid && sky_dir.u > 0.0 && !target->blanked(t_s);
     if (signal)
-      target->offsets(hw->axis(0).state().load_angle_rad, hw->axis(1).state().load_angle_rad, sky_dir, dx, dy);
+      target->offsets(hw->axis(0).state().load_angle_rad, hw->axis(1).state().load_angle_rad, sky_dir, dx,
+                      dy);
     const ReceiverSample rs = receiver->sample(dx, dy, signal);
     auto* rf = out.mutable_frame()->mutable_receiver();
     rf->set_error_x_v(rs.error_x_v);
@@ -329,8 +370,9 @@ struct SimNode::Impl {
   /// rate, so that the hardware watchdog acts in sim time.
   void wait_drive_lockstep(std::uint64_t k) {
     auto& clock = node.clock();
-    const auto guard = steady::now() + std::chrono::duration_cast<steady::duration>(std::chrono::duration<double>(
-                                           node.station().servo().lockstep_guard_s()));
+    const auto guard =
+        steady::now() + std::chrono::duration_cast<steady::duration>(
+                            std::chrono::duration<double>(node.station().servo().lockstep_guard_s()));
     bool answered = false;
     while (!answered && conn.open() && !meridian::node::stop_requested()) {
       if (drive_watch.alive_writers() == 0) {
@@ -339,9 +381,10 @@ struct SimNode::Impl {
       }
       if (steady::now() >= guard) {
         clock.count_expired();
-        spdlog::error("lockstep: no drive for tick {} from a live servo in {:.0f} s; going on without it "
-                      "(this run is not exact)",
-                      k, node.station().servo().lockstep_guard_s());
+        spdlog::error(
+            "lockstep: no drive for tick {} from a live servo in {:.0f} s; going on without it "
+            "(this run is not exact)",
+            k, node.station().servo().lockstep_guard_s());
         break;
       }
       node.between_waits();
@@ -349,8 +392,8 @@ struct SimNode::Impl {
     }
     if (!answered) {
       ++unanswered;
-      meridian::node::sleep_for(std::chrono::duration_cast<std::chrono::nanoseconds>(
-          std::chrono::duration<double>(period_s)));
+      meridian::node::sleep_for(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period_s)));
     }
   }
 
@@ -384,6 +427,7 @@ struct SimNode::Impl {
         held = true;
         continue;
       }
+      faults_due();
       const std::uint64_t k = hw->tick();
       node.stats().begin();
       publish_tick();
@@ -404,7 +448,8 @@ struct SimNode::Impl {
       node.stats().maybe_publish();
     }
     node.state().set(msg::SERVICE_STOPPED, "stopped at tick " + std::to_string(hw->tick()));
-    spdlog::info("frame-to-drive latency: {}; ticks {}, unanswered {}", latency.json(), hw->tick(), unanswered);
+    spdlog::info("frame-to-drive latency: {}; ticks {}, unanswered {}", latency.json(), hw->tick(),
+                 unanswered);
     node.stats().set_extra("frame_to_drive", latency.json());
     node.stats().set_extra("ticks", std::to_string(hw->tick()));
     node.stats().set_extra("unanswered", std::to_string(unanswered));

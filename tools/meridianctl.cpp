@@ -647,6 +647,19 @@ int main(int argc, char** argv) {
   auto* in = app.add_subcommand("initialize", "run the monitor's initialization: READY or NOT_READY with the reason");
   in->add_option("--user", ask.user, "who asks");
 
+  auto* fa = app.add_subcommand("fault", "inject a fault into the simulated plant (factor 1 undoes it)");
+  int fault_axis = 0;
+  std::string fault_parameter;
+  double fault_factor = 1.0, fault_value = 0.0;
+  fa->add_option("--axis", fault_axis, "1 or 2; 0 for the plant (mains_v_rms, mains_hz, dc_ripple, oil_cooling)")
+      ->required()
+      ->check(CLI::Range(0, 2));
+  fa->add_option("--parameter", fault_parameter, "a plant.axis field of the station file, or encoder_stuck_bit")
+      ->required();
+  auto* ff = fa->add_option("--factor", fault_factor, "times the station file's nominal value");
+  auto* fv = fa->add_option("--value", fault_value, "the value itself");
+  ff->excludes(fv);
+
   auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
   bool ca_md = false;
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
@@ -683,6 +696,23 @@ int main(int argc, char** argv) {
         return meridian::tools::alarm_history(al_db.empty() ? station.station.monitor().database() : al_db, antenna,
                                               al_json, al_limit);
       return meridian::tools::alarms(participant, antenna, al_json, al_all, al_wait);
+    }
+    if (*fa) {
+      if (!*ff && !*fv) {
+        std::cerr << "meridianctl fault: give --factor or --value\n";
+        return 2;
+      }
+      msg::SimCommand c;
+      c.antenna(antenna);
+      c.tai_ns(meridian::time::RealClock().now());
+      c.seq(command_seq());
+      c.action(msg::SIM_FAULT);
+      c.axis(fault_axis);
+      c.parameter(fault_parameter);
+      c.by_value(static_cast<bool>(*fv));
+      c.factor(fault_factor);
+      c.value(fault_value);
+      return send_and_wait<topic::SimCommand, topic::SimAck>(participant, c, "fault");
     }
     if (*ak || *mu || *um || *in) {
       ask.kind = *ak ? "ack" : *mu ? "mute" : *um ? "unmute" : "initialize";

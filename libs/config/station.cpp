@@ -228,3 +228,13 @@ PlantAxis plant_axis(const Station& station, int axis) {
 }
 
 }  // namespace meridian::config
+
+namespace meridian::config {
+
+std::string range_violation(const google::protobuf::FieldDescriptor* field, double v) {
+  if (!std::isfinite(v)) return "must be a finite number, is " + number(v);
+  if (!in_range(field, v)) return "is " + number(v) + ", must be " + range_text(field);
+  return "";
+}
+
+}  // namespace meridian::config

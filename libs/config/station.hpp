@@ -22,6 +22,8 @@ meridian::config::Station parse_station_text(const std::string& name, const std:
 
 /// A number (integer or floating) field of the station schema: each has a range in idl/config.proto.
 bool is_numeric_field(const google::protobuf::FieldDescriptor* field);
+/// Why `v` cannot be the field's value (not finite, outside the range idl/config.proto declares), or "".
+std::string range_violation(const google::protobuf::FieldDescriptor* field, double v);
 
 /// Software limits, rate and acceleration limits of axis 0 or 1, in radians.
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis);

@@ -97,9 +97,9 @@ const ProcessInfo* find_process(std::string_view binary);
     "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per antenna)") \
   X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry, proc::Services, proc::Ctl | proc::Monitor,            \
     "each process's loop: iterations, compute time, jitter, overruns, late inputs, lockstep waits, write failures") \
-  X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario, proc::Sim,                   \
-    "start, hold at a station time, resume or stop the simulated station")                                 \
-  X(SimAck, "meridian/sim/ack", CommandAck, kCommand, proc::Sim, proc::Scenario,                           \
+  X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario | proc::Ctl, proc::Sim,       \
+    "start, hold at a station time, resume or stop the simulated station; inject a fault into its plant")                                 \
+  X(SimAck, "meridian/sim/ack", CommandAck, kCommand, proc::Sim, proc::Scenario | proc::Ctl,                           \
     "acknowledgements of sim commands")                                                                    \
   X(SimTruth, "meridian/sim/truth", SimTruth, kControl, proc::Sim, proc::Scenario,                         \
     "what only the sim knows: true axis states, watchdog, true target and RF axis, receiver noise")        \

@@ -214,4 +214,47 @@ TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
   EXPECT_FALSE(rec["service.servo.lost"]["active"].get<bool>());
 }
 
+TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrakesTheAntenna) {
+  // A clogged pressure filter from the start (seen while the preposition slew gives it flow; tracking
+  // goes on), then the pump loses half its pressure at 100 s: CRITICAL, the servo is asked for STANDBY.
+  const fs::path dir = out_dir("monitor_faults");
+  const fs::path sc = variant("star_case2.pbtxt",
+                              "faults { at_s: 0 axis: 1 parameter: \"filter1_k\" factor: 3 }\n"
+                              "faults { at_s: 100 axis: 1 parameter: \"supply_pressure_pa\" factor: 0.5 }\n"
+                              "timeline { at_s: 100 label: \"fault\" }\n",
+                              dir / "cfg");
+  std::string text = read_text(sc);
+  text.replace(text.find("duration_s: 1000"), 16, "duration_s: 130");
+  std::ofstream(sc) << text;
+  const json s = scenario(sc.string(), dir / "run");
+  ASSERT_TRUE(s.contains("alarms")) << s.dump(1);
+  const json* filter = nullptr;
+  const json* supply = nullptr;
+  for (const auto& a : s["alarms"]) {
+    if (a["code"] == "hyd.pressure_filter.1") filter = &a;
+    if (a["code"] == "hyd.supply_low.1") supply = &a;
+  }
+  ASSERT_TRUE(filter && supply) << s["alarms"].dump(1);
+  EXPECT_EQ((*filter)["component"], "pressure_filter");
+  EXPECT_EQ((*filter)["severity"], "SERIOUS");
+  EXPECT_LT((*filter)["raised_s"].get<double>(), 60.0);
+  EXPECT_EQ((*filter)["action"], "NONE");
+  EXPECT_EQ((*supply)["component"], "hydraulic_pump");
+  EXPECT_EQ((*supply)["severity"], "CRITICAL");
+  // Raised after its 0.5 s debounce (station time: lockstep makes it exact to a monitor wake).
+  EXPECT_GE((*supply)["raised_s"].get<double>(), 100.5);
+  EXPECT_LT((*supply)["raised_s"].get<double>(), 101.5);
+  EXPECT_EQ((*supply)["action"], "STANDBY");
+  EXPECT_NE((*supply)["action_result"].get<std::string>().find("ACK_DONE"), std::string::npos)
+      << supply->dump();
+  // Tracking went on with the clogged filter; the transit before the pump fault is on the star.
+  const json* transit = segment(s, "transit");
+  ASSERT_TRUE(transit);
+  EXPECT_LT((*transit)["tracking_error_rms_mrad"].get<double>(), 0.05);
+  // The sim's log has each fault at its tick.
+  const std::string simlog = read_text(dir / "run" / "meridian-sim.log");
+  EXPECT_NE(simlog.find("axis 1 filter1_k 1e+12 -> 3e+12"), std::string::npos) << simlog;
+  EXPECT_NE(simlog.find("axis 1 supply_pressure_pa"), std::string::npos) << simlog;
+}
+
 }  // namespace

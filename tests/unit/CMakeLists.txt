@@ -33,7 +33,7 @@ target_link_libraries(gateway_test PRIVATE meridian_gateway_core)
 meridian_unit_test(hwlink_test hwlink/link_test.cpp)
 target_link_libraries(hwlink_test PRIVATE meridian_hwlink)
 
-meridian_unit_test(diag_test diag/burst_analysis_test.cpp)
+meridian_unit_test(diag_test diag/burst_analysis_test.cpp diag/readiness_test.cpp)
 target_link_libraries(diag_test PRIVATE meridian_diag)
 
 meridian_unit_test(astro_test astro/star_trajectory_test.cpp astro/env_predict_test.cpp astro/elements_test.cpp astro/sgp4_test.cpp astro/topocentric_test.cpp astro/sky_test.cpp)

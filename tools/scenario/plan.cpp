@@ -223,6 +223,39 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
   if (!track_mode.empty()) plan.receiver = true;
   std::stable_sort(plan.timeline.begin(), plan.timeline.end(),
                    [](const Event& a, const Event& b) { return a.at_s < b.at_s; });
+  for (int i = 0; i < sc.faults_size(); ++i) {
+    const auto& f = sc.faults(i);
+    const std::string where = "faults[" + std::to_string(i) + "]";
+    if (!(f.at_s() >= 0 && f.at_s() <= sc.duration_s()))
+      throw file.error(where + ".at_s", "must be within [0, duration_s]");
+    if (f.axis() < 0 || f.axis() > 2) throw file.error(where + ".axis", "1 or 2, or 0 for the plant");
+    if (f.has_factor() == f.has_value()) throw file.error(where + ".factor", "give factor or value, not both or neither");
+    if (f.has_factor() && !(std::isfinite(f.factor()) && f.factor() >= 0))
+      throw file.error(where + ".factor", "must be a finite number >= 0");
+    if (f.has_value() && !std::isfinite(f.value())) throw file.error(where + ".value", "must be finite");
+    bool known = false;
+    if (f.axis() == 0) {
+      for (const char* k : {"mains_v_rms", "mains_hz", "dc_ripple", "oil_cooling"}) known = known || f.parameter() == k;
+    } else {
+      const auto* fd = meridian::config::PlantAxis::descriptor()->FindFieldByName(f.parameter());
+      known = f.parameter() == "encoder_stuck_bit" ||
+              (fd && fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE && !fd->is_repeated());
+    }
+    if (!known)
+      throw file.error(where + ".parameter",
+                       "'" + f.parameter() + "' is not a fault " +
+                           (f.axis() == 0 ? "of the plant: mains_v_rms, mains_hz, dc_ripple, oil_cooling"
+                                          : "of an axis: a plant.axis number of the station file, or encoder_stuck_bit"));
+    FaultEvent ev;
+    ev.at_s = f.at_s();
+    ev.axis = f.axis();
+    ev.parameter = f.parameter();
+    if (f.has_factor()) ev.factor = f.factor();
+    if (f.has_value()) ev.value = f.value();
+    plan.faults.push_back(ev);
+  }
+  std::stable_sort(plan.faults.begin(), plan.faults.end(),
+                   [](const FaultEvent& a, const FaultEvent& b) { return a.at_s < b.at_s; });
   return plan;
 }
 

@@ -31,6 +31,14 @@ struct Event {
   bool acts_on_station() const { return !kill.empty() || !restart.empty() || retarget.has_value(); }
 };
 
+/// A fault injected into the sim's plant at a scenario time (scenario.proto Fault).
+struct FaultEvent {
+  double at_s = 0.0;
+  int axis = 0;  // 1, 2; 0 the plant
+  std::string parameter;
+  std::optional<double> factor, value;
+};
+
 struct Plan {
   Scenario scenario;
   std::string path;          // the scenario file
@@ -42,6 +50,7 @@ struct Plan {
   meridian::time::TaiNs epoch_tai = 0;
   std::optional<Target> target;         // tracked target, files read in
   std::vector<Event> timeline;          // in time order
+  std::vector<FaultEvent> faults;       // in time order
   bool receiver = false;                // autotrack and augment are needed
   std::string track_mode;               // what "TRACK" entries stand for in this run ("" if none)
   std::vector<std::string> compare_modes;

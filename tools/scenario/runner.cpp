@@ -419,19 +419,44 @@ class Run {
       if (lockstep_ && e.acts_on_station()) hold_times.insert(e.at_s);
     }
     for (double at : hold_times) holds_[st_->send_sim(msg::SIM_HOLD, t0_ + meridian::time::nanoseconds(at))] = at;
+    send_faults(t0_);
     const auto until = steady::now() + 10s;
     std::size_t holds_accepted = 0;
-    while ((!pending_modes_.empty() || holds_accepted < holds_.size()) && steady::now() < until) {
+    while ((!pending_modes_.empty() || holds_accepted < holds_.size() || !faults_.empty()) && steady::now() < until) {
       waiter_.wait_for(50ms);
       for (const auto& a : st_->take_acks(pending_modes_)) {
+        if (faults_.count(a.command_seq())) {
+          if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("the sim refused a fault: " + a.reason());
+          faults_.erase(a.command_seq());
+          continue;
+        }
         if (!holds_.count(a.command_seq())) continue;
         if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("the sim refused a hold: " + a.reason());
         ++holds_accepted;
       }
     }
+    if (!faults_.empty()) throw std::runtime_error("the sim did not acknowledge the scenario's faults");
     if (!pending_modes_.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
     if (holds_accepted < holds_.size()) throw std::runtime_error("the sim did not acknowledge the scenario's holds");
     rec_->set_epoch(t0_);
+  }
+
+  /// The scenario's faults, each applied by the sim at its tick (scenario time from t0).
+  void send_faults(TaiNs t0) {
+    for (const auto& f : plan_.faults) {
+      msg::SimCommand c;
+      c.antenna(st_->antenna);
+      c.seq(++st_->seq);
+      c.action(msg::SIM_FAULT);
+      c.at_tai_ns(t0 + meridian::time::nanoseconds(f.at_s));
+      c.axis(f.axis);
+      c.parameter(f.parameter);
+      c.by_value(f.value.has_value());
+      c.factor(f.factor.value_or(1.0));
+      c.value(f.value.value_or(0.0));
+      st_->sim.write(c);
+      faults_.insert(c.seq());
+    }
   }
 
   /// A station event: kill, restart, retarget. Waits, bounded, for a restarted process to be up again.
@@ -495,6 +520,7 @@ class Run {
           rec_->set_epoch(t0_);
           for (const auto& e : plan_.timeline)
             if (e.mode) send_mode(e, t0_);
+          send_faults(t0_);
         }
         sim_s_ = meridian::time::seconds(tk.tai_ns() - t0_);
       }
@@ -515,6 +541,8 @@ class Run {
         ++next_event;
       }
       rec_->drain();
+      // The sim may end the run (its duration) at any point of this pass: that is the end, not a death.
+      if (!sim->alive() && sim->exit()->exited && sim->exit()->code == 0) break;
       fail_if_dead("during the run");
       waiter_.wait_for(20ms);
     }
@@ -676,6 +704,7 @@ class Run {
   Recorder* rec_ = nullptr;
   std::map<std::uint64_t, std::string> pending_modes_;
   std::map<std::uint64_t, double> holds_;  // hold command seq -> scenario time
+  std::set<std::uint64_t> faults_;         // fault commands not yet acknowledged
   std::set<std::string> killed_;
   std::uint64_t predict_seq_ = 0;
   double sim_s_ = 0.0;

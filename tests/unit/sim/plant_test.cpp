@@ -242,3 +242,73 @@ TEST(HardwareSim, AcMainsBurstMeasuredAsInSection2_1) {
   r.set_rate_hz(50000);
   EXPECT_FALSE(hw.burst(r).error().empty());
 }
+
+TEST(Faults, AFaultChangesTheTruePlantWithinItsRangeAndFactorOneUndoesIt) {
+  auto m = axis_model();
+  const double nominal = m.params().supply_pressure_pa();
+  const std::string said = m.inject("supply_pressure_pa", 0.5, std::nullopt);
+  EXPECT_DOUBLE_EQ(m.params().supply_pressure_pa(), 0.5 * nominal);
+  EXPECT_NE(said.find("supply_pressure_pa 1.38e+07 -> 6.9e+06 (nominal 1.38e+07)"), std::string::npos)
+      << said;
+  // A factor is of the nominal value, not of the faulted one: twice 0.5 is 0.5.
+  m.inject("supply_pressure_pa", 0.5, std::nullopt);
+  EXPECT_DOUBLE_EQ(m.params().supply_pressure_pa(), 0.5 * nominal);
+  m.inject("supply_pressure_pa", 1.0, std::nullopt);
+  EXPECT_DOUBLE_EQ(m.params().supply_pressure_pa(), nominal);
+  m.inject("filter1_k", std::nullopt, 3e12);
+  EXPECT_DOUBLE_EQ(m.params().filter1_k(), 3e12);
+  auto refused = [&](const std::string& p, std::optional<double> f, std::optional<double> v) {
+    try {
+      m.inject(p, f, v);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refused("no_such", 2.0, std::nullopt).find("'no_such' is not a fault"), std::string::npos);
+  EXPECT_NE(refused("encoder_bits", 2.0, std::nullopt).find("is not a fault"),
+            std::string::npos);  // not a double
+  EXPECT_NE(refused("supply_pressure_pa", 1e9, std::nullopt).find("must be > 0 and <= 1e+08"),
+            std::string::npos)
+      << refused("supply_pressure_pa", 1e9, std::nullopt);
+  EXPECT_NE(refused("supply_pressure_pa", std::nan(""), std::nullopt).find("factor"), std::string::npos);
+  EXPECT_NE(refused("supply_pressure_pa", 2.0, 3.0).find("not both"), std::string::npos);
+  EXPECT_DOUBLE_EQ(m.params().supply_pressure_pa(), nominal);  // nothing changed by a refusal
+}
+
+TEST(Faults, AStuckEncoderBitIsSeenInTheEncoderAndFreedAgain) {
+  auto m = axis_model();
+  m.reset(0.0);
+  const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(m.params().encoder_bits()));
+  EXPECT_EQ(m.encoder_rad(), 0.0);
+  m.inject("encoder_stuck_bit", std::nullopt, 4);
+  EXPECT_DOUBLE_EQ(m.encoder_rad(), 16 * lsb);
+  m.inject("encoder_stuck_bit", 1.0, std::nullopt);
+  EXPECT_EQ(m.encoder_rad(), 0.0);
+  EXPECT_THROW(m.inject("encoder_stuck_bit", std::nullopt, 40), std::invalid_argument);
+}
+
+TEST(Faults, PlantWideFaultsOfTheHardware) {
+  ms::HardwareSim hw(station(), 0.05, 1'767'225'637'000'000'000LL);
+  auto channel = [&](const std::string& name) {
+    const auto f = hw.frame(true);
+    for (const auto& c : f.health().channels())
+      if (c.name() == name) return std::pair{c.value(), c.ripple()};
+    return std::pair{std::nan(""), std::nan("")};
+  };
+  EXPECT_NEAR(channel("ac_mains").first, 120.0, 2.0);
+  hw.inject(0, "mains_v_rms", 0.8, std::nullopt);
+  EXPECT_NEAR(channel("ac_mains").first, 96.0, 2.0);
+  hw.inject(0, "dc_ripple", 10.0, std::nullopt);
+  EXPECT_NEAR(channel("dc_28v").second, 0.5, 1e-9);
+  EXPECT_NE(hw.inject(1, "valve_gain", 0.5, std::nullopt).find("axis 1 valve_gain"), std::string::npos);
+  EXPECT_DOUBLE_EQ(hw.axis(0).params().valve_gain(),
+                   0.5 * meridian::config::plant_axis(station(), 0).valve_gain());
+  EXPECT_THROW(hw.inject(0, "valve_gain", 0.5, std::nullopt), std::invalid_argument);
+  EXPECT_THROW(hw.inject(3, "valve_gain", 0.5, std::nullopt), std::invalid_argument);
+  // The oil cooler failed: above ambient, the oil no longer cools.
+  const double before = channel("oil_temp").first;
+  hw.inject(0, "oil_cooling", 0.0, std::nullopt);
+  for (int k = 0; k < 200; ++k) hw.advance();
+  EXPECT_GE(channel("oil_temp").first, before);
+}

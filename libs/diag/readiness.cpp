@@ -1,0 +1,234 @@
+// The readiness equations of the 1972 report, sections 2.3 to 2.11.
+#include "diag/readiness.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace meridian::diag {
+
+namespace {
+
+double mean(const std::vector<double>& v, std::size_t from = 0) {
+  if (v.size() <= from) return 0.0;
+  return std::accumulate(v.begin() + static_cast<std::ptrdiff_t>(from), v.end(), 0.0) /
+         static_cast<double>(v.size() - from);
+}
+
+double rms_about_mean(const std::vector<double>& v, std::size_t from = 0) {
+  if (v.size() <= from) return 0.0;
+  const double m = mean(v, from);
+  double s = 0;
+  for (std::size_t i = from; i < v.size(); ++i) s += (v[i] - m) * (v[i] - m);
+  return std::sqrt(s / static_cast<double>(v.size() - from));
+}
+
+}  // namespace
+
+double mean_velocity(const std::vector<double>& theta, double dt_s) {
+  if (theta.size() < 2 || !(dt_s > 0)) return 0.0;
+  const auto n = static_cast<double>(theta.size() - 1);
+  double sum = 0;
+  for (std::size_t k = 1; k < theta.size(); ++k) sum += theta[k] - theta[0];
+  return 2.0 * sum / (n * (n + 1.0) * dt_s);
+}
+
+double velocity_ripple(const std::vector<double>& theta, double dt_s) {
+  if (theta.size() < 3 || !(dt_s > 0)) return 0.0;
+  std::vector<double> v;
+  v.reserve(theta.size() - 1);
+  for (std::size_t k = 1; k < theta.size(); ++k) v.push_back((theta[k] - theta[k - 1]) / dt_s);
+  return rms_about_mean(v);
+}
+
+TachFigures tach_gain_and_ripple(const std::vector<double>& tach_v, const std::vector<double>& theta,
+                                 double dt_s) {
+  TachFigures f;
+  f.velocity_rad_s = mean_velocity(theta, dt_s);
+  if (f.velocity_rad_s == 0.0) return f;
+  f.gain_v_per_rad_s = mean(tach_v) / f.velocity_rad_s;
+  const double tach_ripple = rms_about_mean(tach_v) / std::abs(f.gain_v_per_rad_s);
+  const double enc_ripple = velocity_ripple(theta, dt_s);
+  f.ripple_rad_s = std::sqrt(std::max(0.0, tach_ripple * tach_ripple - enc_ripple * enc_ripple));
+  return f;
+}
+
+DecelerationFigures deceleration(double velocity_before_rad_s, double tach_before_v,
+                                 const std::vector<double>& tach_after_v, double dt_after_s) {
+  DecelerationFigures f;
+  if (!(dt_after_s > 0) || tach_before_v == 0.0 || velocity_before_rad_s == 0.0) {
+    f.why = "no motion before the brakes";
+    return f;
+  }
+  // Work on the magnitude, so that either direction of motion gives a positive deceleration.
+  const double s = tach_before_v > 0 ? 1.0 : -1.0;
+  const double v_ave = s * tach_before_v;
+  std::optional<std::size_t> ka, kb;
+  for (std::size_t k = 0; k < tach_after_v.size(); ++k) {
+    const double v = s * tach_after_v[k];
+    if (!ka && v <= 0.9 * v_ave) ka = k;
+    if (!kb && v <= 0.1 * v_ave) kb = k;
+  }
+  if (!ka || !kb || *kb <= *ka) {
+    f.why = "the tach did not fall from 90 % to 10 % of its speed within the samples";
+    return f;
+  }
+  const double va = s * tach_after_v[*ka];
+  double sum = 0;
+  for (std::size_t k = *ka; k <= *kb; ++k) sum += va - s * tach_after_v[k];
+  const double n = static_cast<double>(*kb - *ka);
+  f.deceleration_rad_s2 = 2.0 / (dt_after_s * n * n) * std::abs(velocity_before_rad_s) / v_ave * sum;
+  // Stopped: the first sample at or below 1 % of the speed after which none is above it.
+  std::optional<std::size_t> stop;
+  for (std::size_t k = tach_after_v.size(); k-- > 0;) {
+    if (std::abs(tach_after_v[k]) > 0.01 * v_ave) break;
+    stop = k;
+  }
+  if (!stop) {
+    f.why = "the antenna had not stopped at the end of the samples";
+    return f;
+  }
+  f.stop_time_s = static_cast<double>(*stop) * dt_after_s;
+  f.valid = true;
+  return f;
+}
+
+BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                           double k_m) {
+  BreakawayFigures f;
+  const std::size_t n = std::min(motor_dp_pa.size(), theta.size());
+  for (std::size_t k = 1; k < n; ++k) {
+    if (theta[k] != theta[0]) {
+      f.k_b = k;
+      break;
+    }
+  }
+  if (f.k_b == 0) return f;
+  double sum = 0;
+  for (std::size_t k = 0; k <= f.k_b; ++k) sum += motor_dp_pa[k];
+  f.torque_nm = 2.0 * k_m / static_cast<double>(f.k_b) * sum;
+  f.valid = true;
+  return f;
+}
+
+SensitivityFigures error_sensitivity(const std::vector<double>& eps_i, const std::vector<double>& theta_i,
+                                     const std::vector<double>& eps_f, const std::vector<double>& theta_f) {
+  SensitivityFigures f;
+  const double dtheta = mean(theta_f) - mean(theta_i);
+  if (dtheta == 0.0 || eps_i.empty() || eps_f.empty()) return f;
+  f.sensitivity_v_per_rad = (mean(eps_f) - mean(eps_i)) / dtheta;
+  const double a = rms_about_mean(eps_i), b = rms_about_mean(eps_f);
+  f.noise_v = std::sqrt(0.5 * (a * a + b * b));
+  f.valid = true;
+  return f;
+}
+
+double synchro_alignment(const std::vector<double>& theta, const std::vector<double>& eps,
+                         double s_v_per_rad) {
+  return mean(theta) + (s_v_per_rad != 0.0 ? mean(eps) / s_v_per_rad : 0.0);
+}
+
+HydraulicFigures hydraulic(const HydraulicPoint& a, const HydraulicPoint& b, double d_m) {
+  HydraulicFigures f;
+  if (!(a.q1 > 0 && a.q2 > 0 && b.q1 > 0 && a.valve_ma != 0.0)) {
+    f.why = "no flow at the fast reading";
+    return f;
+  }
+  if (!(a.p3 > a.p4 && b.p3 > b.p4)) {
+    f.why = "motor one is not driving (P3 <= P4): run the other direction or use motor two's equations";
+    return f;
+  }
+  f.kf1 = a.dp1 / (a.q1 * a.q1);
+  f.kf2 = a.dp2 / (a.q2 * a.q2);
+  f.ke1 = (a.p1 - a.p2) / (a.q1 * a.q1);
+  f.ke2 = (a.p5 - a.dp2) / (a.q2 * a.q2);
+  // Q1 - D_m w = L_m P3 + L_d (P3 - P4), at both speeds.
+  const double ra = a.q1 - d_m * a.motor_rate_rad_s, rb = b.q1 - d_m * b.motor_rate_rad_s;
+  const double a11 = a.p3, a12 = a.p3 - a.p4, a21 = b.p3, a22 = b.p3 - b.p4;
+  const double det = a11 * a22 - a12 * a21;
+  if (std::abs(det) < 1e-9 * std::abs(a11 * a22)) {
+    f.why = "the two readings do not separate the leakages (take them at speeds further apart)";
+    return f;
+  }
+  f.lm = (ra * a22 - a12 * rb) / det;
+  f.ld = (a11 * rb - a21 * ra) / det;
+  if (!(a.p2 > a.p3)) {
+    f.why = "P2 <= P3: no pressure drop across the valve";
+    return f;
+  }
+  f.ks = a.q1 / (a.valve_ma * std::sqrt(a.p2 - a.p3));
+  f.kh = a.motor_rate_rad_s / a.valve_ma;
+  f.valid = true;
+  return f;
+}
+
+StepFigures step_figures(const std::vector<double>& r, double dt_s) {
+  StepFigures f;
+  if (r.size() < 10 || !(dt_s > 0)) return f;
+  f.final_value = mean(r, r.size() - r.size() / 5);
+  const double fin = f.final_value;
+  if (fin == 0.0) return f;
+  const double s = fin > 0 ? 1.0 : -1.0;
+  std::optional<std::size_t> k10, k90;
+  double peak = 0;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const double v = s * r[k];
+    if (!k10 && v >= 0.1 * s * fin) k10 = k;
+    if (!k90 && v >= 0.9 * s * fin) k90 = k;
+    peak = std::max(peak, v);
+  }
+  if (!k10 || !k90) return f;
+  f.rise_time_s = static_cast<double>(*k90 - *k10) * dt_s;
+  f.overshoot_pct = std::max(0.0, (peak - s * fin) / (s * fin) * 100.0);
+  std::size_t last_out = 0;
+  for (std::size_t k = 0; k < r.size(); ++k)
+    if (std::abs(r[k] - fin) > 0.05 * std::abs(fin)) last_out = k + 1;
+  f.settling_time_s = static_cast<double>(last_out) * dt_s;
+  f.valid = true;
+  return f;
+}
+
+RpiFigures rate_loop_index(const std::vector<double>& velocity, double step_rad_s, double dt_s) {
+  RpiFigures f;
+  const auto st = step_figures(velocity, dt_s);
+  if (!st.valid || step_rad_s == 0.0) {
+    f.why = "no step response in the samples";
+    return f;
+  }
+  const std::size_t tail = std::min<std::size_t>(300, velocity.size() * 3 / 5);
+  std::vector<double> err;
+  for (std::size_t k = velocity.size() - tail; k < velocity.size(); ++k)
+    err.push_back(step_rad_s - velocity[k]);
+  const double ave = mean(err);
+  if (ave == 0.0) {
+    f.why = "the mean velocity error is zero: the index's ratio has no value";
+    return f;
+  }
+  f.rise_time_s = st.rise_time_s;
+  f.rpi = st.rise_time_s / 0.07 + 10.0 * rms_about_mean(err) / std::abs(ave);
+  f.in_range = st.rise_time_s >= 0.07;
+  f.valid = true;
+  return f;
+}
+
+PpiFigures position_loop_index_type1(const std::vector<double>& position, double dt_s) {
+  PpiFigures f;
+  f.step = step_figures(position, dt_s);
+  if (!f.step.valid) return f;
+  f.ppi = (f.step.overshoot_pct / 8.0 + f.step.settling_time_s) / 0.75;
+  f.in_range = f.step.settling_time_s >= 0.75;
+  f.valid = true;
+  return f;
+}
+
+PpiFigures position_loop_index_type2(const std::vector<double>& position, double dt_s) {
+  PpiFigures f;
+  f.step = step_figures(position, dt_s);
+  if (!f.step.valid) return f;
+  f.ppi = (3.0 * f.step.overshoot_pct / 40.0 + f.step.settling_time_s / 3.0) / 3.5;
+  f.in_range = f.step.overshoot_pct >= 40.0 && f.step.settling_time_s >= 1.5;
+  f.valid = true;
+  return f;
+}
+
+}  // namespace meridian::diag

@@ -1,0 +1,132 @@
+// The readiness tests of the 1972 report, sections 2.3 to 2.11, as equations on sampled data. Pure:
+// samples in, figures out; the procedure that drives the antenna and takes the samples is the
+// monitor's. Every function takes the sample interval, so the same equations serve the report's 100 Hz
+// and 800 Hz samplers and a station's own frame rate. Where the scanned text's equation is wrong or
+// ambiguous, the function says so and what it computes instead (each is tested on synthetic samples in
+// tests/unit/diag).
+#pragma once
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace meridian::diag {
+
+/// (2.3): the mean velocity from encoder readings theta[0] (theta_0) .. theta[N] taken every dt_s.
+/// The report's 1/1250 for N = 500 at 100 Hz approximates N^2 dt / 2; the exact normaliser of
+/// sum_{k=1..N} (theta_k - theta_0) for a constant rate is N (N + 1) dt / 2 (1252.5): used here.
+double mean_velocity(const std::vector<double>& theta, double dt_s);
+
+/// The velocity ripple seen by the encoder: the rms about the mean of (theta_k - theta_{k-1}) / dt.
+/// The report's printed theta_rms (with k/250 and 1/1250 inside the root) is not dimensionally a
+/// velocity; this is the quantity its text describes.
+double velocity_ripple(const std::vector<double>& theta, double dt_s);
+
+/// 2.3: tachometer gain V_ave / theta_dot_ave (V/(rad/s)) and ripple (rad/s), (2.4):
+/// [(V_rms / gain)^2 - theta_dot_rms^2]^(1/2), 0 when the encoder's own ripple is the larger.
+struct TachFigures {
+  double gain_v_per_rad_s = 0;
+  double ripple_rad_s = 0;
+  double velocity_rad_s = 0;
+};
+TachFigures tach_gain_and_ripple(const std::vector<double>& tach_v, const std::vector<double>& theta,
+                                 double dt_s);
+
+/// 2.5: deceleration after the brakes are applied, from the constant-speed mean velocity and tach volts
+/// before and the tach volts after (every dt_after_s): K_a, K_b the first samples at or below 0.9 and
+/// 0.1 V_ave; decel = 2 / (dt (K_b - K_a)^2) (theta_dot_ave / V_ave) sum_{K_a..K_b} (V_a - V_k), which is
+/// the report's 1600 / (K_b - K_a)^2 at 800 Hz (its (V_k - V_a) gives the negative acceleration). Stop
+/// time: from the first sample after the brakes to the first at or below 1 % of V_ave that stays there.
+struct DecelerationFigures {
+  bool valid = false;
+  std::string why;  // when not valid
+  double deceleration_rad_s2 = 0;
+  double stop_time_s = 0;
+};
+DecelerationFigures deceleration(double velocity_before_rad_s, double tach_before_v,
+                                 const std::vector<double>& tach_after_v, double dt_after_s);
+
+/// 2.6: breakaway torque from the motor's differential pressure P_k and the encoder, sampled together:
+/// K_b the first sample at which the encoder changes; T = (2 k_m / K_b) sum_{k=0..K_b} P_k. The 2 turns
+/// the mean of a pressure ramp rising linearly from 0 into its end value; k_m in N m per Pa (the motor
+/// displacement D_m referred to the axis). Not valid when the encoder never moves.
+struct BreakawayFigures {
+  bool valid = false;
+  double torque_nm = 0;
+  std::size_t k_b = 0;
+};
+BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                           double k_m);
+
+/// 2.7: error sensitivity S = (eps_f - eps_i) / (theta_f - theta_i) (V per rad) and noise. The printed
+/// noise, 1/2 [eps_i_rms^2 + eps_f_rms^2]^(1/2), is a factor sqrt(2) below the rms of the two windows
+/// taken together; [(eps_i_rms^2 + eps_f_rms^2) / 2]^(1/2) is used.
+struct SensitivityFigures {
+  bool valid = false;
+  double sensitivity_v_per_rad = 0;
+  double noise_v = 0;
+};
+SensitivityFigures error_sensitivity(const std::vector<double>& eps_i, const std::vector<double>& theta_i,
+                                     const std::vector<double>& eps_f, const std::vector<double>& theta_f);
+
+/// 2.8: synchro alignment theta_s = theta_ave + eps_ave / S. The printed theta_ave + S eps_ave is not an
+/// angle (S is volts per radian); the error volts over the sensitivity are.
+double synchro_alignment(const std::vector<double>& theta, const std::vector<double>& eps,
+                         double s_v_per_rad);
+
+/// 2.9: one constant-speed reading of the hydraulic drive (motor one driving, P3 > P4).
+struct HydraulicPoint {
+  double p1 = 0, p2 = 0, p3 = 0, p4 = 0, p5 = 0;  // Pa
+  double dp1 = 0, dp2 = 0;                        // Pa
+  double q1 = 0, q2 = 0;                          // m^3/s
+  double valve_ma = 0;                            // I_v
+  double motor_rate_rad_s = 0;                    // theta_dot_m
+};
+/// 2.9 from the 4 deg/s reading (fast) and the 1 deg/s one (slow): K_f1 = dP1/Q1^2, K_f2 = dP2/Q2^2,
+/// K_e1 = (P1 - P2)/Q1^2, K_e2 = (P5 - dP2)/Q2^2; L_m and L_d from Q1 = L_m P3 + L_d (P3 - P4) + D_m w at
+/// both speeds (two equations, two unknowns); K_s = Q1 / (I_v sqrt(P2 - P3)); K_h = w / I_v.
+struct HydraulicFigures {
+  bool valid = false;
+  std::string why;
+  double kf1 = 0, kf2 = 0, ke1 = 0, ke2 = 0, lm = 0, ld = 0, ks = 0, kh = 0;
+};
+HydraulicFigures hydraulic(const HydraulicPoint& fast, const HydraulicPoint& slow, double d_m_m3_rad);
+
+/// Rise time (10 % to 90 % of the final value), overshoot (percent over the final value) and settling
+/// time (from the start to the last time outside 5 % of the final value) of a step response sampled
+/// every dt_s; the final value is the mean of the last fifth of the samples.
+struct StepFigures {
+  bool valid = false;
+  double rise_time_s = 0;
+  double overshoot_pct = 0;
+  double settling_time_s = 0;
+  double final_value = 0;
+};
+StepFigures step_figures(const std::vector<double>& response, double dt_s);
+
+/// 2.10: RPI = RT / 0.07 + 10 eps_v_rms / eps_v_ave (the ripple and mean of the velocity
+/// error over the last 300 samples, or the last 60 % of fewer). `velocity` is the rate loop's response to
+/// a step of `step_rad_s`. Not valid when the mean error is zero (the ratio has no value); `in_range`
+/// when RT >= 0.07 s, where the empirical index holds.
+struct RpiFigures {
+  bool valid = false;
+  std::string why;
+  double rpi = 0;
+  double rise_time_s = 0;
+  bool in_range = false;
+};
+RpiFigures rate_loop_index(const std::vector<double>& velocity, double step_rad_s, double dt_s);
+
+/// 2.11: PPI_1 = (OS / 8 + ST) / 0.75 (ST >= 0.75 s) for type I, PPI_2 = (3 OS / 40 + ST / 3) / 3.5
+/// (OS >= 40 %, ST >= 1.5 s) for type II, from the position response to a step. The bounds are where
+/// the empirical index holds; outside them the index is computed and `in_range` says so.
+struct PpiFigures {
+  bool valid = false;
+  double ppi = 0;
+  bool in_range = false;
+  StepFigures step;
+};
+PpiFigures position_loop_index_type1(const std::vector<double>& position, double dt_s);
+PpiFigures position_loop_index_type2(const std::vector<double>& position, double dt_s);
+
+}  // namespace meridian::diag

@@ -1,0 +1,184 @@
+// The 1972 report's readiness equations (sections 2.3 to 2.11) on synthetic samples whose answers are
+// known in closed form.
+#include "diag/readiness.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace md = meridian::diag;
+
+namespace {
+
+std::vector<double> line(double theta0, double w, double dt, std::size_t n) {
+  std::vector<double> t;
+  for (std::size_t k = 0; k <= n; ++k) t.push_back(theta0 + w * static_cast<double>(k) * dt);
+  return t;
+}
+
+TEST(Readiness, MeanVelocityOfEquation2_3AndTheReportsApproximateNormaliser) {
+  const auto theta = line(0.3, 0.07, 0.01, 500);  // 500 readings after theta_0 at 100 Hz
+  EXPECT_NEAR(md::mean_velocity(theta, 0.01), 0.07, 1e-12);
+  // The printed 1/1250 is N^2 dt / 2; the sum is N (N + 1) dt / 2 = 1252.5 times the rate: 0.2 % high.
+  double sum = 0;
+  for (std::size_t k = 1; k < theta.size(); ++k) sum += theta[k] - theta[0];
+  EXPECT_NEAR(sum / 1250.0 / 0.07, 1.002, 1e-9);
+  EXPECT_NEAR(md::velocity_ripple(theta, 0.01), 0.0, 1e-12);
+}
+
+TEST(Readiness, TachGainAndRippleOfSection2_3) {
+  const double dt = 0.01, w = 0.07, gain = 100.0, r = 0.02;
+  const auto theta = line(0.0, w, dt, 500);
+  std::vector<double> v;
+  for (std::size_t k = 1; k <= 500; ++k)
+    v.push_back(gain * w * (1.0 + r * std::sin(2 * M_PI * 7.0 * k * dt)));
+  const auto f = md::tach_gain_and_ripple(v, theta, dt);
+  EXPECT_NEAR(f.gain_v_per_rad_s, gain, 1e-6 * gain);
+  EXPECT_NEAR(f.velocity_rad_s, w, 1e-12);
+  EXPECT_NEAR(f.ripple_rad_s, w * r / std::sqrt(2.0), 1e-3 * w * r);  // the rms of the sine
+}
+
+TEST(Readiness, DecelerationAndStopTimeOfSection2_5) {
+  // Constant deceleration a from w: the tach falls linearly to zero; sampled at 800 Hz.
+  const double w = 0.07, a = 0.5, gain = 100.0, dt = 1.0 / 800;
+  std::vector<double> after;
+  for (int k = 0; k < 1000; ++k) after.push_back(gain * std::max(0.0, w - a * k * dt));
+  const auto f = md::deceleration(w, gain * w, after, dt);
+  ASSERT_TRUE(f.valid) << f.why;
+  // The sum over K_a..K_b of a sampled ramp is (n + 1) / n of the integral: 1.1 % high at n = 90.
+  EXPECT_NEAR(f.deceleration_rad_s2, a, 0.015 * a);
+  EXPECT_NEAR(f.stop_time_s, w / a, 2 * dt);
+  // Backwards motion gives the same magnitudes; a tach that never falls is refused with the reason.
+  std::vector<double> neg;
+  for (double v : after) neg.push_back(-v);
+  EXPECT_NEAR(md::deceleration(-w, -gain * w, neg, dt).deceleration_rad_s2, f.deceleration_rad_s2, 1e-12);
+  const auto flat = md::deceleration(w, gain * w, std::vector<double>(1000, gain * w), dt);
+  EXPECT_FALSE(flat.valid);
+  EXPECT_NE(flat.why.find("90 % to 10 %"), std::string::npos);
+}
+
+TEST(Readiness, BreakawayTorqueOfSection2_6) {
+  // The motor pressure ramps linearly; the encoder first changes at sample 40, at 4 MPa.
+  const double k_m = 1.5e-2, slope = 1e5;
+  std::vector<double> p, theta;
+  for (int k = 0; k < 500; ++k) {
+    p.push_back(slope * std::min(k, 40));
+    theta.push_back(k < 40 ? 0.1 : 0.1 + 1e-5 * (k - 39));
+  }
+  const auto f = md::breakaway(p, theta, k_m);
+  ASSERT_TRUE(f.valid);
+  EXPECT_EQ(f.k_b, 40u);
+  // (2 k_m / K_b) sum_0^K_b P_k = k_m P_b (K_b + 1) / K_b: the ramp's end value, 2.5 % high at K_b = 40.
+  EXPECT_NEAR(f.torque_nm, k_m * 4e6 * 41.0 / 40.0, 1e-6);
+  EXPECT_FALSE(md::breakaway(p, std::vector<double>(500, 0.1), k_m).valid);
+}
+
+TEST(Readiness, ErrorSensitivityNoiseAndSynchroAlignmentOfSections2_7And2_8) {
+  const double s = 500.0;  // V per rad (0.5 V per mrad)
+  std::vector<double> ei, ti, ef, tf;
+  for (int k = 0; k < 200; ++k) {
+    const double n = 0.01 * std::sin(2 * M_PI * 0.13 * k);  // rms 0.01 / sqrt 2 each window
+    ti.push_back(0.2);
+    ei.push_back(s * 0.0 + n);
+    tf.push_back(0.2 + 0.0175);  // about 1 degree offset
+    ef.push_back(s * 0.0175 + n);
+  }
+  const auto f = md::error_sensitivity(ei, ti, ef, tf);
+  ASSERT_TRUE(f.valid);
+  EXPECT_NEAR(f.sensitivity_v_per_rad, s, 1e-3 * s);
+  EXPECT_NEAR(f.noise_v, 0.01 / std::sqrt(2.0), 2e-4);
+  // The antenna nulled on a synchro misaligned by theta_s: eps = S (theta_s - theta).
+  const double theta_s = 0.00087;
+  std::vector<double> theta, eps;
+  for (int k = 0; k < 200; ++k) {
+    theta.push_back(0.5 + 1e-5 * std::sin(0.3 * k));
+    eps.push_back(s * (0.5 + theta_s - theta.back()));
+  }
+  EXPECT_NEAR(md::synchro_alignment(theta, eps, s) - 0.5, theta_s, 1e-9);
+}
+
+TEST(Readiness, HydraulicConstantsOfSection2_9) {
+  const double kf1 = 1e12, kf2 = 0.8e12, ke1 = 2e12, ke2 = 1.5e12, lm = 1e-12, ld = 4e-11, dm = 1.5e-2,
+               ks = 6e-8;
+  auto point = [&](double w, double p3, double p4) {
+    md::HydraulicPoint p;
+    p.motor_rate_rad_s = w;
+    p.p3 = p3;
+    p.p4 = p4;
+    p.q1 = lm * p3 + ld * (p3 - p4) + dm * w;
+    p.q2 = 0.97 * p.q1;
+    p.dp1 = kf1 * p.q1 * p.q1;
+    p.dp2 = kf2 * p.q2 * p.q2;
+    p.p1 = 13.8e6;
+    p.p2 = p.p1 - ke1 * p.q1 * p.q1;
+    p.p5 = p.dp2 + ke2 * p.q2 * p.q2;
+    p.valve_ma = p.q1 / (ks * std::sqrt(p.p2 - p.p3));
+    return p;
+  };
+  const auto fast = point(4 * M_PI / 180, 5e6, 1e6), slow = point(1 * M_PI / 180, 3e6, 0.5e6);
+  const auto f = md::hydraulic(fast, slow, dm);
+  ASSERT_TRUE(f.valid) << f.why;
+  EXPECT_NEAR(f.kf1, kf1, 1e-9 * kf1);
+  EXPECT_NEAR(f.kf2, kf2, 1e-9 * kf2);
+  EXPECT_NEAR(f.ke1, ke1, 1e-6 * ke1);
+  EXPECT_NEAR(f.ke2, ke2, 1e-6 * ke2);
+  EXPECT_NEAR(f.lm, lm, 1e-6 * lm);
+  EXPECT_NEAR(f.ld, ld, 1e-6 * ld);
+  EXPECT_NEAR(f.ks, ks, 1e-9 * ks);
+  EXPECT_NEAR(f.kh, fast.motor_rate_rad_s / fast.valve_ma, 1e-15);
+  // The same two speeds with P3 <= P4 (motor two driving) are refused with the reason.
+  auto back = fast;
+  std::swap(back.p3, back.p4);
+  EXPECT_NE(md::hydraulic(back, slow, dm).why.find("P3 <= P4"), std::string::npos);
+  EXPECT_NE(md::hydraulic(fast, fast, dm).why.find("do not separate"), std::string::npos);
+}
+
+/// A second-order step response: wn, zeta, sampled every dt for n samples.
+std::vector<double> second_order(double wn, double zeta, double dt, std::size_t n) {
+  std::vector<double> r;
+  const double wd = wn * std::sqrt(1 - zeta * zeta);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    r.push_back(1.0 - std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta * wn / wd * std::sin(wd * t)));
+  }
+  return r;
+}
+
+TEST(Readiness, StepFiguresAndThePositionLoopIndicesOfSection2_11) {
+  const double zeta = 0.5, wn = 2 * M_PI, dt = 0.01;
+  const auto r = second_order(wn, zeta, dt, 1000);
+  const auto f = md::step_figures(r, dt);
+  ASSERT_TRUE(f.valid);
+  EXPECT_NEAR(f.final_value, 1.0, 1e-3);
+  EXPECT_NEAR(f.overshoot_pct, 100 * std::exp(-M_PI * zeta / std::sqrt(1 - zeta * zeta)), 0.2);  // 16.3 %
+  EXPECT_NEAR(f.rise_time_s, 0.26, 0.02);     // 10-90 %, 1.64 / wn for zeta 0.5
+  EXPECT_NEAR(f.settling_time_s, 0.80, 0.1);  // into 5 % for good
+  const auto p1 = md::position_loop_index_type1(r, dt);
+  EXPECT_NEAR(p1.ppi, (f.overshoot_pct / 8 + f.settling_time_s) / 0.75, 1e-12);
+  EXPECT_TRUE(p1.in_range);
+  const auto p2 = md::position_loop_index_type2(r, dt);
+  EXPECT_NEAR(p2.ppi, (3 * f.overshoot_pct / 40 + f.settling_time_s / 3) / 3.5, 1e-12);
+  EXPECT_FALSE(p2.in_range);  // a type II loop overshoots 40 % or more: this response is not one
+}
+
+TEST(Readiness, RateLoopIndexOfSection2_10) {
+  // A first-order rate loop (tau 50 ms) settling 5 % short of the step, with a small ripple.
+  const double step = 0.05, tau = 0.05, dt = 0.01;
+  std::vector<double> v;
+  for (int k = 0; k < 500; ++k) {
+    const double t = k * dt;
+    v.push_back(0.95 * step * (1 - std::exp(-t / tau)) + 1e-4 * std::sin(2 * M_PI * 3.3 * t));
+  }
+  const auto f = md::rate_loop_index(v, step, dt);
+  ASSERT_TRUE(f.valid) << f.why;
+  EXPECT_NEAR(f.rise_time_s, tau * std::log(9.0), 0.02);
+  const double expect = f.rise_time_s / 0.07 + 10 * (1e-4 / std::sqrt(2.0)) / (0.05 * step);
+  EXPECT_NEAR(f.rpi, expect, 0.02 * expect);
+  EXPECT_TRUE(f.in_range);
+  // A loop with no steady error has no index (the ratio is undefined): said, not a division by zero.
+  std::vector<double> exact(500, step);
+  for (int k = 0; k < 20; ++k) exact[static_cast<std::size_t>(k)] = step * k / 20.0;
+  EXPECT_FALSE(md::rate_loop_index(exact, step, dt).valid);
+}
+
+}  // namespace
