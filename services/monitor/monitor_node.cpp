@@ -113,8 +113,8 @@ struct MonitorNode::Impl {
         rules(n.station()),
         store(o.database.empty() ? n.station().monitor().database() : o.database),
         conditions(n.participant().reader<topic::Alarm>()),
-        health(n.participant().reader<topic::Health>()),
-        encoder(n.participant().reader<topic::Encoder>()),
+        health(n.participant().reader<topic::Health>(meridian::dds::ReaderDepth::kRecord)),
+        encoder(n.participant().reader<topic::Encoder>(meridian::dds::ReaderDepth::kRecord)),
         states(n.participant().reader<topic::ServiceState>()),
         loops(n.participant().reader<topic::LoopStats>()),
         servo_status(n.participant().reader<topic::ServoStatus>()),
@@ -302,7 +302,9 @@ struct MonitorNode::Impl {
     msg::Alarm a;
     while (conditions.take(a)) {
       if (a.antenna() != antenna) continue;
-      book.report(a.code(), a.active(), core(a.severity()), a.text(), a.source(), now());
+      // At the service's own stamp (station time, so exact in lockstep); now when it has none.
+      book.report(a.code(), a.active(), core(a.severity()), a.text(), a.source(),
+                  a.tai_ns() ? a.tai_ns() : now());
     }
   }
 
@@ -357,40 +359,38 @@ struct MonitorNode::Impl {
     return service.starts_with("meridian-") ? service.substr(9) : service;
   }
 
-  void observe(const std::vector<Observation>& obs) {
-    for (const auto& o : obs)
-      book.observe(o.code, o.holds, o.severity, o.text, now(), o.debounce_s, o.clear_s);
+  /// Observations at `t` (a sample's stamp), or now.
+  void observe(const std::vector<Observation>& obs, TaiNs t = 0) {
+    if (t == 0) t = now();
+    for (const auto& o : obs) book.observe(o.code, o.holds, o.severity, o.text, t, o.debounce_s, o.clear_s);
   }
 
+  // Health and encoder samples are each evaluated, in order, at their own stamp: in lockstep a rule's
+  // debounce then counts frames of the station clock, never how the samples were batched on arrival.
   void take_health() {
     msg::Health h;
-    bool any = false;
     while (health.take(h)) {
       if (h.antenna() != antenna) continue;
       last_health = h;
-      have_health = any = true;
+      have_health = true;
+      std::vector<ChannelReading> ch;
+      for (const auto& c : h.channels()) ch.push_back({c.name(), c.value(), c.ripple()});
+      const bool interlocks_ok = h.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
+      observe(rules.health(ch, interlocks_ok, h.breakers_ok(), book), h.tai_ns());
     }
-    if (!any) return;
-    std::vector<ChannelReading> ch;
-    for (const auto& c : last_health.channels()) ch.push_back({c.name(), c.value(), c.ripple()});
-    const bool interlocks_ok =
-        last_health.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
-    observe(rules.health(ch, interlocks_ok, last_health.breakers_ok(), book));
   }
 
   void take_encoder() {
     msg::Encoder e;
-    bool any = false;
     while (encoder.take(e)) {
       if (e.antenna() != antenna) continue;
       if (have_encoder && e.tai_ns() < last_encoder.tai_ns()) continue;
       last_encoder = e;
-      have_encoder = any = true;
+      have_encoder = true;
+      const bool pos[2] = {e.axis()[0].limit_pos(), e.axis()[1].limit_pos()};
+      const bool neg[2] = {e.axis()[0].limit_neg(), e.axis()[1].limit_neg()};
+      observe(rules.encoder(pos, neg, e.watchdog_tripped(), alive("meridian-servo")), e.tai_ns());
     }
-    if (!any) return;
-    const bool pos[2] = {last_encoder.axis()[0].limit_pos(), last_encoder.axis()[1].limit_pos()};
-    const bool neg[2] = {last_encoder.axis()[0].limit_neg(), last_encoder.axis()[1].limit_neg()};
-    observe(rules.encoder(pos, neg, last_encoder.watchdog_tripped(), alive("meridian-servo")));
   }
 
   void take_loops() {
@@ -398,7 +398,8 @@ struct MonitorNode::Impl {
     while (loops.take(l)) {
       if (l.antenna() != antenna || l.service() != "meridian-servo") continue;
       const double period = l.period_s() > 0 ? l.period_s() : servo_period_s;
-      observe(rules.servo_loop(now(), l.overruns(), l.compute_p99_s(), period, book));
+      const TaiNs t = l.tai_ns() ? l.tai_ns() : now();
+      observe(rules.servo_loop(t, l.overruns(), l.compute_p99_s(), period, book), t);
     }
     msg::ServoStatus st;
     while (servo_status.take(st)) {

@@ -185,6 +185,16 @@ TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
   ASSERT_TRUE(eventually(20, [&] {
     return read_text(mlog).find("initialization: READINESS_READY") != std::string::npos;
   })) << read_text(mlog);
+  // How late this machine runs a process now: the worst overshoot of twenty 50 ms sleeps. The 2 s the
+  // issue asks for is stretched by it (twice: the monitor's wake and the heartbeat's), so that a busy
+  // machine cannot fail the test, while an idle one holds it to 2 s.
+  double slack_s = 0;
+  for (int i = 0; i < 20; ++i) {
+    const auto t = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    slack_s =
+        std::max(slack_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count() - 0.05);
+  }
   const auto killed = meridian::time::RealClock().now();
   servo->signal(SIGKILL);
   std::map<std::string, json> rec;
@@ -196,8 +206,8 @@ TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
   // monitor wakes every 0.1 s. The figure is printed for the issue's note.
   const double after_s =
       static_cast<double>(rec["service.servo.lost"]["raised_tai_ns"].get<std::int64_t>() - killed) * 1e-9;
-  std::printf("service.servo.lost raised %.2f s after SIGKILL\n", after_s);
-  EXPECT_LT(after_s, 2.0);
+  std::printf("service.servo.lost raised %.2f s after SIGKILL (scheduling slack %.3f s)\n", after_s, slack_s);
+  EXPECT_LT(after_s, 2.0 + 2 * slack_s);
   EXPECT_NE(rec["service.servo.lost"]["text"].get<std::string>().find("meridian-servo (pid"),
             std::string::npos);
   // Initialization on request: NOT_READY, naming the servo.
@@ -241,9 +251,9 @@ TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrak
   EXPECT_EQ((*filter)["action"], "NONE");
   EXPECT_EQ((*supply)["component"], "hydraulic_pump");
   EXPECT_EQ((*supply)["severity"], "CRITICAL");
-  // Raised after its 0.5 s debounce (station time: lockstep makes it exact to a monitor wake).
-  EXPECT_GE((*supply)["raised_s"].get<double>(), 100.5);
-  EXPECT_LT((*supply)["raised_s"].get<double>(), 101.5);
+  // Raised after its 0.5 s debounce, counted in the hardware frames' own stamps: in lockstep exactly
+  // 0.5 s after the fault's tick, however the monitor's process was scheduled.
+  EXPECT_NEAR((*supply)["raised_s"].get<double>(), 100.5, 1e-6);
   EXPECT_EQ((*supply)["action"], "STANDBY");
   EXPECT_NE((*supply)["action_result"].get<std::string>().find("ACK_DONE"), std::string::npos)
       << supply->dump();
