@@ -96,6 +96,30 @@ inline std::vector<std::vector<std::string>> csv(const fs::path& file) { return 
 
 /// Processes of a test station on a domain of its own; every process is stopped when it goes, whatever
 /// the test did (an ASSERT between starts leaks nothing).
+inline std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+/// Waits until `pred` holds, up to `seconds`, looking every 100 ms.
+template <class Pred>
+bool eventually(double seconds, Pred pred) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return pred();
+}
+
 struct LocalStation {
   meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
   meridian::launch::Launcher procs;

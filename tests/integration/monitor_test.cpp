@@ -17,23 +17,6 @@ using meridian::testing::FakeHardware;
 using namespace meridian::testing;
 using json = nlohmann::json;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-template <class Pred>
-bool eventually(double seconds, Pred pred) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
-
 /// The monitor's records by code (meridianctl alarms --all --json).
 std::map<std::string, json> records(const LocalStation& st) {
   const CmdResult r = run(st.ctl() + "alarms --all --json --wait 1");

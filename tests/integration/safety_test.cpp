@@ -11,30 +11,6 @@ using meridian::testing::FakeHardware;
 
 namespace {
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::size_t count_of(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
-
-/// Waits until `pred` holds, up to `seconds`.
-template <class Pred>
-bool eventually(double seconds, Pred pred) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
-
 /// The newest servo status as JSON (empty when none within the timeout).
 json servo_status(const LocalStation& st) {
   const CmdResult r = run(st.ctl() + "echo meridian/servo/status --count 1 --json --timeout 5");

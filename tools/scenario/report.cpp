@@ -35,6 +35,14 @@ std::vector<meridian::tools::Segment> segments(const Plan& plan) {
   return out;
 }
 
+namespace {
+std::string fmt_s(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "to %.2f s", s);
+  return b;
+}
+}  // namespace
+
 void print_run(const json& summary, const std::vector<meridian::tools::Record>& records,
                const std::vector<meridian::tools::TruthRecord>& truth, meridian::time::TaiNs epoch) {
   std::printf("%-16s %-16s %7s %7s %10s %10s %10s %10s %8s %7s %8s %6s\n", "segment", "mode", "t0_s", "t1_s",
@@ -81,6 +89,16 @@ void print_run(const json& summary, const std::vector<meridian::tools::Record>& 
     for (const auto& e : plan.value("events", json::array()))
       std::printf("  %-18s %-16s %s\n", e["severity"].get<std::string>().c_str(), e["code"].get<std::string>().c_str(),
                   e["text"].get<std::string>().c_str());
+  }
+  // The monitor's alarms of the run (scenario time).
+  const auto& alarms = summary.value("alarms", json::array());
+  std::printf("alarms: %s\n", alarms.empty() ? "none" : std::to_string(alarms.size()).c_str());
+  for (const auto& a : alarms) {
+    const std::string cleared = a["cleared_s"].is_null() ? "active" : fmt_s(a["cleared_s"].get<double>());
+    std::printf("  %-8s %-24s %-17s raised %8.2f s, %-10s %s\n", a["severity"].get<std::string>().c_str(),
+                a["code"].get<std::string>().c_str(), a["component"].get<std::string>().c_str(),
+                a["raised_s"].get<double>(), cleared.c_str(),
+                a["action_result"].get<std::string>().empty() ? "" : ("action: " + a["action_result"].get<std::string>()).c_str());
   }
 }
 
