@@ -125,6 +125,28 @@ int monitor_request(meridian::dds::Participant& p, const std::string& antenna, c
     r.kind(msg::MONITOR_UNMUTE);
   } else if (ask.kind == "initialize") {
     r.kind(msg::MONITOR_INITIALIZE);
+  } else if (ask.kind == "readiness") {
+    r.kind(msg::MONITOR_READINESS);
+    r.force(ask.force);
+    // The report comes with the readiness state (transient local: read it after the DONE).
+    auto state = p.reader<topic::StationReadiness>();
+    const int rc = send_and_wait<topic::MonitorRequest, topic::MonitorAck>(p, r, "readiness", ask.wait_s);
+    if (rc != 0 || !ask.json) return rc;
+    const auto end = std::chrono::steady_clock::now() + 3s;
+    msg::StationReadiness s;
+    std::string report;
+    while (std::chrono::steady_clock::now() < end) {
+      while (state.take(s))
+        if (s.antenna() == antenna && !s.report().empty()) report = s.report();
+      if (!report.empty()) break;
+      state.wait(100ms);
+    }
+    if (report.empty()) {
+      std::cerr << "meridianctl readiness: the report did not arrive\n";
+      return 3;
+    }
+    std::cout << report << "\n";
+    return 0;
   } else {
     std::cerr << "meridianctl: unknown monitor request '" << ask.kind << "'\n";
     return 2;

@@ -14,9 +14,12 @@ int alarms(meridian::dds::Participant& p, const std::string& antenna, bool json,
 int alarm_history(const std::string& database, const std::string& antenna, bool json, std::size_t limit);
 
 struct MonitorAsk {
-  std::string kind;  // ack, mute, unmute, initialize
+  std::string kind;  // ack, mute, unmute, initialize, readiness
   std::string code, user, why;
   double duration_s = 0;
+  bool force = false;  // readiness: even while a pass is tracked
+  bool json = false;   // readiness: print the report as JSON
+  double wait_s = 10;
 };
 /// Sends the request to the monitor and waits for its answer: 0 done, 4 refused, 3 nobody there, 2 bad use.
 int monitor_request(meridian::dds::Participant& p, const std::string& antenna, const MonitorAsk& ask);

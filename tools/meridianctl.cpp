@@ -13,6 +13,8 @@
 
 #include "astro/star_trajectory.hpp"
 #include "config/station.hpp"
+#include "ctl_alarms.hpp"
+#include "ctl_command.hpp"
 #include "dds/catalogue.hpp"
 #include "dds/participant.hpp"
 #include "diag/burst_analysis.hpp"
@@ -22,8 +24,6 @@
 #include "predict_wire.hpp"
 #include "servo_core.hpp"
 #include "time/clock.hpp"
-#include "ctl_alarms.hpp"
-#include "ctl_command.hpp"
 #include "tool_json.hpp"
 
 namespace {
@@ -31,8 +31,8 @@ namespace {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
-using meridian::tools::json;
 using meridian::tools::command_seq;
+using meridian::tools::json;
 using meridian::tools::send_and_wait;
 using meridian::tools::short_name;
 
@@ -132,8 +132,9 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
   const std::size_t needed =
       m == ServoMode::kManualPosition || m == ServoMode::kManualRate || m == ServoMode::kTest ? 2 : 0;
   if (values.size() != needed) {
-    std::cerr << "meridianctl mode " << mode_text << ": needs " << needed << " value" << (needed == 1 ? "" : "s")
-              << (needed ? " (one per axis)" : "") << ", got " << values.size() << "\n";
+    std::cerr << "meridianctl mode " << mode_text << ": needs " << needed << " value"
+              << (needed == 1 ? "" : "s") << (needed ? " (one per axis)" : "") << ", got " << values.size()
+              << "\n";
     return 2;
   }
   for (double v : values) {
@@ -225,11 +226,16 @@ int burst(meridian::dds::Participant& p, const std::string& antenna, const std::
 int design(double lat_deg, double dec_deg, double error_deg, double omega, double motor_deg_s, bool as_json) {
   // The model's azimuth rates grow without bound toward the poles (a star at the pole does not move).
   const char* why = nullptr;
-  if (!(std::abs(lat_deg) <= 89.9)) why = "--lat must be within +-89.9 degrees";
-  else if (!(std::abs(dec_deg) <= 89.9)) why = "--dec must be within +-89.9 degrees (a star at the pole does not move)";
-  else if (!(error_deg > 0 && error_deg <= 10)) why = "--error-deg must be within (0, 10] degrees";
-  else if (!(omega > 0 && omega <= 1e-2)) why = "--omega-rad-s must be within (0, 0.01] rad/s (sidereal: 7.29e-5)";
-  else if (!(motor_deg_s >= 0 && motor_deg_s <= 360)) why = "--motor-max-rate-deg-s must be within [0, 360] deg/s";
+  if (!(std::abs(lat_deg) <= 89.9))
+    why = "--lat must be within +-89.9 degrees";
+  else if (!(std::abs(dec_deg) <= 89.9))
+    why = "--dec must be within +-89.9 degrees (a star at the pole does not move)";
+  else if (!(error_deg > 0 && error_deg <= 10))
+    why = "--error-deg must be within (0, 10] degrees";
+  else if (!(omega > 0 && omega <= 1e-2))
+    why = "--omega-rad-s must be within (0, 0.01] rad/s (sidereal: 7.29e-5)";
+  else if (!(motor_deg_s >= 0 && motor_deg_s <= 360))
+    why = "--motor-max-rate-deg-s must be within [0, 360] deg/s";
   if (why) {
     std::cerr << "meridianctl design: " << why << "\n";
     return 2;
@@ -342,7 +348,8 @@ std::string target_request(const PredictArgs& a, meridian::predict::Request& r) 
     char extra = 0;
     const int n = std::sscanf(a.star.c_str(), "%lf,%lf,%lf,%lf%c", &ra, &dec, &pmra, &pmdec, &extra);
     if ((n != 2 && n != 4) || !(ra >= 0 && ra < 360) || !(std::abs(dec) <= 90))
-      return "--star wants RA_DEG,DEC_DEG[,PMRA_MAS_YR,PMDEC_MAS_YR] (ICRS, RA in [0, 360)), got '" + a.star + "'";
+      return "--star wants RA_DEG,DEC_DEG[,PMRA_MAS_YR,PMDEC_MAS_YR] (ICRS, RA in [0, 360)), got '" + a.star +
+             "'";
     const double mas = kDegToRad / 3.6e6;
     const double cd = std::cos(dec * kDegToRad);
     r.kind = TargetKind::kStar;
@@ -408,11 +415,14 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   }
   const auto from = meridian::time::parse_iso_utc(a.from), to = meridian::time::parse_iso_utc(a.to);
   if (to < from) throw std::invalid_argument("--to must not be before --from");
-  if (!(a.step > 0) || a.step > 86400) throw std::invalid_argument("--step must be within (0, 86400] seconds");
-  if (!std::isfinite(mask_deg) || std::abs(mask_deg) > 90) throw std::invalid_argument("--mask-deg within [-90, 90]");
+  if (!(a.step > 0) || a.step > 86400)
+    throw std::invalid_argument("--step must be within (0, 86400] seconds");
+  if (!std::isfinite(mask_deg) || std::abs(mask_deg) > 90)
+    throw std::invalid_argument("--mask-deg within [-90, 90]");
   const auto step = meridian::time::nanoseconds(a.step);
   // Rows are bounded by the step; a pass search chooses its own step, so only its span is bounded.
-  if (!a.passes && (to - from) / step > 10'000'000) throw std::invalid_argument("more than 10 million rows: widen --step");
+  if (!a.passes && (to - from) / step > 10'000'000)
+    throw std::invalid_argument("more than 10 million rows: widen --step");
   if (a.passes && to - from > meridian::time::nanoseconds(400 * 86400.0))
     throw std::invalid_argument("--passes searches at most 400 days");
   meridian::predict::Request req;
@@ -426,8 +436,9 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   if (a.passes) {
     std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
     for (const auto& p : target.passes(from, to, mask_deg * kDegToRad)) {
-      std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(), meridian::time::iso_utc(p.tca).c_str(),
-                  meridian::time::iso_utc(p.los).c_str(), p.max_el_rad * meridian::config::kRadToDeg);
+      std::printf("%s,%s,%s,%.6f\n", meridian::time::iso_utc(p.aos).c_str(),
+                  meridian::time::iso_utc(p.tca).c_str(), meridian::time::iso_utc(p.los).c_str(),
+                  p.max_el_rad * meridian::config::kRadToDeg);
     }
     return 0;
   }
@@ -621,7 +632,8 @@ int main(int argc, char** argv) {
                  "time-bias: s; position-bias: deg deg; scan-start: deg/s deg (optional)");
   pt->add_option("--target", pt_target, "follow: the predict table to follow (default: any)");
 
-  auto* al = app.add_subcommand("alarms", "the monitor's alarms: raised or latched ones, all, or the history");
+  auto* al =
+      app.add_subcommand("alarms", "the monitor's alarms: raised or latched ones, all, or the history");
   bool al_json = false, al_all = false, al_history = false;
   std::string al_db;
   std::size_t al_limit = 200;
@@ -644,17 +656,26 @@ int main(int argc, char** argv) {
   auto* um = app.add_subcommand("unmute", "end a mute before its time");
   um->add_option("code", ask.code, "alarm code")->required();
   um->add_option("--user", ask.user, "who unmutes")->required();
-  auto* in = app.add_subcommand("initialize", "run the monitor's initialization: READY or NOT_READY with the reason");
+  auto* in = app.add_subcommand("initialize",
+                                "run the monitor's initialization: READY or NOT_READY with the reason");
   in->add_option("--user", ask.user, "who asks");
+  auto* rd = app.add_subcommand("readiness",
+                                "the readiness verification: the monitor drives the antenna and reports");
+  rd->add_option("--user", ask.user, "who asks");
+  rd->add_flag("--force", ask.force, "take the antenna even while a pass is tracked");
+  rd->add_flag("--json", ask.json, "the report as JSON");
+  rd->add_option("--wait", ask.wait_s, "seconds to wait for the report")->check(CLI::Range(1.0, 3600.0));
 
   auto* fa = app.add_subcommand("fault", "inject a fault into the simulated plant (factor 1 undoes it)");
   int fault_axis = 0;
   std::string fault_parameter;
   double fault_factor = 1.0, fault_value = 0.0;
-  fa->add_option("--axis", fault_axis, "1 or 2; 0 for the plant (mains_v_rms, mains_hz, dc_ripple, oil_cooling)")
+  fa->add_option("--axis", fault_axis,
+                 "1 or 2; 0 for the plant (mains_v_rms, mains_hz, dc_ripple, oil_cooling)")
       ->required()
       ->check(CLI::Range(0, 2));
-  fa->add_option("--parameter", fault_parameter, "a plant.axis field of the station file, or encoder_stuck_bit")
+  fa->add_option("--parameter", fault_parameter,
+                 "a plant.axis field of the station file, or encoder_stuck_bit")
       ->required();
   auto* ff = fa->add_option("--factor", fault_factor, "times the station file's nominal value");
   auto* fv = fa->add_option("--value", fault_value, "the value itself");
@@ -693,8 +714,8 @@ int main(int argc, char** argv) {
     if (*st) return status(participant, antenna, status_wait, status_json);
     if (*al) {
       if (al_history)
-        return meridian::tools::alarm_history(al_db.empty() ? station.station.monitor().database() : al_db, antenna,
-                                              al_json, al_limit);
+        return meridian::tools::alarm_history(al_db.empty() ? station.station.monitor().database() : al_db,
+                                              antenna, al_json, al_limit);
       return meridian::tools::alarms(participant, antenna, al_json, al_all, al_wait);
     }
     if (*fa) {
@@ -714,8 +735,9 @@ int main(int argc, char** argv) {
       c.value(fault_value);
       return send_and_wait<topic::SimCommand, topic::SimAck>(participant, c, "fault");
     }
-    if (*ak || *mu || *um || *in) {
-      ask.kind = *ak ? "ack" : *mu ? "mute" : *um ? "unmute" : "initialize";
+    if (*ak || *mu || *um || *in || *rd) {
+      ask.kind = *ak ? "ack" : *mu ? "mute" : *um ? "unmute" : *rd ? "readiness" : "initialize";
+      if (*rd && ask.wait_s == 10) ask.wait_s = 120;
       return meridian::tools::monitor_request(participant, antenna, ask);
     }
     if (*echo) {

@@ -13,6 +13,7 @@
 #include "alarm_store.hpp"
 #include "dds/ack.hpp"
 #include "idl_json.hpp"
+#include "readiness.hpp"
 #include "rules.hpp"
 
 namespace meridian::monitor {
@@ -99,6 +100,9 @@ struct MonitorNode::Impl {
     TaiNs deadline;
   };
   std::map<std::uint64_t, PendingAction> pending_actions;  // by command seq
+  std::optional<ReadinessRun> readiness_run;
+  std::uint64_t readiness_seq_asked = 0;  // the request the run answers
+  std::string last_report;                // JSON of the last readiness verification
   TaiNs first_seen = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   bool initialized = false;
@@ -284,6 +288,15 @@ struct MonitorNode::Impl {
         case msg::MONITOR_INITIALIZE:
           done = initialize("asked by " + (r.user().empty() ? std::string("the operator") : r.user()));
           break;
+        case msg::MONITOR_READINESS:
+          if (const auto why = start_readiness(r)) {
+            refused = why;
+          } else {
+            acks.send(now(), r.seq(), msg::ACK_ACCEPTED,
+                      "readiness verification started: the monitor has the antenna");
+            continue;  // DONE when the report is out
+          }
+          break;
         default:
           refused =
               "request kind " + std::to_string(static_cast<int>(r.kind())) + " is not a monitor request";
@@ -390,6 +403,7 @@ struct MonitorNode::Impl {
       const bool pos[2] = {e.axis()[0].limit_pos(), e.axis()[1].limit_pos()};
       const bool neg[2] = {e.axis()[0].limit_neg(), e.axis()[1].limit_neg()};
       observe(rules.encoder(pos, neg, e.watchdog_tripped(), alive("meridian-servo")), e.tai_ns());
+      feed_readiness(e);
     }
   }
 
@@ -407,6 +421,70 @@ struct MonitorNode::Impl {
       last_status = st;
       have_status = true;
     }
+  }
+
+  /// Starts the readiness verification, or says why not.
+  std::optional<std::string> start_readiness(const msg::MonitorRequest& r) {
+    if (readiness_run) return std::string("a readiness verification is running already");
+    if (!alive("meridian-servo") || !have_status) return std::string("no servo to drive the antenna");
+    if (!have_encoder || !have_health) return std::string("no hardware samples yet");
+    const auto m = last_status.mode();
+    if (!r.force() && (m == msg::MODE_PROGRAM || m == msg::MODE_AUTOTRACK || m == msg::MODE_AUGMENT))
+      return std::string("a pass is being tracked (") + msg::to_string(m) +
+             "): the readiness verification takes the antenna; ask again with --force";
+    if (m == msg::MODE_FAULT) return std::string("the servo is in FAULT: reset it first");
+    readiness_run.emplace(node.station());
+    readiness_seq_asked = r.seq();
+    spdlog::warn("readiness verification {} by {}: the monitor takes the antenna", r.seq(),
+                 r.user().empty() ? std::string("the operator") : r.user());
+    ask_servo(readiness_run->start(last_encoder.tai_ns()));
+    return std::nullopt;
+  }
+
+  void ask_servo(const ServoAsk& a) {
+    msg::ModeCommand c;
+    c.antenna(antenna);
+    c.tai_ns(now());
+    mode_seq = std::max<std::uint64_t>(mode_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(now(), 0)));
+    c.seq(mode_seq);
+    c.mode(a.standby ? msg::MODE_STANDBY : msg::MODE_MANUAL_RATE);
+    c.value()[0] = a.rate_rad_s[0];
+    c.value()[1] = a.rate_rad_s[1];
+    c.source("meridian-monitor (readiness)");
+    servo_mode.write(c);
+  }
+
+  /// One encoder frame for a running readiness verification.
+  void feed_readiness(const msg::Encoder& e) {
+    if (!readiness_run) return;
+    FrameSample f;
+    f.t = e.tai_ns();
+    for (int i = 0; i < 2; ++i) {
+      f.angle_rad[i] = e.axis()[i].angle_rad();
+      f.tach_v[i] = e.axis()[i].tach_v();
+    }
+    f.available = e.axis()[0].available() && e.axis()[1].available();
+    if (have_health) {
+      for (const auto& c : last_health.channels()) {
+        f.channel[c.name()] = c.value();
+        f.ripple[c.name()] = c.ripple();
+      }
+    }
+    f.manual_rate = have_status && last_status.mode() == msg::MODE_MANUAL_RATE;
+    if (const auto ask = readiness_run->frame(f)) ask_servo(*ask);
+    if (readiness_run->done()) finish_readiness();
+  }
+
+  void finish_readiness() {
+    const auto& rep = readiness_run->report();
+    last_report = rep.dump();
+    const std::string verdict = rep.value("verdict", "NOT_READY");
+    const std::string message = rep.value("message", "");
+    spdlog::info("readiness verification: {}", message);
+    store.save_readiness(antenna, now(), verdict, last_report);
+    acks.send(now(), readiness_seq_asked, msg::ACK_DONE, message);
+    initialize("after the readiness verification");  // publishes the report with the station state
+    readiness_run.reset();
   }
 
   /// The initialization (report section 1): every expected service up, the hardware link live, interlocks
@@ -508,6 +586,7 @@ struct MonitorNode::Impl {
         break;
       }
     }
+    r.report(last_report);
     readiness_writer.write(r);
     nlohmann::json j;
     msg::to_json(j, r);

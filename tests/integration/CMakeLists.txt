@@ -6,7 +6,7 @@ else()
   set(MERIDIAN_IT_TIMEOUT 300)
 endif()
 add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp safety_test.cpp monitor_test.cpp)
-target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds
+target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds meridian_config
                       meridian_hwlink meridian_time meridian_proto)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_test)

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <nlohmann/json.hpp>
 
+#include "config/station.hpp"
 #include "fake_hardware.hpp"
 #include "harness.hpp"
 #include "time/clock.hpp"
@@ -248,6 +249,79 @@ TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrak
   const std::string simlog = read_text(dir / "run" / "meridian-sim.log");
   EXPECT_NE(simlog.find("axis 1 filter1_k 1e+12 -> 3e+12"), std::string::npos) << simlog;
   EXPECT_NE(simlog.find("axis 1 supply_pressure_pa"), std::string::npos) << simlog;
+}
+
+/// The report of `meridianctl readiness --json` (empty when none).
+json readiness(const LocalStation& st, const std::string& extra = "") {
+  const CmdResult r = run(st.ctl() + "readiness --json --user ana " + extra);
+  const auto at = r.out.rfind("\n{");
+  if (r.rc != 0 || at == std::string::npos) {
+    ADD_FAILURE() << "readiness: rc " << r.rc << ": " << r.out;
+    return json::object();
+  }
+  return json::parse(r.out.substr(at + 1));
+}
+
+const json* test_of(const json& report, const std::string& section, int axis) {
+  for (const auto& t : report["tests"])
+    if (t["section"] == section && t["axis"] == axis) return &t;
+  return nullptr;
+}
+
+TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault) {
+  LocalStation station("monitor_readiness");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  station.start("meridian-sim", {"--clock", "real", "--port", port});
+  station.start("meridian-gateway", {"--port", port});
+  station.start("meridian-servo", {"--clock", "real"});
+  station.start("meridian-monitor",
+                {"--clock", "real", "--database", (station.dir / "alarms.sqlite").string()});
+  const auto file = meridian::config::load_station(station.station);
+  const auto pa = meridian::config::plant_axis(file.station, 0);
+  ASSERT_TRUE(eventually(20, [&] {
+    return read_text(station.dir / "meridian-monitor.log").find("initialization:") != std::string::npos;
+  }));
+  // Healthy: READY, the identified figures within 10 % of the sim's true plant (the station file's).
+  json rep = readiness(station);
+  ASSERT_FALSE(rep.empty());
+  EXPECT_EQ(rep["verdict"], "READY") << rep.dump(1);
+  for (int axis = 1; axis <= 2; ++axis) {
+    const json* h = test_of(rep, "2.9", axis);
+    ASSERT_TRUE(h) << rep.dump(1);
+    const auto& q = (*h)["quantities"];
+    EXPECT_NEAR(q["kf1"].get<double>(), pa.filter1_k(), 0.1 * pa.filter1_k()) << h->dump();
+    EXPECT_NEAR(q["kf2"].get<double>(), pa.filter2_k(), 0.1 * pa.filter2_k()) << h->dump();
+    EXPECT_NEAR(q["ke1"].get<double>(), pa.line1_k(), 0.1 * pa.line1_k()) << h->dump();
+    EXPECT_NEAR(q["ke2"].get<double>(), pa.line2_k(), 0.1 * pa.line2_k()) << h->dump();
+    EXPECT_NEAR(q["ks"].get<double>(), pa.valve_gain(), 0.1 * pa.valve_gain()) << h->dump();
+    EXPECT_NEAR(q["ld"].get<double>(), pa.damping_leakage_m3_s_pa(), 0.1 * pa.damping_leakage_m3_s_pa())
+        << h->dump();
+    const json* t = test_of(rep, "2.3", axis);
+    ASSERT_TRUE(t);
+    EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), pa.tach_gain_v_rad_s(),
+                0.1 * pa.tach_gain_v_rad_s())
+        << t->dump();
+  }
+  EXPECT_TRUE(rep["diagnosis"].empty()) << rep["diagnosis"].dump(1);
+  // The pressure filter of axis 1 clogs (K_f1 x 3): NOT_READY, the filter named first, the figure moved
+  // by the injected factor.
+  const CmdResult f = run(station.ctl() + "fault --axis 1 --parameter filter1_k --factor 3");
+  ASSERT_EQ(f.rc, 0) << f.out;
+  EXPECT_NE(f.out.find("axis 1 filter1_k"), std::string::npos) << f.out;
+  rep = readiness(station);
+  ASSERT_FALSE(rep.empty());
+  EXPECT_EQ(rep["verdict"], "NOT_READY") << rep.dump(1);
+  ASSERT_FALSE(rep["diagnosis"].empty()) << rep.dump(1);
+  EXPECT_EQ(rep["diagnosis"][0]["component"], "pressure_filter") << rep["diagnosis"].dump(1);
+  EXPECT_EQ(rep["diagnosis"][0]["axis"], 1);
+  const json* h = test_of(rep, "2.9", 1);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR((*h)["quantities"]["kf1"].get<double>(), 3 * pa.filter1_k(), 0.1 * 3 * pa.filter1_k());
+  EXPECT_NE(rep["message"].get<std::string>().find("pressure filter clogged"), std::string::npos)
+      << rep["message"];
+  // The antenna is given back in STANDBY.
+  const CmdResult st = run(station.ctl() + "echo meridian/servo/status --count 1 --json --timeout 5");
+  EXPECT_NE(st.out.find("\"MODE_STANDBY\""), std::string::npos) << st.out;
 }
 
 }  // namespace

@@ -25,9 +25,9 @@ std::string read_file(const fs::path& p) {
 }  // namespace
 
 const std::vector<std::string>& station_processes() {
-  static const std::vector<std::string> k = {"meridian-sim",      "meridian-gateway",   "meridian-servo",
-                                             "meridian-predict",  "meridian-pointing",  "meridian-autotrack",
-                                             "meridian-augment",  "meridian-monitor"};
+  static const std::vector<std::string> k = {"meridian-sim",     "meridian-gateway",  "meridian-servo",
+                                             "meridian-predict", "meridian-pointing", "meridian-autotrack",
+                                             "meridian-augment", "meridian-monitor"};
   return k;
 }
 
@@ -79,18 +79,19 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
   for (double v : tr.rf_misalignment_deg())
     if (!std::isfinite(v) || std::abs(v) > 5.0)
       throw file.error("truth.rf_misalignment_deg", "must be finite and within +-5 degrees");
-  if (tr.has_receiver_noise_mrad() &&
-      !(std::isfinite(tr.receiver_noise_mrad()) && tr.receiver_noise_mrad() >= 0 && tr.receiver_noise_mrad() <= 1000))
+  if (tr.has_receiver_noise_mrad() && !(std::isfinite(tr.receiver_noise_mrad()) &&
+                                        tr.receiver_noise_mrad() >= 0 && tr.receiver_noise_mrad() <= 1000))
     throw file.error("truth.receiver_noise_mrad", "must be within [0, 1000] mrad");
   for (int i = 0; i < tr.signal_loss_size(); ++i) {
     const auto& iv = tr.signal_loss(i);
     const std::string where = "truth.signal_loss[" + std::to_string(i) + "]";
-    if (!(std::isfinite(iv.from_s()) && std::isfinite(iv.to_s()) && iv.from_s() >= 0 && iv.from_s() < iv.to_s()))
+    if (!(std::isfinite(iv.from_s()) && std::isfinite(iv.to_s()) && iv.from_s() >= 0 &&
+          iv.from_s() < iv.to_s()))
       throw file.error(where, "needs 0 <= from_s < to_s (finite)");
     if (iv.from_s() > sc.duration_s()) throw file.error(where + ".from_s", "lies beyond duration_s");
   }
-  if (!std::isfinite(sc.predict_from_s()) || !std::isfinite(sc.predict_to_s()) || sc.predict_from_s() < -86400 ||
-      (sc.predict_to_s() != 0 && sc.predict_to_s() <= sc.predict_from_s()))
+  if (!std::isfinite(sc.predict_from_s()) || !std::isfinite(sc.predict_to_s()) ||
+      sc.predict_from_s() < -86400 || (sc.predict_to_s() != 0 && sc.predict_to_s() <= sc.predict_from_s()))
     throw file.error("predict_to_s", "needs predict_from_s < predict_to_s (or 0: the next pass), finite");
   plan.name = sc.name().empty() ? fs::path(path).stem().string() : sc.name();
   plan.lockstep = sc.clock() == LOCKSTEP;
@@ -113,7 +114,8 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     t.clear_env_file();
     const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
                       (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0);
-    if (kinds != 1) throw file.error(where, "exactly one of tle(_file), ra_deg/dec_deg, circular, env(_file)");
+    if (kinds != 1)
+      throw file.error(where, "exactly one of tle(_file), ra_deg/dec_deg, circular, env(_file)");
     if ((t.has_ra_deg() && !(t.ra_deg() >= 0 && t.ra_deg() < 360)) ||
         (t.has_dec_deg() && !(std::abs(t.dec_deg()) <= 90)))
       throw file.error(where, "ra_deg within [0, 360), dec_deg within [-90, 90]");
@@ -148,7 +150,8 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
                         (c.has_retarget() ? 1 : 0) + (c.has_pointing() ? 1 : 0) + (c.has_acquire() ? 1 : 0);
     if (actions == 0 && !c.has_label())
       throw file.error(where, "needs mode, kill, restart, retarget, pointing, acquire or a label");
-    if (actions > 1) throw file.error(where, "one of mode, kill, restart, retarget, pointing, acquire per entry");
+    if (actions > 1)
+      throw file.error(where, "one of mode, kill, restart, retarget, pointing, acquire per entry");
     if (c.has_mode()) {
       std::string m = c.mode();
       if (m == "TRACK") {
@@ -163,9 +166,9 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
         ev.mode = static_cast<meridian::msg::ServoMode>(static_cast<int>(sm));
       }
       // Exactly the values the mode takes: one per axis for the manual modes and TEST, none otherwise.
-      const bool takes_values = ev.mode && (*ev.mode == meridian::msg::MODE_MANUAL_POSITION ||
-                                            *ev.mode == meridian::msg::MODE_MANUAL_RATE ||
-                                            *ev.mode == meridian::msg::MODE_TEST);
+      const bool takes_values =
+          ev.mode && (*ev.mode == meridian::msg::MODE_MANUAL_POSITION ||
+                      *ev.mode == meridian::msg::MODE_MANUAL_RATE || *ev.mode == meridian::msg::MODE_TEST);
       if (c.value_deg_size() != (takes_values ? 2 : 0))
         throw file.error(where + ".value_deg", std::string("mode ") + c.mode() + " takes " +
                                                    (takes_values ? "one value per axis (two)" : "no values") +
@@ -202,7 +205,8 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
         const double v = c.pointing_value(k);
         if (!std::isfinite(v)) throw file.error(where + ".pointing_value", "must be finite");
         // A time bias is in seconds; angles and the scan's deg/s become radians.
-        ev.pointing_value[static_cast<std::size_t>(k)] = a == meridian::msg::POINTING_TIME_BIAS ? v : v * kDegToRad;
+        ev.pointing_value[static_cast<std::size_t>(k)] =
+            a == meridian::msg::POINTING_TIME_BIAS ? v : v * kDegToRad;
       }
     }
     if (c.has_acquire()) {
@@ -216,8 +220,9 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
         ev.scan = {c.pointing_value(0) * kDegToRad, c.pointing_value(1) * kDegToRad};
       }
     }
-    plan.receiver = plan.receiver || ev.acquire.has_value() ||
-                    (ev.mode && (*ev.mode == meridian::msg::MODE_AUTOTRACK || *ev.mode == meridian::msg::MODE_AUGMENT));
+    plan.receiver =
+        plan.receiver || ev.acquire.has_value() ||
+        (ev.mode && (*ev.mode == meridian::msg::MODE_AUTOTRACK || *ev.mode == meridian::msg::MODE_AUGMENT));
     plan.timeline.push_back(ev);
   }
   if (!track_mode.empty()) plan.receiver = true;
@@ -229,23 +234,27 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     if (!(f.at_s() >= 0 && f.at_s() <= sc.duration_s()))
       throw file.error(where + ".at_s", "must be within [0, duration_s]");
     if (f.axis() < 0 || f.axis() > 2) throw file.error(where + ".axis", "1 or 2, or 0 for the plant");
-    if (f.has_factor() == f.has_value()) throw file.error(where + ".factor", "give factor or value, not both or neither");
+    if (f.has_factor() == f.has_value())
+      throw file.error(where + ".factor", "give factor or value, not both or neither");
     if (f.has_factor() && !(std::isfinite(f.factor()) && f.factor() >= 0))
       throw file.error(where + ".factor", "must be a finite number >= 0");
     if (f.has_value() && !std::isfinite(f.value())) throw file.error(where + ".value", "must be finite");
     bool known = false;
     if (f.axis() == 0) {
-      for (const char* k : {"mains_v_rms", "mains_hz", "dc_ripple", "oil_cooling"}) known = known || f.parameter() == k;
+      for (const char* k : {"mains_v_rms", "mains_hz", "dc_ripple", "oil_cooling"})
+        known = known || f.parameter() == k;
     } else {
       const auto* fd = meridian::config::PlantAxis::descriptor()->FindFieldByName(f.parameter());
-      known = f.parameter() == "encoder_stuck_bit" ||
-              (fd && fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE && !fd->is_repeated());
+      known =
+          f.parameter() == "encoder_stuck_bit" ||
+          (fd && fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE && !fd->is_repeated());
     }
     if (!known)
-      throw file.error(where + ".parameter",
-                       "'" + f.parameter() + "' is not a fault " +
-                           (f.axis() == 0 ? "of the plant: mains_v_rms, mains_hz, dc_ripple, oil_cooling"
-                                          : "of an axis: a plant.axis number of the station file, or encoder_stuck_bit"));
+      throw file.error(
+          where + ".parameter",
+          "'" + f.parameter() + "' is not a fault " +
+              (f.axis() == 0 ? "of the plant: mains_v_rms, mains_hz, dc_ripple, oil_cooling"
+                             : "of an axis: a plant.axis number of the station file, or encoder_stuck_bit"));
     FaultEvent ev;
     ev.at_s = f.at_s();
     ev.axis = f.axis();

@@ -22,7 +22,8 @@ std::vector<meridian::tools::Segment> segments(const Plan& plan) {
       const std::string m = meridian::msg::to_string(*e.mode);
       seg.mode = m.substr(m.find('_') + 1);
     } else if (e.acquire) {
-      seg.mode = std::string("ACQUIRE_") + (*e.acquire == meridian::msg::MODE_AUTOTRACK ? "AUTOTRACK" : "AUGMENT");
+      seg.mode =
+          std::string("ACQUIRE_") + (*e.acquire == meridian::msg::MODE_AUTOTRACK ? "AUTOTRACK" : "AUGMENT");
     } else {
       seg.mode = out.empty() ? "STANDBY" : out.back().mode;
     }
@@ -81,14 +82,16 @@ void print_run(const json& summary, const std::vector<meridian::tools::Record>& 
       std::printf("%-24s %8.1f %8.3f %8.3f %9.3f %9.3f %10.4f %10.4f\n",
                   meridian::time::iso_utc(epoch + meridian::time::nanoseconds(tr.t_s)).c_str(), tr.t_s,
                   std::fmod(tr.target_az_rad * d + 360.0, 360.0), tr.target_el_rad * d, r.angle_rad[0] * d,
-                  r.angle_rad[1] * d, std::hypot(r.error_rad[0], r.error_rad[1]) * 1e3, tr.pointing_error_rad * 1e3);
+                  r.angle_rad[1] * d, std::hypot(r.error_rad[0], r.error_rad[1]) * 1e3,
+                  tr.pointing_error_rad * 1e3);
     }
     const auto& plan = summary.value("plan", json::object());
     if (plan.contains("strategy"))
-      std::printf("plan: %s, %s\n", plan.value("target", "").c_str(), plan["strategy"].get<std::string>().c_str());
+      std::printf("plan: %s, %s\n", plan.value("target", "").c_str(),
+                  plan["strategy"].get<std::string>().c_str());
     for (const auto& e : plan.value("events", json::array()))
-      std::printf("  %-18s %-16s %s\n", e["severity"].get<std::string>().c_str(), e["code"].get<std::string>().c_str(),
-                  e["text"].get<std::string>().c_str());
+      std::printf("  %-18s %-16s %s\n", e["severity"].get<std::string>().c_str(),
+                  e["code"].get<std::string>().c_str(), e["text"].get<std::string>().c_str());
   }
   // The monitor's alarms of the run (scenario time).
   const auto& alarms = summary.value("alarms", json::array());
@@ -98,12 +101,15 @@ void print_run(const json& summary, const std::vector<meridian::tools::Record>& 
     std::printf("  %-8s %-24s %-17s raised %8.2f s, %-10s %s\n", a["severity"].get<std::string>().c_str(),
                 a["code"].get<std::string>().c_str(), a["component"].get<std::string>().c_str(),
                 a["raised_s"].get<double>(), cleared.c_str(),
-                a["action_result"].get<std::string>().empty() ? "" : ("action: " + a["action_result"].get<std::string>()).c_str());
+                a["action_result"].get<std::string>().empty()
+                    ? ""
+                    : ("action: " + a["action_result"].get<std::string>()).c_str());
   }
 }
 
 json compare_summary(const Plan& plan, const std::vector<ModeRuns>& runs, const std::string& out_dir) {
-  json cmp = {{"scenario", plan.name}, {"segment", "track"}, {"modes", json::object()}, {"lockstep_exact", true}};
+  json cmp = {
+      {"scenario", plan.name}, {"segment", "track"}, {"modes", json::object()}, {"lockstep_exact", true}};
   for (const auto& r : runs) {
     json entry;
     for (const auto* part : {&r.measured, &r.noiseless}) {
@@ -116,23 +122,25 @@ json compare_summary(const Plan& plan, const std::vector<ModeRuns>& runs, const 
       throw std::runtime_error("compare: the scenario needs a segment labelled \"track\"");
     const auto& a = entry["measured"];
     const auto& b = entry["noiseless"];
-    auto part = [](double total, double rest) { return std::sqrt(std::max(0.0, total * total - rest * rest)); };
+    auto part = [](double total, double rest) {
+      return std::sqrt(std::max(0.0, total * total - rest * rest));
+    };
     entry["tracking_error_rms_mrad"] = a["tracking_error_rms_mrad"];
     entry["tracking_error_max_mrad"] = a["tracking_error_max_mrad"];
-    entry["parts"] = {
-        {"servo_lag_rms_mrad", b["servo_error_rms_mrad"]},
-        {"predict_error_rms_mrad", a.at("predict_error_rms_mrad")},
-        {"predict_error_max_mrad", a.at("predict_error_max_mrad")},
-        {"without_receiver_noise_rms_mrad", b["tracking_error_rms_mrad"]},
-        {"receiver_noise_response_rms_mrad",
-         part(a["tracking_error_rms_mrad"].get<double>(), b["tracking_error_rms_mrad"].get<double>())}};
+    entry["parts"] = {{"servo_lag_rms_mrad", b["servo_error_rms_mrad"]},
+                      {"predict_error_rms_mrad", a.at("predict_error_rms_mrad")},
+                      {"predict_error_max_mrad", a.at("predict_error_max_mrad")},
+                      {"without_receiver_noise_rms_mrad", b["tracking_error_rms_mrad"]},
+                      {"receiver_noise_response_rms_mrad", part(a["tracking_error_rms_mrad"].get<double>(),
+                                                                b["tracking_error_rms_mrad"].get<double>())}};
     cmp["modes"][r.mode] = entry;
   }
-  std::printf("%-10s %10s %10s %10s %10s %10s\n", "mode", "track_rms", "track_max", "noise_rms", "nonoise_rms",
-              "servo_rms");
+  std::printf("%-10s %10s %10s %10s %10s %10s\n", "mode", "track_rms", "track_max", "noise_rms",
+              "nonoise_rms", "servo_rms");
   for (const auto& [m, e] : cmp["modes"].items())
-    std::printf("%-10s %10.4f %10.4f %10.4f %10.4f %10.4f\n", m.c_str(), e["tracking_error_rms_mrad"].get<double>(),
-                e["tracking_error_max_mrad"].get<double>(), e["parts"]["receiver_noise_response_rms_mrad"].get<double>(),
+    std::printf("%-10s %10.4f %10.4f %10.4f %10.4f %10.4f\n", m.c_str(),
+                e["tracking_error_rms_mrad"].get<double>(), e["tracking_error_max_mrad"].get<double>(),
+                e["parts"]["receiver_noise_response_rms_mrad"].get<double>(),
                 e["parts"]["without_receiver_noise_rms_mrad"].get<double>(),
                 e["parts"]["servo_lag_rms_mrad"].get<double>());
   std::printf("(mrad, segment \"track\") -> %s/summary.json\n", out_dir.c_str());

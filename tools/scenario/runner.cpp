@@ -4,17 +4,17 @@
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
-#include <algorithm>
 #include <set>
 
-#include "google/protobuf/text_format.h"
 #include "dds/catalogue.hpp"
+#include "google/protobuf/text_format.h"
 #include "idl_json.hpp"
 #include "launch/launcher.hpp"
 #include "launch/lease.hpp"
@@ -23,8 +23,8 @@
 #include "pointing/mount.hpp"
 #include "predict_wire.hpp"
 #include "recorder.hpp"
-#include "time/clock.hpp"
 #include "report.hpp"
+#include "time/clock.hpp"
 #include "truth/true_target.hpp"
 
 namespace meridian::scenario {
@@ -103,7 +103,8 @@ struct Station {
     while (servo_acks.take(a)) {
       ack_log.push_back(a);
       if (a.status() != msg::ACK_DONE) pending_modes.erase(a.command_seq());
-      if (a.status() == msg::ACK_REJECTED) spdlog::warn("mode command {} refused: {}", a.command_seq(), a.reason());
+      if (a.status() == msg::ACK_REJECTED)
+        spdlog::warn("mode command {} refused: {}", a.command_seq(), a.reason());
     }
     for (auto* r : {&pointing_acks, &predict_acks, &autotrack_acks}) {
       while (r->take(a)) {
@@ -121,7 +122,8 @@ struct Station {
     while (alarms.take(al)) alarm_log.push_back(al);
     msg::AlarmState as_;
     while (alarm_states.take(as_)) {
-      if (as_.antenna() == antenna && as_.raised_tai_ns() != 0) episodes[{as_.code(), as_.raised_tai_ns()}] = as_;
+      if (as_.antenna() == antenna && as_.raised_tai_ns() != 0)
+        episodes[{as_.code(), as_.raised_tai_ns()}] = as_;
     }
     msg::AutotrackState as;
     while (autotrack_state.take(as)) autotrack_log.push_back(as);
@@ -163,7 +165,8 @@ msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch
     q.dec_rad = t.dec_deg() * kDegToRad;
   }
   q.from = epoch + meridian::time::nanoseconds(plan.scenario.predict_from_s());
-  q.to = plan.scenario.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(plan.scenario.predict_to_s()) : 0;
+  q.to = plan.scenario.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(plan.scenario.predict_to_s())
+                                          : 0;
   msg::TargetRequest r = meridian::predict::to_wire(q);
   r.tai_ns(epoch);
   r.seq(seq);
@@ -204,7 +207,11 @@ class Run {
     Recorder rec(participant, st.antenna, out_, tracking_);
     st_ = &st;
     rec_ = &rec;
-    waiter_.add(st.clock).add(st.sim_acks).add(st.servo_acks).add(rec.status_reader()).add(rec.truth_reader());
+    waiter_.add(st.clock)
+        .add(st.sim_acks)
+        .add(st.servo_acks)
+        .add(rec.status_reader())
+        .add(rec.truth_reader());
     for (auto& p : launcher_.processes()) p->start();
     spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan_.name, dom_, port_,
                  launcher_.processes().size(), lockstep_ ? "lockstep" : "real time");
@@ -239,9 +246,11 @@ class Run {
     const std::string rate = std::to_string(plan_.rate_hz);
     std::vector<std::string> initial = {"0", "0"};
     const auto& init = plan_.scenario.initial();
-    if (init.axis_deg_size() == 2) initial = {std::to_string(init.axis_deg(0)), std::to_string(init.axis_deg(1))};
-    extra_["meridian-sim"] = {"--clock", clock, "--port", std::to_string(port_), "--rate-hz", rate, "--wait-start",
-                              "--start-utc", epoch_utc_, "--initial-deg", initial[0], initial[1]};
+    if (init.axis_deg_size() == 2)
+      initial = {std::to_string(init.axis_deg(0)), std::to_string(init.axis_deg(1))};
+    extra_["meridian-sim"] = {
+        "--clock",      clock,         "--port",   std::to_string(port_), "--rate-hz", rate,
+        "--wait-start", "--start-utc", epoch_utc_, "--initial-deg",       initial[0],  initial[1]};
     if (lockstep_) {
       // The sim ends a lockstep run itself at the scenario's duration (its tick 0 is the epoch), so that the
       // last tick does not depend on when this runner sees it. In real time the runner stops it.
@@ -286,7 +295,12 @@ class Run {
     static const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
     meridian::launch::ProcessSpec ps;
     ps.name = name;
-    ps.argv = {(bin / name).string(), "--station", plan_.station.path, "--domain", std::to_string(dom_), "--stats",
+    ps.argv = {(bin / name).string(),
+               "--station",
+               plan_.station.path,
+               "--domain",
+               std::to_string(dom_),
+               "--stats",
                (out_ / (name + "." + std::to_string(start) + ".stats.json")).string()};
     ps.argv.insert(ps.argv.end(), extra_[name].begin(), extra_[name].end());
     ps.log = out_ / (name + ".log");
@@ -307,7 +321,8 @@ class Run {
     if (!info || it == st_->seen.end()) return false;
     const auto me = meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
     for (const auto& t : meridian::dds::topics()) {
-      const bool stream = t.qos == meridian::dds::QosClass::kControl || t.qos == meridian::dds::QosClass::kTelemetry;
+      const bool stream =
+          t.qos == meridian::dds::QosClass::kControl || t.qos == meridian::dds::QosClass::kTelemetry;
       if (!stream || !(t.readers & me) || !(t.writers & started_)) continue;
       if (t.id == meridian::dds::TopicId::kClock && !lockstep_) continue;
       const auto& in = it->second.inputs();
@@ -322,15 +337,20 @@ class Run {
     auto& rec = *rec_;
     bool ready = false;
     const auto ready_by = steady::now() + 30s;
-    auto up = [&](const std::string& n) { return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING; };
+    auto up = [&](const std::string& n) {
+      return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING;
+    };
     while (steady::now() < ready_by && !meridian::node::stop_requested()) {
       st.take_states();
       ready = st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED &&
-              up("meridian-servo") && st.mode.matched() > 0 && st.sim.matched() > 0 && st.sim_acks.matched() > 0 &&
-              rec.status_reader().matched() > 0 && rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
-              (!tracking_ || (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
-                              st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
-      for (const auto& p : launcher_.processes()) ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
+              up("meridian-servo") && st.mode.matched() > 0 && st.sim.matched() > 0 &&
+              st.sim_acks.matched() > 0 && rec.status_reader().matched() > 0 &&
+              rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
+              (!tracking_ ||
+               (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
+                st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
+      for (const auto& p : launcher_.processes())
+        ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
       if (launcher_.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
       if (ready) return;
       fail_if_dead("during start-up");
@@ -338,7 +358,8 @@ class Run {
     }
     std::string states_seen;
     for (const auto& [k, v] : st.seen)
-      states_seen += " " + k + "=" + msg::to_string(v.state()) + (inputs_matched(k) ? "" : " (inputs not all matched)");
+      states_seen +=
+          " " + k + "=" + msg::to_string(v.state()) + (inputs_matched(k) ? "" : " (inputs not all matched)");
     throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
   }
 
@@ -356,11 +377,13 @@ class Run {
       while (st.predict_acks.take(a)) {
         st.ack_log.push_back(a);
         if (a.command_seq() != r.seq()) continue;
-        if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("predict service refused the target: " + a.reason());
+        if (a.status() == msg::ACK_REJECTED)
+          throw std::runtime_error("predict service refused the target: " + a.reason());
         if (a.status() == msg::ACK_DONE) outcome = a.reason();
       }
     }
-    if (outcome.empty()) throw std::runtime_error("the predict service did not answer the target request in 60 s");
+    if (outcome.empty())
+      throw std::runtime_error("the predict service did not answer the target request in 60 s");
     spdlog::info("predicts: {}", outcome);
     const auto plan_by = steady::now() + 20s;
     bool planned = false;
@@ -418,26 +441,32 @@ class Run {
       if (e.acquire) send_acquire(e, t0_ + meridian::time::nanoseconds(e.at_s));
       if (lockstep_ && e.acts_on_station()) hold_times.insert(e.at_s);
     }
-    for (double at : hold_times) holds_[st_->send_sim(msg::SIM_HOLD, t0_ + meridian::time::nanoseconds(at))] = at;
+    for (double at : hold_times)
+      holds_[st_->send_sim(msg::SIM_HOLD, t0_ + meridian::time::nanoseconds(at))] = at;
     send_faults(t0_);
     const auto until = steady::now() + 10s;
     std::size_t holds_accepted = 0;
-    while ((!pending_modes_.empty() || holds_accepted < holds_.size() || !faults_.empty()) && steady::now() < until) {
+    while ((!pending_modes_.empty() || holds_accepted < holds_.size() || !faults_.empty()) &&
+           steady::now() < until) {
       waiter_.wait_for(50ms);
       for (const auto& a : st_->take_acks(pending_modes_)) {
         if (faults_.count(a.command_seq())) {
-          if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("the sim refused a fault: " + a.reason());
+          if (a.status() == msg::ACK_REJECTED)
+            throw std::runtime_error("the sim refused a fault: " + a.reason());
           faults_.erase(a.command_seq());
           continue;
         }
         if (!holds_.count(a.command_seq())) continue;
-        if (a.status() == msg::ACK_REJECTED) throw std::runtime_error("the sim refused a hold: " + a.reason());
+        if (a.status() == msg::ACK_REJECTED)
+          throw std::runtime_error("the sim refused a hold: " + a.reason());
         ++holds_accepted;
       }
     }
     if (!faults_.empty()) throw std::runtime_error("the sim did not acknowledge the scenario's faults");
-    if (!pending_modes_.empty()) throw std::runtime_error("the servo did not acknowledge the scenario's commands");
-    if (holds_accepted < holds_.size()) throw std::runtime_error("the sim did not acknowledge the scenario's holds");
+    if (!pending_modes_.empty())
+      throw std::runtime_error("the servo did not acknowledge the scenario's commands");
+    if (holds_accepted < holds_.size())
+      throw std::runtime_error("the sim did not acknowledge the scenario's holds");
     rec_->set_epoch(t0_);
   }
 
@@ -582,8 +611,8 @@ class Run {
         late += s.value("late_inputs", 0ULL) + s.value("newer_tick", 0ULL);
         runs.push_back(s);
       }
-      processes[p->name()] = {{"starts", p->starts()}, {"exit", p->exit() ? p->exit()->text() : "running"},
-                              {"loop_stats", runs}};
+      processes[p->name()] = {
+          {"starts", p->starts()}, {"exit", p->exit() ? p->exit()->text() : "running"}, {"loop_stats", runs}};
     }
     // Every process the scenario did not kill must have stopped cleanly on SIGTERM (exit code 0): a crash
     // or a sanitizer's report at exit fails the run.
@@ -611,33 +640,33 @@ class Run {
       }
     }
     const auto& station = plan_.station.station;
-    summary = {{"scenario", plan_.name},
-               {"station", st.antenna},
-               {"clock", lockstep_ ? "lockstep" : "realtime"},
-               {"servo_rate_hz", plan_.rate_hz},
-               {"feed_forward", plan_.scenario.has_feed_forward() ? json(plan_.scenario.feed_forward())
-                                                                 : json(station.servo().rate_feed_forward())},
-               {"domain", dom_},
-               {"sim_seconds", sim_s_},
-               {"wall_seconds", std::chrono::duration<double>(steady::now() - wall_start_).count()},
-               {"samples", rec.records().size()},
-               {"lockstep_exact", exact},
-               {"lockstep_waits_expired", expired},
-               {"lockstep_peers_lost", peer_lost},
-               {"lockstep_late_inputs", late},
-               {"servo_status_gaps", rec.status_gaps()},
-               {"processes", processes},
-               {"segments", json::array()},
-               {"acks", st.ack_log}};
+    summary = {
+        {"scenario", plan_.name},
+        {"station", st.antenna},
+        {"clock", lockstep_ ? "lockstep" : "realtime"},
+        {"servo_rate_hz", plan_.rate_hz},
+        {"feed_forward", plan_.scenario.has_feed_forward() ? json(plan_.scenario.feed_forward())
+                                                           : json(station.servo().rate_feed_forward())},
+        {"domain", dom_},
+        {"sim_seconds", sim_s_},
+        {"wall_seconds", std::chrono::duration<double>(steady::now() - wall_start_).count()},
+        {"samples", rec.records().size()},
+        {"lockstep_exact", exact},
+        {"lockstep_waits_expired", expired},
+        {"lockstep_peers_lost", peer_lost},
+        {"lockstep_late_inputs", late},
+        {"servo_status_gaps", rec.status_gaps()},
+        {"processes", processes},
+        {"segments", json::array()},
+        {"acks", st.ack_log}};
     if (tracking_) {
       summary["target"] = plan_.target->name();
       summary["epoch_utc"] = epoch_utc_;
       summary["epoch_tai_ns"] = epoch_;
       const auto& truth = plan_.scenario.truth();
-      summary["truth"] = {
-          {"time_error_s", truth.time_error_s()},
-          {"rf_misalignment_deg",
-           std::vector<double>(truth.rf_misalignment_deg().begin(), truth.rf_misalignment_deg().end())}};
+      summary["truth"] = {{"time_error_s", truth.time_error_s()},
+                          {"rf_misalignment_deg", std::vector<double>(truth.rf_misalignment_deg().begin(),
+                                                                      truth.rf_misalignment_deg().end())}};
       summary["plan"] = st.plan_json;
       summary["conditions"] = st.alarm_log;
       summary["autotrack"] = st.autotrack_log;
@@ -645,21 +674,23 @@ class Run {
     // The monitor's alarms, in scenario time (from the epoch).
     summary["alarms"] = json::array();
     for (const auto& [key, a] : st.episodes) {
-      auto rel = [&](TaiNs t) { return t == 0 ? json(nullptr) : json(static_cast<double>(t - epoch_) * 1e-9); };
+      auto rel = [&](TaiNs t) {
+        return t == 0 ? json(nullptr) : json(static_cast<double>(t - epoch_) * 1e-9);
+      };
       auto bare = [](const char* idl) {  // SEVERITY_CRITICAL -> CRITICAL
         const std::string s = idl;
         return s.substr(s.find('_') + 1);
       };
-      summary["alarms"].push_back({{"code", a.code()},
-                                   {"component", a.component()},
-                                   {"severity", bare(msg::to_string(a.highest()))},
-                                   {"raised_s", rel(a.raised_tai_ns())},
-                                   {"cleared_s", rel(a.cleared_tai_ns())},
-                                   {"acknowledged_by", a.acknowledged_by().empty() ? json(nullptr)
-                                                                                   : json(a.acknowledged_by())},
-                                   {"action", bare(msg::to_string(a.action()))},
-                                   {"action_result", a.action_result()},
-                                   {"text", a.text()}});
+      summary["alarms"].push_back(
+          {{"code", a.code()},
+           {"component", a.component()},
+           {"severity", bare(msg::to_string(a.highest()))},
+           {"raised_s", rel(a.raised_tai_ns())},
+           {"cleared_s", rel(a.cleared_tai_ns())},
+           {"acknowledged_by", a.acknowledged_by().empty() ? json(nullptr) : json(a.acknowledged_by())},
+           {"action", bare(msg::to_string(a.action()))},
+           {"action_result", a.action_result()},
+           {"text", a.text()}});
     }
     for (const auto& seg : segments(plan_)) {
       auto f = meridian::tools::segment_figures(rec.records(), seg);
@@ -676,10 +707,11 @@ class Run {
       return RunResult::kFailed;
     }
     if (lockstep_ && !exact) {
-      spdlog::error("lockstep run NOT exact: {} wait(s) hit the lockstep guard, {} gave up on a peer that was not "
-                    "alive, {} input(s) were answered without{}; its figures do not repeat (see the processes' "
-                    "logs and stats in {})",
-                    expired, peer_lost, late, peers_explained ? "" : " and no process was killed", out_.string());
+      spdlog::error(
+          "lockstep run NOT exact: {} wait(s) hit the lockstep guard, {} gave up on a peer that was not "
+          "alive, {} input(s) were answered without{}; its figures do not repeat (see the processes' "
+          "logs and stats in {})",
+          expired, peer_lost, late, peers_explained ? "" : " and no process was killed", out_.string());
       return RunResult::kNotExact;
     }
     return RunResult::kOk;
