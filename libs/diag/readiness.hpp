@@ -89,6 +89,10 @@ struct HydraulicFigures {
   bool valid = false;
   std::string why;
   double kf1 = 0, kf2 = 0, ke1 = 0, ke2 = 0, lm = 0, ld = 0, ks = 0, kh = 0;
+  /// How much a relative error in the readings is magnified in L_m (the leakage equations' sensitivity:
+  /// d(L_m)/L_m per d(Q1 - D_m w)/(Q1 - D_m w), both readings). Near-proportional readings (the motor's
+  /// pressures scaling with speed alike) make it large: L_m is then not identified.
+  double lm_sensitivity = 0;
 };
 HydraulicFigures hydraulic(const HydraulicPoint& fast, const HydraulicPoint& slow, double d_m_m3_rad);
 
