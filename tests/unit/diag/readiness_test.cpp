@@ -126,6 +126,9 @@ TEST(Readiness, HydraulicConstantsOfSection2_9) {
   EXPECT_NEAR(f.ld, ld, 1e-6 * ld);
   EXPECT_NEAR(f.ks, ks, 1e-9 * ks);
   EXPECT_NEAR(f.kh, fast.motor_rate_rad_s / fast.valve_ma, 1e-15);
+  // Here L_m P3 is 1 % of Q1: a 1 % error of the flows is magnified about a hundredfold in L_m.
+  EXPECT_GT(f.lm_sensitivity, 10.0);
+  EXPECT_LT(f.lm_sensitivity, 1e4);
   // The same two speeds with P3 <= P4 (motor two driving) are refused with the reason.
   auto back = fast;
   std::swap(back.p3, back.p4);
