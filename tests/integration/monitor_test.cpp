@@ -324,4 +324,23 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
   EXPECT_NE(st.out.find("\"MODE_STANDBY\""), std::string::npos) << st.out;
 }
 
+TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
+  const fs::path dir = out_dir("monitor_readiness_scenario");
+  const fs::path sc =
+      variant("step.pbtxt", "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", dir / "cfg");
+  std::string text = read_text(sc);
+  text.replace(text.find("duration_s: 14"), 14, "duration_s: 40");
+  std::ofstream(sc) << text;
+  const json s = scenario(sc.string(), dir / "run");
+  ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
+  EXPECT_EQ(s["readiness"]["verdict"], "READY") << s["readiness"].dump(1);
+  ASSERT_TRUE(fs::exists(dir / "run" / "readiness.json"));
+  const json file = json::parse(read_text(dir / "run" / "readiness.json"));
+  EXPECT_EQ(file, s["readiness"]);
+  bool hydraulic = false;
+  for (const auto& t : file["tests"])
+    hydraulic = hydraulic || (t["section"] == "2.9" && t["verdict"] == "PASS");
+  EXPECT_TRUE(hydraulic) << file.dump(1);
+}
+
 }  // namespace

@@ -147,11 +147,13 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     ev.at_s = c.at_s();
     ev.label = c.label();
     const int actions = (c.has_mode() ? 1 : 0) + (c.has_kill() ? 1 : 0) + (c.has_restart() ? 1 : 0) +
-                        (c.has_retarget() ? 1 : 0) + (c.has_pointing() ? 1 : 0) + (c.has_acquire() ? 1 : 0);
+                        (c.has_retarget() ? 1 : 0) + (c.has_pointing() ? 1 : 0) + (c.has_acquire() ? 1 : 0) +
+                        (c.readiness() ? 1 : 0);
     if (actions == 0 && !c.has_label())
-      throw file.error(where, "needs mode, kill, restart, retarget, pointing, acquire or a label");
+      throw file.error(where, "needs mode, kill, restart, retarget, pointing, acquire, readiness or a label");
     if (actions > 1)
-      throw file.error(where, "one of mode, kill, restart, retarget, pointing, acquire per entry");
+      throw file.error(where, "one of mode, kill, restart, retarget, pointing, acquire, readiness per entry");
+    ev.readiness = c.readiness();
     if (c.has_mode()) {
       std::string m = c.mode();
       if (m == "TRACK") {

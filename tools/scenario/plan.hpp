@@ -20,15 +20,18 @@ struct Event {
   std::string label;  // starts a segment when not empty
   std::optional<meridian::msg::ServoMode> mode;
   std::array<double, 2> mode_value_rad{0.0, 0.0};  // MANUAL_POSITION rad, MANUAL_RATE rad/s
-  std::string kill, restart;                        // process names
+  std::string kill, restart;                       // process names
   std::optional<Target> retarget;
   std::optional<meridian::msg::PointingAction> pointing;
-  std::array<double, 2> pointing_value{0.0, 0.0};  // s, rad, or (rad/s, rad)
+  std::array<double, 2> pointing_value{0.0, 0.0};   // s, rad, or (rad/s, rad)
   std::optional<meridian::msg::ServoMode> acquire;  // then mode: MODE_AUTOTRACK or MODE_AUGMENT
-  std::array<double, 2> scan{0.0, 0.0};              // acquisition scan (rad/s, rad); 0 = the station's
+  std::array<double, 2> scan{0.0, 0.0};             // acquisition scan (rad/s, rad); 0 = the station's
   /// Kills, restarts and retargets act on the station itself (not through a scheduled command): in
   /// lockstep the sim is held at this time while they happen.
-  bool acts_on_station() const { return !kill.empty() || !restart.empty() || retarget.has_value(); }
+  bool readiness = false;  // the monitor's readiness verification
+  bool acts_on_station() const {
+    return !kill.empty() || !restart.empty() || retarget.has_value() || readiness;
+  }
 };
 
 /// A fault injected into the sim's plant at a scenario time (scenario.proto Fault).
@@ -41,18 +44,18 @@ struct FaultEvent {
 
 struct Plan {
   Scenario scenario;
-  std::string path;          // the scenario file
+  std::string path;  // the scenario file
   std::string name;
   meridian::config::StationFile station;
   bool lockstep = true;
   double rate_hz = 20.0;
-  std::string epoch_utc;                // scenario time 0 (lockstep; real time: set at start)
+  std::string epoch_utc;  // scenario time 0 (lockstep; real time: set at start)
   meridian::time::TaiNs epoch_tai = 0;
-  std::optional<Target> target;         // tracked target, files read in
-  std::vector<Event> timeline;          // in time order
-  std::vector<FaultEvent> faults;       // in time order
-  bool receiver = false;                // autotrack and augment are needed
-  std::string track_mode;               // what "TRACK" entries stand for in this run ("" if none)
+  std::optional<Target> target;    // tracked target, files read in
+  std::vector<Event> timeline;     // in time order
+  std::vector<FaultEvent> faults;  // in time order
+  bool receiver = false;           // autotrack and augment are needed
+  std::string track_mode;          // what "TRACK" entries stand for in this run ("" if none)
   std::vector<std::string> compare_modes;
 };
 

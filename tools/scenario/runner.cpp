@@ -54,6 +54,10 @@ struct Station {
   meridian::dds::Reader<msg::PointingState> pointing_state;
   meridian::dds::Reader<msg::Alarm> alarms;
   meridian::dds::Reader<msg::AlarmState> alarm_states;
+  meridian::dds::Writer<msg::MonitorRequest> monitor;
+  meridian::dds::Reader<msg::CommandAck> monitor_acks;
+  meridian::dds::Reader<msg::StationReadiness> readiness;
+  std::string readiness_report;  // the newest readiness verification's JSON
   meridian::dds::Reader<msg::AutotrackState> autotrack_state;
   // The monitor's alarms of the run, one entry per raise: (code, raised) -> its newest record.
   std::map<std::pair<std::string, TaiNs>, msg::AlarmState> episodes;
@@ -80,6 +84,9 @@ struct Station {
         pointing_state(p.reader<topic::PointingState>()),
         alarms(p.reader<topic::Alarm>()),
         alarm_states(p.reader<topic::AlarmState>()),
+        monitor(p.writer<topic::MonitorRequest>()),
+        monitor_acks(p.reader<topic::MonitorAck>()),
+        readiness(p.reader<topic::StationReadiness>()),
         autotrack_state(p.reader<topic::AutotrackState>()) {}
 
   void take_states() {
@@ -120,6 +127,10 @@ struct Station {
     }
     msg::Alarm al;
     while (alarms.take(al)) alarm_log.push_back(al);
+    msg::StationReadiness rd;
+    while (readiness.take(rd))
+      if (rd.antenna() == antenna && !rd.report().empty()) readiness_report = rd.report();
+    while (monitor_acks.take(a)) ack_log.push_back(a);
     msg::AlarmState as_;
     while (alarm_states.take(as_)) {
       if (as_.antenna() == antenna && as_.raised_tai_ns() != 0)
@@ -526,6 +537,36 @@ class Run {
       spdlog::info("t={:.2f} s: new target {}", sim_s, e.retarget->name());
       retarget(*e.retarget);
     }
+    if (e.readiness) start_readiness(sim_s);
+  }
+
+  /// Asks the monitor for its readiness verification and waits, bounded, for it to take the antenna.
+  void start_readiness(double sim_s) {
+    auto& st = *st_;
+    msg::MonitorRequest r;
+    r.antenna(st.antenna);
+    r.seq(++st.seq);
+    r.kind(msg::MONITOR_READINESS);
+    r.user("meridian-scenario");
+    r.force(true);  // the scenario asked for it where it stands
+    spdlog::info("t={:.2f} s: readiness verification", sim_s);
+    const auto until = steady::now() + 10s;
+    while (st.monitor.matched() == 0 && steady::now() < until) waiter_.wait_for(20ms);
+    st.monitor.write(r);
+    readiness_asked_ = true;
+    while (steady::now() < until) {
+      msg::CommandAck a;
+      while (st.monitor_acks.take(a)) {
+        st.ack_log.push_back(a);
+        if (a.command_seq() != r.seq()) continue;
+        if (a.status() == msg::ACK_REJECTED)
+          throw std::runtime_error("the monitor refused the readiness verification: " + a.reason());
+        return;  // accepted: the monitor has the antenna
+      }
+      fail_if_dead("while asking for the readiness verification");
+      waiter_.wait_for(20ms);
+    }
+    throw std::runtime_error("the monitor did not answer the readiness verification within 10 s");
   }
 
   /// Records until the sim ends the run (lockstep) or the duration has passed (real time).
@@ -671,6 +712,15 @@ class Run {
       summary["conditions"] = st.alarm_log;
       summary["autotrack"] = st.autotrack_log;
     }
+    if (readiness_asked_) {
+      // The readiness verification's report (readiness.json), or why there is none.
+      json rep =
+          st.readiness_report.empty()
+              ? json{{"verdict", "NOT_READY"}, {"message", "no readiness report before the end of the run"}}
+              : json::parse(st.readiness_report);
+      std::ofstream(out_ / "readiness.json") << rep.dump(2) << "\n";
+      summary["readiness"] = rep;
+    }
     // The monitor's alarms, in scenario time (from the epoch).
     summary["alarms"] = json::array();
     for (const auto& [key, a] : st.episodes) {
@@ -737,6 +787,7 @@ class Run {
   std::map<std::uint64_t, std::string> pending_modes_;
   std::map<std::uint64_t, double> holds_;  // hold command seq -> scenario time
   std::set<std::uint64_t> faults_;         // fault commands not yet acknowledged
+  bool readiness_asked_ = false;
   std::set<std::string> killed_;
   std::uint64_t predict_seq_ = 0;
   double sim_s_ = 0.0;
