@@ -105,7 +105,8 @@ TEST(Monitor, AnAlarmIsRaisedActedOnAcknowledgedMutedExpiredAndClearedAndARestar
   const CmdResult again = run(station.ctl() + "ack oil.hot --user bo");
   EXPECT_EQ(again.rc, 4) << again.out;
   EXPECT_NE(again.out.find("acknowledged already by ana"), std::string::npos) << again.out;
-  const CmdResult mute = run(station.ctl() + "mute oil.warm --for 4 --user bo --why 'cooler being serviced'");
+  const CmdResult mute =
+      run(station.ctl() + "mute oil.warm --for 600 --user bo --why 'cooler being serviced'");
   EXPECT_EQ(mute.rc, 0) << mute.out;
   rec = records(station);
   EXPECT_EQ(phase(rec, "oil.hot"), "ALARM_ACKED");
@@ -131,9 +132,14 @@ TEST(Monitor, AnAlarmIsRaisedActedOnAcknowledgedMutedExpiredAndClearedAndARestar
   EXPECT_EQ(after["oil.warm"]["muted_by"], "bo");
   EXPECT_GE(history(station, db).size(), rows_before);
 
-  // The mute ends on its own; the oil cools: oil.hot (acknowledged) leaves, oil.warm latches until
-  // acknowledged.
-  ASSERT_TRUE(eventually(10, [&] { return records(station)["oil.warm"]["muted_until_tai_ns"] == 0; }));
+  // A mute ends by hand or on its own (a 2 s one, after the restart); the oil cools: oil.hot
+  // (acknowledged) leaves, oil.warm latches until acknowledged.
+  const CmdResult unmute = run(station.ctl() + "unmute oil.warm --user bo");
+  EXPECT_EQ(unmute.rc, 0) << unmute.out;
+  EXPECT_EQ(records(station)["oil.warm"]["muted_until_tai_ns"], 0);
+  const CmdResult brief = run(station.ctl() + "mute oil.hot --for 2 --user bo --why 'a short look'");
+  EXPECT_EQ(brief.rc, 0) << brief.out;
+  ASSERT_TRUE(eventually(15, [&] { return records(station)["oil.hot"]["muted_until_tai_ns"] == 0; }));
   oil = 30.0;
   ASSERT_TRUE(eventually(25, [&] {
     rec = records(station);
@@ -148,7 +154,9 @@ TEST(Monitor, AnAlarmIsRaisedActedOnAcknowledgedMutedExpiredAndClearedAndARestar
   EXPECT_EQ(count_kind(h, "oil.hot", "cleared"), 1u);
   EXPECT_EQ(count_kind(h, "oil.hot", "normal"), 1u);
   EXPECT_EQ(count_kind(h, "oil.warm", "muted"), 1u);
-  EXPECT_EQ(count_kind(h, "oil.warm", "mute_expired"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.warm", "unmuted"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.hot", "muted"), 1u);
+  EXPECT_EQ(count_kind(h, "oil.hot", "mute_expired"), 1u);
   EXPECT_EQ(count_kind(h, "oil.warm", "normal"), 1u);
   const CmdResult text = run(station.ctl() + "alarms --history --database " + db.string());
   EXPECT_NE(text.out.find("by ana"), std::string::npos) << text.out;
