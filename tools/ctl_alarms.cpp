@@ -136,8 +136,12 @@ int monitor_request(meridian::dds::Participant& p, const std::string& antenna, c
     msg::StationReadiness s;
     std::string report;
     while (std::chrono::steady_clock::now() < end) {
-      while (state.take(s))
-        if (s.antenna() == antenna && !s.report().empty()) report = s.report();
+      // The report that answers this request (an earlier one may come first: the state class replays it).
+      while (state.take(s)) {
+        if (s.antenna() != antenna || s.report().empty()) continue;
+        const auto j = json::parse(s.report(), nullptr, false);
+        if (!j.is_discarded() && j.value("request_seq", std::uint64_t{0}) == r.seq()) report = s.report();
+      }
       if (!report.empty()) break;
       state.wait(100ms);
     }

@@ -154,6 +154,7 @@ HydraulicFigures hydraulic(const HydraulicPoint& a, const HydraulicPoint& b, dou
   f.ld = (a11 * rb - a21 * ra) / det;
   // A relative error e in each right-hand side moves L_m by (|ra a22| + |a12 rb|) e / |det|.
   f.lm_sensitivity = f.lm != 0.0 ? (std::abs(ra * a22) + std::abs(a12 * rb)) / std::abs(det * f.lm) : 0.0;
+  f.ld_sensitivity = f.ld != 0.0 ? (std::abs(a11 * rb) + std::abs(a21 * ra)) / std::abs(det * f.ld) : 0.0;
   if (!(a.p2 > a.p3)) {
     f.why = "P2 <= P3: no pressure drop across the valve";
     return f;

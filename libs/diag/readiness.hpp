@@ -93,6 +93,7 @@ struct HydraulicFigures {
   /// d(L_m)/L_m per d(Q1 - D_m w)/(Q1 - D_m w), both readings). Near-proportional readings (the motor's
   /// pressures scaling with speed alike) make it large: L_m is then not identified.
   double lm_sensitivity = 0;
+  double ld_sensitivity = 0;  // the same for L_d
 };
 HydraulicFigures hydraulic(const HydraulicPoint& fast, const HydraulicPoint& slow, double d_m_m3_rad);
 

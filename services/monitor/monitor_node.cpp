@@ -476,7 +476,8 @@ struct MonitorNode::Impl {
   }
 
   void finish_readiness() {
-    const auto& rep = readiness_run->report();
+    auto rep = readiness_run->report();
+    rep["request_seq"] = readiness_seq_asked;  // which request this report answers
     last_report = rep.dump();
     const std::string verdict = rep.value("verdict", "NOT_READY");
     const std::string message = rep.value("message", "");

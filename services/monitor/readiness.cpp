@@ -236,11 +236,14 @@ void ReadinessRun::evaluate() {
       // L_m is judged only where the two readings separate it from L_d: with a 1 % error in the flows
       // moving it by less than 20 %. Else it is reported, not judged (the runs' pressures scale alike).
       const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2;
+      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2;
       q["lm_sensitivity"] = hf.lm_sensitivity;
+      q["ld_sensitivity"] = hf.ld_sensitivity;
       for (std::size_t k = 0; k < std::size(kHydraulic); ++k) {
         const auto& f = kHydraulic[k];
         q[f.name] = measured[k];
-        if (std::string(f.name) == "lm" && !lm_judged) continue;
+        if ((std::string(f.name) == "lm" && !lm_judged) || (std::string(f.name) == "ld" && !ld_judged))
+          continue;
         lim[f.name] = {f.lo * nominal[k], f.hi * nominal[k]};
         const double ratio = measured[k] / nominal[k];
         if (!(ratio >= f.lo && ratio <= f.hi)) {

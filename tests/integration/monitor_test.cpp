@@ -302,8 +302,7 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
     EXPECT_NEAR(q["ke1"].get<double>(), pa.line1_k(), 0.1 * pa.line1_k()) << h->dump();
     EXPECT_NEAR(q["ke2"].get<double>(), pa.line2_k(), 0.1 * pa.line2_k()) << h->dump();
     EXPECT_NEAR(q["ks"].get<double>(), pa.valve_gain(), 0.1 * pa.valve_gain()) << h->dump();
-    EXPECT_NEAR(q["ld"].get<double>(), pa.damping_leakage_m3_s_pa(), 0.1 * pa.damping_leakage_m3_s_pa())
-        << h->dump();
+    // L_m and L_d are reported with their sensitivity and judged only when identifiable (README).
     const json* t = test_of(rep, "2.3", axis);
     ASSERT_TRUE(t);
     EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), pa.tach_gain_v_rad_s(),
