@@ -68,6 +68,7 @@ void to_health(const meridian::hw::Frame& f, const GatewayParams& p, bool link_u
     add("q2_" + n, "m3/s", a.q2_m3_s(), 0);
     add("valve_current_" + n, "mA", a.valve_current_ma(), 0);
     add("synchro_" + n, "rad", a.synchro_rad(), 0);
+    add("dp_motor_" + n, "Pa", a.dp_motor_pa(), 0);
   }
   add("hw_watchdog_tripped", "bool", f.watchdog_tripped() ? 1.0 : 0.0, 0);
 }
@@ -88,7 +89,8 @@ std::string check_hello(const meridian::hw::Hello& h, const GatewayParams& p) {
   if (h.protocol_version() != meridian::hwlink::kProtocolVersion)
     return "hardware speaks protocol version " + std::to_string(h.protocol_version()) + ", this gateway " +
            std::to_string(meridian::hwlink::kProtocolVersion);
-  if (h.antenna() != p.antenna) return "hardware is antenna '" + h.antenna() + "', station is '" + p.antenna + "'";
+  if (h.antenna() != p.antenna)
+    return "hardware is antenna '" + h.antenna() + "', station is '" + p.antenna + "'";
   if (!(std::isfinite(h.period_s()) && h.period_s() >= p.min_period_s && h.period_s() <= p.max_period_s))
     return "implausible frame period " + std::to_string(h.period_s()) + " s (must be within [" +
            std::to_string(p.min_period_s) + ", " + std::to_string(p.max_period_s) + "] s)";

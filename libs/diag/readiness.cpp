@@ -69,15 +69,23 @@ DecelerationFigures deceleration(double velocity_before_rad_s, double tach_befor
     if (!ka && v <= 0.9 * v_ave) ka = k;
     if (!kb && v <= 0.1 * v_ave) kb = k;
   }
-  if (!ka || !kb || *kb <= *ka) {
+  if (!ka || !kb) {
     f.why = "the tach did not fall from 90 % to 10 % of its speed within the samples";
     return f;
   }
-  const double va = s * tach_after_v[*ka];
-  double sum = 0;
-  for (std::size_t k = *ka; k <= *kb; ++k) sum += va - s * tach_after_v[k];
-  const double n = static_cast<double>(*kb - *ka);
-  f.deceleration_rad_s2 = 2.0 / (dt_after_s * n * n) * std::abs(velocity_before_rad_s) / v_ave * sum;
+  if (*kb == *ka) {
+    // 90 % to 10 % within one sample interval: the drop across it is a lower bound.
+    const double before = *ka == 0 ? v_ave : s * tach_after_v[*ka - 1];
+    f.deceleration_rad_s2 =
+        (before - s * tach_after_v[*ka]) / dt_after_s * std::abs(velocity_before_rad_s) / v_ave;
+    f.resolved = false;
+  } else {
+    const double va = s * tach_after_v[*ka];
+    double sum = 0;
+    for (std::size_t k = *ka; k <= *kb; ++k) sum += va - s * tach_after_v[k];
+    const double n = static_cast<double>(*kb - *ka);
+    f.deceleration_rad_s2 = 2.0 / (dt_after_s * n * n) * std::abs(velocity_before_rad_s) / v_ave * sum;
+  }
   // Stopped: the first sample at or below 1 % of the speed after which none is above it.
   std::optional<std::size_t> stop;
   for (std::size_t k = tach_after_v.size(); k-- > 0;) {
@@ -107,6 +115,28 @@ BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::ve
   double sum = 0;
   for (std::size_t k = 0; k <= f.k_b; ++k) sum += motor_dp_pa[k];
   f.torque_nm = 2.0 * k_m / static_cast<double>(f.k_b) * sum;
+  f.torque_at_break_nm = k_m * motor_dp_pa[f.k_b - 1];
+  if (f.k_b >= 4) {
+    // Least squares P = c0 + c1 k + c2 k^2 over k = 0 .. K_b - 1 (normal equations, k centred for
+    // conditioning), at k = K_b - 1/2.
+    const double kc = 0.5 * static_cast<double>(f.k_b - 1);
+    double m[3][4] = {};
+    for (std::size_t k = 0; k < f.k_b; ++k) {
+      const double x = static_cast<double>(k) - kc, b[3] = {1.0, x, x * x};
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) m[r][c] += b[r] * b[c];
+        m[r][3] += b[r] * motor_dp_pa[k];
+      }
+    }
+    for (int c = 0; c < 3; ++c)  // Gauss-Jordan; the matrix is positive definite
+      for (int r = 0; r < 3; ++r) {
+        if (r == c) continue;
+        const double q = m[r][c] / m[c][c];
+        for (int j = c; j < 4; ++j) m[r][j] -= q * m[c][j];
+      }
+    const double x = static_cast<double>(f.k_b) - 0.5 - kc;
+    f.torque_at_break_nm = k_m * (m[0][3] / m[0][0] + m[1][3] / m[1][1] * x + m[2][3] / m[2][2] * x * x);
+  }
   f.valid = true;
   return f;
 }
@@ -165,6 +195,17 @@ HydraulicFigures hydraulic(const HydraulicPoint& a, const HydraulicPoint& b, dou
   return f;
 }
 
+FrictionFigures running_friction(const HydraulicPoint& a, const HydraulicPoint& b, double d_m) {
+  FrictionFigures f;
+  const double dw = a.motor_rate_rad_s - b.motor_rate_rad_s;
+  if (!(std::abs(dw) > 0) || a.motor_rate_rad_s * b.motor_rate_rad_s <= 0) return f;
+  const double ta = d_m * (a.p3 - a.p4), tb = d_m * (b.p3 - b.p4);
+  f.viscous_nm_s = (ta - tb) / dw;
+  f.coulomb_nm = (ta - f.viscous_nm_s * a.motor_rate_rad_s) * (a.motor_rate_rad_s > 0 ? 1.0 : -1.0);
+  f.valid = true;
+  return f;
+}
+
 StepFigures step_figures(const std::vector<double>& r, double dt_s) {
   StepFigures f;
   if (r.size() < 10 || !(dt_s > 0)) return f;
@@ -208,7 +249,11 @@ RpiFigures rate_loop_index(const std::vector<double>& velocity, double step_rad_
     return f;
   }
   f.rise_time_s = st.rise_time_s;
-  f.rpi = st.rise_time_s / 0.07 + 10.0 * rms_about_mean(err) / std::abs(ave);
+  f.error_ave = ave;
+  f.error_rms = rms_about_mean(err);
+  f.rise_term = st.rise_time_s / 0.07;
+  f.rpi = f.rise_term + 10.0 * f.error_rms / std::abs(ave);
+  f.ratio_meaningful = std::abs(ave) >= 3.0 * f.error_rms;
   f.in_range = st.rise_time_s >= 0.07;
   f.valid = true;
   return f;

@@ -37,11 +37,14 @@ TachFigures tach_gain_and_ripple(const std::vector<double>& tach_v, const std::v
 /// 0.1 V_ave; decel = 2 / (dt (K_b - K_a)^2) (theta_dot_ave / V_ave) sum_{K_a..K_b} (V_a - V_k), which is
 /// the report's 1600 / (K_b - K_a)^2 at 800 Hz (its (V_k - V_a) gives the negative acceleration). Stop
 /// time: from the first sample after the brakes to the first at or below 1 % of V_ave that stays there.
+/// A fall from 90 % to 10 % within one sample interval gives the drop across that interval over it: a
+/// lower bound (`resolved` false: sample faster to resolve it).
 struct DecelerationFigures {
   bool valid = false;
   std::string why;  // when not valid
   double deceleration_rad_s2 = 0;
-  double stop_time_s = 0;
+  double stop_time_s = 0;  // from the first sample
+  bool resolved = true;
 };
 DecelerationFigures deceleration(double velocity_before_rad_s, double tach_before_v,
                                  const std::vector<double>& tach_after_v, double dt_after_s);
@@ -50,9 +53,15 @@ DecelerationFigures deceleration(double velocity_before_rad_s, double tach_befor
 /// K_b the first sample at which the encoder changes; T = (2 k_m / K_b) sum_{k=0..K_b} P_k. The 2 turns
 /// the mean of a pressure ramp rising linearly from 0 into its end value; k_m in N m per Pa (the motor
 /// displacement D_m referred to the axis). Not valid when the encoder never moves.
+/// The report's sum is the end value only for a ramp that is linear from zero; the drive a position
+/// loop builds from rest is not (its integrator makes a parabola, where 2/K_b sum is 2/3 of the end).
+/// `torque_at_break_nm` is k_m times the pressure at the break from a least-squares quadratic through
+/// P_0 .. P_{K_b - 1}, evaluated half a sample before K_b (the break lies between K_b - 1 and K_b): the
+/// figure judged.
 struct BreakawayFigures {
   bool valid = false;
-  double torque_nm = 0;
+  double torque_nm = 0;           // the report's equation
+  double torque_at_break_nm = 0;  // the fitted pressure at the break
   std::size_t k_b = 0;
 };
 BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
@@ -97,6 +106,15 @@ struct HydraulicFigures {
 };
 HydraulicFigures hydraulic(const HydraulicPoint& fast, const HydraulicPoint& slow, double d_m_m3_rad);
 
+/// The running friction from the same two readings (not in the report): at constant speed the motors'
+/// torque D_m (P3 - P4) is all friction, T = T_c + b w; the two speeds give the Coulomb part T_c and the
+/// viscous b.
+struct FrictionFigures {
+  bool valid = false;
+  double coulomb_nm = 0, viscous_nm_s = 0;
+};
+FrictionFigures running_friction(const HydraulicPoint& fast, const HydraulicPoint& slow, double d_m_m3_rad);
+
 /// Rise time (10 % to 90 % of the final value), overshoot (percent over the final value) and settling
 /// time (from the start to the last time outside 5 % of the final value) of a step response sampled
 /// every dt_s; the final value is the mean of the last fifth of the samples.
@@ -113,12 +131,19 @@ StepFigures step_figures(const std::vector<double>& response, double dt_s);
 /// error over the last 300 samples, or the last 60 % of fewer). `velocity` is the rate loop's response to
 /// a step of `step_rad_s`. Not valid when the mean error is zero (the ratio has no value); `in_range`
 /// when RT >= 0.07 s, where the empirical index holds.
+/// The ratio term assumes a rate loop with a steady velocity error (the report's); a loop that leaves
+/// none (a position loop with an integrator around it) has a mean error within a few times its own
+/// ripple, and the ratio is then noise over noise: `ratio_meaningful` (|mean| at least 3 rms) is false
+/// and only the rise-time term, RT / 0.07, says anything (`rise_term`).
 struct RpiFigures {
   bool valid = false;
   std::string why;
   double rpi = 0;
+  double rise_term = 0;  // RT / 0.07
   double rise_time_s = 0;
+  double error_ave = 0, error_rms = 0;  // of the last 300 samples (or 60 %)
   bool in_range = false;
+  bool ratio_meaningful = false;  // |error_ave| at least 3 error_rms
 };
 RpiFigures rate_loop_index(const std::vector<double>& velocity, double step_rad_s, double dt_s);
 

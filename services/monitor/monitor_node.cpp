@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <set>
@@ -101,8 +102,9 @@ struct MonitorNode::Impl {
   };
   std::map<std::uint64_t, PendingAction> pending_actions;  // by command seq
   std::optional<ReadinessRun> readiness_run;
-  std::uint64_t readiness_seq_asked = 0;  // the request the run answers
-  std::string last_report;                // JSON of the last readiness verification
+  std::deque<msg::Encoder> recent_encoders;  // the last frames', to pair with their health samples
+  std::uint64_t readiness_seq_asked = 0;     // the request the run answers
+  std::string last_report;                   // JSON of the last readiness verification
   TaiNs first_seen = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   bool initialized = false;
@@ -390,6 +392,7 @@ struct MonitorNode::Impl {
       for (const auto& c : h.channels()) ch.push_back({c.name(), c.value(), c.ripple()});
       const bool interlocks_ok = h.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
       observe(rules.health(ch, interlocks_ok, h.breakers_ok(), book), h.tai_ns());
+      feed_readiness(h);
     }
   }
 
@@ -403,7 +406,8 @@ struct MonitorNode::Impl {
       const bool pos[2] = {e.axis()[0].limit_pos(), e.axis()[1].limit_pos()};
       const bool neg[2] = {e.axis()[0].limit_neg(), e.axis()[1].limit_neg()};
       observe(rules.encoder(pos, neg, e.watchdog_tripped(), alive("meridian-servo")), e.tai_ns());
-      feed_readiness(e);
+      recent_encoders.push_back(e);
+      if (recent_encoders.size() > 64) recent_encoders.pop_front();
     }
   }
 
@@ -415,6 +419,9 @@ struct MonitorNode::Impl {
       const TaiNs t = l.tai_ns() ? l.tai_ns() : now();
       observe(rules.servo_loop(t, l.overruns(), l.compute_p99_s(), period, book), t);
     }
+  }
+
+  void take_status() {
     msg::ServoStatus st;
     while (servo_status.take(st)) {
       if (st.antenna() != antenna) continue;
@@ -447,30 +454,64 @@ struct MonitorNode::Impl {
     c.tai_ns(now());
     mode_seq = std::max<std::uint64_t>(mode_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(now(), 0)));
     c.seq(mode_seq);
-    c.mode(a.standby ? msg::MODE_STANDBY : msg::MODE_MANUAL_RATE);
-    c.value()[0] = a.rate_rad_s[0];
-    c.value()[1] = a.rate_rad_s[1];
+    switch (a.mode) {
+      case SeenMode::kManualRate:
+        c.mode(msg::MODE_MANUAL_RATE);
+        break;
+      case SeenMode::kManualPosition:
+        c.mode(msg::MODE_MANUAL_POSITION);
+        break;
+      case SeenMode::kTest:
+        c.mode(msg::MODE_TEST);
+        break;
+      default:
+        c.mode(msg::MODE_STANDBY);
+        break;
+    }
+    c.value()[0] = a.value[0];
+    c.value()[1] = a.value[1];
     c.source("meridian-monitor (readiness)");
     servo_mode.write(c);
   }
 
-  /// One encoder frame for a running readiness verification.
-  void feed_readiness(const msg::Encoder& e) {
+  /// One hardware frame for a running readiness verification: the health sample with the encoder sample
+  /// of the same frame (the gateway writes both from each frame; the newest earlier one if it is missing).
+  void feed_readiness(const msg::Health& h) {
     if (!readiness_run) return;
+    const msg::Encoder* e = nullptr;
+    for (const auto& r : recent_encoders)
+      if (r.tai_ns() <= h.tai_ns() && (!e || r.tai_ns() > e->tai_ns())) e = &r;
+    if (!e) return;
     FrameSample f;
-    f.t = e.tai_ns();
+    f.t = h.tai_ns();
     for (int i = 0; i < 2; ++i) {
-      f.angle_rad[i] = e.axis()[i].angle_rad();
-      f.tach_v[i] = e.axis()[i].tach_v();
+      f.angle_rad[i] = e->axis()[i].angle_rad();
+      f.tach_v[i] = e->axis()[i].tach_v();
     }
-    f.available = e.axis()[0].available() && e.axis()[1].available();
-    if (have_health) {
-      for (const auto& c : last_health.channels()) {
-        f.channel[c.name()] = c.value();
-        f.ripple[c.name()] = c.ripple();
+    f.available = e->axis()[0].available() && e->axis()[1].available() && h.link_up();
+    for (const auto& c : h.channels()) {
+      f.channel[c.name()] = c.value();
+      f.ripple[c.name()] = c.ripple();
+    }
+    f.mode = SeenMode::kOther;
+    if (have_status) {
+      switch (last_status.mode()) {
+        case msg::MODE_STANDBY:
+          f.mode = SeenMode::kStandby;
+          break;
+        case msg::MODE_MANUAL_RATE:
+          f.mode = SeenMode::kManualRate;
+          break;
+        case msg::MODE_MANUAL_POSITION:
+          f.mode = SeenMode::kManualPosition;
+          break;
+        case msg::MODE_TEST:
+          f.mode = SeenMode::kTest;
+          break;
+        default:
+          break;
       }
     }
-    f.manual_rate = have_status && last_status.mode() == msg::MODE_MANUAL_RATE;
     if (const auto ask = readiness_run->frame(f)) ask_servo(*ask);
     if (readiness_run->done()) finish_readiness();
   }
@@ -627,6 +668,7 @@ struct MonitorNode::Impl {
       take_requests();
       take_states();
       take_conditions();
+      take_status();
       take_encoder();
       take_health();
       take_loops();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 
 #include "diag/readiness.hpp"
 
@@ -19,6 +21,16 @@ double mean(const std::vector<double>& v) {
   return s / static_cast<double>(v.size());
 }
 
+std::string say(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string say(const char* f, ...) {
+  char buf[300];
+  va_list ap;
+  va_start(ap, f);
+  std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return buf;
+}
+
 /// The mean spacing of the stamps, s.
 double interval(const std::vector<double>& t) {
   return t.size() < 2 ? 0.0 : (t.back() - t.front()) / static_cast<double>(t.size() - 1);
@@ -32,6 +44,9 @@ struct Figure {
   const char* remedy;
 };
 
+// Fewer frames than this between the creep's start and the break: the break is not located.
+constexpr std::size_t kBreakawayMinSamples = 6;
+
 // The band each identified figure must lie in, as a factor of its nominal value, and what a figure
 // outside it means.
 constexpr Figure kHydraulic[] = {
@@ -44,20 +59,52 @@ constexpr Figure kHydraulic[] = {
     {"ks", "K_s", "servo_valve", 0.8, 1.25, "servo valve gain off: recalibrate or replace the valve"},
 };
 
+const char* mode_name(SeenMode m) {
+  switch (m) {
+    case SeenMode::kStandby:
+      return "STANDBY";
+    case SeenMode::kManualRate:
+      return "MANUAL_RATE";
+    case SeenMode::kManualPosition:
+      return "MANUAL_POSITION";
+    case SeenMode::kTest:
+      return "TEST";
+    case SeenMode::kOther:
+      break;
+  }
+  return "another mode";
+}
+
 }  // namespace
 
 ReadinessRun::ReadinessRun(const meridian::config::Station& station) : station_(station) {
+  const auto& mo = station.monitor();
   const double limit = station.servo().manual_rate_limit_deg_s();
-  const double fast = std::min(station.monitor().readiness_fast_deg_s(), limit);
+  const double fast = std::min(mo.readiness_fast_deg_s(), limit);
   fast_rad_s_ = fast * meridian::config::kDegToRad;
   slow_rad_s_ = fast_rad_s_ / 4.0;
+  creep_rad_s_ = std::min(mo.readiness_creep_deg_s(), limit) * meridian::config::kDegToRad;
+  step_rad_ = mo.readiness_step_deg() * meridian::config::kDegToRad;
 }
 
 ServoAsk ReadinessRun::start(TaiNs now) {
-  phase_ = Phase::kFastSettle;
+  phase_ = Phase::kSlowSettle;
   phase_start_ = now;
+  entered_ = false;
   ServoAsk a;
-  a.rate_rad_s[0] = a.rate_rad_s[1] = fast_rad_s_;
+  a.mode = SeenMode::kManualRate;
+  a.value[0] = a.value[1] = slow_rad_s_;
+  return a;
+}
+
+ServoAsk ReadinessRun::go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1) {
+  phase_ = next;
+  phase_start_ = s.t;
+  entered_ = false;
+  ServoAsk a;
+  a.mode = mode;
+  a.value[0] = v0;
+  a.value[1] = v1;
   return a;
 }
 
@@ -73,58 +120,86 @@ void ReadinessRun::add(Window& w, const FrameSample& s) {
 
 std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   if (phase_ == Phase::kDone) return std::nullopt;
-  const double in_phase = seconds(s.t - phase_start_);
-  if ((phase_ == Phase::kFastSettle || phase_ == Phase::kSlowSettle) && !s.manual_rate &&
-      in_phase > ask_timeout_s_) {
-    abort("the servo did not enter MANUAL_RATE within " + std::to_string(static_cast<int>(ask_timeout_s_)) +
-          " s");
-    ServoAsk stop;
-    stop.standby = true;
-    return stop;
-  }
+  ServoAsk stop;  // STANDBY
   if (!s.available) {
     abort("an axis became unavailable during the run");
-    ServoAsk stop;
-    stop.standby = true;
     return stop;
   }
-  if ((phase_ == Phase::kFast || phase_ == Phase::kSlow) && !s.manual_rate) {
-    abort("the servo left MANUAL_RATE during the run (a safety action, an operator or a fault)");
-    return std::nullopt;
+  // The mode this phase's ask puts the servo in.
+  SeenMode want = SeenMode::kManualRate;
+  if (phase_ == Phase::kBrake) want = SeenMode::kStandby;
+  if (phase_ == Phase::kHold) want = SeenMode::kManualPosition;
+  if (phase_ == Phase::kPositionStep) want = SeenMode::kTest;
+  if (!entered_) {
+    if (s.mode != want) {
+      if (phase_ == Phase::kBrake) add(brake_, s);  // the speed before the brakes
+      if (seconds(s.t - phase_start_) <= ask_timeout_s_) return std::nullopt;
+      abort(std::string("the servo did not enter ") + mode_name(want) + " within " +
+            std::to_string(static_cast<int>(ask_timeout_s_)) + " s");
+      return stop;
+    }
+    entered_ = true;
+    entered_at_ = s.t;
+  } else if (s.mode != want) {
+    abort(std::string("the servo left ") + mode_name(want) + " for " + mode_name(s.mode) +
+          " during the run (a safety action, an operator or a fault)");
+    return s.mode == SeenMode::kStandby ? std::nullopt : std::optional<ServoAsk>(stop);
   }
+  const double in_phase = seconds(s.t - phase_start_), since = seconds(s.t - entered_at_);
   switch (phase_) {
-    case Phase::kFastSettle:
-      if (s.manual_rate && in_phase >= settle_s_) {
-        phase_ = Phase::kFast;
-        phase_start_ = s.t;
-      }
-      return std::nullopt;
-    case Phase::kFast:
-      add(fast_, s);
-      if (in_phase < collect_s_) return std::nullopt;
-      phase_ = Phase::kSlowSettle;
-      phase_start_ = s.t;
-      {
-        ServoAsk a;
-        a.rate_rad_s[0] = a.rate_rad_s[1] = slow_rad_s_;
-        return a;
-      }
     case Phase::kSlowSettle:
-      if (s.manual_rate && in_phase >= settle_s_) {
-        phase_ = Phase::kSlow;
+    case Phase::kFastSettle:
+      if (since >= settle_s_) {
+        phase_ = phase_ == Phase::kSlowSettle ? Phase::kSlow : Phase::kFast;
         phase_start_ = s.t;
       }
       return std::nullopt;
     case Phase::kSlow:
       add(slow_, s);
       if (in_phase < collect_s_) return std::nullopt;
+      return go(Phase::kFastSettle, s, SeenMode::kManualRate, fast_rad_s_, fast_rad_s_);
+    case Phase::kFast:
+      add(fast_, s);
+      if (in_phase < collect_s_) return std::nullopt;
+      return go(Phase::kBrake, s, SeenMode::kStandby, 0, 0);
+    case Phase::kBrake:
+      // 2.5: from the ask (the constant speed before the brakes) until the antenna has stopped; the brakes
+      // are set from the first frame the servo reports STANDBY.
+      if (brake_at_ < 0) brake_at_ = static_cast<long>(brake_.t.size());
+      add(brake_, s);
+      if (since < brake_s_) return std::nullopt;
+      return go(Phase::kCreep, s, SeenMode::kManualRate, creep_rad_s_, creep_rad_s_);
+    case Phase::kCreep: {
+      // 2.6: from rest, the drive builds as the command creeps away, until each axis breaks away.
+      if (creep_.t.empty())
+        for (int i = 0; i < 2; ++i) creep_start_[i] = s.angle_rad[i];
+      add(creep_, s);
+      bool moved = true;
+      for (int i = 0; i < 2; ++i) {
+        const double lsb =
+            2.0 * M_PI /
+            std::ldexp(1.0, static_cast<int>(meridian::config::plant_axis(station_, i).encoder_bits()));
+        moved = moved && std::abs(s.angle_rad[i] - creep_start_[i]) > 8.0 * lsb;
+      }
+      if (!moved && since < creep_max_s_) return std::nullopt;
+      return go(Phase::kRateStep, s, SeenMode::kManualRate, slow_rad_s_, slow_rad_s_);
+    }
+    case Phase::kRateStep:
+      // 2.10: the rate loop's response to a step from the creep to the slow rate.
+      add(rate_step_, s);
+      if (in_phase < rate_step_s_) return std::nullopt;
+      return go(Phase::kHold, s, SeenMode::kManualPosition, s.angle_rad[0], s.angle_rad[1]);
+    case Phase::kHold:
+      if (since < settle_s_) return std::nullopt;
+      for (int i = 0; i < 2; ++i) hold_angle_[i] = s.angle_rad[i];
+      return go(Phase::kPositionStep, s, SeenMode::kTest, step_rad_, step_rad_);
+    case Phase::kPositionStep:
+      // 2.11: the position loop's response to the TEST step.
+      add(position_step_, s);
+      if (since < position_step_s_) return std::nullopt;
       evaluate();
       phase_ = Phase::kDone;
-      {
-        ServoAsk stop;
-        stop.standby = true;
-        return stop;
-      }
+      return stop;
     case Phase::kDone:
       break;
   }
@@ -153,6 +228,7 @@ void ReadinessRun::evaluate() {
   std::vector<Finding> findings;
   auto verdict_of = [](bool ok) { return ok ? "PASS" : "FAIL"; };
   const double dt_fast = interval(fast_.t), dt_slow = interval(slow_.t);
+  const auto& mo = station_.monitor();
   for (int i = 0; i < 2; ++i) {
     const int axis = i + 1;
     const std::string n = std::to_string(axis);
@@ -235,8 +311,9 @@ void ReadinessRun::evaluate() {
                                 pa.valve_gain()};
       // L_m is judged only where the two readings separate it from L_d: with a 1 % error in the flows
       // moving it by less than 20 %. Else it is reported, not judged (the runs' pressures scale alike).
-      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2;
-      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2;
+      // A negative leakage is no leakage: the readings have not separated them either.
+      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0;
+      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0;
       q["lm_sensitivity"] = hf.lm_sensitivity;
       q["ld_sensitivity"] = hf.ld_sensitivity;
       for (std::size_t k = 0; k < std::size(kHydraulic); ++k) {
@@ -256,6 +333,25 @@ void ReadinessRun::evaluate() {
         }
       }
       q["kh"] = hf.kh;
+      // The running friction (not in the report): at constant speed the motors' torque D_m (P3 - P4)
+      // is all friction, Coulomb plus viscous; the two speeds separate them.
+      const auto f = meridian::diag::running_friction(point(fast_, dt_fast), point(slow_, dt_slow),
+                                                      pa.motor_displacement_m3_rad());
+      if (f.valid) {
+        q["coulomb_friction_nm"] = f.coulomb_nm;
+        q["viscous_friction_nm_s"] = f.viscous_nm_s;
+        const double tc_nom = pa.coulomb_friction_nm(), tol = mo.breakaway_tolerance();
+        lim["coulomb_friction_nm"] = {(1 - tol) * tc_nom, (1 + tol) * tc_nom};
+        const double ratio = f.coulomb_nm / tc_nom;
+        if (std::abs(ratio - 1.0) > tol) {
+          h_ok = false;
+          findings.push_back(
+              {"bearing_friction", axis,
+               say("running friction %.4g N m against nominal %.4g (x%.2f)", f.coulomb_nm, tc_nom, ratio),
+               "friction off nominal: inspect the bearings and gears, and lubricate",
+               std::abs(std::log(std::max(ratio, 1e-6))), true});
+        }
+      }
     } else {
       findings.push_back({"hydraulic_pump", axis, "the hydraulic figures could not be computed: " + hf.why,
                           "check the hydraulic supply and its transducers", 10.0, true});
@@ -267,17 +363,168 @@ void ReadinessRun::evaluate() {
                      {"limits", lim},
                      {"verdict", verdict_of(h_ok)},
                      {"rates_rad_s", {fast_rad_s_, slow_rad_s_}}});
+    const double gain = tf.gain_v_per_rad_s != 0.0 ? tf.gain_v_per_rad_s : g_nom;
+    // 2.5: the brakes stop the fast run.
+    {
+      const double v0 = tf.velocity_rad_s;
+      const double tach0 = fast_.tach[i].empty() ? 0.0 : mean(fast_.tach[i]);
+      auto d = meridian::diag::deceleration(v0, tach0, brake_.tach[i], interval(brake_.t));
+      // The stop time from the brakes, not from the ask.
+      const double set_s =
+          brake_at_ > 0 ? brake_.t[static_cast<std::size_t>(brake_at_)] - brake_.t.front() : 0.0;
+      d.stop_time_s = std::max(0.0, d.stop_time_s - set_s);
+      const double st_max = mo.stop_time_max_s(), dec_min = std::abs(v0) / st_max;
+      const bool ok = d.valid && d.stop_time_s <= st_max && d.deceleration_rad_s2 >= dec_min;
+      const json dq = {{"deceleration_rad_s2", d.deceleration_rad_s2},
+                       {"stop_time_s", d.stop_time_s},
+                       {"deceleration_resolved", d.resolved}};
+      tests.push_back(
+          {{"test", "deceleration and stopping time"},
+           {"section", "2.5"},
+           {"axis", axis},
+           {"quantities", dq},
+           {"limits", {{"deceleration_rad_s2", {dec_min, nullptr}}, {"stop_time_s", {0.0, st_max}}}},
+           {"verdict", verdict_of(ok)}});
+      if (!ok)
+        findings.push_back(
+            {"brake", axis,
+             d.valid ? say("stop time %.3f s above %.3f s (deceleration %.4g rad/s^2)", d.stop_time_s, st_max,
+                           d.deceleration_rad_s2)
+                     : "the antenna did not stop: " + d.why,
+             "the brakes do not stop the antenna in time: inspect the brake linings and actuators",
+             d.valid ? std::log(d.stop_time_s / st_max) + 0.5 : 5.0, true});
+    }
+    // 2.6: breakaway torque from the creep off rest (the motors' differential pressure at the break).
+    {
+      std::vector<double> dp =
+          creep_.ch.count("dp_motor_" + n) ? creep_.ch.at("dp_motor_" + n) : std::vector<double>();
+      if (dp.empty() && creep_.ch.count("p3_" + n) && creep_.ch.count("p4_" + n))
+        for (std::size_t k = 0; k < creep_.ch.at("p3_" + n).size(); ++k)
+          dp.push_back(creep_.ch.at("p3_" + n)[k] - creep_.ch.at("p4_" + n)[k]);
+      const auto b = meridian::diag::breakaway(dp, creep_.theta[i], pa.motor_displacement_m3_rad());
+      const double nominal = pa.static_friction_nm(), tol = mo.breakaway_tolerance();
+      const double ratio = b.valid ? b.torque_at_break_nm / nominal : 0.0;
+      // The build-up must span frames for the break to be located: a break within the first few frames
+      // (a stiff drive, a fast loop at this frame rate) is reported, not judged.
+      const bool judged = b.valid && b.k_b >= kBreakawayMinSamples;
+      const bool ok = !judged || std::abs(ratio - 1.0) <= tol;
+      tests.push_back(
+          {{"test", "breakaway torque"},
+           {"section", "2.6"},
+           {"axis", axis},
+           {"quantities",
+            {{"breakaway_torque_nm", b.torque_at_break_nm},
+             {"breakaway_torque_report_nm", b.torque_nm},
+             {"breakaway_sample", b.k_b}}},
+           {"limits", judged ? json{{"breakaway_torque_nm", {(1 - tol) * nominal, (1 + tol) * nominal}}}
+                             : json::object()},
+           {"verdict", judged ? verdict_of(ok) : "NOT_JUDGED"}});
+      if (!ok) {
+        const std::string ev = b.valid ? say("breakaway torque %.4g N m against nominal %.4g (x%.2f)",
+                                             b.torque_at_break_nm, nominal, ratio)
+                                       : std::string("the axis did not break away within the creep");
+        const double score = b.valid ? std::abs(std::log(std::max(ratio, 1e-6))) : 5.0;
+        findings.push_back({"bearing_friction", axis, ev,
+                            "friction off nominal: inspect the bearings and gears, and lubricate", score,
+                            true});
+        if (!b.valid || ratio > 1.0)
+          findings.push_back(
+              {"brake", axis, ev, "a brake may be dragging: check that it releases", 0.5 * score, true});
+      }
+    }
+    // 2.8: the synchro against the encoder over the constant-rate runs.
+    {
+      std::vector<double> d;
+      for (const Window* w : {&slow_, &fast_}) {
+        const auto it = w->ch.find("synchro_" + n);
+        if (it == w->ch.end()) continue;
+        for (std::size_t k = 0; k < std::min(it->second.size(), w->theta[i].size()); ++k)
+          d.push_back(std::remainder(it->second[k] - w->theta[i][k], 2 * M_PI));
+      }
+      const double align = mean(d) * meridian::config::kRadToDeg, nominal = pa.synchro_offset_deg();
+      const double tol = mo.synchro_tolerance_deg();
+      const bool ok = !d.empty() && std::abs(align - nominal) <= tol;
+      tests.push_back({{"test", "synchro alignment"},
+                       {"section", "2.8"},
+                       {"axis", axis},
+                       {"quantities", {{"synchro_alignment_deg", align}}},
+                       {"limits", {{"synchro_alignment_deg", {nominal - tol, nominal + tol}}}},
+                       {"verdict", verdict_of(ok)}});
+      if (!ok)
+        findings.push_back(
+            {"synchro", axis,
+             d.empty() ? std::string("no synchro readings")
+                       : say("synchro reads %.3f deg from the encoder, nominal %.3f", align, nominal),
+             "synchro out of alignment: realign it to the encoder", std::abs(align - nominal) / tol, true});
+    }
+    // 2.10: the rate loop's step response (creep to the slow rate), velocity from the tach.
+    {
+      std::vector<double> v;
+      for (double t : rate_step_.tach[i]) v.push_back(t / gain - creep_rad_s_);
+      const auto r = meridian::diag::rate_loop_index(v, slow_rad_s_ - creep_rad_s_, interval(rate_step_.t));
+      // Judged by the whole index where its ratio means something, else by its rise-time term (diag).
+      const double judged = r.ratio_meaningful ? r.rpi : r.rise_term;
+      const bool ok = r.valid && judged <= mo.rpi_max();
+      tests.push_back({{"test", "rate loop performance index"},
+                       {"section", "2.10"},
+                       {"axis", axis},
+                       {"quantities",
+                        {{"rpi", r.rpi},
+                         {"rpi_rise_term", r.rise_term},
+                         {"rpi_ratio_meaningful", r.ratio_meaningful},
+                         {"rate_rise_time_s", r.rise_time_s},
+                         {"velocity_error_ave_rad_s", r.error_ave},
+                         {"velocity_error_rms_rad_s", r.error_rms},
+                         {"rpi_in_range", r.in_range}}},
+                       {"limits", {{r.ratio_meaningful ? "rpi" : "rpi_rise_term", {0.0, mo.rpi_max()}}}},
+                       {"verdict", verdict_of(ok)}});
+      if (!ok)
+        findings.push_back(
+            {"servo_valve", axis,
+             r.valid ? say("RPI %.3f above %.3f (rise time %.3f s)", judged, mo.rpi_max(), r.rise_time_s)
+                     : "no rate step response: " + r.why,
+             "the rate loop responds slowly or unevenly: check the servo valve and the rate loop",
+             r.valid ? std::log(judged / mo.rpi_max()) : 1.0, false});
+    }
+    // 2.11: the position loop's response to the TEST step (the station's loop is type II: C(s) integrates).
+    {
+      std::vector<double> x;
+      for (double a : position_step_.theta[i]) x.push_back(a - hold_angle_[i]);
+      const double dt = interval(position_step_.t);
+      const auto p1 = meridian::diag::position_loop_index_type1(x, dt);
+      const auto p2 = meridian::diag::position_loop_index_type2(x, dt);
+      const bool ok = p2.valid && p2.ppi <= mo.ppi_max();
+      tests.push_back({{"test", "position loop performance index"},
+                       {"section", "2.11"},
+                       {"axis", axis},
+                       {"quantities",
+                        {{"ppi1", p1.ppi},
+                         {"ppi2", p2.ppi},
+                         {"overshoot_pct", p2.step.overshoot_pct},
+                         {"settling_time_s", p2.step.settling_time_s},
+                         {"position_rise_time_s", p2.step.rise_time_s},
+                         {"step_rad", step_rad_}}},
+                       {"limits", {{"ppi2", {0.0, mo.ppi_max()}}}},
+                       {"verdict", verdict_of(ok)}});
+      if (!ok)
+        findings.push_back(
+            {"servo_valve", axis,
+             p2.valid ? say("PPI2 %.3f above %.3f (overshoot %.1f %%, settling %.2f s)", p2.ppi, mo.ppi_max(),
+                            p2.step.overshoot_pct, p2.step.settling_time_s)
+                      : std::string("no position step response"),
+             "the position loop overshoots or settles slowly: check the drive and the compensation",
+             p2.valid ? std::log(p2.ppi / mo.ppi_max()) : 1.0, false});
+    }
   }
   // 2.1 / 2.2: the station's power, from the channels' means and ripples over both runs.
   auto all = [&](const std::string& k, bool rip) {
     std::vector<double> v;
-    for (const Window* w : {&fast_, &slow_}) {
+    for (const Window* w : {&slow_, &fast_, &brake_, &creep_, &rate_step_, &position_step_}) {
       const auto& src = rip ? w->rip : w->ch;
       if (src.count(k)) v.insert(v.end(), src.at(k).begin(), src.at(k).end());
     }
     return mean(v);
   };
-  const auto& mo = station_.monitor();
   const double v = all("ac_mains", false), hz = all("ac_mains_freq", false);
   const double v_nom = station_.plant().mains_v_rms(), hz_nom = station_.plant().mains_hz();
   json pq = {{"ac_v_rms", v}, {"ac_frequency_hz", hz}};

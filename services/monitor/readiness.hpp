@@ -1,13 +1,15 @@
 // The readiness verification (1972 report, sections 2.1-2.11): the monitor drives the antenna through
-// constant-rate runs and computes the report's figures from what the hardware reports, compares them with
-// the station file's nominal values and names the component at fault. Pure: samples in, servo asks and a
-// report out; the node sends the asks and feeds the samples (their own stamps: exact in lockstep).
+// the report's sequence of runs and computes its figures from what the hardware reports, compares them
+// with the station file's nominal values and limits, and names the component at fault. Pure: samples in,
+// servo asks and a report out; the node sends the asks and feeds the samples (their own stamps: exact in
+// lockstep).
 //
-// Done today: 2.1/2.2 (station-wide means and ripples of the mains and DC channels), 2.3 tach gain and
-// ripple, 2.4 low-rate ripple (rate loop), 2.9 the hydraulic constants, from two constant-rate runs per
-// axis at `monitor.readiness_fast_deg_s` and a quarter of it (the report's 4 and 1 deg/s; the servo's
-// MANUAL_RATE limit caps the fast one). Not yet: 2.5-2.8, 2.10, 2.11 (their equations are in
-// libs/diag/readiness.hpp).
+// The sequence, both axes together: MANUAL_RATE at a quarter of `monitor.readiness_fast_deg_s` (2.4, the
+// 2.9 slow reading), at the fast rate (2.3, the 2.9 fast reading; the servo's MANUAL_RATE limit caps it),
+// STANDBY from the fast rate (2.5: the brakes stop the antenna), a creep from rest (2.6: the drive builds
+// until the axis breaks away), a rate step from rest (2.10), a hold in MANUAL_POSITION and a TEST position
+// step (2.11), STANDBY. The synchro against the encoder over the constant-rate runs gives 2.8, the
+// station's channels over every run 2.1/2.2. Not yet: 2.7 (it needs a boresight source).
 #pragma once
 #include <map>
 #include <optional>
@@ -23,10 +25,14 @@ namespace meridian::monitor {
 
 using meridian::time::TaiNs;
 
-/// What the node must ask of the servo: MANUAL_RATE at these rates (rad/s), or STANDBY.
+/// The servo modes the run asks for and watches.
+enum class SeenMode { kOther, kStandby, kManualRate, kManualPosition, kTest };
+
+/// What the node must ask of the servo: STANDBY, MANUAL_RATE (value: rad/s), MANUAL_POSITION (value:
+/// rad) or a TEST step (value: rad, relative to the command).
 struct ServoAsk {
-  bool standby = false;
-  double rate_rad_s[2] = {0, 0};
+  SeenMode mode = SeenMode::kStandby;
+  double value[2] = {0, 0};
 };
 
 /// One hardware frame as the run sees it.
@@ -37,13 +43,13 @@ struct FrameSample {
   bool available = true;
   std::map<std::string, double> channel;  // the newest health channels by name ("p1_1", "q1_1", ...)
   std::map<std::string, double> ripple;
-  bool manual_rate = false;  // the servo reports MANUAL_RATE
+  SeenMode mode = SeenMode::kOther;  // the servo's mode as it reports it
 };
 
 class ReadinessRun {
  public:
   explicit ReadinessRun(const meridian::config::Station& station);
-  /// The first ask (the fast run).
+  /// The first ask (the slow run).
   ServoAsk start(TaiNs now);
   /// One frame; an ask when the procedure moves on, nothing otherwise.
   std::optional<ServoAsk> frame(const FrameSample& s);
@@ -54,21 +60,38 @@ class ReadinessRun {
   const nlohmann::json& report() const { return report_; }
 
  private:
-  enum class Phase { kFastSettle, kFast, kSlowSettle, kSlow, kDone };
+  enum class Phase {
+    kSlowSettle,
+    kSlow,
+    kFastSettle,
+    kFast,
+    kBrake,
+    kCreep,
+    kRateStep,
+    kHold,
+    kPositionStep,
+    kDone
+  };
   struct Window {
     std::vector<double> theta[2], tach[2], t;
     std::map<std::string, std::vector<double>> ch;
     std::map<std::string, std::vector<double>> rip;
   };
   void add(Window& w, const FrameSample& s);
+  ServoAsk go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1);
   void evaluate();
 
   meridian::config::Station station_;
-  Phase phase_ = Phase::kFastSettle;
+  Phase phase_ = Phase::kSlowSettle;
   TaiNs phase_start_ = 0;
-  double fast_rad_s_, slow_rad_s_;
-  double settle_s_ = 3.0, collect_s_ = 4.0, ask_timeout_s_ = 5.0;
-  Window fast_, slow_;
+  bool entered_ = false;  // the servo has taken this phase's ask
+  TaiNs entered_at_ = 0;
+  double fast_rad_s_, slow_rad_s_, creep_rad_s_, step_rad_;
+  double settle_s_ = 3.0, collect_s_ = 4.0, ask_timeout_s_ = 5.0, brake_s_ = 3.0, creep_max_s_ = 8.0,
+         rate_step_s_ = 3.0, position_step_s_ = 5.0;
+  double creep_start_[2] = {0, 0}, hold_angle_[2] = {0, 0};
+  long brake_at_ = -1;  // the brake window's first frame with the servo in STANDBY
+  Window slow_, fast_, brake_, creep_, rate_step_, position_step_;
   nlohmann::json report_;
   std::string aborted_;
 };

@@ -276,19 +276,24 @@ const json* test_of(const json& report, const std::string& section, int axis) {
   return nullptr;
 }
 
-TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault) {
-  LocalStation station("monitor_readiness");
+/// A real-time sim, gateway, servo and monitor; true once the monitor has initialized.
+bool start_for_readiness(LocalStation& station) {
   const std::string port = std::to_string(meridian::launch::free_tcp_port());
   station.start("meridian-sim", {"--clock", "real", "--port", port});
   station.start("meridian-gateway", {"--port", port});
   station.start("meridian-servo", {"--clock", "real"});
   station.start("meridian-monitor",
                 {"--clock", "real", "--database", (station.dir / "alarms.sqlite").string()});
+  return eventually(20, [&] {
+    return read_text(station.dir / "meridian-monitor.log").find("initialization:") != std::string::npos;
+  });
+}
+
+TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault) {
+  LocalStation station("monitor_readiness");
+  ASSERT_TRUE(start_for_readiness(station));
   const auto file = meridian::config::load_station(station.station);
   const auto pa = meridian::config::plant_axis(file.station, 0);
-  ASSERT_TRUE(eventually(20, [&] {
-    return read_text(station.dir / "meridian-monitor.log").find("initialization:") != std::string::npos;
-  }));
   // Healthy: READY, the identified figures within 10 % of the sim's true plant (the station file's).
   json rep = readiness(station);
   ASSERT_FALSE(rep.empty());
@@ -308,6 +313,20 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
     EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), pa.tach_gain_v_rad_s(),
                 0.1 * pa.tach_gain_v_rad_s())
         << t->dump();
+  }
+  for (int axis = 1; axis <= 2; ++axis) {
+    // 2.8 against the sim's true synchro offset; 2.5, 2.10 and 2.11 within the station file's limits.
+    const auto pai = meridian::config::plant_axis(file.station, axis - 1);
+    const json* sy = test_of(rep, "2.8", axis);
+    ASSERT_TRUE(sy) << rep.dump(1);
+    EXPECT_NEAR((*sy)["quantities"]["synchro_alignment_deg"].get<double>(), pai.synchro_offset_deg(),
+                0.1 * std::abs(pai.synchro_offset_deg()) + 1e-4)
+        << sy->dump();
+    for (const char* section : {"2.5", "2.6", "2.10", "2.11"}) {
+      const json* t = test_of(rep, section, axis);
+      ASSERT_TRUE(t) << section << " " << rep.dump(1);
+      EXPECT_NE((*t)["verdict"], "FAIL") << t->dump();
+    }
   }
   EXPECT_TRUE(rep["diagnosis"].empty()) << rep["diagnosis"].dump(1);
   // The pressure filter of axis 1 clogs (K_f1 x 3): NOT_READY, the filter named first, the figure moved
@@ -331,6 +350,39 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
   EXPECT_NE(st.out.find("\"MODE_STANDBY\""), std::string::npos) << st.out;
 }
 
+TEST(Monitor, TheReadinessVerificationNamesATachometerAndASynchroFaultOnTheirAxes) {
+  LocalStation station("monitor_readiness_faults");
+  ASSERT_TRUE(start_for_readiness(station));
+  const auto file = meridian::config::load_station(station.station);
+  const auto pa1 = meridian::config::plant_axis(file.station, 0);
+  // Axis 1's tachometer reads 25 % low; axis 2's synchro is 0.8 deg out.
+  CmdResult f = run(station.ctl() + "fault --axis 1 --parameter tach_gain_v_rad_s --factor 0.75");
+  ASSERT_EQ(f.rc, 0) << f.out;
+  f = run(station.ctl() + "fault --axis 2 --parameter synchro_offset_deg --value 0.8");
+  ASSERT_EQ(f.rc, 0) << f.out;
+  const json rep = readiness(station);
+  ASSERT_FALSE(rep.empty());
+  EXPECT_EQ(rep["verdict"], "NOT_READY") << rep.dump(1);
+  auto named = [&](const std::string& component, int axis) {
+    for (const auto& d : rep["diagnosis"])
+      if (d["component"] == component && d["axis"] == axis) return true;
+    return false;
+  };
+  EXPECT_TRUE(named("tachometer", 1)) << rep["diagnosis"].dump(1);
+  EXPECT_TRUE(named("synchro", 2)) << rep["diagnosis"].dump(1);
+  EXPECT_FALSE(named("synchro", 1)) << rep["diagnosis"].dump(1);
+  const json* t = test_of(rep, "2.3", 1);
+  ASSERT_TRUE(t);
+  EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), 0.75 * pa1.tach_gain_v_rad_s(),
+              0.1 * 0.75 * pa1.tach_gain_v_rad_s())
+      << t->dump();
+  const json* sy = test_of(rep, "2.8", 2);
+  ASSERT_TRUE(sy);
+  EXPECT_NEAR((*sy)["quantities"]["synchro_alignment_deg"].get<double>(), 0.8, 0.08) << sy->dump();
+  EXPECT_NE(rep["message"].get<std::string>().find("synchro out of alignment"), std::string::npos)
+      << rep["message"];
+}
+
 TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   const fs::path dir = out_dir("monitor_readiness_scenario");
   const fs::path sc =
@@ -351,3 +403,85 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
 }
 
 }  // namespace
+
+/// One fault of the readiness matrix: what is injected, the component the diagnosis must rank first,
+/// and the figure that must move by the fault (section, quantity, expected value as a function of the
+/// station file's nominal plant).
+struct MatrixCase {
+  const char* name;
+  int axis;
+  const char* parameter;
+  double factor;  // NAN: `value` instead
+  double value;
+  const char* component;
+  int diagnosed_axis;
+  const char* section;
+  const char* quantity;
+  double expected;  // the figure's expected value (the true plant's)
+};
+
+std::vector<MatrixCase> matrix_cases() {
+  const auto file = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
+  const auto a1 = meridian::config::plant_axis(file.station, 0);
+  const auto a2 = meridian::config::plant_axis(file.station, 1);
+  return {
+      {"pressure_filter", 1, "filter1_k", 3, 0, "pressure_filter", 1, "2.9", "kf1", 3 * a1.filter1_k()},
+      {"return_filter", 2, "filter2_k", 3, 0, "return_filter", 2, "2.9", "kf2", 3 * a2.filter2_k()},
+      {"supply_line", 1, "line1_k", 3, 0, "supply_line", 1, "2.9", "ke1", 3 * a1.line1_k()},
+      {"return_line", 2, "line2_k", 3, 0, "return_line", 2, "2.9", "ke2", 3 * a2.line2_k()},
+      {"servo_valve", 1, "valve_gain", 0.6, 0, "servo_valve", 1, "2.9", "ks", 0.6 * a1.valve_gain()},
+      {"damping_valve", 2, "damping_leakage_m3_s_pa", 3, 0, "damping_valve", 2, "2.9", "ld",
+       3 * a2.damping_leakage_m3_s_pa()},
+      {"tachometer", 2, "tach_gain_v_rad_s", 1.3, 0, "tachometer", 2, "2.3", "tach_gain_v_per_rad_s",
+       1.3 * a2.tach_gain_v_rad_s()},
+      {"synchro", 1, "synchro_offset_deg", NAN, -0.9, "synchro", 1, "2.8", "synchro_alignment_deg", -0.9},
+      {"hydraulic_motor", 1, "motor_leakage_m3_s_pa", 10, 0, "hydraulic_motor", 1, "2.9", "lm",
+       10 * a1.motor_leakage_m3_s_pa()},
+      {"bearing_friction", 2, "coulomb_friction_nm", 4, 0, "bearing_friction", 2, "2.9",
+       "coulomb_friction_nm", 4 * a2.coulomb_friction_nm()},
+      {"tach_ripple", 1, "tach_ripple_frac", 20, 0, "tachometer", 1, "2.3", nullptr, 0},
+      {"ac_power", 0, "mains_v_rms", 0.8, 0, "ac_power", 0, "2.1, 2.2", "ac_v_rms",
+       0.8 * file.station.plant().mains_v_rms()},
+      {"dc_power", 0, "dc_ripple", 6, 0, "dc_power", 0, "2.1, 2.2", "dc_28v_ripple", 6 * 0.05},
+  };
+}
+
+class ReadinessMatrix : public ::testing::TestWithParam<MatrixCase> {};
+
+// Lockstep: each fault injected at 5 s of a scenario, the readiness verification at 10 s; the diagnosis
+// ranks the fault's component first on its axis and the figure has moved by the fault within 10 %.
+TEST_P(ReadinessMatrix, TheDiagnosisRanksTheInjectedFaultFirst) {
+  const MatrixCase c = GetParam();
+  const fs::path dir = out_dir(std::string("monitor_matrix_") + c.name);
+  std::string fault =
+      "faults { at_s: 5 axis: " + std::to_string(c.axis) + " parameter: \"" + c.parameter + "\" ";
+  fault += std::isnan(c.factor) ? "value: " + std::to_string(c.value) : "factor: " + std::to_string(c.factor);
+  fault += " }\n";
+  const fs::path sc = variant(
+      "step.pbtxt", fault + "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", dir / "cfg");
+  std::string text = read_text(sc);
+  text.replace(text.find("duration_s: 14"), 14, "duration_s: 60");
+  std::ofstream(sc) << text;
+  const json s = scenario(sc.string(), dir / "run");
+  ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
+  const json& rep = s["readiness"];
+  EXPECT_NE(rep["verdict"], "READY") << rep.dump(1);
+  ASSERT_FALSE(rep["diagnosis"].empty()) << rep.dump(1);
+  EXPECT_EQ(rep["diagnosis"][0]["component"], c.component) << rep["diagnosis"].dump(1);
+  EXPECT_EQ(rep["diagnosis"][0]["axis"], c.diagnosed_axis) << rep["diagnosis"].dump(1);
+  const json* t = test_of(rep, c.section, c.diagnosed_axis);
+  ASSERT_TRUE(t) << rep.dump(1);
+  EXPECT_EQ((*t)["verdict"], "FAIL") << t->dump();
+  if (c.quantity) {  // nullptr: a ripple, whose figure is not the factor (the encoder's share comes off)
+    // L_m is the difference of two flows some 25 times larger (README): identified within 20 %, the
+    // others within 10 %.
+    const double tol = std::string(c.quantity) == "lm" ? 0.2 : 0.1;
+    EXPECT_NEAR((*t)["quantities"][c.quantity].get<double>(), c.expected, tol * std::abs(c.expected))
+        << t->dump();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Faults, ReadinessMatrix, ::testing::ValuesIn(matrix_cases()),
+                         [](const ::testing::TestParamInfo<MatrixCase>& i) {
+                           return std::string(i.param.name);
+                         });

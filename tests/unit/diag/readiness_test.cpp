@@ -55,6 +55,15 @@ TEST(Readiness, DecelerationAndStopTimeOfSection2_5) {
   const auto flat = md::deceleration(w, gain * w, std::vector<double>(1000, gain * w), dt);
   EXPECT_FALSE(flat.valid);
   EXPECT_NE(flat.why.find("90 % to 10 %"), std::string::npos);
+  EXPECT_TRUE(f.resolved);
+  // Stopped within one sample (a 20 Hz frame): the drop over the interval, a lower bound, said so.
+  const double frame = 0.05;
+  const std::vector<double> abrupt = {gain * w, gain * w, 0.0, 0.0, 0.0, 0.0};
+  const auto g = md::deceleration(w, gain * w, abrupt, frame);
+  ASSERT_TRUE(g.valid) << g.why;
+  EXPECT_FALSE(g.resolved);
+  EXPECT_NEAR(g.deceleration_rad_s2, w / frame, 1e-12);
+  EXPECT_NEAR(g.stop_time_s, 2 * frame, 1e-12);
 }
 
 TEST(Readiness, BreakawayTorqueOfSection2_6) {
@@ -70,7 +79,17 @@ TEST(Readiness, BreakawayTorqueOfSection2_6) {
   EXPECT_EQ(f.k_b, 40u);
   // (2 k_m / K_b) sum_0^K_b P_k = k_m P_b (K_b + 1) / K_b: the ramp's end value, 2.5 % high at K_b = 40.
   EXPECT_NEAR(f.torque_nm, k_m * 4e6 * 41.0 / 40.0, 1e-6);
+  // The fit's pressure at the break, half a sample before K_b on the ramp: 3.95 MPa.
+  EXPECT_NEAR(f.torque_at_break_nm, k_m * slope * 39.5, 1e-6 * k_m * 4e6);
   EXPECT_FALSE(md::breakaway(p, std::vector<double>(500, 0.1), k_m).valid);
+  // A loop's parabolic build-up from an offset: the report's sum is far off, the fit is not.
+  std::vector<double> q;
+  for (int k = 0; k < 500; ++k) q.push_back(k < 40 ? 2e5 + 2.5e3 * k * k : 1e6);
+  const auto g = md::breakaway(q, theta, k_m);
+  ASSERT_TRUE(g.valid);
+  const double at_break = 2e5 + 2.5e3 * 39.5 * 39.5;
+  EXPECT_NEAR(g.torque_at_break_nm, k_m * at_break, 1e-6 * k_m * at_break);
+  EXPECT_GT(std::abs(g.torque_nm / (k_m * at_break) - 1.0), 0.2);
 }
 
 TEST(Readiness, ErrorSensitivityNoiseAndSynchroAlignmentOfSections2_7And2_8) {
@@ -147,6 +166,32 @@ std::vector<double> second_order(double wn, double zeta, double dt, std::size_t 
   return r;
 }
 
+TEST(Readiness, RunningFrictionFromTheTwoHydraulicReadings) {
+  // T = D_m (P3 - P4) = T_c + b w at 4 and 1 deg/s.
+  const double d_m = 1.5e-2, tc = 4e3, b = 2e4;
+  md::HydraulicPoint fast, slow;
+  fast.motor_rate_rad_s = 4 * M_PI / 180;
+  slow.motor_rate_rad_s = M_PI / 180;
+  for (auto* p : {&fast, &slow}) {
+    p->p4 = 1e6;
+    p->p3 = p->p4 + (tc + b * p->motor_rate_rad_s) / d_m;
+  }
+  const auto f = md::running_friction(fast, slow, d_m);
+  ASSERT_TRUE(f.valid);
+  EXPECT_NEAR(f.coulomb_nm, tc, 1e-6 * tc);
+  EXPECT_NEAR(f.viscous_nm_s, b, 1e-6 * b);
+  // Running the other way: the same friction.
+  for (auto* p : {&fast, &slow}) {
+    p->motor_rate_rad_s = -p->motor_rate_rad_s;
+    std::swap(p->p3, p->p4);
+  }
+  const auto g = md::running_friction(fast, slow, d_m);
+  ASSERT_TRUE(g.valid);
+  EXPECT_NEAR(g.coulomb_nm, tc, 1e-6 * tc);
+  // One speed twice: nothing to separate.
+  EXPECT_FALSE(md::running_friction(fast, fast, d_m).valid);
+}
+
 TEST(Readiness, StepFiguresAndThePositionLoopIndicesOfSection2_11) {
   const double zeta = 0.5, wn = 2 * M_PI, dt = 0.01;
   const auto r = second_order(wn, zeta, dt, 1000);
@@ -178,6 +223,17 @@ TEST(Readiness, RateLoopIndexOfSection2_10) {
   const double expect = f.rise_time_s / 0.07 + 10 * (1e-4 / std::sqrt(2.0)) / (0.05 * step);
   EXPECT_NEAR(f.rpi, expect, 0.02 * expect);
   EXPECT_TRUE(f.in_range);
+  EXPECT_TRUE(f.ratio_meaningful);
+  EXPECT_NEAR(f.rise_term, f.rise_time_s / 0.07, 1e-12);
+  // A loop that leaves no steady error but noise: the ratio is noise over noise, said so.
+  std::vector<double> noisy = v;
+  for (std::size_t k = 0; k < noisy.size(); ++k)
+    noisy[k] =
+        step * (1 - std::exp(-static_cast<double>(k) * dt / tau)) + 1e-4 * std::sin(2 * M_PI * 3.3 * k * dt);
+  const auto g = md::rate_loop_index(noisy, step, dt);
+  ASSERT_TRUE(g.valid) << g.why;
+  EXPECT_FALSE(g.ratio_meaningful);
+  EXPECT_LT(std::abs(g.error_ave), g.error_rms);
   // A loop with no steady error has no index (the ratio is undefined): said, not a division by zero.
   std::vector<double> exact(500, step);
   for (int k = 0; k < 20; ++k) exact[static_cast<std::size_t>(k)] = step * k / 20.0;
