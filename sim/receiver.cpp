@@ -24,12 +24,17 @@ ReceiverModel::ReceiverModel(const meridian::config::Receiver& c, double noise_r
       k_v_per_rad_(c.error_sensitivity_v_per_mrad() * 1e3 * c.true_sensitivity_factor()),
       noise_(noise_rms_rad, c.noise_bandwidth_rad_s(), seed) {}
 
-ReceiverSample ReceiverModel::sample(double dx, double dy, bool signal) const {
+void ReceiverModel::set_sensitivity_factor(double f) {
+  c_.set_true_sensitivity_factor(f);
+  k_v_per_rad_ = c_.error_sensitivity_v_per_mrad() * 1e3 * f;
+}
+
+ReceiverSample ReceiverModel::sample(double dx, double dy, bool signal, double noise_scale) const {
   ReceiverSample s;
   const auto& n = noise_.value();
   const double floor_db = -40.0;
   double gain_db = floor_db;
-  double ex = n[0], ey = n[1];
+  double ex = noise_scale * n[0], ey = noise_scale * n[1];
   if (signal) {
     const double th2 = dx * dx + dy * dy;
     gain_db =

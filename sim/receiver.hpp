@@ -41,7 +41,10 @@ class ReceiverModel {
   double beamwidth_rad() const { return hpbw_; }
   /// Sample for the target offset from the RF axis along axis 1 (on the sky) and axis 2, rad. No signal
   /// (target below the horizon, unknown, or blanked): AGC at the floor, no lock, noise on the errors.
-  ReceiverSample sample(double dx_rad, double dy_rad, bool signal) const;
+  /// `noise_scale` scales the error-channel noise (a stronger source: a collimation tower).
+  ReceiverSample sample(double dx_rad, double dy_rad, bool signal, double noise_scale = 1.0) const;
+  /// A fault: the true sensitivity over the nominal (receiver.true_sensitivity_factor).
+  void set_sensitivity_factor(double f);
   void advance(double dt_s) { noise_.advance(dt_s); }
   const ReceiverNoise& noise() const { return noise_; }
 

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <optional>
 
@@ -53,6 +54,9 @@ struct SimNode::Impl {
   msg::SimTruth truth;
   std::unique_ptr<meridian::truth::TrueTarget> target;
   std::unique_ptr<ReceiverModel> receiver;
+  double receiver_factor = 1.0;                        // the receiver's true sensitivity factor now
+  std::unique_ptr<meridian::truth::TrueTarget> tower;  // the station's boresight source, if it has one
+  double tower_noise_scale = 1.0;
   bool sky_valid = false;  // this tick's true target direction
   meridian::pointing::Direction sky_dir;
   int listen_fd = -1;
@@ -104,6 +108,24 @@ struct SimNode::Impl {
     const double noise_mrad = target && target->noise_override_mrad() >= 0 ? target->noise_override_mrad()
                                                                            : s.receiver().noise_rms_mrad();
     receiver = std::make_unique<ReceiverModel>(s.receiver(), noise_mrad * 1e-3, s.receiver().seed());
+    receiver_factor = s.receiver().true_sensitivity_factor();
+    if (s.receiver().has_boresight()) {
+      // The tower through the same true RF axis as the target (the scenario's misalignment, if any).
+      meridian::scenario::TruthSpec tower_spec;
+      if (!o.truth_path.empty()) {
+        meridian::config::TextProtoFile file(o.truth_path, tower_spec);
+        tower_spec.clear_target();
+        tower_spec.mutable_truth()->clear_signal_loss();
+        tower_spec.mutable_truth()->clear_time_error_s();
+      }
+      tower_spec.set_epoch_utc("2000-01-01T12:00:00Z");
+      auto* t = tower_spec.mutable_target();
+      t->set_name("boresight tower");
+      t->mutable_fixed()->set_az_deg(s.receiver().boresight().az_deg());
+      t->mutable_fixed()->set_el_deg(s.receiver().boresight().el_deg());
+      tower = std::make_unique<meridian::truth::TrueTarget>(tower_spec, s);
+      tower_noise_scale = std::pow(10.0, -s.receiver().boresight().snr_gain_db() / 20.0);
+    }
     const int port = o.port > 0 ? o.port : static_cast<int>(s.hardware().port());
     listen_fd = meridian::hwlink::listen_tcp(s.hardware().host(), static_cast<std::uint16_t>(port));
     spdlog::info("meridian-sim: hardware side on {}:{}, {} at {} Hz", s.hardware().host(), port,
@@ -192,7 +214,9 @@ struct SimNode::Impl {
     try {
       const std::optional<double> factor = c.by_value() ? std::nullopt : std::optional<double>(c.factor());
       const std::optional<double> value = c.by_value() ? std::optional<double>(c.value()) : std::nullopt;
-      const std::string what = hw->inject(static_cast<int>(c.axis()), c.parameter(), factor, value);
+      const std::string what = c.axis() == 0 && c.parameter() == "true_sensitivity_factor"
+                                   ? receiver_fault(factor, value)
+                                   : hw->inject(static_cast<int>(c.axis()), c.parameter(), factor, value);
       spdlog::warn("fault at tick {}: {}", hw->tick(), what);
       acks.send(hw->tai(), c.seq(), msg::ACK_DONE,
                 "fault at tick " + std::to_string(hw->tick()) + ": " + what);
@@ -200,6 +224,21 @@ struct SimNode::Impl {
       spdlog::error("fault refused: {}", e.what());
       acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED, std::string("fault refused: ") + e.what());
     }
+  }
+
+  /// The receiver's true error sensitivity over the nominal: a factor of the station file's
+  /// true_sensitivity_factor, or a value; (0, 100].
+  std::string receiver_fault(std::optional<double> factor, std::optional<double> value) {
+    if (factor.has_value() == value.has_value())
+      throw std::invalid_argument("true_sensitivity_factor: give a factor or a value, not both or neither");
+    const double nominal = node.station().receiver().true_sensitivity_factor();
+    const double v = factor ? nominal * *factor : *value;
+    if (!(std::isfinite(v) && v > 0 && v <= 100))
+      throw std::invalid_argument("true_sensitivity_factor: " + std::to_string(v) + " is outside (0, 100]");
+    const double was = receiver_factor;
+    receiver->set_sensitivity_factor(v);
+    receiver_factor = v;
+    return fmt::format("receiver true_sensitivity_factor {:g} -> {:g}", was, v);
   }
 
   /// Scheduled faults whose time has come, in arrival order, before the tick's frame.
@@ -340,11 +379,24 @@ struct SimNode::Impl {
     // The receiver sees the true target through the beam of the true RF axis.
     double dx = M_PI / 2, dy = M_PI / 2;
     const double t_s = static_cast<double>(hw->tick()) * period_s;
-    const bool signal = target && sky_valid && sky_dir.u > 0.0 && !target->blanked(t_s);
-    if (signal)
-      target->offsets(hw->axis(0).state().load_angle_rad, hw->axis(1).state().load_angle_rad, sky_dir, dx,
-                      dy);
-    const ReceiverSample rs = receiver->sample(dx, dy, signal);
+    const double a1 = hw->axis(0).state().load_angle_rad, a2 = hw->axis(1).state().load_angle_rad;
+    bool signal = target && sky_valid && sky_dir.u > 0.0 && !target->blanked(t_s);
+    if (signal) target->offsets(a1, a2, sky_dir, dx, dy);
+    // The boresight tower, when it is nearer the beam than the target: the receiver sees the stronger.
+    double noise_scale = 1.0;
+    if (tower) {
+      meridian::pointing::Direction d;
+      double tx = M_PI / 2, ty = M_PI / 2;
+      if (tower->direction(hw->tai(), d)) tower->offsets(a1, a2, d, tx, ty);
+      const double near = 2.0 * receiver->beamwidth_rad();  // beyond its main beam the tower is not seen
+      if (tx * tx + ty * ty < std::min(dx * dx + dy * dy, near * near)) {
+        dx = tx;
+        dy = ty;
+        signal = true;
+        noise_scale = tower_noise_scale;
+      }
+    }
+    const ReceiverSample rs = receiver->sample(dx, dy, signal, noise_scale);
     auto* rf = out.mutable_frame()->mutable_receiver();
     rf->set_error_x_v(rs.error_x_v);
     rf->set_error_y_v(rs.error_y_v);

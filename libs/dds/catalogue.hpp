@@ -75,7 +75,7 @@ const ProcessInfo* find_process(std::string_view binary);
   X(Encoder, "meridian/hw/encoder", Encoder, kControl, proc::Gateway,                                      \
     proc::Servo | proc::Pointing | proc::Autotrack | proc::Monitor,                                        \
     "per axis encoder angle, tach, limit switches, brake, valve current, one per hardware frame")          \
-  X(Receiver, "meridian/hw/receiver", Receiver, kControl, proc::Gateway, proc::Autotrack,                  \
+  X(Receiver, "meridian/hw/receiver", Receiver, kControl, proc::Gateway, proc::Autotrack | proc::Monitor,                \
     "receiver error volts, AGC and lock, one per hardware frame")                                          \
   X(Health, "meridian/hw/health", Health, kTelemetry, proc::Gateway, proc::Monitor,                                   \
     "slow health channels (supplies, pressures, flows, temperatures), interlocks, breakers, link")         \

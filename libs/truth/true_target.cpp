@@ -23,7 +23,7 @@ namespace mp = meridian::pointing;
 using meridian::config::kDegToRad;
 
 struct TrueTarget::Impl {
-  enum class Kind { kTle, kStar, kCircular, kEnv } kind = Kind::kTle;
+  enum class Kind { kTle, kStar, kCircular, kEnv, kFixed } kind = Kind::kTle;
   ma::GeodeticSite site;
   ma::Weather weather;
   double refa = 0, refb = 0;
@@ -37,6 +37,7 @@ struct TrueTarget::Impl {
   mp::PointingModel errors;
   std::vector<std::pair<double, double>> blank;
   double noise_mrad = -1.0;
+  mp::Direction fixed;  // kFixed: where it stands (a tower is near: no refraction)
   std::array<double, 2> rf_axes(double a1, double a2) const {
     const auto t = mp::invert_model(errors, {a1, a2});
     const double c = std::max(1e-6, std::abs(std::cos(t[1])));
@@ -84,8 +85,9 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
   const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(spec.epoch_utc());
   name_ = t.name();
   const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
-                    (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0);
-  if (kinds != 1) throw std::runtime_error("target: exactly one of tle, ra_deg/dec_deg, circular, env");
+                    (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0) + (t.has_fixed() ? 1 : 0);
+  if (kinds != 1)
+    throw std::runtime_error("target: exactly one of tle, ra_deg/dec_deg, circular, env, fixed");
   if (t.has_tle()) {
     m.kind = Impl::Kind::kTle;
     const auto sets = ma::parse_tle("target.tle", t.tle());
@@ -103,6 +105,12 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
     m.orbit.cross_track_km = c.cross_track_km();
     m.orbit.track_az_rad = c.track_az_deg() * kDegToRad;
     m.orbit.tca = epoch + meridian::time::nanoseconds(c.tca_s());
+  } else if (t.has_fixed()) {
+    m.kind = Impl::Kind::kFixed;
+    const auto& f = t.fixed();
+    if (!std::isfinite(f.az_deg()) || !std::isfinite(f.el_deg()) || std::abs(f.el_deg()) > 90)
+      throw std::runtime_error("target.fixed: az_deg and el_deg finite, |el_deg| <= 90");
+    m.fixed = mp::direction_from_azel(f.az_deg() * kDegToRad, f.el_deg() * kDegToRad);
   } else if (t.has_env()) {
     m.kind = Impl::Kind::kEnv;
     m.env_rows = ma::predict_table_from_env(ma::parse_env("target.env", t.env()));
@@ -137,6 +145,9 @@ bool TrueTarget::direction(meridian::time::TaiNs t, mp::Direction& out) const {
       out = mp::direction_from_azel(p.az_rad, p.el_rad);
       return true;
     }
+    case Impl::Kind::kFixed:
+      out = m.fixed;
+      return true;
     case Impl::Kind::kEnv: {
       // The 1972 report's Lagrange interpolation to 1 s, then linear between the seconds (ENV passes are
       // slow: omega^2 dt^2 / 8 stays below 1e-7 rad for rates under 1 mrad/s).

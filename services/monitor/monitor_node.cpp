@@ -67,6 +67,7 @@ struct MonitorNode::Impl {
   meridian::dds::Reader<msg::Alarm> conditions;
   meridian::dds::Reader<msg::Health> health;
   meridian::dds::Reader<msg::Encoder> encoder;
+  meridian::dds::Reader<msg::Receiver> receiver;
   meridian::dds::Reader<msg::ServiceState> states;
   meridian::dds::Reader<msg::LoopStats> loops;
   meridian::dds::Reader<msg::ServoStatus> servo_status;
@@ -103,8 +104,9 @@ struct MonitorNode::Impl {
   std::map<std::uint64_t, PendingAction> pending_actions;  // by command seq
   std::optional<ReadinessRun> readiness_run;
   std::deque<msg::Encoder> recent_encoders;  // the last frames', to pair with their health samples
-  std::uint64_t readiness_seq_asked = 0;     // the request the run answers
-  std::string last_report;                   // JSON of the last readiness verification
+  std::deque<msg::Receiver> recent_receivers;
+  std::uint64_t readiness_seq_asked = 0;  // the request the run answers
+  std::string last_report;                // JSON of the last readiness verification
   TaiNs first_seen = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   bool initialized = false;
@@ -121,6 +123,7 @@ struct MonitorNode::Impl {
         conditions(n.participant().reader<topic::Alarm>()),
         health(n.participant().reader<topic::Health>(meridian::dds::ReaderDepth::kRecord)),
         encoder(n.participant().reader<topic::Encoder>(meridian::dds::ReaderDepth::kRecord)),
+        receiver(n.participant().reader<topic::Receiver>(meridian::dds::ReaderDepth::kRecord)),
         states(n.participant().reader<topic::ServiceState>()),
         loops(n.participant().reader<topic::LoopStats>()),
         servo_status(n.participant().reader<topic::ServoStatus>()),
@@ -409,6 +412,12 @@ struct MonitorNode::Impl {
       recent_encoders.push_back(e);
       if (recent_encoders.size() > 64) recent_encoders.pop_front();
     }
+    msg::Receiver r;
+    while (receiver.take(r)) {
+      if (r.antenna() != antenna) continue;
+      recent_receivers.push_back(r);
+      if (recent_receivers.size() > 64) recent_receivers.pop_front();
+    }
   }
 
   void take_loops() {
@@ -489,6 +498,12 @@ struct MonitorNode::Impl {
       f.tach_v[i] = e->axis()[i].tach_v();
     }
     f.available = e->axis()[0].available() && e->axis()[1].available() && h.link_up();
+    for (const auto& r : recent_receivers) {
+      if (r.tai_ns() != e->tai_ns()) continue;
+      f.error_v[0] = r.error_x_v();
+      f.error_v[1] = r.error_y_v();
+      f.have_receiver = true;
+    }
     for (const auto& c : h.channels()) {
       f.channel[c.name()] = c.value();
       f.ripple[c.name()] = c.ripple();

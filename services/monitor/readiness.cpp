@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "diag/readiness.hpp"
+#include "pointing/mount.hpp"
 
 namespace meridian::monitor {
 
@@ -85,16 +86,46 @@ ReadinessRun::ReadinessRun(const meridian::config::Station& station) : station_(
   slow_rad_s_ = fast_rad_s_ / 4.0;
   creep_rad_s_ = std::min(mo.readiness_creep_deg_s(), limit) * meridian::config::kDegToRad;
   step_rad_ = mo.readiness_step_deg() * meridian::config::kDegToRad;
+  if (station.receiver().has_boresight()) {
+    // The tower's axis angles by the nominal mount (its errors are what 2.7's null shows).
+    const auto& b = station.receiver().boresight();
+    const auto kind = station.mount().type() == meridian::config::XY ? meridian::pointing::MountKind::kXy
+                                                                     : meridian::pointing::MountKind::kAzEl;
+    const auto axes = meridian::pointing::axes_from_direction(
+        kind, meridian::pointing::direction_from_azel(b.az_deg() * meridian::config::kDegToRad,
+                                                      b.el_deg() * meridian::config::kDegToRad));
+    tower_rad_[0] = axes[0];
+    tower_rad_[1] = axes[1];
+    offset_rad_ = b.offset_deg() * meridian::config::kDegToRad;
+    has_tower_ = true;
+  }
 }
 
 ServoAsk ReadinessRun::start(TaiNs now) {
-  phase_ = Phase::kSlowSettle;
   phase_start_ = now;
   entered_ = false;
   ServoAsk a;
-  a.mode = SeenMode::kManualRate;
-  a.value[0] = a.value[1] = slow_rad_s_;
+  if (has_tower_) {
+    phase_ = Phase::kToTower;
+    a.mode = SeenMode::kManualPosition;
+    a.value[0] = tower_rad_[0];
+    a.value[1] = tower_rad_[1];
+  } else {
+    phase_ = Phase::kSlowSettle;
+    a.mode = SeenMode::kManualRate;
+    a.value[0] = a.value[1] = slow_rad_s_;
+  }
   return a;
+}
+
+bool ReadinessRun::arrived(const FrameSample& s, const double target[2]) const {
+  // The servo's own band for arrived (STOW): 2.7 averages the angles it then holds.
+  const double band = station_.servo().settle_band_deg() * meridian::config::kDegToRad;
+  return std::abs(s.angle_rad[0] - target[0]) < band && std::abs(s.angle_rad[1] - target[1]) < band;
+}
+
+ServoAsk ReadinessRun::to_slow_run(const FrameSample& s) {
+  return go(Phase::kSlowSettle, s, SeenMode::kManualRate, slow_rad_s_, slow_rad_s_);
 }
 
 ServoAsk ReadinessRun::go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1) {
@@ -116,6 +147,8 @@ void ReadinessRun::add(Window& w, const FrameSample& s) {
   }
   for (const auto& [k, v] : s.channel) w.ch[k].push_back(v);
   for (const auto& [k, v] : s.ripple) w.rip[k].push_back(v);
+  if (s.have_receiver)  // error volts are averaged on their own (2.7): a frame without them adds none
+    for (int i = 0; i < 2; ++i) w.error[i].push_back(s.error_v[i]);
 }
 
 std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
@@ -128,7 +161,9 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   // The mode this phase's ask puts the servo in.
   SeenMode want = SeenMode::kManualRate;
   if (phase_ == Phase::kBrake) want = SeenMode::kStandby;
-  if (phase_ == Phase::kHold) want = SeenMode::kManualPosition;
+  if (phase_ == Phase::kHold || phase_ == Phase::kToTower || phase_ == Phase::kTowerNull ||
+      phase_ == Phase::kTowerOffset || phase_ == Phase::kTowerOffsetCollect)
+    want = SeenMode::kManualPosition;
   if (phase_ == Phase::kPositionStep) want = SeenMode::kTest;
   if (!entered_) {
     if (s.mode != want) {
@@ -147,6 +182,31 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   }
   const double in_phase = seconds(s.t - phase_start_), since = seconds(s.t - entered_at_);
   switch (phase_) {
+    case Phase::kToTower:
+    case Phase::kTowerOffset: {
+      // 2.7: onto the tower (then off it), settled for settle_s before the volts are taken.
+      const double off[2] = {tower_rad_[0] + offset_rad_, tower_rad_[1] + offset_rad_};
+      const double* target = phase_ == Phase::kToTower ? tower_rad_ : off;
+      if (!arrived(s, target)) entered_at_ = s.t;  // the settling starts on arrival
+      if (seconds(s.t - entered_at_) >= settle_s_) {
+        phase_ = phase_ == Phase::kToTower ? Phase::kTowerNull : Phase::kTowerOffsetCollect;
+        phase_start_ = s.t;
+      } else if (in_phase > tower_max_s_) {
+        abort("the antenna did not settle on the boresight tower within " +
+              std::to_string(static_cast<int>(tower_max_s_)) + " s");
+        return stop;
+      }
+      return std::nullopt;
+    }
+    case Phase::kTowerNull:
+      add(tower_null_, s);
+      if (in_phase < tower_collect_s_) return std::nullopt;
+      return go(Phase::kTowerOffset, s, SeenMode::kManualPosition, tower_rad_[0] + offset_rad_,
+                tower_rad_[1] + offset_rad_);
+    case Phase::kTowerOffsetCollect:
+      add(tower_offset_, s);
+      if (in_phase < tower_collect_s_) return std::nullopt;
+      return to_slow_run(s);
     case Phase::kSlowSettle:
     case Phase::kFastSettle:
       if (since >= settle_s_) {
@@ -364,6 +424,52 @@ void ReadinessRun::evaluate() {
                      {"verdict", verdict_of(h_ok)},
                      {"rates_rad_s", {fast_rad_s_, slow_rad_s_}}});
     const double gain = tf.gain_v_per_rad_s != 0.0 ? tf.gain_v_per_rad_s : g_nom;
+    // 2.7: error sensitivity and noise on the boresight tower.
+    if (has_tower_) {
+      const auto sf = meridian::diag::error_sensitivity(tower_null_.error[i], tower_null_.theta[i],
+                                                        tower_offset_.error[i], tower_offset_.theta[i]);
+      // The error is the source's offset from the RF axis: moving the axis by +d moves it by -d, on the
+      // sky by d cos(axis 2) for axis 1 (both mounts).
+      const double sky = i == 0 ? std::cos(mean(tower_null_.theta[1])) : 1.0;
+      const double s_axis = -sf.sensitivity_v_per_rad;  // volts per radian of this axis
+      const double s_mrad = s_axis / sky * 1e-3;
+      const double nominal = station_.receiver().error_sensitivity_v_per_mrad(),
+                   tol = mo.sensitivity_tolerance();
+      const bool ok = sf.valid && std::abs(s_mrad / nominal - 1.0) <= tol;
+      // Where the error nulls (the report's 2.8 equation): the RF axis on the tower, against the tower's
+      // nominal axis angle (the mount's errors and the feed's misalignment).
+      const double null =
+          sf.valid ? meridian::diag::synchro_alignment(tower_null_.theta[i], tower_null_.error[i], s_axis)
+                   : NAN;
+      tests.push_back(
+          {{"test", "error sensitivity and noise"},
+           {"section", "2.7"},
+           {"axis", axis},
+           {"quantities",
+            {{"error_sensitivity_v_per_mrad", s_mrad},
+             {"error_noise_v", sf.noise_v},
+             {"boresight_null_offset_deg", (null - tower_rad_[i]) * meridian::config::kRadToDeg},
+             {"offset_deg", offset_rad_ * meridian::config::kRadToDeg}}},
+           {"limits", {{"error_sensitivity_v_per_mrad", {(1 - tol) * nominal, (1 + tol) * nominal}}}},
+           {"verdict", verdict_of(ok)}});
+      if (!ok)
+        findings.push_back(
+            {"receiver", axis,
+             sf.valid ? say("error sensitivity %.4g V/mrad against nominal %.4g (x%.2f)", s_mrad, nominal,
+                            s_mrad / nominal)
+                      : std::string("no error volts from the boresight tower"),
+             "receiver error sensitivity off: recalibrate the tracking receiver (the autotrack "
+             "assumes the nominal)",
+             sf.valid ? std::abs(std::log(std::max(std::abs(s_mrad / nominal), 1e-6))) : 5.0, true});
+    } else {
+      tests.push_back({{"test", "error sensitivity and noise"},
+                       {"section", "2.7"},
+                       {"axis", axis},
+                       {"quantities", json::object()},
+                       {"limits", json::object()},
+                       {"verdict", "NOT_JUDGED"},
+                       {"why", "no boresight source: the station file has no receiver.boresight"}});
+    }
     // 2.5: the brakes stop the fast run.
     {
       const double v0 = tf.velocity_rad_s;
@@ -519,7 +625,8 @@ void ReadinessRun::evaluate() {
   // 2.1 / 2.2: the station's power, from the channels' means and ripples over both runs.
   auto all = [&](const std::string& k, bool rip) {
     std::vector<double> v;
-    for (const Window* w : {&slow_, &fast_, &brake_, &creep_, &rate_step_, &position_step_}) {
+    for (const Window* w :
+         {&tower_null_, &tower_offset_, &slow_, &fast_, &brake_, &creep_, &rate_step_, &position_step_}) {
       const auto& src = rip ? w->rip : w->ch;
       if (src.count(k)) v.insert(v.end(), src.at(k).begin(), src.at(k).end());
     }

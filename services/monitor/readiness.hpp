@@ -9,7 +9,9 @@
 // STANDBY from the fast rate (2.5: the brakes stop the antenna), a creep from rest (2.6: the drive builds
 // until the axis breaks away), a rate step from rest (2.10), a hold in MANUAL_POSITION and a TEST position
 // step (2.11), STANDBY. The synchro against the encoder over the constant-rate runs gives 2.8, the
-// station's channels over every run 2.1/2.2. Not yet: 2.7 (it needs a boresight source).
+// station's channels over every run 2.1/2.2. With a boresight source in the station file
+// (`receiver.boresight`), the sequence begins with 2.7: MANUAL_POSITION onto the tower, 6 s of error
+// volts, the same `offset_deg` off it on both axes, 6 s more.
 #pragma once
 #include <map>
 #include <optional>
@@ -43,6 +45,8 @@ struct FrameSample {
   bool available = true;
   std::map<std::string, double> channel;  // the newest health channels by name ("p1_1", "q1_1", ...)
   std::map<std::string, double> ripple;
+  double error_v[2] = {0, 0};  // the receiver's error channels of the same frame
+  bool have_receiver = false;
   SeenMode mode = SeenMode::kOther;  // the servo's mode as it reports it
 };
 
@@ -61,6 +65,10 @@ class ReadinessRun {
 
  private:
   enum class Phase {
+    kToTower,
+    kTowerNull,
+    kTowerOffset,
+    kTowerOffsetCollect,
     kSlowSettle,
     kSlow,
     kFastSettle,
@@ -73,11 +81,13 @@ class ReadinessRun {
     kDone
   };
   struct Window {
-    std::vector<double> theta[2], tach[2], t;
+    std::vector<double> theta[2], tach[2], t, error[2];
     std::map<std::string, std::vector<double>> ch;
     std::map<std::string, std::vector<double>> rip;
   };
   void add(Window& w, const FrameSample& s);
+  bool arrived(const FrameSample& s, const double target[2]) const;
+  ServoAsk to_slow_run(const FrameSample& s);
   ServoAsk go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1);
   void evaluate();
 
@@ -91,7 +101,9 @@ class ReadinessRun {
          rate_step_s_ = 3.0, position_step_s_ = 5.0;
   double creep_start_[2] = {0, 0}, hold_angle_[2] = {0, 0};
   long brake_at_ = -1;  // the brake window's first frame with the servo in STANDBY
-  Window slow_, fast_, brake_, creep_, rate_step_, position_step_;
+  Window slow_, fast_, brake_, creep_, rate_step_, position_step_, tower_null_, tower_offset_;
+  bool has_tower_ = false;
+  double tower_rad_[2] = {0, 0}, offset_rad_ = 0, tower_max_s_ = 60.0, tower_collect_s_ = 6.0;
   nlohmann::json report_;
   std::string aborted_;
 };

@@ -322,6 +322,14 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
     EXPECT_NEAR((*sy)["quantities"]["synchro_alignment_deg"].get<double>(), pai.synchro_offset_deg(),
                 0.1 * std::abs(pai.synchro_offset_deg()) + 1e-4)
         << sy->dump();
+    // 2.7 on the sim's boresight tower: the receiver's true sensitivity (the station file's nominal
+    // times its true_sensitivity_factor).
+    const json* es = test_of(rep, "2.7", axis);
+    ASSERT_TRUE(es) << rep.dump(1);
+    const double s_true = file.station.receiver().error_sensitivity_v_per_mrad() *
+                          file.station.receiver().true_sensitivity_factor();
+    EXPECT_NEAR((*es)["quantities"]["error_sensitivity_v_per_mrad"].get<double>(), s_true, 0.1 * s_true)
+        << es->dump();
     for (const char* section : {"2.5", "2.6", "2.10", "2.11"}) {
       const json* t = test_of(rep, section, axis);
       ASSERT_TRUE(t) << section << " " << rep.dump(1);
@@ -388,7 +396,7 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   const fs::path sc =
       variant("step.pbtxt", "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", dir / "cfg");
   std::string text = read_text(sc);
-  text.replace(text.find("duration_s: 14"), 14, "duration_s: 40");
+  text.replace(text.find("duration_s: 14"), 14, "duration_s: 120");
   std::ofstream(sc) << text;
   const json s = scenario(sc.string(), dir / "run");
   ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
@@ -440,6 +448,8 @@ std::vector<MatrixCase> matrix_cases() {
       {"bearing_friction", 2, "coulomb_friction_nm", 4, 0, "bearing_friction", 2, "2.9",
        "coulomb_friction_nm", 4 * a2.coulomb_friction_nm()},
       {"tach_ripple", 1, "tach_ripple_frac", 20, 0, "tachometer", 1, "2.3", nullptr, 0},
+      {"receiver", 0, "true_sensitivity_factor", 0.7, 0, "receiver", 1, "2.7", "error_sensitivity_v_per_mrad",
+       0.7 * file.station.receiver().error_sensitivity_v_per_mrad()},
       {"ac_power", 0, "mains_v_rms", 0.8, 0, "ac_power", 0, "2.1, 2.2", "ac_v_rms",
        0.8 * file.station.plant().mains_v_rms()},
       {"dc_power", 0, "dc_ripple", 6, 0, "dc_power", 0, "2.1, 2.2", "dc_28v_ripple", 6 * 0.05},
@@ -460,7 +470,7 @@ TEST_P(ReadinessMatrix, TheDiagnosisRanksTheInjectedFaultFirst) {
   const fs::path sc = variant(
       "step.pbtxt", fault + "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", dir / "cfg");
   std::string text = read_text(sc);
-  text.replace(text.find("duration_s: 14"), 14, "duration_s: 60");
+  text.replace(text.find("duration_s: 14"), 14, "duration_s: 120");
   std::ofstream(sc) << text;
   const json s = scenario(sc.string(), dir / "run");
   ASSERT_TRUE(s.contains("readiness")) << s.dump(1);

@@ -243,7 +243,7 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     if (f.has_value() && !std::isfinite(f.value())) throw file.error(where + ".value", "must be finite");
     bool known = false;
     if (f.axis() == 0) {
-      for (const char* k : {"mains_v_rms", "mains_hz", "dc_ripple", "oil_cooling"})
+      for (const char* k : {"mains_v_rms", "mains_hz", "dc_ripple", "oil_cooling", "true_sensitivity_factor"})
         known = known || f.parameter() == k;
     } else {
       const auto* fd = meridian::config::PlantAxis::descriptor()->FindFieldByName(f.parameter());
@@ -255,8 +255,9 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
       throw file.error(
           where + ".parameter",
           "'" + f.parameter() + "' is not a fault " +
-              (f.axis() == 0 ? "of the plant: mains_v_rms, mains_hz, dc_ripple, oil_cooling"
-                             : "of an axis: a plant.axis number of the station file, or encoder_stuck_bit"));
+              (f.axis() == 0
+                   ? "of the plant: mains_v_rms, mains_hz, dc_ripple, oil_cooling, true_sensitivity_factor"
+                   : "of an axis: a plant.axis number of the station file, or encoder_stuck_bit"));
     FaultEvent ev;
     ev.at_s = f.at_s();
     ev.axis = f.axis();

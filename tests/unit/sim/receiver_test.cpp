@@ -67,3 +67,14 @@ TEST(ReceiverModel, ErrorVoltsAgcAndLockFromTheBeam) {
   // The error channel saturates at its limit.
   EXPECT_LE(std::abs(r.sample(0.5 * bw, 0.0, true).error_x_v), c.error_limit_v());
 }
+
+TEST(ReceiverModel, ASensitivityFaultScalesTheErrorVoltsAndANoiseScaleTheNoise) {
+  meridian::config::Receiver c;
+  ms::ReceiverModel r(c, 2e-3, 5);
+  r.advance(0.05);
+  const double n = r.sample(0.0, 0.0, true).error_x_v;  // noise only, on boresight
+  EXPECT_NEAR(r.sample(0.0, 0.0, true, 0.1).error_x_v, 0.1 * n, 1e-12);
+  const double before = r.sample(1e-3, 0.0, true, 0.0).error_x_v;
+  r.set_sensitivity_factor(0.7);
+  EXPECT_NEAR(r.sample(1e-3, 0.0, true, 0.0).error_x_v, 0.7 * before, 1e-12);
+}
