@@ -41,6 +41,16 @@ double velocity_ripple(const std::vector<double>& theta, double dt_s) {
   return rms_about_mean(v);
 }
 
+double velocity_ripple(const std::vector<double>& theta, const std::vector<double>& t) {
+  const std::size_t n = std::min(theta.size(), t.size());
+  if (n < 3) return 0.0;
+  std::vector<double> v;
+  v.reserve(n - 1);
+  for (std::size_t k = 1; k < n; ++k)
+    if (t[k] > t[k - 1]) v.push_back((theta[k] - theta[k - 1]) / (t[k] - t[k - 1]));
+  return rms_about_mean(v);
+}
+
 TachFigures tach_gain_and_ripple(const std::vector<double>& tach_v, const std::vector<double>& theta,
                                  double dt_s) {
   TachFigures f;

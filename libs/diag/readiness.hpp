@@ -21,6 +21,9 @@ double mean_velocity(const std::vector<double>& theta, double dt_s);
 /// The report's printed theta_rms (with k/250 and 1/1250 inside the root) is not dimensionally a
 /// velocity; this is the quantity its text describes.
 double velocity_ripple(const std::vector<double>& theta, double dt_s);
+/// The same with each reading's own stamp (s): a frame missing from the samples leaves a longer step,
+/// not a double velocity.
+double velocity_ripple(const std::vector<double>& theta, const std::vector<double>& t_s);
 
 /// 2.3: tachometer gain V_ave / theta_dot_ave (V/(rad/s)) and ripple (rad/s), (2.4):
 /// [(V_rms / gain)^2 - theta_dot_rms^2]^(1/2), 0 when the encoder's own ripple is the larger.

@@ -105,8 +105,9 @@ struct MonitorNode::Impl {
   std::optional<ReadinessRun> readiness_run;
   std::deque<msg::Encoder> recent_encoders;  // the last frames', to pair with their health samples
   std::deque<msg::Receiver> recent_receivers;
-  std::uint64_t readiness_seq_asked = 0;  // the request the run answers
-  std::string last_report;                // JSON of the last readiness verification
+  std::deque<msg::Health> pending_health;  // a running verification's samples waiting for their encoder
+  std::uint64_t readiness_seq_asked = 0;   // the request the run answers
+  std::string last_report;                 // JSON of the last readiness verification
   TaiNs first_seen = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   bool initialized = false;
@@ -395,8 +396,9 @@ struct MonitorNode::Impl {
       for (const auto& c : h.channels()) ch.push_back({c.name(), c.value(), c.ripple()});
       const bool interlocks_ok = h.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
       observe(rules.health(ch, interlocks_ok, h.breakers_ok(), book), h.tai_ns());
-      feed_readiness(h);
+      if (readiness_run) pending_health.push_back(h);
     }
+    feed_readiness();
   }
 
   void take_encoder() {
@@ -485,12 +487,27 @@ struct MonitorNode::Impl {
 
   /// One hardware frame for a running readiness verification: the health sample with the encoder sample
   /// of the same frame (the gateway writes both from each frame; the newest earlier one if it is missing).
-  void feed_readiness(const msg::Health& h) {
-    if (!readiness_run) return;
-    const msg::Encoder* e = nullptr;
-    for (const auto& r : recent_encoders)
-      if (r.tai_ns() <= h.tai_ns() && (!e || r.tai_ns() > e->tai_ns())) e = &r;
-    if (!e) return;
+  void feed_readiness() {
+    while (readiness_run && !pending_health.empty()) {
+      const msg::Health h = pending_health.front();
+      const msg::Encoder* e = nullptr;
+      for (const auto& r : recent_encoders)
+        if (r.tai_ns() == h.tai_ns()) e = &r;
+      if (!e) {
+        // Its encoder sample is still on its way, or was lost (a newer one is here): wait, or drop it.
+        const bool lost = !recent_encoders.empty() && recent_encoders.back().tai_ns() > h.tai_ns();
+        if (!lost && pending_health.size() < 64) return;
+        pending_health.pop_front();
+        continue;
+      }
+      pending_health.pop_front();
+      feed_readiness(h, *e);
+    }
+    if (!readiness_run) pending_health.clear();
+  }
+
+  void feed_readiness(const msg::Health& h, const msg::Encoder& enc) {
+    const msg::Encoder* e = &enc;
     FrameSample f;
     f.t = h.tai_ns();
     for (int i = 0; i < 2; ++i) {

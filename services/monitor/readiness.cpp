@@ -323,7 +323,7 @@ void ReadinessRun::evaluate() {
            "tachometer ripple high: check its brushes and coupling", std::log(tf.ripple_rad_s / ripple_max),
            false});
     // 2.4: the rate loop at the low rate, as the encoder sees it.
-    const double lr = meridian::diag::velocity_ripple(slow_.theta[i], dt_slow);
+    const double lr = meridian::diag::velocity_ripple(slow_.theta[i], slow_.t);
     const double lr_max = 0.2 * slow_rad_s_;
     tests.push_back({{"test", "low rate performance (rate loop)"},
                      {"section", "2.4"},
@@ -665,9 +665,10 @@ void ReadinessRun::evaluate() {
                    {"quantities", pq},
                    {"limits", pl},
                    {"verdict", verdict_of(p_ok)}});
-  // The diagnosis: the most deviant first.
-  std::stable_sort(findings.begin(), findings.end(),
-                   [](const Finding& a, const Finding& b) { return a.score > b.score; });
+  // The diagnosis: the serious findings first, each kind the most deviant first.
+  std::stable_sort(findings.begin(), findings.end(), [](const Finding& a, const Finding& b) {
+    return a.serious != b.serious ? a.serious : a.score > b.score;
+  });
   json diagnosis = json::array();
   bool serious = false, any = false;
   std::string message;

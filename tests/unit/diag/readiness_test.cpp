@@ -26,6 +26,19 @@ TEST(Readiness, MeanVelocityOfEquation2_3AndTheReportsApproximateNormaliser) {
   EXPECT_NEAR(md::velocity_ripple(theta, 0.01), 0.0, 1e-12);
 }
 
+TEST(Readiness, VelocityRippleByStampsIgnoresAMissingFrame) {
+  // A constant rate sampled at 20 Hz with frame 10 missing: by the mean interval a double step (ripple),
+  // by the stamps none.
+  std::vector<double> theta, t;
+  for (int k = 0; k < 100; ++k) {
+    if (k == 10) continue;
+    t.push_back(0.05 * k);
+    theta.push_back(0.01 * 0.05 * k);
+  }
+  EXPECT_NEAR(md::velocity_ripple(theta, t), 0.0, 1e-12);
+  EXPECT_GT(md::velocity_ripple(theta, 0.05), 1e-3);
+}
+
 TEST(Readiness, TachGainAndRippleOfSection2_3) {
   const double dt = 0.01, w = 0.07, gain = 100.0, r = 0.02;
   const auto theta = line(0.0, w, dt, 500);
