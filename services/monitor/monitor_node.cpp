@@ -195,6 +195,17 @@ struct MonitorNode::Impl {
     alarm_writer.write(a);
   }
 
+  /// A servo mode command of this monitor's, stamped and numbered: the seq is the station time in ns, made
+  /// strictly increasing, so that it stays unique across monitor restarts.
+  msg::ModeCommand mode_command() {
+    msg::ModeCommand c;
+    c.antenna(antenna);
+    c.tai_ns(now());
+    mode_seq = std::max<std::uint64_t>(mode_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(now(), 0)));
+    c.seq(mode_seq);
+    return c;
+  }
+
   /// The safety actions of the alarms raised in this pass, as one servo command (STOW over STANDBY): two
   /// commands in one servo tick would supersede each other.
   void ask_actions() {
@@ -206,12 +217,7 @@ struct MonitorNode::Impl {
       strongest = std::max(strongest, a.action);
       codes.push_back(a.code);
     }
-    msg::ModeCommand c;
-    c.antenna(antenna);
-    c.tai_ns(now());
-    // Unique across monitor restarts: the station time in ns, made strictly increasing.
-    mode_seq = std::max<std::uint64_t>(mode_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(now(), 0)));
-    c.seq(mode_seq);
+    msg::ModeCommand c = mode_command();
     c.mode(strongest == Action::kStow ? msg::MODE_STOW : msg::MODE_STANDBY);
     std::string list;
     for (const auto& code : codes) list += (list.empty() ? "" : ", ") + code;
@@ -460,11 +466,7 @@ struct MonitorNode::Impl {
   }
 
   void ask_servo(const ServoAsk& a) {
-    msg::ModeCommand c;
-    c.antenna(antenna);
-    c.tai_ns(now());
-    mode_seq = std::max<std::uint64_t>(mode_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(now(), 0)));
-    c.seq(mode_seq);
+    msg::ModeCommand c = mode_command();
     switch (a.mode) {
       case SeenMode::kManualRate:
         c.mode(msg::MODE_MANUAL_RATE);
