@@ -41,7 +41,8 @@ HardwareSim::HardwareSim(const meridian::config::Station& station, double period
       nominal_v_rms_(station.plant().mains_v_rms()),
       nominal_hz_(station.plant().mains_hz()),
       oil_temp_c_(station.plant().start_oil_temp_c()),
-      rng_(station.plant().seed()) {
+      rng_(station.plant().seed()),
+      burst_rng_(station.plant().seed() ^ 0x6275727374ULL) {
   // The mains is not locked to the station clock.
   mains_phase_ = std::uniform_real_distribution<double>(0.0, 2.0 * M_PI)(rng_);
 }
@@ -143,16 +144,16 @@ double HardwareSim::sample_channel(const std::string& ch, double t_s, bool& know
   known = true;
   if (ch == "ac_mains") {
     return mains_v_rms_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * mains_hz_ * t_s + mains_phase_) +
-           0.2 * noise_(rng_);
+           0.2 * burst_noise_(burst_rng_);
   }
   if (ch == "dc_28v")
     return 28.0 + 0.05 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 6.0 * mains_hz_ * t_s) +
-           0.003 * noise_(rng_);
+           0.003 * burst_noise_(burst_rng_);
   if (ch == "dc_p15v")
     return 15.0 + 0.02 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
   if (ch == "dc_n15v")
     return -15.0 + 0.02 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
-  if (ch == "tach1" || ch == "tach2") return axes_[ch == "tach1" ? 0 : 1].tach_v();
+  if (ch == "tach1" || ch == "tach2") return axes_[ch == "tach1" ? 0 : 1].tach_clean_v();
   known = false;
   return 0.0;
 }

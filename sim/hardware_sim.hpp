@@ -2,9 +2,8 @@
 // bursts, and the hardware watchdog. Pure: the node passes commands in and takes frames out.
 #pragma once
 #include <array>
-#include <optional>
-#include <string>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -74,6 +73,10 @@ class HardwareSim {
   double mains_phase_ = 0.0;
   double oil_temp_c_;
   std::mt19937_64 rng_;
+  // Bursts draw from a stream of their own: one answered at any tick leaves the frames' noise, and with it
+  // a lockstep run, unchanged.
+  std::mt19937_64 burst_rng_;
+  std::normal_distribution<double> burst_noise_{0.0, 1.0};  // its own: a distribution caches draws
   std::normal_distribution<double> noise_{0.0, 1.0};
 };
 

@@ -82,9 +82,9 @@ const ProcessInfo* find_process(std::string_view binary);
   X(Drive, "meridian/hw/drive", DriveCommand, kControl, proc::Servo, proc::Gateway | proc::Sim,            \
     "valve drive, brake release and enable per axis for the hardware tick it answers (the sim reads "      \
     "only its liveliness, in lockstep)")                                                                   \
-  X(BurstRequest, "meridian/hw/burst_request", BurstRequest, kCommand, proc::Ctl, proc::Gateway,           \
+  X(BurstRequest, "meridian/hw/burst_request", BurstRequest, kCommand, proc::Ctl | proc::Monitor, proc::Gateway, \
     "a burst of raw samples of one hardware channel at a given rate")                                      \
-  X(Burst, "meridian/hw/burst", RawBurst, kCommand, proc::Gateway, proc::Ctl,                              \
+  X(Burst, "meridian/hw/burst", RawBurst, kCommand, proc::Gateway, proc::Ctl | proc::Monitor,              \
     "the raw samples answering a burst request, or why it was refused")                                    \
   X(ServoStatus, "meridian/servo/status", ServoStatus, kTelemetry, proc::Servo,                            \
     proc::Augment | proc::Scenario | proc::Monitor, "servo mode with its cause, per axis command, angle, error and drive, loop timing") \

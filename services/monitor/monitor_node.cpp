@@ -13,6 +13,7 @@
 #include "alarm_book.hpp"
 #include "alarm_store.hpp"
 #include "dds/ack.hpp"
+#include "diag/burst_analysis.hpp"
 #include "idl_json.hpp"
 #include "readiness.hpp"
 #include "rules.hpp"
@@ -76,6 +77,12 @@ struct MonitorNode::Impl {
   meridian::dds::Writer<msg::AlarmState> alarm_writer;
   meridian::dds::Writer<msg::StationReadiness> readiness_writer;
   meridian::dds::Writer<msg::ModeCommand> servo_mode;
+  meridian::dds::Writer<msg::BurstRequest> burst_requests;
+  meridian::dds::Reader<msg::RawBurst> bursts;
+  TaiNs next_burst = 0;
+  std::uint64_t burst_seq = 0;
+  std::map<std::uint64_t, std::string> bursts_asked;  // request seq -> channel
+  std::map<std::string, ChannelReading> from_bursts;  // the newest burst figures, by channel
   meridian::dds::AckWriter acks;
   meridian::node::Waiter waiter;
   StateWriters writers_listener;
@@ -133,6 +140,8 @@ struct MonitorNode::Impl {
         alarm_writer(n.participant().writer<topic::AlarmState>()),
         readiness_writer(n.participant().writer<topic::StationReadiness>()),
         servo_mode(n.participant().writer<topic::ServoMode>()),
+        burst_requests(n.participant().writer<topic::BurstRequest>()),
+        bursts(n.participant().reader<topic::Burst>()),
         acks(meridian::dds::AckWriter::make<topic::MonitorAck, topic::MonitorRequest>(n.participant(),
                                                                                       n.antenna())) {
     const auto& m = n.station().monitor();
@@ -193,6 +202,55 @@ struct MonitorNode::Impl {
     a.action(static_cast<msg::SafetyAction>(static_cast<int>(r.action)));
     a.action_result(r.action_result);
     alarm_writer.write(a);
+  }
+
+  /// 2.1/2.2 on raw bursts: every monitor.burst_period_s of station time, 300 samples at 12 kHz of the
+  /// mains and of each DC supply.
+  void ask_bursts(TaiNs t) {
+    const double period = node.station().monitor().burst_period_s();
+    if (period <= 0 || !have_health || t < next_burst) return;
+    next_burst = t + meridian::time::nanoseconds(period);
+    for (const char* channel : {"ac_mains", "dc_28v", "dc_p15v", "dc_n15v"}) {
+      msg::BurstRequest r;
+      r.antenna(antenna);
+      r.tai_ns(t);
+      burst_seq = std::max<std::uint64_t>(burst_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(t, 0)));
+      r.seq(burst_seq);
+      r.channel(channel);
+      r.rate_hz(12000);
+      r.count(300);
+      bursts_asked[burst_seq] = channel;
+      burst_requests.write(r);
+    }
+    while (bursts_asked.size() > 64) bursts_asked.erase(bursts_asked.begin());
+  }
+
+  void take_bursts() {
+    msg::RawBurst b;
+    while (bursts.take(b)) {
+      const auto it = bursts_asked.find(b.request_seq());
+      if (b.antenna() != antenna || it == bursts_asked.end()) continue;  // not one of ours
+      bursts_asked.erase(it);
+      if (!b.error().empty()) {
+        spdlog::warn("burst of {} refused: {}", b.channel(), b.error());
+        continue;
+      }
+      const std::vector<double> v(b.samples().begin(), b.samples().end());
+      if (b.channel() == "ac_mains") {
+        const auto ac = meridian::diag::ac_figures(v, b.rate_hz());
+        if (!ac.valid) {
+          spdlog::warn("burst of ac_mains: {}", ac.why);
+          continue;
+        }
+        if (!from_bursts.count("ac_mains"))
+          spdlog::info("mains from bursts (2.1): {:.2f} V rms, {:.3f} Hz", ac.v_rms, ac.frequency_hz);
+        from_bursts["ac_mains"] = {"ac_mains", ac.v_rms, 0.0};
+        from_bursts["ac_mains_freq"] = {"ac_mains_freq", ac.frequency_hz, 0.0};
+      } else {
+        const auto dc = meridian::diag::dc_figures(v);
+        from_bursts[b.channel()] = {b.channel(), dc.mean, dc.ripple_rms};
+      }
+    }
   }
 
   /// A servo mode command of this monitor's, stamped and numbered: the seq is the station time in ns, made
@@ -399,7 +457,16 @@ struct MonitorNode::Impl {
       last_health = h;
       have_health = true;
       std::vector<ChannelReading> ch;
-      for (const auto& c : h.channels()) ch.push_back({c.name(), c.value(), c.ripple()});
+      for (const auto& c : h.channels()) {
+        // A channel the bursts measure (2.1/2.2) is judged by its newest burst, not the frame's figures.
+        const auto b = from_bursts.find(c.name());
+        ch.push_back(b != from_bursts.end() ? b->second : ChannelReading{c.name(), c.value(), c.ripple()});
+      }
+      for (const auto& [name, reading] : from_bursts) {  // burst figures the frames do not carry
+        bool present = false;
+        for (const auto& c : ch) present = present || c.name == name;
+        if (!present) ch.push_back(reading);
+      }
       const bool interlocks_ok = h.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
       observe(rules.health(ch, interlocks_ok, h.breakers_ok(), book), h.tai_ns());
       if (readiness_run) pending_health.push_back(h);
@@ -703,6 +770,7 @@ struct MonitorNode::Impl {
       take_states();
       take_conditions();
       take_status();
+      take_bursts();
       take_encoder();
       take_health();
       take_loops();
@@ -712,6 +780,7 @@ struct MonitorNode::Impl {
                             !have_health || last_health.link_up())});
       }
       take_servo_acks();
+      ask_bursts(t);
       book.tick(t);
       ask_actions();
       commit();

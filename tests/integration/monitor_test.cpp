@@ -259,6 +259,36 @@ TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrak
   EXPECT_NE(simlog.find("axis 1 supply_pressure_pa"), std::string::npos) << simlog;
 }
 
+TEST(Monitor, TheMainsIsMeasuredOnBurstsAndAFrequencyFaultIsAnAlarm) {
+  // Lockstep: the mains drops to 57 Hz at 5 s; the monitor's bursts (2.1: 300 samples at 12 kHz every
+  // monitor.burst_period_s) measure it and raise power.ac_frequency.
+  const fs::path dir = out_dir("monitor_bursts");
+  const fs::path sc =
+      variant("step.pbtxt", "faults { at_s: 5 axis: 0 parameter: \"mains_hz\" value: 57 }\n", dir / "cfg");
+  std::string text = read_text(sc);
+  text.replace(text.find("duration_s: 14"), 14, "duration_s: 40");
+  std::ofstream(sc) << text;
+  const json s = scenario(sc.string(), dir / "run");
+  const std::string log = read_text(dir / "run" / "meridian-monitor.log");
+  EXPECT_NE(log.find("mains from bursts (2.1): "), std::string::npos) << log;
+  const json* ac = nullptr;
+  for (const auto& a : s["alarms"])
+    if (a["code"] == "power.ac_frequency") ac = &a;
+  ASSERT_TRUE(ac) << s["alarms"].dump(1);
+  const auto file = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
+  EXPECT_GE((*ac)["raised_s"].get<double>(), 5.0);
+  EXPECT_LE((*ac)["raised_s"].get<double>(), 5.0 + file.station.monitor().burst_period_s() + 5.0)
+      << ac->dump();
+  // The figure is the burst's (2.1: the rate over a whole number of samples per cycle), not a frame's.
+  const std::string t = (*ac)["text"].get<std::string>();
+  const auto at = t.find("ac_mains_freq ");
+  ASSERT_NE(at, std::string::npos) << t;
+  const double hz = std::stod(t.substr(at + 14));
+  const double n = 12000.0 / hz;
+  EXPECT_NEAR(n, std::round(n), 0.01 * n / hz + 0.02) << t;
+  EXPECT_NEAR(hz, 57.0, 0.5) << t;
+}
+
 /// The report of `meridianctl readiness --json` (empty when none).
 json readiness(const LocalStation& st, const std::string& extra = "") {
   const CmdResult r = run(st.ctl() + "readiness --json --user ana " + extra);
