@@ -259,15 +259,21 @@ TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrak
   EXPECT_NE(simlog.find("axis 1 supply_pressure_pa"), std::string::npos) << simlog;
 }
 
+/// The shipped step scenario with `extra` appended and its duration set to `duration_s`.
+fs::path step_scenario(const std::string& extra, int duration_s, const fs::path& dir) {
+  const fs::path sc = variant("step.pbtxt", extra, dir / "cfg");
+  std::string text = read_text(sc);
+  text.replace(text.find("duration_s: 14"), 14, "duration_s: " + std::to_string(duration_s));
+  std::ofstream(sc) << text;
+  return sc;
+}
+
 TEST(Monitor, TheMainsIsMeasuredOnBurstsAndAFrequencyFaultIsAnAlarm) {
   // Lockstep: the mains drops to 57 Hz at 5 s; the monitor's bursts (2.1: 300 samples at 12 kHz every
   // monitor.burst_period_s) measure it and raise power.ac_frequency.
   const fs::path dir = out_dir("monitor_bursts");
   const fs::path sc =
-      variant("step.pbtxt", "faults { at_s: 5 axis: 0 parameter: \"mains_hz\" value: 57 }\n", dir / "cfg");
-  std::string text = read_text(sc);
-  text.replace(text.find("duration_s: 14"), 14, "duration_s: 40");
-  std::ofstream(sc) << text;
+      step_scenario("faults { at_s: 5 axis: 0 parameter: \"mains_hz\" value: 57 }\n", 40, dir);
   const json s = scenario(sc.string(), dir / "run");
   const std::string log = read_text(dir / "run" / "meridian-monitor.log");
   EXPECT_NE(log.find("mains from bursts (2.1): "), std::string::npos) << log;
@@ -423,11 +429,7 @@ TEST(Monitor, TheReadinessVerificationNamesATachometerAndASynchroFaultOnTheirAxe
 
 TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   const fs::path dir = out_dir("monitor_readiness_scenario");
-  const fs::path sc =
-      variant("step.pbtxt", "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", dir / "cfg");
-  std::string text = read_text(sc);
-  text.replace(text.find("duration_s: 14"), 14, "duration_s: 120");
-  std::ofstream(sc) << text;
+  const fs::path sc = step_scenario("timeline { at_s: 10 label: \"readiness\" readiness: true }\n", 120, dir);
   const json s = scenario(sc.string(), dir / "run");
   ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
   EXPECT_EQ(s["readiness"]["verdict"], "READY") << s["readiness"].dump(1);
@@ -497,11 +499,8 @@ TEST_P(ReadinessMatrix, TheDiagnosisRanksTheInjectedFaultFirst) {
       "faults { at_s: 5 axis: " + std::to_string(c.axis) + " parameter: \"" + c.parameter + "\" ";
   fault += std::isnan(c.factor) ? "value: " + std::to_string(c.value) : "factor: " + std::to_string(c.factor);
   fault += " }\n";
-  const fs::path sc = variant(
-      "step.pbtxt", fault + "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", dir / "cfg");
-  std::string text = read_text(sc);
-  text.replace(text.find("duration_s: 14"), 14, "duration_s: 120");
-  std::ofstream(sc) << text;
+  const fs::path sc =
+      step_scenario(fault + "timeline { at_s: 10 label: \"readiness\" readiness: true }\n", 120, dir);
   const json s = scenario(sc.string(), dir / "run");
   ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
   const json& rep = s["readiness"];
