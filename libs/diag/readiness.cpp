@@ -33,6 +33,16 @@ double mean_velocity(const std::vector<double>& theta, double dt_s) {
   return 2.0 * sum / (n * (n + 1.0) * dt_s);
 }
 
+double mean_velocity(const std::vector<double>& theta, const std::vector<double>& t) {
+  const std::size_t n = std::min(theta.size(), t.size());
+  double num = 0, den = 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    num += theta[k] - theta[0];
+    den += t[k] - t[0];
+  }
+  return den > 0 ? num / den : 0.0;
+}
+
 double velocity_ripple(const std::vector<double>& theta, double dt_s) {
   if (theta.size() < 3 || !(dt_s > 0)) return 0.0;
   std::vector<double> v;

@@ -16,6 +16,10 @@ namespace meridian::diag {
 /// The report's 1/1250 for N = 500 at 100 Hz approximates N^2 dt / 2; the exact normaliser of
 /// sum_{k=1..N} (theta_k - theta_0) for a constant rate is N (N + 1) dt / 2 (1252.5): used here.
 double mean_velocity(const std::vector<double>& theta, double dt_s);
+/// The same with each reading's own stamp (s): sum (theta_k - theta_0) / sum (t_k - t_0), which is the
+/// above for uniform sampling and stays right when a frame is missing (for the leakages of 2.9 a 1 %
+/// error in the rate is a 50 % error in L_m).
+double mean_velocity(const std::vector<double>& theta, const std::vector<double>& t_s);
 
 /// The velocity ripple seen by the encoder: the rms about the mean of (theta_k - theta_{k-1}) / dt.
 /// The report's printed theta_rms (with k/250 and 1/1250 inside the root) is not dimensionally a

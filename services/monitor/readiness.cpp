@@ -287,7 +287,7 @@ void ReadinessRun::evaluate() {
   };
   std::vector<Finding> findings;
   auto verdict_of = [](bool ok) { return ok ? "PASS" : "FAIL"; };
-  const double dt_fast = interval(fast_.t), dt_slow = interval(slow_.t);
+  const double dt_fast = interval(fast_.t);
   const auto& mo = station_.monitor();
   for (int i = 0; i < 2; ++i) {
     const int axis = i + 1;
@@ -329,7 +329,7 @@ void ReadinessRun::evaluate() {
                      {"section", "2.4"},
                      {"axis", axis},
                      {"quantities",
-                      {{"low_rate_velocity_rad_s", meridian::diag::mean_velocity(slow_.theta[i], dt_slow)},
+                      {{"low_rate_velocity_rad_s", meridian::diag::mean_velocity(slow_.theta[i], slow_.t)},
                        {"low_rate_ripple_rad_s", lr}}},
                      {"limits", {{"low_rate_ripple_rad_s", {0.0, lr_max}}}},
                      {"verdict", verdict_of(lr <= lr_max)}});
@@ -340,7 +340,7 @@ void ReadinessRun::evaluate() {
                           std::log(lr / lr_max), false});
     // 2.9: the hydraulic constants from the two runs (the motor rate is the axis rate: D_m is referred to
     // the axis).
-    auto point = [&](const Window& w, double dt) {
+    auto point = [&](const Window& w) {
       meridian::diag::HydraulicPoint p;
       auto m = [&](const std::string& k) { return w.ch.count(k) ? mean(w.ch.at(k)) : NAN; };
       p.p1 = m("p1_" + n);
@@ -353,11 +353,10 @@ void ReadinessRun::evaluate() {
       p.q1 = m("q1_" + n);
       p.q2 = m("q2_" + n);
       p.valve_ma = m("valve_current_" + n);
-      p.motor_rate_rad_s = meridian::diag::mean_velocity(w.theta[i], dt);
+      p.motor_rate_rad_s = meridian::diag::mean_velocity(w.theta[i], w.t);
       return p;
     };
-    const auto hf = meridian::diag::hydraulic(point(fast_, dt_fast), point(slow_, dt_slow),
-                                              pa.motor_displacement_m3_rad());
+    const auto hf = meridian::diag::hydraulic(point(fast_), point(slow_), pa.motor_displacement_m3_rad());
     json q = json::object(), lim = json::object();
     bool h_ok = hf.valid;
     if (hf.valid) {
@@ -395,8 +394,8 @@ void ReadinessRun::evaluate() {
       q["kh"] = hf.kh;
       // The running friction (not in the report): at constant speed the motors' torque D_m (P3 - P4)
       // is all friction, Coulomb plus viscous; the two speeds separate them.
-      const auto f = meridian::diag::running_friction(point(fast_, dt_fast), point(slow_, dt_slow),
-                                                      pa.motor_displacement_m3_rad());
+      const auto f =
+          meridian::diag::running_friction(point(fast_), point(slow_), pa.motor_displacement_m3_rad());
       if (f.valid) {
         q["coulomb_friction_nm"] = f.coulomb_nm;
         q["viscous_friction_nm_s"] = f.viscous_nm_s;

@@ -36,6 +36,8 @@ TEST(Readiness, VelocityRippleByStampsIgnoresAMissingFrame) {
     theta.push_back(0.01 * 0.05 * k);
   }
   EXPECT_NEAR(md::velocity_ripple(theta, t), 0.0, 1e-12);
+  EXPECT_NEAR(md::mean_velocity(theta, t), 0.01, 1e-12);
+  EXPECT_GT(std::abs(md::mean_velocity(theta, 0.05) / 0.01 - 1.0), 0.005);  // by the index: biased
   EXPECT_GT(md::velocity_ripple(theta, 0.05), 1e-3);
 }
 
