@@ -111,14 +111,15 @@ struct GatewayNode::Impl {
     for (const auto& who : v.refused) {
       if (std::find(refused_seen.begin(), refused_seen.end(), who) != refused_seen.end()) continue;
       refused_seen.push_back(who);
-      spdlog::warn("a second gateway for antenna '{}' ({}) was told to stand by: this one serves", params.antenna,
-                   who);
+      spdlog::warn("a second gateway for antenna '{}' ({}) was told to stand by: this one serves",
+                   params.antenna, who);
     }
     if (!v.yield_to.empty()) {
       if (standing_by != v.yield_to) {
         standing_by = v.yield_to;
-        const std::string why = "another gateway serves antenna '" + params.antenna + "' (" + v.yield_to +
-                                "): this one stands by, connects to nothing and publishes no hardware samples";
+        const std::string why =
+            "another gateway serves antenna '" + params.antenna + "' (" + v.yield_to +
+            "): this one stands by, connects to nothing and publishes no hardware samples";
         spdlog::error("{}", why);
         alarms.raise("gateway.duplicate", msg::SEVERITY_SERIOUS, why, t);
         node.state().set(msg::SERVICE_FAULT, why);
@@ -149,7 +150,8 @@ struct GatewayNode::Impl {
     single.settle();
     double backoff = hw.reconnect_min_s();
     auto pause = [&] {
-      meridian::node::sleep_for(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(backoff)));
+      meridian::node::sleep_for(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(backoff)));
       backoff = std::min(backoff * 2.0, hw.reconnect_max_s());
     };
     while (!meridian::node::stop_requested()) {
@@ -202,15 +204,17 @@ struct GatewayNode::Impl {
     double period_s = 1.0 / node.station().servo().rate_hz();
     bool lockstep = true;
     bool hello = false, served = false;
-    const auto hello_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(hw.hello_timeout_s());
+    const auto hello_until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(hw.hello_timeout_s());
     while (!meridian::node::stop_requested()) {
       // Before the Hello: hello_timeout_s. Then two accepted periods without a frame make the axes
       // unavailable; in lockstep the sim is the time master and may legitimately wait for the servo's
       // peers, so only a wait beyond the lockstep guard is a fault.
-      const auto until = !hello ? hello_until
-                                : std::chrono::steady_clock::now() +
-                                      std::chrono::duration<double>(lockstep ? node.station().servo().lockstep_guard_s()
-                                                                             : 2.0 * period_s);
+      const auto until =
+          !hello ? hello_until
+                 : std::chrono::steady_clock::now() +
+                       std::chrono::duration<double>(lockstep ? node.station().servo().lockstep_guard_s()
+                                                              : 2.0 * period_s);
       meridian::hw::FromHardware m;
       auto r = meridian::hwlink::ReadResult::kTimeout;
       do {
@@ -225,10 +229,12 @@ struct GatewayNode::Impl {
       if (meridian::node::stop_requested()) return served;
       if (r == meridian::hwlink::ReadResult::kTimeout) {
         if (!hello) {
-          fault("no Hello from the hardware within hello_timeout_s (" + std::to_string(hw.hello_timeout_s()) + " s)");
+          fault("no Hello from the hardware within hello_timeout_s (" + std::to_string(hw.hello_timeout_s()) +
+                " s)");
           return served;
         }
-        fault(lockstep ? "no hardware frame within the lockstep guard" : "no hardware frame within two periods");
+        fault(lockstep ? "no hardware frame within the lockstep guard"
+                       : "no hardware frame within two periods");
         publish_unavailable();
         continue;
       }
@@ -248,8 +254,8 @@ struct GatewayNode::Impl {
         }
         hello = true;
         period_s = m.hello().period_s();
-        spdlog::info("hardware '{}' antenna '{}' period {} s protocol {}", m.hello().hardware(), m.hello().antenna(),
-                     period_s, m.hello().protocol_version());
+        spdlog::info("hardware '{}' antenna '{}' period {} s protocol {}", m.hello().hardware(),
+                     m.hello().antenna(), period_s, m.hello().protocol_version());
         continue;
       }
       if (!hello) {
@@ -283,12 +289,14 @@ struct GatewayNode::Impl {
       health.write(health_sample);
       node.stats().end();
       if (const std::string bad = non_finite_axes(f); !bad.empty()) {
-        state.set(msg::SERVICE_DEGRADED, "link up; " + bad + ": encoder or tach not finite, published unavailable");
+        state.set(msg::SERVICE_DEGRADED,
+                  "link up; " + bad + ": encoder or tach not finite, published unavailable");
       } else {
         state.set(msg::SERVICE_ENABLED,
                   f.watchdog_tripped() ? "link up; hardware watchdog tripped (brakes set)" : "link up");
       }
-      if (faults.count() > 1) spdlog::info("link up after: {} (repeated {} times)", faults.last(), faults.count());
+      if (faults.count() > 1)
+        spdlog::info("link up after: {} (repeated {} times)", faults.last(), faults.count());
       faults.clear();
       node.stats().maybe_publish();
     }
@@ -341,6 +349,7 @@ struct GatewayNode::Impl {
       b->set_channel(r.channel());
       b->set_rate_hz(r.rate_hz());
       b->set_count(r.count());
+      b->set_start_tai_ns(r.start_tai_ns());
       std::lock_guard lock(mutex);
       b->set_request_id(++burst_id);
       if (!(std::isfinite(r.rate_hz()) && r.rate_hz() > 0 && r.rate_hz() <= 12000 && r.count() >= 1 &&

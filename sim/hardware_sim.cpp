@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <iterator>
 
 namespace meridian::sim {
 
@@ -42,7 +44,8 @@ HardwareSim::HardwareSim(const meridian::config::Station& station, double period
       nominal_hz_(station.plant().mains_hz()),
       oil_temp_c_(station.plant().start_oil_temp_c()),
       rng_(station.plant().seed()),
-      burst_rng_(station.plant().seed() ^ 0x6275727374ULL) {
+      burst_rng_(station.plant().seed() ^ 0x6275727374ULL),
+      burst_seed_(station.plant().seed() ^ 0x7265636f7264ULL) {
   // The mains is not locked to the station clock.
   mains_phase_ = std::uniform_real_distribution<double>(0.0, 2.0 * M_PI)(rng_);
 }
@@ -50,6 +53,7 @@ HardwareSim::HardwareSim(const meridian::config::Station& station, double period
 void HardwareSim::set_initial_angles(double axis1_rad, double axis2_rad) {
   axes_[0].reset(axis1_rad);
   axes_[1].reset(axis2_rad);
+  history_.clear();
 }
 
 double HardwareSim::since_valid_drive_s() const {
@@ -128,9 +132,13 @@ void HardwareSim::advance() {
   }
   const double h = period_s_ / substeps_;
   double power_w = 0.0;
+  const meridian::time::TaiNs t_k = tai();
+  if (history_.empty()) remember(t_k);
   for (int n = 0; n < substeps_; ++n) {
     for (std::size_t i = 0; i < 2; ++i) axes_[i].step(valve_ma_[i], brake_release_[i], h);
+    remember(t_k + period_ns_ * (n + 1) / substeps_);
   }
+  fill_recordings();
   for (auto& ax : axes_) {
     const auto hy = ax.hydraulics();
     power_w += hy.q1 * (hy.p1 - hy.p5);
@@ -153,12 +161,72 @@ double HardwareSim::sample_channel(const std::string& ch, double t_s, bool& know
     return 15.0 + 0.02 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
   if (ch == "dc_n15v")
     return -15.0 + 0.02 * dc_ripple_factor_ * std::sqrt(2.0) * std::sin(2.0 * M_PI * 2.0 * mains_hz_ * t_s);
-  if (ch == "tach1" || ch == "tach2") return axes_[ch == "tach1" ? 0 : 1].tach_clean_v();
   known = false;
   return 0.0;
 }
 
-meridian::hw::RawBurst HardwareSim::burst(const meridian::hw::BurstRequest& r) {
+void HardwareSim::remember(meridian::time::TaiNs t) {
+  // The plant's channels at every integration step, kept for kHistoryS: a recording may start before it
+  // was asked (a transient recorder's pre-trigger), so when the ask arrives does not change what it holds.
+  PlantSample p;
+  p.t = t;
+  for (std::size_t i = 0; i < 2; ++i) {
+    p.v[i][0] = axes_[i].tach_clean_v();
+    p.v[i][1] = axes_[i].encoder_rad();
+    p.v[i][2] = axes_[i].hydraulics().motor_dp;
+  }
+  history_.push_back(p);
+  while (history_.size() > 2 && history_.front().t < t - meridian::time::nanoseconds(kHistoryS))
+    history_.pop_front();
+}
+
+void HardwareSim::fill_recordings() {
+  // Each recording takes the samples whose stamps the plant has reached: analogue channels interpolated
+  // between the integration steps, the encoder's count held from the step at or before the stamp. The
+  // transducer noise is drawn from the recording's own stream (seeded by its start and channel), so it
+  // does not depend on when the ask arrived or what else was recorded.
+  if (history_.empty()) return;
+  const meridian::time::TaiNs newest = history_.back().t;
+  for (auto& r : recordings_) {
+    for (;;) {
+      const auto k = static_cast<std::uint32_t>(r.burst.samples_size());
+      if (k >= r.count) break;
+      const auto t = r.start + static_cast<meridian::time::TaiNs>(std::llround(k * 1e9 / r.burst.rate_hz()));
+      if (t > newest) break;
+      // history_ is in time order: the last entry at or before t.
+      auto it = std::upper_bound(history_.begin(), history_.end(), t,
+                                 [](meridian::time::TaiNs x, const PlantSample& p) { return x < p.t; });
+      const PlantSample& lo = it == history_.begin() ? *it : *std::prev(it);
+      const PlantSample& hi = it == history_.end() ? lo : *it;
+      const double a0 = lo.v[r.axis][r.kind];
+      double v = a0;
+      if (r.kind != 1 && hi.t > lo.t && t > lo.t)
+        v = a0 +
+            (hi.v[r.axis][r.kind] - a0) * static_cast<double>(t - lo.t) / static_cast<double>(hi.t - lo.t);
+      if (r.kind != 1) {
+        const auto& pa = axes_[static_cast<std::size_t>(r.axis)].params();
+        v += (r.kind == 0 ? pa.tach_noise_v() : kPressureNoisePa) * r.noise(r.rng);
+      }
+      r.burst.add_samples(v);
+    }
+  }
+  for (auto it = recordings_.begin(); it != recordings_.end();) {
+    if (static_cast<std::uint32_t>(it->burst.samples_size()) >= it->count) {
+      recorded_.push_back(std::move(it->burst));
+      it = recordings_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+std::vector<meridian::hw::RawBurst> HardwareSim::take_recorded() {
+  std::vector<meridian::hw::RawBurst> out;
+  out.swap(recorded_);
+  return out;
+}
+
+std::optional<meridian::hw::RawBurst> HardwareSim::burst(const meridian::hw::BurstRequest& r) {
   meridian::hw::RawBurst b;
   b.set_request_id(r.request_id());
   b.set_channel(r.channel());
@@ -167,6 +235,52 @@ meridian::hw::RawBurst HardwareSim::burst(const meridian::hw::BurstRequest& r) {
   if (!(r.rate_hz() > 0.0 && r.rate_hz() <= 12000.0) || r.count() == 0 || r.count() > 4096) {
     b.set_error("burst needs 0 < rate_hz <= 12000 and 1 <= count <= 4096");
     return b;
+  }
+  // A plant channel: recorded from its start as the plant moves.
+  const std::string& ch = r.channel();
+  int kind = -1;
+  std::string rest;
+  for (const auto& [prefix, k] : {std::pair<const char*, int>{"tach", 0}, {"encoder", 1}, {"dp_motor", 2}}) {
+    const std::string pre(prefix);
+    if (ch.size() == pre.size() + 1 && ch.compare(0, pre.size(), pre) == 0) {
+      kind = k;
+      rest = ch.substr(pre.size());
+    }
+  }
+  if (kind >= 0) {
+    if (rest != "1" && rest != "2") {
+      b.set_error("unknown channel '" + ch + "': the axis is 1 or 2");
+      return b;
+    }
+    const double plant_hz = static_cast<double>(substeps_) / period_s_;
+    if (r.rate_hz() > plant_hz + 1e-9) {
+      b.set_error("recording '" + ch + "' at " + std::to_string(r.rate_hz()) + " Hz: above the plant's " +
+                  std::to_string(plant_hz) + " Hz");
+      return b;
+    }
+    if (recordings_.size() >= kMaxRecordings) {
+      b.set_error("recording '" + ch + "': " + std::to_string(kMaxRecordings) +
+                  " recordings under way already");
+      return b;
+    }
+    if (r.start_tai_ns() > tai() + meridian::time::nanoseconds(kMaxRecordingLeadS)) {
+      b.set_error("recording '" + ch + "' starts more than " + std::to_string(int(kMaxRecordingLeadS)) +
+                  " s ahead");
+      return b;
+    }
+    if (history_.empty()) remember(tai());
+    Recording rec;
+    rec.axis = rest == "1" ? 0 : 1;
+    rec.kind = kind;
+    rec.count = r.count();
+    // From the asked stamp; 0 is now; one before the kept history from the oldest kept.
+    rec.start = r.start_tai_ns() == 0 ? tai() : std::max(r.start_tai_ns(), history_.front().t);
+    rec.rng.seed(burst_seed_ ^ static_cast<std::uint64_t>(rec.start) ^ (std::hash<std::string>{}(ch) << 1));
+    b.set_first_tai_ns(rec.start);
+    rec.burst = std::move(b);
+    recordings_.push_back(std::move(rec));
+    fill_recordings();  // what the history holds already
+    return std::nullopt;
   }
   const double t0 = meridian::time::seconds(tai());
   bool known = true;

@@ -3,9 +3,11 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "config.pb.h"
 #include "hardware.pb.h"
@@ -32,8 +34,22 @@ class HardwareSim {
   std::string apply(const meridian::hw::DriveCommand& command);
   /// Integrates the plant over [t_k, t_k+1] and moves to tick k+1.
   void advance();
-  /// Raw samples of one channel at the requested rate (the plant is frozen for the burst's duration).
-  meridian::hw::RawBurst burst(const meridian::hw::BurstRequest& request);
+  /// Raw samples of one channel at the requested rate. The supplies and the mains (ac_mains, dc_28v,
+  /// dc_p15v, dc_n15v) are answered at once. The plant's channels (tachN, encoderN, dp_motorN, N the
+  /// axis) are recorded as the plant moves, from the request's start_tai_ns (0: now; up to kHistoryS
+  /// back: a pre-trigger), at a rate up to
+  /// the plant's integration rate: nothing is returned then, and the burst comes from take_recorded()
+  /// once its last sample is in. A refused request is answered at once with the reason.
+  std::optional<meridian::hw::RawBurst> burst(const meridian::hw::BurstRequest& request);
+  /// Recordings whose last sample is in, oldest first.
+  std::vector<meridian::hw::RawBurst> take_recorded();
+  /// Forgets the recordings under way (the link that asked for them is gone).
+  void drop_recordings() { recordings_.clear(); }
+  static constexpr std::size_t kMaxRecordings = 16;
+  static constexpr double kMaxRecordingLeadS = 60.0;
+  /// How far back a recording may start (the plant's channels are kept this long), s.
+  static constexpr double kHistoryS = 10.0;
+  static constexpr double kPressureNoisePa = 2e4;  // the pressure transducers' noise, rms
 
   std::uint64_t tick() const { return tick_; }
   meridian::time::TaiNs tai() const { return t0_ + static_cast<meridian::time::TaiNs>(tick_) * period_ns_; }
@@ -54,6 +70,26 @@ class HardwareSim {
 
  private:
   double sample_channel(const std::string& channel, double t_s, bool& known);
+  /// Keeps the plant's channels at stamp t (after an integration step).
+  void remember(meridian::time::TaiNs t);
+  /// Moves the samples the plant has reached into the recordings; moves finished ones to recorded_.
+  void fill_recordings();
+
+  struct PlantSample {
+    meridian::time::TaiNs t = 0;
+    double v[2][3] = {};  // per axis: tach volts (noise-free), encoder rad, motor differential pressure Pa
+  };
+  std::deque<PlantSample> history_;
+  struct Recording {
+    meridian::hw::RawBurst burst;  // the answer being filled
+    int axis = 0, kind = 0;        // kind: 0 tach, 1 encoder, 2 motor differential pressure
+    std::uint32_t count = 0;
+    meridian::time::TaiNs start = 0;
+    std::mt19937_64 rng;
+    std::normal_distribution<double> noise{0.0, 1.0};
+  };
+  std::vector<Recording> recordings_;
+  std::vector<meridian::hw::RawBurst> recorded_;
 
   double period_s_;
   meridian::time::TaiNs period_ns_;
@@ -76,6 +112,7 @@ class HardwareSim {
   // Bursts draw from a stream of their own: one answered at any tick leaves the frames' noise, and with it
   // a lockstep run, unchanged.
   std::mt19937_64 burst_rng_;
+  std::uint64_t burst_seed_;
   std::normal_distribution<double> burst_noise_{0.0, 1.0};  // its own: a distribution caches draws
   std::normal_distribution<double> noise_{0.0, 1.0};
 };

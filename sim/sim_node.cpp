@@ -296,6 +296,7 @@ struct SimNode::Impl {
   void drop(const std::string& why) {
     spdlog::warn("gateway link dropped at tick {}: {}", hw->tick(), why);
     conn.close();
+    hw->drop_recordings();
     node.state().set(msg::SERVICE_STANDBY, "hardware link down: " + why);
   }
 
@@ -353,9 +354,17 @@ struct SimNode::Impl {
   // Handles one message from the gateway; true when it was the drive answering `tick`.
   bool handle(const meridian::hw::ToHardware& m, std::uint64_t tick) {
     if (m.has_burst()) {
-      meridian::hw::FromHardware out;
-      *out.mutable_burst() = hw->burst(m.burst());
-      if (!conn.send(out)) drop("send failed");
+      if (m.burst().start_tai_ns() != 0 &&
+          m.burst().start_tai_ns() <
+              hw->tai() - meridian::time::nanoseconds(meridian::sim::HardwareSim::kHistoryS))
+        spdlog::warn("recording of {} asked from {:.3f} s ago: from the oldest kept, {:.0f} s ago",
+                     m.burst().channel(), meridian::time::seconds(hw->tai() - m.burst().start_tai_ns()),
+                     meridian::sim::HardwareSim::kHistoryS);
+      if (auto b = hw->burst(m.burst())) {  // answered now (a refusal, or a supply's samples)
+        meridian::hw::FromHardware out;
+        *out.mutable_burst() = std::move(*b);
+        if (!conn.send(out)) drop("send failed");
+      }
       return false;
     }
     if (m.has_drive()) {
@@ -496,6 +505,11 @@ struct SimNode::Impl {
         wait_drive_realtime(k, next);
       }
       hw->advance();
+      for (auto& b : hw->take_recorded()) {  // recordings whose last sample came in this tick
+        meridian::hw::FromHardware out;
+        *out.mutable_burst() = std::move(b);
+        if (conn.open() && !conn.send(out)) drop("send failed");
+      }
       receiver->advance(period_s);
       node.stats().maybe_publish();
     }

@@ -161,6 +161,125 @@ BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::ve
   return f;
 }
 
+namespace {
+/// k_m times the least-squares quadratic through p[from..to) evaluated at x (sample index).
+double quadratic_at(const std::vector<double>& p, std::size_t from, std::size_t to, double x, double k_m) {
+  const double kc = 0.5 * static_cast<double>(from + to - 1);
+  double m[3][4] = {};
+  for (std::size_t k = from; k < to; ++k) {
+    const double u = static_cast<double>(k) - kc, b[3] = {1.0, u, u * u};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) m[r][c] += b[r] * b[c];
+      m[r][3] += b[r] * p[k];
+    }
+  }
+  for (int c = 0; c < 3; ++c)  // Gauss-Jordan; positive definite for three or more samples
+    for (int r = 0; r < 3; ++r) {
+      if (r == c) continue;
+      const double q = m[r][c] / m[c][c];
+      for (int j = c; j < 4; ++j) m[r][j] -= q * m[c][j];
+    }
+  const double u = x - kc;
+  return k_m * (m[0][3] / m[0][0] + m[1][3] / m[1][1] * u + m[2][3] / m[2][2] * u * u);
+}
+}  // namespace
+
+BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                                     double k_m, std::size_t rest_end, double lsb) {
+  BreakawayFigures f;
+  const std::size_t n = std::min(motor_dp_pa.size(), theta.size());
+  if (rest_end < 2 || rest_end >= n) {
+    f.why = "the recording holds no rest before the drive";
+    return f;
+  }
+  double th = 0, pr = 0;
+  for (std::size_t k = 0; k < rest_end; ++k) th += theta[k], pr += motor_dp_pa[k];
+  th /= static_cast<double>(rest_end);
+  pr /= static_cast<double>(rest_end);
+  double band = 0;
+  for (std::size_t k = 0; k < rest_end; ++k) band = std::max(band, std::abs(theta[k] - th));
+  band += 2.0 * lsb;
+  const std::vector<double> p(motor_dp_pa.begin(), motor_dp_pa.begin() + static_cast<long>(n));
+  const std::size_t k0 = step_onset(p, rest_end);
+  if (k0 >= n) {
+    f.why = "the motor pressure never left rest";
+    return f;
+  }
+  std::size_t km = n;
+  for (std::size_t k = k0 + 1; k < n; ++k)
+    if (std::abs(theta[k] - th) > band) {
+      km = k;
+      break;
+    }
+  if (km >= n) {
+    f.why = "the encoder never left its rest band";
+    return f;
+  }
+  // The peak of the smoothed build-up, in the build-up's own sense.
+  const double sense = p[km] - pr >= 0 ? 1.0 : -1.0;
+  std::size_t peak = k0;
+  double best = -INFINITY;
+  for (std::size_t k = k0; k <= km; ++k) {
+    // Trailing: a centred mean would take in the fall after the break and find the peak early.
+    const std::size_t a = k >= k0 + 4 ? k - 4 : k0, b = k + 1;
+    double sm = 0;
+    for (std::size_t j = a; j < b; ++j) sm += p[j];
+    sm = sense * (sm / static_cast<double>(b - a) - pr);
+    if (sm > best) best = sm, peak = k;
+  }
+  f.k_onset = k0;
+  f.k_b = peak - k0;
+  if (f.k_b == 0) {
+    f.why = "the break came with the step";
+    return f;
+  }
+  double sum = 0;
+  for (std::size_t k = k0; k <= peak; ++k) sum += p[k] - pr;
+  f.torque_nm = 2.0 * k_m / static_cast<double>(f.k_b) * sum;
+  f.torque_at_break_nm = f.k_b >= 4 ? quadratic_at(p, k0, peak + 1, static_cast<double>(peak), k_m) - k_m * pr
+                                    : k_m * sense * best;
+  f.valid = true;
+  return f;
+}
+
+std::vector<StuckBit> stuck_encoder_bits(const std::vector<double>& theta, double lsb, int bits) {
+  std::vector<StuckBit> out;
+  if (theta.size() < 16 || !(lsb > 0)) return out;
+  std::vector<long long> c;
+  for (double x : theta) c.push_back(std::llround(x / lsb));
+  const auto [lo, hi] = std::minmax_element(c.begin(), c.end());
+  const double range = static_cast<double>(*hi - *lo);
+  double step = 0;
+  for (std::size_t k = 1; k < c.size(); ++k) step += std::abs(static_cast<double>(c[k] - c[k - 1]));
+  step /= static_cast<double>(c.size() - 1);
+  for (int b = 0; b < std::min(bits, 62); ++b) {
+    const double w = std::ldexp(1.0, b);
+    if (!(range >= 4.0 * w || step >= 16.0 * w)) continue;  // the run does not make this bit change
+    const bool first = (c[0] >> b) & 1;
+    bool same = true;
+    for (long long x : c) same = same && (((x >> b) & 1) == first);
+    if (same) out.push_back({b, first});
+  }
+  return out;
+}
+
+std::size_t step_onset(const std::vector<double>& x, std::size_t rest_end) {
+  const std::size_t n = x.size();
+  rest_end = std::min(std::max<std::size_t>(rest_end, 2), n);
+  if (rest_end == 0) return n;
+  double m = 0, big = 0;
+  for (std::size_t k = 0; k < rest_end; ++k) m += x[k];
+  m /= static_cast<double>(rest_end);
+  double v = 0;
+  for (std::size_t k = 0; k < rest_end; ++k) v += (x[k] - m) * (x[k] - m);
+  const double sd = std::sqrt(v / static_cast<double>(std::max<std::size_t>(rest_end - 1, 1)));
+  for (double y : x) big = std::max(big, std::abs(y));
+  const double band = std::max(5.0 * sd, 1e-9 * big);
+  for (std::size_t k = rest_end; k < n; ++k)
+    if (std::abs(x[k] - m) > band) return k - 1;
+  return n;
+}
+
 SensitivityFigures error_sensitivity(const std::vector<double>& eps_i, const std::vector<double>& theta_i,
                                      const std::vector<double>& eps_f, const std::vector<double>& theta_f) {
   SensitivityFigures f;

@@ -70,9 +70,40 @@ struct BreakawayFigures {
   double torque_nm = 0;           // the report's equation
   double torque_at_break_nm = 0;  // the fitted pressure at the break
   std::size_t k_b = 0;
+  std::size_t k_onset = 0;  // breakaway_from_rest: the build-up's first sample (the report's k = 0)
+  std::string why;          // when not valid
 };
 BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
                            double k_m);
+
+/// 2.6 on a recording that begins at rest (samples before `rest_end`) on a structure that may still ring
+/// there: the axis has broken away once the encoder leaves its rest band (the largest excursion at rest
+/// plus two counts, `lsb` a count) — "the encoder changes value" of the report, ringing allowed for. The
+/// drive peaks where the motor breaks (static friction gives way to running friction, and the pressure
+/// falls), which is before the load's encoder shows it: the break is the peak of the pressure's trailing
+/// 5-sample mean between the build-up's start (step_onset) and the move. K_b counts the build-up's samples to
+/// the break; the report's sum and the quadratic fit (as breakaway) run over them, above the rest's
+/// pressure.
+BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                                     double k_m, std::size_t rest_end, double lsb);
+
+/// The encoder's bits over runs that sweep many counts (beyond the report; a stuck bit is the classic
+/// encoder fault): a bit is stuck when every sample reads it the same although the counts covered make it
+/// change (a range of at least four times its weight, or so many counts per sample that it falls at
+/// random: at least 16 samples moving 16 weights or more between frames on average). `theta` in
+/// radians, `lsb` one count. Returns the stuck bits (0 the least significant), lowest first, and which
+/// value each reads.
+struct StuckBit {
+  int bit = 0;
+  bool value = false;
+};
+std::vector<StuckBit> stuck_encoder_bits(const std::vector<double>& theta, double lsb, int bits);
+
+/// Where a step starts in a record that is at rest until `rest_end`: the last sample before the first
+/// one after rest_end that departs from the rest's mean by more than five times its standard deviation
+/// (and by more than 1e-9 of the record's largest magnitude). rest_end < 2 takes the first two samples
+/// as the rest. Returns the record's size when it never departs.
+std::size_t step_onset(const std::vector<double>& x, std::size_t rest_end);
 
 /// 2.7: error sensitivity S = (eps_f - eps_i) / (theta_f - theta_i) (V per rad) and noise. The printed
 /// noise, 1/2 [eps_i_rms^2 + eps_f_rms^2]^(1/2), is a factor sqrt(2) below the rms of the two windows

@@ -81,8 +81,9 @@ struct MonitorNode::Impl {
   meridian::dds::Reader<msg::RawBurst> bursts;
   TaiNs next_burst = 0;
   std::uint64_t burst_seq = 0;
-  std::map<std::uint64_t, std::string> bursts_asked;  // request seq -> channel
-  std::map<std::string, ChannelReading> from_bursts;  // the newest burst figures, by channel
+  std::map<std::uint64_t, std::string> bursts_asked;      // request seq -> channel
+  std::map<std::uint64_t, std::string> recordings_asked;  // request seq -> the readiness run's key
+  std::map<std::string, ChannelReading> from_bursts;      // the newest burst figures, by channel
   meridian::dds::AckWriter acks;
   meridian::node::Waiter waiter;
   StateWriters writers_listener;
@@ -228,6 +229,21 @@ struct MonitorNode::Impl {
   void take_bursts() {
     msg::RawBurst b;
     while (bursts.take(b)) {
+      if (b.antenna() == antenna) {
+        if (const auto r = recordings_asked.find(b.request_seq()); r != recordings_asked.end()) {
+          if (readiness_run) {
+            Recorded got;
+            got.first = b.first_tai_ns();
+            got.rate_hz = b.rate_hz();
+            got.samples.assign(b.samples().begin(), b.samples().end());
+            got.error = b.error();
+            if (!got.error.empty()) spdlog::warn("recording {} refused: {}", r->second, got.error);
+            readiness_run->recorded(r->second, std::move(got));
+          }
+          recordings_asked.erase(r);
+          continue;
+        }
+      }
       const auto it = bursts_asked.find(b.request_seq());
       if (b.antenna() != antenna || it == bursts_asked.end()) continue;  // not one of ours
       bursts_asked.erase(it);
@@ -251,6 +267,24 @@ struct MonitorNode::Impl {
         from_bursts[b.channel()] = {b.channel(), dc.mean, dc.ripple_rms};
       }
     }
+  }
+
+  /// The high-rate recordings a readiness run asks for (2.5, 2.6).
+  void ask_recordings(TaiNs t) {
+    for (const auto& a : readiness_run->take_record_asks()) {
+      msg::BurstRequest r;
+      r.antenna(antenna);
+      r.tai_ns(t);
+      burst_seq = std::max<std::uint64_t>(burst_seq + 1, static_cast<std::uint64_t>(std::max<TaiNs>(t, 0)));
+      r.seq(burst_seq);
+      r.channel(a.channel);
+      r.rate_hz(a.rate_hz);
+      r.count(a.count);
+      r.start_tai_ns(a.start);
+      recordings_asked[burst_seq] = a.key;
+      burst_requests.write(r);
+    }
+    while (recordings_asked.size() > 64) recordings_asked.erase(recordings_asked.begin());
   }
 
   /// A servo mode command of this monitor's, stamped and numbered: the seq is the station time in ns, made
@@ -614,6 +648,7 @@ struct MonitorNode::Impl {
       }
     }
     if (const auto ask = readiness_run->frame(f)) ask_servo(*ask);
+    ask_recordings(f.t);
     if (readiness_run->done()) finish_readiness();
   }
 

@@ -45,8 +45,13 @@ struct Figure {
   const char* remedy;
 };
 
-// Fewer frames than this between the creep's start and the break: the break is not located.
+// Fewer samples than this between the creep's start and the break: the break is not located.
 constexpr std::size_t kBreakawayMinSamples = 6;
+// The report's sampling: 2.5, 1000 tach samples at 800 Hz after the brakes; 2.6, 500 pairs at 100 Hz.
+constexpr double kBrakeRecordHz = 800, kCreepRecordHz = 100;
+constexpr std::uint32_t kBrakeRecordCount = 1000, kCreepRecordCount = 500;
+// How long past a recording's own length the run waits for it before judging from the frames, s.
+constexpr double kRecordingGraceS = 5.0;
 
 // The band each identified figure must lie in, as a factor of its nominal value, and what a figure
 // outside it means.
@@ -111,9 +116,7 @@ ServoAsk ReadinessRun::start(TaiNs now) {
     a.value[0] = tower_rad_[0];
     a.value[1] = tower_rad_[1];
   } else {
-    phase_ = Phase::kSlowSettle;
-    a.mode = SeenMode::kManualRate;
-    a.value[0] = a.value[1] = slow_rad_s_;
+    phase_ = Phase::kRest;  // STANDBY
   }
   return a;
 }
@@ -126,6 +129,12 @@ bool ReadinessRun::arrived(const FrameSample& s, const double target[2]) const {
 
 ServoAsk ReadinessRun::to_slow_run(const FrameSample& s) {
   return go(Phase::kSlowSettle, s, SeenMode::kManualRate, slow_rad_s_, slow_rad_s_);
+}
+
+ServoAsk ReadinessRun::to_rest(const FrameSample& s) {
+  rest_.t.clear();
+  for (auto& th : rest_.theta) th.clear();
+  return go(Phase::kRest, s, SeenMode::kStandby, 0, 0);
 }
 
 ServoAsk ReadinessRun::go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1) {
@@ -160,7 +169,8 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   }
   // The mode this phase's ask puts the servo in.
   SeenMode want = SeenMode::kManualRate;
-  if (phase_ == Phase::kBrake) want = SeenMode::kStandby;
+  if (phase_ == Phase::kBrake || phase_ == Phase::kRest || phase_ == Phase::kAwaitRecordings)
+    want = SeenMode::kStandby;
   if (phase_ == Phase::kHold || phase_ == Phase::kToTower || phase_ == Phase::kTowerNull ||
       phase_ == Phase::kTowerOffset || phase_ == Phase::kTowerOffsetCollect)
     want = SeenMode::kManualPosition;
@@ -206,7 +216,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
     case Phase::kTowerOffsetCollect:
       add(tower_offset_, s);
       if (in_phase < tower_collect_s_) return std::nullopt;
-      return to_slow_run(s);
+      return to_rest(s);
     case Phase::kSlowSettle:
     case Phase::kFastSettle:
       if (since >= settle_s_) {
@@ -221,6 +231,9 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
     case Phase::kFast:
       add(fast_, s);
       if (in_phase < collect_s_) return std::nullopt;
+      // 2.5 as the report takes it: the tach at 800 Hz through the stop, recorded by the hardware.
+      for (const char* ch : {"tach1", "tach2"})
+        ask_record("brake", ch, kBrakeRecordHz, kBrakeRecordCount, s.t - meridian::time::nanoseconds(0.1));
       return go(Phase::kBrake, s, SeenMode::kStandby, 0, 0);
     case Phase::kBrake:
       // 2.5: from the ask (the constant speed before the brakes) until the antenna has stopped; the brakes
@@ -228,18 +241,49 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       if (brake_at_ < 0) brake_at_ = static_cast<long>(brake_.t.size());
       add(brake_, s);
       if (since < brake_s_) return std::nullopt;
+      return go(Phase::kHold, s, SeenMode::kManualPosition, s.angle_rad[0], s.angle_rad[1]);
+    case Phase::kRest: {
+      // 2.6 starts the run from rest, before any stop has set the structure ringing (its spring torque
+      // adds to the drive on a stuck motor: a count of ringing is some 20 % of the breakaway torque):
+      // STANDBY for rest_min_s_ at least, and until the encoders have stayed within two counts for the
+      // last half second (or rest_max_s_).
+      add(rest_, s);
+      bool quiet = rest_.t.size() >= 10 && since >= rest_min_s_;
+      for (int i = 0; i < 2 && quiet; ++i) {
+        const double lsb =
+            2.0 * M_PI /
+            std::ldexp(1.0, static_cast<int>(meridian::config::plant_axis(station_, i).encoder_bits()));
+        const auto& th = rest_.theta[i];
+        const auto [lo, hi] = std::minmax_element(th.end() - 10, th.end());
+        quiet = *hi - *lo <= 4.0 * lsb;
+      }
+      if (!quiet && in_phase < rest_max_s_) return std::nullopt;
+      // 2.6 as the report takes it: encoder and motor pressure pairs at 100 Hz, recorded from rest (the
+      // last creep_rest_s_ of the stop) through the break.
+      for (const char* ch : {"encoder1", "encoder2", "dp_motor1", "dp_motor2"})
+        ask_record("creep", ch, kCreepRecordHz, kCreepRecordCount,
+                   s.t - meridian::time::nanoseconds(creep_rest_s_));
+      ask_creep_at_ = s.t;
+      // The rest the creep starts from (a structure that still rings widens it).
+      for (int i = 0; i < 2; ++i) {
+        const auto& th = rest_.theta[i];
+        const std::size_t from = th.size() > 10 ? th.size() - 10 : 0;
+        const std::vector<double> last(th.begin() + static_cast<long>(from), th.end());
+        creep_start_[i] = last.empty() ? s.angle_rad[i] : mean(last);
+        creep_band_[i] = 0;
+        for (double x : last) creep_band_[i] = std::max(creep_band_[i], std::abs(x - creep_start_[i]));
+      }
       return go(Phase::kCreep, s, SeenMode::kManualRate, creep_rad_s_, creep_rad_s_);
+    }
     case Phase::kCreep: {
       // 2.6: from rest, the drive builds as the command creeps away, until each axis breaks away.
-      if (creep_.t.empty())
-        for (int i = 0; i < 2; ++i) creep_start_[i] = s.angle_rad[i];
       add(creep_, s);
       bool moved = true;
       for (int i = 0; i < 2; ++i) {
         const double lsb =
             2.0 * M_PI /
             std::ldexp(1.0, static_cast<int>(meridian::config::plant_axis(station_, i).encoder_bits()));
-        moved = moved && std::abs(s.angle_rad[i] - creep_start_[i]) > 8.0 * lsb;
+        moved = moved && std::abs(s.angle_rad[i] - creep_start_[i]) > creep_band_[i] + 8.0 * lsb;
       }
       if (!moved && since < creep_max_s_) return std::nullopt;
       return go(Phase::kRateStep, s, SeenMode::kManualRate, slow_rad_s_, slow_rad_s_);
@@ -248,7 +292,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       // 2.10: the rate loop's response to a step from the creep to the slow rate.
       add(rate_step_, s);
       if (in_phase < rate_step_s_) return std::nullopt;
-      return go(Phase::kHold, s, SeenMode::kManualPosition, s.angle_rad[0], s.angle_rad[1]);
+      return to_slow_run(s);  // already at the slow rate: it settles and 2.4/2.9 take their samples
     case Phase::kHold:
       if (since < settle_s_) return std::nullopt;
       for (int i = 0; i < 2; ++i) hold_angle_[i] = s.angle_rad[i];
@@ -257,13 +301,64 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       // 2.11: the position loop's response to the TEST step.
       add(position_step_, s);
       if (since < position_step_s_) return std::nullopt;
+      if (!awaited_s_.empty()) {  // recordings still coming in: the antenna waits in STANDBY
+        await_max_s_ = kRecordingGraceS;
+        for (const auto& [key, length_s] : awaited_s_)
+          await_max_s_ = std::max(await_max_s_, length_s + kRecordingGraceS);
+        go(Phase::kAwaitRecordings, s, SeenMode::kStandby, 0, 0);
+        return stop;
+      }
       evaluate();
       phase_ = Phase::kDone;
       return stop;
+    case Phase::kAwaitRecordings:
+      if (!awaited_s_.empty() && in_phase < await_max_s_) return std::nullopt;
+      evaluate();  // what did not come is judged from the frames, and the report says so
+      phase_ = Phase::kDone;
+      return std::nullopt;
     case Phase::kDone:
       break;
   }
   return std::nullopt;
+}
+
+void ReadinessRun::ask_record(const std::string& what, const char* channel, double rate_hz,
+                              std::uint32_t count, TaiNs from) {
+  RecordAsk a;
+  a.key = what + "/" + channel;
+  a.channel = channel;
+  a.rate_hz = rate_hz;
+  a.count = count;
+  a.start = from;
+  record_asks_.push_back(a);
+  awaited_s_[a.key] = count / rate_hz;
+}
+
+std::vector<RecordAsk> ReadinessRun::take_record_asks() {
+  std::vector<RecordAsk> out;
+  out.swap(record_asks_);
+  return out;
+}
+
+void ReadinessRun::recorded(const std::string& key, Recorded r) {
+  if (!awaited_s_.erase(key)) return;  // not asked, or answered already
+  recorded_[key] = std::move(r);
+}
+
+const Recorded* ReadinessRun::recording(const std::string& key) const {
+  const auto it = recorded_.find(key);
+  if (it == recorded_.end() || !it->second.error.empty() || it->second.samples.empty() ||
+      !(it->second.rate_hz > 0))
+    return nullptr;
+  return &it->second;
+}
+
+std::string ReadinessRun::recording_why(const std::string& key) const {
+  const auto it = recorded_.find(key);
+  if (it == recorded_.end()) return "the hardware sent no recording of " + key;
+  if (!it->second.error.empty())
+    return "the hardware refused the recording of " + key + ": " + it->second.error;
+  return "the recording of " + key + " is empty";
 }
 
 void ReadinessRun::abort(const std::string& why) {
@@ -357,6 +452,7 @@ void ReadinessRun::evaluate() {
       return p;
     };
     const auto hf = meridian::diag::hydraulic(point(fast_), point(slow_), pa.motor_displacement_m3_rad());
+    std::string h_note;
     json q = json::object(), lim = json::object();
     bool h_ok = hf.valid;
     if (hf.valid) {
@@ -371,8 +467,13 @@ void ReadinessRun::evaluate() {
       // L_m is judged only where the two readings separate it from L_d: with a 1 % error in the flows
       // moving it by less than 20 %. Else it is reported, not judged (the runs' pressures scale alike).
       // A negative leakage is no leakage: the readings have not separated them either.
-      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0;
-      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0;
+      // Nor where the tach's ripple (2.3) shakes the rate loop: the runs are not the steady flows the
+      // two leakages are told apart by.
+      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0 && r_ok;
+      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0 && r_ok;
+      if (!r_ok)
+        h_note =
+            "L_m and L_d not judged: the tach's ripple (2.3) is above its limit, the runs are not steady";
       q["lm_sensitivity"] = hf.lm_sensitivity;
       q["ld_sensitivity"] = hf.ld_sensitivity;
       for (std::size_t k = 0; k < std::size(kHydraulic); ++k) {
@@ -392,6 +493,20 @@ void ReadinessRun::evaluate() {
         }
       }
       q["kh"] = hf.kh;
+      // The pump's delivery: P1 over both runs against the nominal supply (not one of the report's
+      // constants: what they are measured at).
+      const double p1 = 0.5 * (point(fast_).p1 + point(slow_).p1), p1_nom = pa.supply_pressure_pa();
+      const double p_tol = mo.supply_tolerance();
+      q["supply_pressure_pa"] = p1;
+      lim["supply_pressure_pa"] = {(1 - p_tol) * p1_nom, (1 + p_tol) * p1_nom};
+      if (std::abs(p1 / p1_nom - 1.0) > p_tol) {
+        h_ok = false;
+        findings.push_back(
+            {"hydraulic_pump", axis,
+             say("supply pressure P1 %.4g Pa against nominal %.4g (x%.2f)", p1, p1_nom, p1 / p1_nom),
+             "the pump does not deliver its pressure: check the pump, its drive and its relief valve",
+             std::abs(std::log(std::max(p1 / p1_nom, 1e-6))), true});
+      }
       // The running friction (not in the report): at constant speed the motors' torque D_m (P3 - P4)
       // is all friction, Coulomb plus viscous; the two speeds separate them.
       const auto f =
@@ -422,6 +537,7 @@ void ReadinessRun::evaluate() {
                      {"limits", lim},
                      {"verdict", verdict_of(h_ok)},
                      {"rates_rad_s", {fast_rad_s_, slow_rad_s_}}});
+    if (!h_note.empty()) tests.back()["note"] = h_note;
     const double gain = tf.gain_v_per_rad_s != 0.0 ? tf.gain_v_per_rad_s : g_nom;
     // 2.7: error sensitivity and noise on the boresight tower.
     if (has_tower_) {
@@ -473,11 +589,28 @@ void ReadinessRun::evaluate() {
     {
       const double v0 = tf.velocity_rad_s;
       const double tach0 = fast_.tach[i].empty() ? 0.0 : mean(fast_.tach[i]);
-      auto d = meridian::diag::deceleration(v0, tach0, brake_.tach[i], interval(brake_.t));
-      // The stop time from the brakes, not from the ask.
-      const double set_s =
-          brake_at_ > 0 ? brake_.t[static_cast<std::size_t>(brake_at_)] - brake_.t.front() : 0.0;
-      d.stop_time_s = std::max(0.0, d.stop_time_s - set_s);
+      // The brakes are set from the first frame the servo reports STANDBY; the stop time counts from it.
+      const double set_at =
+          brake_at_ >= 0 && !brake_.t.empty() ? brake_.t[static_cast<std::size_t>(brake_at_)] : NAN;
+      meridian::diag::DecelerationFigures d;
+      std::string data;
+      const std::string key = "brake/tach" + n;
+      if (const Recorded* r = recording(key); r && std::isfinite(set_at)) {
+        const double dt = 1.0 / r->rate_hz, first = static_cast<double>(r->first) * 1e-9;
+        const std::size_t ks =
+            std::min(r->samples.size(),
+                     static_cast<std::size_t>(std::max(0.0, std::ceil((set_at - first) / dt - 1e-6))));
+        d = meridian::diag::deceleration(
+            v0, tach0, std::vector<double>(r->samples.begin() + static_cast<long>(ks), r->samples.end()), dt);
+        d.stop_time_s = std::max(0.0, d.stop_time_s + first + static_cast<double>(ks) * dt - set_at);
+        data =
+            say("tach recorded at %.0f Hz, %zu samples from the brakes", r->rate_hz, r->samples.size() - ks);
+      } else {
+        d = meridian::diag::deceleration(v0, tach0, brake_.tach[i], interval(brake_.t));
+        const double set_s = std::isfinite(set_at) ? set_at - brake_.t.front() : 0.0;
+        d.stop_time_s = std::max(0.0, d.stop_time_s - set_s);
+        data = "tach from the frames (" + recording_why(key) + ")";
+      }
       const double st_max = mo.stop_time_max_s(), dec_min = std::abs(v0) / st_max;
       const bool ok = d.valid && d.stop_time_s <= st_max && d.deceleration_rad_s2 >= dec_min;
       const json dq = {{"deceleration_rad_s2", d.deceleration_rad_s2},
@@ -489,6 +622,7 @@ void ReadinessRun::evaluate() {
            {"axis", axis},
            {"quantities", dq},
            {"limits", {{"deceleration_rad_s2", {dec_min, nullptr}}, {"stop_time_s", {0.0, st_max}}}},
+           {"data", data},
            {"verdict", verdict_of(ok)}});
       if (!ok)
         findings.push_back(
@@ -501,12 +635,33 @@ void ReadinessRun::evaluate() {
     }
     // 2.6: breakaway torque from the creep off rest (the motors' differential pressure at the break).
     {
-      std::vector<double> dp =
-          creep_.ch.count("dp_motor_" + n) ? creep_.ch.at("dp_motor_" + n) : std::vector<double>();
-      if (dp.empty() && creep_.ch.count("p3_" + n) && creep_.ch.count("p4_" + n))
-        for (std::size_t k = 0; k < creep_.ch.at("p3_" + n).size(); ++k)
-          dp.push_back(creep_.ch.at("p3_" + n)[k] - creep_.ch.at("p4_" + n)[k]);
-      const auto b = meridian::diag::breakaway(dp, creep_.theta[i], pa.motor_displacement_m3_rad());
+      meridian::diag::BreakawayFigures b;
+      std::string data;
+      const Recorded* rp = recording("creep/dp_motor" + n);
+      const Recorded* re = recording("creep/encoder" + n);
+      if (rp && re && rp->first == re->first && rp->rate_hz == re->rate_hz) {
+        // Rest until the creep was asked; the build-up from the last sample at rest (the report's k = 0).
+        const double dt = 1.0 / rp->rate_hz;
+        const std::size_t m = std::min(rp->samples.size(), re->samples.size());
+        const auto rest = static_cast<std::size_t>(
+            std::clamp(seconds(ask_creep_at_ - rp->first) / dt, 0.0, static_cast<double>(m)));
+        const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(pa.encoder_bits()));
+        b = meridian::diag::breakaway_from_rest(rp->samples, re->samples, pa.motor_displacement_m3_rad(),
+                                                rest, lsb);
+        data = b.valid
+                   ? say("encoder and motor pressure recorded at %.0f Hz: the build-up from sample %zu, the "
+                         "break %zu samples on",
+                         rp->rate_hz, b.k_onset, b.k_b)
+                   : "recorded at " + say("%.0f Hz", rp->rate_hz) + ": " + b.why;
+      } else {
+        std::vector<double> dp =
+            creep_.ch.count("dp_motor_" + n) ? creep_.ch.at("dp_motor_" + n) : std::vector<double>();
+        if (dp.empty() && creep_.ch.count("p3_" + n) && creep_.ch.count("p4_" + n))
+          for (std::size_t k = 0; k < creep_.ch.at("p3_" + n).size(); ++k)
+            dp.push_back(creep_.ch.at("p3_" + n)[k] - creep_.ch.at("p4_" + n)[k]);
+        b = meridian::diag::breakaway(dp, creep_.theta[i], pa.motor_displacement_m3_rad());
+        data = "from the frames (" + recording_why(rp ? "creep/encoder" + n : "creep/dp_motor" + n) + ")";
+      }
       const double nominal = pa.static_friction_nm(), tol = mo.breakaway_tolerance();
       const double ratio = b.valid ? b.torque_at_break_nm / nominal : 0.0;
       // The build-up must span frames for the break to be located: a break within the first few frames
@@ -523,6 +678,7 @@ void ReadinessRun::evaluate() {
              {"breakaway_sample", b.k_b}}},
            {"limits", judged ? json{{"breakaway_torque_nm", {(1 - tol) * nominal, (1 + tol) * nominal}}}
                              : json::object()},
+           {"data", data},
            {"verdict", judged ? verdict_of(ok) : "NOT_JUDGED"}});
       if (!ok) {
         const std::string ev = b.valid ? say("breakaway torque %.4g N m against nominal %.4g (x%.2f)",
@@ -549,12 +705,30 @@ void ReadinessRun::evaluate() {
       const double align = mean(d) * meridian::config::kRadToDeg, nominal = pa.synchro_offset_deg();
       const double tol = mo.synchro_tolerance_deg();
       const bool ok = !d.empty() && std::abs(align - nominal) <= tol;
-      tests.push_back({{"test", "synchro alignment"},
+      // The encoder's own bits over the same runs (a stuck bit reads the same on every frame).
+      const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(pa.encoder_bits()));
+      std::vector<double> swept = slow_.theta[i];
+      swept.insert(swept.end(), fast_.theta[i].begin(), fast_.theta[i].end());
+      const auto stuck = meridian::diag::stuck_encoder_bits(swept, lsb, static_cast<int>(pa.encoder_bits()));
+      json bits = json::array();
+      for (const auto& b : stuck) bits.push_back(b.bit);
+      tests.push_back({{"test", "synchro alignment and encoder bits"},
                        {"section", "2.8"},
                        {"axis", axis},
-                       {"quantities", {{"synchro_alignment_deg", align}}},
+                       {"quantities",
+                        {{"synchro_alignment_deg", align},
+                         {"encoder_stuck_bit", stuck.empty() ? -1 : stuck.front().bit},
+                         {"encoder_stuck_bits", bits}}},
                        {"limits", {{"synchro_alignment_deg", {nominal - tol, nominal + tol}}}},
-                       {"verdict", verdict_of(ok)}});
+                       {"verdict", verdict_of(ok && stuck.empty())}});
+      for (const auto& b : stuck)
+        findings.push_back(
+            {"encoder", axis,
+             say("encoder bit %d reads %d on every one of %zu frames of the constant-rate runs", b.bit,
+                 b.value ? 1 : 0, swept.size()),
+             "encoder bit stuck: check the encoder's output line and its receiver, or replace "
+             "the encoder",
+             4.0, true});
       if (!ok)
         findings.push_back(
             {"synchro", axis,

@@ -4,15 +4,18 @@
 // servo asks and a report out; the node sends the asks and feeds the samples (their own stamps: exact in
 // lockstep).
 //
-// The sequence, both axes together: MANUAL_RATE at a quarter of `monitor.readiness_fast_deg_s` (2.4, the
-// 2.9 slow reading), at the fast rate (2.3, the 2.9 fast reading; the servo's MANUAL_RATE limit caps it),
-// STANDBY from the fast rate (2.5: the brakes stop the antenna), a creep from rest (2.6: the drive builds
-// until the axis breaks away), a rate step from rest (2.10), a hold in MANUAL_POSITION and a TEST position
-// step (2.11), STANDBY. The synchro against the encoder over the constant-rate runs gives 2.8, the
-// station's channels over every run 2.1/2.2. With a boresight source in the station file
-// (`receiver.boresight`), the sequence begins with 2.7: MANUAL_POSITION onto the tower, 6 s of error
-// volts, the same `offset_deg` off it on both axes, 6 s more.
+// The sequence, both axes together: STANDBY until the structure is at rest, a creep from rest (2.6: the
+// drive builds until the axis breaks away; the encoder and the motor pressure recorded by the hardware at
+// 100 Hz), a rate step from the creep to a quarter of `monitor.readiness_fast_deg_s` (2.10), which settles
+// into the slow run (2.4, the 2.9 slow reading), the fast rate (2.3, the 2.9 fast reading; the servo's
+// MANUAL_RATE limit caps it), STANDBY from the fast rate (2.5: the brakes stop the antenna; the tach
+// recorded at 800 Hz), a hold in MANUAL_POSITION and a TEST position step (2.11), STANDBY. The synchro
+// against the encoder over the constant-rate runs gives 2.8, the station's channels over every run
+// 2.1/2.2. With a boresight source in the station file (`receiver.boresight`), the sequence begins with
+// 2.7: MANUAL_POSITION onto the tower, 6 s of error volts, the same `offset_deg` off it on both axes, 6 s
+// more. Hardware that cannot record leaves 2.5 and 2.6 to the 20 Hz frames, and the report says so.
 #pragma once
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -37,6 +40,25 @@ struct ServoAsk {
   double value[2] = {0, 0};
 };
 
+/// A high-rate recording the run needs from the hardware: a burst of one of the plant's channels, taken
+/// as the antenna moves (2.5: the tach at 800 Hz through the stop; 2.6: the encoder and the motor's
+/// differential pressure at 100 Hz through the break).
+struct RecordAsk {
+  std::string key;      // names the answer, "brake/tach1"
+  std::string channel;  // "tach1", "encoder2", "dp_motor1"
+  double rate_hz = 0;
+  std::uint32_t count = 0;
+  TaiNs start = 0;  // from this stamp (the hardware keeps a short history: it may be gone by)
+};
+
+/// A recording as the hardware answered it: samples from `first`, every 1 / rate_hz; or why not.
+struct Recorded {
+  TaiNs first = 0;
+  double rate_hz = 0;
+  std::vector<double> samples;
+  std::string error;
+};
+
 /// One hardware frame as the run sees it.
 struct FrameSample {
   TaiNs t = 0;
@@ -57,6 +79,10 @@ class ReadinessRun {
   ServoAsk start(TaiNs now);
   /// One frame; an ask when the procedure moves on, nothing otherwise.
   std::optional<ServoAsk> frame(const FrameSample& s);
+  /// The recordings asked since the last call: the node sends them to the hardware.
+  std::vector<RecordAsk> take_record_asks();
+  /// A recording's answer, by its ask's key. Hardware that cannot record leaves the test to the frames.
+  void recorded(const std::string& key, Recorded r);
   /// Ends the run early (the servo refused, a timeout): the report says why.
   void abort(const std::string& why);
   bool done() const { return phase_ == Phase::kDone; }
@@ -74,10 +100,12 @@ class ReadinessRun {
     kFastSettle,
     kFast,
     kBrake,
+    kRest,
     kCreep,
     kRateStep,
     kHold,
     kPositionStep,
+    kAwaitRecordings,
     kDone
   };
   struct Window {
@@ -88,22 +116,34 @@ class ReadinessRun {
   void add(Window& w, const FrameSample& s);
   bool arrived(const FrameSample& s, const double target[2]) const;
   ServoAsk to_slow_run(const FrameSample& s);
+  ServoAsk to_rest(const FrameSample& s);
   ServoAsk go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1);
   void evaluate();
+  void ask_record(const std::string& what, const char* channel, double rate_hz, std::uint32_t count,
+                  TaiNs from);
+  /// The answered recording of `key`, or nullptr (not asked, refused, or not in).
+  const Recorded* recording(const std::string& key) const;
+  std::string recording_why(const std::string& key) const;
 
   meridian::config::Station station_;
-  Phase phase_ = Phase::kSlowSettle;
+  Phase phase_ = Phase::kRest;
   TaiNs phase_start_ = 0;
   bool entered_ = false;  // the servo has taken this phase's ask
   TaiNs entered_at_ = 0;
   double fast_rad_s_, slow_rad_s_, creep_rad_s_, step_rad_;
   double settle_s_ = 3.0, collect_s_ = 4.0, ask_timeout_s_ = 5.0, brake_s_ = 3.0, creep_max_s_ = 8.0,
-         rate_step_s_ = 3.0, position_step_s_ = 5.0;
-  double creep_start_[2] = {0, 0}, hold_angle_[2] = {0, 0};
+         rate_step_s_ = 3.0, position_step_s_ = 5.0, creep_rest_s_ = 0.5, rest_min_s_ = 1.0,
+         rest_max_s_ = 12.0;
+  double creep_start_[2] = {0, 0}, creep_band_[2] = {0, 0}, hold_angle_[2] = {0, 0};
   long brake_at_ = -1;  // the brake window's first frame with the servo in STANDBY
-  Window slow_, fast_, brake_, creep_, rate_step_, position_step_, tower_null_, tower_offset_;
+  Window slow_, fast_, brake_, rest_, creep_, rate_step_, position_step_, tower_null_, tower_offset_;
   bool has_tower_ = false;
   double tower_rad_[2] = {0, 0}, offset_rad_ = 0, tower_max_s_ = 60.0, tower_collect_s_ = 6.0;
+  std::vector<RecordAsk> record_asks_;
+  std::map<std::string, double> awaited_s_;  // asked recordings not yet answered: their length, s
+  std::map<std::string, Recorded> recorded_;
+  TaiNs ask_creep_at_ = 0;  // when the creep was asked (2.6's rest ends there)
+  double await_max_s_ = 0;
   nlohmann::json report_;
   std::string aborted_;
 };

@@ -71,6 +71,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
       }
       hw.advance();
+      for (const auto& b : hw.take_recorded())
+        if (b.samples_size() > 4096) __builtin_trap();
     }
     if (m.has_burst()) (void)hw.burst(m.burst());
   }

@@ -440,6 +440,20 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   for (const auto& t : file["tests"])
     hydraulic = hydraulic || (t["section"] == "2.9" && t["verdict"] == "PASS");
   EXPECT_TRUE(hydraulic) << file.dump(1);
+  // 2.6 on the hardware's 100 Hz recording: judged, and the breakaway torque within 10 % of the sim's
+  // static friction on both axes; 2.5 on its 800 Hz tach.
+  const auto st = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
+  for (int axis = 1; axis <= 2; ++axis) {
+    const json* b = test_of(file, "2.6", axis);
+    ASSERT_TRUE(b) << file.dump(1);
+    EXPECT_EQ((*b)["verdict"], "PASS") << b->dump();
+    const double truth = meridian::config::plant_axis(st.station, axis - 1).static_friction_nm();
+    EXPECT_NEAR((*b)["quantities"]["breakaway_torque_nm"].get<double>(), truth, 0.1 * truth) << b->dump();
+    EXPECT_NE((*b)["data"].get<std::string>().find("recorded at 100 Hz"), std::string::npos) << b->dump();
+    const json* d = test_of(file, "2.5", axis);
+    ASSERT_TRUE(d);
+    EXPECT_NE((*d)["data"].get<std::string>().find("recorded at 800 Hz"), std::string::npos) << d->dump();
+  }
 }
 
 }  // namespace
@@ -485,6 +499,11 @@ std::vector<MatrixCase> matrix_cases() {
       {"ac_power", 0, "mains_v_rms", 0.8, 0, "ac_power", 0, "2.1, 2.2", "ac_v_rms",
        0.8 * file.station.plant().mains_v_rms()},
       {"dc_power", 0, "dc_ripple", 6, 0, "dc_power", 0, "2.1, 2.2", "dc_28v_ripple", 6 * 0.05},
+      {"static_friction", 1, "static_friction_nm", 2, 0, "bearing_friction", 1, "2.6", "breakaway_torque_nm",
+       2 * a1.static_friction_nm()},
+      {"hydraulic_pump", 2, "supply_pressure_pa", 0.7, 0, "hydraulic_pump", 2, "2.9", "supply_pressure_pa",
+       0.7 * a2.supply_pressure_pa()},
+      {"encoder", 2, "encoder_stuck_bit", NAN, 3, "encoder", 2, "2.8", "encoder_stuck_bit", 3},
   };
 }
 

@@ -107,6 +107,61 @@ TEST(Readiness, BreakawayTorqueOfSection2_6) {
   EXPECT_GT(std::abs(g.torque_nm / (k_m * at_break) - 1.0), 0.2);
 }
 
+TEST(Readiness, BreakawayFromARecordedRestOnARingingStructure) {
+  // 50 samples of rest: the pressure at 1 kPa, the load ringing +-3 counts. From sample 60 the pressure
+  // ramps 20 kPa a sample to the break at sample 80 (400 kPa + 1 kPa), then falls to the running 280 kPa;
+  // the load's encoder leaves the band five samples after the break.
+  const double k_m = 1.5e-2, lsb = 1e-6;
+  std::vector<double> p, theta;
+  for (int k = 0; k < 200; ++k) {
+    double pk = 1e3;
+    if (k > 60 && k <= 80) pk = 1e3 + 2e4 * (k - 60);
+    if (k > 80) pk = 2.8e5;
+    p.push_back(pk);
+    double th = 0.2 + 3 * lsb * std::sin(0.7 * k) * (k < 80 ? 1.0 : 0.0);
+    if (k >= 80) th = 0.2 + (k - 80) * 1.2 * lsb;
+    theta.push_back(std::round(th / lsb) * lsb);
+  }
+  const auto f = md::breakaway_from_rest(p, theta, k_m, 50, lsb);
+  ASSERT_TRUE(f.valid) << f.why;
+  EXPECT_EQ(f.k_onset, 60u);
+  EXPECT_EQ(f.k_b, 20u);
+  // Above the rest's 1 kPa: the ramp's end value by the fit, and the report's sum (K_b + 1) / K_b high.
+  EXPECT_NEAR(f.torque_at_break_nm, k_m * 4e5, 1e-3 * k_m * 4e5);
+  EXPECT_NEAR(f.torque_nm, k_m * 4e5 * 21.0 / 20.0, 1e-6 * k_m * 4e5);
+  // The encoder's ringing alone is not a break; a drive that never builds, or no rest, is not judged.
+  EXPECT_FALSE(
+      md::breakaway_from_rest(p, std::vector<double>(theta.begin(), theta.begin() + 80), k_m, 50, lsb).valid);
+  EXPECT_FALSE(md::breakaway_from_rest(std::vector<double>(200, 1e3), theta, k_m, 50, lsb).valid);
+  EXPECT_FALSE(md::breakaway_from_rest(p, theta, k_m, 0, lsb).valid);
+}
+
+TEST(Readiness, StepOnsetIsTheLastSampleAtRest) {
+  std::vector<double> x(100, 5.0);
+  for (std::size_t k = 0; k < 100; ++k) x[k] += (k % 2 ? 0.1 : -0.1);
+  for (std::size_t k = 70; k < 100; ++k) x[k] += 3.0 * static_cast<double>(k - 69);
+  EXPECT_EQ(md::step_onset(x, 40), 69u);
+  EXPECT_EQ(md::step_onset(std::vector<double>(30, 1.0), 10), 30u);  // never departs
+}
+
+TEST(Readiness, AStuckEncoderBitReadsTheSameOnEveryFrame) {
+  // A run sweeping 2000 counts at 37 counts a frame: with bit 3 forced to one it reads one throughout;
+  // no bit of the healthy encoder does; bits the run does not exercise are not judged.
+  const double lsb = 2 * M_PI / std::ldexp(1.0, 20);
+  std::vector<double> healthy, stuck;
+  for (int k = 0; k < 60; ++k) {
+    const long long c = 1000 + 37LL * k;
+    healthy.push_back(static_cast<double>(c) * lsb);
+    stuck.push_back(static_cast<double>(c | 8LL) * lsb);
+  }
+  EXPECT_TRUE(md::stuck_encoder_bits(healthy, lsb, 20).empty());
+  const auto s = md::stuck_encoder_bits(stuck, lsb, 20);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].bit, 3);
+  EXPECT_TRUE(s[0].value);
+  EXPECT_TRUE(md::stuck_encoder_bits(std::vector<double>(10, 0.0), lsb, 20).empty());  // too few frames
+}
+
 TEST(Readiness, ErrorSensitivityNoiseAndSynchroAlignmentOfSections2_7And2_8) {
   const double s = 500.0;  // V per rad (0.5 V per mrad)
   std::vector<double> ei, ti, ef, tf;

@@ -224,7 +224,7 @@ TEST(HardwareSim, AcMainsBurstMeasuredAsInSection2_1) {
   r.set_channel("ac_mains");
   r.set_rate_hz(12000);
   r.set_count(300);
-  const auto b = hw.burst(r);
+  const auto b = *hw.burst(r);
   ASSERT_EQ(b.samples_size(), 300);
   const auto f = meridian::diag::ac_figures({b.samples().begin(), b.samples().end()}, 12000);
   ASSERT_TRUE(f.valid) << f.why;
@@ -232,15 +232,88 @@ TEST(HardwareSim, AcMainsBurstMeasuredAsInSection2_1) {
   // f = 12000 / N with N a whole number of samples: one sample either way is the method's 0.5 %.
   EXPECT_NEAR(f.frequency_hz, station().plant().mains_hz(), 12000.0 / 199 - 60.0 + 1e-9);
   r.set_channel("dc_28v");
-  const auto d = hw.burst(r);
+  const auto d = *hw.burst(r);
   const auto dc = meridian::diag::dc_figures({d.samples().begin(), d.samples().end()});
   EXPECT_NEAR(dc.mean, 28.0, 0.01);
   EXPECT_NEAR(dc.ripple_rms, 0.05, 0.005);
   r.set_channel("nonsense");
-  EXPECT_NE(hw.burst(r).error().find("unknown channel"), std::string::npos);
+  EXPECT_NE(hw.burst(r)->error().find("unknown channel"), std::string::npos);
   r.set_channel("ac_mains");
   r.set_rate_hz(50000);
-  EXPECT_FALSE(hw.burst(r).error().empty());
+  EXPECT_FALSE(hw.burst(r)->error().empty());
+}
+
+TEST(HardwareSim, PlantChannelsAreRecordedAsThePlantMovesFromTheAskedStamp) {
+  // The encoder and the motor pressure at 100 Hz from two ticks ahead while the axis is driven: the
+  // burst comes when its last sample is in, stamped from its start, and where a sample falls on a tick
+  // the encoder's reads what that tick's frame does.
+  ms::HardwareSim hw(station(), 0.05, 1'767'225'637'000'000'000LL);
+  const auto t0 = hw.tai();
+  meridian::hw::BurstRequest r;
+  r.set_request_id(7);
+  r.set_channel("encoder1");
+  r.set_rate_hz(100);
+  r.set_count(40);
+  r.set_start_tai_ns(t0 + 100'000'000);
+  EXPECT_FALSE(hw.burst(r).has_value());
+  r.set_channel("dp_motor1");
+  r.set_request_id(8);
+  EXPECT_FALSE(hw.burst(r).has_value());
+  std::vector<double> frame_encoder;
+  std::vector<meridian::hw::RawBurst> got;
+  for (std::uint64_t k = 0; k < 14 && got.size() < 2; ++k) {
+    meridian::hw::DriveCommand c;
+    c.set_answers_tick(hw.tick());
+    for (int i = 0; i < 2; ++i) {
+      auto* a = c.add_axis();
+      a->set_valve_ma(3.0);
+      a->set_brake_release(true);
+      a->set_enable(true);
+    }
+    ASSERT_EQ(hw.apply(c), "");
+    hw.advance();
+    frame_encoder.push_back(hw.frame(true).axis(0).encoder_rad());  // the frame of tick k + 1
+    for (auto& b : hw.take_recorded()) got.push_back(b);
+  }
+  ASSERT_EQ(got.size(), 2u);
+  const auto& enc = got[0].request_id() == 7 ? got[0] : got[1];
+  const auto& dp = got[0].request_id() == 7 ? got[1] : got[0];
+  EXPECT_EQ(enc.first_tai_ns(), t0 + 100'000'000);
+  ASSERT_EQ(enc.samples_size(), 40);
+  ASSERT_EQ(dp.samples_size(), 40);
+  for (int k = 1; k < 40; ++k) EXPECT_GE(enc.samples(k), enc.samples(k - 1));
+  EXPECT_GT(enc.samples(39), enc.samples(0));  // it moved while recorded
+  // Sample 5 j is at tick 2 + j, whose frame is frame_encoder[1 + j].
+  for (int j = 0; j < 8; ++j) EXPECT_EQ(enc.samples(5 * j), frame_encoder[static_cast<std::size_t>(1 + j)]);
+  EXPECT_GT(dp.samples(39), 1e5);  // the valve pushes: a pressure builds across the motor
+
+  // A pre-trigger: asked now from 0.4 s ago, the same stamps hold the same encoder counts.
+  r.set_request_id(9);
+  r.set_channel("encoder1");
+  r.set_count(10);
+  r.set_start_tai_ns(enc.first_tai_ns() + 100'000'000);
+  ASSERT_GE(hw.tai() - r.start_tai_ns(), 100'000'000);
+  EXPECT_FALSE(hw.burst(r).has_value());
+  const auto again = hw.take_recorded();
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].first_tai_ns(), r.start_tai_ns());
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(again[0].samples(k), enc.samples(10 + k));
+
+  // Refusals say why, at once.
+  r.set_channel("encoder3");
+  EXPECT_NE(hw.burst(r)->error().find("axis is 1 or 2"), std::string::npos);
+  r.set_channel("tach2");
+  r.set_rate_hz(5000);
+  EXPECT_NE(hw.burst(r)->error().find("above the plant"), std::string::npos);
+  r.set_rate_hz(100);
+  r.set_start_tai_ns(hw.tai() + 3'600'000'000'000LL);
+  EXPECT_NE(hw.burst(r)->error().find("ahead"), std::string::npos);
+  r.set_start_tai_ns(0);
+  r.set_count(4000);
+  for (std::size_t i = 0; i < ms::HardwareSim::kMaxRecordings; ++i) EXPECT_FALSE(hw.burst(r).has_value());
+  EXPECT_NE(hw.burst(r)->error().find("under way"), std::string::npos);
+  hw.drop_recordings();
+  EXPECT_FALSE(hw.burst(r).has_value());
 }
 
 TEST(Faults, AFaultChangesTheTruePlantWithinItsRangeAndFactorOneUndoesIt) {
