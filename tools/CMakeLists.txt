@@ -4,7 +4,7 @@ target_link_libraries(meridian_tool_json PUBLIC meridian_dds meridian_idl_json)
 meridian_warnings(meridian_tool_json)
 
 add_executable(meridianctl meridianctl.cpp ctl_alarms.cpp)
-target_link_libraries(meridianctl PRIVATE meridian_tool_json meridian_node meridian_servo_core meridian_diag meridian_monitor_core
+target_link_libraries(meridianctl PRIVATE meridian_tool_json meridian_launcher_core meridian_node meridian_servo_core meridian_diag meridian_monitor_core
                       meridian_astro meridian_predict_wire CLI11::CLI11 nlohmann_json::nlohmann_json)
 meridian_warnings(meridianctl)
 
@@ -19,3 +19,13 @@ meridian_warnings(meridian_scenario_core)
 add_executable(meridian-scenario scenario/main.cpp)
 target_link_libraries(meridian-scenario PRIVATE meridian_scenario_core CLI11::CLI11)
 meridian_warnings(meridian-scenario)
+
+# The per-host launcher of a deployed station (./meridian up).
+add_library(meridian_launcher_core STATIC launcher/supervisor.cpp launcher/systemd.cpp)
+target_include_directories(meridian_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/launcher ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_launcher_core PUBLIC meridian_config)
+meridian_warnings(meridian_launcher_core)
+
+add_executable(meridian-launcher launcher/main.cpp)
+target_link_libraries(meridian-launcher PRIVATE meridian_launcher_core meridian_node meridian_launch spdlog::spdlog)
+meridian_warnings(meridian-launcher)

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -23,6 +24,7 @@
 #include "predict_core.hpp"
 #include "predict_wire.hpp"
 #include "servo_core.hpp"
+#include "systemd.hpp"
 #include "time/clock.hpp"
 #include "tool_json.hpp"
 
@@ -681,6 +683,18 @@ int main(int argc, char** argv) {
   auto* fv = fa->add_option("--value", fault_value, "the value itself");
   ff->excludes(fv);
 
+  auto* dp = app.add_subcommand("deploy", "files to deploy the station's processes with");
+  auto* dps =
+      dp->add_subcommand("systemd", "systemd units of one host: a service per placed process, a target");
+  dp->require_subcommand(1);
+  std::string dp_host, dp_out, dp_bin, dp_workdir = "/var/lib/meridian", dp_user;
+  dps->add_option("--host", dp_host, "the station file's host")->required();
+  dps->add_option("--out", dp_out, "folder to write the units into")->required();
+  dps->add_option("--bin-dir", dp_bin, "where the binaries are installed (default: beside meridianctl)");
+  dps->add_option("--workdir", dp_workdir,
+                  "the services' working directory (relative paths: the monitor's database)");
+  dps->add_option("--user", dp_user, "User= of the services (default: root)");
+
   auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
   bool ca_md = false;
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
@@ -695,6 +709,29 @@ int main(int argc, char** argv) {
       return catalogue(ca_md, file.profiles_path);
     } catch (const std::exception& e) {
       std::cerr << "meridianctl catalogue: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  if (*dps) {
+    try {
+      const auto file = meridian::config::load_station(station_path);
+      meridian::launcher::UnitPaths paths;
+      std::error_code ec;
+      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+      paths.bin_dir = !dp_bin.empty() ? dp_bin : (ec ? std::string(".") : self.parent_path().string());
+      paths.station = std::filesystem::absolute(station_path).string();
+      paths.working_dir = dp_workdir;
+      paths.user = dp_user;
+      paths.domain = domain >= 0 ? static_cast<unsigned>(domain) : file.station.dds().domain();
+      const auto units = meridian::launcher::systemd_units(file.station, dp_host, paths);
+      std::filesystem::create_directories(dp_out);
+      for (const auto& [name, text] : units) {
+        std::ofstream(std::filesystem::path(dp_out) / name) << text;
+        std::cout << (std::filesystem::path(dp_out) / name).string() << "\n";
+      }
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "meridianctl deploy systemd: " << e.what() << "\n";
       return 1;
     }
   }

@@ -1,6 +1,7 @@
 // Station file validation: every check names the field and where it was written.
 #include "config/station.hpp"
 
+#include <arpa/inet.h>
 #include <tinyxml2.h>
 
 #include <cmath>
@@ -86,11 +87,12 @@ void check_ranges(const TextProtoFile& file, const pb::Message& m, const std::st
       const double v = numeric(m, fd, fd->is_repeated() ? i : -1);
       const std::string where = fd->is_repeated() ? path + "[" + std::to_string(i) + "]" : path;
       if (!std::isfinite(v)) throw file.error(where, "must be a finite number, is " + number(v));
-      if (!in_range(fd, v))
-        throw file.error(where, "is " + number(v) + ", must be " + range_text(fd));
+      if (!in_range(fd, v)) throw file.error(where, "is " + number(v) + ", must be " + range_text(fd));
     }
   }
 }
+
+void check_placement(const TextProtoFile& file, const Station& s);
 
 void validate(const TextProtoFile& file, const Station& s) {
   if (s.name().empty())
@@ -108,7 +110,8 @@ void validate(const TextProtoFile& file, const Station& s) {
   for (int i = 0; i < 2; ++i) {
     const auto& a = s.mount().axis(i);
     const std::string p = "mount.axis[" + std::to_string(i) + "].";
-    if (!(a.min_deg() < a.max_deg())) throw file.error(p + "max_deg", "software limits need min_deg < max_deg");
+    if (!(a.min_deg() < a.max_deg()))
+      throw file.error(p + "max_deg", "software limits need min_deg < max_deg");
     if (!(a.stow_deg() >= a.min_deg() && a.stow_deg() <= a.max_deg()))
       throw file.error(p + "stow_deg", "must lie within the software limits");
     if (!(a.end_stop_margin_deg() > a.limit_switch_margin_deg()))
@@ -139,6 +142,7 @@ void validate(const TextProtoFile& file, const Station& s) {
   }
   if (s.hardware().reconnect_max_s() < s.hardware().reconnect_min_s())
     throw file.error("hardware.reconnect_max_s", "must be >= hardware.reconnect_min_s");
+  check_placement(file, s);
   const auto& mo = s.monitor();
   if (!(mo.oil_warning_c() < mo.oil_critical_c()))
     throw file.error("monitor.oil_critical_c", "must be above monitor.oil_warning_c");
@@ -154,19 +158,63 @@ void validate(const TextProtoFile& file, const Station& s) {
   }
 }
 
+/// Hosts and placements: names and addresses unique, every placement a station process on a declared
+/// host, no process twice on one host, and the hardware address where the sim is placed.
+void check_placement(const TextProtoFile& file, const Station& s) {
+  for (int i = 0; i < s.host_size(); ++i) {
+    const auto& h = s.host(i);
+    const std::string p = "host[" + std::to_string(i) + "].";
+    if (h.name().empty()) throw file.error(p + "name", "missing: the host's name");
+    in_addr a{};
+    if (inet_pton(AF_INET, h.address().c_str(), &a) != 1)
+      throw file.error(p + "address", "'" + h.address() + "' is not an IPv4 address");
+    for (int j = 0; j < i; ++j) {
+      if (s.host(j).name() == h.name())
+        throw file.error(p + "name", "host '" + h.name() + "' is declared twice");
+      if (s.host(j).address() == h.address())
+        throw file.error(p + "address",
+                         "hosts '" + s.host(j).name() + "' and '" + h.name() + "' share " + h.address());
+    }
+  }
+  for (int i = 0; i < s.placement_size(); ++i) {
+    const auto& pl = s.placement(i);
+    const std::string p = "placement[" + std::to_string(i) + "].";
+    bool known = false;
+    for (const char* name : kStationProcesses) known = known || pl.process() == name;
+    if (!known) {
+      std::string list;
+      for (const char* name : kStationProcesses) list += std::string(list.empty() ? "" : ", ") + name;
+      throw file.error(p + "process", "'" + pl.process() + "' is not a station process (" + list + ")");
+    }
+    if (!find_host(s, pl.host()))
+      throw file.error(p + "host", "'" + pl.host() + "' is not a declared host (host { name address })");
+    for (int j = 0; j < i; ++j)
+      if (s.placement(j).process() == pl.process() && s.placement(j).host() == pl.host())
+        throw file.error(p + "process", pl.process() + " is placed on host '" + pl.host() + "' twice");
+    if (pl.process() == "meridian-sim" && s.hardware().host() != find_host(s, pl.host())->address())
+      throw file.error("hardware.host", "'" + s.hardware().host() + "': the sim is placed on host '" +
+                                            pl.host() + "' (" + find_host(s, pl.host())->address() +
+                                            "), where the gateway must reach it");
+  }
+  if (s.supervision().restart_max_s() < s.supervision().restart_min_s())
+    throw file.error("supervision.restart_max_s", "must be >= supervision.restart_min_s");
+}
+
 /// The profiles file must exist and be Fast DDS XML (checked here, so that its error names the line
 /// of the station file that points to it).
 void check_profiles(const TextProtoFile& file, const std::string& path) {
   namespace fs = std::filesystem;
   if (!fs::exists(path)) throw file.error("dds.profiles", "QoS profile file not found: " + path);
-  if (fs::file_size(path) == 0) throw file.error("dds.profiles", "the QoS profile file " + path + " is empty");
+  if (fs::file_size(path) == 0)
+    throw file.error("dds.profiles", "the QoS profile file " + path + " is empty");
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS)
-    throw file.error("dds.profiles", path + " is not well-formed XML (line " + std::to_string(doc.ErrorLineNum()) +
-                                         ": " + doc.ErrorName() + ")");
+    throw file.error("dds.profiles", path + " is not well-formed XML (line " +
+                                         std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorName() + ")");
   const auto* root = doc.RootElement();
   if (!root || (std::string(root->Name()) != "dds" && std::string(root->Name()) != "profiles"))
-    throw file.error("dds.profiles", path + " is not a Fast DDS profiles file (root element <dds> or <profiles>)");
+    throw file.error("dds.profiles",
+                     path + " is not a Fast DDS profiles file (root element <dds> or <profiles>)");
   const auto* profiles = std::string(root->Name()) == "dds" ? root->FirstChildElement("profiles") : root;
   bool participant = false;
   for (const auto* e = profiles ? profiles->FirstChildElement("participant") : nullptr; e;
@@ -218,6 +266,12 @@ meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axi
   const auto& a = station.mount().axis(axis);
   return {a.min_deg() * kDegToRad, a.max_deg() * kDegToRad, a.max_rate_deg_s() * kDegToRad,
           a.max_accel_deg_s2() * kDegToRad};
+}
+
+const Host* find_host(const Station& station, const std::string& name) {
+  for (const auto& h : station.host())
+    if (h.name() == name) return &h;
+  return nullptr;
 }
 
 PlantAxis plant_axis(const Station& station, int axis) {

@@ -25,6 +25,14 @@ bool is_numeric_field(const google::protobuf::FieldDescriptor* field);
 /// Why `v` cannot be the field's value (not finite, outside the range idl/config.proto declares), or "".
 std::string range_violation(const google::protobuf::FieldDescriptor* field, double v);
 
+/// The processes a station file may place on its hosts, in start order (the reverse is the stop order).
+inline constexpr const char* kStationProcesses[] = {
+    "meridian-sim",      "meridian-gateway",   "meridian-servo",   "meridian-predict",
+    "meridian-pointing", "meridian-autotrack", "meridian-augment", "meridian-monitor"};
+
+/// The host entry named `name`, or nullptr.
+const Host* find_host(const Station& station, const std::string& name);
+
 /// Software limits, rate and acceleration limits of axis 0 or 1, in radians.
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis);
 

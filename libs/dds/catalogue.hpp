@@ -37,7 +37,9 @@ const char* qos_name(QosClass qos);
   X(Augment, "meridian-augment", "services/augment", "program-track correction from the track error")     \
   X(Monitor, "meridian-monitor", "services/monitor", "alarms, health limits, liveness, initialization")   \
   X(Scenario, "meridian-scenario", "tools", "scripted runs and their records")                            \
-  X(Ctl, "meridianctl", "tools", "the operator's command line")
+  X(Ctl, "meridianctl", "tools", "the operator's command line")                                           \
+  X(Launcher, "meridian-launcher", "tools/launcher",                                                      \
+    "one per machine: starts, supervises and stops the processes placed on it")
 
 enum class Process : std::uint8_t {
 #define MERIDIAN_X(id, bin, folder, role) k##id,
@@ -126,7 +128,8 @@ const ProcessInfo* find_process(std::string_view binary);
   X(PointingState, "meridian/pointing/state", PointingState, kState, proc::Pointing,                        \
     proc::Ctl | proc::Scenario | proc::Predict,                                                             \
     "the active plan: target, strategy, announcements, biases, scan, and the request behind it")            \
-  X(Alarm, "meridian/alarm", Alarm, kState, proc::Pointing | proc::Autotrack | proc::Servo | proc::Gateway, \
+  X(Alarm, "meridian/alarm", Alarm, kState,                                                                \
+    proc::Pointing | proc::Autotrack | proc::Servo | proc::Gateway | proc::Launcher,                        \
     proc::Monitor | proc::Ctl,                                                                              \
     "conditions raised and cleared by the services, one instance per antenna and code")                     \
   X(TrackError, "meridian/autotrack/error", TrackError, kControl, proc::Autotrack,                          \

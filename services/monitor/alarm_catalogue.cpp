@@ -122,6 +122,13 @@ constexpr AlarmRule kRules[] = {
     {"servo.second_encoder", "service", S::kSerious, A::kNone, "meridian-servo",
      "encoder samples of the antenna from a second writer", "never (once per run)",
      "two gateways publish this antenna's encoder: stop the one that should not run", 0.0, 0.0},
+    {"launch.crash_loop.*", "service", S::kSerious, A::kNone, "meridian-launcher",
+     "a process placed on a host ended `supervision.crash_loop_exits` times within `crash_loop_window_s` "
+     "(`launch.crash_loop.<service>`): its host's launcher stopped restarting it (the text names the host, "
+     "how it ended and its log file)",
+     "the host's launcher starts again (`./meridian up`)",
+     "a station process keeps failing: read its log, remove the cause, then restart the host's launcher", 0.0,
+     0.0},
     {"gateway.duplicate", "service", S::kSerious, A::kNone, "meridian-gateway",
      "another gateway of the antenna started earlier: this one stands by", "the other gateway is gone",
      "two gateways for one antenna: stop the one that should not run", 0.0, 0.0},

@@ -146,7 +146,14 @@ struct MonitorNode::Impl {
         acks(meridian::dds::AckWriter::make<topic::MonitorAck, topic::MonitorRequest>(n.participant(),
                                                                                       n.antenna())) {
     const auto& m = n.station().monitor();
+    // Up for READY: the station file's list; else every process it places (the monitor itself and the sim
+    // aside); else the tracking chain.
     for (const auto& s : m.expected_service()) expected.push_back(s);
+    if (expected.empty())
+      for (const auto& pl : n.station().placement())
+        if (pl.process() != "meridian-monitor" && pl.process() != "meridian-sim" &&
+            std::find(expected.begin(), expected.end(), pl.process()) == expected.end())
+          expected.push_back(pl.process());
     if (expected.empty()) expected = kDefaultExpected;
     synchro_tolerance_rad = m.synchro_tolerance_deg() * meridian::config::kDegToRad;
     link_timeout_s = m.link_timeout_s();

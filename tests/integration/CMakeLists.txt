@@ -5,13 +5,20 @@ if(MERIDIAN_SANITIZE)
 else()
   set(MERIDIAN_IT_TIMEOUT 300)
 endif()
-add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp safety_test.cpp monitor_test.cpp)
+add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp safety_test.cpp monitor_test.cpp
+               deploy_test.cpp)
 target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds meridian_config
                       meridian_hwlink meridian_time meridian_proto)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_test)
-add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl)
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
+add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher)
+# The real-time readiness verifications drive the plant through its structural mode for a minute each; a
+# neighbour test's load on a 2-core machine has twice made the servo refuse its encoder mid-run (the
+# servo's staleness and plausibility rules, acting as they should): they run alone.
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "-Monitor.TheReadinessVerification*"
+                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Monitor.TheReadinessVerification*"
+                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE)
 
 # The saturated-machine run: alone, so that its busy processes slow nothing else.
 add_executable(integration_load_test load_test.cpp)

@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <unistd.h>
 
 #include <google/protobuf/text_format.h>
 
@@ -18,7 +18,8 @@ namespace mcfg = meridian::config;
 namespace {
 std::string write(const std::string& name, const std::string& text) {
   // One folder per process: two test runs at once on one machine do not share files.
-  const auto dir = std::filesystem::temp_directory_path() / ("meridian_config_test." + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("meridian_config_test." + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::ofstream(path) << text;
@@ -82,7 +83,8 @@ TEST(StationFile, OutOfRangeValueNamesTheFieldAndItsPlace) {
   std::string body = good_body();
   body.replace(body.find("latitude_deg: 39"), 16, "latitude_deg: 99");
   const std::string e = refusal("lat.pbtxt", body);
-  EXPECT_NE(e.find("lat.pbtxt:2:8: site.latitude_deg: is 99, must be >= -90 and <= 90"), std::string::npos) << e;
+  EXPECT_NE(e.find("lat.pbtxt:2:8: site.latitude_deg: is 99, must be >= -90 and <= 90"), std::string::npos)
+      << e;
 }
 
 TEST(StationFile, InvertedLimitsOnTheSecondAxis) {
@@ -142,19 +144,20 @@ namespace pb = google::protobuf;
 // A station with every message present, so that every numeric field of the schema can be reached.
 std::string full_body() {
   return good_body() +
-         "servo { rate_hz: 20 }\nplant { rate_hz: 2000 axis { } mount_errors { } }\nhardware { port: 47100 }\n"
+         "servo { rate_hz: 20 }\nplant { rate_hz: 2000 axis { } mount_errors { } }\nhardware { port: 47100 "
+         "}\n"
          "weather { }\npointing { model { } encoder_correction_deg: 0 encoder_correction_deg: 0 }\n"
          "receiver { }\nautotrack { }\naugment { }\n"
          "monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" max: 45 } }\n";
 }
 
 struct FieldRef {
-  std::string path;              // e.g. "mount.axis[0].max_rate_deg_s"
+  std::string path;  // e.g. "mount.axis[0].max_rate_deg_s"
   std::vector<const pb::FieldDescriptor*> chain;
 };
 
-void collect(const pb::Descriptor* d, const std::string& prefix, std::vector<const pb::FieldDescriptor*> chain,
-             std::vector<FieldRef>& out) {
+void collect(const pb::Descriptor* d, const std::string& prefix,
+             std::vector<const pb::FieldDescriptor*> chain, std::vector<FieldRef>& out) {
   for (int f = 0; f < d->field_count(); ++f) {
     const auto* fd = d->field(f);
     auto c = chain;
@@ -190,14 +193,16 @@ void set_number(pb::Message& root, const std::vector<const pb::FieldDescriptor*>
           : r->SetUInt32(m, fd, static_cast<std::uint32_t>(v));
       break;
     case F::CPPTYPE_INT32:
-      rep ? r->SetRepeatedInt32(m, fd, 0, static_cast<std::int32_t>(v)) : r->SetInt32(m, fd, static_cast<std::int32_t>(v));
+      rep ? r->SetRepeatedInt32(m, fd, 0, static_cast<std::int32_t>(v))
+          : r->SetInt32(m, fd, static_cast<std::int32_t>(v));
       break;
     case F::CPPTYPE_UINT64:
       rep ? r->SetRepeatedUInt64(m, fd, 0, static_cast<std::uint64_t>(v))
           : r->SetUInt64(m, fd, static_cast<std::uint64_t>(v));
       break;
     case F::CPPTYPE_INT64:
-      rep ? r->SetRepeatedInt64(m, fd, 0, static_cast<std::int64_t>(v)) : r->SetInt64(m, fd, static_cast<std::int64_t>(v));
+      rep ? r->SetRepeatedInt64(m, fd, 0, static_cast<std::int64_t>(v))
+          : r->SetInt64(m, fd, static_cast<std::int64_t>(v));
       break;
     default:
       break;
@@ -213,11 +218,13 @@ std::vector<double> violations(const pb::FieldDescriptor* fd) {
   const double type_max = fd->cpp_type() == F::CPPTYPE_UINT32 ? 4294967295.0 : 1.8e19;
   std::vector<double> out;
   auto below = [&](double lo, bool inclusive) {
-    const double v = floating ? (inclusive ? lo - std::max(1e-3, std::abs(lo) * 0.5) : lo) : (inclusive ? lo - 1 : lo);
+    const double v =
+        floating ? (inclusive ? lo - std::max(1e-3, std::abs(lo) * 0.5) : lo) : (inclusive ? lo - 1 : lo);
     if (!is_unsigned || v >= 0) out.push_back(v);
   };
   auto above = [&](double hi, bool inclusive) {
-    const double v = floating ? (inclusive ? hi + std::max(1e-3, std::abs(hi) * 0.5) : hi) : (inclusive ? hi + 1 : hi);
+    const double v =
+        floating ? (inclusive ? hi + std::max(1e-3, std::abs(hi) * 0.5) : hi) : (inclusive ? hi + 1 : hi);
     if (floating || v <= type_max) out.push_back(v);
   };
   if (o.HasExtension(mcfg::ge)) below(o.GetExtension(mcfg::ge), true);
@@ -255,7 +262,8 @@ TEST(StationFile, EveryNumericFieldHasARangeAndAViolationIsRefusedWhereItStands)
       } catch (const mcfg::ConfigError& err) {
         e = err.what();
       }
-      EXPECT_NE(e.find(f.path + ": "), std::string::npos) << f.path << " = " << v << " was not refused: " << e;
+      EXPECT_NE(e.find(f.path + ": "), std::string::npos)
+          << f.path << " = " << v << " was not refused: " << e;
       EXPECT_TRUE(std::regex_search(e, where)) << e;
       ++refused;
     }
@@ -280,16 +288,51 @@ TEST(StationFile, MonitorLimitsAreCheckedWhereTheyStand) {
     const char* text;
     const char* want;
   };
-  for (const Case c : {Case{"monitor { oil_warning_c: 70 oil_critical_c: 60 }", "monitor.oil_critical_c: must be above"},
-                       Case{"monitor { limit { channel: \"oil_temp\" max: 45 } }", "monitor.limit[0].code: missing"},
-                       Case{"monitor { limit { code: \"oil.warm\" max: 45 } }", "monitor.limit[0].channel: missing"},
-                       Case{"monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" } }",
-                            "monitor.limit[0].min: a limit needs min, max or ripple_max"},
-                       Case{"monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" min: 50 max: 40 } }",
-                            "monitor.limit[0].max: must be above min"},
-                       Case{"monitor { database: \"\" }", "monitor.database: must name a file"}}) {
+  for (const Case c :
+       {Case{"monitor { oil_warning_c: 70 oil_critical_c: 60 }", "monitor.oil_critical_c: must be above"},
+        Case{"monitor { limit { channel: \"oil_temp\" max: 45 } }", "monitor.limit[0].code: missing"},
+        Case{"monitor { limit { code: \"oil.warm\" max: 45 } }", "monitor.limit[0].channel: missing"},
+        Case{"monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" } }",
+             "monitor.limit[0].min: a limit needs min, max or ripple_max"},
+        Case{"monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" min: 50 max: 40 } }",
+             "monitor.limit[0].max: must be above min"},
+        Case{"monitor { database: \"\" }", "monitor.database: must name a file"}}) {
     const std::string e = refusal("m.pbtxt", good_body() + c.text + "\n");
     EXPECT_NE(e.find(c.want), std::string::npos) << c.text << ": " << e;
     EXPECT_NE(e.find("m.pbtxt:"), std::string::npos) << e;
   }
+}
+
+TEST(StationFile, PlacementsNameDeclaredHostsAndStationProcessesWhereTheyStand) {
+  const std::string hosts =
+      "hardware { host: \"10.9.0.1\" }\n"
+      "host { name: \"antenna\" address: \"10.9.0.1\" }\n"
+      "host { name: \"ops\" address: \"10.9.0.2\" }\n";
+  const std::string ok = good_body() + hosts +
+                         "placement { process: \"meridian-sim\" host: \"antenna\" }\n"
+                         "placement { process: \"meridian-servo\" host: \"antenna\" }\n"
+                         "placement { process: \"meridian-servo\" host: \"ops\" }\n";  // a standby elsewhere
+  EXPECT_EQ(refusal("ok.pbtxt", ok), "");
+  // Line 12 is the first placement (good_body is 8 lines, the hosts 3).
+  std::string e =
+      refusal("h.pbtxt", good_body() + hosts + "placement { process: \"meridian-servo\" host: \"opz\" }\n");
+  EXPECT_NE(e.find("h.pbtxt:12:"), std::string::npos) << e;
+  EXPECT_NE(e.find("placement[0].host: 'opz' is not a declared host"), std::string::npos) << e;
+  e = refusal("p.pbtxt", good_body() + hosts + "placement { process: \"meridian-servx\" host: \"ops\" }\n");
+  EXPECT_NE(e.find("placement[0].process: 'meridian-servx' is not a station process (meridian-sim,"),
+            std::string::npos)
+      << e;
+  e = refusal("d.pbtxt", good_body() + hosts +
+                             "placement { process: \"meridian-monitor\" host: \"ops\" }\n"
+                             "placement { process: \"meridian-monitor\" host: \"ops\" }\n");
+  EXPECT_NE(e.find("placement[1].process: meridian-monitor is placed on host 'ops' twice"), std::string::npos)
+      << e;
+  e = refusal("s.pbtxt", good_body() + hosts + "placement { process: \"meridian-sim\" host: \"ops\" }\n");
+  EXPECT_NE(e.find("hardware.host: '10.9.0.1': the sim is placed on host 'ops' (10.9.0.2)"),
+            std::string::npos)
+      << e;
+  e = refusal("a.pbtxt", good_body() + "host { name: \"x\" address: \"ten.nine\" }\n");
+  EXPECT_NE(e.find("host[0].address: 'ten.nine' is not an IPv4 address"), std::string::npos) << e;
+  e = refusal("t.pbtxt", good_body() + hosts + "host { name: \"ops\" address: \"10.9.0.3\" }\n");
+  EXPECT_NE(e.find("host[2].name: host 'ops' is declared twice"), std::string::npos) << e;
 }

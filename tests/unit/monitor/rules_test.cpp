@@ -154,6 +154,7 @@ TEST(AlarmCatalogue, EveryCodeTheServicesRaiseIsCatalogued) {
   EXPECT_STREQ(find_rule("service.servo.lost")->code, "service.*.lost");
   EXPECT_EQ(find_rule("service..lost"), nullptr);
   EXPECT_EQ(find_rule("hyd.supply_low."), nullptr);
+  EXPECT_STREQ(find_rule("launch.crash_loop.servo")->code, "launch.crash_loop.*");  // the launcher's, by name
 }
 
 TEST(AlarmCatalogue, EveryRuleNamesAKnownComponentAndSaysWhatToDo) {

@@ -1,0 +1,116 @@
+// The launcher's decisions: the host this machine is, what it starts there, and when it restarts.
+#include "supervisor.hpp"
+#include "systemd.hpp"
+
+#include <gtest/gtest.h>
+
+#include "config/station.hpp"
+
+namespace ml = meridian::launcher;
+
+namespace {
+
+meridian::config::Station three_hosts() {
+  return meridian::config::parse_station_text("three", R"(
+name: "three"
+site { latitude_deg: 39 longitude_deg: -76.8 height_m: 50 }
+mount {
+  type: XY
+  axis { name: "x" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 }
+  axis { name: "y" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 }
+}
+hardware { host: "10.9.0.1" }
+host { name: "antenna" address: "10.9.0.1" }
+host { name: "ops" address: "10.9.0.2" }
+host { name: "tools" address: "10.9.0.3" }
+placement { process: "meridian-servo" host: "antenna" arg: "--feed-forward" arg: "on" }
+placement { process: "meridian-monitor" host: "ops" }
+placement { process: "meridian-gateway" host: "antenna" }
+placement { process: "meridian-sim" host: "antenna" }
+placement { process: "meridian-predict" host: "ops" }
+)");
+}
+
+TEST(Launcher, TheHostIsNamedOrFoundByAddressOrName) {
+  const auto s = three_hosts();
+  EXPECT_EQ(ml::pick_host(s, "ops", {}, "x").name(), "ops");
+  EXPECT_EQ(ml::pick_host(s, "", {"127.0.0.1", "10.9.0.3"}, "x").name(), "tools");
+  EXPECT_EQ(ml::pick_host(s, "", {"127.0.0.1"}, "antenna").name(), "antenna");
+  try {
+    ml::pick_host(s, "", {"127.0.0.1"}, "laptop");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("laptop: 127.0.0.1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--host"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ml::pick_host(s, "nowhere", {}, "x"), std::runtime_error);
+}
+
+TEST(Launcher, AHostStartsItsProcessesInTheStationsOrderWithTheirArguments) {
+  const auto plan = ml::plan_host(three_hosts(), "antenna", "/etc/meridian/three.pbtxt", 7);
+  ASSERT_EQ(plan.size(), 3u);
+  EXPECT_EQ(plan[0].process, "meridian-sim");
+  EXPECT_EQ(plan[1].process, "meridian-gateway");
+  EXPECT_EQ(plan[2].process, "meridian-servo");
+  const std::vector<std::string> servo = {
+      "--station", "/etc/meridian/three.pbtxt", "--domain", "7", "--clock", "real", "--feed-forward", "on"};
+  EXPECT_EQ(plan[2].args, servo);
+  const std::vector<std::string> gateway = {"--station", "/etc/meridian/three.pbtxt", "--domain", "7"};
+  EXPECT_EQ(plan[1].args, gateway);  // no station clock of its own
+  EXPECT_EQ(ml::plan_host(three_hosts(), "ops", "f", 0).size(), 2u);
+  EXPECT_TRUE(ml::plan_host(three_hosts(), "tools", "f", 0).empty());
+}
+
+TEST(Launcher, RestartsBackOffDoublingAndACrashLoopStopsThem) {
+  meridian::config::Supervision s;
+  s.set_restart_min_s(0.5);
+  s.set_restart_max_s(3);
+  s.set_crash_loop_exits(5);
+  s.set_crash_loop_window_s(60);
+  ml::RestartPolicy p(s);
+  EXPECT_DOUBLE_EQ(*p.ended(0, 1), 1.5);
+  EXPECT_DOUBLE_EQ(*p.ended(1.5, 2), 3.0);
+  EXPECT_DOUBLE_EQ(*p.ended(3, 4), 6.0);
+  EXPECT_DOUBLE_EQ(*p.ended(6, 7), 10.0);     // capped at restart_max_s
+  EXPECT_FALSE(p.ended(10, 11).has_value());  // the fifth exit within 60 s
+  EXPECT_TRUE(p.looping());
+  EXPECT_EQ(p.why(), "5 exits within 60 s");
+  p.reset();
+  EXPECT_DOUBLE_EQ(*p.ended(20, 21), 21.5);
+  // Exits far apart are no loop, and a long run starts the back-off again.
+  ml::RestartPolicy q(s);
+  for (int k = 0; k < 10; ++k) EXPECT_DOUBLE_EQ(*q.ended(100.0 * k, 100.0 * k + 90), 100.0 * k + 90.5);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Launcher, SystemdUnitsPerPlacedProcessWithRealTimeForTheLoopAndATarget) {
+  meridian::launcher::UnitPaths paths{"/opt/meridian/bin", "/etc/meridian/three.pbtxt", "/var/lib/meridian",
+                                      "meridian", 7};
+  const auto u = meridian::launcher::systemd_units(three_hosts(), "antenna", paths);
+  ASSERT_EQ(u.size(), 4u);
+  ASSERT_TRUE(u.count("meridian-three-antenna.target"));
+  const std::string& servo = u.at("meridian-three-servo.service");
+  EXPECT_NE(
+      servo.find("ExecStart=/opt/meridian/bin/meridian-servo --station /etc/meridian/three.pbtxt --domain 7 "
+                 "--clock real --feed-forward on\n"),
+      std::string::npos)
+      << servo;
+  for (const char* line :
+       {"Restart=on-failure\n", "CPUSchedulingPolicy=fifo\n", "LimitMEMLOCK=infinity\n",
+        "WantedBy=meridian-three-antenna.target\n", "PartOf=meridian-three-antenna.target\n",
+        "StartLimitBurst=5\n", "StartLimitIntervalSec=60\n", "User=meridian\n",
+        "After=network-online.target meridian-three-gateway.service\n"})
+    EXPECT_NE(servo.find(line), std::string::npos) << line << servo;
+  EXPECT_EQ(u.at("meridian-three-sim.service").find("CPUSchedulingPolicy"), std::string::npos);
+  EXPECT_NE(u.at("meridian-three-antenna.target")
+                .find("Wants=network-online.target meridian-three-sim.service meridian-three-gateway.service "
+                      "meridian-three-servo.service\n"),
+            std::string::npos)
+      << u.at("meridian-three-antenna.target");
+  EXPECT_THROW(meridian::launcher::systemd_units(three_hosts(), "nowhere", paths), std::runtime_error);
+}
+
+}  // namespace

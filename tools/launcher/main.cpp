@@ -1,0 +1,169 @@
+// meridian-launcher: one per machine of a deployed station (`./meridian up --station FILE [--host NAME]`).
+// Starts the processes the station file places on this host, in the station's start order, each with its
+// own log file; supervises them (a process that ends is started again after a back-off that doubles; a
+// crash loop is an alarm and its restarts stop); publishes its own ServiceState; and stops them all, last
+// started first, on SIGINT or SIGTERM (`./meridian down`). Its processes die with it, even when it is
+// killed (parent-death signal, libs/launch).
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "launch/launcher.hpp"
+#include "node/node.hpp"
+#include "node/stop.hpp"
+#include "supervisor.hpp"
+
+namespace fs = std::filesystem;
+namespace ml = meridian::launcher;
+namespace msg = meridian::msg;
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Supervised {
+  meridian::launch::Process* proc = nullptr;
+  ml::RestartPolicy policy;
+  double started = 0;
+  std::optional<double> restart_at;  // when it is to start again
+  bool given_up = false;
+};
+
+/// The alarm of a crash loop: launch.crash_loop.servo for meridian-servo.
+std::string crash_code(const std::string& process) {
+  const std::string prefix = "meridian-";
+  return "launch.crash_loop." + (process.rfind(prefix, 0) == 0 ? process.substr(prefix.size()) : process);
+}
+
+/// The directory of this executable: the station's other binaries sit beside it.
+fs::path own_dir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : self.parent_path();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  meridian::node::Main m("meridian-launcher",
+                         "starts, supervises and stops the station's processes placed on this host");
+  std::string host_name, bin_dir, log_dir, run_dir = "/tmp/meridian-run";
+  m.cli().add_option("--host", host_name,
+                     "this machine's host in the station file (default: by address or name)");
+  m.cli().add_option("--bin-dir", bin_dir, "where the station's binaries are (default: beside this one)");
+  m.cli().add_option("--log-dir", log_dir, "one log file per process (default: /tmp/meridian-STATION-HOST)");
+  m.cli().add_option("--run-dir", run_dir, "its pid file, STATION.HOST.pid, while it runs (./meridian down)");
+  return m.run(argc, argv, [&](meridian::node::Node& node) {
+    const auto& st = node.station();
+    char hn[256] = {};
+    gethostname(hn, sizeof hn - 1);
+    const auto& host = ml::pick_host(st, host_name, ml::local_ipv4_addresses(), hn);
+    const fs::path station_path = fs::absolute(node.station_file().path);
+    const auto plan = ml::plan_host(st, host.name(), station_path.string(), node.domain());
+    const fs::path bins = bin_dir.empty() ? own_dir() : fs::path(bin_dir);
+    const fs::path logs = log_dir.empty()
+                              ? fs::temp_directory_path() / ("meridian-" + st.name() + "-" + host.name())
+                              : fs::path(log_dir);
+    fs::create_directories(logs);
+    fs::create_directories(run_dir);
+    const fs::path pid_file = fs::path(run_dir) / (station_path.stem().string() + "." + host.name() + ".pid");
+    if (std::ifstream in(pid_file); in) {
+      pid_t other = 0;
+      if (in >> other && other > 0 && other != getpid() && kill(other, 0) == 0)
+        throw std::runtime_error("a launcher of host " + host.name() + " of this station runs already (pid " +
+                                 std::to_string(other) + ", " + pid_file.string() + ")");
+    }
+    std::ofstream(pid_file) << getpid() << "\n";
+    meridian::node::AlarmWriter alarms(node.participant(), node.antenna(), "meridian-launcher");
+
+    meridian::launch::Launcher launcher;
+    std::vector<Supervised> sup;
+    for (const auto& p : plan) {
+      const fs::path exe = bins / p.process;
+      if (!fs::exists(exe))
+        throw std::runtime_error(exe.string() + ": no such binary (build first: ./meridian build)");
+      meridian::launch::ProcessSpec spec;
+      spec.name = p.process;
+      spec.argv.push_back(exe.string());
+      spec.argv.insert(spec.argv.end(), p.args.begin(), p.args.end());
+      spec.log = logs / (p.process + ".log");
+      sup.push_back({&launcher.add(spec), ml::RestartPolicy(st.supervision()), 0, std::nullopt, false});
+    }
+    auto describe = [&] {
+      std::string running, stopped;
+      for (auto& s : sup) {
+        std::string& to = s.proc->alive() ? running : stopped;
+        to += (to.empty() ? "" : ", ") + s.proc->name();
+      }
+      return "host " + host.name() + " (" + host.address() + "): running " +
+             (running.empty() ? "nothing" : running) + (stopped.empty() ? "" : "; not running " + stopped) +
+             "; logs in " + logs.string();
+    };
+    spdlog::info("host {} ({}): {} processes placed here, logs in {}", host.name(), host.address(),
+                 plan.size(), logs.string());
+    for (auto& s : sup) {  // a crash loop of an earlier launcher is over once this one starts the process
+      alarms.set(crash_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
+                 "started again by the launcher of host " + host.name(), node.clock().now());
+      s.proc->start();
+      s.started = now_s();
+      spdlog::info("started {} (pid {})", s.proc->name(), s.proc->pid());
+    }
+    node.state().set(plan.empty() ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
+                     plan.empty() ? "host " + host.name() + ": no process is placed here" : describe());
+    while (!meridian::node::stop_requested()) {
+      bool changed = false;
+      const double t = now_s();
+      for (auto& s : sup) {
+        if (s.given_up) continue;
+        if (s.restart_at) {
+          if (t < *s.restart_at) continue;
+          s.restart_at.reset();
+          s.proc->start();
+          s.started = t;
+          spdlog::warn("restarted {} (pid {}, start {})", s.proc->name(), s.proc->pid(), s.proc->starts());
+          changed = true;
+          continue;
+        }
+        if (s.proc->alive()) continue;
+        const std::string how = s.proc->exit() ? s.proc->exit()->text() : "ended";
+        s.restart_at = s.policy.ended(s.started, t);
+        changed = true;
+        const std::string code = crash_code(s.proc->name());
+        if (!s.restart_at) {
+          s.given_up = true;
+          const std::string why = s.proc->name() + " on host " + host.name() + " " + how + ": " +
+                                  s.policy.why() + ", restarts stopped (see " + s.proc->spec().log.string() +
+                                  ")";
+          spdlog::error("{}", why);
+          alarms.raise(code, msg::SEVERITY_SERIOUS, why, node.clock().now());
+        } else {
+          spdlog::warn("{} {}: restart in {:.1f} s", s.proc->name(), how, s.policy.delay());
+        }
+      }
+      if (changed) {
+        bool any_given_up = false;
+        for (const auto& s : sup) any_given_up = any_given_up || s.given_up;
+        node.state().set(any_given_up ? msg::SERVICE_DEGRADED : msg::SERVICE_ENABLED, describe());
+      }
+      node.between_waits();
+      meridian::node::sleep_for(std::chrono::milliseconds(100));
+    }
+    node.state().set(msg::SERVICE_STANDBY, "stopping the processes of host " + host.name());
+    launcher.stop_all();
+    spdlog::info("host {}: every process stopped", host.name());
+    fs::remove(pid_file);
+    return 0;
+  });
+}

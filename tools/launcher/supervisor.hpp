@@ -1,0 +1,55 @@
+// The per-host launcher's decisions, apart from processes and DDS so that they can be tested: which host
+// of the station file this machine is, what it starts there, and when a process that ended is started
+// again (back-off doubling from supervision.restart_min_s to restart_max_s; crash_loop_exits ends within
+// crash_loop_window_s stop the restarts).
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config.pb.h"
+
+namespace meridian::launcher {
+
+/// The host entry this machine is: `wanted` when given (an error when the file has no such host), else the
+/// one whose address is one of `local_addresses` or whose name is `hostname`. Throws std::runtime_error
+/// naming what was looked for.
+const meridian::config::Host& pick_host(const meridian::config::Station& station, const std::string& wanted,
+                                        const std::vector<std::string>& local_addresses,
+                                        const std::string& hostname);
+
+/// This machine's IPv4 addresses (every interface that is up).
+std::vector<std::string> local_ipv4_addresses();
+
+/// One process to start: its binary's name and its command line after the executable.
+struct Planned {
+  std::string process;
+  std::vector<std::string> args;
+};
+/// The processes placed on `host`, in start order, each with --station, --domain and (for the loops that
+/// take it) --clock real, then the placement's own arguments.
+std::vector<Planned> plan_host(const meridian::config::Station& station, const std::string& host,
+                               const std::string& station_path, unsigned domain);
+
+/// The restart policy of one process, on the launcher's monotonic clock (seconds).
+class RestartPolicy {
+ public:
+  explicit RestartPolicy(const meridian::config::Supervision& s) : s_(s) {}
+  /// The process ended at `now`, having started at `started`. Returns when to start it again, or nothing
+  /// when it is in a crash loop (the restarts stop until reset()).
+  std::optional<double> ended(double started, double now);
+  /// A crash loop's text: "N exits within W s".
+  std::string why() const;
+  bool looping() const { return looping_; }
+  /// The operator's restart: forget the history.
+  void reset();
+  double delay() const { return delay_; }
+
+ private:
+  meridian::config::Supervision s_;
+  std::vector<double> exits_;
+  double delay_ = 0;
+  bool looping_ = false;
+};
+
+}  // namespace meridian::launcher
