@@ -50,6 +50,8 @@ constexpr std::size_t kBreakawayMinSamples = 6;
 // The report's sampling: 2.5, 1000 tach samples at 800 Hz after the brakes; 2.6, 500 pairs at 100 Hz.
 constexpr double kBrakeRecordHz = 800, kCreepRecordHz = 100;
 constexpr std::uint32_t kBrakeRecordCount = 1000, kCreepRecordCount = 500;
+// An ask the servo has not taken is made again this often (until ask_timeout_s_), s.
+constexpr double kReaskS = 1.0;
 // How long past a recording's own length the run waits for it before judging from the frames, s.
 constexpr double kRecordingGraceS = 5.0;
 
@@ -118,6 +120,8 @@ ServoAsk ReadinessRun::start(TaiNs now) {
   } else {
     phase_ = Phase::kRest;  // STANDBY
   }
+  last_ask_ = a;
+  last_ask_at_ = now;
   return a;
 }
 
@@ -145,6 +149,8 @@ ServoAsk ReadinessRun::go(Phase next, const FrameSample& s, SeenMode mode, doubl
   a.mode = mode;
   a.value[0] = v0;
   a.value[1] = v1;
+  last_ask_ = a;
+  last_ask_at_ = s.t;
   return a;
 }
 
@@ -178,7 +184,13 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   if (!entered_) {
     if (s.mode != want) {
       if (phase_ == Phase::kBrake) add(brake_, s);  // the speed before the brakes
-      if (seconds(s.t - phase_start_) <= ask_timeout_s_) return std::nullopt;
+      if (seconds(s.t - phase_start_) <= ask_timeout_s_) {
+        // The servo may refuse an ask for a moment (an encoder sample late on a loaded machine): the same
+        // ask again every second. Not a TEST step, which is relative: a second one could add to the first.
+        if (want == SeenMode::kTest || seconds(s.t - last_ask_at_) < kReaskS) return std::nullopt;
+        last_ask_at_ = s.t;
+        return last_ask_;
+      }
       abort(std::string("the servo did not enter ") + mode_name(want) + " within " +
             std::to_string(static_cast<int>(ask_timeout_s_)) + " s");
       return stop;

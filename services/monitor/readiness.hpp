@@ -142,6 +142,8 @@ class ReadinessRun {
   std::vector<RecordAsk> record_asks_;
   std::map<std::string, double> awaited_s_;  // asked recordings not yet answered: their length, s
   std::map<std::string, Recorded> recorded_;
+  ServoAsk last_ask_;  // the phase's ask, made again while the servo has not taken it
+  TaiNs last_ask_at_ = 0;
   TaiNs ask_creep_at_ = 0;  // when the creep was asked (2.6's rest ends there)
   double await_max_s_ = 0;
   nlohmann::json report_;

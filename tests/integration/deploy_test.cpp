@@ -88,7 +88,7 @@ TEST(Deploy, TheLauncherStartsWhatIsPlacedRestartsAKilledProcessAndStopsAFailing
   CmdResult s;
   ASSERT_TRUE(eventually(30, [&] {
     s = run(ctl + "status --json --wait 1");
-    return s.rc == 0 && s.out.find("\"meridian-launcher\"") != std::string::npos &&
+    return s.rc == 0 && s.out.find("\"meridian-launcher@local\"") != std::string::npos &&
            s.out.find("\"meridian-gateway\"") != std::string::npos &&
            s.out.find("MODE_STANDBY") != std::string::npos;
   })) << s.out;
@@ -181,6 +181,145 @@ TEST(Deploy, SystemdUnitsOfAHostAreWrittenAndSystemdAcceptsThem) {
   const CmdResult v =
       run("cd " + (dir / "units").string() + " && systemd-analyze verify --man=no ./*.service ./*.target");
   EXPECT_EQ(v.rc, 0) << v.out;
+}
+
+/// Network namespaces for a multi-host test: a switch (a bridge in a namespace of its own) and one
+/// namespace per host, each with a veth to the switch and an address of its own; all removed when it goes.
+struct Hosts {
+  std::string tag = "mt" + std::to_string(getpid() % 100000);
+  std::string subnet;  // "10.213.N."
+  std::vector<std::string> names;
+  bool ok = false;
+  std::string why;
+  static bool sh(const std::string& c, std::string* out = nullptr) {
+    const CmdResult r = run(c);
+    if (out) *out = r.out;
+    return r.rc == 0;
+  }
+  std::string ns(const std::string& host) const { return tag + "_" + host; }
+  std::string address(std::size_t i) const { return subnet + std::to_string(i + 1); }
+  explicit Hosts(std::vector<std::string> hosts) : names(std::move(hosts)) {
+    subnet = "10.213." + std::to_string(getpid() % 250) + ".";
+    const std::string sw = tag + "_sw";
+    if (geteuid() != 0) {
+      why = "not root: network namespaces cannot be made";
+      return;
+    }
+    if (!fs::exists("/usr/sbin/ip")) {
+      why = "no /usr/sbin/ip (iproute2)";
+      return;
+    }
+    if (!sh("ip netns add " + sw, &why) || !sh("ip -n " + sw + " link add br0 type bridge", &why) ||
+        !sh("ip -n " + sw + " link set br0 up", &why))
+      return;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string n = ns(names[i]), a = "v" + std::to_string(i) + "a",
+                        b = "v" + std::to_string(i) + "b";
+      const std::string cmds[] = {
+          "ip netns add " + n,
+          "ip -n " + sw + " link add " + a + " type veth peer name " + b + " netns " + n,
+          "ip -n " + sw + " link set " + a + " master br0",
+          "ip -n " + sw + " link set " + a + " up",
+          "ip -n " + n + " link set lo up",
+          "ip -n " + n + " addr add " + address(i) + "/24 dev " + b,
+          "ip -n " + n + " link set " + b + " up",
+          "ip -n " + n + " route add 224.0.0.0/4 dev " + b};
+      for (const auto& c : cmds)
+        if (!sh(c, &why)) {
+          why = c + ": " + why;
+          return;
+        }
+    }
+    ok = true;
+  }
+  ~Hosts() {
+    for (const auto& h : names) sh("ip netns del " + ns(h) + " 2>/dev/null");
+    sh("ip netns del " + tag + "_sw 2>/dev/null");
+  }
+  /// The command line that runs `cmd` on `host`.
+  std::vector<std::string> on(const std::string& host, std::vector<std::string> cmd) const {
+    std::vector<std::string> v = {"/usr/sbin/ip", "netns", "exec", ns(host)};
+    v.insert(v.end(), cmd.begin(), cmd.end());
+    return v;
+  }
+};
+
+TEST(Deploy, ThreeHostsInNetworkNamespacesEachUpWithItsLauncherAndCommandedFromTheThird) {
+  Hosts hosts({"antenna", "ops", "tools"});
+  if (!hosts.ok) GTEST_SKIP() << "network namespaces: " << hosts.why;
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_hosts");
+  // The station file of the three hosts: the antenna's loop on one, the ops services on another.
+  std::ifstream in(kSrc + "/deploy/stations/sim40.pbtxt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string key = "profiles: \"";
+  text.replace(text.find(key), key.size(), key + kSrc + "/deploy/stations/");
+  text.replace(text.find("host: \"127.0.0.1\""), 18, "host: \"" + hosts.address(0) + "\"");
+  fs::create_directories(dir);
+  const fs::path st = dir / "three.pbtxt";
+  std::ofstream(st) << text << "host { name: \"antenna\" address: \"" << hosts.address(0) << "\" }\n"
+                    << "host { name: \"ops\" address: \"" << hosts.address(1) << "\" }\n"
+                    << "host { name: \"tools\" address: \"" << hosts.address(2) << "\" }\n"
+                    << "placement { process: \"meridian-sim\" host: \"antenna\" }\n"
+                    << "placement { process: \"meridian-gateway\" host: \"antenna\" }\n"
+                    << "placement { process: \"meridian-servo\" host: \"antenna\" }\n"
+                    << "placement { process: \"meridian-predict\" host: \"ops\" }\n"
+                    << "placement { process: \"meridian-pointing\" host: \"ops\" }\n"
+                    << "placement { process: \"meridian-monitor\" host: \"ops\" arg: \"--database\" arg: \""
+                    << (dir / "alarms.sqlite").string() << "\" }\n";
+  meridian::launch::Launcher procs;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const char* h : {"antenna", "ops"}) {
+    meridian::launch::ProcessSpec spec;
+    spec.name = std::string("launcher-") + h;
+    // Each finds its host by its namespace's address: no --host.
+    spec.argv = hosts.on(
+        h, {kBin + "/meridian-launcher", "--station", st.string(), "--domain", std::to_string(lease.domain()),
+            "--log-dir", (dir / h).string(), "--run-dir", (dir / "run").string()});
+    spec.log = dir / (std::string("launcher-") + h + ".log");
+    procs.start(spec);
+  }
+  const auto tools = [&](const std::string& args) {
+    std::string c;
+    for (const auto& w : hosts.on("tools", {kBin + "/meridianctl", "--station", st.string(), "--domain",
+                                            std::to_string(lease.domain())}))
+      c += w + " ";
+    return run(c + args);
+  };
+  // From the tools host: every process of both hosts and both launchers, the servo in STANDBY.
+  CmdResult s;
+  const bool up = eventually(60, [&] {
+    s = tools("status --json --wait 1.5");
+    if (s.rc != 0) return false;
+    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo", "meridian-predict",
+                          "meridian-pointing", "meridian-monitor"})
+      if (s.out.find(std::string("\"") + p + "\"") == std::string::npos) return false;
+    return s.out.find("\"meridian-launcher@antenna\"") != std::string::npos &&
+           s.out.find("\"meridian-launcher@ops\"") != std::string::npos &&
+           s.out.find("MODE_STANDBY") != std::string::npos;
+  });
+  ASSERT_TRUE(up) << s.out << read_text(dir / "launcher-antenna.log") << read_text(dir / "launcher-ops.log");
+  const double up_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("three hosts: every process seen from the tools host %.1f s after the launchers started\n",
+              up_s);
+  // The launcher on each host found its host by its own address.
+  EXPECT_NE(read_text(dir / "launcher-antenna.log").find("host antenna (" + hosts.address(0) + ")"),
+            std::string::npos);
+  EXPECT_NE(read_text(dir / "launcher-ops.log").find("host ops (" + hosts.address(1) + ")"),
+            std::string::npos);
+  // A command from the tools host moves the antenna on its host.
+  const CmdResult m = tools("mode MANUAL_POSITION 1 -1");
+  EXPECT_EQ(m.rc, 0) << m.out;
+  EXPECT_NE(m.out.find("DONE"), std::string::npos) << m.out;
+  for (auto& p : procs.processes()) p->signal(SIGTERM);
+  EXPECT_TRUE(eventually(15, [&] {
+    for (auto& p : procs.processes())
+      if (p->alive()) return false;
+    return true;
+  }));
+  EXPECT_TRUE(children_of(st).empty());
 }
 
 }  // namespace

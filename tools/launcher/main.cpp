@@ -18,6 +18,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "config/station.hpp"
 #include "launch/launcher.hpp"
 #include "node/node.hpp"
 #include "node/stop.hpp"
@@ -56,8 +57,27 @@ fs::path own_dir() {
 
 }  // namespace
 
+/// The launcher's name in discovery and its ServiceState key: one per host ("meridian-launcher@ops"), so
+/// that the launchers of two hosts are two instances. The host as main() will pick it (errors are left to
+/// it: this only names the process).
+std::string service_name(int argc, char** argv) {
+  std::string station, host;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--station") station = argv[i + 1];
+    if (std::string(argv[i]) == "--host") host = argv[i + 1];
+  }
+  try {
+    const auto file = meridian::config::load_station(station);
+    char hn[256] = {};
+    gethostname(hn, sizeof hn - 1);
+    return "meridian-launcher@" + ml::pick_host(file.station, host, ml::local_ipv4_addresses(), hn).name();
+  } catch (const std::exception&) {
+    return "meridian-launcher";
+  }
+}
+
 int main(int argc, char** argv) {
-  meridian::node::Main m("meridian-launcher",
+  meridian::node::Main m(service_name(argc, argv),
                          "starts, supervises and stops the station's processes placed on this host");
   std::string host_name, bin_dir, log_dir, run_dir = "/tmp/meridian-run";
   m.cli().add_option("--host", host_name,
