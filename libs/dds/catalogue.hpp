@@ -128,7 +128,7 @@ const ProcessInfo* find_process(std::string_view binary);
   X(PointingState, "meridian/pointing/state", PointingState, kState, proc::Pointing,                        \
     proc::Ctl | proc::Scenario | proc::Predict,                                                             \
     "the active plan: target, strategy, announcements, biases, scan, and the request behind it")            \
-  X(Alarm, "meridian/alarm", Alarm, kState,                                                                \
+  X(Alarm, "meridian/alarm", Alarm, kState,                                                                 \
     proc::Pointing | proc::Autotrack | proc::Servo | proc::Gateway | proc::Launcher,                        \
     proc::Monitor | proc::Ctl,                                                                              \
     "conditions raised and cleared by the services, one instance per antenna and code")                     \
