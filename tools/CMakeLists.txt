@@ -29,3 +29,7 @@ meridian_warnings(meridian_launcher_core)
 add_executable(meridian-launcher launcher/main.cpp)
 target_link_libraries(meridian-launcher PRIVATE meridian_launcher_core meridian_node meridian_launch spdlog::spdlog)
 meridian_warnings(meridian-launcher)
+
+add_executable(meridian-discovery launcher/discovery.cpp)
+target_link_libraries(meridian-discovery PRIVATE meridian_node spdlog::spdlog)
+meridian_warnings(meridian-discovery)

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "astro/star_trajectory.hpp"
+#include "config/deployment.hpp"
 #include "config/station.hpp"
 #include "ctl_alarms.hpp"
 #include "ctl_command.hpp"
@@ -20,6 +21,7 @@
 #include "dds/participant.hpp"
 #include "diag/burst_analysis.hpp"
 #include "idl_json.hpp"
+#include "node/node.hpp"
 #include "node/stop.hpp"
 #include "predict_core.hpp"
 #include "predict_wire.hpp"
@@ -530,6 +532,9 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain (default: the station file's)")
       ->check(CLI::Range(0, static_cast<int>(meridian::dds::kMaxDomain)));
   app.add_option("--antenna", antenna, "antenna key (default: the station's name)");
+  std::string host;
+  app.add_option("--host", host,
+                 "this machine's host in the station file (default: by address or name, where it has hosts)");
 
   auto* st = app.add_subcommand("status", "every process's ServiceState and the servo mode");
   double status_wait = 1.5;
@@ -695,6 +700,13 @@ int main(int argc, char** argv) {
                   "the services' working directory (relative paths: the monitor's database)");
   dps->add_option("--user", dp_user, "User= of the services (default: root)");
 
+  auto* dpp = dp->add_subcommand(
+      "profile", "the participant profile generated for one host (discovery role and servers, interfaces)");
+  std::string dpp_host;
+  bool dpp_server = false;
+  dpp->add_option("--host", dpp_host, "the station file's host")->required();
+  dpp->add_flag("--server", dpp_server, "the profile of that host's discovery server");
+
   auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
   bool ca_md = false;
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
@@ -735,6 +747,22 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  if (*dpp) {
+    try {
+      const auto file = meridian::config::load_station(station_path);
+      const auto d = domain >= 0 ? static_cast<unsigned>(domain) : file.station.dds().domain();
+      std::optional<int> index;
+      if (dpp_server) {
+        index = meridian::config::discovery_server_on(file.station, dpp_host);
+        if (!index) throw std::runtime_error("host '" + dpp_host + "' runs no discovery server");
+      }
+      std::cout << meridian::config::host_participant_profile(file.station, dpp_host, d, index).xml;
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "meridianctl deploy profile: " << e.what() << "\n";
+      return 1;
+    }
+  }
   if (*pr) {
     try {
       return predict(pa, station_path);
@@ -747,7 +775,8 @@ int main(int argc, char** argv) {
     const auto station = meridian::config::load_station(station_path);
     if (antenna.empty()) antenna = station.station.name();
     const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
-    meridian::dds::Participant participant(station.profiles_path, d, "meridianctl");
+    const auto participant_ptr = meridian::node::open_participant(station, d, "meridianctl", host);
+    auto& participant = *participant_ptr;
     if (*st) return status(participant, antenna, status_wait, status_json);
     if (*al) {
       if (al_history)

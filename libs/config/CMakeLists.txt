@@ -1,4 +1,4 @@
-add_library(meridian_config STATIC text_proto.cpp station.cpp)
+add_library(meridian_config STATIC text_proto.cpp station.cpp deployment.cpp)
 target_include_directories(meridian_config PUBLIC ${CMAKE_SOURCE_DIR}/libs)
 find_package(tinyxml2 REQUIRED)
 target_link_libraries(meridian_config PUBLIC meridian_proto meridian_control PRIVATE tinyxml2::tinyxml2)

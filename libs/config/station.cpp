@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <tinyxml2.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -165,6 +166,9 @@ void check_placement(const TextProtoFile& file, const Station& s) {
     const auto& h = s.host(i);
     const std::string p = "host[" + std::to_string(i) + "].";
     if (h.name().empty()) throw file.error(p + "name", "missing: the host's name");
+    for (const char c : h.name())
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_')
+        throw file.error(p + "name", "'" + h.name() + "': a host's name is letters, digits, '-' and '_'");
     in_addr a{};
     if (inet_pton(AF_INET, h.address().c_str(), &a) != 1)
       throw file.error(p + "address", "'" + h.address() + "' is not an IPv4 address");
@@ -198,6 +202,43 @@ void check_placement(const TextProtoFile& file, const Station& s) {
   }
   if (s.supervision().restart_max_s() < s.supervision().restart_min_s())
     throw file.error("supervision.restart_max_s", "must be >= supervision.restart_min_s");
+  for (int i = 0; i < s.host_size(); ++i) {
+    const auto& h = s.host(i);
+    bool own = h.interface_size() == 0;
+    for (int k = 0; k < h.interface_size(); ++k) {
+      in_addr a{};
+      if (inet_pton(AF_INET, h.interface(k).c_str(), &a) != 1)
+        throw file.error("host[" + std::to_string(i) + "].interface[" + std::to_string(k) + "]",
+                         "'" + h.interface(k) + "' is not an IPv4 address");
+      own = own || h.interface(k) == h.address();
+    }
+    if (!own)
+      throw file.error("host[" + std::to_string(i) + "].interface",
+                       "the allow-list of host '" + h.name() + "' must hold its address " + h.address() +
+                           " (its peers reach it there)");
+  }
+  const auto& servers = s.dds().discovery().server();
+  for (int i = 0; i < servers.size(); ++i) {
+    const auto& ds = servers[i];
+    const std::string p = "dds.discovery.server[" + std::to_string(i) + "].";
+    const Host* h = find_host(s, ds.host());
+    if (!h)
+      throw file.error(p + "host",
+                       "'" + ds.host() + "' is not a declared host: no host runs this discovery server");
+    for (int j = 0; j < i; ++j)
+      if (servers[j].host() == ds.host() && servers[j].port() == ds.port())
+        throw file.error(p + "port",
+                         "two discovery servers on " + ds.host() + ":" + std::to_string(ds.port()));
+    if (h->address() == s.hardware().host() && ds.port() == s.hardware().port())
+      throw file.error(p + "port", "port " + std::to_string(ds.port()) + " of host '" + ds.host() +
+                                       "' is the hardware link's (hardware.port)");
+  }
+  if (servers.size() == 1)
+    throw file.error("dds.discovery.server",
+                     "one discovery server is a single point of failure: add a backup on another host");
+  if (!servers.empty() && servers[0].host() == servers[1].host())
+    throw file.error("dds.discovery.server[1].host",
+                     "the backup runs on the primary's host '" + servers[0].host() + "': put it on another");
 }
 
 /// The profiles file must exist and be Fast DDS XML (checked here, so that its error names the line

@@ -39,7 +39,9 @@ const char* qos_name(QosClass qos);
   X(Scenario, "meridian-scenario", "tools", "scripted runs and their records")                            \
   X(Ctl, "meridianctl", "tools", "the operator's command line")                                           \
   X(Launcher, "meridian-launcher", "tools/launcher",                                                      \
-    "one per machine: starts, supervises and stops the processes placed on it")
+    "one per machine: starts, supervises and stops the processes placed on it")                           \
+  X(Discovery, "meridian-discovery", "tools/launcher",                                                    \
+    "a DDS discovery server of a station across machines (primary or backup)")
 
 enum class Process : std::uint8_t {
 #define MERIDIAN_X(id, bin, folder, role) k##id,
@@ -102,8 +104,8 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Ctl | proc::Scenario | proc::Gateway | proc::Servo | proc::Monitor,                               \
     "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per "      \
     "antenna)")                                                                                             \
-  X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry, proc::Services,                         \
-    proc::Ctl | proc::Monitor,                                                                              \
+  X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry,                                         \
+    proc::Services | proc::Launcher | proc::Discovery, proc::Ctl | proc::Monitor,                           \
     "each process's loop: iterations, compute time, jitter, overruns, late inputs, lockstep waits, write "  \
     "failures")                                                                                             \
   X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario | proc::Ctl, proc::Sim,        \

@@ -1,10 +1,11 @@
 // Participant set-up from XML profiles.
 #include "dds/participant.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <spdlog/spdlog.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <mutex>
+#include <set>
 
 namespace meridian::dds {
 
@@ -39,7 +40,8 @@ bool CommandRepeats::first(const fdds::InstanceHandle_t& writer, std::uint64_t s
   return true;
 }
 
-Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name)
+Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
+                         const std::string& host_profile_name, const std::string& host_profile)
     : domain_(domain) {
   if (domain > kMaxDomain)
     throw DdsError("DDS domain " + std::to_string(domain) + " is out of range: use 0.." +
@@ -47,6 +49,8 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   static std::mutex loaded_mutex;
   static std::string loaded;
+  static std::set<std::string> loaded_hosts;
+  fdds::DomainParticipantQos pqos;
   {
     std::lock_guard lock(loaded_mutex);
     if (loaded != profiles_xml) {
@@ -55,10 +59,31 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
       }
       loaded = profiles_xml;
     }
+    if (!host_profile_name.empty() && !loaded_hosts.count(host_profile)) {
+      if (factory->load_XML_profiles_string(host_profile.c_str(), host_profile.size()) !=
+          ReturnCode_t::RETCODE_OK)
+        throw DdsError("cannot load the generated participant profile " + host_profile_name);
+      loaded_hosts.insert(host_profile);
+    }
   }
-  fdds::DomainParticipantQos pqos;
   if (factory->get_participant_qos_from_profile("meridian_participant", pqos) != ReturnCode_t::RETCODE_OK) {
     throw DdsError(profiles_xml + ": no participant profile 'meridian_participant'");
+  }
+  if (!host_profile_name.empty()) {
+    fdds::DomainParticipantQos host;
+    if (factory->get_participant_qos_from_profile(host_profile_name, host) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("no participant profile " + host_profile_name + " in the generated profile");
+    // Discovery role and servers, the server's own prefix and locator, and the host's transports; the
+    // lease and announcement periods stay the profile file's.
+    auto& d = pqos.wire_protocol().builtin.discovery_config;
+    const auto& hd = host.wire_protocol().builtin.discovery_config;
+    d.discoveryProtocol = hd.discoveryProtocol;
+    d.m_DiscoveryServers = hd.m_DiscoveryServers;
+    pqos.wire_protocol().prefix = host.wire_protocol().prefix;
+    pqos.wire_protocol().builtin.metatrafficUnicastLocatorList =
+        host.wire_protocol().builtin.metatrafficUnicastLocatorList;
+    pqos.transport().user_transports = host.transport().user_transports;
+    pqos.transport().use_builtin_transports = false;
   }
   pqos.name(name);  // the name identifies the process in discovery; everything else comes from the profile
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);

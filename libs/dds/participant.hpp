@@ -18,9 +18,9 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <vector>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "dds/catalogue.hpp"
 
@@ -203,7 +203,11 @@ class Reader {
 class Participant {
  public:
   /// `name` identifies the process in discovery. The domain must be within [0, kMaxDomain].
-  Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name);
+  /// `host_profile` (XML text) and `host_profile_name`, when given, are the per-host participant profile
+  /// the station file generates (config/deployment.hpp): its discovery protocol, servers and locators
+  /// and its transports replace the profile file's; everything else stays the profile file's.
+  Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
+              const std::string& host_profile_name = "", const std::string& host_profile = "");
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

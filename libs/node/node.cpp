@@ -1,6 +1,8 @@
 // The service skeleton.
 #include "node/node.hpp"
 
+#include "config/deployment.hpp"
+
 #include <algorithm>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
@@ -28,13 +30,14 @@ std::string host_name() {
 }  // namespace
 
 ServiceStateWriter::ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
-                                       const std::string& service, const meridian::time::Clock& clock)
+                                       const std::string& service, const meridian::time::Clock& clock,
+                                       const std::string& host)
     : participant_(participant),
       writer_(participant.writer<meridian::dds::topic::ServiceState>()),
       clock_(&clock) {
   last_.antenna(antenna);
   last_.service(service);
-  last_.host(host_name());
+  last_.host(host.empty() ? host_name() : host);
   last_.pid(static_cast<std::int32_t>(getpid()));
   last_.started_tai_ns(meridian::time::RealClock().now());
   beat_ = std::thread([this] { beat(); });
@@ -46,6 +49,7 @@ void ServiceStateWriter::beat() {
     beat_cv_.wait_for(lock, kHeartbeat, [this] { return beat_stop_; });
     if (beat_stop_ || !written_) continue;
     last_.heartbeat(last_.heartbeat() + 1);
+    last_.host_tai_ns(meridian::time::RealClock().now());
     writer_.write(last_);
   }
 }
@@ -77,6 +81,7 @@ void ServiceStateWriter::set(msg::ServiceStateKind state, const std::string& rea
   last_.reason(reason);
   last_.tai_ns(clock_->now());
   last_.seq(last_.seq() + 1);
+  last_.host_tai_ns(meridian::time::RealClock().now());
   writer_.write(last_);
   written_ = true;
 }
@@ -143,12 +148,53 @@ std::string LoopStats::json() const {
          "}";
 }
 
+std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::config::StationFile& station,
+                                                             std::uint32_t domain, const std::string& name,
+                                                             const std::string& host, bool server,
+                                                             std::string* host_out) {
+  namespace mc = meridian::config;
+  const auto& st = station.station;
+  std::string used;
+  if (!host.empty() || server || mc::needs_host_profile(st))
+    used = mc::pick_host(st, host, mc::local_ipv4_addresses(), mc::local_hostname()).name();
+  if (host_out) *host_out = used;
+  if (!mc::needs_host_profile(st) && !server)
+    return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name);
+  std::optional<int> index;
+  if (server) {
+    index = mc::discovery_server_on(st, used);
+    if (!index)
+      throw std::runtime_error("host '" + used +
+                               "' runs no discovery server of the station file (dds.discovery.server)");
+  }
+  const auto profile = mc::host_participant_profile(st, used, domain, index);
+  return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, profile.name,
+                                                      profile.xml);
+}
+
+std::string per_host_name(const std::string& base, int argc, char** argv) {
+  std::string station, host;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--station") station = argv[i + 1];
+    if (std::string(argv[i]) == "--host") host = argv[i + 1];
+  }
+  try {
+    namespace mc = meridian::config;
+    const auto file = mc::load_station(station);
+    return base + "@" +
+           mc::pick_host(file.station, host, mc::local_ipv4_addresses(), mc::local_hostname()).name();
+  } catch (const std::exception&) {
+    return base;
+  }
+}
+
 Node::Node(const Options& options) : options_(options) {
   station_ = meridian::config::load_station(options.station_path);
   antenna_ = station_.station.name();
   const std::uint32_t domain =
       options.domain >= 0 ? static_cast<std::uint32_t>(options.domain) : station_.station.dds().domain();
-  participant_ = std::make_unique<meridian::dds::Participant>(station_.profiles_path, domain, options.binary);
+  participant_ =
+      open_participant(station_, domain, options.binary, options.host, options.discovery_server, &host_);
   const double period = 1.0 / rate_hz();
   waiter_ = std::make_unique<Waiter>();
   prepare(*waiter_);
@@ -160,7 +206,7 @@ Node::Node(const Options& options) : options_(options) {
   } else {
     clock_ = std::make_unique<LoopClock>(period);
   }
-  state_ = std::make_unique<ServiceStateWriter>(*participant_, antenna_, options.binary, *clock_);
+  state_ = std::make_unique<ServiceStateWriter>(*participant_, antenna_, options.binary, *clock_, host_);
   stats_ = std::make_unique<LoopStats>(*participant_, antenna_, options.binary, *clock_,
                                        options.lockstep || options.time_master);
 }
@@ -289,17 +335,23 @@ void AlarmWriter::set(const std::string& code, bool active, meridian::msg::Sever
   a.from_tai_ns(from);
   a.to_tai_ns(to);
   writer_.write(a);
-  const auto it = std::find(active_.begin(), active_.end(), code);
-  if (active && it == active_.end()) active_.push_back(code);
+  const auto it =
+      std::find_if(active_.begin(), active_.end(), [&](const Raised& r) { return r.code == code; });
+  if (active && it == active_.end()) active_.push_back({code, now, severity});
   if (!active && it != active_.end()) active_.erase(it);
 }
 
 void AlarmWriter::clear(const std::string& code, const std::string& text, meridian::time::TaiNs now) {
-  if (active(code)) set(code, false, meridian::msg::SEVERITY_INFO, text, now);
+  const auto it =
+      std::find_if(active_.begin(), active_.end(), [&](const Raised& r) { return r.code == code; });
+  if (it == active_.end()) return;
+  const Raised r = *it;
+  set(code, false, r.severity, text, now, r.at, now);
 }
 
 bool AlarmWriter::active(const std::string& code) const {
-  return std::find(active_.begin(), active_.end(), code) != active_.end();
+  return std::find_if(active_.begin(), active_.end(), [&](const Raised& r) { return r.code == code; }) !=
+         active_.end();
 }
 
 double Node::rate_hz() const {
@@ -326,6 +378,10 @@ Main::Main(std::string binary, std::string description, Features features)
   app_.add_option("--log-level", options_.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app_.add_option("--stats", options_.stats_path, "write loop statistics (JSON) to this file at exit");
+  app_.add_option(
+      "--host", options_.host,
+      "this machine's host in the station file (default: by address or name, where it has hosts)");
+  options_.discovery_server = features_.discovery_server;
   if (features_.clock)
     app_.add_option("--clock", clock_, "sim (lockstep on meridian/clock) or real")
         ->check(CLI::IsMember({"sim", "real"}));

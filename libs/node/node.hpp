@@ -6,14 +6,14 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <condition_variable>
 #include <memory>
 #include <mutex>
-#include <thread>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -37,13 +37,26 @@ struct Options {
   bool time_master =
       false;             // the sim in lockstep: it makes the clock others follow (its own loop clock is real)
   double rate_hz = 0.0;  // --rate-hz; 0: the station's servo rate
+  std::string host;      // --host: the station file's host this process runs on ("": by address or name)
+  bool discovery_server = false;  // meridian-discovery: the participant is the host's discovery server
 };
+
+/// The participant of a process of `station` (its per-host profile where the station file needs one:
+/// discovery servers or interface allow-lists; the host is `host` or found by this machine's address or
+/// name). `server`: as that host's discovery server. Sets `*host_out` to the host used ("" when none).
+/// Throws when the station needs a host and this machine is none of them.
+std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::config::StationFile& station,
+                                                             std::uint32_t domain, const std::string& name,
+                                                             const std::string& host, bool server = false,
+                                                             std::string* host_out = nullptr);
 
 /// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
 class ServiceStateWriter {
  public:
+  /// `host`: the station file's host this process runs on; "" for the machine's host name.
   ServiceStateWriter(meridian::dds::Participant& participant, const std::string& antenna,
-                     const std::string& service, const meridian::time::Clock& clock);
+                     const std::string& service, const meridian::time::Clock& clock,
+                     const std::string& host = "");
   /// Publishes on a change of state or reason (or when `force`). Call on transitions, not every tick.
   void set(meridian::msg::ServiceStateKind state, const std::string& reason, bool force = false);
   meridian::msg::ServiceStateKind state() const { return last_.state(); }
@@ -124,7 +137,9 @@ class AlarmWriter {
              meridian::time::TaiNs now) {
     set(code, true, severity, text, now);
   }
-  /// Clears the code if it is raised (nothing is written otherwise).
+  /// Clears the code if it is raised (nothing is written otherwise). The clear carries the raise's
+  /// severity and its time as from_tai_ns (to_tai_ns: now), so that a monitor that missed the raise (the
+  /// state class keeps the newest sample of a code) still records both.
   void clear(const std::string& code, const std::string& text, meridian::time::TaiNs now);
   bool active(const std::string& code) const;
 
@@ -132,7 +147,12 @@ class AlarmWriter {
   meridian::dds::Writer<meridian::msg::Alarm> writer_;
   std::string antenna_, source_;
   std::uint64_t seq_ = 0;
-  std::vector<std::string> active_;
+  struct Raised {
+    std::string code;
+    meridian::time::TaiNs at;
+    meridian::msg::Severity severity;
+  };
+  std::vector<Raised> active_;
 };
 
 /// Loop statistics: compute time of each iteration and real-time jitter as percentiles, counters of
@@ -190,6 +210,8 @@ class Node {
   const meridian::config::StationFile& station_file() const { return station_; }
   const meridian::config::Station& station() const { return station_.station; }
   const std::string& antenna() const { return antenna_; }
+  /// The station file's host this process runs on ("" when the station places nothing by host).
+  const std::string& host() const { return host_; }
   std::uint32_t domain() const { return participant_->domain(); }
   meridian::dds::Participant& participant() { return *participant_; }
   /// The loop clock: lockstep (--clock sim) or real time at the loop's rate.
@@ -249,6 +271,7 @@ class Node {
   Options options_;
   meridian::config::StationFile station_;
   std::string antenna_;
+  std::string host_;
   std::unique_ptr<meridian::dds::Participant> participant_;
   std::optional<meridian::dds::Reader<meridian::msg::ClockTick>> clock_reader_;
   std::unique_ptr<LoopClock> clock_;
@@ -258,9 +281,15 @@ class Node {
 };
 
 struct Features {
-  bool clock = false;  // --clock sim|real (default sim: lockstep)
-  bool rate = false;   // --rate-hz
+  bool clock = false;             // --clock sim|real (default sim: lockstep)
+  bool rate = false;              // --rate-hz
+  bool discovery_server = false;  // meridian-discovery
 };
+
+/// The name in discovery and the ServiceState key of a process that runs once per host (the launcher,
+/// a discovery server): "BASE@HOST", the host as --host names it or as this machine's address or name
+/// finds it in the station file of --station; BASE alone when there is none (errors are left to main()).
+std::string per_host_name(const std::string& base, int argc, char** argv);
 
 /// main() of a Meridian process.
 class Main {

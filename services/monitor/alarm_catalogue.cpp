@@ -122,6 +122,14 @@ constexpr AlarmRule kRules[] = {
     {"servo.second_encoder", "service", S::kSerious, A::kNone, "meridian-servo",
      "encoder samples of the antenna from a second writer", "never (once per run)",
      "two gateways publish this antenna's encoder: stop the one that should not run", 0.0, 0.0},
+    {"time.clock_offset.*", "host_clock", S::kSerious, A::kNone, "monitor",
+     "a host's clock differs from the hardware's stamps by more than `monitor.clock_offset_max_s` "
+     "(`time.clock_offset.<host>`; real time: its processes' ServiceState stamps of the host's clock "
+     "against the encoder frames', each less its least latency over 10 s)",
+     "the offset is back within 80 % of the bound",
+     "a host's clock is off: the servo misjudges the age of commands stamped there (it may hold or brake); "
+     "check chrony or PTP on that host (docs/deploy.md)",
+     3.0, 5.0},
     {"launch.crash_loop.*", "service", S::kSerious, A::kNone, "meridian-launcher",
      "a process placed on a host ended `supervision.crash_loop_exits` times within `crash_loop_window_s` "
      "(`launch.crash_loop.<service>`): its host's launcher stopped restarting it (the text names the host, "
@@ -173,6 +181,7 @@ constexpr Component kComponents[] = {
     {"hardware_watchdog", "the hardware's drive watchdog"},
     {"limit_switch", "the limit switches"},
     {"service", "a station process"},
+    {"host_clock", "a station host's clock (chrony or PTP)"},
     {"servo_loop", "the servo's loop timing"},
     {"servo", "the servo's own decisions"},
     {"pointing", "the pass plan"},

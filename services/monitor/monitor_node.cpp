@@ -12,6 +12,7 @@
 
 #include "alarm_book.hpp"
 #include "alarm_store.hpp"
+#include "clock_offsets.hpp"
 #include "dds/ack.hpp"
 #include "diag/burst_analysis.hpp"
 #include "idl_json.hpp"
@@ -123,6 +124,10 @@ struct MonitorNode::Impl {
   double synchro_tolerance_rad;
   double link_timeout_s;
   double liveness_s;
+  // Hosts' clocks against the hardware's (real time only), judged once a second.
+  ClockOffsets clock_offsets;
+  std::chrono::steady_clock::time_point offsets_judged{};
+  std::set<std::string> offset_hosts;  // hosts whose alarm was evaluated (to clear when they go quiet)
 
   Impl(meridian::node::Node& n, const MonitorOptions& o)
       : node(n),
@@ -426,6 +431,18 @@ struct MonitorNode::Impl {
     msg::Alarm a;
     while (conditions.take(a)) {
       if (a.antenna() != antenna) continue;
+      // A clear of a condition this monitor never heard raised (raised and cleared while the monitor was
+      // cut off or down: the state class keeps only the newest sample of a code): the clear says when it
+      // was raised (from_tai_ns) and how severe, so the history keeps both.
+      const auto known = book.records().find(a.code());
+      const bool heard =
+          known != book.records().end() && (known->second.active || known->second.cleared >= a.tai_ns() ||
+                                            known->second.raised >= a.from_tai_ns());
+      if (!a.active() && a.from_tai_ns() > 0 && !heard)
+        book.report(a.code(), true, core(a.severity()),
+                    a.text() + " (raised at " + meridian::time::iso_utc(a.from_tai_ns()) +
+                        " while the monitor did not hear it)",
+                    a.source(), a.from_tai_ns());
       // At the service's own stamp (station time, so exact in lockstep); now when it has none.
       book.report(a.code(), a.active(), core(a.severity()), a.text(), a.source(),
                   a.tai_ns() ? a.tai_ns() : now());
@@ -454,6 +471,8 @@ struct MonitorNode::Impl {
                         now());
         }
       }
+      if (!node.clock().lockstep())
+        clock_offsets.host_sample(s.host(), s.host_tai_ns(), meridian::time::RealClock().now());
       known.last = s;
       known.writer = writer;
       known.heard = std::chrono::steady_clock::now();
@@ -476,6 +495,28 @@ struct MonitorNode::Impl {
                       find_rule("service.x.lost")->text);
       spdlog::error("{}", text);
       book.observe("service." + short_name(name) + ".lost", true, Severity::kSerious, text, now());
+    }
+  }
+
+  /// time.clock_offset.<host>: each host's clock against the hardware's stamps, with a band (raised beyond
+  /// the bound, cleared within 80 % of it) on top of the rule's debounce and clear times.
+  void judge_clock_offsets() {
+    if (node.clock().lockstep()) return;
+    const auto wall = std::chrono::steady_clock::now();
+    if (wall - offsets_judged < std::chrono::seconds(1)) return;
+    offsets_judged = wall;
+    const TaiNs mine = meridian::time::RealClock().now();  // the monitor's own host: no latency
+    clock_offsets.host_sample(node.state().sample().host(), mine, mine);
+    const double bound = node.station().monitor().clock_offset_max_s();
+    for (const auto& [host, off] : clock_offsets.offsets()) {
+      const std::string code = "time.clock_offset." + host;
+      const bool holds = std::fabs(off) > (book.active(code) ? 0.8 * bound : bound);
+      offset_hosts.insert(host);
+      book.observe(code, holds, Severity::kSerious,
+                   fmt::format("the clock of host {} is {:+.3f} s off the hardware's stamps (bound {:.3f} s, "
+                               "monitor.clock_offset_max_s): {}",
+                               host, off, bound, find_rule("time.clock_offset.*")->text),
+                   now());
     }
   }
 
@@ -522,6 +563,8 @@ struct MonitorNode::Impl {
       if (have_encoder && e.tai_ns() < last_encoder.tai_ns()) continue;
       last_encoder = e;
       have_encoder = true;
+      if (!node.clock().lockstep())
+        clock_offsets.hardware_sample(e.tai_ns(), meridian::time::RealClock().now());
       const bool pos[2] = {e.axis()[0].limit_pos(), e.axis()[1].limit_pos()};
       const bool neg[2] = {e.axis()[0].limit_neg(), e.axis()[1].limit_neg()};
       observe(rules.encoder(pos, neg, e.watchdog_tripped(), alive("meridian-servo")), e.tai_ns());
@@ -810,6 +853,7 @@ struct MonitorNode::Impl {
       const TaiNs t = now();
       take_requests();
       take_states();
+      judge_clock_offsets();
       take_conditions();
       take_status();
       take_bursts();

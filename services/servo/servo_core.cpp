@@ -1,10 +1,10 @@
 // Servo core: modes, safety and the digital compensation.
 #include "servo_core.hpp"
 
+#include <strings.h>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <strings.h>
 
 #include "config/station.hpp"
 
@@ -91,6 +91,9 @@ const char* cause_text(Cause cause) {
       return "pointing service has no plan: braked";
     case Cause::kPointingStaleStopping:
       return "pointing command stale: stopping";
+    case Cause::kPointingBackResumed:
+      return "pointing command fresh again after a stale brake: PROGRAM resumed (servo.pointing_recovery "
+             "RESUME)";
     case Cause::kEncoderStaleHolding:
       return "encoder stale: holding";
     case Cause::kEncoderInvalidHolding:
@@ -172,6 +175,9 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
   p.drive_limit_ma = sv.drive_limit_ma();
   p.stale_hold_s = sv.stale_hold_s();
   p.stale_brake_s = sv.stale_brake_s();
+  p.pointing_resume_within_s = sv.pointing_recovery() == meridian::config::POINTING_RECOVERY_RESUME
+                                   ? sv.pointing_resume_within_s()
+                                   : 0.0;
   p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
   p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
   p.track_coast_s = s.autotrack().coast_s();
@@ -243,7 +249,8 @@ ServoCore::ServoCore(const ServoParams& params) : p_(params) {
 }
 
 std::optional<Cause> ServoCore::validate(const ModeRequest& r) const {
-  if (mode_ == ServoMode::kFault) return r.mode == ServoMode::kFault ? Cause::kFaultNotCommandable : Cause::kInFault;
+  if (mode_ == ServoMode::kFault)
+    return r.mode == ServoMode::kFault ? Cause::kFaultNotCommandable : Cause::kInFault;
   for (double v : r.value) {
     if (!std::isfinite(v)) return Cause::kNonFiniteValue;
   }
@@ -278,7 +285,8 @@ std::optional<Cause> ServoCore::validate(const ModeRequest& r) const {
   return Cause::kUnknownMode;
 }
 
-std::optional<Cause> ServoCore::request(const ModeRequest& r, meridian::time::TaiNs at_tai, std::uint64_t id) {
+std::optional<Cause> ServoCore::request(const ModeRequest& r, meridian::time::TaiNs at_tai,
+                                        std::uint64_t id) {
   // A scheduled test step is checked for an active mode when it is due, not now.
   if (const auto why = validate(r);
       why && !(r.mode == ServoMode::kTest && at_tai != 0 && *why == Cause::kTestNeedsActiveMode)) {
@@ -312,8 +320,8 @@ std::optional<Cause> ServoCore::fault_present(const ServoInput& in) const {
   if (in.encoder_tai == 0 || meridian::time::seconds(in.now - in.encoder_tai) > p_.stale_hold_s)
     return Cause::kFaultCausePresent;
   for (const auto& w : watch_) {
-    if (w.bad_since != 0 && (w.good_since == 0 || meridian::time::seconds(in.encoder_tai - w.good_since) <
-                                                       p_.stale_hold_s - 1e-9))
+    if (w.bad_since != 0 && (w.good_since == 0 ||
+                             meridian::time::seconds(in.encoder_tai - w.good_since) < p_.stale_hold_s - 1e-9))
       return Cause::kFaultCausePresent;  // not yet plausible again for stale_hold_s
   }
   return std::nullopt;
@@ -321,7 +329,7 @@ std::optional<Cause> ServoCore::fault_present(const ServoInput& in) const {
 
 void ServoCore::check_encoder(const ServoInput& in) {
   if (in.encoder_tai == 0 || in.encoder_tai == checked_tai_) return;  // no new sample
-  constexpr double kQuantumRad = 1e-4;   // encoder resolution and timing slack in the step test
+  constexpr double kQuantumRad = 1e-4;    // encoder resolution and timing slack in the step test
   constexpr double kMismatchTauS = 0.25;  // low-pass of the encoder-minus-tach rate
   for (std::size_t i = 0; i < 2; ++i) {
     const auto& a = in.axis[i];
@@ -334,7 +342,8 @@ void ServoCore::check_encoder(const ServoInput& in) {
         implausible = true;  // beyond the end stops: no axis can be there
       } else if (w.have_ref) {
         const double dt = meridian::time::seconds(in.encoder_tai - w.ref_tai);
-        const double allowed = p_.encoder_step_margin * p_.limits[i].max_rate_rad_s * std::max(dt, 0.0) + kQuantumRad;
+        const double allowed =
+            p_.encoder_step_margin * p_.limits[i].max_rate_rad_s * std::max(dt, 0.0) + kQuantumRad;
         if (std::abs(a.angle_rad - w.ref_angle) > allowed) {
           implausible = true;  // a jump no drive can make: the reference stays the last plausible sample
         } else {
@@ -514,13 +523,30 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     }
   }
 
+  // servo.pointing_recovery RESUME: braked for a stale pointing command and nothing else since (a command,
+  // a refusal or a fault changes the mode or the cause), a fresh valid command and a good encoder within
+  // the window: PROGRAM again, entered from rest as the operator's PROGRAM is (the shaper from where the
+  // axes stand, within the rate and acceleration limits).
+  if (resume_until_ != 0) {
+    if (mode_ != ServoMode::kStandby || cause_ != Cause::kPointingStaleBraked || in.now > resume_until_) {
+      resume_until_ = 0;
+    } else if (program_fresh(in) && inputs_ok && age_s <= p_.stale_hold_s) {
+      ModeRequest r;
+      r.mode = ServoMode::kProgram;
+      enter(r, in);
+      cause_ = Cause::kPointingBackResumed;
+      resume_until_ = 0;
+    }
+  }
+
   // FAULT: an open interlock in any mode; while driving, a watchdog that stays tripped or an encoder
   // implausible beyond stale_brake_s. Braked STANDBY: an encoder stale or invalid beyond stale_brake_s.
   const bool driving = active(mode_) && !stowed_;
   tripped_since_ = in.watchdog_tripped && driving ? (tripped_since_ ? tripped_since_ : in.now) : 0;
   if (mode_ != ServoMode::kFault && in.interlock_open) {
     fault(Cause::kInterlockFault, -1);
-  } else if (driving && tripped_since_ && meridian::time::seconds(in.now - tripped_since_) > p_.stale_brake_s) {
+  } else if (driving && tripped_since_ &&
+             meridian::time::seconds(in.now - tripped_since_) > p_.stale_brake_s) {
     fault(Cause::kWatchdogFault, -1);
   } else if (active(mode_) && implausible && bad_age_s > p_.stale_brake_s) {
     fault(Cause::kEncoderFault, bad_axis);
@@ -563,6 +589,8 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     if (p_age > p_.stale_brake_s || !in.program.valid) {
       mode_ = ServoMode::kStandby;
       cause_ = in.program.valid ? Cause::kPointingStaleBraked : Cause::kNoPlanBraked;
+      if (cause_ == Cause::kPointingStaleBraked && p_.pointing_resume_within_s > 0)
+        resume_until_ = in.now + meridian::time::nanoseconds(p_.pointing_resume_within_s);
     } else {
       cause_ = Cause::kPointingStaleStopping;
     }
@@ -694,10 +722,12 @@ ServoOutput ServoCore::step(const ServoInput& in) {
         w.stall_since = in.now;
         w.stall_sign = sense;
         w.stall_angle = ax.angle_rad;
-      } else if (const double held = meridian::time::seconds(in.now - w.stall_since); held >= p_.stall_time_s) {
+      } else if (const double held = meridian::time::seconds(in.now - w.stall_since);
+                 held >= p_.stall_time_s) {
         const double moved = sense * (ax.angle_rad - w.stall_angle);
         const double tach_rate = sense * rate;
-        if (moved < p_.stall_min_rate_rad_s * held || tach_rate < p_.stall_min_rate_rad_s) stalled = static_cast<int>(i);
+        if (moved < p_.stall_min_rate_rad_s * held || tach_rate < p_.stall_min_rate_rad_s)
+          stalled = static_cast<int>(i);
         w.stall_since = in.now;
         w.stall_angle = ax.angle_rad;
       }

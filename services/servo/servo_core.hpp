@@ -1,6 +1,7 @@
 // The servo's pure core: the 1972 report's digital compensation (A, B, C by the W transform) closing a
 // type II position loop around the tachometer-fed rate path, the operating modes, and every safety rule
-// of docs/architecture.md "Modes and safety". Plain structs in and out, time passed in; no DDS, threads or clocks.
+// of docs/architecture.md "Modes and safety". Plain structs in and out, time passed in; no DDS, threads or
+// clocks.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -67,6 +68,7 @@ enum class Cause : std::uint8_t {
   kFaultReset,
   kNotInFault,
   kSuperseded,
+  kPointingBackResumed,  // appended: the causes' numbers are on the wire (idl/servo.idl)
   kCount
 };
 /// The cause in words (static text), for acks, status and logs.
@@ -92,6 +94,9 @@ struct ServoParams {
   double drive_limit_ma = 10.0;
   double stale_hold_s = 0.15;
   double stale_brake_s = 0.5;
+  // PROGRAM braked for a stale pointing command: resume by itself when it is fresh again within this long
+  // (servo.pointing_recovery RESUME); 0: wait for the operator.
+  double pointing_resume_within_s = 0.0;
   double manual_rate_limit_rad_s = 0.035;
   double settle_band_rad = 1.7e-4;
   double track_coast_s = 0.25;  // AUTOTRACK: invalid track error this long -> loss of signal
@@ -171,7 +176,7 @@ struct ServoOutput {
   std::array<AxisOutput, 2> axis{};
   ServoMode mode = ServoMode::kStandby;
   Health health = Health::kOk;
-  Cause cause = Cause::kStartup;           // why the mode or health is what it is
+  Cause cause = Cause::kStartup;  // why the mode or health is what it is
   /// What became of each request that fell due this tick (as many as can be pending): in effect,
   /// superseded by a later one of the same tick, or refused with the cause.
   struct Outcome {
@@ -266,16 +271,16 @@ class ServoCore {
     meridian::time::TaiNs ref_tai = 0;
     double ref_tach_rate = 0.0;
     double mismatch_lp = 0.0;
-    bool valid = false;                   // this sample
-    meridian::time::TaiNs bad_since = 0;  // first invalid sample of the stretch (0: none)
-    meridian::time::TaiNs good_since = 0; // first valid sample after it
-    bool implausible = false;             // an implausible sample in the stretch
+    bool valid = false;                    // this sample
+    meridian::time::TaiNs bad_since = 0;   // first invalid sample of the stretch (0: none)
+    meridian::time::TaiNs good_since = 0;  // first valid sample after it
+    bool implausible = false;              // an implausible sample in the stretch
     meridian::time::TaiNs stall_since = 0;
     int stall_sign = 0;
     double stall_angle = 0.0;
   };
   std::array<AxisWatch, 2> watch_{};
-  meridian::time::TaiNs checked_tai_ = 0;  // encoder sample last checked
+  meridian::time::TaiNs checked_tai_ = 0;    // encoder sample last checked
   meridian::time::TaiNs tripped_since_ = 0;  // watchdog seen tripped while driving since
   Cause fault_cause_ = Cause::kStartup;
   int fault_axis_ = -1;
@@ -285,6 +290,7 @@ class ServoCore {
   bool holding_ = false;
   meridian::time::TaiNs track_ok_at_ = 0;  // last tick with a valid track error
   Cause cause_ = Cause::kStartup;
+  meridian::time::TaiNs resume_until_ = 0;  // servo.pointing_recovery RESUME: the window after a stale brake
 };
 
 }  // namespace meridian::servo

@@ -26,9 +26,10 @@ static_assert(static_cast<int>(msg::MODE_AUGMENT) == static_cast<int>(ServoMode:
 static_assert(static_cast<int>(msg::MODE_STOW) == static_cast<int>(ServoMode::kStow));
 static_assert(static_cast<int>(msg::MODE_TEST) == static_cast<int>(ServoMode::kTest));
 static_assert(static_cast<int>(msg::MODE_FAULT) == static_cast<int>(ServoMode::kFault));
-static_assert(static_cast<int>(msg::CAUSE_SUPERSEDED) + 1 == static_cast<int>(Cause::kCount),
+static_assert(static_cast<int>(msg::CAUSE_POINTING_BACK_RESUMED) + 1 == static_cast<int>(Cause::kCount),
               "idl/servo.idl ServoCause and servo_core.hpp Cause must list the same causes in order");
-static_assert(static_cast<int>(msg::CAUSE_SIGNAL_LOST_PROGRAM) == static_cast<int>(Cause::kSignalLostProgram));
+static_assert(static_cast<int>(msg::CAUSE_SIGNAL_LOST_PROGRAM) ==
+              static_cast<int>(Cause::kSignalLostProgram));
 
 struct ServoNode::Impl {
   meridian::node::Node& node;
@@ -83,7 +84,12 @@ struct ServoNode::Impl {
         acks(meridian::dds::AckWriter::make<topic::ServoAck, topic::ServoMode>(n.participant(), n.antenna())),
         alarms(n.participant(), n.antenna(), "meridian-servo"),
         single(n.participant(), n.state()) {
-    n.waiter().add(encoder_reader).add(mode_reader).add(pointing_reader).add(track_reader).add(correction_reader);
+    n.waiter()
+        .add(encoder_reader)
+        .add(mode_reader)
+        .add(pointing_reader)
+        .add(track_reader)
+        .add(correction_reader);
     drive.antenna(antenna);
     status.antenna(antenna);
   }
@@ -116,9 +122,10 @@ struct ServoNode::Impl {
         continue;
       }
       const auto m = static_cast<int>(c.mode());
-      spdlog::info("command {} from '{}': {}{}", c.seq(), c.source(),
-                   m >= 0 && m <= static_cast<int>(ServoMode::kFault) ? mode_name(static_cast<ServoMode>(m)) : "?",
-                   c.at_tai_ns() ? " at " + meridian::time::iso_utc(c.at_tai_ns()) : std::string());
+      spdlog::info(
+          "command {} from '{}': {}{}", c.seq(), c.source(),
+          m >= 0 && m <= static_cast<int>(ServoMode::kFault) ? mode_name(static_cast<ServoMode>(m)) : "?",
+          c.at_tai_ns() ? " at " + meridian::time::iso_utc(c.at_tai_ns()) : std::string());
       if (m < 0 || m > static_cast<int>(ServoMode::kFault)) {
         ack(c.seq(), msg::ACK_REJECTED, "mode " + std::to_string(m) + " is not a servo mode");
         continue;
@@ -170,7 +177,8 @@ struct ServoNode::Impl {
     for (const auto& who : v.refused) {
       if (std::find(refused_seen.begin(), refused_seen.end(), who) != refused_seen.end()) continue;
       refused_seen.push_back(who);
-      spdlog::warn("a second servo for antenna '{}' ({}) was told to stand by: this one drives", antenna, who);
+      spdlog::warn("a second servo for antenna '{}' ({}) was told to stand by: this one drives", antenna,
+                   who);
     }
     if (!v.yield_to.empty()) {
       if (standing_by != v.yield_to) {
@@ -254,10 +262,11 @@ struct ServoNode::Impl {
     if (cause_faults(out.cause)) alarms.raise("servo.fault", msg::SEVERITY_CRITICAL, reason, t);
     if (out.cause == Cause::kFaultReset) alarms.clear("servo.fault", "FAULT reset by the operator", t);
     auto age_s = [&](meridian::time::TaiNs stamp) {
-      return stamp == 0 ? std::string("never received") : fmt::format("{:.3f} s old", meridian::time::seconds(t - stamp));
+      return stamp == 0 ? std::string("never received")
+                        : fmt::format("{:.3f} s old", meridian::time::seconds(t - stamp));
     };
-    const std::string timing = fmt::format("loop jitter {:.1f} ms (max {:.1f} ms), {} overruns", jitter_s * 1e3,
-                                           jitter_max_s * 1e3, node.clock().overruns());
+    const std::string timing = fmt::format("loop jitter {:.1f} ms (max {:.1f} ms), {} overruns",
+                                           jitter_s * 1e3, jitter_max_s * 1e3, node.clock().overruns());
     switch (out.cause) {
       case Cause::kEncoderStaleBraked:
       case Cause::kEncoderInvalidBraked:
@@ -312,8 +321,8 @@ struct ServoNode::Impl {
     const ServoOutput out = core.step(in);
     if (yielded) {
       // Standing by: the core follows the encoder in STANDBY; nothing is written but the state.
-      node.state().set(msg::SERVICE_FAULT, "standing by: another servo drives antenna '" + antenna + "' (" +
-                                               standing_by + ")");
+      node.state().set(msg::SERVICE_FAULT,
+                       "standing by: another servo drives antenna '" + antenna + "' (" + standing_by + ")");
       node.stats().end();
       return;
     }
@@ -408,7 +417,8 @@ struct ServoNode::Impl {
     const auto until = std::chrono::steady_clock::now() + 10s;
     while (!matched() && std::chrono::steady_clock::now() < until && !meridian::node::stop_requested())
       node.waiter().wait_for(20ms);  // matching wakes no WaitSet: re-checked at 50 Hz during start-up only
-    node.state().set(msg::SERVICE_STANDBY, matched() ? "STANDBY: start-up" : "STANDBY: no gateway matched yet");
+    node.state().set(msg::SERVICE_STANDBY,
+                     matched() ? "STANDBY: start-up" : "STANDBY: no gateway matched yet");
     // Real time: each iteration answers the newest hardware frame as soon as its encoder arrives; a
     // fallback 1.25 periods after the previous iteration stands behind it, so that with no input the loop
     // still runs (and the stale-input rules act) at the servo rate.

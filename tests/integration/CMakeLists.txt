@@ -11,13 +11,14 @@ target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::
                       meridian_hwlink meridian_time meridian_proto)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_test)
-add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher)
+add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher meridian-discovery)
 # The real-time readiness verifications drive the plant through its structural mode for a minute each; a
 # neighbour test's load on a 2-core machine has twice made the servo refuse its encoder mid-run (the
-# servo's staleness and plausibility rules, acting as they should): they run alone.
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "-Monitor.TheReadinessVerification*"
+# servo's staleness and plausibility rules, acting as they should): they run alone, and so do the
+# real-time passes across hosts (their tracking bounds are one host's).
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "-Monitor.TheReadinessVerification*:DeployPass.*"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Monitor.TheReadinessVerification*"
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Monitor.TheReadinessVerification*:DeployPass.*"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE)
 
 # The saturated-machine run: alone, so that its busy processes slow nothing else.

@@ -3,6 +3,11 @@
 // behind, by SIGTERM or by ./meridian down.
 #include "harness.hpp"
 
+#include <regex>
+
+#include "config/station.hpp"
+#include "time/clock.hpp"
+
 namespace {
 
 /// sim40 with one host (this machine's loopback), its hardware on `port`, and `placements` appended.
@@ -183,6 +188,18 @@ TEST(Deploy, SystemdUnitsOfAHostAreWrittenAndSystemdAcceptsThem) {
   EXPECT_EQ(v.rc, 0) << v.out;
 }
 
+/// SIGTERM to every launcher of `procs`: each stops its processes in order and ends; nothing of `st` is
+/// left running.
+void stop_launchers(meridian::launch::Launcher& procs, const fs::path& st) {
+  for (auto& p : procs.processes()) p->signal(SIGTERM);
+  EXPECT_TRUE(eventually(15, [&] {
+    for (auto& p : procs.processes())
+      if (p->alive()) return false;
+    return true;
+  }));
+  EXPECT_TRUE(children_of(st).empty());
+}
+
 /// Network namespaces for a multi-host test: a switch (a bridge in a namespace of its own) and one
 /// namespace per host, each with a veth to the switch and an address of its own; all removed when it goes.
 struct Hosts {
@@ -198,7 +215,9 @@ struct Hosts {
   }
   std::string ns(const std::string& host) const { return tag + "_" + host; }
   std::string address(std::size_t i) const { return subnet + std::to_string(i + 1); }
-  explicit Hosts(std::vector<std::string> hosts) : names(std::move(hosts)) {
+  /// `multicast`: a route for multicast on each host (Fast DDS's default discovery); without it only
+  /// unicast reaches another host, as on a routed station network.
+  explicit Hosts(std::vector<std::string> hosts, bool multicast = true) : names(std::move(hosts)) {
     subnet = "10.213." + std::to_string(getpid() % 250) + ".";
     const std::string sw = tag + "_sw";
     if (geteuid() != 0) {
@@ -223,7 +242,7 @@ struct Hosts {
           "ip -n " + n + " link set lo up",
           "ip -n " + n + " addr add " + address(i) + "/24 dev " + b,
           "ip -n " + n + " link set " + b + " up",
-          "ip -n " + n + " route add 224.0.0.0/4 dev " + b};
+          multicast ? "ip -n " + n + " route add 224.0.0.0/4 dev " + b : std::string("true")};
       for (const auto& c : cmds)
         if (!sh(c, &why)) {
           why = c + ": " + why;
@@ -271,12 +290,14 @@ TEST(Deploy, ThreeHostsInNetworkNamespacesEachUpWithItsLauncherAndCommandedFromT
                     << (dir / "alarms.sqlite").string() << "\" }\n";
   meridian::launch::Launcher procs;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const char* h : {"antenna", "ops"}) {
+  for (const std::string h : {"antenna", "ops"}) {
     meridian::launch::ProcessSpec spec;
-    spec.name = std::string("launcher-") + h;
-    // Each finds its host by its namespace's address: no --host.
+    spec.name = "launcher-" + h;
+    // Each finds its host by its namespace's address: no --host. The ops host's clock reads 0.3 s ahead
+    // (a fault injected into its processes' real-time clock): the monitor's clock-offset alarm names it.
     spec.argv = hosts.on(
-        h, {kBin + "/meridian-launcher", "--station", st.string(), "--domain", std::to_string(lease.domain()),
+        h, {"/usr/bin/env", "MERIDIAN_CLOCK_OFFSET_S=" + std::string(h == "ops" ? "0.3" : "0"),
+            kBin + "/meridian-launcher", "--station", st.string(), "--domain", std::to_string(lease.domain()),
             "--log-dir", (dir / h).string(), "--run-dir", (dir / "run").string()});
     spec.log = dir / (std::string("launcher-") + h + ".log");
     procs.start(spec);
@@ -313,13 +334,437 @@ TEST(Deploy, ThreeHostsInNetworkNamespacesEachUpWithItsLauncherAndCommandedFromT
   const CmdResult m = tools("mode MANUAL_POSITION 1 -1");
   EXPECT_EQ(m.rc, 0) << m.out;
   EXPECT_NE(m.out.find("DONE"), std::string::npos) << m.out;
-  for (auto& p : procs.processes()) p->signal(SIGTERM);
-  EXPECT_TRUE(eventually(15, [&] {
-    for (auto& p : procs.processes())
-      if (p->alive()) return false;
-    return true;
-  }));
-  EXPECT_TRUE(children_of(st).empty());
+  // The ops host's clock, 0.3 s ahead of the hardware's stamps: alarmed with the host's name and its
+  // offset; the antenna host's clock (the sim's) is not.
+  CmdResult al;
+  const bool offset_alarm = eventually(30, [&] {
+    al = tools("alarms --json");
+    return al.out.find("time.clock_offset.ops") != std::string::npos;
+  });
+  EXPECT_TRUE(offset_alarm) << al.out;
+  EXPECT_TRUE(std::regex_search(al.out, std::regex(R"(the clock of host ops is \+0\.(29|30|31)[0-9] s off)")))
+      << al.out;
+  EXPECT_EQ(al.out.find("time.clock_offset.antenna"), std::string::npos) << al.out;
+  stop_launchers(procs, st);
 }
+
+/// sim40 across the three hosts of `hosts` (antenna, ops, tools) with discovery servers (the primary on
+/// ops, the backup on tools), each host's DDS limited to its address, the antenna's loop on one host and
+/// the ops services on another; `servo_extra` goes inside the servo entry.
+fs::path station_across(const Hosts& hosts, const fs::path& dir, const std::string& servo_extra = "") {
+  std::string text = read_text(kSrc + "/deploy/stations/sim40.pbtxt");
+  const std::string key = "profiles: \"";
+  text.replace(text.find(key), key.size(), key + kSrc + "/deploy/stations/");
+  text.replace(text.find("host: \"127.0.0.1\""), 18, "host: \"" + hosts.address(0) + "\"");
+  text.insert(text.find("dds {") + 5,
+              " discovery { server { host: \"ops\" port: 11811 } server { host: \"tools\" port: 11811 } } ");
+  text.insert(text.find("servo {") + 7, " " + servo_extra + " ");
+  fs::create_directories(dir);
+  const fs::path st = dir / "across.pbtxt";
+  std::ofstream out(st);
+  out << text;
+  for (std::size_t i = 0; i < 3; ++i)
+    out << "host { name: \"" << hosts.names[i] << "\" address: \"" << hosts.address(i) << "\" interface: \""
+        << hosts.address(i) << "\" }\n";
+  out << "placement { process: \"meridian-sim\" host: \"antenna\" }\n"
+      << "placement { process: \"meridian-gateway\" host: \"antenna\" }\n"
+      << "placement { process: \"meridian-servo\" host: \"antenna\" }\n"
+      << "placement { process: \"meridian-predict\" host: \"ops\" }\n"
+      << "placement { process: \"meridian-pointing\" host: \"ops\" }\n"
+      << "placement { process: \"meridian-monitor\" host: \"ops\" arg: \"--database\" arg: \""
+      << (dir / "alarms.sqlite").string() << "\" }\n";
+  return st;
+}
+
+/// The three launchers of `st` started in their namespaces (tools, ops, antenna), logs in `dir`.
+void start_launchers(meridian::launch::Launcher& procs, const Hosts& hosts, const fs::path& st,
+                     const fs::path& dir, unsigned domain) {
+  for (const char* h : {"tools", "ops", "antenna"}) {
+    meridian::launch::ProcessSpec spec;
+    spec.name = std::string("launcher-") + h;
+    spec.argv = hosts.on(
+        h, {kBin + "/meridian-launcher", "--station", st.string(), "--domain", std::to_string(domain),
+            "--log-dir", (dir / h).string(), "--run-dir", (dir / "run").string()});
+    spec.log = dir / (std::string("launcher-") + h + ".log");
+    procs.start(spec);
+  }
+}
+
+/// meridianctl on the tools host: the command line before the subcommand.
+std::string ctl_on_tools(const Hosts& hosts, const fs::path& st, unsigned domain) {
+  std::string c;
+  for (const auto& w : hosts.on(
+           "tools", {kBin + "/meridianctl", "--station", st.string(), "--domain", std::to_string(domain)}))
+    c += w + " ";
+  return c;
+}
+
+/// Servo status samples as `meridianctl echo --json` printed them, one JSON object a line.
+std::vector<json> json_lines(const std::string& text) {
+  std::vector<json> out;
+  std::stringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    try {
+      out.push_back(json::parse(line));
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
+
+struct ErrorFigures {
+  double rms_mrad = 0, max_mrad = 0;
+  std::size_t samples = 0, program = 0;
+  long long late_inputs = 0;  // the servo's count, over the samples
+};
+ErrorFigures error_figures(const std::vector<json>& status) {
+  ErrorFigures f;
+  double sum = 0;
+  for (const auto& s : status) {
+    ++f.samples;
+    if (s.value("mode", "") != "MODE_PROGRAM") continue;
+    ++f.program;
+    const double e =
+        std::hypot(s["axis"][0].value("error_rad", 0.0), s["axis"][1].value("error_rad", 0.0)) * 1e3;
+    sum += e * e;
+    f.max_mrad = std::max(f.max_mrad, e);
+  }
+  if (f.program) f.rms_mrad = std::sqrt(sum / static_cast<double>(f.program));
+  if (status.size() >= 2)
+    f.late_inputs = status.back().value("late_inputs", 0LL) - status.front().value("late_inputs", 0LL);
+  return f;
+}
+
+/// The ServiceState samples of one service as meridianctl status --json printed them.
+std::vector<json> services_named(const std::string& status_json, const std::string& service) {
+  std::vector<json> out;
+  try {
+    const auto j = json::parse(status_json);
+    for (const auto& s : j.at("services"))
+      if (s.value("service", "") == service) out.push_back(s);
+  } catch (const std::exception&) {
+  }
+  return out;
+}
+
+/// Discovery servers across three hosts with no multicast between them: a primary on ops, its backup on
+/// tools, every host's DDS limited to its station address. Everyone finds everyone through the servers; a
+/// process restarted by its launcher is matched again within 2 s; with the primary frozen (down, as far as
+/// the network can tell) a restarted process finds its peers through the backup within 5 s and running
+/// matches stay; the primary killed and restarted learns the whole station again (seen with the backup
+/// frozen in its turn).
+TEST(Deploy, DiscoveryServersWithABackupAcrossThreeHostsWithoutMulticast) {
+  Hosts hosts({"antenna", "ops", "tools"}, /*multicast=*/false);
+  if (!hosts.ok) GTEST_SKIP() << "network namespaces: " << hosts.why;
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_discovery");
+  const fs::path st = station_across(hosts, dir);
+  meridian::launch::Launcher procs;
+  const auto t0 = std::chrono::steady_clock::now();
+  start_launchers(procs, hosts, st, dir, lease.domain());
+  const auto logs = [&] {
+    std::string all;
+    for (const char* h : {"antenna", "ops", "tools"})
+      all += read_text(dir / (std::string("launcher-") + h + ".log"));
+    for (const char* p :
+         {"ops/meridian-discovery.log", "tools/meridian-discovery.log", "antenna/meridian-servo.log"})
+      all += read_text(dir / p);
+    return all;
+  };
+  const auto status = [&] {
+    return run(ctl_on_tools(hosts, st, lease.domain()) + "status --json --wait 1.5");
+  };
+  // Every process's ServiceState, but for a frozen server's (a process stopped cannot answer a new
+  // participant: its state is its own to send).
+  const auto everyone = [&](const std::string& out, const std::string& frozen = "") {
+    for (const char* p :
+         {"meridian-sim", "meridian-gateway", "meridian-servo", "meridian-predict", "meridian-pointing",
+          "meridian-monitor", "meridian-discovery@ops", "meridian-discovery@tools", "meridian-launcher@ops",
+          "meridian-launcher@antenna", "meridian-launcher@tools"})
+      if (p != frozen && out.find(std::string("\"") + p + "\"") == std::string::npos) return false;
+    return true;
+  };
+  CmdResult s;
+  ASSERT_TRUE(eventually(60,
+                         [&] {
+                           s = status();
+                           return s.rc == 0 && everyone(s.out) &&
+                                  s.out.find("MODE_STANDBY") != std::string::npos;
+                         }))
+      << s.out << logs();
+  std::printf(
+      "discovery servers: every process seen from the tools host %.1f s after the launchers started\n",
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  // The servo's inputs (streams with a matched writer) once every peer is matched: pointing's axis
+  // command from ops and the gateway's encoder on its own host.
+  std::vector<std::string> servo_inputs;
+  ASSERT_TRUE(eventually(20, [&] {
+    s = status();
+    const auto v = services_named(s.out, "meridian-servo");
+    if (v.empty()) return false;
+    servo_inputs = v[0].value("inputs", std::vector<std::string>{});
+    return servo_inputs.size() >= 2;
+  })) << s.out;
+  // A restarted process: the time from its start to the ServiceState that shows all of its inputs
+  // matched again (both stamps of its own clock).
+  const auto restart_servo = [&](double limit_s) {
+    const auto before = children_of(st);
+    EXPECT_TRUE(before.count("meridian-servo"));
+    const pid_t old = before.count("meridian-servo") ? before.at("meridian-servo") : 0;
+    if (old > 0) kill(old, SIGKILL);
+    double matched_s = -1;
+    eventually(limit_s + 15, [&] {
+      s = status();
+      for (const auto& v : services_named(s.out, "meridian-servo")) {
+        if (v.value("pid", 0) == old) continue;
+        const auto inputs = v.value("inputs", std::vector<std::string>{});
+        bool all = true;
+        for (const auto& i : servo_inputs)
+          all = all && std::find(inputs.begin(), inputs.end(), i) != inputs.end();
+        if (!all) continue;
+        matched_s = (v.value("tai_ns", std::int64_t{0}) - v.value("started_tai_ns", std::int64_t{0})) * 1e-9;
+        return true;
+      }
+      return false;
+    });
+    return matched_s;
+  };
+  const double both_up = restart_servo(2.0);
+  std::printf("servo restarted by its launcher: matched again %.2f s after it started (both servers up)\n",
+              both_up);
+  EXPECT_GE(both_up, 0.0) << s.out << logs();
+  EXPECT_LT(both_up, 2.0) << s.out;
+  // The primary frozen: running matches stay, a restarted process finds its peers through the backup.
+  const auto server_pid = [&](const std::string& host) {
+    for (const auto& e : fs::directory_iterator("/proc")) {
+      const std::string name = e.path().filename();
+      if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+      const std::string cmd = read_text(e.path() / "cmdline");
+      if (cmd.rfind(kBin + "/meridian-discovery", 0) != 0 || cmd.find(st.string()) == std::string::npos ||
+          cmd.find(std::string("--host") + '\0' + host + '\0') == std::string::npos)
+        continue;
+      if (read_text(e.path() / "stat").find(") Z") != std::string::npos) continue;
+      return static_cast<pid_t>(std::stoi(name));
+    }
+    return pid_t{0};
+  };
+  const pid_t ops_server = server_pid("ops"), tools_server = server_pid("tools");
+  ASSERT_GT(ops_server, 0);
+  ASSERT_GT(tools_server, 0);
+  kill(ops_server, SIGSTOP);
+  const double via_backup = restart_servo(5.0);
+  std::printf("primary discovery server down: the restarted servo matched %.2f s after it started (backup)\n",
+              via_backup);
+  EXPECT_GE(via_backup, 0.0) << s.out << logs();
+  EXPECT_LT(via_backup, 5.0) << s.out;
+  // A new participant (meridianctl) still sees every process.
+  EXPECT_TRUE(everyone(s.out, "meridian-discovery@ops")) << s.out;
+  // The primary killed while down: its launcher starts it again, and it learns the whole station; seen
+  // from a new participant with the backup frozen in its turn.
+  kill(ops_server, SIGKILL);
+  const auto t1 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually(20, [&] { return server_pid("ops") > 0 && server_pid("ops") != ops_server; }));
+  kill(tools_server, SIGSTOP);
+  const bool back = eventually(30, [&] {
+    s = status();
+    return everyone(s.out, "meridian-discovery@tools") && !services_named(s.out, "meridian-servo").empty() &&
+           services_named(s.out, "meridian-servo")[0].value("inputs", std::vector<std::string>{}).size() >=
+               servo_inputs.size();
+  });
+  const double back_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  kill(tools_server, SIGCONT);
+  EXPECT_TRUE(back) << s.out << logs();
+  std::printf(
+      "primary discovery server restarted: the whole station seen through it alone %.1f s after its kill\n",
+      back_s);
+  stop_launchers(procs, st);
+}
+
+/// A real-time PROGRAM track of a star across three hosts (the loop on antenna, pointing on ops,
+/// meridianctl on tools, discovery servers): the same bounds as on one host
+/// (Tracking.ProgramTrackInRealTime: servo error under 0.1 mrad rms, 0.5 mrad peak); then with 5 ± 2 ms
+/// of netem latency on both hosts' links (where tc can add it); then the ops-antenna link cut for 3 s:
+/// the antenna brakes within stale_brake_s, never moves beyond its limits, the servo's alarm is raised,
+/// and after the link returns it tracks again without a restart of any process, by itself (RESUME) or
+/// when the operator asks (WAIT).
+void pass_across_hosts(bool resume) {
+  Hosts hosts({"antenna", "ops", "tools"}, /*multicast=*/false);
+  if (!hosts.ok) GTEST_SKIP() << "network namespaces: " << hosts.why;
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const std::string policy = resume ? "RESUME" : "WAIT";
+  const fs::path dir = out_dir("deploy_pass_" + policy);
+  const fs::path st = station_across(hosts, dir, "pointing_recovery: POINTING_RECOVERY_" + policy);
+  meridian::launch::Launcher procs;
+  start_launchers(procs, hosts, st, dir, lease.domain());
+  const std::string ctl = ctl_on_tools(hosts, st, lease.domain());
+  const auto logs = [&] {
+    std::string all;
+    for (const char* f : {"launcher-antenna.log", "launcher-ops.log", "antenna/meridian-servo.log",
+                          "ops/meridian-pointing.log"})
+      all += read_text(dir / f);
+    return all;
+  };
+  const auto status = [&](int count, double timeout_s) {
+    return json_lines(run(ctl + "echo meridian/servo/status --json --count " + std::to_string(count) +
+                          " --timeout " + std::to_string(timeout_s))
+                          .out);
+  };
+  // The pass: Kochab (never sets at 39 deg north), asked from the tools host.
+  CmdResult t;
+  ASSERT_TRUE(eventually(40,
+                         [&] {
+                           t = run(ctl + "target --star 222.67636,74.15550 --from " + utc_in(-10) + " --to " +
+                                   utc_in(3600));
+                           return t.rc == 0;
+                         }))
+      << t.out << logs();
+  CmdResult m;
+  ASSERT_TRUE(eventually(30,
+                         [&] {
+                           m = run(ctl + "mode PROGRAM");
+                           return m.out.find("DONE") != std::string::npos;
+                         }))
+      << m.out << logs();
+  // On the star: 20 samples in a row in PROGRAM within 0.5 mrad with no limit acting (the slew, at most
+  // 18 s, is over), then 6 s for the structure's ringing after the slew's stop to die away (the one-host
+  // test measures from 4 s after the longest slew).
+  const auto settled = [&](double within_s) {
+    const bool on = eventually(within_s, [&] {
+      const auto v = status(20, 3);
+      bool limited = false;
+      for (const auto& j : v)
+        limited = limited || j["axis"][0].value("limited", false) || j["axis"][1].value("limited", false);
+      const auto f = error_figures(v);
+      return !limited && f.samples == 20 && f.program == 20 && f.max_mrad < 0.5;
+    });
+    if (on) std::this_thread::sleep_for(std::chrono::seconds(6));
+    return on;
+  };
+  ASSERT_TRUE(settled(45)) << logs();
+  const auto pids = children_of(st);
+  const auto across_samples = status(100, 10);
+  {
+    std::ofstream dump(dir / "across.jsonl");
+    for (const auto& j : across_samples) dump << j.dump() << "\n";
+  }
+  const ErrorFigures across = error_figures(across_samples);
+  std::printf(
+      "PROGRAM across three hosts: servo error %.4f mrad rms, %.4f mrad max over %zu samples (%lld late "
+      "inputs)\n",
+      across.rms_mrad, across.max_mrad, across.program, across.late_inputs);
+  EXPECT_GE(across.program, 95u);
+  EXPECT_LT(across.rms_mrad, 0.1);
+  EXPECT_LT(across.max_mrad, 0.5);
+  if (!resume) {
+    // 5 ms ± 2 ms on the ops and antenna links (both ways between them).
+    const std::string add0 = "tc -n " + hosts.ns("antenna") + " qdisc add dev v0b root netem delay 5ms 2ms";
+    const std::string add1 = "tc -n " + hosts.ns("ops") + " qdisc add dev v1b root netem delay 5ms 2ms";
+    std::string why;
+    if (Hosts::sh(add0, &why) && Hosts::sh(add1, &why)) {
+      const ErrorFigures slow = error_figures(status(100, 10));
+      std::printf(
+          "PROGRAM across three hosts with netem 5 +- 2 ms: servo error %.4f mrad rms, %.4f mrad max over "
+          "%zu samples (%lld late inputs)\n",
+          slow.rms_mrad, slow.max_mrad, slow.program, slow.late_inputs);
+      EXPECT_GE(slow.program, 95u);
+      EXPECT_LT(slow.rms_mrad, 0.1);
+      EXPECT_LT(slow.max_mrad, 0.5);
+      // The servo and the gateway share a host: the loop's inputs come no later than without latency.
+      EXPECT_LE(slow.late_inputs, across.late_inputs + 3);
+    } else {
+      std::printf("netem not available here (%s): the latency case is not run\n", why.c_str());
+    }
+    Hosts::sh("tc -n " + hosts.ns("antenna") + " qdisc del dev v0b root 2>/dev/null");
+    Hosts::sh("tc -n " + hosts.ns("ops") + " qdisc del dev v1b root 2>/dev/null");
+    ASSERT_TRUE(settled(20)) << logs();
+  }
+  // The partition: blackhole routes between ops and antenna, both ways, for 3 s; the tools host watches.
+  meridian::launch::Launcher watch;
+  meridian::launch::ProcessSpec spec;
+  spec.name = "watch";
+  spec.argv = hosts.on(
+      "tools", {kBin + "/meridianctl", "--station", st.string(), "--domain", std::to_string(lease.domain()),
+                "echo", "meridian/servo/status", "--json", "--count", "0", "--timeout", "16"});
+  spec.log = dir / "watch.jsonl";
+  watch.start(spec);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const std::string cut0 =
+      "ip -n " + hosts.ns("antenna") + " route add blackhole " + hosts.address(1) + "/32";
+  const std::string cut1 = "ip -n " + hosts.ns("ops") + " route add blackhole " + hosts.address(0) + "/32";
+  const meridian::time::TaiNs t_cut = meridian::time::RealClock().now();
+  ASSERT_TRUE(Hosts::sh(cut0) && Hosts::sh(cut1));
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  Hosts::sh("ip -n " + hosts.ns("antenna") + " route del blackhole " + hosts.address(1) + "/32");
+  Hosts::sh("ip -n " + hosts.ns("ops") + " route del blackhole " + hosts.address(0) + "/32");
+  const meridian::time::TaiNs t_back = meridian::time::RealClock().now();
+  ASSERT_TRUE(eventually(25, [&] { return !watch.processes()[0]->alive(); }));
+  const auto seen = json_lines(read_text(dir / "watch.jsonl"));
+  ASSERT_GT(seen.size(), 200u) << read_text(dir / "watch.jsonl").substr(0, 2000);
+  const auto& lim = meridian::config::load_station(st.string()).station;
+  const double brake_s = lim.servo().stale_brake_s();
+  double braked_after = -1, resumed_after = -1;
+  double prev[2] = {NAN, NAN};
+  meridian::time::TaiNs prev_t = 0;
+  for (const auto& s : seen) {
+    const auto tai = s.value("tai_ns", meridian::time::TaiNs{0});
+    const std::string mode = s.value("mode", "");
+    for (int i = 0; i < 2; ++i) {
+      const double a = s["axis"][i].value("angle_rad", 0.0);
+      const auto lims = meridian::config::axis_limits_rad(lim, i);
+      EXPECT_GE(a, lims.min_rad - 1e-3);
+      EXPECT_LE(a, lims.max_rad + 1e-3);
+      if (prev_t && std::isfinite(prev[i]) && tai > prev_t) {
+        EXPECT_LE(std::abs(a - prev[i]) / meridian::time::seconds(tai - prev_t), lims.max_rate_rad_s * 1.1);
+      }
+      prev[i] = a;
+    }
+    prev_t = tai;
+    if (tai > t_cut && braked_after < 0 && mode == "MODE_STANDBY") {
+      braked_after = meridian::time::seconds(tai - t_cut);
+      EXPECT_TRUE(s["axis"][0].value("brake_engaged", false) && s["axis"][1].value("brake_engaged", false))
+          << s.dump();
+      EXPECT_EQ(s.value("cause", ""), "CAUSE_POINTING_STALE_BRAKED") << s.dump();
+    }
+    if (tai > t_back && braked_after >= 0 && resumed_after < 0 && mode == "MODE_PROGRAM") {
+      resumed_after = meridian::time::seconds(tai - t_back);
+      EXPECT_EQ(s.value("cause", ""), "CAUSE_POINTING_BACK_RESUMED") << s.dump();
+    }
+  }
+  std::printf(
+      "partition 3 s (%s): braked %.2f s after the cut; PROGRAM again %.2f s after the link returned\n",
+      policy.c_str(), braked_after, resumed_after);
+  // Braked within stale_brake_s of the last command that arrived (the cut falls between two), plus a
+  // servo period, with the watch's own resolution.
+  EXPECT_GE(braked_after, 0.0) << logs();
+  EXPECT_LT(braked_after, brake_s + 0.2);
+  if (resume) {
+    EXPECT_GE(resumed_after, 0.0) << logs();
+    EXPECT_LT(resumed_after, 5.0);
+    EXPECT_TRUE(settled(30)) << logs();
+  } else {
+    EXPECT_LT(resumed_after, 0.0);  // waits for the operator
+    const auto still = status(10, 3);
+    for (const auto& s : still) EXPECT_EQ(s.value("mode", ""), "MODE_STANDBY");
+    CmdResult again;
+    EXPECT_TRUE(eventually(20, [&] {
+      again = run(ctl + "mode PROGRAM");
+      return again.out.find("DONE") != std::string::npos;
+    })) << again.out;
+    EXPECT_TRUE(settled(30)) << logs();
+  }
+  // Raised: the servo's brake (its alarm on meridian/alarm, recorded by the monitor on ops).
+  const CmdResult h = run(ctl + "alarms --history --json --database " + (dir / "alarms.sqlite").string());
+  EXPECT_NE(h.out.find("servo.input_brake"), std::string::npos) << h.out;
+  // No process was restarted.
+  EXPECT_EQ(children_of(st), pids);
+  stop_launchers(procs, st);
+}
+
+TEST(DeployPass, ProgramAcrossHostsThroughLatencyAndAPartitionWaitingForTheOperator) {
+  pass_across_hosts(false);
+}
+TEST(DeployPass, ProgramAcrossHostsThroughAPartitionResumingByItself) { pass_across_hosts(true); }
 
 }  // namespace

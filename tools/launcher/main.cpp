@@ -57,31 +57,10 @@ fs::path own_dir() {
 
 }  // namespace
 
-/// The launcher's name in discovery and its ServiceState key: one per host ("meridian-launcher@ops"), so
-/// that the launchers of two hosts are two instances. The host as main() will pick it (errors are left to
-/// it: this only names the process).
-std::string service_name(int argc, char** argv) {
-  std::string station, host;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == "--station") station = argv[i + 1];
-    if (std::string(argv[i]) == "--host") host = argv[i + 1];
-  }
-  try {
-    const auto file = meridian::config::load_station(station);
-    char hn[256] = {};
-    gethostname(hn, sizeof hn - 1);
-    return "meridian-launcher@" + ml::pick_host(file.station, host, ml::local_ipv4_addresses(), hn).name();
-  } catch (const std::exception&) {
-    return "meridian-launcher";
-  }
-}
-
 int main(int argc, char** argv) {
-  meridian::node::Main m(service_name(argc, argv),
+  meridian::node::Main m(meridian::node::per_host_name("meridian-launcher", argc, argv),
                          "starts, supervises and stops the station's processes placed on this host");
-  std::string host_name, bin_dir, log_dir, run_dir = "/tmp/meridian-run";
-  m.cli().add_option("--host", host_name,
-                     "this machine's host in the station file (default: by address or name)");
+  std::string bin_dir, log_dir, run_dir = "/tmp/meridian-run";
   m.cli().add_option("--bin-dir", bin_dir, "where the station's binaries are (default: beside this one)");
   m.cli().add_option("--log-dir", log_dir, "one log file per process (default: /tmp/meridian-STATION-HOST)");
   m.cli().add_option("--run-dir", run_dir, "its pid file, STATION.HOST.pid, while it runs (./meridian down)");
@@ -89,7 +68,7 @@ int main(int argc, char** argv) {
     const auto& st = node.station();
     char hn[256] = {};
     gethostname(hn, sizeof hn - 1);
-    const auto& host = ml::pick_host(st, host_name, ml::local_ipv4_addresses(), hn);
+    const auto& host = ml::pick_host(st, node.host(), ml::local_ipv4_addresses(), hn);
     const fs::path station_path = fs::absolute(node.station_file().path);
     const auto plan = ml::plan_host(st, host.name(), station_path.string(), node.domain());
     const fs::path bins = bin_dir.empty() ? own_dir() : fs::path(bin_dir);

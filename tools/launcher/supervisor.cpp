@@ -1,53 +1,13 @@
 #include "supervisor.hpp"
 
-#include <arpa/inet.h>
-#include <ifaddrs.h>
-#include <netinet/in.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
+#include "config/deployment.hpp"
 #include "config/station.hpp"
 
 namespace meridian::launcher {
-
-const meridian::config::Host& pick_host(const meridian::config::Station& station, const std::string& wanted,
-                                        const std::vector<std::string>& local_addresses,
-                                        const std::string& hostname) {
-  if (station.host_size() == 0)
-    throw std::runtime_error("the station file declares no hosts (host { name address }) and no placements");
-  std::string names;
-  for (const auto& h : station.host())
-    names += (names.empty() ? "" : ", ") + h.name() + " (" + h.address() + ")";
-  if (!wanted.empty()) {
-    if (const auto* h = meridian::config::find_host(station, wanted)) return *h;
-    throw std::runtime_error("--host " + wanted + ": the station file's hosts are " + names);
-  }
-  for (const auto& h : station.host())
-    if (std::find(local_addresses.begin(), local_addresses.end(), h.address()) != local_addresses.end())
-      return h;
-  for (const auto& h : station.host())
-    if (h.name() == hostname) return h;
-  std::string mine;
-  for (const auto& a : local_addresses) mine += (mine.empty() ? "" : ", ") + a;
-  throw std::runtime_error("this machine (" + hostname + ": " + mine +
-                           ") is none of the station file's hosts (" + names + "): say which with --host");
-}
-
-std::vector<std::string> local_ipv4_addresses() {
-  std::vector<std::string> out;
-  ifaddrs* list = nullptr;
-  if (getifaddrs(&list) != 0) return out;
-  for (const ifaddrs* i = list; i; i = i->ifa_next) {
-    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
-    char buf[INET_ADDRSTRLEN];
-    const auto* sin = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
-    if (inet_ntop(AF_INET, &sin->sin_addr, buf, sizeof buf)) out.emplace_back(buf);
-  }
-  freeifaddrs(list);
-  return out;
-}
 
 std::vector<Planned> plan_host(const meridian::config::Station& station, const std::string& host,
                                const std::string& station_path, unsigned domain) {
@@ -55,12 +15,16 @@ std::vector<Planned> plan_host(const meridian::config::Station& station, const s
   static const char* const kClocked[] = {"meridian-sim",       "meridian-servo",   "meridian-pointing",
                                          "meridian-autotrack", "meridian-augment", "meridian-monitor"};
   std::vector<Planned> out;
+  // The host's discovery server first: the others are its clients.
+  if (meridian::config::discovery_server_on(station, host))
+    out.push_back({"meridian-discovery",
+                   {"--station", station_path, "--domain", std::to_string(domain), "--host", host}});
   for (const char* process : meridian::config::kStationProcesses) {
     for (const auto& pl : station.placement()) {
       if (pl.process() != process || pl.host() != host) continue;
       Planned p;
       p.process = process;
-      p.args = {"--station", station_path, "--domain", std::to_string(domain)};
+      p.args = {"--station", station_path, "--domain", std::to_string(domain), "--host", host};
       if (std::find_if(std::begin(kClocked), std::end(kClocked),
                        [&](const char* c) { return pl.process() == c; }) != std::end(kClocked)) {
         p.args.push_back("--clock");

@@ -8,18 +8,12 @@
 #include <vector>
 
 #include "config.pb.h"
+#include "config/deployment.hpp"
 
 namespace meridian::launcher {
 
-/// The host entry this machine is: `wanted` when given (an error when the file has no such host), else the
-/// one whose address is one of `local_addresses` or whose name is `hostname`. Throws std::runtime_error
-/// naming what was looked for.
-const meridian::config::Host& pick_host(const meridian::config::Station& station, const std::string& wanted,
-                                        const std::vector<std::string>& local_addresses,
-                                        const std::string& hostname);
-
-/// This machine's IPv4 addresses (every interface that is up).
-std::vector<std::string> local_ipv4_addresses();
+using meridian::config::local_ipv4_addresses;
+using meridian::config::pick_host;
 
 /// One process to start: its binary's name and its command line after the executable.
 struct Planned {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <unistd.h>
 #include <cmath>
 #include <filesystem>
@@ -143,7 +145,9 @@ namespace pb = google::protobuf;
 
 // A station with every message present, so that every numeric field of the schema can be reached.
 std::string full_body() {
-  return good_body() +
+  std::string b = good_body();  // with two discovery servers, so that their numbers are checked too
+  b.insert(b.find("dds { ") + 6, "discovery { server { host: \"a\" } server { host: \"b\" } } ");
+  return b + "host { name: \"a\" address: \"10.9.0.1\" }\nhost { name: \"b\" address: \"10.9.0.2\" }\n" +
          "servo { rate_hz: 20 }\nplant { rate_hz: 2000 axis { } mount_errors { } }\nhardware { port: 47100 "
          "}\n"
          "weather { }\npointing { model { } encoder_correction_deg: 0 encoder_correction_deg: 0 }\n"
@@ -335,4 +339,51 @@ TEST(StationFile, PlacementsNameDeclaredHostsAndStationProcessesWhereTheyStand) 
   EXPECT_NE(e.find("host[0].address: 'ten.nine' is not an IPv4 address"), std::string::npos) << e;
   e = refusal("t.pbtxt", good_body() + hosts + "host { name: \"ops\" address: \"10.9.0.3\" }\n");
   EXPECT_NE(e.find("host[2].name: host 'ops' is declared twice"), std::string::npos) << e;
+}
+
+TEST(StationFile, DiscoveryServersRunOnDeclaredHostsWithABackupAndInterfacesHoldTheHostsAddress) {
+  const std::string hosts =
+      "hardware { host: \"10.9.0.1\" }\n"
+      "host { name: \"antenna\" address: \"10.9.0.1\" interface: \"10.9.0.1\" }\n"
+      "host { name: \"ops\" address: \"10.9.0.2\" }\n";
+  // good_body's dds entry with the servers in it (the line of dds in good_body: errors name it).
+  const auto servers = [](const std::string& more, const std::string& list) {
+    std::string b = good_body();
+    b.insert(b.find("dds { ") + 6, "discovery { " + list + " } ");
+    return b + more;
+  };
+  const std::string body = good_body();
+  const auto dds_line =
+      std::to_string(1 + std::count(body.begin(), body.begin() + body.find("dds { "), '\n'));
+  EXPECT_EQ(refusal("ok.pbtxt",
+                    servers(hosts, "server { host: \"ops\" port: 11811 } server { host: \"antenna\" }")),
+            "");
+  std::string e = refusal("u.pbtxt", servers(hosts, "server { host: \"ops\" } server { host: \"opz\" }"));
+  EXPECT_NE(e.find("u.pbtxt:" + dds_line + ":"), std::string::npos) << e;
+  EXPECT_NE(
+      e.find(
+          "dds.discovery.server[1].host: 'opz' is not a declared host: no host runs this discovery server"),
+      std::string::npos)
+      << e;
+  e = refusal("o.pbtxt", servers(hosts, "server { host: \"ops\" }"));
+  EXPECT_NE(e.find("dds.discovery.server: one discovery server is a single point of failure"),
+            std::string::npos)
+      << e;
+  e = refusal("s.pbtxt", servers(hosts, "server { host: \"ops\" } server { host: \"ops\" port: 11812 }"));
+  EXPECT_NE(e.find("dds.discovery.server[1].host: the backup runs on the primary's host 'ops'"),
+            std::string::npos)
+      << e;
+  e = refusal("p.pbtxt", servers(hosts, "server { host: \"antenna\" port: 47100 } server { host: \"ops\" }"));
+  EXPECT_NE(e.find("dds.discovery.server[0].port: port 47100 of host 'antenna' is the hardware link's"),
+            std::string::npos)
+      << e;
+  e = refusal("r.pbtxt", servers(hosts, "server { host: \"ops\" port: 80 } server { host: \"antenna\" }"));
+  EXPECT_NE(e.find("dds.discovery.server[0].port"), std::string::npos) << e;
+  e = refusal("i.pbtxt",
+              good_body() + "host { name: \"a\" address: \"10.9.0.1\" interface: \"10.9.0.5\" }\n");
+  EXPECT_NE(e.find("host[0].interface: the allow-list of host 'a' must hold its address 10.9.0.1"),
+            std::string::npos)
+      << e;
+  e = refusal("n.pbtxt", good_body() + "host { name: \"a b\" address: \"10.9.0.1\" }\n");
+  EXPECT_NE(e.find("host[0].name: 'a b': a host's name is letters, digits"), std::string::npos) << e;
 }

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include "config/deployment.hpp"
 #include "config/station.hpp"
 
 namespace ml = meridian::launcher;
@@ -52,10 +55,14 @@ TEST(Launcher, AHostStartsItsProcessesInTheStationsOrderWithTheirArguments) {
   EXPECT_EQ(plan[0].process, "meridian-sim");
   EXPECT_EQ(plan[1].process, "meridian-gateway");
   EXPECT_EQ(plan[2].process, "meridian-servo");
-  const std::vector<std::string> servo = {
-      "--station", "/etc/meridian/three.pbtxt", "--domain", "7", "--clock", "real", "--feed-forward", "on"};
+  const std::vector<std::string> servo = {"--station",      "/etc/meridian/three.pbtxt",
+                                          "--domain",       "7",
+                                          "--host",         "antenna",
+                                          "--clock",        "real",
+                                          "--feed-forward", "on"};
   EXPECT_EQ(plan[2].args, servo);
-  const std::vector<std::string> gateway = {"--station", "/etc/meridian/three.pbtxt", "--domain", "7"};
+  const std::vector<std::string> gateway = {
+      "--station", "/etc/meridian/three.pbtxt", "--domain", "7", "--host", "antenna"};
   EXPECT_EQ(plan[1].args, gateway);  // no station clock of its own
   EXPECT_EQ(ml::plan_host(three_hosts(), "ops", "f", 0).size(), 2u);
   EXPECT_TRUE(ml::plan_host(three_hosts(), "tools", "f", 0).empty());
@@ -95,7 +102,7 @@ TEST(Launcher, SystemdUnitsPerPlacedProcessWithRealTimeForTheLoopAndATarget) {
   const std::string& servo = u.at("meridian-three-servo.service");
   EXPECT_NE(
       servo.find("ExecStart=/opt/meridian/bin/meridian-servo --station /etc/meridian/three.pbtxt --domain 7 "
-                 "--clock real --feed-forward on\n"),
+                 "--host antenna --clock real --feed-forward on\n"),
       std::string::npos)
       << servo;
   for (const char* line :
@@ -114,3 +121,87 @@ TEST(Launcher, SystemdUnitsPerPlacedProcessWithRealTimeForTheLoopAndATarget) {
 }
 
 }  // namespace
+
+namespace {
+
+meridian::config::Station with_servers() {
+  auto s = three_hosts();
+  auto* d = s.mutable_dds()->mutable_discovery();
+  auto* a = d->add_server();
+  a->set_host("ops");
+  a->set_port(11811);
+  auto* b = d->add_server();
+  b->set_host("tools");
+  b->set_port(11900);
+  s.mutable_host(0)->add_interface("10.9.0.1");
+  return s;
+}
+
+}  // namespace
+
+TEST(Launcher, AHostWithADiscoveryServerStartsItFirst) {
+  const auto s = with_servers();
+  const auto ops = ml::plan_host(s, "ops", "f", 3);
+  ASSERT_EQ(ops.size(), 3u);
+  EXPECT_EQ(ops[0].process, "meridian-discovery");
+  const std::vector<std::string> args = {"--station", "f", "--domain", "3", "--host", "ops"};
+  EXPECT_EQ(ops[0].args, args);
+  EXPECT_EQ(ml::plan_host(s, "tools", "f", 3).size(), 1u);
+  EXPECT_EQ(ml::plan_host(s, "antenna", "f", 3)[0].process, "meridian-sim");
+  meridian::launcher::UnitPaths paths{"/opt/meridian/bin", "/etc/three.pbtxt", "", "", 3};
+  const auto u = meridian::launcher::systemd_units(s, "ops", paths);
+  ASSERT_TRUE(u.count("meridian-three-discovery.service"));
+  EXPECT_NE(u.at("meridian-three-monitor.service")
+                .find("After=network-online.target meridian-three-predict.service"),
+            std::string::npos);
+  EXPECT_NE(u.at("meridian-three-predict.service")
+                .find("After=network-online.target meridian-three-discovery.service"),
+            std::string::npos);
+}
+
+// The generated per-host profile as Fast DDS reads it: a client lists both servers by their fixed
+// prefixes and addresses; a server has its own prefix and listening locator and lists the other server;
+// the allow-list limits the host's transport.
+TEST(Launcher, TheGeneratedParticipantProfilesAreWhatFastDdsReads) {
+  namespace fdds = eprosima::fastdds::dds;
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  const auto s = with_servers();
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const auto client = meridian::config::host_participant_profile(s, "antenna", 3);
+  const auto server = meridian::config::host_participant_profile(s, "tools", 3, 1);
+  EXPECT_EQ(client.name, "meridian_participant@antenna");
+  EXPECT_EQ(server.name, "meridian_discovery@tools");
+  for (const auto* p : {&client, &server})
+    ASSERT_EQ(factory->load_XML_profiles_string(p->xml.c_str(), p->xml.size()),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        << p->xml;
+  fdds::DomainParticipantQos c, v;
+  ASSERT_EQ(factory->get_participant_qos_from_profile(client.name, c),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  ASSERT_EQ(factory->get_participant_qos_from_profile(server.name, v),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  const auto& cd = c.wire_protocol().builtin.discovery_config;
+  EXPECT_EQ(cd.discoveryProtocol, DiscoveryProtocol_t::CLIENT);
+  ASSERT_EQ(cd.m_DiscoveryServers.size(), 2u);
+  std::vector<std::string> seen;
+  for (const auto& rs : cd.m_DiscoveryServers) {
+    std::ostringstream o;
+    o << rs.guidPrefix << " " << *rs.metatrafficUnicastLocatorList.begin();
+    seen.push_back(o.str());
+  }
+  EXPECT_NE(seen[0].find("4d.45.52.49.44.49.41.4e.00.03.00.00"), std::string::npos) << seen[0];
+  EXPECT_NE(seen[0].find("[10.9.0.2]:11811"), std::string::npos) << seen[0];
+  EXPECT_NE(seen[1].find("[10.9.0.3]:11900"), std::string::npos) << seen[1];
+  const auto& vd = v.wire_protocol().builtin.discovery_config;
+  EXPECT_EQ(vd.discoveryProtocol, DiscoveryProtocol_t::SERVER);
+  ASSERT_EQ(vd.m_DiscoveryServers.size(), 1u);  // the other one
+  std::ostringstream prefix, listen;
+  prefix << v.wire_protocol().prefix;
+  EXPECT_NE(prefix.str().find("4d.45.52.49.44.49.41.4e.00.03.00.01"), std::string::npos) << prefix.str();
+  listen << *v.wire_protocol().builtin.metatrafficUnicastLocatorList.begin();
+  EXPECT_NE(listen.str().find("[10.9.0.3]:11900"), std::string::npos) << listen.str();
+  EXPECT_NE(client.xml.find("<interfaceWhiteList>"), std::string::npos);
+  EXPECT_EQ(server.xml.find("<interfaceWhiteList>"), std::string::npos);  // tools lists none
+  EXPECT_EQ(c.transport().user_transports.size(), 1u);
+  EXPECT_FALSE(c.transport().use_builtin_transports);
+}

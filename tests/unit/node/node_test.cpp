@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 
 #include "dds/participant.hpp"
@@ -22,6 +23,16 @@ namespace msg = meridian::msg;
 
 namespace {
 const std::string kProfiles = std::string(MERIDIAN_SOURCE_DIR) + "/deploy/profiles/meridian.xml";
+
+/// Started with MERIDIAN_NODE_TEST_PEER_DOMAIN set, this binary is the peer of
+/// LockstepWaitEndsWhenThePeerDiesNotWhenTimePasses: an encoder writer on that domain until it is killed.
+const bool kPeer = [] {
+  const char* d = std::getenv("MERIDIAN_NODE_TEST_PEER_DOMAIN");
+  if (!d) return false;
+  md::Participant a(kProfiles, static_cast<std::uint32_t>(std::stoul(d)), "test-peer");
+  auto w = a.writer<md::topic::Encoder>();
+  for (;;) std::this_thread::sleep_for(1s);
+}();
 
 /// Runs `body` in a child process (a stop is for the whole process) and returns its exit code.
 template <class F>
@@ -129,9 +140,9 @@ TEST(LoopClock, LockstepTicksComeInOrderAndOnlyNewer) {
   ASSERT_TRUE(clock.next(t, waiter));
   EXPECT_EQ(t.k, 5u);
   EXPECT_EQ(clock.now(), 250'000'000);
-  tick(5);             // a repeat
-  tick(9, "other");    // another antenna's
-  tick(4);             // an older one
+  tick(5);           // a repeat
+  tick(9, "other");  // another antenna's
+  tick(4);           // an older one
   tick(6);
   ASSERT_TRUE(clock.next(t, waiter));
   EXPECT_EQ(t.k, 6u);
@@ -142,11 +153,14 @@ TEST(LoopClock, LockstepWaitEndsWhenThePeerDiesNotWhenTimePasses) {
   // A writer in another process is killed (SIGKILL) while a lockstep wait for its sample goes on: the wait
   // ends with kPeerGone once the writer's liveliness lapses, and it counts as a lost peer.
   const auto lease = meridian::launch::DomainLease::acquire();
+  // The writer is this test binary started again as a peer (a fresh process: a participant made in a
+  // forked child shares the parent's Fast DDS state, its GUID among it, and may never match).
   const pid_t writer = fork();
   if (writer == 0) {
-    md::Participant a(kProfiles, lease.domain(), "test-peer");
-    auto w = a.writer<md::topic::Encoder>();
-    for (;;) std::this_thread::sleep_for(1s);
+    const std::string domain = std::to_string(lease.domain());
+    setenv("MERIDIAN_NODE_TEST_PEER_DOMAIN", domain.c_str(), 1);
+    execl("/proc/self/exe", "node_test", static_cast<char*>(nullptr));
+    _exit(127);
   }
   md::Participant b(kProfiles, lease.domain(), "test-loop");
   auto clock_reader = b.reader<md::topic::Clock>();

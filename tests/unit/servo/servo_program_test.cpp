@@ -100,8 +100,7 @@ TEST(ServoProgram, StaleCommandStopsThenBrakes) {
   for (int k = 0; k < 200; ++k) {
     out = loop.tick(0.0, [&](ms::ServoInput& in) { prog(in); });
     const double t = loop.t();
-    if (t_stopping < 0 && out.cause == ms::Cause::kPointingStaleStopping)
-      t_stopping = t;
+    if (t_stopping < 0 && out.cause == ms::Cause::kPointingStaleStopping) t_stopping = t;
     if (t_braked < 0 && out.mode == ms::ServoMode::kStandby) t_braked = t;
   }
   // Held (stopping on the acceleration limit) once the command is older than stale_hold_s (0.15 s), braked
@@ -110,6 +109,68 @@ TEST(ServoProgram, StaleCommandStopsThenBrakes) {
   EXPECT_NEAR(t_braked, 5.0 + 0.5 + 0.05, 0.06);
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
   for (const auto& a : out.axis) EXPECT_FALSE(a.brake_release);
+}
+
+// Pointing's commands stop for 3 s (a network partition) and come back: by default the antenna stays
+// braked until the operator commands it; with servo.pointing_recovery RESUME it enters PROGRAM again by
+// itself, from rest and within its limits, and converges on the track. A command in between (the
+// operator's STANDBY), or a return after the window, leaves it braked.
+TEST(ServoProgram, AfterAStaleBrakeTheStationFileSaysWhetherProgramResumes) {
+  struct Run {
+    bool resumed = false;
+    double resumed_after_s = -1;  // from the command's return
+    double error_after = 1;       // |error| 20 s after the return
+    double rate_max = 0;
+  };
+  auto run = [](bool resume, double within_s, bool operator_standby) {
+    ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
+      if (resume) s.mutable_servo()->set_pointing_recovery(meridian::config::POINTING_RECOVERY_RESUME);
+      s.mutable_servo()->set_pointing_resume_within_s(within_s);
+    });
+    Program prog;
+    prog.pos = [](double t) { return 0.1745 + 0.2 * kDeg * t; };
+    prog.vel = [](double) { return 0.2 * kDeg; };
+    prog.acc = [](double) { return 0.0; };
+    EXPECT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
+    Run r;
+    long long last_fresh = 0;
+    double prev = loop.angle(0);
+    for (int k = 0; k < 900; ++k) {
+      const double t = loop.t();
+      const bool cut = t >= 10.0 && t < 13.0;
+      if (operator_standby && k == 240) {
+        EXPECT_EQ(loop.request(ms::ServoMode::kStandby), std::nullopt);
+      }
+      const auto out = loop.tick(0.0, [&](ms::ServoInput& in) {
+        prog(in);
+        if (cut)
+          in.program.tai = last_fresh;  // the last command before the cut, ever older
+        else
+          last_fresh = in.program.tai;
+      });
+      if (cut && t > 10.6) {
+        EXPECT_EQ(out.mode, ms::ServoMode::kStandby) << t;  // braked by stale_brake_s
+      }
+      if (!r.resumed && t >= 13.0 && out.mode == ms::ServoMode::kProgram) {
+        r.resumed = true;
+        r.resumed_after_s = t - 13.0;
+        EXPECT_EQ(out.cause, ms::Cause::kPointingBackResumed);
+      }
+      if (t >= 33.0 && t < 33.06) r.error_after = std::abs(out.axis[0].error_rad);
+      r.rate_max = std::max(r.rate_max, std::abs(loop.angle(0) - prev) / 0.05);
+      prev = loop.angle(0);
+    }
+    return r;
+  };
+  const Run wait = run(false, 60, false);
+  EXPECT_FALSE(wait.resumed);
+  const Run resume = run(true, 60, false);
+  EXPECT_TRUE(resume.resumed);
+  EXPECT_LT(resume.resumed_after_s, 0.2);
+  EXPECT_LT(resume.error_after, 0.2e-3);
+  EXPECT_LT(resume.rate_max, 5.5 * kDeg);       // never beyond the axis's rate limit (5 deg/s)
+  EXPECT_FALSE(run(true, 60, true).resumed);    // the operator's STANDBY in between: it waits
+  EXPECT_FALSE(run(true, 2.0, false).resumed);  // back after the window
 }
 
 TEST(ServoProgram, NonFiniteCommandIsNeverFollowed) {
