@@ -8,7 +8,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <random>
@@ -38,7 +40,19 @@ int lock(const std::string& name) {
 }
 }  // namespace
 
+std::uint32_t highest_safe_domain() {
+  long low = 32768;
+  if (FILE* f = std::fopen("/proc/sys/net/ipv4/ip_local_port_range", "r")) {
+    long a = 0, b = 0;
+    if (std::fscanf(f, "%ld %ld", &a, &b) == 2 && a > 0) low = a;
+    std::fclose(f);
+  }
+  const long d = (low - 7400 - 250) / 250;
+  return static_cast<std::uint32_t>(std::clamp(d, 0L, 232L));
+}
+
 DomainLease DomainLease::acquire(std::uint32_t first, std::uint32_t last) {
+  if (last == 0) last = highest_safe_domain();
   if (last < first) throw std::runtime_error("empty domain range");
   std::random_device rd;
   const std::uint32_t n = last - first + 1;

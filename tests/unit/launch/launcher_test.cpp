@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -54,8 +55,8 @@ TEST(Launcher, ChildWritesItsLogAndItsExitIsKnown) {
 TEST(Launcher, StopReachesWhatTheChildStarted) {
   // The child starts a grandchild in its own process group; a stop of the child ends both.
   const auto d = tmp("group");
-  ml::Process p({"sh", {"/bin/sh", "-c", "sleep 60 & echo $! > " + (d / "gc.pid").string() + "; wait"},
-                 d / "sh.log"});
+  ml::Process p(
+      {"sh", {"/bin/sh", "-c", "sleep 60 & echo $! > " + (d / "gc.pid").string() + "; wait"}, d / "sh.log"});
   p.start();
   pid_t gc = 0;
   for (int i = 0; i < 200 && gc == 0; ++i) {
@@ -149,4 +150,18 @@ TEST(Lease, TwoHoldersNeverShareADomain) {
 TEST(Lease, FreePortIsBindable) {
   const auto port = ml::free_tcp_port();
   EXPECT_GT(port, 1024);
+}
+
+// Domains whose DDS ports fall in the ephemeral range can lose their discovery port to any process's
+// ephemeral socket: the default lease stays below it.
+TEST(Lease, DefaultDomainsKeepTheirPortsBelowTheEphemeralRange) {
+  long low = 32768, high = 60999;
+  if (FILE* f = std::fopen("/proc/sys/net/ipv4/ip_local_port_range", "r")) {
+    if (std::fscanf(f, "%ld %ld", &low, &high) != 2) low = 32768;
+    std::fclose(f);
+  }
+  const std::uint32_t top = ml::highest_safe_domain();
+  EXPECT_LE(7400 + 250 * static_cast<long>(top) + 250, low);
+  EXPECT_GT(7400 + 250 * static_cast<long>(top + 1) + 250, low);  // the highest such
+  for (int i = 0; i < 20; ++i) EXPECT_LE(ml::DomainLease::acquire().domain(), top);
 }
