@@ -653,14 +653,18 @@ void pass_across_hosts(bool resume) {
     std::ofstream dump(dir / "across.jsonl");
     for (const auto& j : across_samples) dump << j.dump() << "\n";
   }
+  // The one-host bounds (Tracking.ProgramTrackInRealTime): under 0.1 mrad rms and 0.5 mrad peak.
+  const auto within_one_host_bounds = [](const char* what, const ErrorFigures& f) {
+    std::printf(
+        "PROGRAM across three hosts%s: servo error %.4f mrad rms, %.4f mrad max over %zu samples (%lld "
+        "late inputs)\n",
+        what, f.rms_mrad, f.max_mrad, f.program, f.late_inputs);
+    EXPECT_GE(f.program, 95u) << what;
+    EXPECT_LT(f.rms_mrad, 0.1) << what;
+    EXPECT_LT(f.max_mrad, 0.5) << what;
+  };
   const ErrorFigures across = error_figures(across_samples);
-  std::printf(
-      "PROGRAM across three hosts: servo error %.4f mrad rms, %.4f mrad max over %zu samples (%lld late "
-      "inputs)\n",
-      across.rms_mrad, across.max_mrad, across.program, across.late_inputs);
-  EXPECT_GE(across.program, 95u);
-  EXPECT_LT(across.rms_mrad, 0.1);
-  EXPECT_LT(across.max_mrad, 0.5);
+  within_one_host_bounds("", across);
   if (!resume) {
     // 5 ms ± 2 ms on the ops and antenna links (both ways between them).
     const std::string add0 = "tc -n " + hosts.ns("antenna") + " qdisc add dev v0b root netem delay 5ms 2ms";
@@ -668,13 +672,7 @@ void pass_across_hosts(bool resume) {
     std::string why;
     if (Hosts::sh(add0, &why) && Hosts::sh(add1, &why)) {
       const ErrorFigures slow = error_figures(status(100, 10));
-      std::printf(
-          "PROGRAM across three hosts with netem 5 +- 2 ms: servo error %.4f mrad rms, %.4f mrad max over "
-          "%zu samples (%lld late inputs)\n",
-          slow.rms_mrad, slow.max_mrad, slow.program, slow.late_inputs);
-      EXPECT_GE(slow.program, 95u);
-      EXPECT_LT(slow.rms_mrad, 0.1);
-      EXPECT_LT(slow.max_mrad, 0.5);
+      within_one_host_bounds(" with netem 5 +- 2 ms", slow);
       // The servo and the gateway share a host: the loop's inputs come no later than without latency.
       EXPECT_LE(slow.late_inputs, across.late_inputs + 3);
     } else {
