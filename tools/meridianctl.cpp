@@ -17,6 +17,7 @@
 #include "config/station.hpp"
 #include "ctl_alarms.hpp"
 #include "ctl_command.hpp"
+#include "ctl_security.hpp"
 #include "dds/catalogue.hpp"
 #include "dds/participant.hpp"
 #include "diag/burst_analysis.hpp"
@@ -25,6 +26,7 @@
 #include "node/stop.hpp"
 #include "predict_core.hpp"
 #include "predict_wire.hpp"
+#include "security/security.hpp"
 #include "servo_core.hpp"
 #include "systemd.hpp"
 #include "time/clock.hpp"
@@ -535,6 +537,12 @@ int main(int argc, char** argv) {
   std::string host;
   app.add_option("--host", host,
                  "this machine's host in the station file (default: by address or name, where it has hosts)");
+  std::string identity = meridian::security::kOperator;
+  app.add_option("--identity", identity,
+                 "who this is where the station runs DDS Security: operator (commands, reads everything) or "
+                 "observer (reads telemetry and state)")
+      ->check(CLI::IsMember(
+          {std::string(meridian::security::kOperator), std::string(meridian::security::kObserver)}));
 
   auto* st = app.add_subcommand("status", "every process's ServiceState and the servo mode");
   double status_wait = 1.5;
@@ -707,6 +715,23 @@ int main(int argc, char** argv) {
   dpp->add_option("--host", dpp_host, "the station file's host")->required();
   dpp->add_flag("--server", dpp_server, "the profile of that host's discovery server");
 
+  auto* se = app.add_subcommand("security", "DDS Security: the station's CAs, identities and permissions");
+  se->require_subcommand(1);
+  meridian::tools::SecurityAsk sa;
+  auto* sei = se->add_subcommand(
+      "init",
+      "make the CAs, an identity per process plus operator and observer, the governance and permissions");
+  sei->add_option("--out", sa.out, "the directory (default: the station file's security.dir)");
+  sei->add_option("--domains", sa.domains, "N, MIN-MAX or any (default: the station file's domain)");
+  sei->add_option("--days", sa.days, "identities' validity in days")->check(CLI::Range(1, 3650));
+  auto* ser = se->add_subcommand("rotate", "renew identities under the same CAs (no pass needs to stop)");
+  ser->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
+  ser->add_option("--days", sa.days, "validity in days")->check(CLI::Range(1, 3650));
+  ser->add_option("--only", sa.identities, "renew only these identities (repeatable)");
+  auto* ses = se->add_subcommand("status", "each identity: checked as a process will, expiry, its grant");
+  ses->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
+  ses->add_flag("--json", sa.json, "one JSON object");
+
   auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
   bool ca_md = false;
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
@@ -715,6 +740,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   meridian::node::install_stop();
   if (*de) return design(lat, dec, error, omega, motor, design_json);
+  sa.station_path = station_path;
+  if (*sei) return meridian::tools::security_init(sa);
+  if (*ser) return meridian::tools::security_rotate(sa);
+  if (*ses) return meridian::tools::security_status(sa);
   if (*ca) {
     try {
       const auto file = meridian::config::load_station(station_path);
@@ -775,7 +804,8 @@ int main(int argc, char** argv) {
     const auto station = meridian::config::load_station(station_path);
     if (antenna.empty()) antenna = station.station.name();
     const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
-    const auto participant_ptr = meridian::node::open_participant(station, d, "meridianctl", host);
+    const auto participant_ptr =
+        meridian::node::open_participant(station, d, "meridianctl", host, false, nullptr, identity);
     auto& participant = *participant_ptr;
     if (*st) return status(participant, antenna, status_wait, status_json);
     if (*al) {

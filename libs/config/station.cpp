@@ -278,6 +278,14 @@ StationFile load_station(const std::string& path) {
   if (prof.is_relative()) prof = fs::path(path).parent_path() / prof;
   out.profiles_path = prof.lexically_normal().string();
   check_profiles(file, out.profiles_path);
+  if (out.station.has_security()) {
+    if (out.station.security().dir().empty())
+      throw file.error("security.dir",
+                       "name the directory meridianctl security init made (or drop security)");
+    fs::path dir(out.station.security().dir());
+    if (dir.is_relative()) dir = fs::path(path).parent_path() / dir;
+    out.security_dir = fs::absolute(dir).lexically_normal().string();
+  }
   return out;
 }
 

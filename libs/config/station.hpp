@@ -11,6 +11,7 @@ struct StationFile {
   meridian::config::Station station;
   std::string path;           // as given
   std::string profiles_path;  // QoS profile XML, resolved against the station file's folder
+  std::string security_dir;   // security.dir resolved against the station file's folder ("": security off)
 };
 
 /// Loads and validates a station file. Throws ConfigError "file:line:col: field: reason". Start-up only.

@@ -41,8 +41,9 @@ bool CommandRepeats::first(const fdds::InstanceHandle_t& writer, std::uint64_t s
 }
 
 Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
-                         const std::string& host_profile_name, const std::string& host_profile)
-    : domain_(domain) {
+                         const std::string& host_profile_name, const std::string& host_profile,
+                         const Properties& properties)
+    : domain_(domain), secure_(!properties.empty()) {
   if (domain > kMaxDomain)
     throw DdsError("DDS domain " + std::to_string(domain) + " is out of range: use 0.." +
                    std::to_string(kMaxDomain) + " (Fast DDS's default port mapping)");
@@ -86,8 +87,11 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
     pqos.transport().use_builtin_transports = false;
   }
   pqos.name(name);  // the name identifies the process in discovery; everything else comes from the profile
+  for (const auto& [key, value] : properties) pqos.properties().properties().emplace_back(key, value);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);
-  if (!participant_) throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain));
+  if (!participant_)
+    throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain) +
+                   (secure_ ? " (DDS Security refused its credentials: see Fast DDS's error above)" : ""));
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber");
@@ -116,7 +120,8 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, QosClass qos) {
   fdds::DataWriter* w = publisher_->create_datawriter_with_profile(topic, writer_profile(qos));
   if (!w)
     throw DdsError(std::string("cannot create writer on ") + topic->get_name() + " with profile " +
-                   writer_profile(qos));
+                   writer_profile(qos) +
+                   (secure_ ? " (or its permissions do not let it publish there)" : ""));
   return w;
 }
 
@@ -124,7 +129,8 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* topic, QosClass qos, Rea
   fdds::DataReader* r = subscriber_->create_datareader_with_profile(topic, reader_profile(qos, depth));
   if (!r)
     throw DdsError(std::string("cannot create reader on ") + topic->get_name() + " with profile " +
-                   reader_profile(qos, depth));
+                   reader_profile(qos, depth) +
+                   (secure_ ? " (or its permissions do not let it subscribe there)" : ""));
   return r;
 }
 

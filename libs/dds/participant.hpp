@@ -20,6 +20,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dds/catalogue.hpp"
@@ -206,8 +207,12 @@ class Participant {
   /// `host_profile` (XML text) and `host_profile_name`, when given, are the per-host participant profile
   /// the station file generates (config/deployment.hpp): its discovery protocol, servers and locators
   /// and its transports replace the profile file's; everything else stays the profile file's.
+  /// `properties`, when given, are added to the participant's (DDS Security's plugins and files,
+  /// security/security.hpp).
+  using Properties = std::vector<std::pair<std::string, std::string>>;
   Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
-              const std::string& host_profile_name = "", const std::string& host_profile = "");
+              const std::string& host_profile_name = "", const std::string& host_profile = "",
+              const Properties& properties = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -245,6 +250,8 @@ class Participant {
   std::uint32_t domain() const { return domain_; }
   fdds::DomainParticipant* raw() const { return participant_; }
   std::uint64_t write_failures() const { return failures_.count.load(); }
+  /// True when the participant runs with DDS Security.
+  bool secure() const { return secure_; }
 
  private:
   template <class Tag>
@@ -265,6 +272,7 @@ class Participant {
   fdds::DataReader* make_reader(fdds::Topic* topic, QosClass qos, ReaderDepth depth);
 
   std::uint32_t domain_;
+  bool secure_ = false;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

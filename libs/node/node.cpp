@@ -1,6 +1,8 @@
 // The service skeleton.
 #include "node/node.hpp"
 
+#include "security/security.hpp"
+
 #include "config/deployment.hpp"
 
 #include <algorithm>
@@ -151,15 +153,28 @@ std::string LoopStats::json() const {
 std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::config::StationFile& station,
                                                              std::uint32_t domain, const std::string& name,
                                                              const std::string& host, bool server,
-                                                             std::string* host_out) {
+                                                             std::string* host_out,
+                                                             const std::string& identity) {
   namespace mc = meridian::config;
   const auto& st = station.station;
+  meridian::dds::Participant::Properties props;
+  if (!station.security_dir.empty()) {
+    // The credentials are checked here first, so that a bad one is refused with its reason (Fast DDS would
+    // refuse it with a line of its own log, or start a participant that matches no one).
+    const std::string id = identity.empty() ? meridian::security::identity_of_name(name) : identity;
+    try {
+      meridian::security::check_identity(station.security_dir, id);
+    } catch (const meridian::security::SecurityError& e) {
+      throw std::runtime_error(station.path + ": security.dir: " + e.what());
+    }
+    props = meridian::security::participant_properties(station.security_dir, id);
+  }
   std::string used;
   if (!host.empty() || server || mc::needs_host_profile(st))
     used = mc::pick_host(st, host, mc::local_ipv4_addresses(), mc::local_hostname()).name();
   if (host_out) *host_out = used;
   if (!mc::needs_host_profile(st) && !server)
-    return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name);
+    return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, "", "", props);
   std::optional<int> index;
   if (server) {
     index = mc::discovery_server_on(st, used);
@@ -169,7 +184,7 @@ std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::con
   }
   const auto profile = mc::host_participant_profile(st, used, domain, index);
   return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, profile.name,
-                                                      profile.xml);
+                                                      profile.xml, props);
 }
 
 std::string per_host_name(const std::string& base, int argc, char** argv) {

@@ -44,11 +44,14 @@ struct Options {
 /// The participant of a process of `station` (its per-host profile where the station file needs one:
 /// discovery servers or interface allow-lists; the host is `host` or found by this machine's address or
 /// name). `server`: as that host's discovery server. Sets `*host_out` to the host used ("" when none).
-/// Throws when the station needs a host and this machine is none of them.
+/// Throws when the station needs a host and this machine is none of them. With the station's security on,
+/// the participant authenticates as `identity` (default: the process `name` names, without its "@host"),
+/// after its credentials were checked (a bad one throws, naming the file and the reason).
 std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::config::StationFile& station,
                                                              std::uint32_t domain, const std::string& name,
                                                              const std::string& host, bool server = false,
-                                                             std::string* host_out = nullptr);
+                                                             std::string* host_out = nullptr,
+                                                             const std::string& identity = "");
 
 /// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
 class ServiceStateWriter {

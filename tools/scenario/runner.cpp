@@ -18,6 +18,7 @@
 #include "idl_json.hpp"
 #include "launch/launcher.hpp"
 #include "launch/lease.hpp"
+#include "node/node.hpp"
 #include "node/stop.hpp"
 #include "node/waiter.hpp"
 #include "pointing/mount.hpp"
@@ -213,7 +214,9 @@ class Run {
     port_ = meridian::launch::free_tcp_port();
     set_epoch();
     define_processes();
-    meridian::dds::Participant participant(plan_.station.profiles_path, dom_, "meridian-scenario");
+    const auto participant_ptr =
+        meridian::node::open_participant(plan_.station, dom_, "meridian-scenario", "");
+    meridian::dds::Participant& participant = *participant_ptr;
     Station st(participant, plan_.station.station.name());
     Recorder rec(participant, st.antenna, out_, tracking_);
     st_ = &st;

@@ -1,0 +1,5 @@
+find_package(OpenSSL REQUIRED)
+add_library(meridian_security STATIC security.cpp)
+target_include_directories(meridian_security PUBLIC ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_security PUBLIC meridian_dds PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json)
+meridian_warnings(meridian_security)

@@ -1,0 +1,146 @@
+// meridianctl security init | rotate | status.
+#include "ctl_security.hpp"
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "config/station.hpp"
+#include "dds/participant.hpp"
+#include "security/security.hpp"
+
+namespace meridian::tools {
+
+namespace ms = meridian::security;
+
+namespace {
+
+std::string dir_of(const SecurityAsk& ask, const meridian::config::StationFile& file) {
+  if (!ask.out.empty()) return ask.out;
+  if (!file.security_dir.empty()) return file.security_dir;
+  throw std::runtime_error(file.path + " has no security { dir } and no --out was given");
+}
+
+ms::Domains parse_domains(const std::string& text, std::uint32_t station_domain) {
+  if (text.empty()) return {station_domain, station_domain};
+  if (text == "any") return {0, meridian::dds::kMaxDomain};
+  const auto number = [&](const std::string& s) {
+    std::size_t used = 0;
+    unsigned long v = 0;
+    try {
+      v = std::stoul(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || s.empty() || v > meridian::dds::kMaxDomain)
+      throw std::runtime_error("--domains " + text + ": give N, MIN-MAX within 0.." +
+                               std::to_string(meridian::dds::kMaxDomain) + ", or any");
+    return static_cast<std::uint32_t>(v);
+  };
+  const auto dash = text.find('-');
+  if (dash == std::string::npos) return {number(text), number(text)};
+  ms::Domains d{number(text.substr(0, dash)), number(text.substr(dash + 1))};
+  if (d.min > d.max) throw std::runtime_error("--domains " + text + ": MIN is above MAX");
+  return d;
+}
+
+std::string utc(std::time_t t) {
+  char buf[32];
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+int security_init(const SecurityAsk& ask) {
+  try {
+    const auto file = meridian::config::load_station(ask.station_path);
+    ms::InitOptions o;
+    o.station = file.station.name();
+    o.domains = parse_domains(ask.domains, file.station.dds().domain());
+    o.days = ask.days;
+    const std::string dir = dir_of(ask, file);
+    ms::init(dir, o);
+    const ms::Layout l(dir);
+    std::string range = std::to_string(o.domains.min);
+    if (o.domains.max != o.domains.min) range.append("-").append(std::to_string(o.domains.max));
+    std::cout << "security for station " << o.station << " in " << l.dir.string() << " (domains " << range
+              << ", identities valid " << o.days << " days)\n";
+    for (const auto& id : ms::identities()) std::cout << "  " << l.identity_dir(id).string() << "\n";
+    std::cout << "The CA keys are in " << (l.dir / "private").string()
+              << ": keep them off the station's machines between renewals (docs/security.md).\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "meridianctl security init: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int security_rotate(const SecurityAsk& ask) {
+  try {
+    const auto file = meridian::config::load_station(ask.station_path);
+    const std::string dir = dir_of(ask, file);
+    for (const auto& id : ms::rotate(dir, ask.days, ask.identities)) {
+      ms::check_identity(dir, id);
+      std::cout << id << ": renewed, valid until " << utc(ms::certificate_not_after(ms::Layout(dir).cert(id)))
+                << "\n";
+    }
+    std::cout
+        << "Running processes keep their sessions; each presents its new identity when it next starts.\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "meridianctl security rotate: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int security_status(const SecurityAsk& ask) {
+  try {
+    const auto file = meridian::config::load_station(ask.station_path);
+    const std::string dir = dir_of(ask, file);
+    const auto o = ms::read_manifest(dir);
+    const ms::Layout l(dir);
+    nlohmann::json out = nlohmann::json::array();
+    int bad = 0;
+    for (const auto& id : ms::identities()) {
+      nlohmann::json row{{"identity", id}};
+      try {
+        ms::check_identity(dir, id);
+        row["ok"] = true;
+        const auto until = ms::certificate_not_after(l.cert(id));
+        row["valid_until"] = utc(until);
+        row["days_left"] = static_cast<double>(until - std::time(nullptr)) / 86400.0;
+      } catch (const std::exception& e) {
+        row["ok"] = false;
+        row["error"] = e.what();
+        ++bad;
+      }
+      const auto g = ms::grant_of(id);
+      row["publish"] = g.publish;
+      row["subscribe"] = g.subscribe;
+      out.push_back(row);
+    }
+    if (ask.json) {
+      std::cout << nlohmann::json{{"station", o.station}, {"dir", l.dir.string()}, {"identities", out}}.dump(
+                       1)
+                << "\n";
+    } else {
+      std::cout << "station " << o.station << ", " << l.dir.string() << "\n";
+      for (const auto& r : out) {
+        std::cout << "  " << r["identity"].get<std::string>() << ": ";
+        if (r["ok"].get<bool>())
+          std::cout << "valid until " << r["valid_until"].get<std::string>() << ", publishes "
+                    << r["publish"].size() << " topics, subscribes " << r["subscribe"].size() << "\n";
+        else
+          std::cout << "REFUSED: " << r["error"].get<std::string>() << "\n";
+      }
+    }
+    return bad ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "meridianctl security status: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace meridian::tools
