@@ -11,6 +11,11 @@
       <transport_descriptor>
         <transport_id>meridian_udp</transport_id>
         <type>UDPv4</type>
+        <!-- Socket buffers above Linux's 208 KiB default (4 MiB is net.core.rmem_max's default): a station
+             starting at once, with DDS Security's handshakes, overflowed the default receive buffer, and
+             Fast DDS 2.9.1 does not always recover a lost security token (an endpoint pair never matches). -->
+        <sendBufferSize>1048576</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="meridian_participant">

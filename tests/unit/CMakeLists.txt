@@ -73,3 +73,7 @@ target_link_libraries(monitor_test PRIVATE meridian_monitor_core)
 target_compile_definitions(monitor_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 meridian_unit_test(launcher_test launcher/supervisor_test.cpp)
 target_link_libraries(launcher_test PRIVATE meridian_launcher_core meridian_dds)
+
+meridian_unit_test(security_test security/security_test.cpp)
+target_link_libraries(security_test PRIVATE meridian_security meridian_dds meridian_launch)
+target_compile_definitions(security_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

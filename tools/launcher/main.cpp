@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -118,6 +119,10 @@ int main(int argc, char** argv) {
       s.proc->start();
       s.started = now_s();
       spdlog::info("started {} (pid {})", s.proc->name(), s.proc->pid());
+      // With DDS Security, a second apart: Fast DDS 2.9.1 with a station's participants authenticating all
+      // at once now and then never delivers one pair's endpoint discovery (docs/security.md).
+      if (node.participant().secure() && &s != &sup.back())
+        std::this_thread::sleep_for(std::chrono::seconds(1));
     }
     node.state().set(plan.empty() ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
                      plan.empty() ? "host " + host.name() + ": no process is placed here" : describe());

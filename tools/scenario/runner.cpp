@@ -217,6 +217,7 @@ class Run {
     const auto participant_ptr =
         meridian::node::open_participant(plan_.station, dom_, "meridian-scenario", "");
     meridian::dds::Participant& participant = *participant_ptr;
+    secure_ = participant.secure();
     Station st(participant, plan_.station.station.name());
     Recorder rec(participant, st.antenna, out_, tracking_);
     st_ = &st;
@@ -226,12 +227,24 @@ class Run {
         .add(st.servo_acks)
         .add(rec.status_reader())
         .add(rec.truth_reader());
-    for (auto& p : launcher_.processes()) p->start();
+    for (auto& p : launcher_.processes()) {
+      p->start();
+      // With DDS Security, one process at a time: Fast DDS 2.9.1 started with a station's participants
+      // authenticating all at once now and then never delivers one pair's endpoint discovery (one run in
+      // three or four on two cores); started each after the last was seen, none was lost in our runs.
+      if (!participant.secure()) continue;
+      const auto by = steady::now() + 10s;
+      while (steady::now() < by && !st.seen.count(p->name()) && !meridian::node::stop_requested()) {
+        st.take_states();
+        fail_if_dead("during start-up");
+        waiter_.wait_for(20ms);
+      }
+    }
     spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan_.name, dom_, port_,
                  launcher_.processes().size(), lockstep_ ? "lockstep" : "real time");
     wait_ready();
     // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
-    if (tracking_) retarget(*plan_.target);
+    if (tracking_) retarget(*plan_.target, true);
     schedule();
     st.send_sim(msg::SIM_START);
     run_until_the_end();
@@ -321,6 +334,13 @@ class Run {
     return ps;
   }
 
+  struct SecureStart {
+    steady::time_point at{};
+    int tries = 0;
+  };
+  std::map<std::string, SecureStart> secure_start_;
+  bool secure_ = false;
+
   void fail_if_dead(const char* when) {
     if (auto* d = launcher_.first_dead(); d && !killed_.count(d->name()))
       throw std::runtime_error(d->name() + " exited " + when + " (" + d->exit()->text() + "); see " +
@@ -368,6 +388,7 @@ class Run {
       if (launcher_.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
       if (ready) return;
       fail_if_dead("during start-up");
+      if (secure_) repair_secure_start();
       waiter_.wait_for(20ms);
     }
     std::string states_seen;
@@ -377,8 +398,54 @@ class Run {
     throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
   }
 
-  /// Asks for a target and waits for its table and the plan made of it.
-  void retarget(const Target& t) {
+  /// With DDS Security, a process that has not matched its inputs 8 s after it started is started again (at
+  /// most twice): Fast DDS 2.9.1 now and then never delivers the endpoint discovery between two secure
+  /// participants that started together, and a new participant is discovered afresh (docs/security.md).
+  /// Before time starts only: nothing has moved, and a lockstep run repeats exactly.
+  void repair_secure_start() {
+    auto& st = *st_;
+    st.take_states();
+    for (const auto& p : launcher_.processes()) {
+      const bool seen = st.seen.count(p->name()) && st.seen[p->name()].pid() == p->pid();
+      if (seen && inputs_matched(p->name())) continue;
+      auto& since = secure_start_[p->name()];
+      if (since.tries >= 2) continue;
+      if (since.at == steady::time_point{}) since.at = steady::now();
+      if (steady::now() - since.at < 8s) continue;
+      ++since.tries;
+      since.at = {};
+      spdlog::warn("{}: {} 8 s after its start with DDS Security; starting it again (try {})", p->name(),
+                   seen ? "inputs not all matched" : "not seen", since.tries);
+      p->stop();
+      p->respec(spec_of(p->name(), p->starts() + 1));
+      p->start();
+    }
+  }
+
+  /// Asks for a target and waits for its table and the plan made of it. `before_start` with DDS Security:
+  /// a plan not made in 8 s starts the predict and pointing services again (twice at most), as
+  /// repair_secure_start does for stream inputs (the predict table is of the state class).
+  void retarget(const Target& t, bool before_start = false) {
+    const bool repair = secure_ && before_start;
+    for (int attempt = 0;; ++attempt) {
+      const bool last = !repair || attempt >= 2;
+      if (request_plan(t, last ? 20s : 8s)) break;
+      if (last) throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
+      spdlog::warn("no plan 8 s after the predicts with DDS Security: starting predict and pointing again");
+      for (const char* name : {"meridian-predict", "meridian-pointing"}) {
+        if (auto* p = launcher_.find(name)) {
+          p->stop();
+          p->respec(spec_of(name, p->starts() + 1));
+          p->start();
+        }
+      }
+      wait_ready();
+    }
+    spdlog::info("plan: {} ({})", st_->plan_json["strategy"].get<std::string>(),
+                 st_->plan_json["events"].dump());
+  }
+
+  bool request_plan(const Target& t, std::chrono::seconds plan_wait) {
     auto& st = *st_;
     msg::TargetRequest r = target_request(t, plan_, epoch_, ++predict_seq_);
     r.antenna(st.antenna);
@@ -399,7 +466,7 @@ class Run {
     if (outcome.empty())
       throw std::runtime_error("the predict service did not answer the target request in 60 s");
     spdlog::info("predicts: {}", outcome);
-    const auto plan_by = steady::now() + 20s;
+    const auto plan_by = steady::now() + plan_wait;
     bool planned = false;
     while (!planned && steady::now() < plan_by && !meridian::node::stop_requested()) {
       st.pointing_state.wait(50ms);
@@ -407,8 +474,7 @@ class Run {
         planned = st.plan_json["table_request_seq"].get<std::uint64_t>() == r.seq() &&
                   !st.plan_json["target"].get<std::string>().empty();
     }
-    if (!planned) throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
-    spdlog::info("plan: {} ({})", st.plan_json["strategy"].get<std::string>(), st.plan_json["events"].dump());
+    return planned;
   }
 
   void send_mode(const Event& e, TaiNs t0) {
