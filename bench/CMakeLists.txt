@@ -18,3 +18,7 @@ meridian_warnings(core_bench)
 add_executable(sgp4_batch sgp4_batch.cpp)
 target_link_libraries(sgp4_batch PRIVATE meridian_astro meridian_predict_core CLI11::CLI11)
 meridian_warnings(sgp4_batch)
+
+add_executable(participant_startup participant_startup.cpp)
+target_link_libraries(participant_startup PRIVATE meridian_dds meridian_security CLI11::CLI11)
+meridian_warnings(participant_startup)

@@ -271,8 +271,10 @@ bool value_on_the_wire(bool secure, const fs::path& dir, const Hosts& hosts, uns
   const std::string d = std::to_string(domain);
   start("meridian-sim", hosts.on("antenna", {kBin + "/meridian-sim", "--station", st.string(), "--domain", d,
                                              "--clock", "real", "--port", port}));
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // one at a time, as the launcher starts them
   start("meridian-gateway", hosts.on("antenna", {kBin + "/meridian-gateway", "--station", st.string(),
                                                  "--domain", d, "--port", port}));
+  std::this_thread::sleep_for(std::chrono::seconds(1));
   start("meridian-servo", hosts.on("antenna", {kBin + "/meridian-servo", "--station", st.string(), "--domain",
                                                d, "--clock", "real"}));
   const fs::path pcap = dir / "ops.pcap";
@@ -282,10 +284,11 @@ bool value_on_the_wire(bool secure, const fs::path& dir, const Hosts& hosts, uns
   for (const auto& w : hosts.on("ops", {kBin + "/meridianctl", "--station", st.string(), "--domain", d}))
     ctl += w + " ";
   // 12.3456789 and 5.4321 degrees: their radians as the command carries them.
+  // Accepted or refused, an answer means the command crossed the veth.
   CmdResult r;
   EXPECT_TRUE(eventually(30, [&] {
     r = run(ctl + "mode MANUAL_POSITION 12.3456789 5.4321 --wait 3");
-    return r.rc == 0;
+    return r.rc == 0 || r.rc == 4;
   })) << r.out;
   std::this_thread::sleep_for(std::chrono::seconds(1));
   dump->signal(SIGINT);
