@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The cost of DDS Security, measured in one run: the real-time loop (sim -> gateway -> servo -> gateway ->
-# sim at 20 Hz) with security off, then on, then the transport floor (DDS ping-pong), and participant
-# start-up with and without security. Figures in bench/results/security.json and security.md.
+# sim at 20 Hz) with security off and on side by side, then the transport floor (DDS ping-pong), and
+# participant start-up with and without security. Figures in bench/results/security.json and security.md.
 #   bench/security.sh [BUILD_DIR] [SECONDS]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -33,29 +33,32 @@ cp "$tmp/plain.pbtxt" "$tmp/secure.pbtxt"
 echo "security { dir: \"$tmp/sec\" }" >> "$tmp/secure.pbtxt"
 "$bin/meridianctl" --station "$tmp/secure.pbtxt" security init --domains any > /dev/null
 
-loop() {  # $1: plain|secure
+# Both loops at once, each on its own domain and port, so that they meet the same machine: run one after
+# the other on a shared machine, the p99 of each was set by whatever else ran meanwhile.
+start_loop() {  # $1: plain|secure
   lease_domain
   local dom=$leased port
   port=$(free_port)
+  eval "dom_$1=$dom"
   "$bin/meridian-sim" --station "$tmp/$1.pbtxt" --domain "$dom" --clock real --port "$port" --stats "$tmp/sim-$1.json" > "$tmp/sim-$1.log" 2>&1 &
-  local sim=$!
+  eval "sim_$1=$!"
   sleep 1
   "$bin/meridian-gateway" --station "$tmp/$1.pbtxt" --domain "$dom" --port "$port" > "$tmp/gw-$1.log" 2>&1 &
-  local gw=$!
+  eval "gw_$1=$!"
   sleep 1
   "$bin/meridian-servo" --station "$tmp/$1.pbtxt" --domain "$dom" --clock real --stats "$tmp/servo-$1.json" > "$tmp/servo-$1.log" 2>&1 &
-  local servo=$!
-  sleep 3
-  "$bin/meridianctl" --station "$tmp/$1.pbtxt" --domain "$dom" mode MANUAL_RATE 0.5 -0.5 > /dev/null || true
-  sleep "$seconds"
-  kill -TERM $servo $gw $sim
-  wait $servo $gw $sim 2>/dev/null || true
+  eval "servo_$1=$!"
 }
 
-echo "== real time, security off, $seconds s"
-loop plain
-echo "== real time, security on, $seconds s"
-loop secure
+echo "== real time, security off and on side by side, $seconds s"
+start_loop plain
+start_loop secure
+sleep 3
+"$bin/meridianctl" --station "$tmp/plain.pbtxt" --domain "$dom_plain" mode MANUAL_RATE 0.5 -0.5 > /dev/null || true
+"$bin/meridianctl" --station "$tmp/secure.pbtxt" --domain "$dom_secure" mode MANUAL_RATE 0.5 -0.5 > /dev/null || true
+sleep "$seconds"
+for m in plain secure; do eval "kill -TERM \$servo_$m \$gw_$m \$sim_$m"; done
+wait 2>/dev/null || true
 echo "== DDS ping-pong (transport floor, security off)"
 lease_domain
 "$bin/dds_pingpong" pong --profiles "$profiles" --domain "$leased" &
@@ -83,7 +86,7 @@ out = {"machine": host, "cores": int(ncpu), "seconds_each": int(seconds),
 json.dump(out, open(os.path.join(res, "security.json"), "w"), indent=1)
 ms = lambda s: f"{s*1e3:.3f} ms"
 lines = ["# DDS Security: cost", "",
-         f"Machine: {host}, {ncpu} cores. Produced by `bench/security.sh` ({seconds} s of each loop, one run).", "",
+         f"Machine: {host}, {ncpu} cores. Produced by `bench/security.sh`: both loops side by side for {seconds} s, in one run.", "",
          "| figure | p50 | p99 | max | samples |", "| --- | --- | --- | --- | --- |",
          f"| encoder frame out -> drive back, security off | {ms(off['p50_s'])} | {ms(off['p99_s'])} | {ms(off['max_s'])} | {off['count']} |",
          f"| encoder frame out -> drive back, security on | {ms(on['p50_s'])} | {ms(on['p99_s'])} | {ms(on['max_s'])} | {on['count']} |",
