@@ -1,4 +1,19 @@
 include(GoogleTest)
+
+# The independent readers the tests check Meridian's files with (@mcap/core, @foxglove/omgidl-*), installed
+# from the npm registry by the build into build/js, never vendored.
+find_program(MERIDIAN_NODE node REQUIRED)
+find_program(MERIDIAN_NPM npm REQUIRED)
+set(MERIDIAN_JS_DIR ${CMAKE_BINARY_DIR}/js)
+add_custom_command(
+  OUTPUT ${MERIDIAN_JS_DIR}/installed.stamp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${MERIDIAN_JS_DIR}
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/js/package.json ${MERIDIAN_JS_DIR}/package.json
+  COMMAND ${MERIDIAN_NPM} install --prefix ${MERIDIAN_JS_DIR} --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${MERIDIAN_JS_DIR}/installed.stamp
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/js/package.json
+  COMMENT "npm install: the tests' independent MCAP and CDR readers")
+add_custom_target(meridian_js_tools ALL DEPENDS ${MERIDIAN_JS_DIR}/installed.stamp)
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)

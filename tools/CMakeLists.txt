@@ -1,6 +1,6 @@
-add_library(meridian_tool_json STATIC tool_json.cpp)
+add_library(meridian_tool_json STATIC tool_json.cpp recording.cpp pass_report.cpp)
 target_include_directories(meridian_tool_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(meridian_tool_json PUBLIC meridian_dds meridian_idl_json)
+target_link_libraries(meridian_tool_json PUBLIC meridian_dds meridian_idl_json meridian_mcap meridian_csv meridian_time)
 meridian_warnings(meridian_tool_json)
 
 add_executable(meridianctl meridianctl.cpp ctl_alarms.cpp ctl_security.cpp)
@@ -13,7 +13,7 @@ add_library(meridian_scenario_core STATIC scenario/metrics.cpp scenario/plan.cpp
             scenario/report.cpp scenario/runner.cpp)
 target_include_directories(meridian_scenario_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenario ${CMAKE_SOURCE_DIR}/libs)
 target_link_libraries(meridian_scenario_core PUBLIC meridian_control meridian_node meridian_launch meridian_csv
-                      meridian_truth meridian_idl_json meridian_servo_core meridian_predict_wire nlohmann_json::nlohmann_json spdlog::spdlog)
+                      meridian_truth meridian_idl_json meridian_tool_json meridian_servo_core meridian_predict_wire nlohmann_json::nlohmann_json spdlog::spdlog)
 meridian_warnings(meridian_scenario_core)
 
 add_executable(meridian-scenario scenario/main.cpp)
@@ -33,3 +33,15 @@ meridian_warnings(meridian-launcher)
 add_executable(meridian-discovery launcher/discovery.cpp)
 target_link_libraries(meridian-discovery PRIVATE meridian_node spdlog::spdlog)
 meridian_warnings(meridian-discovery)
+
+# The MCAP recorder (tools/recorder/README.md).
+add_library(meridian_recorder_core STATIC recorder/mcap_recorder.cpp)
+target_include_directories(meridian_recorder_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/recorder ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_recorder_core PUBLIC meridian_dds meridian_mcap meridian_idl_json)
+meridian_warnings(meridian_recorder_core)
+
+add_executable(meridian-recorder recorder/main.cpp)
+target_link_libraries(meridian-recorder PRIVATE meridian_recorder_core meridian_node spdlog::spdlog nlohmann_json::nlohmann_json)
+meridian_warnings(meridian-recorder)
+# The scenario runner starts a recorder for every run.
+add_dependencies(meridian-scenario meridian-recorder)

@@ -24,8 +24,10 @@
 #include "idl_json.hpp"
 #include "node/node.hpp"
 #include "node/stop.hpp"
+#include "pass_report.hpp"
 #include "predict_core.hpp"
 #include "predict_wire.hpp"
+#include "recording.hpp"
 #include "security/security.hpp"
 #include "servo_core.hpp"
 #include "systemd.hpp"
@@ -732,6 +734,19 @@ int main(int argc, char** argv) {
   ses->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
   ses->add_flag("--json", sa.json, "one JSON object");
 
+  auto* ex = app.add_subcommand("export", "a recording (MCAP) as one CSV file per topic (RFC 4180)");
+  std::string ex_file, ex_dir;
+  std::vector<std::string> ex_topics;
+  ex->add_option("file", ex_file, "the MCAP file")->required();
+  ex->add_option("--csv", ex_dir, "the directory the CSV files go to")->required();
+  ex->add_option("--topics", ex_topics, "only these topics (repeatable; default: all)")->delimiter(',');
+
+  auto* rp = app.add_subcommand("report",
+                                "the post-pass report (HTML with plots) of a recording or a scenario folder");
+  std::string rp_in, rp_out;
+  rp->add_option("input", rp_in, "an MCAP file, or a scenario's output folder")->required();
+  rp->add_option("--out", rp_out, "the report's folder (index.html and its plots)")->required();
+
   auto* ca = app.add_subcommand("catalogue", "the topic catalogue: JSON, or docs/topics.md with --markdown");
   bool ca_md = false;
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
@@ -744,6 +759,30 @@ int main(int argc, char** argv) {
   if (*sei) return meridian::tools::security_init(sa);
   if (*ser) return meridian::tools::security_rotate(sa);
   if (*ses) return meridian::tools::security_status(sa);
+  if (*ex) {
+    try {
+      const auto r = meridian::tools::export_csv(ex_file, ex_dir, ex_topics);
+      for (const auto& t : r.topics)
+        std::cout << t.file.string() << ": " << t.rows << " rows (" << t.topic << ")\n";
+      std::cout << r.messages << " messages exported";
+      if (!r.stopped.empty()) std::cout << "; the recording stops early: " << r.stopped;
+      std::cout << "\n";
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "meridianctl export: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  if (*rp) {
+    try {
+      const auto r = meridian::tools::write_pass_report(rp_in, rp_out);
+      std::cout << r.html.string() << " (" << r.plots.size() << " plots, " << r.messages << " messages)\n";
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "meridianctl report: " << e.what() << "\n";
+      return 1;
+    }
+  }
   if (*ca) {
     try {
       const auto file = meridian::config::load_station(station_path);

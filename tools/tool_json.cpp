@@ -86,8 +86,10 @@ std::string topics_markdown(const std::string& profiles_xml) {
                  meridian::dds::QosClass::kState, meridian::dds::QosClass::kCommand}) {
     md << "| `" << meridian::dds::qos_name(q) << "` | " << qos_text(meridian::dds::writer_profile(q)) << " |\n";
   }
-  md << "\nRecorders read control and telemetry topics with the reader-only profiles `record_control` and\n"
-        "`record_telemetry` (same reliability and durability, a deep history).\n\n"
+  md << "\nRecorders (the scenario runner, meridian-recorder) read with the reader-only profiles\n"
+        "`record_control`, `record_telemetry`, `record_state` and `record_command`: the class's\n"
+        "reliability and durability with a deep history, so that no sample is overwritten before it is\n"
+        "taken. An outside tool reads with the class's own reader profile (docs/telemetry.md).\n\n"
         "## Catalogue\n\n"
         "| topic | type | class | writers | readers | what it carries |\n"
         "| --- | --- | --- | --- | --- | --- |\n";

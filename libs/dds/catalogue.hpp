@@ -41,7 +41,9 @@ const char* qos_name(QosClass qos);
   X(Launcher, "meridian-launcher", "tools/launcher",                                                      \
     "one per machine: starts, supervises and stops the processes placed on it")                           \
   X(Discovery, "meridian-discovery", "tools/launcher",                                                    \
-    "a DDS discovery server of a station across machines (primary or backup)")
+    "a DDS discovery server of a station across machines (primary or backup)")                            \
+  X(Recorder, "meridian-recorder", "tools/recorder",                                                      \
+    "records topics as received into MCAP files (every topic unless told which)")
 
 enum class Process : std::uint8_t {
 #define MERIDIAN_X(id, bin, folder, role) k##id,
@@ -105,7 +107,7 @@ const ProcessInfo* find_process(std::string_view binary);
     "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per "      \
     "antenna)")                                                                                             \
   X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry,                                         \
-    proc::Services | proc::Launcher | proc::Discovery, proc::Ctl | proc::Monitor,                           \
+    proc::Services | proc::Launcher | proc::Discovery | proc::Recorder, proc::Ctl | proc::Monitor,          \
     "each process's loop: iterations, compute time, jitter, overruns, late inputs, lockstep waits, write "  \
     "failures")                                                                                             \
   X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario | proc::Ctl, proc::Sim,        \
@@ -167,7 +169,7 @@ struct TopicInfo {
   const char* type;  // scoped IDL type, e.g. "meridian::msg::Encoder"
   QosClass qos;
   ProcessSet writers;
-  ProcessSet readers;  // the station's own readers; tools may read any topic
+  ProcessSet readers;  // the station's own readers; tools (the scenario runner, the recorder) may read any
   const char* description;
 };
 

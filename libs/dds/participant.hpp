@@ -247,8 +247,20 @@ class Participant {
   /// The stream topics (control, telemetry) this participant reads that have at least one matched writer,
   /// in the order the readers were made. Not for the periodic path's every tick (one status call each).
   std::vector<std::string> matched_inputs() const;
+  /// Counts a stream reader of another participant of this process among matched_inputs() (the
+  /// recorder's raw readers, on a participant of their own); remove it before that participant goes.
+  void add_stream_reader(const char* topic, fdds::DataReader* r) {
+    std::lock_guard lock(last_mutex_);
+    stream_readers_.emplace_back(topic, r);
+  }
+  void remove_stream_reader(fdds::DataReader* r) {
+    std::lock_guard lock(last_mutex_);
+    std::erase_if(stream_readers_, [r](const auto& e) { return e.second == r; });
+  }
   std::uint32_t domain() const { return domain_; }
   fdds::DomainParticipant* raw() const { return participant_; }
+  fdds::Publisher* raw_publisher() const { return publisher_; }
+  fdds::Subscriber* raw_subscriber() const { return subscriber_; }
   std::uint64_t write_failures() const { return failures_.count.load(); }
   /// True when the participant runs with DDS Security.
   bool secure() const { return secure_; }

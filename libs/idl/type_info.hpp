@@ -42,6 +42,9 @@ struct StructInfo {
   const char* comment;
   const FieldInfo* fields;
   std::size_t field_count;
+  /// Self-contained IDL text defining this type: its file and every file it includes, each once, without
+  /// the preprocessor lines (an MCAP channel's `omgidl` schema data).
+  const char* schema;
   std::span<const FieldInfo> field_span() const { return {fields, field_count}; }
 };
 

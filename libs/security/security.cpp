@@ -304,8 +304,9 @@ Grant grant_of(const std::string& identity) {
   const md::ProcessSet bit = md::ProcessSet{1} << static_cast<unsigned>(p->id);
   for (const auto& t : md::topics()) {
     if (t.writers & bit) g.publish.emplace_back(t.name);
-    // The scenario runner is a tool: it records whatever it likes of the station.
-    if ((t.readers & bit) || p->id == md::Process::kScenario) g.subscribe.emplace_back(t.name);
+    // The scenario runner and the recorder are tools: they record whatever they like of the station.
+    if ((t.readers & bit) || p->id == md::Process::kScenario || p->id == md::Process::kRecorder)
+      g.subscribe.emplace_back(t.name);
   }
   return g;
 }

@@ -170,7 +170,20 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   ASSERT_EQ(secure["segments"].size(), plain["segments"].size());
   for (std::size_t i = 0; i < plain["segments"].size(); ++i)
     EXPECT_EQ(secure["segments"][i], plain["segments"][i]) << i;
-  EXPECT_EQ(secure["acks"].size(), plain["acks"].size());
+  // Before time starts the runner may restart predict and pointing and ask for the target again (the
+  // repair of a secure start, docs/security.md): the predict request's acks then repeat, for the same
+  // table. Every other command is acknowledged alike in both runs.
+  auto acks = [](const json& s, bool predict) {
+    json out = json::array();
+    for (const auto& a : s["acks"])
+      if ((a["command_topic"] == "meridian/predict/request") == predict)
+        out.push_back({a["command_topic"], a["command_seq"], a["status"], a["reason"],
+                       predict ? json(0) : a["tai_ns"]});
+    return out;
+  };
+  EXPECT_EQ(acks(secure, false), acks(plain, false));
+  ASSERT_FALSE(acks(plain, true).empty());
+  EXPECT_EQ(acks(secure, true).back()[3], acks(plain, true).back()[3]);  // the same table, last asked
   EXPECT_EQ(secure["alarms"], plain["alarms"]);
   const double ratio = secure["wall_seconds"].get<double>() / plain["wall_seconds"].get<double>();
   std::printf("reference pass in lockstep: %.1f s wall with security, %.1f s without (x%.2f)\n",

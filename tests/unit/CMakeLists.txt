@@ -77,3 +77,6 @@ target_link_libraries(launcher_test PRIVATE meridian_launcher_core meridian_dds)
 meridian_unit_test(security_test security/security_test.cpp)
 target_link_libraries(security_test PRIVATE meridian_security meridian_dds meridian_launch)
 target_compile_definitions(security_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+meridian_unit_test(mcap_test mcap/mcap_test.cpp)
+target_link_libraries(mcap_test PRIVATE meridian_mcap)

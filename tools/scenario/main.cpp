@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 232));
   app.add_option("--track-mode", track_mode, "the mode timeline entries \"TRACK\" stand for (compare_modes runs)")
       ->check(CLI::IsMember({"AUTOTRACK", "PROGRAM", "AUGMENT"}));
+  app.add_flag("!--no-record", opt.record, "no meridian-recorder (no DIR/recording/*.mcap)");
   app.add_option("--receiver-noise-mrad", opt.noise_override_mrad, "overrides the receiver noise (compare_modes runs)")
       ->check(CLI::Range(0.0, 1000.0));
   CLI11_PARSE(app, argc, argv);

@@ -27,7 +27,7 @@ std::string read_file(const fs::path& p) {
 const std::vector<std::string>& station_processes() {
   static const std::vector<std::string> k = {"meridian-sim",     "meridian-gateway",  "meridian-servo",
                                              "meridian-predict", "meridian-pointing", "meridian-autotrack",
-                                             "meridian-augment", "meridian-monitor"};
+                                             "meridian-augment", "meridian-monitor",  "meridian-recorder"};
   return k;
 }
 

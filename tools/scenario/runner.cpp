@@ -21,6 +21,7 @@
 #include "node/node.hpp"
 #include "node/stop.hpp"
 #include "node/waiter.hpp"
+#include "pass_report.hpp"
 #include "pointing/mount.hpp"
 #include "predict_wire.hpp"
 #include "recorder.hpp"
@@ -310,7 +311,14 @@ class Run {
         extra_["meridian-augment"] = {"--clock", clock, "--rate-hz", rate};
       }
     }
-    for (const auto& name : station_processes()) {
+    // The recorder first: it starts before and stops after everything it records (stop_all goes in reverse).
+    std::vector<std::string> order = station_processes();
+    if (o_.record) {
+      extra_["meridian-recorder"] = {"--out", (out_ / "recording").string()};
+      order.erase(std::find(order.begin(), order.end(), "meridian-recorder"));
+      order.insert(order.begin(), "meridian-recorder");
+    }
+    for (const auto& name : order) {
       if (!extra_.count(name)) continue;
       launcher_.add(spec_of(name, 1));
       if (const auto* info = meridian::dds::find_process(name))
@@ -354,10 +362,11 @@ class Run {
     const auto it = st_->seen.find(name);
     if (!info || it == st_->seen.end()) return false;
     const auto me = meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
+    const bool records_all = info->id == meridian::dds::Process::kRecorder;  // it reads every topic
     for (const auto& t : meridian::dds::topics()) {
       const bool stream =
           t.qos == meridian::dds::QosClass::kControl || t.qos == meridian::dds::QosClass::kTelemetry;
-      if (!stream || !(t.readers & me) || !(t.writers & started_)) continue;
+      if (!stream || !((t.readers & me) || records_all) || !(t.writers & started_)) continue;
       if (t.id == meridian::dds::TopicId::kClock && !lockstep_) continue;
       const auto& in = it->second.inputs();
       if (std::find(in.begin(), in.end(), t.name) == in.end()) return false;
@@ -769,10 +778,10 @@ class Run {
         {"processes", processes},
         {"segments", json::array()},
         {"acks", st.ack_log}};
+    summary["epoch_utc"] = epoch_utc_;
+    summary["epoch_tai_ns"] = epoch_;
     if (tracking_) {
       summary["target"] = plan_.target->name();
-      summary["epoch_utc"] = epoch_utc_;
-      summary["epoch_tai_ns"] = epoch_;
       const auto& truth = plan_.scenario.truth();
       summary["truth"] = {{"time_error_s", truth.time_error_s()},
                           {"rf_misalignment_deg", std::vector<double>(truth.rf_misalignment_deg().begin(),
@@ -821,6 +830,15 @@ class Run {
     std::printf("sim %.1f s in %.1f s wall (%.1f sim s per wall s), %zu samples -> %s/summary.json\n", sim_s_,
                 summary["wall_seconds"].get<double>(), sim_s_ / summary["wall_seconds"].get<double>(),
                 rec.records().size(), out_.c_str());
+    if (o_.record) {
+      // The post-pass report from the recording (and this summary).
+      try {
+        const auto r = meridian::tools::write_pass_report(out_, out_ / "report");
+        std::printf("pass report: %s\n", r.html.c_str());
+      } catch (const std::exception& e) {
+        spdlog::warn("no pass report: {}", e.what());
+      }
+    }
     if (!bad_exits.empty()) {
       spdlog::error("processes did not stop cleanly:{}; see their logs in {}", bad_exits, out_.string());
       return RunResult::kFailed;

@@ -14,6 +14,7 @@ struct RunOptions {
   std::string out_dir;
   int domain = -1;                // -1: a domain from the allocator
   double noise_override_mrad = -1.0;  // >= 0 replaces the receiver noise (compare runs)
+  bool record = true;  // a meridian-recorder records every topic into DIR/recording/*.mcap
 };
 
 /// Exit codes of a run.

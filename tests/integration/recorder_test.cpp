@@ -1,0 +1,141 @@
+// The recorder over real processes: a lockstep pass recorded by the scenario runner's meridian-recorder,
+// read by an independent reader from npm (@mcap/core, @foxglove/omgidl-serialization), exported to CSV,
+// and counted three ways; a recorder killed without warning leaves a file readable up to its last chunk.
+#include <signal.h>
+
+#include "harness.hpp"
+
+namespace {
+
+const std::string kJs = MERIDIAN_JS_DIR;
+const std::string kNode = MERIDIAN_NODE;
+
+/// node tests/js/mcap_check.cjs FILE args...: its JSON (null and a test failure when it failed).
+json mcap_check(const fs::path& file, const std::string& args = "") {
+  const CmdResult r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
+                          "/tests/js/mcap_check.cjs " + file.string() + " " + args);
+  EXPECT_EQ(r.rc, 0) << r.out;
+  if (r.rc != 0) return nullptr;
+  return json::parse(r.out.substr(r.out.find('{')));
+}
+
+std::vector<fs::path> recordings(const fs::path& dir) {
+  std::vector<fs::path> out;
+  if (!fs::exists(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".mcap") out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(Recorder, ALockstepPassIsRecordedReadByAnIndependentReaderAndExportedWithTheSameCounts) {
+  const fs::path dir = out_dir("recorder-pass");
+  const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", dir);
+  ASSERT_FALSE(s.empty());
+  const auto files = recordings(dir / "recording");
+  ASSERT_EQ(files.size(), 1u);
+  const json stats = json::parse(read_text(dir / "meridian-recorder.1.stats.json"));
+  ASSERT_TRUE(stats.contains("topics")) << stats.dump();
+  const json& counted = stats["topics"];
+
+  // A servo status sample of the run's middle as the runner saw it live.
+  const Csv live = read_csv(dir / "servo_status.csv");
+  ASSERT_GT(live.rows.size(), 100u);
+  const auto& row = live.rows[live.rows.size() / 2];
+  const std::string tick = row[live.col.at("tick")];
+  const json check = mcap_check(files[0], "--decode meridian/servo/status --where tick=" + tick);
+  ASSERT_FALSE(check.is_null());
+
+  // Channels: every topic of the catalogue, its IDL as omgidl schema, CDR payloads.
+  EXPECT_EQ(check["channels"].size(), counted.size());
+  std::uint64_t total = 0, missed = 0;
+  for (const auto& [topic, c] : counted.items()) {
+    ASSERT_TRUE(check["channels"].contains(topic)) << topic;
+    const json& ch = check["channels"][topic];
+    EXPECT_EQ(ch["schema_encoding"], "omgidl") << topic;
+    EXPECT_EQ(ch["message_encoding"], "cdr") << topic;
+    EXPECT_EQ(ch["messages"].get<std::uint64_t>(), c["received"].get<std::uint64_t>()) << topic;
+    EXPECT_EQ(check["statistics"]["channel_message_counts"][topic].get<std::string>(),
+              std::to_string(c["received"].get<std::uint64_t>()))
+        << topic;
+    total += c["received"].get<std::uint64_t>();
+    missed += c["missed"].get<std::uint64_t>();
+  }
+  // At the station's lockstep rate the recorder misses nothing, and it heard every stream.
+  EXPECT_EQ(missed, 0u) << counted.dump();
+  for (const char* t : {"meridian/clock", "meridian/hw/encoder", "meridian/hw/drive", "meridian/hw/receiver",
+                        "meridian/servo/status", "meridian/pointing/command", "meridian/autotrack/error",
+                        "meridian/augment/correction", "meridian/system/state", "meridian/servo/mode"})
+    EXPECT_GT(counted[t]["received"].get<std::uint64_t>(), 0u) << t;
+  EXPECT_GE(counted["meridian/servo/status"]["received"].get<std::uint64_t>(), live.rows.size());
+  std::printf("[ recorded ] %llu messages in %s (%.1f MiB)\n", static_cast<unsigned long long>(total),
+              files[0].filename().c_str(), static_cast<double>(fs::file_size(files[0])) / 1048576.0);
+  ASSERT_TRUE(check["metadata"].contains("meridian.counters"));
+  EXPECT_EQ(check["metadata"]["meridian.counters"]["received"], std::to_string(total));
+
+  // The decoded sample is the one the runner saw.
+  const json& d = check["decoded"];
+  ASSERT_TRUE(d.is_object()) << "no servo status of tick " << tick;
+  // 64-bit integers arrive as BigInt, which the checker prints as text.
+  EXPECT_EQ(d["tick"].is_string() ? d["tick"].get<std::string>() : d["tick"].dump(), tick);
+  for (int i = 0; i < 2; ++i) {
+    const std::string a = std::to_string(i + 1);
+    EXPECT_NEAR(d["axis"][i]["angle_rad"].get<double>(), std::stod(row[live.col.at("angle" + a + "_rad")]),
+                1e-9);
+    EXPECT_NEAR(d["axis"][i]["error_rad"].get<double>(), std::stod(row[live.col.at("err" + a + "_rad")]),
+                1e-12);
+  }
+
+  // Export: one CSV per topic, a row per message, the same values.
+  const CmdResult ex =
+      run(kBin + "/meridianctl export " + files[0].string() + " --csv " + (dir / "csv").string());
+  ASSERT_EQ(ex.rc, 0) << ex.out;
+  EXPECT_NE(ex.out.find(std::to_string(total) + " messages exported"), std::string::npos) << ex.out;
+  const Csv exported = read_csv(dir / "csv" / "meridian_servo_status.csv");
+  EXPECT_EQ(exported.rows.size(), counted["meridian/servo/status"]["received"].get<std::uint64_t>());
+  bool found = false;
+  for (const auto& r : exported.rows) {
+    if (r[exported.col.at("tick")] != tick) continue;
+    found = true;
+    EXPECT_NEAR(std::stod(r[exported.col.at("axis[0].angle_rad")]), d["axis"][0]["angle_rad"].get<double>(),
+                1e-15);
+    // Enums: the exporter writes the IDL name, the runner the short one (the npm reader gives the number).
+    const std::string mode = r[exported.col.at("mode")];
+    EXPECT_EQ(mode.substr(mode.find('_') + 1), row[live.col.at("mode")]);
+    EXPECT_EQ(r[exported.col.at("tai_utc")].size(), 24u) << r[exported.col.at("tai_utc")];
+  }
+  EXPECT_TRUE(found) << "tick " << tick << " not exported";
+}
+
+TEST(Recorder, ARecorderKilledWithoutWarningLeavesAFileReadableUpToItsLastChunk) {
+  LocalStation station("recorder-kill");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  const fs::path out = station.dir / "rec";
+  auto& rec = station.start("meridian-recorder", {"--out", out.string()});
+  station.start("meridian-sim", {"--clock", "real", "--port", port});
+  station.start("meridian-gateway", {"--port", port});
+  // Recording until the encoder frames have been flushed at least twice (flush_s is 1 s).
+  ASSERT_TRUE(eventually(20, [&] {
+    const auto f = recordings(out);
+    return !f.empty() && fs::file_size(f[0]) > 20000;
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_TRUE(rec.alive());
+  ::kill(rec.pid(), SIGKILL);
+  ASSERT_TRUE(eventually(5, [&] { return !rec.alive(); }));
+  const auto files = recordings(out);
+  ASSERT_EQ(files.size(), 1u);
+  const json check = mcap_check(files[0], "--stream");
+  ASSERT_FALSE(check.is_null());
+  EXPECT_FALSE(check.value("complete", true));  // no summary, no closing magic
+  const auto encoder = check["channels"]["meridian/hw/encoder"]["messages"].get<std::uint64_t>();
+  EXPECT_GT(encoder, 20u);  // 20 Hz frames over more than 2 s, the last second possibly lost
+  // Meridian's own reader agrees and says where the file stops.
+  const CmdResult ex =
+      run(kBin + "/meridianctl export " + files[0].string() + " --csv " + (station.dir / "csv").string());
+  ASSERT_EQ(ex.rc, 0) << ex.out;
+  EXPECT_NE(ex.out.find("the recording stops early"), std::string::npos) << ex.out;
+  EXPECT_EQ(read_csv(station.dir / "csv" / "meridian_hw_encoder.csv").rows.size(), encoder);
+}

@@ -1,0 +1,235 @@
+// The recorder's core (mcap_recorder.hpp).
+#include "mcap_recorder.hpp"
+
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <set>
+
+#include "idl/type_info.hpp"
+
+namespace meridian::recorder {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace mc = meridian::mcap;
+using steady = std::chrono::steady_clock;
+
+class Recorder::Listener final : public fdds::DataReaderListener {
+ public:
+  Listener(Recorder& owner, std::size_t index) : owner_(owner), index_(index) {}
+  void on_data_available(fdds::DataReader*) override { owner_.take(index_); }
+
+ private:
+  Recorder& owner_;
+  std::size_t index_;
+};
+
+namespace {
+
+std::uint64_t ns_of(const eprosima::fastrtps::rtps::Time_t& t) {
+  if (t.seconds() < 0) return 0;
+  return static_cast<std::uint64_t>(t.seconds()) * 1000000000ull + t.nanosec();
+}
+
+std::uint64_t now_unix_ns() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
+std::string utc_stamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+Recorder::Recorder(meridian::dds::Participant& raw, Options options)
+    : raw_(raw), options_(std::move(options)), endpoints_(raw) {
+  if (options_.topics.empty()) throw mc::McapError("the recorder was given no topic");
+  std::filesystem::create_directories(options_.dir);
+  started_utc_ = utc_stamp();
+  for (const auto* t : options_.topics) {
+    Stream s;
+    s.topic = t;
+    s.count.topic = t->name;
+    streams_.push_back(std::move(s));
+  }
+  open_file();
+  // Readers last: a sample may arrive as soon as one exists (one that arrives before its reader is in
+  // readers_ waits for the take below).
+  readers_.reserve(streams_.size());
+  for (std::size_t i = 0; i < streams_.size(); ++i) {
+    listeners_.push_back(std::make_unique<Listener>(*this, i));
+    auto* r = endpoints_.reader(*streams_[i].topic, listeners_.back().get());
+    std::lock_guard lock(mutex_);
+    readers_.emplace_back(streams_[i].topic, r);
+  }
+  for (std::size_t i = 0; i < streams_.size(); ++i) take(i);
+}
+
+Recorder::~Recorder() {
+  try {
+    close();
+  } catch (const std::exception&) {
+  }
+}
+
+void Recorder::open_file() {
+  const auto index = files_.size() + 1;
+  char name[64];
+  std::snprintf(name, sizeof name, "-%s-%03zu.mcap", started_utc_.c_str(), index);
+  const auto path = options_.dir / (options_.stem + name);
+  file_ =
+      std::make_unique<mc::Writer>(path, mc::Writer::Options{options_.chunk_bytes, "", "meridian-recorder"});
+  files_.push_back(path);
+  std::map<std::string, std::uint16_t> schemas;
+  for (auto& s : streams_) {
+    const std::string type = s.topic->type;
+    auto it = schemas.find(type);
+    if (it == schemas.end()) {
+      const auto* info = meridian::idl::find_struct(type);
+      if (!info) throw mc::McapError(std::string("no IDL description of ") + type);
+      it = schemas.emplace(type, file_->add_schema(type, "omgidl", info->schema)).first;
+    }
+    s.channel = file_->add_channel(it->second, s.topic->name, "cdr",
+                                   {{"dds_type", type},
+                                    {"qos_class", meridian::dds::qos_name(s.topic->qos)},
+                                    {"description", s.topic->description}});
+    s.sequence = 0;
+  }
+  auto meta = options_.metadata;
+  meta["file_index"] = std::to_string(index);
+  meta["started_utc"] = started_utc_;
+  meta["time"] =
+      "log_time: reception, publish_time: the writer's source timestamp, both ns since 1970 UTC (the "
+      "system clock); the payloads' tai_ns fields are TAI";
+  file_->add_metadata("meridian.recording", meta);
+  file_->flush();
+  file_opened_ = steady::now();
+  chunk_open_ = false;
+}
+
+mc::Metadata Recorder::counters() const {
+  mc::Metadata m;
+  std::uint64_t received = 0, missed = 0;
+  for (const auto& s : streams_) {
+    m["received." + s.count.topic] = std::to_string(s.count.received);
+    m["missed." + s.count.topic] = std::to_string(s.count.missed);
+    received += s.count.received;
+    missed += s.count.missed;
+  }
+  m["received"] = std::to_string(received);
+  m["missed"] = std::to_string(missed);
+  m["note"] =
+      "counts since the recorder started, over all its files; missed: writer sequence numbers that never "
+      "arrived (lost on the way, or overwritten in a keep-last writer before they were sent)";
+  return m;
+}
+
+void Recorder::close_file() {
+  if (!file_) return;
+  file_->add_metadata("meridian.counters", counters());
+  file_->close();
+  file_.reset();
+}
+
+void Recorder::take(std::size_t index) {
+  std::lock_guard lock(mutex_);
+  if (closed_ || !file_) return;
+  auto& s = streams_[index];
+  fdds::DataReader* r = readers_.size() > index ? readers_[index].second : nullptr;
+  if (!r) return;
+  meridian::dds::RawSample sample;
+  fdds::SampleInfo info;
+  while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    const auto& id = info.sample_identity;
+    const std::uint64_t seq = id.sequence_number().to64long();
+    auto it = s.last_seq.find(id.writer_guid());
+    if (it == s.last_seq.end()) {
+      s.last_seq.emplace(id.writer_guid(), seq);
+    } else {
+      if (seq > it->second + 1) s.count.missed += seq - it->second - 1;
+      if (seq > it->second) it->second = seq;
+    }
+    ++s.count.received;
+    if (options_.rotate_bytes > 0 && file_->bytes() + file_->pending_bytes() >= options_.rotate_bytes) {
+      close_file();
+      open_file();
+    }
+    std::uint64_t log_time = ns_of(info.reception_timestamp);
+    if (log_time == 0) log_time = now_unix_ns();
+    file_->write({s.channel, ++s.sequence, log_time, ns_of(info.source_timestamp), sample.bytes});
+    if (!chunk_open_) {
+      chunk_open_ = true;
+      chunk_since_ = steady::now();
+    }
+  }
+}
+
+void Recorder::tick() {
+  std::lock_guard lock(mutex_);
+  if (closed_ || !file_) return;
+  const auto now = steady::now();
+  if (options_.rotate_s > 0 && now - file_opened_ >= std::chrono::duration<double>(options_.rotate_s)) {
+    close_file();
+    open_file();
+    return;
+  }
+  if (chunk_open_ && now - chunk_since_ >= std::chrono::duration<double>(options_.flush_s)) {
+    file_->flush();
+    chunk_open_ = false;
+  }
+  if (file_->pending_bytes() == 0) chunk_open_ = false;
+}
+
+void Recorder::close() {
+  {
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+  }
+  // Readers first (no callback after this), then whatever they left, then the file.
+  for (auto& [topic, r] : readers_) r->set_listener(nullptr);
+  for (std::size_t i = 0; i < readers_.size(); ++i) take(i);
+  std::lock_guard lock(mutex_);
+  closed_ = true;
+  for (auto& [topic, r] : readers_) raw_.raw_subscriber()->delete_datareader(r);
+  readers_.clear();
+  close_file();
+}
+
+std::vector<TopicCount> Recorder::counts() const {
+  std::lock_guard lock(mutex_);
+  std::vector<TopicCount> out;
+  for (const auto& s : streams_) out.push_back(s.count);
+  return out;
+}
+
+std::uint64_t Recorder::received() const {
+  std::lock_guard lock(mutex_);
+  std::uint64_t n = 0;
+  for (const auto& s : streams_) n += s.count.received;
+  return n;
+}
+
+std::uint64_t Recorder::missed() const {
+  std::lock_guard lock(mutex_);
+  std::uint64_t n = 0;
+  for (const auto& s : streams_) n += s.count.missed;
+  return n;
+}
+
+std::vector<std::filesystem::path> Recorder::files() const {
+  std::lock_guard lock(mutex_);
+  return files_;
+}
+
+}  // namespace meridian::recorder

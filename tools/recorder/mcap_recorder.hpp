@@ -1,0 +1,93 @@
+// The recorder's core: raw readers on the chosen topics, each sample's serialized payload as received
+// into an MCAP file (schema encoding omgidl with the IDL text, message encoding cdr), rotated by size
+// or age, with every writer's sequence gaps counted as missed samples.
+#pragma once
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "dds/catalogue.hpp"
+#include "dds/participant.hpp"
+#include "dds/raw.hpp"
+#include "mcap/mcap.hpp"
+
+namespace meridian::recorder {
+
+struct Options {
+  std::filesystem::path dir;
+  std::string stem;  // file names: <stem>-<UTC start>-<index>.mcap
+  std::vector<const meridian::dds::TopicInfo*> topics;
+  std::uint64_t rotate_bytes = 0;  // 0: never
+  double rotate_s = 0;             // 0: never
+  std::size_t chunk_bytes = 512 * 1024;
+  double flush_s = 1.0;
+  meridian::mcap::Metadata metadata;  // written into every file (station, antenna, domain, host)
+};
+
+struct TopicCount {
+  std::string topic;
+  std::uint64_t received = 0;
+  std::uint64_t missed = 0;  // writer sequence numbers that never arrived
+};
+
+class Recorder {
+ public:
+  /// Opens the readers on `raw` (a participant that opens nothing typed) and the first file. Throws
+  /// McapError or DdsError.
+  Recorder(meridian::dds::Participant& raw, Options options);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Call a few times a second: writes the open chunk once it is flush_s old, rotates by age.
+  void tick();
+  /// Stops the readers, writes the counters into the file's metadata and closes it.
+  void close();
+
+  std::vector<TopicCount> counts() const;
+  std::uint64_t received() const;
+  std::uint64_t missed() const;
+  std::vector<std::filesystem::path> files() const;
+  /// The readers, by topic (for the ServiceState's matched inputs).
+  const std::vector<std::pair<const meridian::dds::TopicInfo*, eprosima::fastdds::dds::DataReader*>>&
+  readers() const {
+    return readers_;
+  }
+
+ private:
+  class Listener;
+  struct Stream {
+    const meridian::dds::TopicInfo* topic;
+    std::uint16_t channel = 0;
+    std::uint32_t sequence = 0;
+    TopicCount count;
+    std::map<eprosima::fastrtps::rtps::GUID_t, std::uint64_t> last_seq;  // per writer
+  };
+  void take(std::size_t index);
+  void open_file();
+  void close_file();
+  meridian::mcap::Metadata counters() const;
+
+  meridian::dds::Participant& raw_;
+  Options options_;
+  meridian::dds::RawEndpoints endpoints_;
+  mutable std::mutex mutex_;
+  std::vector<Stream> streams_;
+  std::vector<std::unique_ptr<Listener>> listeners_;
+  std::vector<std::pair<const meridian::dds::TopicInfo*, eprosima::fastdds::dds::DataReader*>> readers_;
+  std::unique_ptr<meridian::mcap::Writer> file_;
+  std::vector<std::filesystem::path> files_;
+  std::chrono::steady_clock::time_point file_opened_{}, chunk_since_{};
+  bool chunk_open_ = false;
+  bool closed_ = false;
+  std::string started_utc_;
+};
+
+}  // namespace meridian::recorder
