@@ -66,10 +66,10 @@ std::string bare(const std::string& idl) {  // MODE_PROGRAM -> PROGRAM
   return p == std::string::npos ? idl : idl.substr(p + 1);
 }
 
-/// Writes t and the columns, every k-th row so that a plot holds at most ~4000 points per line.
+/// Writes t and the columns, every k-th row so that a plot holds at most ~3000 points per line.
 void write_data(const fs::path& file, const Series& s) {
   std::ofstream out(file);
-  const std::size_t k = std::max<std::size_t>(1, s.t.size() / 4000 + 1);
+  const std::size_t k = std::max<std::size_t>(1, s.t.size() / 3000 + 1);
   for (std::size_t i = 0; i < s.t.size(); i += k) {
     out << s.t[i];
     for (const auto& c : s.y) out << ' ' << (std::isfinite(c[i]) ? std::to_string(c[i]) : std::string("NaN"));
@@ -159,7 +159,7 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
   rep.recordings = find_recordings(input, summary);
   fs::create_directories(out_dir);
 
-  Series servo_err(2), angles(4), track(2), truth(1), agc(2), modes(1);
+  Series servo_err(2), angles(2), target(2), track(2), truth(1), agc(2), modes(1);
   std::vector<std::string> mode_names;
   std::vector<std::pair<double, std::string>> mode_changes;
   std::map<std::string, json> alarm_records;  // code -> newest AlarmState
@@ -179,8 +179,7 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
     if (topic == "meridian/servo/status") {
       const auto& a = v["axis"];
       servo_err.add(t, {a[0]["error_rad"].get<double>() * kMrad, a[1]["error_rad"].get<double>() * kMrad});
-      angles.add(t,
-                 {a[0]["angle_rad"].get<double>() * kDeg, a[1]["angle_rad"].get<double>() * kDeg, NAN, NAN});
+      angles.add(t, {a[0]["angle_rad"].get<double>() * kDeg, a[1]["angle_rad"].get<double>() * kDeg});
       const std::string m = bare(v["mode"].get<std::string>());
       auto it = std::find(mode_names.begin(), mode_names.end(), m);
       if (it == mode_names.end()) {
@@ -193,8 +192,7 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
     } else if (topic == "meridian/pointing/command") {
       if (v["valid"].get<bool>()) {
         const auto& a = v["axis"];
-        angles.add(t, {NAN, NAN, a[0]["position_rad"].get<double>() * kDeg,
-                       a[1]["position_rad"].get<double>() * kDeg});
+        target.add(t, {a[0]["position_rad"].get<double>() * kDeg, a[1]["position_rad"].get<double>() * kDeg});
       }
     } else if (topic == "meridian/autotrack/error") {
       if (v["valid"].get<bool>())
@@ -248,13 +246,17 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
                      "set ylabel 'mrad'\nplot " + d +
                          " using 1:2 with lines lw 1.2 lc rgb '#1f77b4' title 'axis 1', " + d +
                          " using 1:3 with lines lw 1.2 lc rgb '#d62728' title 'axis 2'"});
+    // The target first, thick and light; the axes over it.
     const auto a = data("angles.dat", angles);
-    plots.push_back({"angles.svg", "Axis angles and the commanded target",
-                     "set ylabel 'deg'\nplot " + a +
-                         " using 1:2 with lines lw 1.5 lc rgb '#1f77b4' title 'axis 1', " + a +
-                         " using 1:3 with lines lw 1.5 lc rgb '#d62728' title 'axis 2', " + a +
-                         " using 1:4 with points pt 7 ps 0.15 lc rgb '#2ca02c' title 'target axis 1', " + a +
-                         " using 1:5 with points pt 7 ps 0.15 lc rgb '#ff7f0e' title 'target axis 2'"});
+    std::string cmd = "set ylabel 'deg'\nplot ";
+    if (!target.empty()) {
+      const auto g = data("target.dat", target);
+      cmd += g + " using 1:2 with lines lw 6 lc rgb '#a6cee3' title 'target, axis 1', " + g +
+             " using 1:3 with lines lw 6 lc rgb '#fbb4ae' title 'target, axis 2', ";
+    }
+    cmd += a + " using 1:2 with lines lw 1.5 lc rgb '#1f77b4' title 'axis 1', " + a +
+           " using 1:3 with lines lw 1.5 lc rgb '#d62728' title 'axis 2'";
+    plots.push_back({"angles.svg", "Axis angles and the commanded target", cmd});
     std::string tics;
     for (std::size_t i = 0; i < mode_names.size(); ++i)
       tics += (i ? ", " : "") + gp_quote(mode_names[i]) + " " + std::to_string(i);
@@ -263,21 +265,16 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
                      "set ytics (" + tics + ")\nset yrange [-0.5:" + std::to_string(mode_names.size() - 0.5) +
                          "]\nunset key\nplot " + m + " using 1:2 with steps lw 2 lc rgb '#9467bd'"});
   }
-  if (!truth.empty() || !track.empty()) {
-    std::string cmd = "set ylabel 'mrad'\nplot ";
-    bool first = true;
-    if (!truth.empty()) {
-      cmd += data("truth.dat", truth) +
-             " using 1:2 with lines lw 1.2 lc rgb '#000000' title 'tracking error (sim truth)'";
-      first = false;
-    }
-    if (!track.empty()) {
-      const auto d = data("track.dat", track);
-      cmd += std::string(first ? "" : ", ") + d +
-             " using 1:2 with points pt 7 ps 0.2 lc rgb '#1f77b4' title 'receiver, axis 1', " + d +
-             " using 1:3 with points pt 7 ps 0.2 lc rgb '#d62728' title 'receiver, axis 2'";
-    }
-    plots.push_back({"tracking_error.svg", "Tracking error", cmd});
+  if (!truth.empty())
+    plots.push_back({"tracking_error.svg", "Tracking error (the sim's truth: RF axis to the true target)",
+                     "set ylabel 'mrad'\nset logscale y\nunset key\nplot " + data("truth.dat", truth) +
+                         " using 1:2 with lines lw 1.2 lc rgb '#000000'"});
+  if (!track.empty()) {
+    const auto d = data("track.dat", track);
+    plots.push_back({"track_error.svg", "Track error from the receiver (valid samples)",
+                     "set ylabel 'mrad'\nplot " + d +
+                         " using 1:2 with points pt 7 ps 0.2 lc rgb '#1f77b4' title 'axis 1', " + d +
+                         " using 1:3 with points pt 7 ps 0.2 lc rgb '#d62728' title 'axis 2'"});
   }
   if (!agc.empty()) {
     const auto d = data("receiver.dat", agc);
