@@ -14,11 +14,38 @@ foreach(name IN LISTS IDL_FILES)
     COMMENT "fastddsgen ${name}.idl")
   list(APPEND IDL_SOURCES ${out})
 endforeach()
-add_library(meridian_idl STATIC ${IDL_SOURCES})
-target_include_directories(meridian_idl PUBLIC ${GEN_DIR} ${GEN_DIR}/meridian/idl)
+# The topic catalogue's tables (libs/dds/catalogue.cpp) go with the types: an outside program that links
+# meridian::idl has the topic names, types and QoS classes too.
+add_library(meridian_idl STATIC ${IDL_SOURCES} ${CMAKE_SOURCE_DIR}/libs/dds/catalogue.cpp)
+target_include_directories(meridian_idl PUBLIC $<BUILD_INTERFACE:${GEN_DIR}> $<BUILD_INTERFACE:${GEN_DIR}/meridian/idl>
+                                              $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/libs>
+                                              $<INSTALL_INTERFACE:include/meridian> $<INSTALL_INTERFACE:include/meridian/idl>)
 target_link_libraries(meridian_idl PUBLIC fastcdr fastrtps)
 target_compile_options(meridian_idl PRIVATE -w)
-set_target_properties(meridian_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(meridian_idl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME idl)
+
+# cmake --install: the public API an outside project builds against with find_package(Meridian)
+# (docs/telemetry.md, examples/telemetry_subscriber): the IDL, the generated type headers and library
+# (meridian::idl), the catalogue header, the QoS profiles and the package config.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS meridian_idl EXPORT MeridianTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${GEN_DIR}/meridian/idl/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/meridian/idl
+        FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_SOURCE_DIR}/libs/dds/catalogue.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/meridian/dds)
+foreach(name IN LISTS IDL_FILES)
+  install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl DESTINATION ${CMAKE_INSTALL_DATADIR}/meridian/idl)
+endforeach()
+install(FILES ${CMAKE_SOURCE_DIR}/deploy/profiles/meridian.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/meridian/profiles)
+install(EXPORT MeridianTargets NAMESPACE meridian:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Meridian)
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/MeridianConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/MeridianConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Meridian
+                              PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/MeridianConfigVersion.cmake VERSION ${PROJECT_VERSION}
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/MeridianConfig.cmake ${CMAKE_BINARY_DIR}/MeridianConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Meridian)
 
 # JSON both ways and the type tables, generated from the same IDL (idlgen.py): every field of every
 # topic, with nothing written by hand that could drop one.

@@ -3,7 +3,7 @@ target_include_directories(meridian_tool_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(meridian_tool_json PUBLIC meridian_dds meridian_idl_json meridian_mcap meridian_csv meridian_time)
 meridian_warnings(meridian_tool_json)
 
-add_executable(meridianctl meridianctl.cpp ctl_alarms.cpp ctl_security.cpp)
+add_executable(meridianctl meridianctl.cpp ctl_alarms.cpp ctl_security.cpp ctl_live.cpp)
 target_link_libraries(meridianctl PRIVATE meridian_tool_json meridian_launcher_core meridian_node meridian_servo_core meridian_diag meridian_monitor_core
                       meridian_astro meridian_predict_wire meridian_security CLI11::CLI11 nlohmann_json::nlohmann_json)
 meridian_warnings(meridianctl)

@@ -3,12 +3,25 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
 #include <stdexcept>
+#include <thread>
 
 #include "csv/csv.hpp"
+#include "dds/raw.hpp"
 #include "idl/type_info.hpp"
 #include "idl_json.hpp"
 #include "time/tai.hpp"
@@ -184,6 +197,220 @@ ExportResult export_csv(const std::filesystem::path& mcap, const std::filesystem
       result.topics.push_back(o.result);
     }
   result.stopped = summary.stopped;
+  return result;
+}
+
+}  // namespace meridian::tools
+
+// --- replay ----------------------------------------------------------------------------------------------
+
+namespace meridian::tools {
+
+namespace {
+
+/// Ticks of the answer topic seen so far.
+class Answers final : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  explicit Answers(const md::TopicInfo& topic) : topic_(topic) {}
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    md::RawSample s;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&s, &info) == md::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      try {
+        const json v = decode_payload(topic_, s.bytes);
+        std::lock_guard lock(mutex_);
+        newest_ = std::max(newest_, v.value("tick", std::uint64_t{0}));
+        any_ = true;
+      } catch (const std::exception&) {
+      }
+      cv_.notify_all();
+    }
+  }
+  /// Waits until a sample of tick >= k arrived; false after `guard`.
+  bool wait(std::uint64_t k, std::chrono::duration<double> guard) {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, guard, [&] { return any_ && newest_ >= k; });
+  }
+
+ private:
+  const md::TopicInfo& topic_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t newest_ = 0;
+  bool any_ = false;
+};
+
+std::size_t matched(eprosima::fastdds::dds::DataWriter* w) {
+  eprosima::fastdds::dds::PublicationMatchedStatus st;
+  return w->get_publication_matched_status(st) == md::ReturnCode_t::RETCODE_OK
+             ? static_cast<std::size_t>(st.current_count)
+             : 0;
+}
+
+}  // namespace
+
+ReplayResult replay(md::Participant& participant, const std::filesystem::path& mcap, const ReplayOptions& o) {
+  struct Item {
+    const md::TopicInfo* topic;
+    std::vector<std::uint8_t> bytes;
+    std::uint64_t log_time;
+    bool marker = false;  // lockstep: the recorded answer of a tick (not replayed; the wait for the new one)
+    std::uint64_t tick = 0;
+  };
+  for (const auto& t : o.topics)
+    if (!md::find_topic(t)) throw std::runtime_error("no topic '" + t + "' in the catalogue");
+  auto want = [&](const std::string& t) {
+    return o.topics.empty() || std::find(o.topics.begin(), o.topics.end(), t) != o.topics.end();
+  };
+  const md::TopicInfo* clock = md::find_topic(md::topic::Clock::name);
+  const md::TopicInfo* answer = o.lockstep ? md::find_topic(o.answer_topic) : nullptr;
+  if (o.lockstep && !answer) throw std::runtime_error("no topic '" + o.answer_topic + "' in the catalogue");
+  if (answer && want(answer->name) && !o.topics.empty())
+    throw std::runtime_error(o.answer_topic + " is the answer: it cannot be replayed too");
+  std::vector<Item> items;
+  ReplayResult result;
+  const auto summary = mc::read(mcap, [&](const mc::Channel& ch, const mc::Message& m) {
+    const auto* t = md::find_topic(ch.topic);
+    if (!t) return;
+    if (t == answer) {
+      Item it{t, {}, m.log_time, true, decode_payload(*t, m.data).value("tick", std::uint64_t{0})};
+      items.push_back(std::move(it));
+      return;
+    }
+    if (!want(ch.topic)) return;
+    items.push_back({t, std::vector<std::uint8_t>(m.data.begin(), m.data.end()), m.log_time});
+  });
+  result.stopped = summary.stopped;
+  // Reception order (a recorder writes what it took of each reader in one go, sorted by reception, and
+  // takes every few tenths of a second: across two takes the order may not hold).
+  std::stable_sort(items.begin(), items.end(),
+                   [](const Item& x, const Item& y) { return x.log_time < y.log_time; });
+  std::map<const md::TopicInfo*, eprosima::fastdds::dds::DataWriter*> writers;
+  for (const auto& it : items)
+    if (!it.marker) writers.emplace(it.topic, nullptr);
+  for (const auto& t : o.topics)
+    if (!writers.count(md::find_topic(t)))
+      throw std::runtime_error(mcap.string() + " holds no message of " + t);
+  if (o.lockstep && !writers.count(clock))
+    throw std::runtime_error("lockstep replay needs meridian/clock among the topics");
+  md::RawEndpoints raw(participant);
+  for (auto& [t, w] : writers) w = raw.writer(*t);
+  std::unique_ptr<Answers> answers;
+  eprosima::fastdds::dds::DataReader* answer_reader = nullptr;
+  if (o.lockstep) {
+    answers = std::make_unique<Answers>(*answer);
+    answer_reader = raw.reader(*answer, answers.get());
+    // On the recorded clock each tick goes: its clock sample, the inputs the recorded answer came after,
+    // the wait for the new answer, then what the recording holds after the answer. The recording has
+    // samples in the order they reached the recorder, which is not always the order they were written in
+    // (a repaired sample arrives late, after the next tick's clock): once time has started, a sample of an
+    // earlier tick goes back to that tick, before its answer.
+    struct Keyed {
+      std::int64_t group;
+      int phase;  // 0 clock, 1 before the answer, 2 the answer, 3 after it
+      std::size_t order;
+    };
+    std::vector<Keyed> keys;
+    std::int64_t group = -1;
+    bool answered = false;
+    std::set<std::pair<const md::TopicInfo*, std::int64_t>> seen;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      auto& it = items[i];
+      if (it.marker) {
+        keys.push_back({static_cast<std::int64_t>(it.tick), 2, i});
+        if (static_cast<std::int64_t>(it.tick) == group) answered = true;
+        continue;
+      }
+      if (it.topic == clock) {
+        group = static_cast<std::int64_t>(decode_payload(*clock, it.bytes).value("tick", std::uint64_t{0}));
+        answered = false;
+        keys.push_back({group, 0, i});
+        continue;
+      }
+      // A sample that names its tick is that tick's input (the first of its topic for that tick); one
+      // without (commands, state), or a repeat (the gateway's "unavailable" frame after the link went),
+      // keeps its place before or after the answer.
+      Keyed k{group, answered ? 3 : 1, i};
+      if (group >= 0) {
+        const json v = decode_payload(*it.topic, it.bytes);
+        if (v.contains("tick") && v["tick"].is_number_unsigned()) {
+          const auto t = static_cast<std::int64_t>(v["tick"].get<std::uint64_t>());
+          if (seen.insert({it.topic, t}).second) k = {t, 1, i};
+        }
+      }
+      keys.push_back(k);
+    }
+    std::stable_sort(keys.begin(), keys.end(), [](const Keyed& x, const Keyed& y) {
+      return x.group != y.group ? x.group < y.group : x.phase < y.phase;
+    });
+    std::vector<Item> ordered;
+    ordered.reserve(items.size());
+    for (const auto& k : keys) ordered.push_back(std::move(items[k.order]));
+    items = std::move(ordered);
+  }
+  // Every writer matched before the first message (the command class is never replayed to a late reader).
+  const auto match_by = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.match_wait_s);
+  auto all_matched = [&] {
+    for (const auto& [t, w] : writers)
+      if (matched(w) == 0) return false;
+    return true;
+  };
+  while (!all_matched() && std::chrono::steady_clock::now() < match_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (const auto& [t, w] : writers)
+    if (matched(w) == 0) result.unmatched.emplace_back(t->name);
+  if (o.lockstep) std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery settles both ways
+
+  const auto guard = std::chrono::duration<double>(o.answer_guard_s);
+  auto await_answer = [&](std::uint64_t tick) {
+    if (answers->wait(tick, guard)) return;
+    ++result.unanswered;
+    if (result.unanswered_ticks.size() < 10) result.unanswered_ticks.push_back(tick);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t first = 0;
+  for (const auto& it : items)
+    if (!it.marker) {
+      first = it.log_time;
+      break;
+    }
+  std::optional<std::uint64_t> tick, awaited;  // the current tick; the last whose answer was waited for
+  for (auto& it : items) {
+    if (it.marker) {
+      if (tick && it.tick == *tick && awaited != tick) {
+        await_answer(*tick);
+        awaited = tick;
+      }
+      continue;
+    }
+    if (o.lockstep && it.topic == clock) {
+      // A tick whose answer the recording lacks is waited for before the next clock.
+      if (tick && awaited != tick) {
+        await_answer(*tick);
+        awaited = tick;
+      }
+      tick = decode_payload(*clock, it.bytes).value("tick", std::uint64_t{0});
+      ++result.ticks;
+    } else if (!o.lockstep && o.rate > 0 && it.log_time > first) {
+      const auto at = start + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                  static_cast<double>(it.log_time - first) / o.rate));
+      std::this_thread::sleep_until(at);
+    }
+    md::RawSample s{std::move(it.bytes)};
+    if (writers[it.topic]->write(&s)) {
+      ++result.messages;
+      ++result.per_topic[it.topic->name];
+    }
+  }
+  if (o.lockstep && tick && awaited != tick) await_answer(*tick);
+  // Reliable writers: what was written is delivered before the writers go.
+  for (auto& [t, w] : writers) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+  if (answer_reader) {
+    answer_reader->set_listener(nullptr);
+    participant.raw_subscriber()->delete_datareader(answer_reader);
+  }
+  for (auto& [t, w] : writers) participant.raw_publisher()->delete_datawriter(w);
   return result;
 }
 

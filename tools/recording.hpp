@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dds/catalogue.hpp"
+#include "dds/participant.hpp"
 #include "mcap/mcap.hpp"
 
 namespace meridian::tools {
@@ -44,5 +45,29 @@ struct ExportResult {
 /// the specification and std::runtime_error on a payload that does not decode (naming topic and message).
 ExportResult export_csv(const std::filesystem::path& mcap, const std::filesystem::path& dir,
                         const std::vector<std::string>& topics = {});
+
+struct ReplayOptions {
+  std::vector<std::string> topics;  // empty: every topic of the recording the catalogue knows
+  double rate = 1.0;      // real time: speed factor of the recorded log times; 0: as fast as possible
+  bool lockstep = false;  // on the recorded clock: each meridian/clock tick after the last one answered
+  std::string answer_topic = "meridian/hw/drive";  // lockstep: the topic whose sample of tick k answers it
+  double answer_guard_s = 10.0;  // lockstep: a tick unanswered this long is counted and passed
+  double match_wait_s = 10.0;    // how long every writer waits for a reader before the first message
+};
+
+struct ReplayResult {
+  std::uint64_t messages = 0;
+  std::map<std::string, std::uint64_t> per_topic;
+  std::uint64_t ticks = 0, unanswered = 0;  // lockstep
+  std::vector<std::uint64_t> unanswered_ticks;  // the first ten
+  std::vector<std::string> unmatched;       // topics no reader took
+  std::string stopped;                      // the recording was cut short there
+};
+
+/// Publishes a recording again on `participant` (which must open nothing typed), each payload as
+/// recorded, in recorded order. Throws std::runtime_error on an unknown topic or a topic the recording
+/// does not hold.
+ReplayResult replay(meridian::dds::Participant& participant, const std::filesystem::path& mcap,
+                    const ReplayOptions& options);
 
 }  // namespace meridian::tools

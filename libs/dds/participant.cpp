@@ -42,7 +42,7 @@ bool CommandRepeats::first(const fdds::InstanceHandle_t& writer, std::uint64_t s
 
 Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
                          const std::string& host_profile_name, const std::string& host_profile,
-                         const Properties& properties)
+                         const Properties& properties, fdds::DomainParticipantListener* listener)
     : domain_(domain), secure_(!properties.empty()) {
   if (domain > kMaxDomain)
     throw DdsError("DDS domain " + std::to_string(domain) + " is out of range: use 0.." +
@@ -88,7 +88,9 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
   }
   pqos.name(name);  // the name identifies the process in discovery; everything else comes from the profile
   for (const auto& [key, value] : properties) pqos.properties().properties().emplace_back(key, value);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);
+  // Discovery callbacks do not depend on the mask; with none, every entity's statuses stay its own.
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos, listener,
+                                             fdds::StatusMask::none());
   if (!participant_)
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain) +
                    (secure_ ? " (DDS Security refused its credentials: see Fast DDS's error above)" : ""));

@@ -2,6 +2,7 @@
 // catalogue (dds/catalogue.hpp), taking type and QoS profile from it, never from code.
 #pragma once
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -210,9 +211,10 @@ class Participant {
   /// `properties`, when given, are added to the participant's (DDS Security's plugins and files,
   /// security/security.hpp).
   using Properties = std::vector<std::pair<std::string, std::string>>;
+  /// `listener`, when given, hears discovery from the participant's creation on (meridianctl topics).
   Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
               const std::string& host_profile_name = "", const std::string& host_profile = "",
-              const Properties& properties = {});
+              const Properties& properties = {}, fdds::DomainParticipantListener* listener = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

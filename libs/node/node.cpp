@@ -154,7 +154,8 @@ std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::con
                                                              std::uint32_t domain, const std::string& name,
                                                              const std::string& host, bool server,
                                                              std::string* host_out,
-                                                             const std::string& identity) {
+                                                             const std::string& identity,
+                                                             eprosima::fastdds::dds::DomainParticipantListener* listener) {
   namespace mc = meridian::config;
   const auto& st = station.station;
   meridian::dds::Participant::Properties props;
@@ -174,7 +175,8 @@ std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::con
     used = mc::pick_host(st, host, mc::local_ipv4_addresses(), mc::local_hostname()).name();
   if (host_out) *host_out = used;
   if (!mc::needs_host_profile(st) && !server)
-    return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, "", "", props);
+    return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, "", "", props,
+                                                        listener);
   std::optional<int> index;
   if (server) {
     index = mc::discovery_server_on(st, used);
@@ -184,7 +186,7 @@ std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::con
   }
   const auto profile = mc::host_participant_profile(st, used, domain, index);
   return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, profile.name,
-                                                      profile.xml, props);
+                                                      profile.xml, props, listener);
 }
 
 std::string per_host_name(const std::string& base, int argc, char** argv) {

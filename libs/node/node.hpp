@@ -51,7 +51,8 @@ std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::con
                                                              std::uint32_t domain, const std::string& name,
                                                              const std::string& host, bool server = false,
                                                              std::string* host_out = nullptr,
-                                                             const std::string& identity = "");
+                                                             const std::string& identity = "",
+                                                             eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
 
 /// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
 class ServiceStateWriter {

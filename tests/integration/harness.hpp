@@ -67,9 +67,11 @@ inline std::string utc_in(double seconds) {
   return utc_of(std::time(nullptr) + static_cast<std::time_t>(seconds));
 }
 
-/// Runs a scenario (the runner takes a DDS domain from the allocator) and returns its summary.
-inline json scenario(const std::string& file, const fs::path& out, int expect_rc = 0) {
-  const CmdResult r = run(kBin + "/meridian-scenario " + file + " --out " + out.string());
+/// Runs a scenario (the runner takes a DDS domain from the allocator) and returns its summary. Without
+/// `record`, the run has no recorder (--no-record: the tests that are not about recording save its time).
+inline json scenario(const std::string& file, const fs::path& out, int expect_rc = 0, bool record = false) {
+  const CmdResult r =
+      run(kBin + "/meridian-scenario " + file + " --out " + out.string() + (record ? "" : " --no-record"));
   EXPECT_EQ(r.rc, expect_rc) << r.out;
   std::ifstream in(out / "summary.json");
   if (!in) return json::object();

@@ -32,7 +32,7 @@ std::vector<fs::path> recordings(const fs::path& dir) {
 
 TEST(Recorder, ALockstepPassIsRecordedReadByAnIndependentReaderAndExportedWithTheSameCounts) {
   const fs::path dir = out_dir("recorder-pass");
-  const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", dir);
+  const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", dir, 0, true);
   ASSERT_FALSE(s.empty());
   const auto files = recordings(dir / "recording");
   ASSERT_EQ(files.size(), 1u);
@@ -138,4 +138,69 @@ TEST(Recorder, ARecorderKilledWithoutWarningLeavesAFileReadableUpToItsLastChunk)
   ASSERT_EQ(ex.rc, 0) << ex.out;
   EXPECT_NE(ex.out.find("the recording stops early"), std::string::npos) << ex.out;
   EXPECT_EQ(read_csv(station.dir / "csv" / "meridian_hw_encoder.csv").rows.size(), encoder);
+}
+
+TEST(Recorder, ReplayingALockstepRunsInputsIntoAFreshServoReproducesItsDrivesExactly) {
+  const fs::path dir = out_dir("recorder-replay");
+  const json s = scenario(kSrc + "/deploy/scenarios/reference_pass_1972.pbtxt", dir / "run", 0, true);
+  ASSERT_FALSE(s.empty());
+  const auto files = recordings(dir / "run" / "recording");
+  ASSERT_EQ(files.size(), 1u);
+
+  // A fresh servo on a domain of its own, on the recorded clock, and a recorder of what it drives.
+  LocalStation station("replay-servo");
+  auto& rec = station.start("meridian-recorder",
+                            {"--out", (station.dir / "rec").string(), "--topics", "meridian/hw/drive"});
+  station.start("meridian-servo", {"--clock", "sim"});
+  // The recorder hears the servo's drive before the first tick (the control class is volatile).
+  CmdResult graph;
+  ASSERT_TRUE(eventually(30, [&] {
+    graph = run(station.ctl() + "topics --wait 1 --json");
+    if (graph.rc != 0 || graph.out.find('{') == std::string::npos) return false;
+    const json parsed = json::parse(graph.out.substr(graph.out.find('{')));
+    for (const auto& tp : parsed["topics"])
+      if (tp["topic"] == "meridian/hw/drive")
+        return tp["writers"].dump().find("meridian-servo") != std::string::npos &&
+               tp["readers"].dump().find("meridian-recorder") != std::string::npos;
+    return false;
+  })) << graph.out;
+  const CmdResult r = run(station.ctl() + "replay " + files[0].string() +
+                          " --lockstep --topics meridian/clock,meridian/hw/encoder,meridian/pointing/command,"
+                          "meridian/servo/mode");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find(" 0 unanswered"), std::string::npos) << r.out;
+  rec.stop();
+  const auto replayed = recordings(station.dir / "rec");
+  ASSERT_EQ(replayed.size(), 1u);
+
+  auto drives = [&](const fs::path& file, const fs::path& out) {
+    const CmdResult ex = run(kBin + "/meridianctl export " + file.string() + " --csv " + out.string() +
+                             " --topics meridian/hw/drive");
+    EXPECT_EQ(ex.rc, 0) << ex.out;
+    const Csv c = read_csv(out / "meridian_hw_drive.csv");
+    std::map<std::string, std::vector<std::string>> by_tick;
+    for (const auto& row : c.rows) {
+      std::vector<std::string> v;
+      for (const char* col :
+           {"valve_ma[0]", "valve_ma[1]", "brake_release[0]", "brake_release[1]", "enable[0]", "enable[1]"})
+        v.push_back(row[c.col.at(col)]);
+      by_tick[row[c.col.at("tick")]] = v;
+    }
+    return by_tick;
+  };
+  const auto original = drives(files[0], dir / "original");
+  const auto again = drives(replayed[0], dir / "again");
+  ASSERT_GT(original.size(), 4000u);  // 240 s at 20 Hz
+  std::size_t common = 0, moving = 0;
+  for (const auto& [tick, v] : original) {
+    const auto it = again.find(tick);
+    if (it == again.end()) continue;
+    ++common;
+    if (v[0] != "0" || v[1] != "0") ++moving;
+    ASSERT_EQ(it->second, v) << "drive of tick " << tick;
+  }
+  EXPECT_EQ(common, original.size());
+  EXPECT_GT(moving, 1000u);  // the drives compared are a tracking servo's, not a braked one's
+  std::printf("[ replay ] %zu drives of a fresh servo equal the recorded ones (%zu with current)\n", common,
+              moving);
 }

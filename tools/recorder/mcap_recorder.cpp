@@ -4,6 +4,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -16,16 +17,6 @@ namespace meridian::recorder {
 namespace fdds = eprosima::fastdds::dds;
 namespace mc = meridian::mcap;
 using steady = std::chrono::steady_clock;
-
-class Recorder::Listener final : public fdds::DataReaderListener {
- public:
-  Listener(Recorder& owner, std::size_t index) : owner_(owner), index_(index) {}
-  void on_data_available(fdds::DataReader*) override { owner_.take(index_); }
-
- private:
-  Recorder& owner_;
-  std::size_t index_;
-};
 
 namespace {
 
@@ -63,16 +54,16 @@ Recorder::Recorder(meridian::dds::Participant& raw, Options options)
     streams_.push_back(std::move(s));
   }
   open_file();
-  // Readers last: a sample may arrive as soon as one exists (one that arrives before its reader is in
-  // readers_ waits for the take below).
+  // Readers last: they take samples from their creation on, and tick() writes them.
   readers_.reserve(streams_.size());
   for (std::size_t i = 0; i < streams_.size(); ++i) {
-    listeners_.push_back(std::make_unique<Listener>(*this, i));
-    auto* r = endpoints_.reader(*streams_[i].topic, listeners_.back().get());
+    // Taken by tick(), not by a listener: the recorder's work then does not wake at the moment every
+    // sample arrives, which is the moment the station's loop runs (the deep record history holds what
+    // arrives between two ticks).
+    auto* r = endpoints_.reader(*streams_[i].topic, nullptr);
     std::lock_guard lock(mutex_);
     readers_.emplace_back(streams_[i].topic, r);
   }
-  for (std::size_t i = 0; i < streams_.size(); ++i) take(i);
 }
 
 Recorder::~Recorder() {
@@ -141,33 +132,48 @@ void Recorder::close_file() {
   file_.reset();
 }
 
-void Recorder::take(std::size_t index) {
+void Recorder::take_all() {
   std::lock_guard lock(mutex_);
   if (closed_ || !file_) return;
-  auto& s = streams_[index];
-  fdds::DataReader* r = readers_.size() > index ? readers_[index].second : nullptr;
-  if (!r) return;
-  meridian::dds::RawSample sample;
-  fdds::SampleInfo info;
-  while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data) continue;
-    const auto& id = info.sample_identity;
-    const std::uint64_t seq = id.sequence_number().to64long();
-    auto it = s.last_seq.find(id.writer_guid());
-    if (it == s.last_seq.end()) {
-      s.last_seq.emplace(id.writer_guid(), seq);
-    } else {
-      if (seq > it->second + 1) s.count.missed += seq - it->second - 1;
-      if (seq > it->second) it->second = seq;
+  // Every reader's samples, then written in the order they arrived (reception time), not reader by reader.
+  struct Taken {
+    std::size_t stream;
+    std::uint64_t log_time, publish_time;
+    std::vector<std::uint8_t> bytes;
+  };
+  std::vector<Taken> taken;
+  for (std::size_t index = 0; index < readers_.size(); ++index) {
+    auto& s = streams_[index];
+    fdds::DataReader* r = readers_[index].second;
+    meridian::dds::RawSample sample;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const auto& id = info.sample_identity;
+      const std::uint64_t seq = id.sequence_number().to64long();
+      auto it = s.last_seq.find(id.writer_guid());
+      if (it == s.last_seq.end()) {
+        s.last_seq.emplace(id.writer_guid(), seq);
+      } else {
+        if (seq > it->second + 1) s.count.missed += seq - it->second - 1;
+        if (seq > it->second) it->second = seq;
+      }
+      ++s.count.received;
+      std::uint64_t log_time = ns_of(info.reception_timestamp);
+      if (log_time == 0) log_time = now_unix_ns();
+      taken.push_back({index, log_time, ns_of(info.source_timestamp), std::move(sample.bytes)});
+      sample.bytes = {};
     }
-    ++s.count.received;
+  }
+  std::stable_sort(taken.begin(), taken.end(),
+                   [](const Taken& x, const Taken& y) { return x.log_time < y.log_time; });
+  for (auto& t : taken) {
     if (options_.rotate_bytes > 0 && file_->bytes() + file_->pending_bytes() >= options_.rotate_bytes) {
       close_file();
       open_file();
     }
-    std::uint64_t log_time = ns_of(info.reception_timestamp);
-    if (log_time == 0) log_time = now_unix_ns();
-    file_->write({s.channel, ++s.sequence, log_time, ns_of(info.source_timestamp), sample.bytes});
+    auto& s = streams_[t.stream];
+    file_->write({s.channel, ++s.sequence, t.log_time, t.publish_time, t.bytes});
     if (!chunk_open_) {
       chunk_open_ = true;
       chunk_since_ = steady::now();
@@ -176,6 +182,7 @@ void Recorder::take(std::size_t index) {
 }
 
 void Recorder::tick() {
+  take_all();
   std::lock_guard lock(mutex_);
   if (closed_ || !file_) return;
   const auto now = steady::now();
@@ -196,9 +203,8 @@ void Recorder::close() {
     std::lock_guard lock(mutex_);
     if (closed_) return;
   }
-  // Readers first (no callback after this), then whatever they left, then the file.
-  for (auto& [topic, r] : readers_) r->set_listener(nullptr);
-  for (std::size_t i = 0; i < readers_.size(); ++i) take(i);
+  // Whatever the readers hold, then the file.
+  take_all();
   std::lock_guard lock(mutex_);
   closed_ = true;
   for (auto& [topic, r] : readers_) raw_.raw_subscriber()->delete_datareader(r);

@@ -2,7 +2,6 @@
 // into an MCAP file (schema encoding omgidl with the IDL text, message encoding cdr), rotated by size
 // or age, with every writer's sequence gaps counted as missed samples.
 #pragma once
-#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include <chrono>
 #include <cstdint>
@@ -46,7 +45,8 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  /// Call a few times a second: writes the open chunk once it is flush_s old, rotates by age.
+  /// Call about ten times a second: takes what the readers hold, writes the open chunk once it is
+  /// flush_s old, rotates by age.
   void tick();
   /// Stops the readers, writes the counters into the file's metadata and closes it.
   void close();
@@ -62,7 +62,6 @@ class Recorder {
   }
 
  private:
-  class Listener;
   struct Stream {
     const meridian::dds::TopicInfo* topic;
     std::uint16_t channel = 0;
@@ -70,7 +69,7 @@ class Recorder {
     TopicCount count;
     std::map<eprosima::fastrtps::rtps::GUID_t, std::uint64_t> last_seq;  // per writer
   };
-  void take(std::size_t index);
+  void take_all();
   void open_file();
   void close_file();
   meridian::mcap::Metadata counters() const;
@@ -80,7 +79,6 @@ class Recorder {
   meridian::dds::RawEndpoints endpoints_;
   mutable std::mutex mutex_;
   std::vector<Stream> streams_;
-  std::vector<std::unique_ptr<Listener>> listeners_;
   std::vector<std::pair<const meridian::dds::TopicInfo*, eprosima::fastdds::dds::DataReader*>> readers_;
   std::unique_ptr<meridian::mcap::Writer> file_;
   std::vector<std::filesystem::path> files_;
