@@ -1,7 +1,6 @@
 // meridian-recorder: records the station's topics, each sample as received, into MCAP files
 // (tools/recorder/README.md). Placed like the other processes; the scenario runner starts one per run.
 #include <spdlog/spdlog.h>
-#include <sys/resource.h>
 
 #include <chrono>
 #include <sstream>
@@ -71,9 +70,6 @@ int main(int argc, char** argv) {
                   {"host", node.host()},
                   {"station_file", node.station_file().path}};
 
-    // Recording is not real time (deep reader histories, a chunk flushed each second): the recorder yields
-    // the CPU to the station's loops on a shared machine.
-    if (::setpriority(PRIO_PROCESS, 0, 10) != 0) spdlog::warn("could not lower the recorder's priority");
     // The raw readers need a participant that opens nothing typed (a topic has one type per participant).
     auto raw = meridian::node::open_participant(node.station_file(), node.domain(), "meridian-recorder",
                                                 node.host());

@@ -374,6 +374,28 @@ class Run {
     return true;
   }
 
+  /// Every started process that reads a command topic of this runner (the recorder reads them all) has
+  /// matched its writer: the command class is volatile, so a command written before would be lost to it.
+  bool commands_heard() {
+    namespace md = meridian::dds;
+    auto expected = [&](md::TopicId id) {
+      const auto& t = md::topic_info(id);
+      std::size_t n = 0;
+      for (const auto& p : md::processes()) {
+        const auto bit = md::ProcessSet{1} << static_cast<unsigned>(p.id);
+        if ((started_ & bit) && ((t.readers & bit) || p.id == md::Process::kRecorder)) ++n;
+      }
+      return n;
+    };
+    auto& st = *st_;
+    return st.mode.matched() >= expected(md::TopicId::kServoMode) &&
+           st.sim.matched() >= expected(md::TopicId::kSimCommand) &&
+           st.predict.matched() >= expected(md::TopicId::kPredictRequest) &&
+           st.pointing.matched() >= expected(md::TopicId::kPointingRequest) &&
+           st.acquire.matched() >= expected(md::TopicId::kAutotrackRequest) &&
+           st.monitor.matched() >= expected(md::TopicId::kMonitorRequest);
+  }
+
   /// Every process up with its inputs matched, and every command path of this runner matched.
   void wait_ready() {
     auto& st = *st_;
@@ -394,6 +416,7 @@ class Run {
                 st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
       for (const auto& p : launcher_.processes())
         ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
+      ready = ready && commands_heard();
       if (launcher_.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
       if (ready) return;
       fail_if_dead("during start-up");
