@@ -107,6 +107,7 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   spec.name = "meridian-scenario";
   spec.argv = {kBin + "/meridian-scenario",
                on_station("reference_pass_1972.pbtxt", st, dir).string(),
+               "--no-record",  // like the plain run (a recorder's two secure participants slow the start past 30 s)
                "--out",
                (dir / "secure").string(),
                "--domain",
