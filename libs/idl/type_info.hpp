@@ -31,14 +31,14 @@ struct FieldInfo {
   const char* idl_type;  // as written in the IDL, e.g. "sequence<PredictRow, 20001>", "double[2]"
   unsigned array;        // fixed length, 0 when not an array
   bool sequence;
-  unsigned bound;        // sequence bound, 0 = unbounded
+  unsigned bound;  // sequence bound, 0 = unbounded
   bool key;
-  const char* comment;   // the member's comment in the IDL: units, meaning
+  const char* comment;  // the member's comment in the IDL: units, meaning
 };
 
 struct StructInfo {
-  const char* name;  // scoped, e.g. "meridian::msg::Encoder"
-  const char* where; // file:line of the definition
+  const char* name;   // scoped, e.g. "meridian::msg::Encoder"
+  const char* where;  // file:line of the definition
   const char* comment;
   const FieldInfo* fields;
   std::size_t field_count;

@@ -150,12 +150,10 @@ std::string LoopStats::json() const {
          "}";
 }
 
-std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::config::StationFile& station,
-                                                             std::uint32_t domain, const std::string& name,
-                                                             const std::string& host, bool server,
-                                                             std::string* host_out,
-                                                             const std::string& identity,
-                                                             eprosima::fastdds::dds::DomainParticipantListener* listener) {
+std::unique_ptr<meridian::dds::Participant> open_participant(
+    const meridian::config::StationFile& station, std::uint32_t domain, const std::string& name,
+    const std::string& host, bool server, std::string* host_out, const std::string& identity,
+    eprosima::fastdds::dds::DomainParticipantListener* listener) {
   namespace mc = meridian::config;
   const auto& st = station.station;
   meridian::dds::Participant::Properties props;

@@ -47,12 +47,10 @@ struct Options {
 /// Throws when the station needs a host and this machine is none of them. With the station's security on,
 /// the participant authenticates as `identity` (default: the process `name` names, without its "@host"),
 /// after its credentials were checked (a bad one throws, naming the file and the reason).
-std::unique_ptr<meridian::dds::Participant> open_participant(const meridian::config::StationFile& station,
-                                                             std::uint32_t domain, const std::string& name,
-                                                             const std::string& host, bool server = false,
-                                                             std::string* host_out = nullptr,
-                                                             const std::string& identity = "",
-                                                             eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
+std::unique_ptr<meridian::dds::Participant> open_participant(
+    const meridian::config::StationFile& station, std::uint32_t domain, const std::string& name,
+    const std::string& host, bool server = false, std::string* host_out = nullptr,
+    const std::string& identity = "", eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
 
 /// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
 class ServiceStateWriter {

@@ -105,13 +105,14 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   meridian::launch::Launcher procs;
   meridian::launch::ProcessSpec spec;
   spec.name = "meridian-scenario";
-  spec.argv = {kBin + "/meridian-scenario",
-               on_station("reference_pass_1972.pbtxt", st, dir).string(),
-               "--no-record",  // like the plain run (a recorder's two secure participants slow the start past 30 s)
-               "--out",
-               (dir / "secure").string(),
-               "--domain",
-               std::to_string(dom)};
+  spec.argv = {
+      kBin + "/meridian-scenario",
+      on_station("reference_pass_1972.pbtxt", st, dir).string(),
+      "--no-record",  // like the plain run (a recorder's two secure participants slow the start past 30 s)
+      "--out",
+      (dir / "secure").string(),
+      "--domain",
+      std::to_string(dom)};
   spec.log = dir / "scenario.log";
   auto& run_secure = procs.start(spec);
 
