@@ -32,6 +32,22 @@ std::string say(const char* f, ...) {
   return buf;
 }
 
+/// The standard error of the mean of `v` (NaN for fewer than two values).
+double standard_error(const std::vector<double>& v) {
+  if (v.size() < 2) return NAN;
+  const double m = mean(v);
+  double ss = 0;
+  for (double x : v) ss += (x - m) * (x - m);
+  const auto n = static_cast<double>(v.size());
+  return std::sqrt(ss / (n - 1) / n);
+}
+
+/// The k-th of n consecutive, equal parts of `v`.
+std::vector<double> part(const std::vector<double>& v, std::size_t k, std::size_t n) {
+  const std::size_t a = v.size() * k / n, b = v.size() * (k + 1) / n;
+  return {v.begin() + static_cast<std::ptrdiff_t>(a), v.begin() + static_cast<std::ptrdiff_t>(b)};
+}
+
 /// The mean spacing of the stamps, s.
 double interval(const std::vector<double>& t) {
   return t.size() < 2 ? 0.0 : (t.back() - t.front()) / static_cast<double>(t.size() - 1);
@@ -52,6 +68,8 @@ constexpr double kBrakeRecordHz = 800, kCreepRecordHz = 100;
 constexpr std::uint32_t kBrakeRecordCount = 1000, kCreepRecordCount = 500;
 // An ask the servo has not taken is made again this often (until ask_timeout_s_), s.
 constexpr double kReaskS = 1.0;
+// The hydraulic runs are cut into this many blocks to see the leakages' scatter (2.9).
+constexpr std::size_t kLeakageBlocks = 4;
 // How long past a recording's own length the run waits for it before judging from the frames, s.
 constexpr double kRecordingGraceS = 5.0;
 
@@ -152,6 +170,19 @@ ServoAsk ReadinessRun::go(Phase next, const FrameSample& s, SeenMode mode, doubl
   last_ask_ = a;
   last_ask_at_ = s.t;
   return a;
+}
+
+ReadinessRun::Window ReadinessRun::block(const Window& w, std::size_t k, std::size_t n) {
+  Window b;
+  b.t = part(w.t, k, n);
+  for (int i = 0; i < 2; ++i) {
+    b.theta[i] = part(w.theta[i], k, n);
+    b.tach[i] = part(w.tach[i], k, n);
+    b.error[i] = part(w.error[i], k, n);
+  }
+  for (const auto& [key, v] : w.ch) b.ch[key] = part(v, k, n);
+  for (const auto& [key, v] : w.rip) b.rip[key] = part(v, k, n);
+  return b;
 }
 
 void ReadinessRun::add(Window& w, const FrameSample& s) {
@@ -463,7 +494,21 @@ void ReadinessRun::evaluate() {
       p.motor_rate_rad_s = meridian::diag::mean_velocity(w.theta[i], w.t);
       return p;
     };
-    const auto hf = meridian::diag::hydraulic(point(fast_), point(slow_), pa.motor_displacement_m3_rad());
+    const double d_m = pa.motor_displacement_m3_rad();
+    const auto hf = meridian::diag::hydraulic(point(fast_), point(slow_), d_m);
+    // The leakages' scatter as the runs themselves show it: both runs cut alike into consecutive blocks,
+    // each pair of blocks solved on its own; the standard error of L_m and L_d is the spread of the
+    // blocks' solutions over the root of their count. A run shaken by a late drive (a loaded machine's
+    // loop) shows it here, where the 1 % sensitivity cannot.
+    std::vector<double> lm_blocks, ld_blocks;
+    for (std::size_t k = 0; k < kLeakageBlocks; ++k) {
+      const auto hb = meridian::diag::hydraulic(point(block(fast_, k, kLeakageBlocks)),
+                                                point(block(slow_, k, kLeakageBlocks)), d_m);
+      if (!hb.valid) continue;
+      lm_blocks.push_back(hb.lm);
+      ld_blocks.push_back(hb.ld);
+    }
+    const double lm_se = standard_error(lm_blocks), ld_se = standard_error(ld_blocks);
     std::string h_note;
     json q = json::object(), lim = json::object();
     bool h_ok = hf.valid;
@@ -481,13 +526,20 @@ void ReadinessRun::evaluate() {
       // A negative leakage is no leakage: the readings have not separated them either.
       // Nor where the tach's ripple (2.3) shakes the rate loop: the runs are not the steady flows the
       // two leakages are told apart by.
-      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0 && r_ok;
-      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0 && r_ok;
+      // And each is found out of its band only when its whole two-standard-error interval is (the
+      // blocks' scatter): a noisy reading is not a fault.
+      const bool blocks_ok = lm_blocks.size() >= 2;
+      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0 && r_ok && blocks_ok;
+      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0 && r_ok && blocks_ok;
       if (!r_ok)
         h_note =
             "L_m and L_d not judged: the tach's ripple (2.3) is above its limit, the runs are not steady";
+      else if (!blocks_ok)
+        h_note = "L_m and L_d not judged: the runs are too short to be cut into blocks";
       q["lm_sensitivity"] = hf.lm_sensitivity;
       q["ld_sensitivity"] = hf.ld_sensitivity;
+      q["lm_standard_error"] = lm_se;
+      q["ld_standard_error"] = ld_se;
       for (std::size_t k = 0; k < std::size(kHydraulic); ++k) {
         const auto& f = kHydraulic[k];
         q[f.name] = measured[k];
@@ -495,7 +547,10 @@ void ReadinessRun::evaluate() {
           continue;
         lim[f.name] = {f.lo * nominal[k], f.hi * nominal[k]};
         const double ratio = measured[k] / nominal[k];
-        if (!(ratio >= f.lo && ratio <= f.hi)) {
+        const double se = std::string(f.name) == "lm" ? lm_se : std::string(f.name) == "ld" ? ld_se : 0.0;
+        const double lo_ratio = (measured[k] - 2 * se) / nominal[k],
+                     hi_ratio = (measured[k] + 2 * se) / nominal[k];
+        if (!(ratio >= f.lo && ratio <= f.hi) && (lo_ratio > f.hi || hi_ratio < f.lo)) {
           h_ok = false;
           char ev[200];
           std::snprintf(ev, sizeof ev, "%s %.4g against nominal %.4g (x%.2f)", f.symbol, measured[k],

@@ -113,6 +113,8 @@ class ReadinessRun {
     std::map<std::string, std::vector<double>> ch;
     std::map<std::string, std::vector<double>> rip;
   };
+  /// The k-th of n consecutive, equal blocks of `w`, every series cut alike.
+  static Window block(const Window& w, std::size_t k, std::size_t n);
   void add(Window& w, const FrameSample& s);
   bool arrived(const FrameSample& s, const double target[2]) const;
   ServoAsk to_slow_run(const FrameSample& s);
