@@ -116,6 +116,8 @@ struct MonitorNode::Impl {
   std::deque<msg::Receiver> recent_receivers;
   std::deque<msg::Health> pending_health;  // a running verification's samples waiting for their encoder
   std::uint64_t readiness_seq_asked = 0;   // the request the run answers
+  std::uint64_t readiness_asks_from = 0;   // the run's first mode command's seq
+  bool readiness_heard = false;            // the servo has answered one of the run's mode commands
   std::string last_report;                 // JSON of the last readiness verification
   TaiNs first_seen = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
@@ -350,6 +352,9 @@ struct MonitorNode::Impl {
   void take_servo_acks() {
     msg::CommandAck a;
     while (servo_acks.take(a)) {
+      if (readiness_run && a.command_topic() == topic::ServoMode::name &&
+          a.command_seq() >= readiness_asks_from)
+        readiness_heard = true;
       const auto it = pending_actions.find(a.command_seq());
       if (it == pending_actions.end()) continue;
       const std::string result = std::string("servo ") + msg::to_string(a.status()) + ": " + a.reason();
@@ -610,6 +615,8 @@ struct MonitorNode::Impl {
     if (m == msg::MODE_FAULT) return std::string("the servo is in FAULT: reset it first");
     readiness_run.emplace(node.station());
     readiness_seq_asked = r.seq();
+    readiness_asks_from = mode_seq + 1;
+    readiness_heard = false;
     spdlog::warn("readiness verification {} by {}: the monitor takes the antenna", r.seq(),
                  r.user().empty() ? std::string("the operator") : r.user());
     ask_servo(readiness_run->start(last_encoder.tai_ns()));
@@ -697,6 +704,8 @@ struct MonitorNode::Impl {
           break;
       }
     }
+    // Until the servo has answered one of the run's asks it may not have heard them (discovery).
+    if (!readiness_heard) readiness_run->unheard(f.t);
     if (const auto ask = readiness_run->frame(f)) ask_servo(*ask);
     ask_recordings(f.t);
     if (readiness_run->done()) finish_readiness();

@@ -70,6 +70,8 @@ constexpr std::uint32_t kBrakeRecordCount = 1000, kCreepRecordCount = 500;
 constexpr double kReaskS = 1.0;
 // The hydraulic runs are cut into this many blocks to see the leakages' scatter (2.9).
 constexpr std::size_t kLeakageBlocks = 4;
+// How long the asks wait for the monitor's mode writer to match the servo before they time out as usual.
+constexpr double kUnheardMaxS = 300.0;
 // How long past a recording's own length the run waits for it before judging from the frames, s.
 constexpr double kRecordingGraceS = 5.0;
 
@@ -195,6 +197,15 @@ void ReadinessRun::add(Window& w, const FrameSample& s) {
   for (const auto& [k, v] : s.ripple) w.rip[k].push_back(v);
   if (s.have_receiver)  // error volts are averaged on their own (2.7): a frame without them adds none
     for (int i = 0; i < 2; ++i) w.error[i].push_back(s.error_v[i]);
+}
+
+void ReadinessRun::unheard(TaiNs now) {
+  if (phase_ == Phase::kDone || entered_) return;
+  if (unheard_last_ != 0 && now > unheard_last_) unheard_s_ += seconds(now - unheard_last_);
+  unheard_last_ = now;
+  if (unheard_s_ > kUnheardMaxS) return;
+  phase_start_ = now;
+  last_ask_at_ = now - meridian::time::nanoseconds(kReaskS);
 }
 
 std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {

@@ -79,6 +79,10 @@ class ReadinessRun {
   ServoAsk start(TaiNs now);
   /// One frame; an ask when the procedure moves on, nothing otherwise.
   std::optional<ServoAsk> frame(const FrameSample& s);
+  /// The monitor's mode commands do not reach the servo yet (its writer has no matched reader: discovery
+  /// on a loaded machine, where a lockstep run's 5 s are a fraction of a second): the ask's time-out waits,
+  /// and the ask goes again at the first frame they do; for kUnheardMaxS of frames at most.
+  void unheard(TaiNs now);
   /// The recordings asked since the last call: the node sends them to the hardware.
   std::vector<RecordAsk> take_record_asks();
   /// A recording's answer, by its ask's key. Hardware that cannot record leaves the test to the frames.
@@ -146,6 +150,8 @@ class ReadinessRun {
   std::map<std::string, Recorded> recorded_;
   ServoAsk last_ask_;  // the phase's ask, made again while the servo has not taken it
   TaiNs last_ask_at_ = 0;
+  double unheard_s_ = 0;  // frames' time the asks were held for an unmatched writer
+  TaiNs unheard_last_ = 0;
   TaiNs ask_creep_at_ = 0;  // when the creep was asked (2.6's rest ends there)
   double await_max_s_ = 0;
   nlohmann::json report_;
