@@ -14,18 +14,7 @@ profiles="$root/deploy/profiles/meridian.xml"
 tmp=$(mktemp -d /tmp/meridian-bench-sec.XXXXXX)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$tmp"' EXIT
 
-lease_domain() {  # the allocator every test and run uses (libs/launch/lease.hpp), below the ephemeral ports
-  local dir=${MERIDIAN_LOCK_DIR:-/tmp/meridian-locks} d fd
-  mkdir -p "$dir"
-  for d in $(seq 20 100 | shuf); do
-    exec {fd}>"$dir/domain-$d"
-    if flock -n "$fd"; then leased=$d; return 0; fi
-    exec {fd}>&-
-  done
-  echo "bench: every DDS domain is held" >&2
-  exit 1
-}
-free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+source "$root/bench/common.sh"
 
 # sim40 twice: as shipped, and with security on (its directory made here).
 sed "s#profiles: \"../profiles/meridian.xml\"#profiles: \"$profiles\"#" "$root/deploy/stations/sim40.pbtxt" > "$tmp/plain.pbtxt"

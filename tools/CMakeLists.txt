@@ -45,3 +45,49 @@ target_link_libraries(meridian-recorder PRIVATE meridian_recorder_core meridian_
 meridian_warnings(meridian-recorder)
 # The scenario runner starts a recorder for every run.
 add_dependencies(meridian-scenario meridian-recorder)
+
+# The operator console (tools/web/README.md). websocketpp 0.8 builds as C++17 only: its one translation
+# unit is a library of its own behind a plain interface.
+find_package(Threads REQUIRED)
+add_library(meridian_ws_server STATIC web/ws_server.cpp)
+set_target_properties(meridian_ws_server PROPERTIES CXX_STANDARD 17)
+target_compile_definitions(meridian_ws_server PRIVATE ASIO_STANDALONE)
+target_link_libraries(meridian_ws_server PUBLIC Threads::Threads)
+meridian_warnings(meridian_ws_server)
+
+add_library(meridian_web_core STATIC web/foxglove.cpp web/bridge.cpp)
+target_include_directories(meridian_web_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/web ${CMAKE_SOURCE_DIR}/libs)
+target_link_libraries(meridian_web_core PUBLIC meridian_ws_server meridian_tool_json meridian_dds meridian_idl_json
+                      nlohmann_json::nlohmann_json)
+meridian_warnings(meridian_web_core)
+
+add_executable(meridian-web web/main.cpp)
+target_link_libraries(meridian-web PRIVATE meridian_web_core meridian_node spdlog::spdlog CLI11::CLI11)
+meridian_warnings(meridian-web)
+
+# The page's files, with the front-end libraries from npm (web/package.json), into share/meridian/web
+# of the build: installed by the build, never vendored.
+find_program(MERIDIAN_WEB_NPM npm REQUIRED)
+set(MERIDIAN_WEB_NPM_DIR ${CMAKE_BINARY_DIR}/web-npm)
+set(MERIDIAN_WEB_OUT ${CMAKE_BINARY_DIR}/share/meridian/web)
+set(MERIDIAN_WEB_SOURCES ${CMAKE_SOURCE_DIR}/web/index.html ${CMAKE_SOURCE_DIR}/web/console.js
+                         ${CMAKE_SOURCE_DIR}/web/console.css)
+add_custom_command(
+  OUTPUT ${MERIDIAN_WEB_NPM_DIR}/installed.stamp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${MERIDIAN_WEB_NPM_DIR}
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/web/package.json ${MERIDIAN_WEB_NPM_DIR}/package.json
+  COMMAND ${MERIDIAN_WEB_NPM} install --prefix ${MERIDIAN_WEB_NPM_DIR} --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${MERIDIAN_WEB_NPM_DIR}/installed.stamp
+  DEPENDS ${CMAKE_SOURCE_DIR}/web/package.json
+  COMMENT "npm install: the console's front-end libraries")
+add_custom_command(
+  OUTPUT ${MERIDIAN_WEB_OUT}/assets.stamp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${MERIDIAN_WEB_OUT}
+  COMMAND ${CMAKE_COMMAND} -E copy ${MERIDIAN_WEB_SOURCES} ${MERIDIAN_WEB_OUT}/
+  COMMAND ${CMAKE_COMMAND} -E copy ${MERIDIAN_WEB_NPM_DIR}/node_modules/uplot/dist/uPlot.iife.min.js
+          ${MERIDIAN_WEB_NPM_DIR}/node_modules/uplot/dist/uPlot.min.css ${MERIDIAN_WEB_OUT}/
+  COMMAND ${CMAKE_COMMAND} -E touch ${MERIDIAN_WEB_OUT}/assets.stamp
+  DEPENDS ${MERIDIAN_WEB_SOURCES} ${MERIDIAN_WEB_NPM_DIR}/installed.stamp
+  COMMENT "the console's page and assets")
+add_custom_target(meridian_web_assets ALL DEPENDS ${MERIDIAN_WEB_OUT}/assets.stamp)
+add_dependencies(meridian-web meridian_web_assets)

@@ -43,7 +43,9 @@ const char* qos_name(QosClass qos);
   X(Discovery, "meridian-discovery", "tools/launcher",                                                    \
     "a DDS discovery server of a station across machines (primary or backup)")                            \
   X(Recorder, "meridian-recorder", "tools/recorder",                                                      \
-    "records topics as received into MCAP files (every topic unless told which)")
+    "records topics as received into MCAP files (every topic unless told which)")                         \
+  X(Web, "meridian-web", "tools/web",                                                                     \
+    "the operator console: the page, every topic over WebSocket (Foxglove protocol), the page's commands")
 
 enum class Process : std::uint8_t {
 #define MERIDIAN_X(id, bin, folder, role) k##id,
@@ -98,7 +100,7 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Augment | proc::Scenario | proc::Monitor,                                                         \
     "servo mode with its cause, per axis command, angle, error and drive, loop timing")                     \
   X(ServoMode, "meridian/servo/mode", ModeCommand, kCommand,                                                \
-    proc::Ctl | proc::Scenario | proc::Autotrack | proc::Monitor, proc::Servo,                              \
+    proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack | proc::Monitor, proc::Servo,                              \
     "operating mode commands, now or at a station time")                                                    \
   X(ServoAck, "meridian/servo/ack", CommandAck, kCommand, proc::Servo,                                      \
     proc::Ctl | proc::Scenario | proc::Monitor, "acknowledgements of mode commands")                        \
@@ -116,7 +118,7 @@ const ProcessInfo* find_process(std::string_view binary);
     "acknowledgements of sim commands")                                                                     \
   X(SimTruth, "meridian/sim/truth", SimTruth, kControl, proc::Sim, proc::Scenario,                          \
     "what only the sim knows: true axis states, watchdog, true target and RF axis, receiver noise")         \
-  X(PredictRequest, "meridian/predict/request", TargetRequest, kCommand, proc::Ctl | proc::Scenario,        \
+  X(PredictRequest, "meridian/predict/request", TargetRequest, kCommand, proc::Ctl | proc::Web | proc::Scenario,        \
     proc::Predict, "target requests: element sets, ENV vectors, stars, Sun, Moon, fixed positions")         \
   X(PredictAck, "meridian/predict/ack", CommandAck, kCommand, proc::Predict, proc::Ctl | proc::Scenario,    \
     "acknowledgements of target requests")                                                                  \
@@ -125,7 +127,7 @@ const ProcessInfo* find_process(std::string_view binary);
   X(PointingCommand, "meridian/pointing/command", AxisCommand, kControl, proc::Pointing,                    \
     proc::Servo | proc::Scenario, "axis position, velocity and acceleration demands, one per servo tick")   \
   X(PointingRequest, "meridian/pointing/request", PointingRequest, kCommand,                                \
-    proc::Ctl | proc::Scenario | proc::Autotrack, proc::Pointing,                                           \
+    proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack, proc::Pointing,                                           \
     "follow, release, time and position biases, spiral scan")                                               \
   X(PointingAck, "meridian/pointing/ack", CommandAck, kCommand, proc::Pointing, proc::Ctl | proc::Scenario, \
     "acknowledgements of pointing requests")                                                                \
@@ -138,7 +140,7 @@ const ProcessInfo* find_process(std::string_view binary);
     "conditions raised and cleared by the services, one instance per antenna and code")                     \
   X(TrackError, "meridian/autotrack/error", TrackError, kControl, proc::Autotrack,                          \
     proc::Servo | proc::Augment, "angular track error from the receiver, one per receiver sample")          \
-  X(AutotrackRequest, "meridian/autotrack/request", AcquireRequest, kCommand, proc::Ctl | proc::Scenario,   \
+  X(AutotrackRequest, "meridian/autotrack/request", AcquireRequest, kCommand, proc::Ctl | proc::Web | proc::Scenario,   \
     proc::Autotrack, "acquisition by spiral scan, then AUTOTRACK or AUGMENT")                               \
   X(AutotrackAck, "meridian/autotrack/ack", CommandAck, kCommand, proc::Autotrack,                          \
     proc::Ctl | proc::Scenario, "acknowledgements of acquisition requests")                                 \
@@ -148,7 +150,7 @@ const ProcessInfo* find_process(std::string_view binary);
     "program-track correction added to the pointing command in AUGMENT, one per track error")               \
   X(AlarmState, "meridian/monitor/alarm", AlarmState, kState, proc::Monitor, proc::Ctl | proc::Scenario,    \
     "the monitor's alarm records: phase, severity, raise and clear, acknowledgement, mute, safety action")  \
-  X(MonitorRequest, "meridian/monitor/request", MonitorRequest, kCommand, proc::Ctl | proc::Scenario,       \
+  X(MonitorRequest, "meridian/monitor/request", MonitorRequest, kCommand, proc::Ctl | proc::Web | proc::Scenario,       \
     proc::Monitor, "acknowledge, mute or unmute an alarm; run the initialization")                          \
   X(MonitorAck, "meridian/monitor/ack", CommandAck, kCommand, proc::Monitor, proc::Ctl | proc::Scenario,    \
     "acknowledgements of monitor requests")                                                                 \

@@ -305,7 +305,8 @@ Grant grant_of(const std::string& identity) {
   for (const auto& t : md::topics()) {
     if (t.writers & bit) g.publish.emplace_back(t.name);
     // The scenario runner and the recorder are tools: they record whatever they like of the station.
-    if ((t.readers & bit) || p->id == md::Process::kScenario || p->id == md::Process::kRecorder)
+    if ((t.readers & bit) || p->id == md::Process::kScenario || p->id == md::Process::kRecorder ||
+        p->id == md::Process::kWeb)
       g.subscribe.emplace_back(t.name);
   }
   return g;

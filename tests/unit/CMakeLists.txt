@@ -80,3 +80,6 @@ target_compile_definitions(security_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SO
 
 meridian_unit_test(mcap_test mcap/mcap_test.cpp)
 target_link_libraries(mcap_test PRIVATE meridian_mcap)
+
+meridian_unit_test(web_test web/foxglove_test.cpp)
+target_link_libraries(web_test PRIVATE meridian_web_core)

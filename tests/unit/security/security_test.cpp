@@ -63,7 +63,7 @@ TEST(Grants, EachProcessPublishesExactlyWhatTheCatalogueSaysItWrites) {
     const md::ProcessSet bit = md::ProcessSet{1} << static_cast<unsigned>(p.id);
     for (const auto& t : md::topics()) {
       EXPECT_EQ(has(g.publish, t.name), (t.writers & bit) != 0) << p.binary << " " << t.name;
-      if (p.id == md::Process::kScenario || p.id == md::Process::kRecorder) {
+      if (p.id == md::Process::kScenario || p.id == md::Process::kRecorder || p.id == md::Process::kWeb) {
         EXPECT_TRUE(has(g.subscribe, t.name)) << p.binary << " records " << t.name;
       } else {
         EXPECT_EQ(has(g.subscribe, t.name), (t.readers & bit) != 0) << p.binary << " " << t.name;

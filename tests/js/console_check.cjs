@@ -1,0 +1,73 @@
+// The console page in a real browser: Debian's Chromium, headless, driven by puppeteer-core from npm.
+// node console_check.cjs URL --user NAME --screenshot FILE --fault-cmd "COMMAND" [--timeout S]
+// Loads the page, waits for the link and the servo, commands a position from the page (confirming it)
+// and waits for its ack and for the angles to move, runs the fault command, waits for the alarm it raises
+// to appear, acknowledges it on the page, and takes a screenshot. Prints one JSON object.
+"use strict";
+const puppeteer = require("puppeteer-core");
+const { execSync } = require("child_process");
+
+const args = process.argv.slice(2);
+const url = args[0];
+const opt = (name, dflt) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : dflt; };
+const user = opt("--user", "ana");
+const shot = opt("--screenshot", "");
+const fault = opt("--fault-cmd", "");
+const timeout = Number(opt("--timeout", "90")) * 1000;
+const out = { url, connected: false, dialogs: [], errors: [] };
+
+async function main() {
+  const browser = await puppeteer.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+  });
+  let page = null;
+  const killer = setTimeout(async () => {
+    out.timed_out = true;
+    if (shot && page) await page.screenshot({ path: shot, fullPage: true }).catch(() => {});
+    process.stdout.write(JSON.stringify(out) + "\n");
+    await browser.close().catch(() => {});
+    process.exit(1);
+  }, timeout);
+  page = await browser.newPage();
+  await page.setViewport({ width: 1400, height: 1000 });
+  page.on("dialog", async (d) => { out.dialogs.push(d.message()); await d.accept(); });
+  page.on("pageerror", (e) => out.errors.push(String(e)));
+  page.on("requestfailed", (r) => out.errors.push("request failed: " + r.url()));
+  await page.goto(url, { waitUntil: "load" });
+  await page.waitForSelector("body[data-link=up]", { timeout: 20000 });
+  out.connected = true;
+  await page.waitForFunction(() => document.getElementById("mode").textContent !== "—", { timeout: 20000 });
+  out.mode_before = await page.$eval("#mode", (e) => e.textContent);
+  out.angle_before = await page.$eval("#axis1 .angle", (e) => e.textContent);
+  await page.type("#user", user);
+  await page.$eval("#user", (e) => e.dispatchEvent(new Event("change")));
+  await page.type("#pos1", "5");
+  await page.type("#pos2", "10");
+  await page.click("#go-position");
+  await page.waitForFunction(() => { const li = document.querySelector("#log li");
+    return li && li.dataset.status !== "pending"; }, { timeout: 20000 });
+  out.go_status = await page.$eval("#log li", (e) => e.dataset.status);
+  out.go_text = await page.$eval("#log li", (e) => e.textContent);
+  await page.waitForFunction((before) => document.querySelector("#axis1 .angle").textContent !== before,
+      { timeout: 20000 }, out.angle_before);
+  await new Promise((r) => setTimeout(r, 2000));
+  out.angle_after = await page.$eval("#axis1 .angle", (e) => e.textContent);
+  out.mode_after = await page.$eval("#mode", (e) => e.textContent);
+  if (fault) execSync(fault, { stdio: "ignore" });
+  await page.waitForSelector("#alarm-rows tr[data-code] button.ack", { timeout: 30000 });
+  out.alarm_code = await page.$eval("#alarm-rows tr[data-code]", (e) => e.dataset.code);
+  await page.click(`#alarm-rows tr[data-code="${out.alarm_code}"] button.ack`);
+  await page.waitForFunction((code, who) => { const row = document.querySelector(`#alarm-rows tr[data-code="${code}"]`);
+    return row && row.children[6].textContent.includes(who); }, { timeout: 20000 }, out.alarm_code, user);
+  out.acked_text = await page.$eval(`#alarm-rows tr[data-code="${out.alarm_code}"]`, (e) => e.children[6].textContent);
+  out.log = await page.$$eval("#log li", (l) => l.map((e) => e.textContent));
+  await new Promise((r) => setTimeout(r, 1500));  // the strip charts' next frames
+  if (shot) await page.screenshot({ path: shot, fullPage: true });
+  clearTimeout(killer);
+  await browser.close();
+  process.stdout.write(JSON.stringify(out) + "\n");
+}
+
+main().catch((e) => { out.error = String(e && e.stack || e); process.stdout.write(JSON.stringify(out) + "\n"); process.exit(1); });
