@@ -57,6 +57,13 @@ function setLink(up, text) {
 
 function onText(m) {
   if (m.op === "serverInfo") {
+    if (state.session !== undefined && state.session !== m.sessionId) {
+      // Another console process: what it knows replaces what the last one said (its state topics come
+      // again at once).
+      state.alarms.clear(); alarmRows.clear(); state.services.clear();
+      renderAlarms(); renderServices();
+    }
+    state.session = m.sessionId;
     state.canPublish = (m.capabilities || []).includes("clientPublish");
     $("station-name").textContent = [m.metadata?.station, m.metadata?.antenna].filter(Boolean).join(" / ");
     setLink(true, state.canPublish ? "connected" : "connected (read only)");

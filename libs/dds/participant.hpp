@@ -64,6 +64,7 @@ class LastSampleBase {
  public:
   virtual ~LastSampleBase() = default;
   virtual void resend_if_new_readers() = 0;
+  virtual void forget() = 0;
 };
 
 template <class T>
@@ -81,6 +82,10 @@ class LastSample final : public LastSampleBase {
     std::lock_guard lock(mutex_);
     if (matched > seen_ && last_) w_->write(&*last_);
     seen_ = matched;
+  }
+  void forget() override {
+    std::lock_guard lock(mutex_);
+    last_.reset();
   }
 
  private:
@@ -235,6 +240,12 @@ class Participant {
   void resend_to_late_readers() {
     std::lock_guard lock(last_mutex_);
     for (auto& l : last_samples_) l->resend_if_new_readers();
+  }
+  /// Drops every stream writer's kept sample: a process that stops speaking for its antenna (a servo
+  /// standing by for another) must not send its last, stale sample to readers that match later.
+  void forget_last_samples() {
+    std::lock_guard lock(last_mutex_);
+    for (auto& l : last_samples_) l->forget();
   }
   template <class Tag>
   Reader<typename Tag::Type> reader(ReaderDepth depth = ReaderDepth::kClass) {

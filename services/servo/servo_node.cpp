@@ -187,6 +187,8 @@ struct ServoNode::Impl {
                                 "): this one stands by and writes no drive";
         spdlog::error("{}", why);
         alarms.raise("servo.duplicate", msg::SEVERITY_SERIOUS, why, now());
+        // Its last status and drive are not the antenna's: never sent again to a late reader.
+        node.participant().forget_last_samples();
       }
       return true;
     }

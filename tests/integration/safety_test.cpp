@@ -235,6 +235,17 @@ TEST(Safety, OneGatewayAndOneServoPerAntenna) {
   EXPECT_EQ(s["mode"], "MODE_MANUAL_POSITION") << s.dump();
   EXPECT_FALSE(s["axis"][0]["brake_engaged"].get<bool>()) << s.dump();
   EXPECT_NEAR(s["axis"][0]["angle_rad"].get<double>(), 6 * kDeg, 0.05 * kDeg) << s.dump();
+  // A reader that joins now hears only the servo that drives: the standing-by one's last status, kept
+  // for late readers before it stood by, is never sent again (it said STANDBY, start-up).
+  const CmdResult ten = run(station.ctl() + "echo meridian/servo/status --count 10 --json --timeout 5");
+  std::stringstream lines(ten.out);
+  int samples = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] != '{') continue;
+    ++samples;
+    EXPECT_EQ(json::parse(line)["mode"], "MODE_MANUAL_POSITION") << line;
+  }
+  EXPECT_EQ(samples, 10) << ten.out;
   const CmdResult move = run(station.ctl() + "mode MANUAL_POSITION 7 6");
   EXPECT_EQ(move.rc, 0) << move.out;
   EXPECT_EQ(count_of(move.out, "DONE"), 1u) << move.out;

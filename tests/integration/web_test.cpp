@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <regex>
+#include <thread>
 
 #include "dds/catalogue.hpp"
 #include "harness.hpp"
@@ -46,7 +48,8 @@ std::pair<std::string, std::string> http_get(int port, const std::string& path) 
 
 /// Starts a real-time station (sim, gateway, servo, monitor) and meridian-web on a port of its choosing;
 /// the port, 0 when the console did not come up.
-int start_console(LocalStation& station, std::vector<std::string> web_args = {}) {
+int start_console(LocalStation& station, std::vector<std::string> web_args = {},
+                  meridian::launch::Process** web_process = nullptr) {
   const std::string port = std::to_string(meridian::launch::free_tcp_port());
   station.start("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "0", "0"});
   station.start("meridian-gateway", {"--port", port});
@@ -54,7 +57,10 @@ int start_console(LocalStation& station, std::vector<std::string> web_args = {})
   station.start("meridian-monitor",
                 {"--clock", "real", "--database", (station.dir / "alarms.sqlite").string()});
   web_args.insert(web_args.begin(), {"--port", "0"});
-  station.start("meridian-web", web_args);
+  // The servo takes commands once its encoder is fresh: the console's commands are not the first.
+  eventually(20, [&] { return run(station.ctl() + "mode MANUAL_POSITION 0 0").rc == 0; });
+  auto& proc = station.start("meridian-web", web_args);
+  if (web_process) *web_process = &proc;
   int web = 0;
   eventually(20, [&] {
     std::smatch m;
@@ -134,15 +140,38 @@ TEST(Web, AReadOnlyConsoleRefusesCommands) {
 
 TEST(Web, ThePageInChromiumShowsTheAntennaMovingAnAlarmItAcknowledgesAndAnAcknowledgedCommand) {
   LocalStation station("web_page");
-  const int port = start_console(station);
+  meridian::launch::Process* web = nullptr;
+  const int port = start_console(station, {}, &web);
   ASSERT_NE(port, 0) << read_text(station.dir / "meridian-web.log");
   // The oil pump's supply falls to half: the monitor's hydraulic alarm, with its safety action.
   const fs::path shot = station.dir / "console.png";
+  const fs::path ready = station.dir / "restart-now";
   const std::string cmd = "NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
                           "/tests/js/console_check.cjs http://127.0.0.1:" + std::to_string(port) +
                           "/ --user ana --screenshot " + shot.string() + " --fault-cmd '" + station.ctl() +
-                          "fault --axis 1 --parameter supply_pressure_pa --factor 0.5' --timeout 90";
-  const CmdResult r = run(cmd);
+                          "fault --axis 1 --parameter supply_pressure_pa --factor 0.5' --ready " +
+                          ready.string() + " --timeout 120";
+  // The page runs in a thread of its own; when it says so, the console is stopped and started again on
+  // its port, and the page must notice and come back by itself.
+  CmdResult r;
+  std::atomic<bool> page_done{false};
+  std::thread page([&] {
+    r = run(cmd);
+    page_done = true;
+  });
+  eventually(100, [&] { return fs::exists(ready) || page_done; });
+  const bool asked = fs::exists(ready);
+  if (asked) {
+    web->stop();
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    auto spec = web->spec();
+    for (std::size_t i = 0; i + 1 < spec.argv.size(); ++i)
+      if (spec.argv[i] == "--port") spec.argv[i + 1] = std::to_string(port);
+    web->respec(spec);
+    web->start();
+  }
+  page.join();
+  ASSERT_TRUE(asked) << r.out;
   ASSERT_EQ(r.rc, 0) << r.out;
   const json out = json::parse(r.out.substr(r.out.find('{')));
   EXPECT_TRUE(out["connected"].get<bool>());
@@ -151,6 +180,10 @@ TEST(Web, ThePageInChromiumShowsTheAntennaMovingAnAlarmItAcknowledgesAndAnAcknow
   ASSERT_FALSE(out["alarm_code"].get<std::string>().empty()) << out.dump();
   EXPECT_NE(out["acked_text"].get<std::string>().find("ana"), std::string::npos) << out.dump();
   EXPECT_TRUE(fs::exists(shot));
+  // Dropped and back: the page said so, and resumed by itself with the alarm still shown.
+  EXPECT_NE(out.value("lost_text", "").find("connection lost"), std::string::npos) << out.dump();
+  EXPECT_TRUE(out.value("reconnected", false)) << out.dump();
+  EXPECT_TRUE(out.value("alarm_after", false)) << out.dump();
   // The monitor recorded the acknowledgement with the user.
   const CmdResult alarms = run(station.ctl() + "alarms --json");
   const json list = json::parse(alarms.out.substr(alarms.out.find_first_of("[{")));

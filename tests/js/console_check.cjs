@@ -1,8 +1,10 @@
 // The console page in a real browser: Debian's Chromium, headless, driven by puppeteer-core from npm.
-// node console_check.cjs URL --user NAME --screenshot FILE --fault-cmd "COMMAND" [--timeout S]
+// node console_check.cjs URL --user NAME --screenshot FILE --fault-cmd "COMMAND" [--ready FILE] [--timeout S]
 // Loads the page, waits for the link and the servo, commands a position from the page (confirming it)
 // and waits for its ack and for the angles to move, runs the fault command, waits for the alarm it raises
-// to appear, acknowledges it on the page, and takes a screenshot. Prints one JSON object.
+// to appear, acknowledges it on the page, and takes a screenshot. With --ready, then writes that file (the
+// test stops and restarts the console on its port) and waits for the page to say the connection is lost
+// and to come back by itself with the servo's samples. Prints one JSON object.
 "use strict";
 const puppeteer = require("puppeteer-core");
 const { execSync } = require("child_process");
@@ -13,6 +15,7 @@ const opt = (name, dflt) => { const i = args.indexOf(name); return i >= 0 ? args
 const user = opt("--user", "ana");
 const shot = opt("--screenshot", "");
 const fault = opt("--fault-cmd", "");
+const ready = opt("--ready", "");
 const timeout = Number(opt("--timeout", "90")) * 1000;
 const out = { url, connected: false, dialogs: [], errors: [] };
 
@@ -65,6 +68,17 @@ async function main() {
   out.log = await page.$$eval("#log li", (l) => l.map((e) => e.textContent));
   await new Promise((r) => setTimeout(r, 1500));  // the strip charts' next frames
   if (shot) await page.screenshot({ path: shot, fullPage: true });
+  if (ready) {
+    require("fs").writeFileSync(ready, "ready\n");
+    await page.waitForSelector("body[data-link=down]", { timeout: 20000 });
+    out.lost_text = await page.$eval("#link", (e) => e.textContent);
+    await page.waitForSelector("body[data-link=up]", { timeout: 40000 });
+    const tick = await page.$eval("#clock", (e) => e.textContent);
+    await page.waitForFunction((t) => document.getElementById("clock").textContent !== t, { timeout: 20000 }, tick);
+    out.reconnected = true;
+    // The alarm is shown again from the console's kept state, without the monitor writing anything new.
+    out.alarm_after = await page.$eval("#alarm-rows", (e, c) => e.textContent.includes(c), out.alarm_code);
+  }
   clearTimeout(killer);
   await browser.close();
   process.stdout.write(JSON.stringify(out) + "\n");
