@@ -113,11 +113,11 @@ const HANDLERS = {
     $("clock").textContent = hms(s.tai_ns) + " UTC";
     s.axis.forEach((a, i) => {
       const row = $("axis" + (i + 1));
-      row.querySelector(".angle").textContent = fmt(a.angle_rad * DEG, 4) + "°";
-      row.querySelector(".command").textContent = fmt(a.command_rad * DEG, 4) + "°";
-      row.querySelector(".rate").textContent = fmt(a.rate_command_rad_s * DEG, 3) + "°/s";
-      row.querySelector(".error").textContent = fmt(a.error_rad * DEG * 1000, 2) + " mdeg";
-      row.querySelector(".drive").textContent = fmt(a.drive_ma, 2) + " mA";
+      row.querySelector(".angle").textContent = fmt(a.angle_rad * DEG, 4);
+      row.querySelector(".command").textContent = fmt(a.command_rad * DEG, 4);
+      row.querySelector(".rate").textContent = fmt(a.rate_command_rad_s * DEG, 3);
+      row.querySelector(".error").textContent = fmt(a.error_rad * DEG * 1000, 2);
+      row.querySelector(".drive").textContent = fmt(a.drive_ma, 2);
       row.querySelector(".flags").textContent =
           [a.brake_engaged && "brake", a.saturated && "saturated", a.limited && "limited"].filter(Boolean).join(" ");
     });
