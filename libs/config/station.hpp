@@ -28,7 +28,7 @@ std::string range_violation(const google::protobuf::FieldDescriptor* field, doub
 
 /// The processes a station file may place on its hosts, in start order (the reverse is the stop order).
 inline constexpr const char* kStationProcesses[] = {
-    "meridian-sim",       "meridian-gateway", "meridian-servo",   "meridian-predict", "meridian-pointing",
+    "meridian-sim",       "meridian-gateway", "meridian-servo",   "meridian-predict",  "meridian-pointing",
     "meridian-autotrack", "meridian-augment", "meridian-monitor", "meridian-recorder", "meridian-web"};
 
 /// The host entry named `name`, or nullptr.

@@ -100,7 +100,7 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Augment | proc::Scenario | proc::Monitor,                                                         \
     "servo mode with its cause, per axis command, angle, error and drive, loop timing")                     \
   X(ServoMode, "meridian/servo/mode", ModeCommand, kCommand,                                                \
-    proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack | proc::Monitor, proc::Servo,                              \
+    proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack | proc::Monitor, proc::Servo,                  \
     "operating mode commands, now or at a station time")                                                    \
   X(ServoAck, "meridian/servo/ack", CommandAck, kCommand, proc::Servo,                                      \
     proc::Ctl | proc::Scenario | proc::Monitor, "acknowledgements of mode commands")                        \
@@ -118,8 +118,9 @@ const ProcessInfo* find_process(std::string_view binary);
     "acknowledgements of sim commands")                                                                     \
   X(SimTruth, "meridian/sim/truth", SimTruth, kControl, proc::Sim, proc::Scenario,                          \
     "what only the sim knows: true axis states, watchdog, true target and RF axis, receiver noise")         \
-  X(PredictRequest, "meridian/predict/request", TargetRequest, kCommand, proc::Ctl | proc::Web | proc::Scenario,        \
-    proc::Predict, "target requests: element sets, ENV vectors, stars, Sun, Moon, fixed positions")         \
+  X(PredictRequest, "meridian/predict/request", TargetRequest, kCommand,                                    \
+    proc::Ctl | proc::Web | proc::Scenario, proc::Predict,                                                  \
+    "target requests: element sets, ENV vectors, stars, Sun, Moon, fixed positions")                        \
   X(PredictAck, "meridian/predict/ack", CommandAck, kCommand, proc::Predict, proc::Ctl | proc::Scenario,    \
     "acknowledgements of target requests")                                                                  \
   X(PredictTable, "meridian/predict/table", PredictTable, kState, proc::Predict, proc::Pointing,            \
@@ -127,7 +128,7 @@ const ProcessInfo* find_process(std::string_view binary);
   X(PointingCommand, "meridian/pointing/command", AxisCommand, kControl, proc::Pointing,                    \
     proc::Servo | proc::Scenario, "axis position, velocity and acceleration demands, one per servo tick")   \
   X(PointingRequest, "meridian/pointing/request", PointingRequest, kCommand,                                \
-    proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack, proc::Pointing,                                           \
+    proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack, proc::Pointing,                               \
     "follow, release, time and position biases, spiral scan")                                               \
   X(PointingAck, "meridian/pointing/ack", CommandAck, kCommand, proc::Pointing, proc::Ctl | proc::Scenario, \
     "acknowledgements of pointing requests")                                                                \
@@ -140,8 +141,9 @@ const ProcessInfo* find_process(std::string_view binary);
     "conditions raised and cleared by the services, one instance per antenna and code")                     \
   X(TrackError, "meridian/autotrack/error", TrackError, kControl, proc::Autotrack,                          \
     proc::Servo | proc::Augment, "angular track error from the receiver, one per receiver sample")          \
-  X(AutotrackRequest, "meridian/autotrack/request", AcquireRequest, kCommand, proc::Ctl | proc::Web | proc::Scenario,   \
-    proc::Autotrack, "acquisition by spiral scan, then AUTOTRACK or AUGMENT")                               \
+  X(AutotrackRequest, "meridian/autotrack/request", AcquireRequest, kCommand,                               \
+    proc::Ctl | proc::Web | proc::Scenario, proc::Autotrack,                                                \
+    "acquisition by spiral scan, then AUTOTRACK or AUGMENT")                                                \
   X(AutotrackAck, "meridian/autotrack/ack", CommandAck, kCommand, proc::Autotrack,                          \
     proc::Ctl | proc::Scenario, "acknowledgements of acquisition requests")                                 \
   X(AutotrackState, "meridian/autotrack/state", AutotrackState, kState, proc::Autotrack,                    \
@@ -150,8 +152,9 @@ const ProcessInfo* find_process(std::string_view binary);
     "program-track correction added to the pointing command in AUGMENT, one per track error")               \
   X(AlarmState, "meridian/monitor/alarm", AlarmState, kState, proc::Monitor, proc::Ctl | proc::Scenario,    \
     "the monitor's alarm records: phase, severity, raise and clear, acknowledgement, mute, safety action")  \
-  X(MonitorRequest, "meridian/monitor/request", MonitorRequest, kCommand, proc::Ctl | proc::Web | proc::Scenario,       \
-    proc::Monitor, "acknowledge, mute or unmute an alarm; run the initialization")                          \
+  X(MonitorRequest, "meridian/monitor/request", MonitorRequest, kCommand,                                   \
+    proc::Ctl | proc::Web | proc::Scenario, proc::Monitor,                                                  \
+    "acknowledge, mute or unmute an alarm; run the initialization")                                         \
   X(MonitorAck, "meridian/monitor/ack", CommandAck, kCommand, proc::Monitor, proc::Ctl | proc::Scenario,    \
     "acknowledgements of monitor requests")                                                                 \
   X(StationReadiness, "meridian/monitor/readiness", StationReadiness, kState, proc::Monitor,                \
