@@ -37,11 +37,26 @@ elseif(NOT MERIDIAN_SANITIZE STREQUAL "")
   message(FATAL_ERROR "MERIDIAN_SANITIZE must be thread, address or empty")
 endif()
 
+# ./meridian fuzz: the fuzz targets with clang's libFuzzer (build-fuzz/). Every library is instrumented for
+# coverage, AddressSanitizer and UBSan (a report stops the run as a finding); only the fuzz targets are
+# built in such a tree (tests/fuzz).
+option(MERIDIAN_LIBFUZZER "build the fuzz targets with clang's libFuzzer" OFF)
+if(MERIDIAN_LIBFUZZER)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MERIDIAN_LIBFUZZER needs clang (CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Our own code: warnings are errors. Generated code is compiled without our warning set.
 set(MERIDIAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Werror)
 if(MERIDIAN_SANITIZE STREQUAL "address")
   # GCC 12 warns maybe-uninitialized inside std::regex and std::function under ASan: false positives.
   list(APPEND MERIDIAN_WARNINGS -Wno-maybe-uninitialized)
+endif()
+if(MERIDIAN_LIBFUZZER)
+  list(REMOVE_ITEM MERIDIAN_WARNINGS -Werror)  # another compiler's warnings are read, not fatal, there
 endif()
 function(meridian_warnings target)
   target_compile_options(${target} PRIVATE ${MERIDIAN_WARNINGS})

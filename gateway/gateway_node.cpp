@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds/fields.hpp"
 #include "gateway_core.hpp"
 #include "hwlink/link.hpp"
 
@@ -98,6 +99,10 @@ struct GatewayNode::Impl {
     params.drive_limit_ma = n.station().servo().drive_limit_ma();
   }
 
+  /// Frames dropped as stamped too soon within a second before the link counts as flooded.
+  static constexpr int kFloodDrops = 50;
+  bool flooded = false;  // the last connection ended in a flood: backed off from like a refusal
+
   void fault(const std::string& why) {
     node.state().set(msg::SERVICE_FAULT, why);
     faults.report(why);
@@ -182,7 +187,7 @@ struct GatewayNode::Impl {
       publish_unavailable();
       // A link that served frames is retried at once; one that never got that far (no or a wrong Hello,
       // garbage, a peer that hangs up) backs off, doubling up to reconnect_max_s.
-      if (served) {
+      if (served && !flooded) {
         backoff = hw.reconnect_min_s();
       } else {
         pause();
@@ -204,6 +209,13 @@ struct GatewayNode::Impl {
     double period_s = 1.0 / node.station().servo().rate_hz();
     bool lockstep = true;
     bool hello = false, served = false;
+    flooded = false;
+    // Real time: a frame stamped less than half a period after the one before is dropped, and more
+    // than kFloodDrops of those within a second is a flood (a backlog after a stall is stamped a period
+    // apart, and is served).
+    std::int64_t last_stamp = 0;
+    int too_soon = 0;
+    auto window = std::chrono::steady_clock::now();
     const auto hello_until =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(hw.hello_timeout_s());
     while (!meridian::node::stop_requested()) {
@@ -270,8 +282,28 @@ struct GatewayNode::Impl {
       const auto& f = m.frame();
       lockstep = f.lockstep();
       if (f.axis_size() != 2) {
-        fault("hardware frame with " + std::to_string(f.axis_size()) + " axes");
+        fault("hardware frame with " + std::to_string(f.axis_size()) +
+              (f.axis_size() == 1 ? " axis" : " axes") + ", the mount has 2");
+        publish_unavailable();
         continue;
+      }
+      if (!lockstep) {
+        const auto half = static_cast<std::int64_t>(0.5e9 * period_s);
+        if (std::chrono::steady_clock::now() - window > 1s) {
+          window = std::chrono::steady_clock::now();
+          too_soon = 0;
+        }
+        if (last_stamp != 0 && f.tai_ns() - last_stamp < half) {
+          if (++too_soon > kFloodDrops) {
+            fault("hardware floods the link: more than " + std::to_string(kFloodDrops) +
+                  " frames within a second stamped less than half its period (" + std::to_string(period_s) +
+                  " s) after the one before");
+            flooded = true;
+            return served;
+          }
+          continue;
+        }
+        last_stamp = f.tai_ns();
       }
       if (stand_by()) return served;  // another gateway serves this antenna
       node.stats().begin();
@@ -352,9 +384,17 @@ struct GatewayNode::Impl {
       b->set_start_tai_ns(r.start_tai_ns());
       std::lock_guard lock(mutex);
       b->set_request_id(++burst_id);
-      if (!(std::isfinite(r.rate_hz()) && r.rate_hz() > 0 && r.rate_hz() <= 12000 && r.count() >= 1 &&
-            r.count() <= 4096)) {
-        refuse_burst_locked(r, "burst needs 0 < rate_hz <= 12000 and 1 <= count <= 4096");
+      namespace fields = meridian::dds::fields;
+      if (const std::string why = fields::first_of(
+              fields::too_long("channel", r.channel()),
+              r.rate_hz() > 0 || !std::isfinite(r.rate_hz())
+                  ? fields::outside("rate_hz", r.rate_hz(), 0, 12000, "Hz")
+                  : "rate_hz = " + fields::num(r.rate_hz()) + " Hz: a burst's rate is above 0",
+              r.count() >= 1 && r.count() <= 4096
+                  ? std::string()
+                  : "count " + std::to_string(r.count()) + " is outside [1, 4096]");
+          !why.empty()) {
+        refuse_burst_locked(r, "burst: " + why);
         continue;
       }
       if (!have_frame || !conn.open()) {
@@ -373,7 +413,7 @@ struct GatewayNode::Impl {
     out.tai_ns(node.clock().now());
     out.seq(++burst_seq);
     out.request_seq(r.seq());
-    out.channel(r.channel());
+    out.channel(r.channel().size() <= meridian::dds::fields::kMaxName ? r.channel() : std::string());
     out.rate_hz(r.rate_hz());
     out.error(why);
     bursts.write(out);

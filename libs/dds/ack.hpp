@@ -3,6 +3,7 @@
 #pragma once
 #include <string>
 
+#include "dds/fields.hpp"
 #include "dds/participant.hpp"
 
 namespace meridian::dds {
@@ -15,7 +16,8 @@ class AckWriter {
     static_assert(std::is_same_v<typename AckTag::Type, meridian::msg::CommandAck>);
     return AckWriter(participant.writer<AckTag>(), std::move(antenna), CommandTag::name);
   }
-  /// Safe in the periodic path apart from the reason string's copy.
+  /// Safe in the periodic path apart from the reason string's copy. A reason is cut to
+  /// fields::kMaxReason characters.
   void send(std::int64_t tai_ns, std::uint64_t command_seq, meridian::msg::AckStatus status,
             const std::string& reason) {
     meridian::msg::CommandAck a;
@@ -25,7 +27,7 @@ class AckWriter {
     a.command_topic(command_topic_);
     a.command_seq(command_seq);
     a.status(status);
-    a.reason(reason);
+    a.reason(fields::bounded(reason));
     writer_.write(a);
   }
 

@@ -102,11 +102,16 @@ class Writer {
   Writer(fdds::DataWriter* w, WriteFailures* failures, const char* topic,
          std::shared_ptr<LastSample<T>> last = nullptr)
       : w_(w), failures_(failures), topic_(topic), last_(std::move(last)) {}
-  /// Publishes one sample; false (counted, logged throttled) when DDS refused it. Safe in the periodic
-  /// path (a stream writer keeps a copy of its newest sample for late readers).
+  /// Publishes one sample; false (counted, logged throttled) when DDS refused it, or could not serialize
+  /// it (a string beyond the type's bound throws inside Fast CDR: that sample is not sent). Safe in the
+  /// periodic path (a stream writer keeps a copy of its newest sample for late readers).
   bool write(T& sample) {
     if (last_) last_->store(sample);
-    if (w_ && w_->write(&sample)) return true;
+    try {
+      if (w_ && w_->write(&sample)) return true;
+    } catch (const std::exception&) {
+      // counted below as a refused write
+    }
     if (failures_) failures_->record(topic_);
     return false;
   }

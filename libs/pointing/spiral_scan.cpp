@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "dds/fields.hpp"
+
 namespace meridian::pointing {
 
 namespace {
@@ -33,6 +35,12 @@ void SpiralScan::rate(double t, double& vx, double& vy) const {
   const double z = std::sqrt(t), zdot = 0.5 / z;
   vx = a_ * zdot * (std::cos(w_ * z) - w_ * z * std::sin(w_ * z));
   vy = a_ * zdot * (std::sin(w_ * z) + w_ * z * std::cos(w_ * z));
+}
+
+std::string SpiralScan::check(double v, double r, const char* v_field, const char* r_field) {
+  namespace fields = meridian::dds::fields;
+  return fields::first_of(fields::outside(v_field, v, 0.0, kMaxVelocityRadS, "rad/s"),
+                          fields::outside(r_field, r, 0.0, kMaxRadiusRad, "rad"));
 }
 
 }  // namespace meridian::pointing

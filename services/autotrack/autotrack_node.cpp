@@ -15,6 +15,7 @@ namespace meridian::autotrack {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
+namespace fields = meridian::dds::fields;
 using meridian::node::Await;
 
 static_assert(static_cast<int>(msg::PHASE_FAILED) == static_cast<int>(Phase::kFailed));
@@ -58,7 +59,7 @@ struct AutotrackNode::Impl {
         pointing_writer(n.participant().writer<topic::PointingRequest>()),
         alarms(n.participant(), n.antenna(), "meridian-autotrack"),
         acks(meridian::dds::AckWriter::make<topic::AutotrackAck, topic::AutotrackRequest>(n.participant(),
-                                                                                         n.antenna())) {
+                                                                                          n.antenna())) {
     n.prepare(waiter);
     waiter.add(receiver).add(encoder).add(requests);
     track.antenna(antenna);
@@ -94,7 +95,8 @@ struct AutotrackNode::Impl {
     msg::AcquireRequest q;
     while (requests.take(q)) {
       if (q.antenna() != antenna) {
-        acks.send(now, q.seq(), msg::ACK_REJECTED, "request for antenna '" + q.antenna() + "'");
+        acks.send(now, q.seq(), msg::ACK_REJECTED,
+                  "request for antenna " + fields::quoted(q.antenna()) + ", this is '" + antenna + "'");
         continue;
       }
       if (q.action() == msg::ACQUIRE_STOP) {
@@ -105,11 +107,20 @@ struct AutotrackNode::Impl {
         continue;
       }
       if (q.action() != msg::ACQUIRE_START) {
-        acks.send(now, q.seq(), msg::ACK_REJECTED, "unknown action " + std::to_string(static_cast<int>(q.action())));
+        acks.send(now, q.seq(), msg::ACK_REJECTED,
+                  "action " + std::to_string(static_cast<int>(q.action())) + " is not an acquisition action");
         continue;
       }
       if (q.then_mode() != msg::MODE_AUTOTRACK && q.then_mode() != msg::MODE_AUGMENT) {
-        acks.send(now, q.seq(), msg::ACK_REJECTED, "an acquisition ends in MODE_AUTOTRACK or MODE_AUGMENT");
+        acks.send(now, q.seq(), msg::ACK_REJECTED,
+                  "then_mode " + std::to_string(static_cast<int>(q.then_mode())) +
+                      ": an acquisition ends in MODE_AUTOTRACK or MODE_AUGMENT");
+        continue;
+      }
+      if (const std::string why = meridian::pointing::SpiralScan::check(
+              q.scan_velocity_rad_s(), q.scan_radius_rad(), "scan_velocity_rad_s", "scan_radius_rad");
+          !why.empty()) {
+        acks.send(now, q.seq(), msg::ACK_REJECTED, why);
         continue;
       }
       if (q.at_tai_ns() > now) {
@@ -124,8 +135,9 @@ struct AutotrackNode::Impl {
   }
 
   void start(const msg::AcquireRequest& q) {
-    scan_v = q.scan_velocity_rad_s() > 0 ? q.scan_velocity_rad_s() : p.scan_velocity_rad_s;
-    scan_r = q.scan_radius_rad() > 0 ? q.scan_radius_rad() : p.scan_radius_rad;
+    // Checked when taken (SpiralScan::check): 0 asks for the station's default.
+    scan_v = q.scan_velocity_rad_s() != 0 ? q.scan_velocity_rad_s() : p.scan_velocity_rad_s;
+    scan_r = q.scan_radius_rad() != 0 ? q.scan_radius_rad() : p.scan_radius_rad;
     const ThenMode then = q.then_mode() == msg::MODE_AUGMENT ? ThenMode::kAugment : ThenMode::kAutotrack;
     const std::string why =
         std::isfinite(scan_v) && std::isfinite(scan_r) && scan_v > 0 && scan_r > 0
@@ -181,7 +193,8 @@ struct AutotrackNode::Impl {
     agc = r.agc_v();
     if (t.valid != signal) {
       signal = t.valid;
-      alarm("autotrack.signal", !signal, signal ? "signal acquired" : std::string("loss of signal: ") + cause_text(t.cause));
+      alarm("autotrack.signal", !signal,
+            signal ? "signal acquired" : std::string("loss of signal: ") + cause_text(t.cause));
       node.state().set(signal ? msg::SERVICE_ENABLED : msg::SERVICE_STANDBY,
                        signal ? "track error valid" : std::string("no track: ") + cause_text(t.cause));
     }
@@ -193,13 +206,15 @@ struct AutotrackNode::Impl {
     if (!a.announce.empty()) {
       publish_state(acq.phase(), a.announce);
       if (acq.phase() == Phase::kAcquired || acq.phase() == Phase::kFailed)
-        acks.send(now, acq_seq, acq.phase() == Phase::kAcquired ? msg::ACK_DONE : msg::ACK_REJECTED, a.announce);
+        acks.send(now, acq_seq, acq.phase() == Phase::kAcquired ? msg::ACK_DONE : msg::ACK_REJECTED,
+                  a.announce);
     }
   }
 
   bool receiver_has_data() const {
     eprosima::fastdds::dds::SampleInfo info;
-    return receiver.raw()->get_first_untaken_info(&info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    return receiver.raw()->get_first_untaken_info(&info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
 
   int run() {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "dds/fields.hpp"
+
 namespace meridian::monitor {
 
 using meridian::time::nanoseconds;
@@ -161,7 +163,8 @@ std::optional<std::string> AlarmBook::mute(const std::string& code, const std::s
   if (user.empty()) return "a mute needs a user (--user NAME)";
   if (why.empty()) return "a mute needs a reason (--why TEXT)";
   if (!std::isfinite(duration_s) || duration_s <= 0 || duration_s > 7 * 86400.0)
-    return "a mute lasts more than 0 s and at most 7 days (604800 s)";
+    return "duration_s = " + meridian::dds::fields::num(duration_s) +
+           " s: a mute lasts more than 0 s and at most 7 days (604800 s)";
   if (records_.find(code) == records_.end() && !find_rule(code))
     return "no alarm '" + code + "' on record or in the catalogue";
   auto& r = record(code, now);

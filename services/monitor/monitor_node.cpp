@@ -24,6 +24,7 @@ namespace meridian::monitor {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
+namespace fields = meridian::dds::fields;
 namespace fdds = eprosima::fastdds::dds;
 using meridian::time::seconds;
 
@@ -97,7 +98,9 @@ struct MonitorNode::Impl {
     fdds::InstanceHandle_t writer;
     std::chrono::steady_clock::time_point heard;  // the newest sample (heartbeats every 0.5 s)
   };
-  std::map<std::string, Service> services;  // by service name, this antenna
+  std::map<std::string, Service> services;
+  std::string gateway_fault;  // the gateway's reason at its last FAULT, until its link is up again  // by
+                              // service name, this antenna
   msg::Health last_health;
   bool have_health = false;
   msg::Encoder last_encoder;
@@ -388,7 +391,15 @@ struct MonitorNode::Impl {
     while (requests.take(r)) {
       if (r.antenna() != antenna) {
         acks.send(now(), r.seq(), msg::ACK_REJECTED,
-                  "request for antenna '" + r.antenna() + "', this monitor watches '" + antenna + "'");
+                  "request for antenna " + fields::quoted(r.antenna()) + ", this monitor watches '" +
+                      antenna + "'");
+        continue;
+      }
+      if (const std::string why =
+              fields::first_of(fields::too_long("code", r.code()), fields::too_long("user", r.user()),
+                               fields::too_long("why", r.why(), 4 * fields::kMaxName));
+          !why.empty()) {
+        acks.send(now(), r.seq(), msg::ACK_REJECTED, why);
         continue;
       }
       std::optional<std::string> refused;
@@ -454,6 +465,9 @@ struct MonitorNode::Impl {
     }
   }
 
+  /// What the gateway said of the hardware link at its last FAULT, until the link is up again.
+  std::string gateway_reason() const { return gateway_fault; }
+
   bool alive(const std::string& service) const {
     const auto it = services.find(service);
     return it != services.end() && !it->second.lost && it->second.last.state() != msg::SERVICE_STOPPED;
@@ -478,6 +492,10 @@ struct MonitorNode::Impl {
       }
       if (!node.clock().lockstep())
         clock_offsets.host_sample(s.host(), s.host_tai_ns(), meridian::time::RealClock().now());
+      if (s.service() == "meridian-gateway") {
+        if (s.state() == msg::SERVICE_FAULT) gateway_fault = fields::bounded(s.reason());
+        if (s.state() == msg::SERVICE_ENABLED) gateway_fault.clear();
+      }
       known.last = s;
       known.writer = writer;
       known.heard = std::chrono::steady_clock::now();
@@ -872,7 +890,7 @@ struct MonitorNode::Impl {
       if (have_encoder || have_health) {
         if (first_seen == 0) first_seen = t;
         observe({rules.link(t, have_encoder ? last_encoder.tai_ns() : 0, alive("meridian-gateway"),
-                            !have_health || last_health.link_up())});
+                            !have_health || last_health.link_up(), gateway_reason())});
       }
       take_servo_acks();
       ask_bursts(t);

@@ -160,7 +160,8 @@ std::vector<Observation> Rules::encoder(const bool limit_pos[2], const bool limi
   return out;
 }
 
-Observation Rules::link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, bool link_up) const {
+Observation Rules::link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, bool link_up,
+                        const std::string& gateway_says) const {
   const double age = newest_encoder == 0 ? 0.0 : meridian::time::seconds(now - newest_encoder);
   const bool silent = gateway_alive && newest_encoder != 0 && age > link_timeout_s_;
   const bool holds = silent || !link_up;
@@ -169,7 +170,9 @@ Observation Rules::link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, boo
     text = fmt::format("no encoder sample for {:.1f} s (limit {:.1f} s): {}", age, link_timeout_s_,
                        find_rule("link.down")->text);
   else if (!link_up)
-    text = std::string("the gateway reports the hardware link down: ") + find_rule("link.down")->text;
+    text = std::string("the gateway reports the hardware link down") +
+           (gateway_says.empty() ? std::string() : " (" + gateway_says + ")") + ": " +
+           find_rule("link.down")->text;
   return {"link.down", holds, Severity::kCritical, text};
 }
 

@@ -55,7 +55,9 @@ class Rules {
   std::vector<Observation> encoder(const bool limit_pos[2], const bool limit_neg[2], bool watchdog_tripped,
                                    bool servo_alive) const;
   /// The link rule from the encoder's arrival (station time of the newest sample, 0 when none yet).
-  Observation link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, bool link_up) const;
+  /// `gateway_says`: the gateway's own reason while it reports the link down ("" when none).
+  Observation link(TaiNs now, TaiNs newest_encoder, bool gateway_alive, bool link_up,
+                   const std::string& gateway_says = "") const;
   /// The servo's loop statistics: overruns within the window, compute p99 against its period.
   std::vector<Observation> servo_loop(TaiNs now, std::uint64_t overruns, double compute_p99_s,
                                       double period_s, const AlarmBook& book);

@@ -82,11 +82,11 @@ void PointingCore::clear() {
 }
 
 std::string PointingCore::start_scan(meridian::time::TaiNs t, double v, double r) {
-  if (!(v > 0)) v = p_.scan_velocity_rad_s;
-  if (!(r > 0)) r = p_.scan_radius_rad;
+  if (const std::string why = SpiralScan::check(v, r, "value[0]", "value[1]"); !why.empty()) return why;
+  if (v == 0) v = p_.scan_velocity_rad_s;
+  if (r == 0) r = p_.scan_radius_rad;
   if (!(v > 0) || !(r > 0) || !std::isfinite(v) || !std::isfinite(r))
     return "scan needs a velocity and a radius > 0 (none given and no station default)";
-  if (r > 0.2) return "scan radius above 0.2 rad (11.5 deg)";
   scan_.emplace(v, r);
   scan_t0_ = t;
   scan_v_ = v;

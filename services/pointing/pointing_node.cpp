@@ -23,6 +23,7 @@ namespace meridian::pointing {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
+namespace fields = meridian::dds::fields;
 
 namespace {
 msg::PlanStrategy wire_strategy(Strategy s) {
@@ -55,8 +56,8 @@ struct PointingNode::Impl {
   meridian::dds::AckWriter acks;
   msg::AxisCommand command{};
   msg::PointingState pstate{};
-  std::vector<std::string> raised;  // alarm codes of the current plan
-  std::string follow;               // "" = any table
+  std::vector<std::string> raised;      // alarm codes of the current plan
+  std::string follow;                   // "" = any table
   msg::TargetRequest active_request{};  // behind the plan: published for a restarted predict service
   std::uint64_t table_request_seq = 0;
   double axis1_now = 0.0;
@@ -74,7 +75,7 @@ struct PointingNode::Impl {
         state_writer(n.participant().writer<topic::PointingState>()),
         alarms(n.participant(), n.antenna(), "meridian-pointing"),
         acks(meridian::dds::AckWriter::make<topic::PointingAck, topic::PointingRequest>(n.participant(),
-                                                                                       n.antenna())) {
+                                                                                        n.antenna())) {
     n.waiter().add(table_reader).add(request_reader);
     command.antenna(antenna);
     pstate.antenna(antenna);
@@ -133,8 +134,7 @@ struct PointingNode::Impl {
     for (const auto& e : p->events) {
       spdlog::log(e.severity == Severity::kInfo ? spdlog::level::info : spdlog::level::warn,
                   "plan {}: {} {} ({} .. {})", p->target, event_code_name(e.code), e.text,
-                  meridian::time::iso_utc(e.from),
-                  meridian::time::iso_utc(e.to));
+                  meridian::time::iso_utc(e.from), meridian::time::iso_utc(e.to));
       if (e.severity == Severity::kInfo) continue;
       const std::string code = std::string("pointing.") + event_code_name(e.code) + "." + std::to_string(i++);
       alarm(code, static_cast<msg::Severity>(static_cast<int>(e.severity)), true, p->target + ": " + e.text,
@@ -199,7 +199,7 @@ struct PointingNode::Impl {
     while (request_reader.take(r)) {
       if (r.antenna() != antenna) {
         acks.send(now(), r.seq(), msg::ACK_REJECTED,
-                  "request for antenna '" + r.antenna() + "', this is '" + antenna + "'");
+                  "request for antenna " + fields::quoted(r.antenna()) + ", this is '" + antenna + "'");
         continue;
       }
       if (r.at_tai_ns() > now()) {
@@ -228,8 +228,11 @@ struct PointingNode::Impl {
   void apply(const msg::PointingRequest& r) {
     auto ack = [&](msg::AckStatus st, const std::string& why) { acks.send(now(), r.seq(), st, why); };
     const double v0 = r.value()[0], v1 = r.value()[1];
-    if (!std::isfinite(v0) || !std::isfinite(v1)) {
-      ack(msg::ACK_REJECTED, "non-finite value");
+    if (const std::string why =
+            fields::first_of(fields::not_finite("value[0]", v0), fields::not_finite("value[1]", v1),
+                             fields::too_long("target", r.target()));
+        !why.empty()) {
+      ack(msg::ACK_REJECTED, why);
       return;
     }
     switch (r.action()) {
@@ -243,16 +246,18 @@ struct PointingNode::Impl {
         ack(msg::ACK_DONE, "plan released");
         break;
       case msg::POINTING_TIME_BIAS:
-        if (std::abs(v0) > 600.0) {
-          ack(msg::ACK_REJECTED, "time bias beyond +-600 s");
+        if (const std::string why = fields::outside("value[0]", v0, -600, 600, "s"); !why.empty()) {
+          ack(msg::ACK_REJECTED, "time bias: " + why);
           return;
         }
         core.set_time_bias(v0);
         ack(msg::ACK_DONE, "time bias " + std::to_string(v0) + " s");
         break;
       case msg::POINTING_POSITION_BIAS:
-        if (std::abs(v0) > 0.0873 || std::abs(v1) > 0.0873) {
-          ack(msg::ACK_REJECTED, "position bias beyond +-5 deg");
+        if (const std::string why = fields::first_of(fields::outside("value[0]", v0, -0.0873, 0.0873, "rad"),
+                                                     fields::outside("value[1]", v1, -0.0873, 0.0873, "rad"));
+            !why.empty()) {
+          ack(msg::ACK_REJECTED, "position bias (at most 5 deg): " + why);
           return;
         }
         core.set_position_bias(v0, v1);
@@ -272,7 +277,8 @@ struct PointingNode::Impl {
         ack(msg::ACK_DONE, "scan stopped");
         break;
       default:
-        ack(msg::ACK_REJECTED, "unknown action");
+        ack(msg::ACK_REJECTED,
+            "action " + std::to_string(static_cast<int>(r.action())) + " is not a pointing action");
         return;
     }
     publish_state();

@@ -8,10 +8,12 @@
 #include "astro/elements.hpp"
 #include "astro/sgp4.hpp"
 #include "astro/sky.hpp"
+#include "dds/fields.hpp"
 
 namespace meridian::predict {
 
 namespace ma = meridian::astro;
+namespace fields = meridian::dds::fields;
 using meridian::time::kNsPerSecond;
 using meridian::time::TaiNs;
 
@@ -51,6 +53,10 @@ std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, cons
   t.r = r;
   t.site = site;
   t.weather = weather;
+  if (const std::string why = fields::first_of(fields::too_long("name", r.name),
+                                               fields::too_long("text", r.text, fields::kMaxText));
+      !why.empty())
+    return why;
   try {
     switch (r.kind) {
       case TargetKind::kTle:
@@ -67,7 +73,8 @@ std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, cons
         if (!e) return "no element set for NORAD " + std::to_string(r.norad) + " in " + r.source;
         t.sat.emplace(*e);
         if (t.sat->init_error() != ma::Sgp4Error::kNone && t.sat->init_error() != ma::Sgp4Error::kSubOrbital)
-          return "SGP4 refuses NORAD " + std::to_string(e->norad) + ": " + ma::sgp4_error_text(t.sat->init_error());
+          return "SGP4 refuses NORAD " + std::to_string(e->norad) + ": " +
+                 ma::sgp4_error_text(t.sat->init_error());
         t.name = r.name.empty() ? (e->name.empty() ? "NORAD " + std::to_string(e->norad) : e->name) : r.name;
         return "";
       }
@@ -78,9 +85,13 @@ std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, cons
         return "";
       }
       case TargetKind::kStar:
-        if (!std::isfinite(r.ra_rad) || !std::isfinite(r.dec_rad) || std::abs(r.dec_rad) > M_PI / 2 ||
-            !std::isfinite(r.pm_ra_rad_yr) || !std::isfinite(r.pm_dec_rad_yr))
-          return "star coordinates must be finite, |dec| <= 90 deg";
+        if (const std::string why =
+                fields::first_of(fields::not_finite("ra_rad", r.ra_rad),
+                                 fields::outside("dec_rad", r.dec_rad, -M_PI / 2, M_PI / 2, "rad"),
+                                 fields::outside("pm_ra_rad_yr", r.pm_ra_rad_yr, -1e-3, 1e-3, "rad/yr"),
+                                 fields::outside("pm_dec_rad_yr", r.pm_dec_rad_yr, -1e-3, 1e-3, "rad/yr"));
+            !why.empty())
+          return "star: " + why;
         t.name = r.name.empty() ? "star" : r.name;
         return "";
       case TargetKind::kSun:
@@ -91,22 +102,27 @@ std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, cons
         return "";
       case TargetKind::kCircular: {
         const auto& c = r.circular;
-        if (!(c.height_km > 80 && c.height_km < 50000) || !std::isfinite(c.cross_track_km) ||
-            std::abs(c.cross_track_km) > 5000 || !std::isfinite(c.track_az_rad))
-          return "circular orbit needs 80 < height_km < 50000, |cross_track_km| <= 5000, a finite track "
-                 "azimuth";
+        if (const std::string why = fields::first_of(
+                fields::outside("circular_height_km", c.height_km, 80, 50000, "km"),
+                fields::outside("circular_cross_track_km", c.cross_track_km, -5000, 5000, "km"),
+                fields::not_finite("circular_track_az_rad", c.track_az_rad));
+            !why.empty())
+          return "circular orbit: " + why;
         t.name = r.name.empty() ? "circular " + std::to_string(c.height_km) + " km" : r.name;
         return "";
       }
       case TargetKind::kFixedAzEl:
       case TargetKind::kFixedXy: {
-        if (!std::isfinite(r.fixed1_rad) || !std::isfinite(r.fixed2_rad) || std::abs(r.fixed2_rad) > M_PI / 2 ||
-            (r.kind == TargetKind::kFixedXy && std::abs(r.fixed1_rad) > M_PI / 2))
-          return "fixed position out of range (|el|, |X|, |Y| <= 90 deg)";
+        const double lim1 = r.kind == TargetKind::kFixedXy ? M_PI / 2 : 1e3;
+        if (const std::string why =
+                fields::first_of(fields::outside("fixed1_rad", r.fixed1_rad, -lim1, lim1, "rad"),
+                                 fields::outside("fixed2_rad", r.fixed2_rad, -M_PI / 2, M_PI / 2, "rad"));
+            !why.empty())
+          return "fixed position: " + why;
         if (r.kind == TargetKind::kFixedAzEl) {
           const double c = std::cos(r.fixed2_rad);
-          const ma::Look l =
-              ma::look_from_env(c * std::sin(r.fixed1_rad), c * std::cos(r.fixed1_rad), std::sin(r.fixed2_rad));
+          const ma::Look l = ma::look_from_env(c * std::sin(r.fixed1_rad), c * std::cos(r.fixed1_rad),
+                                               std::sin(r.fixed2_rad));
           t.fixed = {0, l.az_rad, l.el_rad, l.x_rad, l.y_rad, 0, 0};
         } else {
           const ma::Look l = ma::look_from_xy(r.fixed1_rad, r.fixed2_rad);
@@ -147,7 +163,8 @@ LookStatus Target::look(TaiNs t, ma::PredictPoint& p, std::string& why) const {
     case TargetKind::kSun:
     case TargetKind::kMoon: {
       auto at = [&](TaiNs u) {
-        return x.r.kind == TargetKind::kSun ? ma::sun_look(x.site, u, x.weather) : ma::moon_look(x.site, u, x.weather);
+        return x.r.kind == TargetKind::kSun ? ma::sun_look(x.site, u, x.weather)
+                                            : ma::moon_look(x.site, u, x.weather);
       };
       p = at(t);
       // Range rate from the neighbouring half-seconds (the Sun and the Moon move slowly enough for this).
@@ -233,7 +250,7 @@ std::string build_rows(const Request& request, const ma::GeodeticSite& site, Tab
   }
   TaiNs from = request.from, to = request.to;
   if (to != 0) {
-    if (to < from) return "to is before from";
+    if (to < from) return "to_tai_ns is before from_tai_ns";
   } else {
     if (request.kind == TargetKind::kFixedAzEl || request.kind == TargetKind::kFixedXy)
       return "a fixed position needs an explicit span";

@@ -15,6 +15,7 @@ namespace meridian::servo {
 using namespace std::chrono_literals;
 namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
+namespace fields = meridian::dds::fields;
 using meridian::node::Await;
 
 static_assert(static_cast<int>(msg::MODE_STANDBY) == static_cast<int>(ServoMode::kStandby));
@@ -100,6 +101,31 @@ struct ServoNode::Impl {
     acks.send(now(), command_seq, st, reason);
   }
 
+  /// Why a mode command was refused, naming the value that was wrong where one was.
+  std::string refusal(const ModeRequest& r, Cause why) const {
+    const auto& p = core.params();
+    std::string detail;
+    for (std::size_t i = 0; i < 2 && detail.empty(); ++i) {
+      const std::string field = "value[" + std::to_string(i) + "]";
+      switch (why) {
+        case Cause::kNonFiniteValue:
+          detail = fields::not_finite(field.c_str(), r.value[i]);
+          break;
+        case Cause::kOutsideLimits:
+          detail =
+              fields::outside(field.c_str(), r.value[i], p.limits[i].min_rad, p.limits[i].max_rad, "rad");
+          break;
+        case Cause::kRateAboveLimit:
+          detail = fields::outside(field.c_str(), r.value[i], -p.manual_rate_limit_rad_s,
+                                   p.manual_rate_limit_rad_s, "rad/s");
+          break;
+        default:
+          break;
+      }
+    }
+    return detail.empty() ? std::string(cause_text(why)) : detail + ": " + cause_text(why);
+  }
+
   void take_commands() {
     msg::ModeCommand c;
     while (mode_reader.take(c)) {
@@ -109,7 +135,11 @@ struct ServoNode::Impl {
       }
       if (c.antenna() != antenna) {
         ack(c.seq(), msg::ACK_REJECTED,
-            "command for antenna '" + c.antenna() + "', this servo drives '" + antenna + "'");
+            "command for antenna " + fields::quoted(c.antenna()) + ", this servo drives '" + antenna + "'");
+        continue;
+      }
+      if (const auto why = fields::too_long("source", c.source()); !why.empty()) {
+        ack(c.seq(), msg::ACK_REJECTED, why);
         continue;
       }
       if (c.fault_reset()) {
@@ -134,7 +164,7 @@ struct ServoNode::Impl {
       r.mode = static_cast<ServoMode>(m);
       r.value = {c.value()[0], c.value()[1]};
       if (const auto why = core.request(r, c.at_tai_ns(), c.seq())) {
-        ack(c.seq(), msg::ACK_REJECTED, cause_text(*why));
+        ack(c.seq(), msg::ACK_REJECTED, refusal(r, *why));
       } else {
         ack(c.seq(), msg::ACK_ACCEPTED,
             c.at_tai_ns() ? "scheduled at " + meridian::time::iso_utc(c.at_tai_ns()) : "accepted");

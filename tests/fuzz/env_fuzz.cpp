@@ -27,16 +27,3 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   return 0;
 }
-
-std::vector<std::string> fuzz_seeds() {
-  std::string env = "satellite SEED\nspacing_min 1\nutc e_km n_km v_km\n", xy = "spacing_min 2\n";
-  const char* times[] = {"2026-06-01T00:00:00Z", "2026-06-01T00:01:00Z", "2026-06-01T00:02:00Z",
-                         "2026-06-01T00:03:00Z", "2026-06-01T00:04:00Z", "2026-06-01T00:05:00Z"};
-  const char* xtimes[] = {"2026-06-01T00:00:00Z", "2026-06-01T00:02:00Z", "2026-06-01T00:04:00Z",
-                          "2026-06-01T00:06:00Z", "2026-06-01T00:08:00Z"};
-  for (int i = 0; i < 6; ++i)
-    env += std::string(times[i]) + " " + std::to_string(100.0 * i - 250) + " 300.5 " +
-           std::to_string(160.9 + i) + "\n";
-  for (int i = 0; i < 5; ++i) xy += std::string(xtimes[i]) + " " + std::to_string(-40.0 + 20 * i) + " 3.5\n";
-  return {env, xy};
-}

@@ -1,7 +1,8 @@
 // A bounded-time mutation fuzzer for the LLVMFuzzerTestOneInput targets, so that they run in CI with the
-// project's normal compiler. Seeds: the files named on the command line (and any folder's files) plus the
-// target's own fuzz_seeds(). Mutations: bit flips, byte sets, insertions, deletions, splices and
-// interesting values. Built with clang and -DMERIDIAN_LIBFUZZER=ON, the same targets link libFuzzer.
+// project's normal compiler. Seeds: the files named on the command line and any folder's files (the
+// target's committed corpus, tests/fuzz/corpus/<target>/). Mutations: bit flips, byte sets, insertions,
+// deletions, splices and interesting values. Built with clang and -DMERIDIAN_LIBFUZZER=ON, the same targets
+// link libFuzzer.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -14,12 +15,11 @@
 #include <vector>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
-std::vector<std::string> fuzz_seeds();
 
 int main(int argc, char** argv) {
   double seconds = 10.0;
   std::uint64_t seed = 1;
-  std::vector<std::string> corpus = fuzz_seeds();
+  std::vector<std::string> corpus;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--seconds=", 0) == 0) {

@@ -33,6 +33,9 @@ meridian::config::Station station() {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const meridian::config::Station st = station();
+  // Invalid UTF-8 in string fields is refused by the parser, which logs each; keep the run quiet.
+  static const bool quiet = (google::protobuf::SetLogHandler(nullptr), true);
+  (void)quiet;
   const meridian::gateway::GatewayParams params{"fuzz", 100.0, 10.0};
   std::string from_hw(reinterpret_cast<const char*>(data), size);
   std::string to_hw = from_hw;
@@ -77,41 +80,4 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (m.has_burst()) (void)hw.burst(m.burst());
   }
   return 0;
-}
-
-std::vector<std::string> fuzz_seeds() {
-  // Invalid UTF-8 in string fields is refused by the parser, which logs each; keep the run quiet.
-  google::protobuf::SetLogHandler(nullptr);
-  std::vector<std::string> seeds;
-  auto add = [&](const google::protobuf::MessageLite& a, const google::protobuf::MessageLite& b) {
-    std::string s;
-    for (const auto* m : {&a, &b}) {
-      const std::string body = m->SerializeAsString();
-      std::uint32_t n = static_cast<std::uint32_t>(body.size());
-      while (n >= 0x80) {
-        s.push_back(static_cast<char>((n & 0x7f) | 0x80));
-        n >>= 7;
-      }
-      s.push_back(static_cast<char>(n));
-      s += body;
-    }
-    seeds.push_back(s);
-  };
-  meridian::hw::FromHardware f;
-  f.mutable_frame()->set_tick(3);
-  for (int i = 0; i < 2; ++i) f.mutable_frame()->add_axis()->set_encoder_rad(0.1 * i);
-  meridian::hw::ToHardware d;
-  d.mutable_drive()->set_answers_tick(0);
-  for (int i = 0; i < 2; ++i) {
-    auto* a = d.mutable_drive()->add_axis();
-    a->set_valve_ma(1.0);
-    a->set_enable(true);
-  }
-  add(f, d);
-  meridian::hw::ToHardware b;
-  b.mutable_burst()->set_channel("ac_mains");
-  b.mutable_burst()->set_rate_hz(12000);
-  b.mutable_burst()->set_count(300);
-  add(f, b);
-  return seeds;
 }

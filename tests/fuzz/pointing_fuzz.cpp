@@ -65,18 +65,3 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   return 0;
 }
-
-std::vector<std::string> fuzz_seeds() {
-  // A rising pass in 1 s rows.
-  std::string s(4, '\0');
-  s[0] = 0;
-  s[2] = 1;
-  for (int k = 0; k < 200; ++k) {
-    const double az = 1.0 + 0.004 * k, el = 0.1 + 0.006 * k;
-    s.append(reinterpret_cast<const char*>(&az), 8);
-    s.append(reinterpret_cast<const char*>(&el), 8);
-  }
-  std::string x = s;
-  x[0] = 1;
-  return {s, x};
-}

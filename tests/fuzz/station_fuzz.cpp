@@ -19,5 +19,3 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   return 0;
 }
-
-std::vector<std::string> fuzz_seeds() { return {}; }

@@ -4,6 +4,7 @@
 #pragma once
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -11,6 +12,9 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/delimited_message_util.h>
 
 #include "hardware.pb.h"
 #include "hwlink/link.hpp"
@@ -28,15 +32,23 @@ class FakeHardware {
   /// What the peer does on each connection.
   struct Behaviour {
     bool send_hello = true;
-    meridian::hw::Hello hello;     // sent first when send_hello
-    std::string garbage;           // bytes sent instead of anything else when not empty
-    bool frames = true;            // frames at `period_s` after the Hello
+    meridian::hw::Hello hello;  // sent first when send_hello
+    std::string garbage;        // bytes sent instead of anything else when not empty
+    bool frames = true;         // frames at `period_s` after the Hello
     double period_s = 0.05;
+    int axes = 2;        // axes in each frame
+    bool flood = false;  // frames back to back, each stamped now, never paced
+    // After this many good frames: the raw bytes of `cut_bytes`, or the first half of the next frame
+    // when empty; then the peer hangs up (0: never).
+    int cut_after = 0;
+    std::string cut_bytes;
   };
   using FillAxes = std::function<void(std::uint64_t tick, meridian::hw::Frame& frame, const Drive& last)>;
 
   FakeHardware(std::uint16_t port, Behaviour b, FillAxes fill)
-      : behaviour_(std::move(b)), fill_(std::move(fill)), listen_fd_(meridian::hwlink::listen_tcp("127.0.0.1", port)) {
+      : behaviour_(std::move(b)),
+        fill_(std::move(fill)),
+        listen_fd_(meridian::hwlink::listen_tcp("127.0.0.1", port)) {
     thread_ = std::thread([this] { serve(); });
   }
   ~FakeHardware() {
@@ -45,12 +57,18 @@ class FakeHardware {
     ::close(listen_fd_);
   }
   int connections() const { return connections_.load(); }
+  /// What the peer does from its next connection on; the one it serves now is hung up.
+  void set_behaviour(Behaviour b) {
+    std::lock_guard lock(mutex_);
+    behaviour_ = std::move(b);
+    ++generation_;
+  }
   std::vector<Drive> drives() const {
     std::lock_guard lock(mutex_);
     return drives_;
   }
-  static meridian::hw::Hello hello(const std::string& antenna, double period_s = 0.05, std::uint32_t version =
-                                                                                         meridian::hwlink::kProtocolVersion) {
+  static meridian::hw::Hello hello(const std::string& antenna, double period_s = 0.05,
+                                   std::uint32_t version = meridian::hwlink::kProtocolVersion) {
     meridian::hw::Hello h;
     h.set_hardware("fake-hardware");
     h.set_antenna(antenna);
@@ -66,43 +84,63 @@ class FakeHardware {
       if (fd < 0) continue;
       ++connections_;
       meridian::hwlink::Connection conn(fd);
-      if (!behaviour_.garbage.empty()) {
-        [[maybe_unused]] const auto n = ::write(fd, behaviour_.garbage.data(), behaviour_.garbage.size());
+      Behaviour b;
+      std::uint64_t generation = 0;
+      {
+        std::lock_guard lock(mutex_);
+        b = behaviour_;
+        generation = generation_;
+      }
+      if (!b.garbage.empty()) {
+        [[maybe_unused]] const auto n = ::write(fd, b.garbage.data(), b.garbage.size());
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         continue;  // the gateway hangs up (or this side does)
       }
-      if (behaviour_.send_hello) {
+      if (b.send_hello) {
         meridian::hw::FromHardware m;
-        *m.mutable_hello() = behaviour_.hello;
+        *m.mutable_hello() = b.hello;
         if (!conn.send(m)) continue;
       }
-      run_frames(conn);
+      run_frames(conn, fd, b, generation);
     }
   }
 
-  void run_frames(meridian::hwlink::Connection& conn) {
-    const auto period = std::chrono::duration<double>(behaviour_.period_s);
+  void run_frames(meridian::hwlink::Connection& conn, int fd, const Behaviour& b, std::uint64_t generation) {
+    const auto period = std::chrono::duration<double>(b.period_s);
     auto next = std::chrono::steady_clock::now();
     Drive last;
-    for (std::uint64_t k = 0; !stop_; ++k) {
-      if (behaviour_.frames) {
+    for (std::uint64_t k = 0; !stop_ && generation_ == generation; ++k) {
+      if (b.frames) {
         meridian::hw::FromHardware m;
         auto* f = m.mutable_frame();
         f->set_tick(k);
         f->set_tai_ns(meridian::time::RealClock().now());
-        f->set_period_s(behaviour_.period_s);
+        f->set_period_s(b.period_s);
         f->set_lockstep(false);
-        f->add_axis();
-        f->add_axis();
+        for (int i = 0; i < std::max(b.axes, 2); ++i) f->add_axis();
         f->mutable_health()->set_interlocks_ok(true);
         f->mutable_health()->set_breakers_ok(true);
         fill_(k, *f, last);
+        while (f->axis_size() > b.axes) f->mutable_axis()->RemoveLast();
+        if (b.cut_after > 0 && static_cast<int>(k) == b.cut_after) {
+          std::string bytes = b.cut_bytes;
+          if (bytes.empty()) {
+            google::protobuf::io::StringOutputStream out(&bytes);
+            google::protobuf::util::SerializeDelimitedToZeroCopyStream(m, &out);
+            bytes.resize(bytes.size() / 2);
+          }
+          [[maybe_unused]] const auto n = ::write(fd, bytes.data(), bytes.size());
+          std::this_thread::sleep_for(std::chrono::milliseconds(200));
+          return;  // hang up
+        }
         if (!conn.send(m)) return;
+        if (b.flood) continue;
       }
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
       // Drives until the next frame is due.
       for (;;) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(next - std::chrono::steady_clock::now());
         if (left.count() <= 0) break;
         meridian::hw::ToHardware in;
         const auto r = conn.receive(in, static_cast<int>(left.count()));
@@ -123,6 +161,7 @@ class FakeHardware {
   }
 
   Behaviour behaviour_;
+  std::atomic<std::uint64_t> generation_{0};
   FillAxes fill_;
   int listen_fd_;
   std::atomic<bool> stop_{false};

@@ -42,7 +42,7 @@ TEST(PredictCore, RefusalsSayWhy) {
   r.to = r.from + 30000 * mt::kNsPerSecond;
   EXPECT_NE(mp::build_table(r, kSite, t).find("longer than 20000 s"), std::string::npos);
   r.to = r.from - mt::kNsPerSecond;
-  EXPECT_EQ(mp::build_table(r, kSite, t), "to is before from");
+  EXPECT_EQ(mp::build_table(r, kSite, t), "to_tai_ns is before from_tai_ns");
   r = iss();
   r.norad = 99999;
   EXPECT_NE(mp::build_table(r, kSite, t).find("no element set for NORAD 99999"), std::string::npos);
@@ -80,7 +80,8 @@ TEST(PredictCore, FixedPositions) {
   EXPECT_NEAR(t.rows[0].az_rad, 0, 1e-12);  // north
   EXPECT_NEAR(t.rows[0].el_rad, 60 * M_PI / 180, 1e-12);
   r.fixed2_rad = 2.0;
-  EXPECT_NE(mp::build_table(r, kSite, t).find("out of range"), std::string::npos);
+  EXPECT_EQ(mp::build_table(r, kSite, t),
+            "fixed position: fixed2_rad = 2 rad is outside [-1.5708, 1.5708] rad");
 }
 
 TEST(PredictCore, ATableWhollyBeforeNowOrShortOfItsSpanIsRefused) {
