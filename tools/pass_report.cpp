@@ -343,7 +343,9 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
   h << "<h2>Alarms</h2>\n";
   json alarms = summary.contains("alarms") ? summary["alarms"] : json::array();
   if (alarms.empty() && !alarm_records.empty()) {
-    for (const auto& [code, a] : alarm_records) {
+    for (const auto& record : alarm_records) {
+      const auto& code = record.first;
+      const auto& a = record.second;  // a name, not a binding: lambdas capture it (clang 14)
       auto rel = [&](const char* f) {
         const auto v = a.value(f, std::int64_t{0});
         return v == 0 ? json(nullptr) : json(static_cast<double>(v - t0) * 1e-9);

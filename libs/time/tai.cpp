@@ -65,10 +65,13 @@ TaiNs parse_iso_utc(const std::string& text) {
   double sec = 0.0;
   char z = 0;
   const int n = std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%c", &y, &mo, &d, &h, &mi, &sec, &z);
-  if (n < 6 || (n == 7 && z != 'Z') || mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || sec < 0 ||
-      sec >= 61.0) {
+  if (n < 6 || (n == 7 && z != 'Z') || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 ||
+      mi > 59 || !(sec >= 0 && sec < 61.0)) {
     throw std::invalid_argument("not an ISO 8601 UTC time (YYYY-MM-DDThh:mm:ss.fffZ): '" + text + "'");
   }
+  // TAI nanoseconds in 64 bits reach 1678..2262: a station's times lie well inside.
+  if (y < 1900 || y > 2200)
+    throw std::invalid_argument("year " + std::to_string(y) + " is outside 1900..2200: '" + text + "'");
   std::tm tm{};
   tm.tm_year = y - 1900;
   tm.tm_mon = mo - 1;

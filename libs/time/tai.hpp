@@ -9,6 +9,9 @@ namespace meridian::time {
 using TaiNs = std::int64_t;
 
 constexpr TaiNs kNsPerSecond = 1'000'000'000;
+/// The latest station time a message may carry (about 2200-01-01, TAI ns): times from the wire are checked
+/// against [0, kLatestTai], so that their differences never overflow.
+constexpr TaiNs kLatestTai = 7'258'118'400LL * kNsPerSecond;
 
 /// TAI-UTC in seconds at a UTC instant given as Unix seconds (ERFA eraDat). Throws on dates ERFA
 /// refuses. Not for the periodic path.

@@ -240,6 +240,20 @@ namespace {
 std::string build_rows(const Request& request, const ma::GeodeticSite& site, Table& out,
                        const ma::Weather& weather, double mask) {
   out = Table{};
+  // Times from the wire: within 1970..2200, so that spans and offsets are differences that fit.
+  const auto in_range = [](const char* field, TaiNs t) {
+    return t >= 0 && t <= meridian::time::kLatestTai
+               ? std::string()
+               : std::string(field) + " = " + std::to_string(t) + " ns is outside 1970..2200";
+  };
+  if (const std::string why =
+          fields::first_of(in_range("from_tai_ns", request.from), in_range("to_tai_ns", request.to),
+                           in_range("circular_tca_tai_ns", request.circular.tca));
+      !why.empty())
+    return why;
+  if (request.kind == TargetKind::kCircular &&
+      std::abs(request.circular.tca - request.from) > 86400 * kNsPerSecond)
+    return "circular_tca_tai_ns: the pass's closest approach lies more than a day from from_tai_ns";
   Target target;
   if (const std::string why = Target::resolve(request, site, weather, target); !why.empty()) return why;
   out.target = target.name();

@@ -28,6 +28,7 @@
 #include "servoPubSubTypes.h"
 #include "servo_core.hpp"
 #include "simPubSubTypes.h"
+#include "time/tai.hpp"
 #include "trackPubSubTypes.h"
 
 namespace {
@@ -46,6 +47,7 @@ const meridian::config::Station& station() {
 /// Decodes `data` as a sample of T the way a reader does; false when the payload does not decode.
 template <class PubSub, class T>
 bool decode(const std::uint8_t* data, std::size_t size, T& out) {
+  if (size < 4) return false;  // no encapsulation header: Fast DDS drops such a payload before decoding
   PubSub type;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
   std::memcpy(payload.data, data, size);
@@ -79,8 +81,11 @@ void servo(const msg::ModeCommand& c) {
 }
 
 void predict(msg::TargetRequest r) {
-  // A table is at most a minute here (the service's bound is 20000 s; the fuzzer wants many runs).
-  if (r.to_tai_ns() > r.from_tai_ns() + 60'000'000'000LL) r.to_tai_ns(r.from_tai_ns() + 60'000'000'000LL);
+  // A table is at most a minute here (the service's bound is 20000 s; the fuzzer wants many runs). Out
+  // of range times are left as they are: the service refuses them.
+  const auto from = r.from_tai_ns();
+  if (from >= 0 && from <= meridian::time::kLatestTai && r.to_tai_ns() > from + 60'000'000'000LL)
+    r.to_tai_ns(from + 60'000'000'000LL);
   if (r.to_tai_ns() == 0) return;  // "the next pass" searches a day: slow, not a decoder's question
   const auto& s = station();
   const meridian::astro::GeodeticSite site{s.site().latitude_deg() * meridian::config::kDegToRad,

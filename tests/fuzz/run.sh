@@ -58,9 +58,18 @@ wait
 wall=$(($(date +%s) - start))
 
 python3 - "$out" "$root/bench/results" "$wall" "$what" "${targets[@]}" <<'PY'
-import json, os, re, sys
+import datetime, json, os, re, sys
 out, res, wall, what, targets = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5:]
-rows, found = [], 0
+# Each target's newest figures are kept: a run of some targets replaces theirs only.
+path = os.path.join(res, "fuzz.json")
+try:
+    known = json.load(open(path))["targets"]
+except (OSError, ValueError, KeyError, TypeError):
+    known = {}
+if not isinstance(known, dict):
+    known = {}
+found = 0
+today = datetime.date.today().isoformat()
 for t in targets:
     log = open(os.path.join(out, t + ".log"), errors="replace").read()
     stat = lambda k: int(m.group(1)) if (m := re.search(r"stat::%s:\s*(\d+)" % k, log)) else None
@@ -68,24 +77,27 @@ for t in targets:
     corpus = re.findall(r"corp: (\d+)/", log)
     findings = sorted(os.listdir(os.path.join(out, "findings", t)))
     found += len(findings)
-    rows.append({"target": t, "executions": stat("number_of_executed_units"),
-                 "seconds": stat("total_time_in_seconds") if stat("total_time_in_seconds") is not None else None,
-                 "exec_per_s": stat("average_exec_per_sec"), "edges": int(cov[-1][0]) if cov else None,
-                 "features": int(cov[-1][1]) if cov else None, "corpus": int(corpus[-1]) if corpus else None,
-                 "peak_rss_mb": stat("peak_rss_mb"), "findings": findings})
+    execs, rate = stat("number_of_executed_units"), stat("average_exec_per_sec")
+    known[t] = {"seconds": round(execs / rate) if execs and rate else None, "limit": what, "date": today, "executions": execs,
+                "exec_per_s": stat("average_exec_per_sec"),
+                "edges": int(cov[-1][0]) if cov else None, "features": int(cov[-1][1]) if cov else None,
+                "corpus": int(corpus[-1]) if corpus else None, "peak_rss_mb": stat("peak_rss_mb"),
+                "findings": findings}
 os.makedirs(res, exist_ok=True)
-json.dump({"limit": what, "wall_s": wall, "targets": rows}, open(os.path.join(res, "fuzz.json"), "w"), indent=1)
+json.dump({"targets": known}, open(path, "w"), indent=1, sort_keys=True)
 lines = ["# Fuzzing (libFuzzer, clang, ASan and UBSan)", "",
-         "`./meridian fuzz %s`: %s, two targets at a time, %d s wall." % (
-             "--runs N" if "executions" in what else "--seconds N", what, wall), "",
-         "| target | executions | exec/s | edges | features | corpus | peak RSS MB | findings |",
-         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
-for r in rows:
-    lines.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
-        r["target"], r["executions"], r["exec_per_s"], r["edges"], r["features"], r["corpus"],
-        r["peak_rss_mb"], ", ".join(r["findings"]) or "none"))
+         "`./meridian fuzz --seconds N` or `--runs N` (tests/fuzz/run.sh), two targets at a time on this "
+         "machine; each row is that target's newest run.", "",
+         "| target | run | date | executions | seconds | exec/s | edges | features | corpus | peak RSS MB | findings |",
+         "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+for t in sorted(known):
+    r = known[t]
+    lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        t, r["limit"], r["date"], r["executions"], r["seconds"], r["exec_per_s"], r["edges"], r["features"],
+        r["corpus"], r["peak_rss_mb"], ", ".join(r["findings"]) or "none"))
 open(os.path.join(res, "fuzz.md"), "w").write("\n".join(lines) + "\n")
 print("\n".join(lines[4:]))
+print("fuzz: %d s wall" % wall)
 if found:
     print("fuzz: %d finding(s) in %s/findings: reproduce with build-fuzz/bin/<target> FILE" % (found, out))
 sys.exit(1 if found else 0)

@@ -628,3 +628,73 @@ TEST(Hostile, TheSimRefusesAHostileControllerAndASecondOneWhileItServesTheGatewa
   const CmdResult st = run(station.ctl() + "status --json --wait 2");
   EXPECT_NE(st.out.find("hardware link up"), std::string::npos) << st.out;
 }
+
+TEST(Hostile, ARestartedServoNeverExecutesACommandItWasNotThereFor) {
+  // The command class is never replayed: a servo killed and started again, or one that joins late, comes
+  // up in STANDBY and stays there though the writer of an earlier MANUAL_RATE is still alive and its
+  // command still in that writer's history; it answers none of the old commands.
+  LocalStation station("hostile-replay");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  station.start("meridian-sim", {"--clock", "real", "--port", port, "--initial-deg", "10", "20"});
+  station.start("meridian-gateway", {"--port", port});
+  auto& servo = station.start("meridian-servo", {"--clock", "real"});
+  Peer peer(station.lease.domain());
+  auto status = peer.p.reader<topic::ServoStatus>();
+  auto truth = peer.p.reader<topic::SimTruth>();
+  // A rate that would move both axes by degrees within the test, accepted and in effect.
+  std::pair<int, std::string> a;
+  ASSERT_TRUE(eventually(30,
+                         [&] {
+                           a = peer.ask(peer.mode, peer.mode_ack, mode(msg::MODE_MANUAL_RATE, 0.01, -0.01),
+                                        2);
+                           return a.first == msg::ACK_ACCEPTED || a.first == msg::ACK_DONE;
+                         }))
+      << a.second << read_text(station.dir / "meridian-servo.log");
+  const std::uint64_t old_seq = peer.seq;
+  ASSERT_TRUE(eventually(5, [&] {
+    msg::ServoStatus s;
+    bool rate = false;
+    while (status.take(s)) rate = s.mode() == msg::MODE_MANUAL_RATE;
+    return rate;
+  }));
+  auto angles = [&] {
+    msg::SimTruth t;
+    std::array<double, 2> out{NAN, NAN};
+    while (truth.take(t))
+      for (std::size_t i = 0; i < 2; ++i) out[i] = t.axis()[i].angle_rad();
+    return out;
+  };
+  servo.signal(SIGKILL);
+  ASSERT_TRUE(eventually(5, [&] { return !servo.alive(); }));
+  // Braked by the hardware's watchdog with no servo: where the axes stand now is where they must stay.
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  {
+    msg::ServoStatus s;  // what the killed servo wrote is not the new one's
+    while (status.take(s)) {
+    }
+  }
+  const std::array<double, 2> at_restart = angles();  // the newest truth: braked, standing
+  servo.start();
+  ASSERT_TRUE(std::isfinite(at_restart[0]));
+  // Ten seconds of the new servo: STANDBY only, no ack of the old command, the axes where they stood.
+  std::set<int> modes;
+  std::vector<std::uint64_t> answered;
+  double moved = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    msg::ServoStatus s;
+    while (status.take(s)) modes.insert(static_cast<int>(s.mode()));
+    msg::CommandAck ack;
+    while (peer.mode_ack.take(ack)) answered.push_back(ack.command_seq());
+    const auto now = angles();
+    for (std::size_t i = 0; i < 2; ++i)
+      if (std::isfinite(now[i])) moved = std::max(moved, std::abs(now[i] - at_restart[i]));
+  }
+  EXPECT_EQ(modes, std::set<int>{msg::MODE_STANDBY});
+  EXPECT_EQ(std::count(answered.begin(), answered.end(), old_seq), 0) << "the old command was answered again";
+  EXPECT_LT(moved, 1e-4);
+  // The log is appended to across starts: the old command was taken once, by the first servo.
+  const std::string log = read_text(station.dir / "meridian-servo.log");
+  EXPECT_EQ(count_of(log, "command " + std::to_string(old_seq) + " from"), 1u) << log;
+}

@@ -27,3 +27,13 @@ TEST(Tai, BadTimeNamesTheText) {
     EXPECT_NE(std::string(e.what()).find("2026-13-01T00:00:00Z"), std::string::npos);
   }
 }
+
+TEST(Tai, YearsBeyondTheNanosecondRangeAreRefused) {
+  // 64-bit TAI nanoseconds reach 1678..2262; a time from a file outside 1900..2200 is refused, not wrapped.
+  for (const char* t : {"9999-01-01T00:00:00Z", "1043-01-01T00:00:00Z", "-999-01-01T00:00:00Z",
+                        "2026-01-01T-1:00:00Z", "2026-01-01T00:-5:00Z", "2026-01-01T00:00:nanZ"}) {
+    EXPECT_THROW(mt::parse_iso_utc(t), std::invalid_argument) << t;
+  }
+  EXPECT_EQ(mt::iso_utc(mt::parse_iso_utc("1972-06-01T00:00:00Z")), "1972-06-01T00:00:00.000Z");
+  EXPECT_EQ(mt::iso_utc(mt::parse_iso_utc("2200-12-31T23:59:59Z")), "2200-12-31T23:59:59.000Z");
+}
