@@ -288,21 +288,25 @@ struct GatewayNode::Impl {
         continue;
       }
       if (!lockstep) {
-        const auto half = static_cast<std::int64_t>(0.5e9 * period_s);
+        const auto half = static_cast<std::int64_t>(0.5e9 * period_s);  // the Hello's period: checked finite
         if (std::chrono::steady_clock::now() - window > 1s) {
           window = std::chrono::steady_clock::now();
           too_soon = 0;
         }
-        if (last_stamp != 0 && f.tai_ns() - last_stamp < half) {
-          if (++too_soon > kFloodDrops) {
-            fault("hardware floods the link: more than " + std::to_string(kFloodDrops) +
-                  " frames within a second stamped less than half its period (" + std::to_string(period_s) +
-                  " s) after the one before");
-            flooded = true;
-            return served;
-          }
-          continue;
+        // A stamp earlier than the last (the hardware's clock stepped back) is served, and counted: a
+        // flood of ever earlier stamps is a flood too.
+        const bool back = last_stamp != 0 && f.tai_ns() < last_stamp;
+        const bool soon = last_stamp != 0 && !back &&  // the difference unsigned: any stamps, no overflow
+                          static_cast<std::uint64_t>(f.tai_ns()) - static_cast<std::uint64_t>(last_stamp) <
+                              static_cast<std::uint64_t>(half);
+        if ((back || soon) && ++too_soon > kFloodDrops) {
+          fault("hardware floods the link: more than " + std::to_string(kFloodDrops) +
+                " frames within a second stamped less than half its period (" + std::to_string(period_s) +
+                " s) after the one before, or earlier");
+          flooded = true;
+          return served;
         }
+        if (soon) continue;
         last_stamp = f.tai_ns();
       }
       if (stand_by()) return served;  // another gateway serves this antenna

@@ -470,24 +470,23 @@ TEST(Hostile, AHardwarePeerThatMisbehavesIsRefusedWithAReasonAnAlarmAndABrakedSe
   }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    // Good frames, the servo holding where the axes stand, the link alarm clear.
+    // Good frames, the link alarm clear, the servo holding where the axes stand (asked again until it
+    // does: the hang-up that ends the last case may brake it once more after a first acceptance).
     hw.set_behaviour(good);
-    CmdResult held;
-    ASSERT_TRUE(eventually(20,
-                           [&] {
-                             held = run(station.ctl() + "mode MANUAL_POSITION 5.7296 11.4592");
-                             return held.rc == 0;
-                           }))
-        << held.out << read_text(station.dir / "meridian-gateway.log");
-    ASSERT_TRUE(eventually(10, [&] {
+    ASSERT_TRUE(eventually(15, [&] {
       const auto a = alarms_now(station);
       return a.count("link.down") == 0 || !a.at("link.down")["active"].get<bool>();
     }));
     json before;
-    ASSERT_TRUE(eventually(5, [&] {
-      before = newest_servo_status(station);
-      return before["mode"] == "MODE_MANUAL_POSITION";
-    })) << before.dump();
+    ASSERT_TRUE(eventually(30,
+                           [&] {
+                             if (run(station.ctl() + "mode MANUAL_POSITION 5.7296 11.4592").rc != 0)
+                               return false;
+                             std::this_thread::sleep_for(std::chrono::milliseconds(500));
+                             before = newest_servo_status(station);
+                             return before["mode"] == "MODE_MANUAL_POSITION";
+                           }))
+        << before.dump() << read_text(station.dir / "meridian-gateway.log");
     const auto log_before = read_text(station.dir / "meridian-gateway.log").size();
     hw.set_behaviour(c.b);
     // The gateway says why, the monitor's alarm carries it, the servo brakes.
@@ -524,10 +523,18 @@ TEST(Hostile, AHardwarePeerThatMisbehavesIsRefusedWithAReasonAnAlarmAndABrakedSe
     EXPECT_TRUE(gateway.alive());
     EXPECT_TRUE(servo.alive());
   }
-  // And the station serves again once the hardware behaves.
-  hw.set_behaviour(good);
+  // And the station serves again once the hardware behaves: a clock that steps back 200 ms is not a
+  // flood (the servo judges the stamps' age by its own rules).
+  auto stepping = good;
+  stepping.step_back_at = 40;
+  hw.set_behaviour(stepping);
   EXPECT_TRUE(
       eventually(20, [&] { return run(station.ctl() + "mode MANUAL_POSITION 5.7296 11.4592").rc == 0; }));
+  const auto log_before = read_text(station.dir / "meridian-gateway.log").size();
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  EXPECT_EQ(read_text(station.dir / "meridian-gateway.log").find("floods", log_before), std::string::npos)
+      << read_text(station.dir / "meridian-gateway.log").substr(log_before);
+  EXPECT_TRUE(gateway.alive());
 }
 
 TEST(Hostile, TheSimRefusesAHostileControllerAndASecondOneWhileItServesTheGateway) {

@@ -214,7 +214,10 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   EXPECT_NE(ok.out.find("DONE"), std::string::npos) << ok.out;
   const CmdResult bad = run(ctl + "mode MANUAL_POSITION 99 0");
   EXPECT_EQ(bad.rc, 4) << bad.out;
-  EXPECT_NE(bad.out.find("REJECTED: position outside the software limits"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("REJECTED: value[0] = 1.72788 rad is outside [-1.48353, 1.48353] rad: position "
+                         "outside the software limits"),
+            std::string::npos)
+      << bad.out;
 
   std::this_thread::sleep_for(std::chrono::seconds(3));
   const CmdResult echo = run(ctl + "echo meridian/servo/status --count 3 --json --timeout 10");
