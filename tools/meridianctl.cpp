@@ -735,23 +735,29 @@ int main(int argc, char** argv) {
   ses->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
   ses->add_flag("--json", sa.json, "one JSON object");
 
-  auto* tp = app.add_subcommand("topics", "the live graph from DDS discovery: each topic's writers and readers, "
-                                          "by process and host, with QoS mismatches flagged");
+  auto* tp = app.add_subcommand("topics",
+                                "the live graph from DDS discovery: each topic's writers and readers, "
+                                "by process and host, with QoS mismatches flagged");
   meridian::tools::LiveArgs live;
-  tp->add_option("--wait", live.wait_s, "seconds to listen to discovery (default 3)")->check(CLI::Range(0.1, 600.0));
+  tp->add_option("--wait", live.wait_s, "seconds to listen to discovery (default 3)")
+      ->check(CLI::Range(0.1, 600.0));
   tp->add_flag("--json", live.json, "one JSON object");
-  auto* hz = app.add_subcommand("hz", "a topic's rate, interval jitter and missed samples, a line per window");
+  auto* hz =
+      app.add_subcommand("hz", "a topic's rate, interval jitter and missed samples, a line per window");
   std::string hz_topic;
   double hz_window = 1.0;
   int hz_count = 0;
   hz->add_option("topic", hz_topic, "the topic")->required();
   hz->add_option("--window", hz_window, "seconds per line (default 1)")->check(CLI::Range(0.1, 3600.0));
-  hz->add_option("--count", hz_count, "lines, then stop (default: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  hz->add_option("--count", hz_count, "lines, then stop (default: until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
   hz->add_flag("--json", live.json, "a JSON object per line");
-  auto* inf = app.add_subcommand("info", "a topic: its type with the fields' units, and the QoS of each live endpoint");
+  auto* inf = app.add_subcommand(
+      "info", "a topic: its type with the fields' units, and the QoS of each live endpoint");
   std::string inf_topic;
   inf->add_option("topic", inf_topic, "the topic")->required();
-  inf->add_option("--wait", live.wait_s, "seconds to listen to discovery (default 3)")->check(CLI::Range(0.1, 600.0));
+  inf->add_option("--wait", live.wait_s, "seconds to listen to discovery (default 3)")
+      ->check(CLI::Range(0.1, 600.0));
   inf->add_flag("--json", live.json, "one JSON object");
 
   auto* ex = app.add_subcommand("export", "a recording (MCAP) as one CSV file per topic (RFC 4180)");
@@ -761,7 +767,8 @@ int main(int argc, char** argv) {
   ex->add_option("--csv", ex_dir, "the directory the CSV files go to")->required();
   ex->add_option("--topics", ex_topics, "only these topics (repeatable; default: all)")->delimiter(',');
 
-  auto* rpc = app.add_subcommand("replay", "publish a recording again: on its recorded clock, or in real time");
+  auto* rpc =
+      app.add_subcommand("replay", "publish a recording again: on its recorded clock, or in real time");
   std::string rpl_file;
   meridian::tools::ReplayOptions rpl;
   rpc->add_option("file", rpl_file, "the MCAP file")->required();
@@ -771,8 +778,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1000.0));
   rpc->add_flag("--lockstep", rpl.lockstep,
                 "on the recorded clock: each meridian/clock tick once the previous one is answered");
-  rpc->add_option("--answer", rpl.answer_topic, "lockstep: the topic that answers a tick (default meridian/hw/drive)");
-  rpc->add_option("--match-wait", rpl.match_wait_s, "seconds every writer waits for a reader first (default 10)")
+  rpc->add_option("--answer", rpl.answer_topic,
+                  "lockstep: the topic that answers a tick (default meridian/hw/drive)");
+  rpc->add_option("--match-wait", rpl.match_wait_s,
+                  "seconds every writer waits for a reader first (default 10)")
       ->check(CLI::Range(0.0, 600.0));
 
   auto* rp = app.add_subcommand("report",
@@ -811,13 +820,17 @@ int main(int argc, char** argv) {
     try {
       const auto station = meridian::config::load_station(station_path);
       const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
-      const auto p = meridian::node::open_participant(station, d, "meridianctl", host, false, nullptr, identity);
+      const auto p =
+          meridian::node::open_participant(station, d, "meridianctl", host, false, nullptr, identity);
       const auto r = meridian::tools::replay(*p, rpl_file, rpl);
       for (const auto& [t, n] : r.per_topic) std::cout << t << ": " << n << "\n";
       std::cout << r.messages << " messages replayed";
-      if (rpl.lockstep) std::cout << ", " << r.ticks << " ticks, " << r.unanswered << " unanswered";
+      if (rpl.lockstep)
+        std::cout << ", " << r.ticks << " ticks, " << r.unanswered << " unanswered, " << r.unacked
+                  << " commands unacknowledged";
       for (std::size_t i = 0; i < r.unanswered_ticks.size(); ++i)
-        std::cout << (i ? " " : " (tick ") << r.unanswered_ticks[i] << (i + 1 == r.unanswered_ticks.size() ? ")" : "");
+        std::cout << (i ? " " : " (tick ") << r.unanswered_ticks[i]
+                  << (i + 1 == r.unanswered_ticks.size() ? ")" : "");
       std::cout << "\n";
       for (const auto& t : r.unmatched) std::cout << "no reader took " << t << "\n";
       if (!r.stopped.empty()) std::cout << "the recording stops early: " << r.stopped << "\n";

@@ -241,6 +241,46 @@ class Answers final : public eprosima::fastdds::dds::DataReaderListener {
   bool any_ = false;
 };
 
+/// The command seqs answered on an ack topic so far.
+class Acks final : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  explicit Acks(const md::TopicInfo& topic) : topic_(topic) {}
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    md::RawSample s;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&s, &info) == md::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      try {
+        const json v = decode_payload(topic_, s.bytes);
+        std::lock_guard lock(mutex_);
+        seen_.insert(v.value("command_seq", std::uint64_t{0}));
+      } catch (const std::exception&) {
+      }
+      cv_.notify_all();
+    }
+  }
+  /// Waits until command `seq` is answered; false after `guard`.
+  bool wait(std::uint64_t seq, std::chrono::duration<double> guard) {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, guard, [&] { return seen_.count(seq) > 0; });
+  }
+
+ private:
+  const md::TopicInfo& topic_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::set<std::uint64_t> seen_;
+};
+
+/// The ack topic of a command topic ("meridian/servo/mode" -> "meridian/servo/ack"), or nullptr.
+const md::TopicInfo* ack_topic_of(const md::TopicInfo& command) {
+  const std::string name = command.name;
+  const auto slash = name.rfind('/');
+  if (command.qos != md::QosClass::kCommand || slash == std::string::npos) return nullptr;
+  const auto* t = md::find_topic(name.substr(0, slash) + "/ack");
+  return t && t != &command && std::string(t->type) == "meridian::msg::CommandAck" ? t : nullptr;
+}
+
 std::size_t matched(eprosima::fastdds::dds::DataWriter* w) {
   eprosima::fastdds::dds::PublicationMatchedStatus st;
   return w->get_publication_matched_status(st) == md::ReturnCode_t::RETCODE_OK
@@ -298,6 +338,17 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
   for (auto& [t, w] : writers) w = raw.writer(*t);
   std::unique_ptr<Answers> answers;
   eprosima::fastdds::dds::DataReader* answer_reader = nullptr;
+  // Lockstep: a replayed command is waited for until its ack arrives, before the next sample: the
+  // command reaches the process before the inputs that follow it, as when it was recorded (two
+  // writers' samples are not ordered on the wire). Not for an ack topic that is replayed too.
+  std::map<const md::TopicInfo*, std::pair<std::unique_ptr<Acks>, eprosima::fastdds::dds::DataReader*>> acks;
+  if (o.lockstep)
+    for (const auto& [t, w] : writers)
+      if (const auto* a = ack_topic_of(*t); a && !writers.count(a) && !acks.count(t)) {
+        auto listener = std::make_unique<Acks>(*a);
+        auto* reader = raw.reader(*a, listener.get());
+        acks[t] = {std::move(listener), reader};
+      }
   if (o.lockstep) {
     answers = std::make_unique<Answers>(*answer);
     answer_reader = raw.reader(*answer, answers.get());
@@ -397,10 +448,14 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
                                   static_cast<double>(it.log_time - first) / o.rate));
       std::this_thread::sleep_until(at);
     }
+    const auto ack = acks.find(it.topic);
+    const std::uint64_t seq =
+        ack == acks.end() ? 0 : decode_payload(*it.topic, it.bytes).value("seq", std::uint64_t{0});
     md::RawSample s{std::move(it.bytes)};
     if (writers[it.topic]->write(&s)) {
       ++result.messages;
       ++result.per_topic[it.topic->name];
+      if (ack != acks.end() && !ack->second.first->wait(seq, guard)) ++result.unacked;
     }
   }
   if (o.lockstep && tick && awaited != tick) await_answer(*tick);
@@ -409,6 +464,10 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
   if (answer_reader) {
     answer_reader->set_listener(nullptr);
     participant.raw_subscriber()->delete_datareader(answer_reader);
+  }
+  for (auto& [t, a] : acks) {
+    a.second->set_listener(nullptr);
+    participant.raw_subscriber()->delete_datareader(a.second);
   }
   for (auto& [t, w] : writers) participant.raw_publisher()->delete_datawriter(w);
   return result;

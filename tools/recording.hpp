@@ -59,9 +59,10 @@ struct ReplayResult {
   std::uint64_t messages = 0;
   std::map<std::string, std::uint64_t> per_topic;
   std::uint64_t ticks = 0, unanswered = 0;  // lockstep
+  std::uint64_t unacked = 0;  // lockstep: replayed commands whose ack did not come within the guard
   std::vector<std::uint64_t> unanswered_ticks;  // the first ten
-  std::vector<std::string> unmatched;       // topics no reader took
-  std::string stopped;                      // the recording was cut short there
+  std::vector<std::string> unmatched;           // topics no reader took
+  std::string stopped;                          // the recording was cut short there
 };
 
 /// Publishes a recording again on `participant` (which must open nothing typed), each payload as

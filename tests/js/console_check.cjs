@@ -49,8 +49,9 @@ async function main() {
   await page.type("#pos1", "5");
   await page.type("#pos2", "10");
   await page.click("#go-position");
+  // The command's final answer: ACCEPTED comes first, DONE once the servo is in the mode.
   await page.waitForFunction(() => { const li = document.querySelector("#log li");
-    return li && li.dataset.status !== "pending"; }, { timeout: 20000 });
+    return li && li.dataset.status !== "pending" && li.dataset.status !== "ACK_ACCEPTED"; }, { timeout: 20000 });
   out.go_status = await page.$eval("#log li", (e) => e.dataset.status);
   out.go_text = await page.$eval("#log li", (e) => e.textContent);
   await page.waitForFunction((before) => document.querySelector("#axis1 .angle").textContent !== before,
@@ -77,7 +78,11 @@ async function main() {
     await page.waitForFunction((t) => document.getElementById("clock").textContent !== t, { timeout: 20000 }, tick);
     out.reconnected = true;
     // The alarm is shown again from the console's kept state, without the monitor writing anything new.
-    out.alarm_after = await page.$eval("#alarm-rows", (e, c) => e.textContent.includes(c), out.alarm_code);
+    // (The new console matches the monitor's alarm writer a moment after its first clock sample.)
+    out.alarm_after = await page
+      .waitForFunction((c) => document.getElementById("alarm-rows").textContent.includes(c), { timeout: 15000 },
+                       out.alarm_code)
+      .then(() => true, () => false);
   }
   clearTimeout(killer);
   await browser.close();
