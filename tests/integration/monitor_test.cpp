@@ -295,15 +295,28 @@ TEST(Monitor, TheMainsIsMeasuredOnBurstsAndAFrequencyFaultIsAnAlarm) {
   EXPECT_NEAR(hz, 57.0, 0.5) << t;
 }
 
-/// The report of `meridianctl readiness --json` (empty when none).
+/// The report of `meridianctl readiness --json` (empty when none). In real time a busy machine can stall
+/// the sim for more than two periods; the gateway then shows the axes unavailable and the run stops, as
+/// it must. Such a run is asked again (at most three times), and only when the gateway logged that very
+/// gap during it: a run that stops for any other reason is returned as it is.
 json readiness(const LocalStation& st, const std::string& extra = "") {
-  const CmdResult r = run(st.ctl() + "readiness --json --user ana " + extra);
-  const auto at = r.out.rfind("\n{");
-  if (r.rc != 0 || at == std::string::npos) {
-    ADD_FAILURE() << "readiness: rc " << r.rc << ": " << r.out;
-    return json::object();
+  const auto gateway_log = st.dir / "meridian-gateway.log";
+  const std::string gap = "no hardware frame within two periods";
+  for (int attempt = 1;; ++attempt) {
+    const std::size_t gaps_before = count_of(read_text(gateway_log), gap);
+    const CmdResult r = run(st.ctl() + "readiness --json --user ana " + extra);
+    const auto at = r.out.rfind("\n{");
+    if (r.rc != 0 || at == std::string::npos) {
+      ADD_FAILURE() << "readiness: rc " << r.rc << ": " << r.out;
+      return json::object();
+    }
+    json rep = json::parse(r.out.substr(at + 1));
+    const bool stalled = rep.value("message", "").find("an axis became unavailable") != std::string::npos &&
+                         count_of(read_text(gateway_log), gap) > gaps_before;
+    if (!stalled || attempt == 3) return rep;
+    std::cerr << "readiness attempt " << attempt << " stopped by a " << gap
+              << " (the machine stalled the sim); asking again\n";
   }
-  return json::parse(r.out.substr(at + 1));
 }
 
 const json* test_of(const json& report, const std::string& section, int axis) {
