@@ -91,3 +91,9 @@ add_custom_command(
   COMMENT "the console's page and assets")
 add_custom_target(meridian_web_assets ALL DEPENDS ${MERIDIAN_WEB_OUT}/assets.stamp)
 add_dependencies(meridian-web meridian_web_assets)
+
+# The fault matrix (docs/reliability.md): ./meridian faults.
+add_executable(meridian-faults faults/main.cpp)
+target_link_libraries(meridian-faults PRIVATE meridian_monitor_core meridian_config meridian_launch meridian_time
+                      CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
+meridian_warnings(meridian-faults)

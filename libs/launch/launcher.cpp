@@ -9,6 +9,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -143,6 +144,26 @@ Process* Launcher::first_dead() {
     if (p->starts() > 0 && !p->alive() && p->exit() && !p->ended_by_us()) return p.get();
   }
   return nullptr;
+}
+
+std::map<std::string, pid_t> processes_naming(const std::string& text, const std::set<std::string>& except) {
+  namespace fs = std::filesystem;
+  std::map<std::string, pid_t> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string pid = e.path().filename();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline");
+    const std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmd.find(text) == std::string::npos) continue;
+    const std::string exe = fs::path(cmd.substr(0, cmd.find('\0'))).filename();
+    if (except.count(exe)) continue;
+    std::ifstream stat(e.path() / "stat");
+    const std::string st((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    if (st.find(") Z") != std::string::npos) continue;  // a zombie: gone
+    out[exe] = std::stoi(pid);
+  }
+  return out;
 }
 
 }  // namespace meridian::launch

@@ -7,8 +7,10 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -89,5 +91,9 @@ class Launcher {
  private:
   std::vector<std::unique_ptr<Process>> procs_;
 };
+
+/// The running processes (zombies aside) whose command line contains `text` (a station file's path: the
+/// processes a launcher started on it), by executable name, those named in `except` left out.
+std::map<std::string, pid_t> processes_naming(const std::string& text, const std::set<std::string>& except);
 
 }  // namespace meridian::launch

@@ -89,6 +89,12 @@ constexpr AlarmRule kRules[] = {
      "state: killed, frozen or cut off",
      "the service writes its state again (restarted)",
      "a station service is gone: restart it (the deployment's supervisor restarts it on its own)", 0.0, 0.0},
+    {"service.*.restarted", "service", S::kWarning, A::kNone, "monitor",
+     "a service's state arrives from another process (pid or host) while the one before never said "
+     "goodbye (STOPPED): it crashed, was killed or cut off, and runs again (often too soon for "
+     "service.*.lost)",
+     "at once: latched until acknowledged",
+     "a station service ended without stopping and was started again: read its log for why", 0.0, 0.0},
     {"servo.overruns", "servo_loop", S::kWarning, A::kNone, "monitor",
      "more than `monitor.overruns_max` servo overruns within `monitor.overrun_window_s`",
      "no more than that many within the window",

@@ -220,4 +220,17 @@ std::size_t AlarmStore::history_rows() const {
   return static_cast<std::size_t>(q.integer(0));
 }
 
+std::string AlarmStore::meta(const std::string& key) const {
+  Stmt q(db_, "SELECT value FROM meta WHERE key = ?1", path_);
+  q.bind(1, key);
+  return q.step() == SQLITE_ROW ? q.text(0) : std::string();
+}
+
+void AlarmStore::set_meta(const std::string& key, const std::string& value) {
+  Stmt q(db_, "INSERT OR REPLACE INTO meta (key, value) VALUES (?1, ?2)", path_);
+  q.bind(1, key);
+  q.bind(2, value);
+  if (q.step() != SQLITE_DONE) fail("writing " + key);
+}
+
 }  // namespace meridian::monitor

@@ -39,6 +39,9 @@ class AlarmStore {
   /// The newest `limit` history rows of the antenna ("" for all), oldest first.
   std::vector<HistoryRow> history(const std::string& antenna, std::size_t limit) const;
   std::size_t history_rows() const;
+  /// A value of the meta table ("" when absent), and its writing (the monitor's running marker).
+  std::string meta(const std::string& key) const;
+  void set_meta(const std::string& key, const std::string& value);
   const std::string& path() const { return path_; }
 
  private:

@@ -190,6 +190,9 @@ struct MonitorNode::Impl {
                  loaded.size(), active, store.history_rows());
   }
 
+  bool marked_running = false;
+  std::chrono::steady_clock::time_point last_judged{}, stall_grace_until{};
+
   ~Impl() {
     if (states.raw()) states.raw()->set_listener(nullptr);
   }
@@ -482,6 +485,17 @@ struct MonitorNode::Impl {
       auto& known = services[s.service()];
       const bool restarted =
           known.last.pid() != 0 && (known.last.pid() != s.pid() || known.last.host() != s.host());
+      if (restarted && known.last.state() != msg::SERVICE_STOPPED) {
+        // Ended without its goodbye and already back (a supervisor's restart is often quicker than the
+        // lost rule): raised and cleared at once, so it stays latched for the operator.
+        const std::string code = "service." + short_name(s.service()) + ".restarted";
+        const std::string text = fmt::format(
+            "{} ended without stopping (pid {} on {}) and runs again (pid {} on {}). {}", s.service(),
+            known.last.pid(), known.last.host(), s.pid(), s.host(), find_rule("service.x.restarted")->text);
+        spdlog::warn("{}", text);
+        book.observe(code, true, Severity::kWarning, text, now());
+        book.observe(code, false, Severity::kWarning, "", now());
+      }
       if (restarted) {
         // The conditions the old process reported die with it: the new one reports its own.
         for (const auto& [code, r] : book.records()) {
@@ -504,8 +518,22 @@ struct MonitorNode::Impl {
     }
     // Gone: its writer unmatched (the participant's lease, 5 s), or silent beyond monitor.liveness_s
     // (real time: a process is alive or not whatever the station clock does).
-    const auto gone = writers_listener.take();
+    auto gone = writers_listener.take();
     const auto wall = std::chrono::steady_clock::now();
+    // The monitor itself stalled (frozen, starved of the CPU): whoever it did not hear meanwhile, and any
+    // writer its own participant gave up on meanwhile, proves nothing. For liveness_s and one participant
+    // announcement (1 s: the dropped writers are found again) after such a gap, silence counts from the
+    // resume and no unmatched writer is judged; a service really gone is lost after that.
+    if (last_judged.time_since_epoch().count() != 0 &&
+        std::chrono::duration<double>(wall - last_judged).count() > 0.5 * liveness_s) {
+      spdlog::warn("the monitor did not run for {:.1f} s: liveness judged again from now",
+                   std::chrono::duration<double>(wall - last_judged).count());
+      for (auto& [name, known] : services) known.heard = std::max(known.heard, wall);
+      stall_grace_until = wall + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                     std::chrono::duration<double>(liveness_s + 1.0));
+    }
+    last_judged = wall;
+    if (wall < stall_grace_until) gone.clear();
     for (auto& [name, known] : services) {
       if (known.lost || known.last.state() == msg::SERVICE_STOPPED) continue;  // a STOPPED one said goodbye
       const double silent_s = std::chrono::duration<double>(wall - known.heard).count();
@@ -878,6 +906,7 @@ struct MonitorNode::Impl {
       waiter.wait_for(100ms);
       node.stats().begin();
       const TaiNs t = now();
+      if (!marked_running && t != 0) mark_running(t);
       take_requests();
       take_states();
       judge_clock_offsets();
@@ -906,7 +935,28 @@ struct MonitorNode::Impl {
       node.stats().maybe_publish();
     }
     commit();
+    store.set_meta(running_key(), "");  // stopped cleanly: the next start raises nothing
     return 0;
+  }
+
+  std::string running_key() const { return "running." + antenna; }
+
+  /// The database holds a marker while a monitor runs: one found at start is a monitor that ended without
+  /// stopping (killed, crashed, its host lost), which no other process can name.
+  void mark_running(TaiNs t) {
+    marked_running = true;
+    const auto& me = node.state().sample();
+    const std::string before = store.meta(running_key());
+    if (!before.empty()) {
+      const std::string text =
+          fmt::format("meridian-monitor ended without stopping ({}) and runs again (pid {} on {}). {}",
+                      before, me.pid(), me.host(), find_rule("service.x.restarted")->text);
+      spdlog::warn("{}", text);
+      book.observe("service.monitor.restarted", true, Severity::kWarning, text, t);
+      book.observe("service.monitor.restarted", false, Severity::kWarning, "", t);
+    }
+    store.set_meta(running_key(), fmt::format("pid {} on {} since {}", me.pid(), me.host(),
+                                              meridian::time::iso_utc(meridian::time::RealClock().now())));
   }
 };
 

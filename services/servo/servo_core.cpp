@@ -485,6 +485,8 @@ ServoOutput ServoCore::step(const ServoInput& in) {
         w.implausible = false;
         w.mismatch_lp = 0.0;
       }
+      implausible = false;  // this tick's judgement was made before the reset
+      bad_age_s = 0.0;
       outcome(reset_id_, ServoOutput::Outcome::kDone, Cause::kFaultReset, ServoMode::kStandby);
     }
   }
@@ -539,8 +541,10 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     }
   }
 
-  // FAULT: an open interlock in any mode; while driving, a watchdog that stays tripped or an encoder
-  // implausible beyond stale_brake_s. Braked STANDBY: an encoder stale or invalid beyond stale_brake_s.
+  // FAULT: an open interlock in any mode; while driving, a watchdog that stays tripped; in any mode, an
+  // encoder implausible beyond stale_brake_s (in STANDBY too: else the latched implausibility would refuse
+  // every mode with no FAULT for the operator to reset). Braked STANDBY: an encoder stale or invalid beyond
+  // stale_brake_s.
   const bool driving = active(mode_) && !stowed_;
   tripped_since_ = in.watchdog_tripped && driving ? (tripped_since_ ? tripped_since_ : in.now) : 0;
   if (mode_ != ServoMode::kFault && in.interlock_open) {
@@ -548,7 +552,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   } else if (driving && tripped_since_ &&
              meridian::time::seconds(in.now - tripped_since_) > p_.stale_brake_s) {
     fault(Cause::kWatchdogFault, -1);
-  } else if (active(mode_) && implausible && bad_age_s > p_.stale_brake_s) {
+  } else if (mode_ != ServoMode::kFault && implausible && bad_age_s > p_.stale_brake_s) {
     fault(Cause::kEncoderFault, bad_axis);
   } else if (active(mode_) && age_s > p_.stale_brake_s) {
     mode_ = ServoMode::kStandby;

@@ -7,14 +7,14 @@ else()
 endif()
 add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp safety_test.cpp monitor_test.cpp
                deploy_test.cpp security_test.cpp recorder_test.cpp public_api_test.cpp
-               live_tools_test.cpp web_test.cpp hostile_test.cpp)
+               live_tools_test.cpp web_test.cpp hostile_test.cpp faults_test.cpp)
 target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds meridian_config
                       meridian_hwlink meridian_time meridian_proto meridian_security)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                            MERIDIAN_JS_DIR="${MERIDIAN_JS_DIR}" MERIDIAN_NODE="${MERIDIAN_NODE}"
                            MERIDIAN_BUILD_DIR="${CMAKE_BINARY_DIR}" MERIDIAN_SANITIZED="${MERIDIAN_SANITIZE}")
 meridian_warnings(integration_test)
-add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher meridian-discovery meridian-recorder meridian-web meridian_js_tools)
+add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher meridian-discovery meridian-recorder meridian-web meridian-faults meridian_js_tools)
 # The real-time readiness verifications drive the plant through its structural mode for a minute each; a
 # neighbour test's load on a 2-core machine has twice made the servo refuse its encoder mid-run (the
 # servo's staleness and plausibility rules, acting as they should): they run alone, and so do the

@@ -30,22 +30,7 @@ fs::path placed_station(const fs::path& dir, const std::string& port, const std:
 
 /// Pids of the processes whose command line names `station` (the launcher's children).
 std::map<std::string, pid_t> children_of(const fs::path& station) {
-  std::map<std::string, pid_t> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (cmd.find(station.string()) == std::string::npos) continue;
-    const std::string exe = cmd.substr(0, cmd.find('\0'));
-    const std::string base = fs::path(exe).filename();
-    if (base == "meridian-launcher") continue;
-    std::ifstream stat(e.path() / "stat");
-    std::string s((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
-    if (s.find(") Z") != std::string::npos) continue;  // a zombie: gone
-    out[base] = std::stoi(name);
-  }
-  return out;
+  return meridian::launch::processes_naming(station.string(), {"meridian-launcher"});
 }
 
 /// Starts meridian-launcher on `st` in `dir` (its log launcher.log, logs/ and run/ beneath), with `extra`.

@@ -84,3 +84,23 @@ TEST(AlarmStore, AFileThatIsNotADatabaseIsRefusedWithItsPath) {
 }
 
 }  // namespace
+
+namespace {
+TEST(AlarmStore, TheRunningMarkerOutlivesTheProcessThatWroteItAndAReaderSeesIt) {
+  const auto path = temp("marker.sqlite");
+  {
+    AlarmStore s(path.string());
+    EXPECT_EQ(s.meta("running.sim40"), "");
+    s.set_meta("running.sim40", "pid 12 on ops since 2026-12-18T08:00:00Z");
+  }  // the monitor gone without clearing it (killed)
+  {
+    const AlarmStore reader(path.string(), true);
+    EXPECT_EQ(reader.meta("running.sim40"), "pid 12 on ops since 2026-12-18T08:00:00Z");
+  }
+  AlarmStore s(path.string());
+  EXPECT_EQ(s.meta("running.sim40"), "pid 12 on ops since 2026-12-18T08:00:00Z");
+  s.set_meta("running.sim40", "");  // a clean stop
+  EXPECT_EQ(s.meta("running.sim40"), "");
+  EXPECT_EQ(s.meta("running.other"), "");
+}
+}  // namespace

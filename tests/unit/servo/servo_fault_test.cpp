@@ -225,3 +225,39 @@ TEST(ServoFault, NormalSlewsAndReversalsRaiseNothing) {
     EXPECT_NEAR(loop.angle(0), to * kDeg, 0.05 * kDeg);
   }
 }
+
+namespace {
+TEST(ServoFault, AnEncoderThatJumpsWhileBrakedIsAFaultTheOperatorCanReset) {
+  // The hardware restarts with the axis reported elsewhere (a simulator started again at its stow) while
+  // the servo is braked in STANDBY: implausible, so FAULT, and a reset once the samples are plausible.
+  ClosedLoop loop;
+  loop.run(0.5);
+  ASSERT_EQ(loop.core().mode(), ms::ServoMode::kStandby);
+  const auto jumped = [](ms::ServoInput& in) { in.axis[0].angle_rad += 0.5; };
+  const Record r = run_corrupted(loop, 1.0, jumped);
+  EXPECT_EQ(r.mode, ms::ServoMode::kFault);
+  EXPECT_EQ(r.cause, ms::Cause::kEncoderFault);
+  EXPECT_EQ(r.fault_axis, 0);
+  EXPECT_EQ(r.driven_after_fault, 0);
+  EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1, 0.1), ms::Cause::kInFault);
+  // 0.5 rad is plausible only after 0.5 / (encoder_step_margin x max rate) s from the last good sample:
+  // a reset before is refused, one after is done, and the servo drives again from the new reading.
+  const double plausible_after_s =
+      0.5 / (loop.params().encoder_step_margin * loop.params().limits[0].max_rate_rad_s);
+  run_corrupted(loop, plausible_after_s + 0.5 - 1.5, jumped);
+  ASSERT_EQ(loop.core().reset_fault(1), std::nullopt);
+  auto out = loop.tick(0.0, jumped);
+  ASSERT_EQ(out.outcome_count, 1u);
+  EXPECT_EQ(out.outcomes[0].cause, ms::Cause::kFaultCausePresent);
+  run_corrupted(loop, 1.0 + loop.params().stale_hold_s, jumped);
+  ASSERT_EQ(loop.core().reset_fault(2), std::nullopt);
+  out = loop.tick(0.0, jumped);
+  ASSERT_EQ(out.outcome_count, 1u);
+  EXPECT_EQ(out.outcomes[0].kind, ms::ServoOutput::Outcome::kDone);
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  EXPECT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.6, 0.1), std::nullopt);
+  const Record after = run_corrupted(loop, 3.0, jumped);
+  EXPECT_EQ(after.mode, ms::ServoMode::kManualPosition);
+  EXPECT_NEAR(loop.angle(0) + 0.5, 0.6, 0.5 * kDeg);  // the encoder reads 0.5 rad over the truth
+}
+}  // namespace
