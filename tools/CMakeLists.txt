@@ -10,7 +10,7 @@ meridian_warnings(meridianctl)
 
 # The scenario runner: validation (plan), figures (metrics), recording, report, the run itself.
 add_library(meridian_scenario_core STATIC scenario/metrics.cpp scenario/plan.cpp scenario/recorder.cpp
-            scenario/report.cpp scenario/runner.cpp)
+            scenario/report.cpp scenario/resources.cpp scenario/runner.cpp)
 target_include_directories(meridian_scenario_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/scenario ${CMAKE_SOURCE_DIR}/libs)
 target_link_libraries(meridian_scenario_core PUBLIC meridian_control meridian_node meridian_launch meridian_csv
                       meridian_truth meridian_idl_json meridian_tool_json meridian_servo_core meridian_predict_wire nlohmann_json::nlohmann_json spdlog::spdlog)
@@ -97,3 +97,10 @@ add_executable(meridian-faults faults/main.cpp)
 target_link_libraries(meridian-faults PRIVATE meridian_monitor_core meridian_config meridian_launch meridian_time
                       CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 meridian_warnings(meridian-faults)
+
+# A day in the life (docs/reliability.md): ./meridian soak.
+add_executable(meridian-soak soak/main.cpp)
+target_link_libraries(meridian-soak PRIVATE meridian_astro meridian_config meridian_time CLI11::CLI11
+                      nlohmann_json::nlohmann_json spdlog::spdlog)
+meridian_warnings(meridian-soak)
+add_dependencies(meridian-soak meridian-scenario)

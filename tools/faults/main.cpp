@@ -321,7 +321,8 @@ class Matrix {
     if (since_s(status_.back().t, now()) > 1.0) return 0;
     for (std::size_t k = status_.size() - kOnStarSamples; k < status_.size(); ++k) {
       const auto& s = status_[k];
-      if (s.t <= after || s.mode != "MODE_PROGRAM" || s.limited) return 0;
+      // PROGRAM as commanded (not holding on a stale input), no limit acting.
+      if (s.t <= after || s.mode != "MODE_PROGRAM" || s.cause != "CAUSE_COMMANDED" || s.limited) return 0;
       if (std::hypot(s.error[0], s.error[1]) * 1e3 >= kOnStarMrad) return 0;
     }
     return status_[status_.size() - kOnStarSamples].t;

@@ -196,6 +196,18 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     if ((c.has_retarget() || c.has_pointing()) && !plan.target)
       throw file.error(where, "retarget and pointing commands need a scenario target");
     if (c.has_retarget()) ev.retarget = inline_target(c.retarget(), where + ".retarget");
+    if ((c.has_retarget_from_s() || c.has_retarget_to_s()) && !c.has_retarget())
+      throw file.error(where, "retarget_from_s and retarget_to_s go with a retarget");
+    if (c.has_retarget_from_s() || c.has_retarget_to_s()) {
+      const double from = c.retarget_from_s(), to = c.retarget_to_s();
+      if (!std::isfinite(from) || from < -86400 || from > sc.duration_s())
+        throw file.error(where + ".retarget_from_s", "within -86400 .. duration_s, finite");
+      if (!std::isfinite(to) || (to != 0 && (to <= from || to > sc.duration_s() + 86400)))
+        throw file.error(where + ".retarget_to_s",
+                         "after retarget_from_s and at most a day beyond duration_s (or 0: the next pass)");
+      ev.retarget_from_s = from;
+      ev.retarget_to_s = to;
+    }
     if (c.has_pointing()) {
       meridian::msg::PointingAction a;
       if (!meridian::msg::from_string("POINTING_" + c.pointing(), a))

@@ -22,6 +22,7 @@ struct Event {
   std::array<double, 2> mode_value_rad{0.0, 0.0};  // MANUAL_POSITION rad, MANUAL_RATE rad/s
   std::string kill, restart;                       // process names
   std::optional<Target> retarget;
+  std::optional<double> retarget_from_s, retarget_to_s;  // its predict span (default: the scenario's)
   std::optional<meridian::msg::PointingAction> pointing;
   std::array<double, 2> pointing_value{0.0, 0.0};   // s, rad, or (rad/s, rad)
   std::optional<meridian::msg::ServoMode> acquire;  // then mode: MODE_AUTOTRACK or MODE_AUGMENT

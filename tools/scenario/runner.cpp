@@ -26,6 +26,7 @@
 #include "predict_wire.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
+#include "resources.hpp"
 #include "time/clock.hpp"
 #include "truth/true_target.hpp"
 
@@ -155,7 +156,10 @@ struct Station {
   }
 };
 
-msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch, std::uint64_t seq) {
+/// The predict request for `t` over the scenario's span, or over [from_s, to_s] (scenario times) when given.
+msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch, std::uint64_t seq,
+                                  std::optional<double> from_s = std::nullopt,
+                                  std::optional<double> to_s = std::nullopt) {
   using meridian::config::kDegToRad;
   using meridian::predict::TargetKind;
   meridian::predict::Request q;
@@ -177,9 +181,10 @@ msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch
     q.ra_rad = t.ra_deg() * kDegToRad;
     q.dec_rad = t.dec_deg() * kDegToRad;
   }
-  q.from = epoch + meridian::time::nanoseconds(plan.scenario.predict_from_s());
-  q.to = plan.scenario.predict_to_s() > 0 ? epoch + meridian::time::nanoseconds(plan.scenario.predict_to_s())
-                                          : 0;
+  const double from = from_s.value_or(plan.scenario.predict_from_s());
+  const double to = to_s.value_or(plan.scenario.predict_to_s());
+  q.from = epoch + meridian::time::nanoseconds(from);
+  q.to = to > 0 ? epoch + meridian::time::nanoseconds(to) : 0;
   msg::TargetRequest r = meridian::predict::to_wire(q);
   r.tai_ns(epoch);
   r.seq(seq);
@@ -210,6 +215,8 @@ class Run {
 
   RunResult go(json& summary) {
     fs::create_directories(out_);
+    resources_csv_.open(out_ / "resources.csv");
+    resources_.emplace(resources_csv_);
     if (o_.domain < 0) lease_.emplace(meridian::launch::DomainLease::acquire());
     dom_ = o_.domain >= 0 ? static_cast<std::uint32_t>(o_.domain) : lease_->domain();
     port_ = meridian::launch::free_tcp_port();
@@ -457,11 +464,12 @@ class Run {
   /// Asks for a target and waits for its table and the plan made of it. `before_start` with DDS Security:
   /// a plan not made in 8 s starts the predict and pointing services again (twice at most), as
   /// repair_secure_start does for stream inputs (the predict table is of the state class).
-  void retarget(const Target& t, bool before_start = false) {
+  void retarget(const Target& t, bool before_start = false, std::optional<double> from_s = std::nullopt,
+                std::optional<double> to_s = std::nullopt) {
     const bool repair = secure_ && before_start;
     for (int attempt = 0;; ++attempt) {
       const bool last = !repair || attempt >= 2;
-      if (request_plan(t, last ? 20s : 8s)) break;
+      if (request_plan(t, last ? 20s : 8s, from_s, to_s)) break;
       if (last) throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
       spdlog::warn("no plan 8 s after the predicts with DDS Security: starting predict and pointing again");
       for (const char* name : {"meridian-predict", "meridian-pointing"}) {
@@ -477,9 +485,10 @@ class Run {
                  st_->plan_json["events"].dump());
   }
 
-  bool request_plan(const Target& t, std::chrono::seconds plan_wait) {
+  bool request_plan(const Target& t, std::chrono::seconds plan_wait, std::optional<double> from_s,
+                    std::optional<double> to_s) {
     auto& st = *st_;
-    msg::TargetRequest r = target_request(t, plan_, epoch_, ++predict_seq_);
+    msg::TargetRequest r = target_request(t, plan_, epoch_, ++predict_seq_, from_s, to_s);
     r.antenna(st.antenna);
     st.predict.write(r);
     std::string outcome;
@@ -553,36 +562,48 @@ class Run {
       if (e.acquire) send_acquire(e, t0_ + meridian::time::nanoseconds(e.at_s));
       if (lockstep_ && e.acts_on_station()) hold_times.insert(e.at_s);
     }
-    for (double at : hold_times)
-      holds_[st_->send_sim(msg::SIM_HOLD, t0_ + meridian::time::nanoseconds(at))] = at;
-    send_faults(t0_);
-    const auto until = steady::now() + 10s;
-    std::size_t holds_accepted = 0;
-    while ((!pending_modes_.empty() || holds_accepted < holds_.size() || !faults_.empty()) &&
-           steady::now() < until) {
-      waiter_.wait_for(50ms);
-      for (const auto& a : st_->take_acks(pending_modes_)) {
-        if (faults_.count(a.command_seq())) {
-          if (a.status() == msg::ACK_REJECTED)
-            throw std::runtime_error("the sim refused a fault: " + a.reason());
-          faults_.erase(a.command_seq());
-          continue;
-        }
-        if (!holds_.count(a.command_seq())) continue;
-        if (a.status() == msg::ACK_REJECTED)
-          throw std::runtime_error("the sim refused a hold: " + a.reason());
-        ++holds_accepted;
-      }
+    // The command class keeps the last 32 samples per antenna: a long scenario's holds and faults go out
+    // with at most kSimInFlight unanswered, so that none is overwritten before the sim has read it.
+    for (double at : hold_times) {
+      const auto seq = st_->send_sim(msg::SIM_HOLD, t0_ + meridian::time::nanoseconds(at));
+      holds_[seq] = at;
+      sim_unanswered_.insert(seq);
+      await_schedule_acks(kSimInFlight);
     }
+    send_faults(t0_);
+    await_schedule_acks(0);
     if (!faults_.empty()) throw std::runtime_error("the sim did not acknowledge the scenario's faults");
     if (!pending_modes_.empty())
       throw std::runtime_error("the servo did not acknowledge the scenario's commands");
-    if (holds_accepted < holds_.size())
+    if (!sim_unanswered_.empty())
       throw std::runtime_error("the sim did not acknowledge the scenario's holds");
     rec_->set_epoch(t0_);
   }
 
   /// The scenario's faults, each applied by the sim at its tick (scenario time from t0).
+  /// Takes the acks of the schedule until at most `in_flight` of the sim's holds and faults (and none of
+  /// the servo's timed modes, when 0) are unanswered, or 10 s have passed without an answer.
+  void await_schedule_acks(std::size_t in_flight) {
+    auto until = steady::now() + 10s;
+    auto open = [&] {
+      return sim_unanswered_.size() + faults_.size() > in_flight ||
+             (in_flight == 0 && !pending_modes_.empty());
+    };
+    while (open() && steady::now() < until) {
+      waiter_.wait_for(20ms);
+      for (const auto& a : st_->take_acks(pending_modes_)) {
+        const bool fault = faults_.count(a.command_seq()) != 0;
+        if (!fault && !sim_unanswered_.count(a.command_seq())) continue;
+        if (a.status() == msg::ACK_REJECTED)
+          throw std::runtime_error(std::string("the sim refused a ") + (fault ? "fault" : "hold") + ": " +
+                                   a.reason());
+        faults_.erase(a.command_seq());
+        sim_unanswered_.erase(a.command_seq());
+        until = steady::now() + 10s;  // answers come: the bound is on silence
+      }
+    }
+  }
+
   void send_faults(TaiNs t0) {
     for (const auto& f : plan_.faults) {
       msg::SimCommand c;
@@ -597,6 +618,7 @@ class Run {
       c.value(f.value.value_or(0.0));
       st_->sim.write(c);
       faults_.insert(c.seq());
+      await_schedule_acks(kSimInFlight);
     }
   }
 
@@ -636,7 +658,7 @@ class Run {
     }
     if (e.retarget) {
       spdlog::info("t={:.2f} s: new target {}", sim_s, e.retarget->name());
-      retarget(*e.retarget);
+      retarget(*e.retarget, false, e.retarget_from_s, e.retarget_to_s);
     }
     if (e.readiness) start_readiness(sim_s);
   }
@@ -695,6 +717,10 @@ class Run {
         }
         sim_s_ = meridian::time::seconds(tk.tai_ns() - t0_);
       }
+      if (have_t0 && sim_s_ >= next_resources_s_) {
+        sample_resources();
+        next_resources_s_ = (std::floor(sim_s_ / kResourcesEveryS) + 1) * kResourcesEveryS;
+      }
       for (const auto& a : st.take_acks(pending_modes_)) {
         const auto it = holds_.find(a.command_seq());
         if (it == holds_.end() || a.status() != msg::ACK_DONE) continue;
@@ -717,6 +743,15 @@ class Run {
       fail_if_dead("during the run");
       waiter_.wait_for(20ms);
     }
+    sample_resources();  // the last footprint, before anything stops
+  }
+
+  /// Every running process's footprint (resources.csv), once a scenario minute.
+  void sample_resources() {
+    for (const auto& p : launcher_.processes())
+      if (p->pid() > 0)
+        if (const auto s = sample_process(p->pid())) resources_->add(sim_s_, p->name(), p->pid(), *s);
+    resources_csv_.flush();
   }
 
   /// The sim ends its last tick; then everything else, last started first.
@@ -801,6 +836,7 @@ class Run {
         {"processes", processes},
         {"segments", json::array()},
         {"acks", st.ack_log}};
+    summary["resources"] = resources_->summary();
     summary["epoch_utc"] = epoch_utc_;
     summary["epoch_tai_ns"] = epoch_;
     if (tracking_) {
@@ -895,12 +931,18 @@ class Run {
   Station* st_ = nullptr;
   Recorder* rec_ = nullptr;
   std::map<std::uint64_t, std::string> pending_modes_;
-  std::map<std::uint64_t, double> holds_;  // hold command seq -> scenario time
-  std::set<std::uint64_t> faults_;         // fault commands not yet acknowledged
+  std::map<std::uint64_t, double> holds_;   // hold command seq -> scenario time
+  std::set<std::uint64_t> faults_;          // fault commands not yet acknowledged
+  std::set<std::uint64_t> sim_unanswered_;  // hold commands not yet acknowledged
+  static constexpr std::size_t kSimInFlight = 16;
   bool readiness_asked_ = false;
   std::set<std::string> killed_;
   std::uint64_t predict_seq_ = 0;
   double sim_s_ = 0.0;
+  static constexpr double kResourcesEveryS = 60.0;
+  std::ofstream resources_csv_;
+  std::optional<ResourceLog> resources_;
+  double next_resources_s_ = 0.0;
 };
 
 }  // namespace
