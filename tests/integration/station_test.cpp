@@ -295,21 +295,26 @@ TEST(Station, SimCommandsOtherThanStopDoNotStopTheSim) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_GT(cmd.matched(), 0u);
   std::uint64_t seq = 0;
+  // Written again (the same seq) when no answer comes within 3 s: the command class is volatile, and a
+  // sample written before the sim's reader has matched this writer is not delivered (a clean-clone CI run
+  // on a busy machine lost the first one so).
   auto send = [&](meridian::msg::SimAction action, std::int64_t at = 0) {
     meridian::msg::SimCommand c;
     c.antenna("sim40");
     c.seq(++seq);
     c.action(action);
     c.at_tai_ns(at);
-    cmd.write(c);
     meridian::msg::CommandAck a;
-    const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (std::chrono::steady_clock::now() < by) {
-      if (!acks.wait(std::chrono::milliseconds(100))) continue;
-      while (acks.take(a))
-        if (a.command_seq() == seq) return a;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      cmd.write(c);
+      const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+      while (std::chrono::steady_clock::now() < by) {
+        if (!acks.wait(std::chrono::milliseconds(100))) continue;
+        while (acks.take(a))
+          if (a.command_seq() == seq) return a;
+      }
     }
-    ADD_FAILURE() << "no ack for action " << static_cast<int>(action);
+    ADD_FAILURE() << "no ack for action " << static_cast<int>(action) << " in 12 s";
     return a;
   };
   auto a = send(meridian::msg::SIM_HOLD, 1);  // 1970: long past
