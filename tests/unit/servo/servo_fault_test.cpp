@@ -16,9 +16,9 @@ constexpr double kDeg = M_PI / 180;
 
 struct Record {
   int ticks = 0;
-  int first_fault = -1;           // tick of the first FAULT
-  int driven_after_fault = 0;     // ticks after it with a released brake or a drive
-  double max_drive_ma = 0.0;      // |valve| while the encoder was bad
+  int first_fault = -1;        // tick of the first FAULT
+  int driven_after_fault = 0;  // ticks after it with a released brake or a drive
+  double max_drive_ma = 0.0;   // |valve| while the encoder was bad
   ms::Cause cause = ms::Cause::kStartup;
   int fault_axis = -2;
   ms::ServoMode mode = ms::ServoMode::kStandby;
@@ -31,9 +31,9 @@ Record run_corrupted(ClosedLoop& loop, double seconds, const std::function<void(
   for (int k = 0; k < n; ++k) {
     const auto out = loop.tick(0.0, corrupt);
     if (getenv("SERVO_TRACE"))
-      printf("%d mode %d cause %s u %.2f %.2f enc %.4f tach %.3f\n", k, static_cast<int>(out.mode), ms::cause_text(out.cause),
-             out.axis[0].valve_ma, out.axis[1].valve_ma, loop.last_input().axis[0].angle_rad,
-             loop.last_input().axis[0].tach_v / 100);
+      printf("%d mode %d cause %s u %.2f %.2f enc %.4f tach %.3f\n", k, static_cast<int>(out.mode),
+             ms::cause_text(out.cause), out.axis[0].valve_ma, out.axis[1].valve_ma,
+             loop.last_input().axis[0].angle_rad, loop.last_input().axis[0].tach_v / 100);
     for (const auto& a : out.axis) r.max_drive_ma = std::max(r.max_drive_ma, std::abs(a.valve_ma));
     if (out.mode == ms::ServoMode::kFault && r.first_fault < 0) {
       r.first_fault = k;
@@ -68,7 +68,8 @@ TEST(ServoFault, FrozenEncoderWhileDrivingEndsInFaultWithTheBrakesSet) {
   });
   ASSERT_GE(r.first_fault, 0) << "no FAULT in 6 s with a frozen encoder";
   EXPECT_LE(r.first_fault * loop.params().period_s, 1.5);
-  EXPECT_TRUE(r.cause == ms::Cause::kEncoderFault || r.cause == ms::Cause::kDriveStall) << ms::cause_text(r.cause);
+  EXPECT_TRUE(r.cause == ms::Cause::kEncoderFault || r.cause == ms::Cause::kDriveStall)
+      << ms::cause_text(r.cause);
   EXPECT_EQ(r.fault_axis, 0);
   EXPECT_EQ(r.driven_after_fault, 0);
   EXPECT_EQ(r.mode, ms::ServoMode::kFault);  // latched, 4.5 s later
