@@ -31,9 +31,11 @@ Endpoints open(meridian::dds::Participant& p, const char* out_name, const char* 
   auto* to = p.raw()->create_topic(out_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   auto* ti = p.raw()->create_topic(in_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   Endpoints e;
-  e.out = pub->create_datawriter_with_profile(to, meridian::dds::writer_profile(meridian::dds::QosClass::kControl));
+  e.out = pub->create_datawriter_with_profile(
+      to, meridian::dds::writer_profile(meridian::dds::QosClass::kControl));
   e.in = sub->create_datareader_with_profile(
-      ti, meridian::dds::reader_profile(meridian::dds::QosClass::kControl, meridian::dds::ReaderDepth::kClass));
+      ti,
+      meridian::dds::reader_profile(meridian::dds::QosClass::kControl, meridian::dds::ReaderDepth::kClass));
   if (!e.out || !e.in) throw std::runtime_error("cannot open the ping-pong topics");
   return e;
 }
@@ -43,10 +45,14 @@ int main(int argc, char** argv) {
   CLI::App app{"dds_pingpong"};
   std::string role = "ping", profiles;
   int domain = 230, count = 2000;
+  double interval_ms = 1.0;
   app.add_option("role", role)->check(CLI::IsMember({"ping", "pong"}));
   app.add_option("--profiles", profiles)->required();
   app.add_option("--domain", domain);
   app.add_option("--count", count);
+  app.add_option("--interval-ms", interval_ms,
+                 "between round trips (default 1; the loop's period to compare at its cadence)")
+      ->check(CLI::Range(0.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
   meridian::node::install_stop();
   meridian::dds::Participant p(profiles, static_cast<std::uint32_t>(domain), "pingpong-" + role);
@@ -67,7 +73,9 @@ int main(int argc, char** argv) {
   std::this_thread::sleep_for(500ms);
   meridian::time::DurationSamples rtt(static_cast<std::size_t>(count));
   int lost = 0;
-  for (int i = 0; i < count + 100 && !meridian::node::stop_requested(); ++i) {
+  // Warm-up: the first round trips (100 at the default cadence, fewer at a slow one) are not counted.
+  const int warm = interval_ms >= 10.0 ? 20 : 100;
+  for (int i = 0; i < count + warm && !meridian::node::stop_requested(); ++i) {
     t.seq(static_cast<std::uint64_t>(i));
     const auto t0 = std::chrono::steady_clock::now();
     out.write(t);
@@ -78,10 +86,9 @@ int main(int argc, char** argv) {
       while (in.take(back)) got = got || back.seq() == static_cast<std::uint64_t>(i);
     }
     if (!got) ++lost;
-    if (got && i >= 100)
-      rtt.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                  .count());  // first 100: warm-up
-    std::this_thread::sleep_for(1ms);
+    if (got && i >= warm)
+      rtt.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(interval_ms));
   }
   std::printf("{\"round_trip\":%s,\"lost\":%d}\n", rtt.json().c_str(), lost);
   return 0;

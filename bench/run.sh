@@ -67,6 +67,14 @@ cp "$tmp/sim.json" "$res/realtime_frame_to_drive.json"
 cp "$tmp/servo.json" "$res/realtime_servo_loop.json"
 cat "$res/realtime_frame_to_drive.json" "$res/realtime_servo_loop.json"
 
+echo "== loop margins at 100 and 200 Hz (the report's figure 3.3b at the faster rates)"
+"$bin/loop_margins" 100 > "$res/loop_margins_100hz.txt"
+"$bin/loop_margins" 200 > "$res/loop_margins_200hz.txt"
+tail -n 1 "$res/loop_margins_100hz.txt" "$res/loop_margins_200hz.txt"
+
+echo "== the loop's levers (scheduling, memory lock, placement, load, rate), the station's footprint, scale"
+python3 "$root/bench/loop_levers.py" "$bin" "$res"
+
 echo "== lockstep: sim seconds per wall second"
 "$bin/meridian-scenario" "$root/deploy/scenarios/demo.pbtxt" --out "$tmp/demo" | tail -n 1
 "$bin/meridian-scenario" "$root/tests/integration/scenarios/step_continuous.pbtxt" --out "$tmp/ct" | tail -n 1
@@ -78,6 +86,16 @@ for path in sys.argv[1:]:
     out[s["scenario"]] = {"servo_rate_hz": s["servo_rate_hz"], "sim_seconds": s["sim_seconds"], "wall_seconds": s["wall_seconds"],
                           "sim_s_per_wall_s": s["sim_seconds"] / s["wall_seconds"],
                           "ticks_per_wall_s": s["sim_seconds"] * s["servo_rate_hz"] / s["wall_seconds"]}
+    # Where a tick's wall time goes: each process's own work per tick (its loop statistics: mean compute
+    # per iteration times iterations, over the ticks), the rest being the DDS and TCP hops and the waits
+    # between them. The sim's plant integration is timed apart (core_bench BM_SimTick20Hz).
+    ticks = s["sim_seconds"] * s["servo_rate_hz"]
+    work = {}
+    for name, p in s.get("processes", {}).items():
+        runs = p.get("loop_stats", [])
+        work[name] = sum(r["compute"]["mean_s"] * r["compute"]["count"] for r in runs) / ticks if ticks else 0
+    out[s["scenario"]]["tick_wall_s"] = s["wall_seconds"] / ticks
+    out[s["scenario"]]["work_per_tick_s"] = work
 print(json.dumps(out, indent=1))
 PY
 cat "$res/lockstep_speed.json"
@@ -90,7 +108,8 @@ fd = j("realtime_frame_to_drive.json")["frame_to_drive"]
 sv = j("realtime_servo_loop.json")
 pp = j("dds_pingpong.json")["round_trip"]
 ls = j("lockstep_speed.json")
-margins = json.loads(open(os.path.join(res, "loop_margins_20hz.txt")).read().strip().splitlines()[-1])
+last_json = lambda n: json.loads(open(os.path.join(res, n)).read().strip().splitlines()[-1])
+margins = last_json("loop_margins_20hz.txt")
 ms = lambda s: f"{s*1e3:.3f} ms"
 print("# Benchmark results\n")
 print(f"Machine: {host}, {ncpu} cores. Produced by `./meridian bench` (bench/run.sh).\n")
@@ -105,7 +124,21 @@ print(f"\nServo overruns in the real-time run: {sv['overruns']}.\n")
 print("| lockstep scenario | servo rate | sim s per wall s | ticks per wall s |\n| --- | --- | --- | --- |")
 for k, v in ls.items():
     print(f"| {k} | {v['servo_rate_hz']:.0f} Hz | {v['sim_s_per_wall_s']:.1f} | {v['ticks_per_wall_s']:.0f} |")
+cb0 = {b["name"]: b for b in j("core_bench.json")["benchmarks"]}
+plant = cb0["BM_SimTick20Hz"]["real_time"] * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3}[cb0["BM_SimTick20Hz"]["time_unit"]]
+d = ls["demo"]
+print(f"\nWhere a demo tick goes ({d['tick_wall_s']*1e3:.3f} ms of wall time per tick): plant integration {plant*1e3:.3f} ms (core_bench), "
+      + ", ".join(f"{k.replace('meridian-', '')} {v*1e3:.3f} ms" for k, v in sorted(d["work_per_tick_s"].items(), key=lambda kv: -kv[1]))
+      + f" of each process's own work (loop statistics); the rest, {(d['tick_wall_s'] - plant - sum(d['work_per_tick_s'].values()))*1e3:.3f} ms, "
+      "is the hops between them (two TCP, at least two DDS on the loop's path) and the waits for them. The processes work in parallel on "
+      "two cores, so the sum is an upper bound of the work on the path.")
 print(f"\nLoop margins at 20 Hz (loop_margins_20hz.txt): crossover {margins['crossover_rad_s']:.2f} rad/s, phase margin {margins['phase_margin_rad']:.3f} rad, gain margin {margins['gain_margin_db']:.1f} dB at {margins['phase_crossover_rad_s']:.1f} rad/s, structural peak {margins['structural_peak_25_40_rad_s']:.2f}.")
+print("\n| servo rate | crossover (rad/s) | phase margin (deg) | gain margin (dB) | structural peak 25-40 rad/s |\n| --- | --- | --- | --- | --- |")
+for hz in (20, 100, 200):
+    m = last_json(f"loop_margins_{hz}hz.txt")
+    print(f"| {hz} Hz | {m['crossover_rad_s']:.2f} | {m['phase_margin_deg']:.1f} | {m['gain_margin_db']:.1f} | {m['structural_peak_25_40_rad_s']:.2f} |")
+print("\n## The loop's levers, the footprint and scale (loop_levers.json, bench/loop_levers.py)\n")
+print(open(os.path.join(res, "loop_levers.md")).read())
 sg = j("sgp4_batch.json")
 print(f"\nSGP4/SDP4 (sgp4_batch.json): {sg['element_sets']} element sets ({sg['deep_space_sets']} deep space) x {sg['seconds_each']} s at 1 s = {sg['propagations']} propagations in {sg['wall_s']:.1f} s on one core: {sg['propagations_per_s']/1e6:.2f} M/s. One {sg['pass_table_rows']}-row pass table (SGP4 + TEME to topocentric): {sg['pass_table_build_ms']:.2f} ms.")
 cb = j("core_bench.json")["benchmarks"]

@@ -403,6 +403,22 @@ Main::Main(std::string binary, std::string description, Features features)
   if (features_.rate)
     app_.add_option("--rate-hz", options_.rate_hz, "loop rate (default: the station's servo rate)")
         ->check(CLI::Range(1.0, 2000.0));
+  if (features_.realtime) {
+    app_.add_option("--realtime", realtime_.priority,
+                    "run every thread SCHED_FIFO at this priority (1-98; default 0: normal scheduling)")
+        ->check(CLI::Range(0, kMaxRealtimePriority));
+    app_.add_flag("--lock-memory", realtime_.lock_memory,
+                  "lock the process's memory (mlockall) against paging");
+    app_.add_option("--cpus", cpus_, "run only on these CPUs, e.g. 1 or 0-1 (default: every CPU)")
+        ->check([](const std::string& v) {
+          try {
+            parse_cpu_list(v);
+            return std::string();
+          } catch (const std::invalid_argument& e) {
+            return std::string(e.what());
+          }
+        });
+  }
 }
 
 int Main::run(int argc, char** argv, const std::function<int(Node&)>& body) {
@@ -411,14 +427,20 @@ int Main::run(int argc, char** argv, const std::function<int(Node&)>& body) {
   } catch (const CLI::ParseError& e) {
     return app_.exit(e);
   }
-  install_stop();
   spdlog::set_level(spdlog::level::from_str(options_.log_level));
+  // Before any thread exists (the stop handler's, Fast DDS's): they inherit the policy and the CPU set.
+  if (!cpus_.empty()) realtime_.cpus = parse_cpu_list(cpus_);
+  options_.realtime = apply_realtime(realtime_);
+  for (const auto& r : options_.realtime.refused)
+    spdlog::warn("{}: refused by this machine, running without it: {}", options_.binary, r);
+  install_stop();
   options_.lockstep = features_.clock && clock_ == "sim";
   options_.time_master = time_master_ && time_master_();
   try {
     Node node(options_);
-    spdlog::info("{}: {} domain {} {}", options_.binary, node.antenna(), node.domain(),
-                 node.clock().lockstep() ? "lockstep" : "real time");
+    spdlog::info("{}: {} domain {} {}, {}", options_.binary, node.antenna(), node.domain(),
+                 node.clock().lockstep() ? "lockstep" : "real time", options_.realtime.summary());
+    if (features_.realtime) node.stats().set_extra("realtime", options_.realtime.json());
     const int rc = body(node);
     node.state().set(msg::SERVICE_STOPPED, "stopped");
     node.finish();

@@ -21,6 +21,7 @@
 #include "dds/catalogue.hpp"
 #include "dds/participant.hpp"
 #include "node/loop_clock.hpp"
+#include "node/realtime.hpp"
 #include "node/stop.hpp"
 #include "node/waiter.hpp"
 #include "time/loop_stats.hpp"
@@ -39,6 +40,7 @@ struct Options {
   double rate_hz = 0.0;  // --rate-hz; 0: the station's servo rate
   std::string host;      // --host: the station file's host this process runs on ("": by address or name)
   bool discovery_server = false;  // meridian-discovery: the participant is the host's discovery server
+  RealtimeOutcome realtime;  // what --realtime, --lock-memory and --cpus were granted (node/realtime.hpp)
 };
 
 /// The participant of a process of `station` (its per-host profile where the station file needs one:
@@ -286,6 +288,7 @@ struct Features {
   bool clock = false;             // --clock sim|real (default sim: lockstep)
   bool rate = false;              // --rate-hz
   bool discovery_server = false;  // meridian-discovery
+  bool realtime = false;          // --realtime, --lock-memory, --cpus (the control path: sim, gateway, servo)
 };
 
 /// The name in discovery and the ServiceState key of a process that runs once per host (the launcher,
@@ -311,6 +314,8 @@ class Main {
   Features features_;
   std::string clock_ = "sim";
   std::function<bool()> time_master_;
+  RealtimeRequest realtime_;
+  std::string cpus_;
 };
 
 }  // namespace meridian::node

@@ -3,7 +3,8 @@
 #include "servo_node.hpp"
 
 int main(int argc, char** argv) {
-  meridian::node::Main m("meridian-servo", "position loop, modes and safety", {.clock = true, .rate = true});
+  meridian::node::Main m("meridian-servo", "position loop, modes and safety",
+                         {.clock = true, .rate = true, .realtime = true});
   meridian::servo::ServoNodeOptions opt;
   std::string ff;
   m.cli()

@@ -7,7 +7,7 @@ else()
 endif()
 add_executable(integration_test station_test.cpp tracking_test.cpp receiver_test.cpp safety_test.cpp monitor_test.cpp
                deploy_test.cpp security_test.cpp recorder_test.cpp public_api_test.cpp
-               live_tools_test.cpp web_test.cpp hostile_test.cpp faults_test.cpp)
+               live_tools_test.cpp web_test.cpp hostile_test.cpp faults_test.cpp realtime_test.cpp)
 target_link_libraries(integration_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch meridian_dds meridian_config
                       meridian_hwlink meridian_time meridian_proto meridian_security)
 target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin"

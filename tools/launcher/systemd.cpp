@@ -1,5 +1,6 @@
 #include "systemd.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -64,6 +65,20 @@ std::map<std::string, std::string> systemd_units(const meridian::config::Station
       << "Type=simple\n"
       << "ExecStart=" << word(paths.bin_dir + "/" + p.process);
     for (const auto& a : p.args) u << " " << word(a);
+    // The loops that close the antenna's loop ask for SCHED_FIFO and locked memory themselves (unless the
+    // placement asks otherwise): where the machine refuses, they run without and say so, where a unit's
+    // CPUSchedulingPolicy= would fail to start the service.
+    int prio = rt_priority(p.process);
+    const auto asked = std::find(p.args.begin(), p.args.end(), "--realtime");
+    if (asked != p.args.end() && asked + 1 != p.args.end()) {
+      try {
+        prio = std::stoi(*(asked + 1));
+      } catch (const std::exception&) {
+        prio = 0;  // the process refuses the bad value itself, naming it
+      }
+    } else if (prio > 0) {
+      u << " --realtime " << prio << " --lock-memory";
+    }
     u << "\n";
     if (!paths.working_dir.empty()) u << "WorkingDirectory=" << word(paths.working_dir) << "\n";
     if (!paths.user.empty()) u << "User=" << paths.user << "\n";
@@ -71,11 +86,9 @@ std::map<std::string, std::string> systemd_units(const meridian::config::Station
       << "RestartSec=" << sv.restart_min_s() << "\n"
       << "KillSignal=SIGTERM\n"
       << "TimeoutStopSec=5\n";
-    if (const int prio = rt_priority(p.process)) {
-      u << "# The loop that closes the antenna's loop: real-time scheduling and locked memory where the\n"
-        << "# machine allows them (a container or a user unit may refuse: then remove these lines).\n"
-        << "CPUSchedulingPolicy=fifo\n"
-        << "CPUSchedulingPriority=" << prio << "\n"
+    if (prio > 0) {
+      u << "# Limits that let the process take SCHED_FIFO and lock its memory without root (--realtime,\n"
+        << "# --lock-memory): where a container refuses anyway, it runs at normal priority and logs why.\n"
         << "LimitRTPRIO=" << prio << "\n"
         << "LimitMEMLOCK=infinity\n";
     }

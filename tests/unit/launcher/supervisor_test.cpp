@@ -102,22 +102,34 @@ TEST(Launcher, SystemdUnitsPerPlacedProcessWithRealTimeForTheLoopAndATarget) {
   const std::string& servo = u.at("meridian-three-servo.service");
   EXPECT_NE(
       servo.find("ExecStart=/opt/meridian/bin/meridian-servo --station /etc/meridian/three.pbtxt --domain 7 "
-                 "--host antenna --clock real --feed-forward on\n"),
+                 "--host antenna --clock real --feed-forward on --realtime 80 --lock-memory\n"),
       std::string::npos)
       << servo;
   for (const char* line :
-       {"Restart=on-failure\n", "CPUSchedulingPolicy=fifo\n", "LimitMEMLOCK=infinity\n",
+       {"Restart=on-failure\n", "LimitRTPRIO=80\n", "LimitMEMLOCK=infinity\n",
         "WantedBy=meridian-three-antenna.target\n", "PartOf=meridian-three-antenna.target\n",
         "StartLimitBurst=5\n", "StartLimitIntervalSec=60\n", "User=meridian\n",
         "After=network-online.target meridian-three-gateway.service\n"})
     EXPECT_NE(servo.find(line), std::string::npos) << line << servo;
-  EXPECT_EQ(u.at("meridian-three-sim.service").find("CPUSchedulingPolicy"), std::string::npos);
+  EXPECT_EQ(servo.find("CPUSchedulingPolicy"), std::string::npos) << "a unit never fails to start for it";
+  EXPECT_EQ(u.at("meridian-three-sim.service").find("--realtime"), std::string::npos);
+  EXPECT_EQ(u.at("meridian-three-sim.service").find("LimitRTPRIO"), std::string::npos);
+  EXPECT_NE(u.at("meridian-three-gateway.service").find(" --realtime 70 --lock-memory\n"), std::string::npos);
   EXPECT_NE(u.at("meridian-three-antenna.target")
                 .find("Wants=network-online.target meridian-three-sim.service meridian-three-gateway.service "
                       "meridian-three-servo.service\n"),
             std::string::npos)
       << u.at("meridian-three-antenna.target");
   EXPECT_THROW(meridian::launcher::systemd_units(three_hosts(), "nowhere", paths), std::runtime_error);
+
+  // A placement that asks its own priority keeps it, and the unit's limit follows it.
+  auto own = three_hosts();
+  for (auto& pl : *own.mutable_placement())
+    if (pl.process() == "meridian-gateway") pl.add_arg("--realtime"), pl.add_arg("60");
+  const std::string gw =
+      meridian::launcher::systemd_units(own, "antenna", paths).at("meridian-three-gateway.service");
+  EXPECT_NE(gw.find("--host antenna --realtime 60\n"), std::string::npos) << gw;
+  EXPECT_NE(gw.find("LimitRTPRIO=60\n"), std::string::npos) << gw;
 }
 
 }  // namespace

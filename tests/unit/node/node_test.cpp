@@ -13,6 +13,7 @@
 #include "dds/participant.hpp"
 #include "launch/lease.hpp"
 #include "node/loop_clock.hpp"
+#include "node/realtime.hpp"
 #include "node/stop.hpp"
 #include "node/waiter.hpp"
 
@@ -219,4 +220,35 @@ TEST(LastSample, AReaderThatMatchesLateGetsTheNewestStreamSample) {
     return have;
   }));
   EXPECT_EQ(got.tick(), 42u);
+}
+
+TEST(Realtime, CpuListsAreParsedOrRefusedNamingTheBadElement) {
+  using meridian::node::parse_cpu_list;
+  EXPECT_EQ(parse_cpu_list("1"), (std::vector<int>{1}));
+  EXPECT_EQ(parse_cpu_list("3,0-1,1"), (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(parse_cpu_list("0-3,6"), (std::vector<int>{0, 1, 2, 3, 6}));
+  const auto why = [](const std::string& text) {
+    try {
+      parse_cpu_list(text);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(why(""), "CPU list is empty");
+  EXPECT_EQ(why("1,,2"), "CPU list \"1,,2\": \"\" is not a CPU number");
+  EXPECT_EQ(why("0-x"), "CPU list \"0-x\": \"x\" is not a CPU number");
+  EXPECT_EQ(why("-1"), "CPU list \"-1\": \"\" is not a CPU number");
+  EXPECT_EQ(why("3-1"), "CPU list \"3-1\": range \"3-1\" is reversed");
+  EXPECT_EQ(why("2048"), "CPU list \"2048\": CPU 2048 is beyond 1023");
+  EXPECT_EQ(why("99999999999"), "CPU list \"99999999999\": \"99999999999\" is not a CPU number");
+}
+
+TEST(Realtime, NothingAskedIsNothingChanged) {
+  const auto o = meridian::node::apply_realtime({});
+  EXPECT_FALSE(o.fifo);
+  EXPECT_FALSE(o.memory_locked);
+  EXPECT_TRUE(o.refused.empty());
+  EXPECT_EQ(o.summary(), "normal scheduling");
+  EXPECT_EQ(o.json(), R"({"policy":"other","priority":0,"memory_locked":false,"cpus":[],"refused":[]})");
 }
