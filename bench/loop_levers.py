@@ -259,26 +259,27 @@ def station_file(work, name, port):
 
 
 def start_antenna(bin_dir, procs, station, domain, port, d, with_rest):
+    """One antenna's processes on `station` (the tracking set; with_rest: every station process). Logs are
+    named after the station file, so that several antennas share a directory."""
     common = ["--station", station, "--domain", str(domain)]
     b = lambda exe: os.path.join(bin_dir, exe)
-    pids = {}
-    pids["sim"] = procs.start(f"{os.path.basename(station)}-sim", [b("meridian-sim"), *common, "--clock", "real",
-                              "--port", str(port), "--stats", os.path.join(d, os.path.basename(station) + "-sim.json")]).pid
-    pids["gateway"] = procs.start(f"{os.path.basename(station)}-gateway", [b("meridian-gateway"), *common, "--port",
-                                  str(port)]).pid
-    pids["servo"] = procs.start(f"{os.path.basename(station)}-servo", [b("meridian-servo"), *common, "--clock",
-                                "real"]).pid
-    pids["predict"] = procs.start(f"{os.path.basename(station)}-predict", [b("meridian-predict"), *common]).pid
-    pids["pointing"] = procs.start(f"{os.path.basename(station)}-pointing", [b("meridian-pointing"), *common,
-                                   "--clock", "real"]).pid
+    tag = os.path.basename(station)
+    start = lambda name, argv: procs.start(f"{tag}-{name}", argv).pid
+    pids = {
+        "sim": start("sim", [b("meridian-sim"), *common, "--clock", "real", "--port", str(port), "--stats",
+                             os.path.join(d, tag + "-sim.json")]),
+        "gateway": start("gateway", [b("meridian-gateway"), *common, "--port", str(port)]),
+        "servo": start("servo", [b("meridian-servo"), *common, "--clock", "real"]),
+        "predict": start("predict", [b("meridian-predict"), *common]),
+        "pointing": start("pointing", [b("meridian-pointing"), *common, "--clock", "real"]),
+    }
     if with_rest:
-        pids["autotrack"] = procs.start("autotrack", [b("meridian-autotrack"), *common, "--clock", "real"]).pid
-        pids["augment"] = procs.start("augment", [b("meridian-augment"), *common, "--clock", "real"]).pid
-        pids["monitor"] = procs.start("monitor", [b("meridian-monitor"), *common, "--clock", "real", "--database",
-                                      os.path.join(d, "alarms.sqlite")]).pid
-        pids["recorder"] = procs.start("recorder", [b("meridian-recorder"), *common, "--out",
-                                       os.path.join(d, "recording")]).pid
-        pids["web"] = procs.start("web", [b("meridian-web"), *common, "--port", "0"]).pid
+        pids["autotrack"] = start("autotrack", [b("meridian-autotrack"), *common, "--clock", "real"])
+        pids["augment"] = start("augment", [b("meridian-augment"), *common, "--clock", "real"])
+        pids["monitor"] = start("monitor", [b("meridian-monitor"), *common, "--clock", "real", "--database",
+                                            os.path.join(d, "alarms.sqlite")])
+        pids["recorder"] = start("recorder", [b("meridian-recorder"), *common, "--out", os.path.join(d, "recording")])
+        pids["web"] = start("web", [b("meridian-web"), *common, "--port", "0"])
     return pids
 
 
@@ -474,16 +475,12 @@ def main():
     ap.add_argument("--skip-station", action="store_true")
     ap.add_argument("--skip-scale", action="store_true")
     ap.add_argument("--scale", nargs="*", type=int, default=[1, 2, 4, 8])
-    ap.add_argument("--keep", help="an earlier loop_levers.json whose loop and station parts are kept (only what is run is replaced)")
     a = ap.parse_args()
     for tool in ("stress-ng", "chrt", "taskset"):
         if not shutil.which(tool):
             sys.exit(f"loop_levers: {tool} is not installed (./meridian bench installs it)")
     work = tempfile.mkdtemp(prefix="meridian-levers.")
     res = {"machine": " ".join(os.uname()[i] for i in (0, 2, 4)), "cores": os.cpu_count(), "work": work, "loop": []}
-    if a.keep:
-        res.update({k: v for k, v in json.load(open(a.keep)).items() if k in ("loop", "station", "scale")})
-        res["loop"] = [r for r in res["loop"] if not (a.only is None or r["name"] in (a.only or []))]
     os.makedirs(a.results_dir, exist_ok=True)
 
     def save():
