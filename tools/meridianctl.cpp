@@ -517,6 +517,64 @@ int pointing(meridian::dds::Participant& p, const std::string& antenna, const st
   return send_and_wait<topic::PointingRequest, topic::PointingAck>(p, r, "pointing");
 }
 
+/// meridianctl estimate: the augment service's predict-error estimate; with --apply-time-bias its time bias
+/// goes to the pointing service (the estimate is of the raw predicts, so it replaces the bias in use).
+int estimate(meridian::dds::Participant& p, const std::string& antenna, double wait_s, bool as_json,
+             bool apply) {
+  auto reader = p.reader<topic::AugmentEstimate>();
+  msg::PredictErrorEstimate e;
+  bool have = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested() && !have) {
+    msg::PredictErrorEstimate x;
+    while (reader.take(x))
+      if (antenna.empty() || x.antenna() == antenna) {
+        e = x;
+        have = true;
+      }
+    if (!have) std::this_thread::sleep_for(50ms);
+  }
+  if (!have) {
+    std::cerr << "meridianctl estimate: no estimate from meridian-augment in " << wait_s << " s\n";
+    return 3;
+  }
+  constexpr double kArcsec = meridian::config::kRadToDeg * 3600.0;
+  const auto& m = e.misalignment_rad();
+  const auto& ms = e.misalignment_sigma_rad();
+  if (as_json) {
+    json out = e;
+    out["pointing_model_terms"] = {{"ca_arcsec", m[0] * kArcsec}, {"ie_arcsec", -m[1] * kArcsec}};
+    std::cout << out.dump() << "\n";
+  } else {
+    std::printf("target %s: %s, %s; %llu samples, %llu refused, %llu restarts\n",
+                e.target().empty() ? "(none)" : e.target().c_str(),
+                e.in_use() ? "its correction in use in AUGMENT" : "observing (augment.method FILTER)",
+                e.updating() ? "estimating" : "held (no valid track error)",
+                static_cast<unsigned long long>(e.samples()), static_cast<unsigned long long>(e.refused()),
+                static_cast<unsigned long long>(e.refits()));
+    std::printf("time bias      %+9.3f ms  +- %.3f ms\n", e.time_bias_s() * 1e3, e.time_bias_sigma_s() * 1e3);
+    std::printf("misalignment   %+9.4f mrad +- %.4f across axis 2, %+9.4f mrad +- %.4f along it\n",
+                m[0] * 1e3, ms[0] * 1e3, m[1] * 1e3, ms[1] * 1e3);
+    std::printf("residual       %+9.4f / %+9.4f mrad (axis frame); correction 1-sigma %.4f / %.4f mrad\n",
+                e.residual_rad()[0] * 1e3, e.residual_rad()[1] * 1e3, e.correction_sigma_rad()[0] * 1e3,
+                e.correction_sigma_rad()[1] * 1e3);
+    std::printf("for the next pass, add to pointing.model: ca_arcsec %+.1f, ie_arcsec %+.1f\n",
+                m[0] * kArcsec, -m[1] * kArcsec);
+  }
+  if (!apply) return 0;
+  if (!std::isfinite(e.time_bias_s()) || e.samples() == 0) {
+    std::cerr << "meridianctl estimate: no time bias estimated yet; nothing sent\n";
+    return 1;
+  }
+  msg::PointingRequest r;
+  r.antenna(e.antenna());
+  r.tai_ns(meridian::time::RealClock().now());
+  r.seq(command_seq());
+  r.action(msg::POINTING_TIME_BIAS);
+  r.value()[0] = e.time_bias_s();
+  return send_and_wait<topic::PointingRequest, topic::PointingAck>(p, r, "pointing");
+}
+
 int catalogue(bool markdown, const std::string& profiles) {
   if (markdown) {
     std::cout << meridian::tools::topics_markdown(profiles);
@@ -649,6 +707,15 @@ int main(int argc, char** argv) {
   pt->add_option("values", pt_values,
                  "time-bias: s; position-bias: deg deg; scan-start: deg/s deg (optional)");
   pt->add_option("--target", pt_target, "follow: the predict table to follow (default: any)");
+
+  auto* es = app.add_subcommand(
+      "estimate",
+      "the predict-error estimate (time bias, RF-axis misalignment); optionally apply its time bias");
+  bool es_json = false, es_apply = false;
+  double es_wait = 3.0;
+  es->add_flag("--json", es_json, "one JSON object");
+  es->add_option("--wait", es_wait, "seconds to wait for it")->check(CLI::Range(0.1, 3600.0));
+  es->add_flag("--apply-time-bias", es_apply, "send the estimated time bias to the pointing service");
 
   auto* al =
       app.add_subcommand("alarms", "the monitor's alarms: raised or latched ones, all, or the history");
@@ -973,6 +1040,7 @@ int main(int argc, char** argv) {
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
     if (*tg) return target(participant, antenna, ta);
     if (*pt) return pointing(participant, antenna, pt_action, pt_values, pt_target);
+    if (*es) return estimate(participant, antenna, es_wait, es_json, es_apply);
     if (*aq) {
       msg::AcquireRequest r;
       r.antenna(antenna);

@@ -202,26 +202,90 @@ Resampled lagrange5_resample(const std::vector<double>& values, int spacing_min,
   return out;
 }
 
-std::vector<PredictPoint> predict_table_from_env(const EnvPredict& env) {
-  std::vector<double> x, y, r;
-  for (const auto& v : env.vectors) {
-    const Look l = look_from_env(v.e_km, v.n_km, v.v_km);
-    x.push_back(l.x_rad);
-    y.push_back(l.y_rad);
-    r.push_back(l.range_km);
-  }
+std::vector<PredictPoint> predict_table_from_env(const EnvPredict& env, EnvInterpolation how) {
   const meridian::time::TaiNs t0 = env.vectors.empty() ? 0 : env.vectors.front().tai;
-  const Resampled xs = lagrange5_resample(x, env.spacing_min, t0);
-  const Resampled ys = lagrange5_resample(y, env.spacing_min, t0);
-  const Resampled rs = lagrange5_resample(r, env.spacing_min, t0);
+  const bool vector = how == EnvInterpolation::kVector;
+  // Three columns interpolated alike: E, N, V (the vector) or X, Y, R (the report's angles and range).
+  std::array<std::vector<double>, 3> col;
+  for (const auto& p : env.vectors) {
+    const Look l = look_from_env(p.e_km, p.n_km, p.v_km);
+    const std::array<double, 3> c = vector ? std::array<double, 3>{p.e_km, p.n_km, p.v_km}
+                                           : std::array<double, 3>{l.x_rad, l.y_rad, l.range_km};
+    for (std::size_t i = 0; i < 3; ++i) col[i].push_back(c[i]);
+  }
+  std::array<Resampled, 3> rs;
+  for (std::size_t i = 0; i < 3; ++i) rs[i] = lagrange5_resample(col[i], env.spacing_min, t0);
   std::vector<PredictPoint> out;
-  out.reserve(xs.value.size());
-  for (std::size_t k = 0; k < xs.value.size(); ++k) {
-    const Look l = look_from_xy(xs.value[k], ys.value[k]);
-    out.push_back({t0 + static_cast<meridian::time::TaiNs>(k) * meridian::time::kNsPerSecond, l.az_rad,
-                   l.el_rad, xs.value[k], ys.value[k], rs.value[k], rs.rate_per_s[k]});
+  out.reserve(rs[0].value.size());
+  for (std::size_t k = 0; k < rs[0].value.size(); ++k) {
+    const double a = rs[0].value[k], b = rs[1].value[k], c = rs[2].value[k];
+    const meridian::time::TaiNs t = t0 + static_cast<meridian::time::TaiNs>(k) * meridian::time::kNsPerSecond;
+    if (vector) {
+      // Range rate from the vector's derivative: r . dr/dt / |r|.
+      const Look l = look_from_env(a, b, c);
+      const double dot = a * rs[0].rate_per_s[k] + b * rs[1].rate_per_s[k] + c * rs[2].rate_per_s[k];
+      out.push_back(
+          {t, l.az_rad, l.el_rad, l.x_rad, l.y_rad, l.range_km, l.range_km > 0 ? dot / l.range_km : 0.0});
+    } else {
+      const Look l = look_from_xy(a, b);
+      out.push_back({t, l.az_rad, l.el_rad, a, b, c, rs[2].rate_per_s[k]});
+    }
   }
   return out;
+}
+
+namespace {
+/// Fifth difference of six consecutive values from i.
+double fifth_difference(const std::vector<double>& a, std::size_t i) {
+  return a[i + 5] - 5 * a[i + 4] + 10 * a[i + 3] - 10 * a[i + 2] + 5 * a[i + 1] - a[i];
+}
+constexpr double kLagrange5ErrorFactor = 1.40625 / 120.0;  // max |pi(t)| over |t| <= 1/2, over 5!
+
+/// The angle interpolation's error from X and Y sequences (on the sky: X by cos Y).
+double angles_error(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() < 6) return std::nan("");
+  double worst = 0;
+  for (std::size_t i = 0; i + 5 < x.size(); ++i) {
+    const double c = std::cos(y[i + 2]);
+    worst = std::max(worst, std::hypot(c * fifth_difference(x, i), fifth_difference(y, i)));
+  }
+  return worst * kLagrange5ErrorFactor;
+}
+}  // namespace
+
+double env_interpolation_error(const EnvPredict& env, EnvInterpolation how) {
+  std::vector<double> a, b, c;
+  for (const auto& p : env.vectors) {
+    if (how == EnvInterpolation::kVector) {
+      a.push_back(p.e_km);
+      b.push_back(p.n_km);
+      c.push_back(p.v_km);
+    } else {
+      const Look l = look_from_env(p.e_km, p.n_km, p.v_km);
+      a.push_back(l.x_rad);
+      b.push_back(l.y_rad);
+    }
+  }
+  if (how == EnvInterpolation::kAngles) return angles_error(a, b);
+  if (a.size() < 6) return std::nan("");
+  double worst = 0;
+  for (std::size_t i = 0; i + 5 < a.size(); ++i) {
+    const auto& m = env.vectors[i + 2];
+    const double range = std::sqrt(m.e_km * m.e_km + m.n_km * m.n_km + m.v_km * m.v_km);
+    const double d = std::sqrt(std::pow(fifth_difference(a, i), 2) + std::pow(fifth_difference(b, i), 2) +
+                               std::pow(fifth_difference(c, i), 2));
+    worst = std::max(worst, d / range);  // a position error across the line of sight, over the range
+  }
+  return worst * kLagrange5ErrorFactor;
+}
+
+double xy_interpolation_error(const XyAcquisition& xy) {
+  std::vector<double> x, y;
+  for (const auto& p : xy.points) {
+    x.push_back(p.x_rad);
+    y.push_back(p.y_rad);
+  }
+  return angles_error(x, y);
 }
 
 std::vector<PredictPoint> predict_table_from_xy(const XyAcquisition& xy) {

@@ -49,8 +49,8 @@ EnvPredict load_env(const std::string& path);
 /// Parses the X/Y acquisition format. Same errors.
 XyAcquisition parse_xy(const std::string& name, const std::string& text);
 
-/// The 1972 report's conversions of one vector: X = atan(E/V), Y = atan(N / sqrt(E^2 + V^2)), R, A = atan(E/N),
-/// E = atan(V / sqrt(E^2 + N^2)), each in its right quadrant. Azimuth in [0, 2 pi).
+/// The 1972 report's conversions of one vector: X = atan(E/V), Y = atan(N / sqrt(E^2 + V^2)), R, A =
+/// atan(E/N), E = atan(V / sqrt(E^2 + N^2)), each in its right quadrant. Azimuth in [0, 2 pi).
 struct Look {
   double x_rad = 0, y_rad = 0, az_rad = 0, el_rad = 0, range_km = 0;
 };
@@ -83,9 +83,27 @@ struct PredictPoint {
   double az_rad = 0, el_rad = 0, x_rad = 0, y_rad = 0, range_km = 0, range_rate_km_s = 0;
 };
 
-/// ENV vectors to a 1 s predict table: X, Y and R interpolated by lagrange5_resample (the 1972 report's
-/// method), az/el from the interpolated X/Y, range rate from the interpolating polynomial of R.
-std::vector<PredictPoint> predict_table_from_env(const EnvPredict& env);
+/// How ENV vectors become a 1 s table.
+enum class EnvInterpolation {
+  kVector,  // the E, N, V components by the five-point formula, then the angles and range of the vector
+  kAngles,  // the 1972 report's method: X, Y and R converted first, then each interpolated (the reference)
+};
+
+/// ENV vectors to a 1 s predict table by lagrange5_resample. kVector (the default): az/el, X/Y and range
+/// from the interpolated vector, range rate from its derivative (r . dr/dt / |r|). kAngles: X, Y and R
+/// interpolated, az/el from the interpolated X/Y, range rate from the polynomial of R.
+std::vector<PredictPoint> predict_table_from_env(const EnvPredict& env,
+                                                 EnvInterpolation how = EnvInterpolation::kVector);
+
+/// What the five-point interpolation errs by, estimated from the points themselves: the formula's error
+/// is f^(5) h^5 pi(t) / 5!, the fifth difference of the points is f^(5) h^5, and |pi(t)| <= 1.406 over
+/// the interval a window serves, so the largest fifth difference times 1.406 / 120. Of the angles (on the
+/// sky: X weighted by cos Y) for kAngles, of the direction (the vector's over its range) for kVector;
+/// radians. The end windows, which also serve two intervals beyond their centre, may err up to 2.3 times
+/// more. NaN with fewer than six points (no fifth difference: the error cannot be told).
+double env_interpolation_error(const EnvPredict& env, EnvInterpolation how);
+/// The same for an X/Y acquisition message (angles only: always the angle interpolation).
+double xy_interpolation_error(const XyAcquisition& xy);
 /// An X/Y acquisition message to a 1 s table (no range).
 std::vector<PredictPoint> predict_table_from_xy(const XyAcquisition& xy);
 

@@ -83,7 +83,7 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Servo | proc::Pointing | proc::Autotrack | proc::Augment | proc::Monitor | proc::Scenario,        \
     "lockstep station clock: tick k and its TAI stamp, the sim being the time master")                      \
   X(Encoder, "meridian/hw/encoder", Encoder, kControl, proc::Gateway,                                       \
-    proc::Servo | proc::Pointing | proc::Autotrack | proc::Monitor,                                         \
+    proc::Servo | proc::Pointing | proc::Autotrack | proc::Augment | proc::Monitor,                         \
     "per axis encoder angle, tach, limit switches, brake, valve current, one per hardware frame")           \
   X(Receiver, "meridian/hw/receiver", Receiver, kControl, proc::Gateway, proc::Autotrack | proc::Monitor,   \
     "receiver error volts, AGC and lock, one per hardware frame")                                           \
@@ -126,7 +126,8 @@ const ProcessInfo* find_process(std::string_view binary);
   X(PredictTable, "meridian/predict/table", PredictTable, kState, proc::Predict, proc::Pointing,            \
     "the active target's predict table at 1 s (az/el, X/Y, range, range rate)")                             \
   X(PointingCommand, "meridian/pointing/command", AxisCommand, kControl, proc::Pointing,                    \
-    proc::Servo | proc::Scenario, "axis position, velocity and acceleration demands, one per servo tick")   \
+    proc::Servo | proc::Augment | proc::Scenario,                                                           \
+    "axis position, velocity and acceleration demands, one per servo tick")                                 \
   X(PointingRequest, "meridian/pointing/request", PointingRequest, kCommand,                                \
     proc::Ctl | proc::Web | proc::Scenario | proc::Autotrack, proc::Pointing,                               \
     "follow, release, time and position biases, spiral scan")                                               \
@@ -150,6 +151,9 @@ const ProcessInfo* find_process(std::string_view binary);
     proc::Ctl | proc::Scenario, "acquisition phase, signal and AGC")                                        \
   X(Correction, "meridian/augment/correction", Correction, kControl, proc::Augment, proc::Servo,            \
     "program-track correction added to the pointing command in AUGMENT, one per track error")               \
+  X(AugmentEstimate, "meridian/augment/estimate", PredictErrorEstimate, kState, proc::Augment,              \
+    proc::Ctl | proc::Scenario,                                                                             \
+    "the predict-error estimate: time bias, RF-axis misalignment, residual, each with its sigma")           \
   X(AlarmState, "meridian/monitor/alarm", AlarmState, kState, proc::Monitor, proc::Ctl | proc::Scenario,    \
     "the monitor's alarm records: phase, severity, raise and clear, acknowledgement, mute, safety action")  \
   X(MonitorRequest, "meridian/monitor/request", MonitorRequest, kCommand,                                   \

@@ -32,6 +32,8 @@ struct TrueTarget::Impl {
   ma::CircularOrbit orbit;
   std::vector<ma::PredictPoint> env_rows;
   double time_error_s = 0;
+  double time_error_rate = 0;  // s/s from the epoch
+  meridian::time::TaiNs epoch = 0;
   std::array<double, 2> misalign{0, 0};
   mp::MountKind mount = mp::MountKind::kAzEl;
   mp::PointingModel errors;
@@ -64,6 +66,9 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
   if (!std::isfinite(tr.time_error_s()) || std::abs(tr.time_error_s()) > 600)
     throw std::runtime_error("truth.time_error_s: must be finite, within +-600 s");
   m.time_error_s = tr.time_error_s();
+  if (!std::isfinite(tr.time_error_rate()) || std::abs(tr.time_error_rate()) > 0.01)
+    throw std::runtime_error("truth.time_error_rate: must be finite, within +-0.01 s/s");
+  m.time_error_rate = tr.time_error_rate();
   if (tr.rf_misalignment_deg_size() != 0 && tr.rf_misalignment_deg_size() != 2)
     throw std::runtime_error("truth.rf_misalignment_deg: none or two values");
   for (int i = 0; i < tr.rf_misalignment_deg_size(); ++i) {
@@ -83,6 +88,7 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
   }
   const auto& t = spec.target();
   const meridian::time::TaiNs epoch = meridian::time::parse_iso_utc(spec.epoch_utc());
+  m.epoch = epoch;
   name_ = t.name();
   const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
                     (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0) + (t.has_fixed() ? 1 : 0);
@@ -127,7 +133,9 @@ TrueTarget::~TrueTarget() = default;
 
 bool TrueTarget::direction(meridian::time::TaiNs t, mp::Direction& out) const {
   const auto& m = *impl_;
-  const meridian::time::TaiNs tt = t + meridian::time::nanoseconds(m.time_error_s);
+  const double drift =
+      m.time_error_rate == 0 ? 0.0 : m.time_error_rate * meridian::time::seconds(t - m.epoch);
+  const meridian::time::TaiNs tt = t + meridian::time::nanoseconds(m.time_error_s + drift);
   switch (m.kind) {
     case Impl::Kind::kTle: {
       ma::PredictPoint p;

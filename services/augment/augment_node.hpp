@@ -1,7 +1,8 @@
-// meridian-augment's node: track errors in, one program-track correction per track error out, integrating
-// only while the servo is in AUGMENT.
+// meridian-augment's node: track errors in, one program-track correction per track error out (the report's
+// filter or the predict-error estimator), and the estimator's model of the predict error.
 #pragma once
 #include <memory>
+#include <string>
 
 #include "node/node.hpp"
 
@@ -9,7 +10,8 @@ namespace meridian::augment {
 
 class AugmentNode {
  public:
-  explicit AugmentNode(meridian::node::Node& node);
+  /// `method`: "filter" or "estimator" to override the station file's augment.method; "" to take it.
+  AugmentNode(meridian::node::Node& node, const std::string& method);
   ~AugmentNode();
   int run();
 

@@ -305,6 +305,8 @@ struct PointingNode::Impl {
     command.scanning(d.scanning);
     command.limited(d.limited);
     command.target(core.plan() ? core.plan()->target : "");
+    command.time_bias_s(core.time_bias_s());
+    command.position_bias_rad(core.position_bias());
     for (std::size_t i = 0; i < 2; ++i) {
       auto& a = command.axis()[i];
       a.position_rad(finite ? d.axis[i].position_rad : 0.0);

@@ -2,6 +2,7 @@
 #include "predict_core.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <optional>
 
@@ -25,6 +26,8 @@ struct Target::Impl {
   std::optional<ma::Sgp4> sat;
   ma::PredictPoint fixed{};
   std::vector<ma::PredictPoint> env;
+  double interpolation_error = 0;
+  std::string warning;
 };
 
 Target::Target() : impl_(std::make_unique<Impl>()) {}
@@ -34,6 +37,8 @@ Target& Target::operator=(Target&&) noexcept = default;
 const std::string& Target::name() const { return impl_->name; }
 TargetKind Target::kind() const { return impl_->r.kind; }
 const std::vector<ma::PredictPoint>& Target::env_rows() const { return impl_->env; }
+double Target::interpolation_error_rad() const { return impl_->interpolation_error; }
+const std::string& Target::warning() const { return impl_->warning; }
 
 bool Target::has_range() const {
   switch (impl_->r.kind) {
@@ -81,7 +86,27 @@ std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, cons
       case TargetKind::kEnv: {
         const auto env = ma::parse_env(r.source, r.text);
         t.name = r.name.empty() ? env.satellite : r.name;
-        t.env = ma::predict_table_from_env(env);
+        t.env = ma::predict_table_from_env(env, r.env_interpolation);
+        t.interpolation_error = ma::env_interpolation_error(env, r.env_interpolation);
+        if (r.beamwidth_rad > 0 && std::isnan(t.interpolation_error)) {
+          t.warning = r.source + ": " + std::to_string(env.spacing_min) + " min spacing, only " +
+                      std::to_string(env.vectors.size()) +
+                      " vectors: the interpolation's error cannot be estimated (six are needed)";
+        } else if (r.beamwidth_rad > 0 && t.interpolation_error > 0.1 * r.beamwidth_rad) {
+          const bool angles = r.env_interpolation == ma::EnvInterpolation::kAngles;
+          const double vec = angles ? ma::env_interpolation_error(env, ma::EnvInterpolation::kVector) : 0.0;
+          char b[320];
+          std::snprintf(
+              b, sizeof b,
+              "%s: %d min spacing, the %s interpolation errs by about %.3f deg, more than a tenth of "
+              "the %.3f deg beam%s",
+              r.source.c_str(), env.spacing_min, angles ? "angle" : "vector",
+              t.interpolation_error * 180 / M_PI, r.beamwidth_rad * 180 / M_PI,
+              angles ? (vec <= 0.1 * r.beamwidth_rad ? " (the vector interpolation would not)"
+                                                     : "; closer vectors are needed")
+                     : "; closer vectors are needed");
+          t.warning = b;
+        }
         return "";
       }
       case TargetKind::kStar:
@@ -259,6 +284,7 @@ std::string build_rows(const Request& request, const ma::GeodeticSite& site, Tab
   out.target = target.name();
   if (request.kind == TargetKind::kEnv) {
     out.rows = target.env_rows();
+    out.warning = target.warning();
     if (static_cast<long>(out.rows.size()) > kMaxRows) return "ENV pass longer than 20000 s";
     return "";
   }

@@ -33,11 +33,15 @@ struct Request {
   std::string source = "request";  // how parser errors name the text ("request", or a file path)
   std::string text;                // file content for TLE, OMM, ENV
   long norad = 0;
-  double ra_rad = 0, dec_rad = 0;            // kStar: ICRS
+  double ra_rad = 0, dec_rad = 0;              // kStar: ICRS
   double pm_ra_rad_yr = 0, pm_dec_rad_yr = 0;  // kStar: proper motion (dRA/dt, not mu_alpha cos dec)
-  double fixed1_rad = 0, fixed2_rad = 0;      // az/el or X/Y of a fixed position
-  meridian::astro::CircularOrbit circular{};  // kCircular
+  double fixed1_rad = 0, fixed2_rad = 0;       // az/el or X/Y of a fixed position
+  meridian::astro::CircularOrbit circular{};   // kCircular
   meridian::time::TaiNs from = 0, to = 0;  // to == 0: the next pass after `from` (within a day), AOS to LOS
+  // ENV: how the vectors are interpolated, and the beam the interpolation's error is judged against (its
+  // half-power width, rad; 0: not judged). An error above a tenth of it is a warning.
+  meridian::astro::EnvInterpolation env_interpolation = meridian::astro::EnvInterpolation::kVector;
+  double beamwidth_rad = 0;
 };
 
 enum class LookStatus : std::uint8_t {
@@ -70,6 +74,9 @@ class Target {
                                             double mask_rad) const;
   /// ENV only: the message's own rows.
   const std::vector<meridian::astro::PredictPoint>& env_rows() const;
+  /// ENV only: the interpolation's estimated error (rad) and, when it is too coarse for the beam, why.
+  double interpolation_error_rad() const;
+  const std::string& warning() const;
 
  private:
   struct Impl;
@@ -79,6 +86,7 @@ class Target {
 struct Table {
   std::string target;
   std::vector<meridian::astro::PredictPoint> rows;
+  std::string warning;  // accepted, but the operator should know (an ENV spacing too coarse for the beam)
 };
 
 constexpr long kMaxRows = 20001;

@@ -21,6 +21,8 @@ struct PredictNode::Impl {
   meridian::astro::GeodeticSite site;
   meridian::astro::Weather weather;
   double mask_rad;
+  meridian::astro::EnvInterpolation env_interpolation;
+  double beamwidth_rad;  // the receiver's half-power width: 1.2 lambda / D
   meridian::dds::Reader<msg::TargetRequest> requests;
   meridian::dds::AckWriter acks;
   meridian::dds::Writer<msg::PredictTable> tables;
@@ -29,11 +31,12 @@ struct PredictNode::Impl {
   std::uint64_t table_seq = 0;
   bool answered = false;  // a request was answered (or resumed) since start
 
-  explicit Impl(meridian::node::Node& n)
+  Impl(meridian::node::Node& n, meridian::astro::EnvInterpolation how)
       : node(n),
         antenna(n.antenna()),
         requests(n.participant().reader<topic::PredictRequest>()),
-        acks(meridian::dds::AckWriter::make<topic::PredictAck, topic::PredictRequest>(n.participant(), n.antenna())),
+        acks(meridian::dds::AckWriter::make<topic::PredictAck, topic::PredictRequest>(n.participant(),
+                                                                                      n.antenna())),
         tables(n.participant().writer<topic::PredictTable>()),
         pointing_states(n.participant().reader<topic::PointingState>()) {
     const auto& s = n.station();
@@ -42,6 +45,13 @@ struct PredictNode::Impl {
     const auto& w = s.weather();
     weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
     mask_rad = s.site().elevation_mask_deg() * meridian::config::kDegToRad;
+    env_interpolation = how;
+    beamwidth_rad = 1.2 * 299792458.0 / s.receiver().frequency_hz() / s.receiver().dish_diameter_m();
+    spdlog::info(
+        "meridian-predict: ENV vectors by the {} interpolation; a spacing that errs by more than {:.3f} deg "
+        "(a tenth of the beam) is warned of",
+        how == meridian::astro::EnvInterpolation::kVector ? "vector" : "angle (the 1972 report's)",
+        0.1 * beamwidth_rad * meridian::config::kRadToDeg);
     n.waiter().add(requests).add(pointing_states);
     table.antenna(antenna);
   }
@@ -56,7 +66,8 @@ struct PredictNode::Impl {
     msg::PointingState ps;
     while (pointing_states.take(ps)) {
       if (answered || ps.antenna() != antenna || ps.target().empty() || ps.request().seq() == 0) continue;
-      spdlog::info("resuming the target the pointing service flies: {} (request {})", ps.target(), ps.request().seq());
+      spdlog::info("resuming the target the pointing service flies: {} (request {})", ps.target(),
+                   ps.request().seq());
       handle(ps.request(), true);
     }
   }
@@ -66,7 +77,10 @@ struct PredictNode::Impl {
     if (!resumed) ack(r, msg::ACK_ACCEPTED, "computing");
     Table out;
     // "Now" is the asker's station time (the request's stamp): a table wholly before it is refused.
-    const std::string why = build_table(from_wire(r), site, out, weather, mask_rad, r.tai_ns());
+    Request req = from_wire(r);
+    req.env_interpolation = env_interpolation;
+    req.beamwidth_rad = beamwidth_rad;
+    const std::string why = build_table(req, site, out, weather, mask_rad, r.tai_ns());
     if (!why.empty()) {
       spdlog::warn("target request {} refused: {}", r.seq(), why);
       ack(r, msg::ACK_REJECTED, why);  // the active table, if any, stays as it was
@@ -100,22 +114,28 @@ struct PredictNode::Impl {
     }
     node.state().set(msg::SERVICE_ENABLED, (resumed ? "target (resumed) " : "target ") + out.target);
     if (resumed) return;
-    ack(r, msg::ACK_DONE, "table of " + std::to_string(out.rows.size()) + " rows for " + out.target);
+    if (!out.warning.empty()) spdlog::warn("target request {}: {}", r.seq(), out.warning);
+    ack(r, msg::ACK_DONE,
+        "table of " + std::to_string(out.rows.size()) + " rows for " + out.target +
+            (out.warning.empty() ? "" : "; warning: " + out.warning));
   }
 
   int run() {
     node.state().set(msg::SERVICE_STANDBY, "no target");
-    node.run_on_samples(node.waiter(), requests, [&] { resume_from_pointing(); }, [&](const msg::TargetRequest& r) {
-      node.stats().begin();
-      handle(r);
-      node.stats().end();
-      node.stats().maybe_publish(true);
-    });
+    node.run_on_samples(
+        node.waiter(), requests, [&] { resume_from_pointing(); },
+        [&](const msg::TargetRequest& r) {
+          node.stats().begin();
+          handle(r);
+          node.stats().end();
+          node.stats().maybe_publish(true);
+        });
     return 0;
   }
 };
 
-PredictNode::PredictNode(meridian::node::Node& node) : impl_(std::make_unique<Impl>(node)) {}
+PredictNode::PredictNode(meridian::node::Node& node, meridian::astro::EnvInterpolation how)
+    : impl_(std::make_unique<Impl>(node, how)) {}
 PredictNode::~PredictNode() = default;
 int PredictNode::run() { return impl_->run(); }
 

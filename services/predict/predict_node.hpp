@@ -3,13 +3,14 @@
 #pragma once
 #include <memory>
 
+#include "astro/env_predict.hpp"
 #include "node/node.hpp"
 
 namespace meridian::predict {
 
 class PredictNode {
  public:
-  explicit PredictNode(meridian::node::Node& node);
+  PredictNode(meridian::node::Node& node, meridian::astro::EnvInterpolation env_interpolation);
   ~PredictNode();
   int run();
 

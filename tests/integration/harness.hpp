@@ -149,11 +149,17 @@ struct LocalStation {
 };
 
 /// A copy of a shipped scenario with the station path (and a data/ TLE) made absolute and lines appended.
-inline fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir) {
+inline fs::path variant(const std::string& shipped, const std::string& extra, const fs::path& dir,
+                        const std::vector<std::pair<std::string, std::string>>& replace = {}) {
   std::ifstream in(kSrc + "/deploy/scenarios/" + shipped);
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
+  for (const auto& [from, to] : replace) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) throw std::runtime_error(shipped + ": no '" + from + "' to replace");
+    text.replace(at, from.size(), to);
+  }
   const std::string key = "station: \"deploy/";
   text.replace(text.find(key), key.size(), "station: \"" + kSrc + "/deploy/");
   const std::string tle = "tle_file: \"data/";

@@ -80,6 +80,103 @@ TEST(Receiver, ErrorBudgetAugmentationBeatsAutotrackAndProgram) {
   EXPECT_LT(gn, 1.4 * aug_noise);
   // PROGRAM has no receiver in its loop.
   EXPECT_LT(m["PROGRAM"]["parts"]["receiver_noise_response_rms_mrad"].get<double>(), 0.05);
+
+  // Beyond the report: the predict-error estimator's correction in AUGMENT. At most a third of the filter's
+  // tracking error, and the injected errors found (20 ms; -0.0688 deg = -1.2008 mrad across axis 2, 0 along).
+  const json& es = m["AUGMENT_ESTIMATOR"];
+  const double ae = es["tracking_error_rms_mrad"];
+  ASSERT_TRUE(es.contains("estimate")) << es.dump();
+  const json& est = es["estimate"];
+  const double tau = est["time_bias_s"], tau_s = est["time_bias_sigma_s"];
+  const double mu1 = est["misalignment_mrad"][0], mu2 = est["misalignment_mrad"][1];
+  const double mu1_s = est["misalignment_sigma_mrad"][0], mu2_s = est["misalignment_sigma_mrad"][1];
+  const double mu1_true = -0.0688 * M_PI / 180 * 1e3;
+  std::printf(
+      "estimator: rms %.4f mrad (filter %.4f, x%.1f); time bias %.3f +- %.3f ms (%.2f sigma off), "
+      "misalignment "
+      "%.4f +- %.4f (%.2f sigma), %.4f +- %.4f mrad (%.2f sigma)\n",
+      ae, ag, ag / ae, tau * 1e3, tau_s * 1e3, (tau - 0.02) / tau_s, mu1, mu1_s, (mu1 - mu1_true) / mu1_s,
+      mu2, mu2_s, mu2 / mu2_s);
+  EXPECT_LE(ae, 0.12);
+  EXPECT_LE(ae, ag / 3);
+  EXPECT_NEAR(tau, 0.02, 0.002);
+  EXPECT_NEAR(mu1, mu1_true, 0.1);
+  EXPECT_NEAR(mu2, 0.0, 0.1);
+  // Honest uncertainties: each error within three of its sigmas, and the sigmas small enough to say so.
+  EXPECT_LT(std::abs(tau - 0.02), 3 * tau_s);
+  EXPECT_LT(std::abs(mu1 - mu1_true), 3 * mu1_s);
+  EXPECT_LT(std::abs(mu2), 3 * mu2_s);
+  EXPECT_LT(tau_s, 0.003);  // the pass allows 2.3 ms (tests/unit/augment: the bound)
+  EXPECT_LT(std::max(mu1_s, mu2_s), 0.1);
+  EXPECT_EQ(est["refits"].get<int>(), 0);
+  // It estimates in every mode (z does not depend on the correction): in PROGRAM it finds the same errors.
+  const json& ep = m["PROGRAM"]["estimate"];
+  EXPECT_FALSE(ep["in_use"].get<bool>());
+  EXPECT_NEAR(ep["time_bias_s"].get<double>(), 0.02, 0.002);
+  EXPECT_NEAR(ep["misalignment_mrad"][0].get<double>(), mu1_true, 0.1);
+}
+
+TEST(Receiver, TheEstimatorRunsTheFigure43Sequence) {
+  // Figure 4.3 with the estimator's correction in AUGMENT: it has estimated since the signal came (in
+  // AUTOTRACK and PROGRAM too), so on entry the offset goes at once, blended in over a second, with no
+  // overshoot; bumpless across every switch.
+  const fs::path dir = out_dir("fig43-est");
+  const fs::path sc = variant("fig43_sequence.pbtxt", "", dir / "cfg",
+                              {{"mode: \"AUGMENT\"", "mode: \"AUGMENT_ESTIMATOR\""}});
+  const json s = scenario(sc.string(), dir / "run");
+  const Csv t = read_csv(dir / "run" / "truth.csv");
+  const double in_prog = mean_x_offset(t, 120, 135);
+  const double settled = mean_x_offset(t, 140, 215);
+  double worst = 0;
+  for (double a = 137; a < 215; a += 2) worst = std::max(worst, std::abs(mean_x_offset(t, a, a + 2)));
+  std::printf(
+      "figure 4.3 with the estimator: program %.3f, augment (5-80 s in) %.3f, worst 2 s mean %.3f mrad\n",
+      in_prog * 1e3, settled * 1e3, worst * 1e3);
+  EXPECT_GT(std::abs(in_prog), 1.0e-3);
+  EXPECT_LT(std::abs(settled), 0.1 * std::abs(in_prog));
+  EXPECT_LT(worst, 0.2 * std::abs(in_prog));
+  ASSERT_TRUE(s.contains("estimate"));
+  EXPECT_TRUE(s["estimate"]["in_use"].get<bool>());
+  expect_bumpless(dir / "run", 5 * kDeg);
+}
+
+TEST(Receiver, ALossOfSignalMidPassKeepsTheEstimatorOnTheModel) {
+  // The error-budget pass in AUGMENT with a 10 s fade after culmination (160-170 s), where the rate, and
+  // with it the time error's share of the predict error, falls fastest. The report's filter freezes its
+  // last output, which was right for the rate before the fade; the estimator holds its model and keeps
+  // evaluating it along the pass. (A fade across culmination, before the pass has shown the rate's change,
+  // finds the time bias poorly known: there the estimator is only somewhat better, 0.36 against 0.48 mrad.)
+  const fs::path dir = out_dir("los-est");
+  std::map<std::string, double> fade_max, fade_rms;
+  for (const std::string mode : {"AUGMENT", "AUGMENT_ESTIMATOR"}) {
+    const fs::path sc =
+        variant("error_budget_1972.pbtxt",
+                "timeline { at_s: 160 label: \"fade\" }\ntimeline { at_s: 170 label: \"back\" }\n",
+                dir / ("cfg-" + mode),
+                {{"compare_modes: \"AUTOTRACK\"\n", ""},
+                 {"compare_modes: \"PROGRAM\"\n", ""},
+                 {"compare_modes: \"AUGMENT\"\n", ""},
+                 {"compare_modes: \"AUGMENT_ESTIMATOR\"\n", ""},
+                 {"mode: \"TRACK\"", "mode: \"" + mode + "\""},
+                 {"truth { ", "truth { signal_loss { from_s: 160 to_s: 170 } "}});
+    const json s = scenario(sc.string(), dir / mode);
+    const json* fade = segment(s, "fade");
+    ASSERT_TRUE(fade) << s.dump();
+    fade_max[mode] = (*fade)["tracking_error_max_mrad"];
+    fade_rms[mode] = (*fade)["tracking_error_rms_mrad"];
+    // The servo stayed in AUGMENT through the fade (the correction stayed valid), and the estimate was held.
+    const Csv st = read_csv(dir / mode / "servo_status.csv");
+    for (std::size_t r = 0; r < st.rows.size(); ++r) {
+      if (st.num(r, "t_s") > 161 && st.num(r, "t_s") < 169) {
+        EXPECT_EQ(st.str(r, "mode"), "AUGMENT") << mode;
+      }
+    }
+  }
+  std::printf(
+      "fade after culmination, tracking error rms / max (mrad): filter %.3f / %.3f, estimator %.3f / %.3f\n",
+      fade_rms["AUGMENT"], fade_max["AUGMENT"], fade_rms["AUGMENT_ESTIMATOR"], fade_max["AUGMENT_ESTIMATOR"]);
+  EXPECT_LT(fade_max["AUGMENT_ESTIMATOR"], 0.3);
+  EXPECT_LT(fade_rms["AUGMENT_ESTIMATOR"], 0.5 * fade_rms["AUGMENT"]);
 }
 
 TEST(Receiver, Figure43SequenceAutotrackProgramAugment) {

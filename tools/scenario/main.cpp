@@ -19,7 +19,8 @@ using nlohmann::json;
 namespace {
 
 /// The comparison: every mode with the receiver noise and without it, one run each on its own domain.
-int compare(const meridian::scenario::Plan& plan, const std::string& scenario_path, const std::string& out_dir) {
+int compare(const meridian::scenario::Plan& plan, const std::string& scenario_path,
+            const std::string& out_dir) {
   const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
   std::vector<meridian::scenario::ModeRuns> runs;
   for (const auto& m : plan.compare_modes) {
@@ -29,8 +30,12 @@ int compare(const meridian::scenario::Plan& plan, const std::string& scenario_pa
       const std::string sub = m + (noiseless ? "-noiseless" : "");
       meridian::launch::ProcessSpec ps;
       ps.name = "meridian-scenario " + sub;
-      ps.argv = {(bin / "meridian-scenario").string(), fs::absolute(scenario_path).string(), "--out",
-                 (fs::path(out_dir) / sub).string(), "--track-mode", m};
+      ps.argv = {(bin / "meridian-scenario").string(),
+                 fs::absolute(scenario_path).string(),
+                 "--out",
+                 (fs::path(out_dir) / sub).string(),
+                 "--track-mode",
+                 m};
       if (noiseless) ps.argv.insert(ps.argv.end(), {"--receiver-noise-mrad", "0"});
       ps.log = fs::path(out_dir) / (sub + ".log");
       spdlog::info("compare: {} {}", m, noiseless ? "without receiver noise" : "with receiver noise");
@@ -41,8 +46,8 @@ int compare(const meridian::scenario::Plan& plan, const std::string& scenario_pa
         meridian::node::sleep_for(std::chrono::milliseconds(50));
       }
       if (!run.exit() || !run.exit()->exited || run.exit()->code != 0)
-        throw std::runtime_error("compare run " + sub + " failed (" + (run.exit() ? run.exit()->text() : "?") +
-                                 "); see " + ps.log.string());
+        throw std::runtime_error("compare run " + sub + " failed (" +
+                                 (run.exit() ? run.exit()->text() : "?") + "); see " + ps.log.string());
       std::ifstream in(fs::path(out_dir) / sub / "summary.json");
       (noiseless ? r.noiseless : r.measured) = json::parse(in);
     }
@@ -63,10 +68,12 @@ int main(int argc, char** argv) {
   app.add_option("--out", opt.out_dir, "output folder")->required();
   app.add_option("--domain", opt.domain, "DDS domain (default: a free one from the allocator)")
       ->check(CLI::Range(0, 232));
-  app.add_option("--track-mode", track_mode, "the mode timeline entries \"TRACK\" stand for (compare_modes runs)")
-      ->check(CLI::IsMember({"AUTOTRACK", "PROGRAM", "AUGMENT"}));
+  app.add_option("--track-mode", track_mode,
+                 "the mode timeline entries \"TRACK\" stand for (compare_modes runs)")
+      ->check(CLI::IsMember({"AUTOTRACK", "PROGRAM", "AUGMENT", "AUGMENT_ESTIMATOR"}));
   app.add_flag("!--no-record", opt.record, "no meridian-recorder (no DIR/recording/*.mcap)");
-  app.add_option("--receiver-noise-mrad", opt.noise_override_mrad, "overrides the receiver noise (compare_modes runs)")
+  app.add_option("--receiver-noise-mrad", opt.noise_override_mrad,
+                 "overrides the receiver noise (compare_modes runs)")
       ->check(CLI::Range(0.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
   meridian::node::install_stop();

@@ -74,6 +74,8 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
   const auto& tr = sc.truth();
   if (!std::isfinite(tr.time_error_s()) || std::abs(tr.time_error_s()) > 3600.0)
     throw file.error("truth.time_error_s", "must be finite and within +-3600 s");
+  if (!std::isfinite(tr.time_error_rate()) || std::abs(tr.time_error_rate()) > 0.01)
+    throw file.error("truth.time_error_rate", "must be finite and within +-0.01 s per s");
   if (tr.rf_misalignment_deg_size() != 0 && tr.rf_misalignment_deg_size() != 2)
     throw file.error("truth.rf_misalignment_deg", "none or two values (across, along axis 2)");
   for (double v : tr.rf_misalignment_deg())
@@ -134,10 +136,21 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
   };
   if (sc.has_target()) plan.target = inline_target(sc.target(), "target");
   for (const auto& m : sc.compare_modes()) {
-    if (m != "AUTOTRACK" && m != "PROGRAM" && m != "AUGMENT")
-      throw file.error("compare_modes", "each one of AUTOTRACK, PROGRAM, AUGMENT; got '" + m + "'");
+    if (m != "AUTOTRACK" && m != "PROGRAM" && m != "AUGMENT" && m != "AUGMENT_ESTIMATOR")
+      throw file.error("compare_modes",
+                       "each one of AUTOTRACK, PROGRAM, AUGMENT, AUGMENT_ESTIMATOR; got '" + m + "'");
     plan.compare_modes.push_back(m);
   }
+  // One meridian-augment per run: its correction is the filter's or the estimator's, not both.
+  std::string method_at;
+  auto use_method = [&](const std::string& where, const std::string& method) {
+    if (!plan.augment_method.empty() && plan.augment_method != method)
+      throw file.error(
+          where, "AUGMENT (the report's filter) and AUGMENT_ESTIMATOR in one run (the other at " + method_at +
+                     "): one meridian-augment sends one kind of correction");
+    plan.augment_method = method;
+    method_at = where;
+  };
   for (int i = 0; i < sc.timeline_size(); ++i) {
     const auto& c = sc.timeline(i);
     const std::string where = "timeline[" + std::to_string(i) + "]";
@@ -160,6 +173,13 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
         if (track_mode.empty() && plan.compare_modes.empty())
           throw file.error(where + ".mode", "TRACK stands for each of compare_modes; none given");
         m = track_mode;
+      }
+      // AUGMENT_ESTIMATOR: the servo in AUGMENT on the predict-error estimator's correction.
+      if (m == "AUGMENT_ESTIMATOR") {
+        use_method(where + ".mode", "estimator");
+        m = "AUGMENT";
+      } else if (m == "AUGMENT") {
+        use_method(where + ".mode", "filter");
       }
       if (!m.empty()) {
         meridian::servo::ServoMode sm;
@@ -224,8 +244,10 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
       }
     }
     if (c.has_acquire()) {
-      if (c.acquire() != "AUTOTRACK" && c.acquire() != "AUGMENT")
-        throw file.error(where + ".acquire", "AUTOTRACK or AUGMENT");
+      if (c.acquire() != "AUTOTRACK" && c.acquire() != "AUGMENT" && c.acquire() != "AUGMENT_ESTIMATOR")
+        throw file.error(where + ".acquire", "AUTOTRACK, AUGMENT or AUGMENT_ESTIMATOR");
+      if (c.acquire() != "AUTOTRACK")
+        use_method(where + ".acquire", c.acquire() == "AUGMENT" ? "filter" : "estimator");
       if (!plan.target) throw file.error(where + ".acquire", "an acquisition needs a scenario target");
       ev.acquire = c.acquire() == "AUTOTRACK" ? meridian::msg::MODE_AUTOTRACK : meridian::msg::MODE_AUGMENT;
       if (c.pointing_value_size() == 2) {

@@ -57,6 +57,7 @@ struct Plan {
   std::vector<FaultEvent> faults;  // in time order
   bool receiver = false;           // autotrack and augment are needed
   std::string track_mode;          // what "TRACK" entries stand for in this run ("" if none)
+  std::string augment_method;      // "filter" (AUGMENT), "estimator" (AUGMENT_ESTIMATOR); "" the station's
   std::vector<std::string> compare_modes;
 };
 

@@ -126,6 +126,7 @@ json compare_summary(const Plan& plan, const std::vector<ModeRuns>& runs, const 
       return std::sqrt(std::max(0.0, total * total - rest * rest));
     };
     entry["tracking_error_rms_mrad"] = a["tracking_error_rms_mrad"];
+    if (r.measured.contains("estimate")) entry["estimate"] = r.measured["estimate"];
     entry["tracking_error_max_mrad"] = a["tracking_error_max_mrad"];
     entry["parts"] = {{"servo_lag_rms_mrad", b["servo_error_rms_mrad"]},
                       {"predict_error_rms_mrad", a.at("predict_error_rms_mrad")},

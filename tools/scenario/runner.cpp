@@ -62,6 +62,8 @@ struct Station {
   meridian::dds::Reader<msg::StationReadiness> readiness;
   std::string readiness_report;  // the newest readiness verification's JSON
   meridian::dds::Reader<msg::AutotrackState> autotrack_state;
+  meridian::dds::Reader<msg::PredictErrorEstimate> estimates;
+  std::optional<msg::PredictErrorEstimate> estimate;  // the newest
   // The monitor's alarms of the run, one entry per raise: (code, raised) -> its newest record.
   std::map<std::pair<std::string, TaiNs>, msg::AlarmState> episodes;
   std::map<std::string, msg::ServiceState> seen;  // by service name
@@ -90,7 +92,8 @@ struct Station {
         monitor(p.writer<topic::MonitorRequest>()),
         monitor_acks(p.reader<topic::MonitorAck>()),
         readiness(p.reader<topic::StationReadiness>()),
-        autotrack_state(p.reader<topic::AutotrackState>()) {}
+        autotrack_state(p.reader<topic::AutotrackState>()),
+        estimates(p.reader<topic::AugmentEstimate>()) {}
 
   void take_states() {
     msg::ServiceState s;
@@ -141,6 +144,9 @@ struct Station {
     }
     msg::AutotrackState as;
     while (autotrack_state.take(as)) autotrack_log.push_back(as);
+    msg::PredictErrorEstimate pe;
+    while (estimates.take(pe))
+      if (pe.antenna() == antenna && (!estimate || pe.seq() > estimate->seq())) estimate = pe;
     take_pointing_state();
     take_states();
     return sim_out;
@@ -155,6 +161,28 @@ struct Station {
     return c.seq();
   }
 };
+
+/// The predict-error estimator's last word: its model of the predict error with the 1-sigma of each term,
+/// and the misalignment as the pointing-model terms that would remove it (to add to the station file's
+/// pointing.model: collimation CA across axis 2, the axis-2 index IE along it).
+json estimate_json(const msg::PredictErrorEstimate& e) {
+  constexpr double kArcsec = 180.0 / M_PI * 3600.0;
+  const auto& m = e.misalignment_rad();
+  const auto& ms = e.misalignment_sigma_rad();
+  return {{"target", e.target()},
+          {"in_use", e.in_use()},
+          {"time_bias_s", e.time_bias_s()},
+          {"time_bias_sigma_s", e.time_bias_sigma_s()},
+          {"misalignment_mrad", {m[0] * 1e3, m[1] * 1e3}},
+          {"misalignment_sigma_mrad", {ms[0] * 1e3, ms[1] * 1e3}},
+          {"residual_mrad", {e.residual_rad()[0] * 1e3, e.residual_rad()[1] * 1e3}},
+          {"residual_sigma_mrad", {e.residual_sigma_rad()[0] * 1e3, e.residual_sigma_rad()[1] * 1e3}},
+          {"innovation_rms_mrad", {e.innovation_rms_rad()[0] * 1e3, e.innovation_rms_rad()[1] * 1e3}},
+          {"samples", e.samples()},
+          {"refused", e.refused()},
+          {"refits", e.refits()},
+          {"pointing_model_terms", {{"ca_arcsec", m[0] * kArcsec}, {"ie_arcsec", -m[1] * kArcsec}}}};
+}
 
 /// The predict request for `t` over the scenario's span, or over [from_s, to_s] (scenario times) when given.
 msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch, std::uint64_t seq,
@@ -316,6 +344,10 @@ class Run {
       if (plan_.receiver) {
         extra_["meridian-autotrack"] = {"--clock", clock};
         extra_["meridian-augment"] = {"--clock", clock, "--rate-hz", rate};
+        if (!plan_.augment_method.empty()) {
+          extra_["meridian-augment"].push_back("--method");
+          extra_["meridian-augment"].push_back(plan_.augment_method);
+        }
       }
     }
     // The recorder first: it starts before and stops after everything it records (stop_all goes in reverse).
@@ -843,11 +875,13 @@ class Run {
       summary["target"] = plan_.target->name();
       const auto& truth = plan_.scenario.truth();
       summary["truth"] = {{"time_error_s", truth.time_error_s()},
+                          {"time_error_rate", truth.time_error_rate()},
                           {"rf_misalignment_deg", std::vector<double>(truth.rf_misalignment_deg().begin(),
                                                                       truth.rf_misalignment_deg().end())}};
       summary["plan"] = st.plan_json;
       summary["conditions"] = st.alarm_log;
       summary["autotrack"] = st.autotrack_log;
+      if (st.estimate) summary["estimate"] = estimate_json(*st.estimate);
     }
     if (readiness_asked_) {
       // The readiness verification's report (readiness.json), or why there is none.

@@ -16,9 +16,13 @@ constexpr double kDeg = M_PI / 180;
 
 // A smooth, independent trajectory: a circular orbit of radius 26560 km (a GPS-like MEO), inclination
 // 55 deg, seen from 39 N on a spherical Earth that turns at the sidereal rate. Returns ENV in km.
-ma::EnvVector truth(double t_s, mt::TaiNs t0) {
-  const double r = 26560.0, mu = 398600.4418, re = 6378.137, we = 7.2921158553e-5;
-  const double n = std::sqrt(mu / (r * r * r)), inc = 55 * kDeg, raan = 10 * kDeg, u = 0.3 + n * t_s;
+struct Orbit {
+  double r_km = 26560.0, inc = 55 * kDeg, raan = 10 * kDeg, u0 = 0.3;
+};
+
+ma::EnvVector truth(double t_s, mt::TaiNs t0, const Orbit& o = {}) {
+  const double r = o.r_km, mu = 398600.4418, re = 6378.137, we = 7.2921158553e-5;
+  const double n = std::sqrt(mu / (r * r * r)), inc = o.inc, raan = o.raan, u = o.u0 + n * t_s;
   const double xi = r * (std::cos(raan) * std::cos(u) - std::sin(raan) * std::sin(u) * std::cos(inc));
   const double yi = r * (std::sin(raan) * std::cos(u) + std::cos(raan) * std::sin(u) * std::cos(inc));
   const double zi = r * std::sin(u) * std::sin(inc);
@@ -36,12 +40,12 @@ ma::EnvVector truth(double t_s, mt::TaiNs t0) {
   return {t0 + mt::nanoseconds(t_s), e, nn, v};
 }
 
-std::string env_text(int spacing_min, int count, mt::TaiNs t0, double start_s) {
+std::string env_text(int spacing_min, int count, mt::TaiNs t0, double start_s, const Orbit& o = {}) {
   std::string s = "# test pass\nsatellite MEO-TEST\nspacing_min " + std::to_string(spacing_min) +
                   "\nutc e_km n_km v_km\n";
   char line[256];
   for (int i = 0; i < count; ++i) {
-    const auto v = truth(start_s + i * 60.0 * spacing_min, t0);
+    const auto v = truth(start_s + i * 60.0 * spacing_min, t0, o);
     std::snprintf(line, sizeof line, "%s %.6f %.6f %.6f\n", mt::iso_utc(v.tai).c_str(), v.e_km, v.n_km,
                   v.v_km);
     s += line;
@@ -107,9 +111,10 @@ TEST(EnvPredict, ConversionsOfSection3_3) {
 }
 
 TEST(EnvPredict, InterpolationErrorPerSpacing) {
-  // Vectors of a known smooth trajectory at 1, 5 and 20 min spacing, interpolated to 1 s and compared with
-  // the trajectory itself. Measured (printed below): worst X/Y error 2.7e-9 deg at 1 min, 3.5e-6 deg at
-  // 5 min, 3.2e-3 deg at 20 min; range 0.7 mm, 3.4 cm, 33 m; range rate 4e-8, 4e-7, 1e-4 km/s.
+  // Vectors of a known smooth trajectory at 1, 5 and 20 min spacing, interpolated to 1 s (as vectors, the
+  // default) and compared with the trajectory itself. Measured (printed below): worst X/Y error 1.9e-9 deg
+  // at 1 min, 4.3e-7 deg at 5 min, 3.7e-4 deg at 20 min; range 0.7 mm, 14 cm, 157 m; range rate 4e-8,
+  // 3e-6, 9e-4 km/s.
   const mt::TaiNs t0 = mt::parse_iso_utc("2026-06-01T00:00:00Z");
   struct Bound {
     int spacing;
@@ -213,4 +218,109 @@ TEST(EnvPredict, XyAcquisitionMessage) {
             }())
                 .find("usb.xy:3: x_deg"),
             std::string::npos);
+}
+
+TEST(EnvPredict, VectorInterpolationAgainstTheAnglesOnLeoMeoAndGeoPasses) {
+  // The 1972 report interpolates X and Y; the same five-point formula on E, N and V, then converted, follows
+  // the straight-ish path in space instead of its curved image in angles. Three orbit classes, each pass
+  // sampled at 1, 5 and 20 min and interpolated to 1 s both ways, against the trajectory itself at every
+  // second above 10 deg elevation (angle on the sky). The error estimated from the vectors alone (their
+  // fifth differences) is checked against what was measured.
+  const mt::TaiNs t0 = mt::parse_iso_utc("2026-06-01T00:00:00Z");
+  struct Case {
+    const char* name;
+    Orbit orbit;
+  };
+  const double lon = -76.8 * kDeg;
+  const Case cases[] = {{"LEO", {6778.0, 51.6 * kDeg, 40 * kDeg, 0.0}},
+                        {"MEO", {}},
+                        {"GEO", {42164.17, 0.05 * kDeg, 0.0, lon + 0.5 * kDeg}}};
+  auto sky_angle = [](const ma::Look& a, const ma::Look& b) {
+    // atan2(|a x b|, a . b): exact to rounding for small angles, where acos is not.
+    const double ax = std::cos(a.el_rad) * std::sin(a.az_rad), ay = std::cos(a.el_rad) * std::cos(a.az_rad),
+                 az = std::sin(a.el_rad);
+    const double bx = std::cos(b.el_rad) * std::sin(b.az_rad), by = std::cos(b.el_rad) * std::cos(b.az_rad),
+                 bz = std::sin(b.el_rad);
+    const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+    return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz);
+  };
+  for (const auto& c : cases) {
+    // The first pass above 10 deg within two days, and its culmination.
+    double rise = -1, culm = 0, best = -1;
+    for (double t = 0; t < 2 * 86400; t += 10) {
+      const auto v = truth(t, t0, c.orbit);
+      const double el = ma::look_from_env(v.e_km, v.n_km, v.v_km).el_rad;
+      if (el > 10 * kDeg) {
+        if (rise < 0) rise = t;
+        if (el > best) {
+          best = el;
+          culm = t;
+        }
+      } else if (rise >= 0) {
+        break;
+      }
+    }
+    ASSERT_GE(rise, 0) << c.name;
+    for (int spacing : {1, 5, 20}) {
+      // Centred on culmination, as many points as the pass takes (at least seven: the five the formula
+      // needs and two for the error's estimate, vectors below the horizon included; at most the format's
+      // 75; GEO: a two-hour stretch).
+      const double pass_s = c.orbit.r_km > 40000 ? 7200 : 2 * (culm - rise);
+      const int count = std::clamp(static_cast<int>(pass_s / (60.0 * spacing)) + 3, 7, 75);
+      const double start = culm - 60.0 * spacing * (count - 1) / 2;
+      const auto env = ma::parse_env("pass.env", env_text(spacing, count, t0, start, c.orbit));
+      double worst[2] = {0, 0};
+      double worst_all[2] = {0, 0};
+      int n_above = 0;
+      for (const auto how : {ma::EnvInterpolation::kVector, ma::EnvInterpolation::kAngles}) {
+        const int h = how == ma::EnvInterpolation::kVector ? 0 : 1;
+        const auto table = ma::predict_table_from_env(env, how);
+        for (std::size_t k = 0; k < table.size(); ++k) {
+          const auto v = truth(start + static_cast<double>(k), t0, c.orbit);
+          const auto l = ma::look_from_env(v.e_km, v.n_km, v.v_km);
+          ma::Look got;
+          got.az_rad = table[k].az_rad;
+          got.el_rad = table[k].el_rad;
+          const double err = sky_angle(got, l);
+          if (l.el_rad > 0) worst_all[h] = std::max(worst_all[h], err);
+          if (l.el_rad < 10 * kDeg) continue;
+          worst[h] = std::max(worst[h], err);
+          if (h == 0) ++n_above;
+          if (h == 0) {
+            // Range and range rate from the vector.
+            const auto v2 = truth(start + k + 0.05, t0, c.orbit), v1 = truth(start + k - 0.05, t0, c.orbit);
+            const double rdot = (ma::look_from_env(v2.e_km, v2.n_km, v2.v_km).range_km -
+                                 ma::look_from_env(v1.e_km, v1.n_km, v1.v_km).range_km) /
+                                0.1;
+            if (spacing == 1) {
+              EXPECT_NEAR(table[k].range_km, l.range_km, 1e-3) << c.name;
+              EXPECT_NEAR(table[k].range_rate_km_s, rdot, 1e-5) << c.name;
+            }
+          }
+        }
+      }
+      const double est_v = ma::env_interpolation_error(env, ma::EnvInterpolation::kVector);
+      const double est_a = ma::env_interpolation_error(env, ma::EnvInterpolation::kAngles);
+      std::printf(
+          "%s %2d min (%2d points, %4d s above 10 deg): vector %.2e deg (estimated %.2e), angles %.2e deg "
+          "(estimated %.2e)\n",
+          c.name, spacing, count, n_above, worst[0] / kDeg, est_v / kDeg, worst[1] / kDeg, est_a / kDeg);
+      RecordProperty(std::string(c.name) + "_" + std::to_string(spacing) + "min_vector_deg",
+                     std::to_string(worst[0] / kDeg));
+      RecordProperty(std::string(c.name) + "_" + std::to_string(spacing) + "min_angles_deg",
+                     std::to_string(worst[1] / kDeg));
+      ASSERT_GT(n_above, 0);
+      // The vector is never worse than the angles by more than rounding, and far better where it matters.
+      EXPECT_LE(worst[0], worst[1] + 1e-9) << c.name << " " << spacing;
+      // The estimate from the vectors alone is of the right size (within a factor of ten either way, or
+      // both below a micro-degree), so that a warning for a coarse file means something.
+      for (int h = 0; h < 2; ++h) {
+        const double est = h == 0 ? est_v : est_a;
+        if (worst_all[h] < 1e-6 * kDeg && est < 1e-6 * kDeg) continue;
+        EXPECT_GT(est, 0.1 * worst_all[h]) << c.name << " " << spacing << (h ? " angles" : " vector");
+        EXPECT_LT(est, 10 * worst_all[h] + 1e-6 * kDeg)
+            << c.name << " " << spacing << (h ? " angles" : " vector");
+      }
+    }
+  }
 }

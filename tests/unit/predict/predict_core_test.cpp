@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace mp = meridian::predict;
 namespace mt = meridian::time;
@@ -93,4 +94,51 @@ TEST(PredictCore, ATableWhollyBeforeNowOrShortOfItsSpanIsRefused) {
   EXPECT_NE(why.find("wholly before now"), std::string::npos) << why;
   EXPECT_EQ(mp::build_table(r, kSite, t, {}, 0.0, r.from + 300 * mt::kNsPerSecond), "");  // still running
   EXPECT_EQ(mp::build_table(r, kSite, t, {}, 0.0, 0), "");                                // now unknown
+}
+
+TEST(PredictCore, AnEnvSpacingTooCoarseForTheBeamIsWarnedOf) {
+  // ENV vectors of the ISS pass (from its SGP4 table) at 1 and 2 min spacing, asked for with the 40-ft
+  // dish's S-band beam (0.74 deg): the vector interpolation at 1 min is far within a tenth of the beam, so
+  // no warning; the angle interpolation of the same file and the 2 min file are judged by their own
+  // estimated error, and a warning names the file, the spacing and the beam.
+  mp::Table pass;
+  ASSERT_EQ(mp::build_table(iss(), kSite, pass), "");
+  const double beam = 1.2 * 299792458.0 / 2.2875e9 / 12.2;
+  for (int spacing : {1, 2}) {
+    std::string text = "satellite ISS\nspacing_min " + std::to_string(spacing) + "\n";
+    for (std::size_t k = 0; k < pass.rows.size(); k += 60 * static_cast<std::size_t>(spacing)) {
+      const auto& p = pass.rows[k];
+      char line[200];
+      std::snprintf(line, sizeof line, "%s %.6f %.6f %.6f\n", mt::iso_utc(p.tai).c_str(),
+                    p.range_km * std::cos(p.el_rad) * std::sin(p.az_rad),
+                    p.range_km * std::cos(p.el_rad) * std::cos(p.az_rad), p.range_km * std::sin(p.el_rad));
+      text += line;
+    }
+    for (const auto how :
+         {meridian::astro::EnvInterpolation::kVector, meridian::astro::EnvInterpolation::kAngles}) {
+      mp::Request r;
+      r.kind = mp::TargetKind::kEnv;
+      r.source = "iss.env";
+      r.text = text;
+      r.env_interpolation = how;
+      r.beamwidth_rad = beam;
+      mp::Table t;
+      ASSERT_EQ(mp::build_table(r, kSite, t), "") << spacing;
+      mp::Target target;
+      ASSERT_EQ(mp::Target::resolve(r, kSite, {}, target), "");
+      const double err = target.interpolation_error_rad();
+      const bool angles = how == meridian::astro::EnvInterpolation::kAngles;
+      std::printf("ISS ENV at %d min, %s: estimated error %.4f deg (beam %.3f): %s\n", spacing,
+                  angles ? "angles" : "vector", err * 180 / M_PI, beam * 180 / M_PI,
+                  t.warning.empty() ? "no warning" : t.warning.c_str());
+      EXPECT_EQ(t.warning.empty(), err <= 0.1 * beam);
+      if (!t.warning.empty()) {
+        EXPECT_NE(t.warning.find("iss.env"), std::string::npos);
+        EXPECT_NE(t.warning.find(std::to_string(spacing) + " min spacing"), std::string::npos);
+      }
+      if (spacing == 1 && !angles) {
+        EXPECT_TRUE(t.warning.empty()) << t.warning;
+      }
+    }
+  }
 }
