@@ -179,6 +179,76 @@ TEST(Receiver, ALossOfSignalMidPassKeepsTheEstimatorOnTheModel) {
   EXPECT_LT(fade_rms["AUGMENT_ESTIMATOR"], 0.5 * fade_rms["AUGMENT"]);
 }
 
+TEST(Receiver, TheEstimatedTimeBiasHandedToThePointingServiceMovesTheEstimate) {
+  // The error-budget pass in AUGMENT_ESTIMATOR; at 175 s the operator hands the estimate's time bias
+  // (about 20 ms) to the pointing service. The demand now runs that much ahead, the estimate moves by as
+  // much at once (it is of the error of the demand), and the antenna does not notice: no refused samples,
+  // no restart, the tracking error after the change as before it.
+  const fs::path dir = out_dir("bias-handover");
+  const fs::path sc = variant(
+      "error_budget_1972.pbtxt",
+      "timeline { at_s: 175 label: \"handed\" pointing: \"TIME_BIAS\" pointing_value: 0.02 }\n", dir / "cfg",
+      {{"compare_modes: \"AUTOTRACK\"\n", ""},
+       {"compare_modes: \"PROGRAM\"\n", ""},
+       {"compare_modes: \"AUGMENT\"\n", ""},
+       {"compare_modes: \"AUGMENT_ESTIMATOR\"\n", ""},
+       {"mode: \"TRACK\"", "mode: \"AUGMENT_ESTIMATOR\""},
+       {"timeline { at_s: 200 label: \"after\" }\n", ""}});
+  const json s = scenario(sc.string(), dir / "run");
+  ASSERT_TRUE(s.contains("estimate")) << s.dump();
+  const json& est = s["estimate"];
+  const double left = est["time_bias_s"];
+  std::printf(
+      "after a 20 ms time bias handed over: the estimate is %.3f +- %.3f ms; refused %d, restarts %d\n",
+      left * 1e3, est["time_bias_sigma_s"].get<double>() * 1e3, est["refused"].get<int>(),
+      est["refits"].get<int>());
+  EXPECT_NEAR(left, 0.0, 0.003);  // 20 ms injected, 20 ms handed: what the demand leaves
+  EXPECT_EQ(est["refits"].get<int>(), 0);
+  EXPECT_LT(est["refused"].get<int>(), 5);
+  const json* track = segment(s, "track");
+  const json* handed = segment(s, "handed");
+  ASSERT_TRUE(track && handed);
+  EXPECT_LT((*handed)["tracking_error_max_mrad"].get<double>(), 0.35);
+  EXPECT_LT((*handed)["tracking_error_rms_mrad"].get<double>(),
+            1.5 * (*track)["tracking_error_rms_mrad"].get<double>());
+  // The pointing service took it.
+  bool done = false;
+  for (const auto& a : s["acks"])
+    if (a["command_topic"] == "meridian/pointing/request" && a["status"] == "ACK_DONE" &&
+        a["reason"].get<std::string>().find("time bias 0.02") != std::string::npos)
+      done = true;
+  EXPECT_TRUE(done) << s["acks"].dump(1);
+}
+
+TEST(Receiver, AcquisitionByScanThenTheEstimatorInAugment) {
+  // The acquisition scenario with a predict error the correction can take (0.3 deg, within the 0.5 deg
+  // limit and the beam): the scan acquires, the servo goes to AUGMENT on the estimator, which learns the
+  // offset from the receiver and puts the RF axis on the star; the report's filter alike.
+  const fs::path dir = out_dir("acq-est");
+  std::map<std::string, double> rms;
+  for (const std::string mode : {"AUGMENT", "AUGMENT_ESTIMATOR"}) {
+    const fs::path sc = variant("acquisition_xy.pbtxt", "", dir / ("cfg-" + mode),
+                                {{"pointing: \"POSITION_BIAS\" pointing_value: 1.0",
+                                  "pointing: \"POSITION_BIAS\" pointing_value: 0.3"},
+                                 {"acquire: \"AUTOTRACK\"", "acquire: \"" + mode + "\""}});
+    const json s = scenario(sc.string(), dir / mode);
+    const json* trk = segment(s, "tracking");
+    ASSERT_TRUE(trk);
+    rms[mode] = (*trk)["tracking_error_rms_mrad"];
+    const Csv st = read_csv(dir / mode / "servo_status.csv");
+    EXPECT_EQ(st.str(st.rows.size() - 1, "mode"), "AUGMENT") << mode;
+    std::vector<std::string> phases;
+    for (const auto& a : s["autotrack"]) phases.push_back(a["phase"]);
+    ASSERT_FALSE(phases.empty());
+    EXPECT_EQ(phases.back(), "PHASE_ACQUIRED") << mode;
+  }
+  std::printf(
+      "acquired, then AUGMENT on a 0.3 deg predict error: tracking rms filter %.3f, estimator %.3f mrad\n",
+      rms["AUGMENT"], rms["AUGMENT_ESTIMATOR"]);
+  EXPECT_LT(rms["AUGMENT_ESTIMATOR"], 0.5);
+  EXPECT_LT(rms["AUGMENT_ESTIMATOR"], rms["AUGMENT"]);
+}
+
 TEST(Receiver, Figure43SequenceAutotrackProgramAugment) {
   const fs::path dir = out_dir("fig43");
   const json s = scenario(kSrc + "/deploy/scenarios/fig43_sequence.pbtxt", dir);
