@@ -58,7 +58,6 @@ struct EncoderAt {
 };
 
 struct DemandAt {
-  std::uint64_t tick = 0;
   meridian::time::TaiNs tai = 0;
   bool usable = false;  // valid, tracking, not scanning, not limited
   Geometry g;
@@ -148,6 +147,12 @@ struct AugmentNode::Impl {
     }
   }
 
+  /// A sample the estimator cannot use, logged (the first, then every hundredth) and counted in the stats.
+  void refuse_input(const char* why) {
+    if (refused_inputs++ % 100 == 0)
+      spdlog::warn("estimator: {}: sample refused ({} so far)", why, refused_inputs);
+  }
+
   void take_inputs() {
     take_status();
     msg::Encoder e;
@@ -156,8 +161,8 @@ struct AugmentNode::Impl {
       // gateway's new count or a peer's stray stamp matches nothing it should not.
       if (e.antenna() != antenna) continue;
       if (!std::isfinite(e.axis()[0].angle_rad()) || !std::isfinite(e.axis()[1].angle_rad())) {
-        ++refused_inputs;         // never a measurement: the estimator takes no sample of this frame
-        encoder_tick = e.tick();  // but it has come: a lockstep wait for it is over
+        refuse_input("encoder angle not finite");  // never a measurement: no sample of this frame
+        encoder_tick = e.tick();                   // but it has come: a lockstep wait for it is over
         have_encoder = true;
         continue;
       }
@@ -174,13 +179,12 @@ struct AugmentNode::Impl {
         finite = finite && std::isfinite(a.position_rad()) && std::isfinite(a.velocity_rad_s()) &&
                  std::isfinite(a.accel_rad_s2());
       if (!finite) {
-        ++refused_inputs;  // a demand that cannot be evaluated gives no geometry: the model is held
+        refuse_input("pointing demand not finite");  // no geometry from it: the model is held
         command_tick = m.tick();
         have_command = true;
         continue;
       }
       DemandAt d;
-      d.tick = m.tick();
       d.tai = m.tai_ns();
       d.usable = m.valid() && m.tracking() && !m.scanning() && !m.limited() &&
                  std::isfinite(m.time_bias_s()) && std::isfinite(m.position_bias_rad()[0]) &&
