@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "config/station.hpp"
+
 namespace meridian::sim {
 
 ReceiverNoise::ReceiverNoise(double rms, double w, std::uint64_t seed) : rms_(rms), w_(w), rng_(seed) {
@@ -20,7 +22,7 @@ void ReceiverNoise::advance(double dt) {
 
 ReceiverModel::ReceiverModel(const meridian::config::Receiver& c, double noise_rms_rad, std::uint64_t seed)
     : c_(c),
-      hpbw_(1.2 * 299792458.0 / c.frequency_hz() / c.dish_diameter_m()),
+      hpbw_(meridian::config::beamwidth_rad(c)),
       k_v_per_rad_(c.error_sensitivity_v_per_mrad() * 1e3 * c.true_sensitivity_factor()),
       noise_(noise_rms_rad, c.noise_bandwidth_rad_s(), seed) {}
 

@@ -319,7 +319,7 @@ int design(double lat_deg, double dec_deg, double error_deg, double omega, doubl
 }
 
 struct PredictArgs {
-  std::string site, tle, omm, env, star, from, to, fixed_azel, fixed_xy;
+  std::string site, tle, omm, env, xy, star, from, to, fixed_azel, fixed_xy;
   long norad = 0;
   double step = 1.0;
   double mask_deg = NAN;  // elevation mask for --passes (default: the station's, or 0 with --site)
@@ -352,6 +352,10 @@ std::string target_request(const PredictArgs& a, meridian::predict::Request& r) 
     r.kind = TargetKind::kEnv;
     r.source = a.env;
     r.text = slurp(a.env);
+  } else if (!a.xy.empty()) {
+    r.kind = TargetKind::kXy;
+    r.source = a.xy;
+    r.text = slurp(a.xy);
   } else if (!a.star.empty()) {
     double ra = 0, dec = 0, pmra = 0, pmdec = 0;
     char extra = 0;
@@ -379,7 +383,7 @@ std::string target_request(const PredictArgs& a, meridian::predict::Request& r) 
     r.fixed1_rad = f1 * kDegToRad;
     r.fixed2_rad = f2 * kDegToRad;
   } else {
-    return "name a target: --tle, --omm, --env, --star, --sun or --moon";
+    return "name a target: --tle, --omm, --env, --xy, --star, --sun, --moon, --fixed-azel or --fixed-xy";
   }
   return "";
 }
@@ -403,6 +407,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
   ma::GeodeticSite site;
   ma::Weather weather;  // with --site: no refraction
   double mask_deg = std::isfinite(a.mask_deg) ? a.mask_deg : 0.0;
+  double beam_rad = 0;  // the station receiver's beam, that an ENV or X/Y spacing is judged against
   if (!a.site.empty()) {
     double lat = 0, lon = 0, h = 0;
     char extra = 0;
@@ -421,6 +426,7 @@ int predict(const PredictArgs& a, const std::string& station_path) {
     weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
     site = {st.station.site().latitude_deg() * kDegToRad, st.station.site().longitude_deg() * kDegToRad,
             st.station.site().height_m()};
+    beam_rad = meridian::config::beamwidth_rad(st.station.receiver());
   }
   const auto from = meridian::time::parse_iso_utc(a.from), to = meridian::time::parse_iso_utc(a.to);
   if (to < from) throw std::invalid_argument("--to must not be before --from");
@@ -439,9 +445,11 @@ int predict(const PredictArgs& a, const std::string& station_path) {
     std::cerr << "meridianctl predict: " << why << "\n";
     return 2;
   }
+  req.beamwidth_rad = beam_rad;
   meridian::predict::Target target;
   if (const std::string why = meridian::predict::Target::resolve(req, site, weather, target); !why.empty())
     throw std::runtime_error(why);
+  if (!target.warning().empty()) std::cerr << "meridianctl predict: warning: " << target.warning() << "\n";
   if (a.passes) {
     std::printf("aos_utc,tca_utc,los_utc,max_el_deg\n");
     for (const auto& p : target.passes(from, to, mask_deg * kDegToRad)) {
@@ -452,11 +460,11 @@ int predict(const PredictArgs& a, const std::string& station_path) {
     return 0;
   }
   std::printf("utc,az_deg,el_deg,x_deg,y_deg,range_km,range_rate_km_s\n");
-  if (req.kind == meridian::predict::TargetKind::kEnv) {
-    // An ENV message is its own table: its rows inside the window, on the step.
+  if (req.kind == meridian::predict::TargetKind::kEnv || req.kind == meridian::predict::TargetKind::kXy) {
+    // An ENV or X/Y message is its own table: its rows inside the window, on the step.
     for (const auto& p : target.env_rows()) {
       if (p.tai < from || p.tai > to || (p.tai - from) % step != 0) continue;
-      print_row(p, true);
+      print_row(p, target.has_range());
     }
     return 0;
   }
@@ -518,7 +526,9 @@ int pointing(meridian::dds::Participant& p, const std::string& antenna, const st
 }
 
 /// meridianctl estimate: the augment service's predict-error estimate; with --apply-time-bias its time bias
-/// goes to the pointing service (the estimate is of the raw predicts, so it replaces the bias in use).
+/// goes to the pointing service. The estimate is of the error of the demand, which already runs ahead by the
+/// pointing service's time bias (the estimator moves with every change of it): what is sent is the bias in
+/// use (the pointing state) plus the estimate, so that applying twice does not undo the first.
 int estimate(meridian::dds::Participant& p, const std::string& antenna, double wait_s, bool as_json,
              bool apply) {
   auto reader = p.reader<topic::AugmentEstimate>();
@@ -566,12 +576,33 @@ int estimate(meridian::dds::Participant& p, const std::string& antenna, double w
     std::cerr << "meridianctl estimate: no time bias estimated yet; nothing sent\n";
     return 1;
   }
+  auto states = p.reader<topic::PointingState>();
+  msg::PointingState ps;
+  bool have_state = false;
+  const auto state_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (!have_state && std::chrono::steady_clock::now() < state_end && !meridian::node::stop_requested()) {
+    msg::PointingState x;
+    while (states.take(x))
+      if (x.antenna() == e.antenna()) {
+        ps = x;
+        have_state = true;
+      }
+    if (!have_state) std::this_thread::sleep_for(50ms);
+  }
+  if (!have_state) {
+    std::cerr << "meridianctl estimate: no state from meridian-pointing for " << e.antenna() << " in "
+              << wait_s << " s: the time bias in use is unknown; nothing sent\n";
+    return 3;
+  }
+  const double total = ps.time_bias_s() + e.time_bias_s();
+  std::printf("time bias to the pointing service: %+.3f ms in use %+.3f ms estimated = %+.3f ms\n",
+              ps.time_bias_s() * 1e3, e.time_bias_s() * 1e3, total * 1e3);
   msg::PointingRequest r;
   r.antenna(e.antenna());
   r.tai_ns(meridian::time::RealClock().now());
   r.seq(command_seq());
   r.action(msg::POINTING_TIME_BIAS);
-  r.value()[0] = e.time_bias_s();
+  r.value()[0] = total;
   return send_and_wait<topic::PointingRequest, topic::PointingAck>(p, r, "pointing");
 }
 
@@ -663,6 +694,7 @@ int main(int argc, char** argv) {
   auto* tle_opt = pr->add_option("--tle", pa.tle, "TLE file (two- or three-line)");
   auto* omm_opt = pr->add_option("--omm", pa.omm, "OMM file (CSV or XML)");
   auto* env_opt = pr->add_option("--env", pa.env, "ENV predict vectors (1972 report section 3.3)");
+  auto* xy_opt = pr->add_option("--xy", pa.xy, "X/Y acquisition message (1972 report section 3.3)");
   pr->add_option("--star", pa.star, "RA_DEG,DEC_DEG (ICRS)");
   pr->add_flag("--sun", pa.sun);
   pr->add_flag("--moon", pa.moon);
@@ -675,14 +707,16 @@ int main(int argc, char** argv) {
                "aos_utc,tca_utc,los_utc,max_el_deg instead of rows (for stars: rise, transit, set)");
   pr->add_option("--mask-deg", pa.mask_deg,
                  "elevation mask for --passes (default: the station's, 0 with --site)");
-  tle_opt->excludes(omm_opt)->excludes(env_opt);
-  omm_opt->excludes(env_opt);
+  tle_opt->excludes(omm_opt)->excludes(env_opt)->excludes(xy_opt);
+  omm_opt->excludes(env_opt)->excludes(xy_opt);
+  env_opt->excludes(xy_opt);
 
   auto* tg = app.add_subcommand("target", "ask the predict service for a target's table (waits for the ack)");
   PredictArgs ta;
   tg->add_option("--tle", ta.tle, "TLE file");
   tg->add_option("--omm", ta.omm, "OMM file");
   tg->add_option("--env", ta.env, "ENV predict vectors");
+  tg->add_option("--xy", ta.xy, "X/Y acquisition message");
   tg->add_option("--star", ta.star, "RA_DEG,DEC_DEG (ICRS)");
   tg->add_flag("--sun", ta.sun);
   tg->add_flag("--moon", ta.moon);

@@ -323,6 +323,10 @@ const Host* find_host(const Station& station, const std::string& name) {
   return nullptr;
 }
 
+double beamwidth_rad(const Receiver& receiver) {
+  return 1.2 * 299792458.0 / receiver.frequency_hz() / receiver.dish_diameter_m();
+}
+
 PlantAxis plant_axis(const Station& station, int axis) {
   const auto& p = station.plant();
   if (p.axis_size() == 2) return p.axis(axis);

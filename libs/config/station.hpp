@@ -37,6 +37,9 @@ const Host* find_host(const Station& station, const std::string& name);
 /// Software limits, rate and acceleration limits of axis 0 or 1, in radians.
 meridian::control::AxisLimitsRad axis_limits_rad(const Station& station, int axis);
 
+/// The receiver's half-power beamwidth (rad): 1.2 lambda / D, an edge-tapered circular aperture.
+double beamwidth_rad(const Receiver& receiver);
+
 /// Plant parameters of an axis: the axis's own entry, the single shared entry, or the defaults.
 PlantAxis plant_axis(const Station& station, int axis);
 

@@ -91,9 +91,10 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
   m.epoch = epoch;
   name_ = t.name();
   const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
-                    (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0) + (t.has_fixed() ? 1 : 0);
+                    (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0) + (t.has_fixed() ? 1 : 0) +
+                    (t.has_xy() ? 1 : 0);
   if (kinds != 1)
-    throw std::runtime_error("target: exactly one of tle, ra_deg/dec_deg, circular, env, fixed");
+    throw std::runtime_error("target: exactly one of tle, ra_deg/dec_deg, circular, env, xy, fixed");
   if (t.has_tle()) {
     m.kind = Impl::Kind::kTle;
     const auto sets = ma::parse_tle("target.tle", t.tle());
@@ -120,6 +121,10 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
   } else if (t.has_env()) {
     m.kind = Impl::Kind::kEnv;
     m.env_rows = ma::predict_table_from_env(ma::parse_env("target.env", t.env()));
+  } else if (t.has_xy()) {
+    // The message's own angles, interpolated as the predict service does: the truth is what it says.
+    m.kind = Impl::Kind::kEnv;
+    m.env_rows = ma::predict_table_from_xy(ma::parse_xy("target.xy", t.xy()));
   } else {
     m.kind = Impl::Kind::kStar;
     if (!t.has_ra_deg() || !t.has_dec_deg() || !std::isfinite(t.ra_deg()) || std::abs(t.dec_deg()) > 90)

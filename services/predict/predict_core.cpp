@@ -45,11 +45,31 @@ bool Target::has_range() const {
     case TargetKind::kStar:
     case TargetKind::kFixedAzEl:
     case TargetKind::kFixedXy:
+    case TargetKind::kXy:
       return false;
     default:
       return true;
   }
 }
+
+namespace {
+/// Why an ENV or X/Y message is too coarse for the beam ("" when it is not, or the beam is not known).
+std::string spacing_warning(const Request& r, int spacing_min, std::size_t points, double error_rad,
+                            const char* method, const char* advice) {
+  if (!(r.beamwidth_rad > 0)) return "";
+  if (std::isnan(error_rad))
+    return r.source + ": " + std::to_string(spacing_min) + " min spacing, only " + std::to_string(points) +
+           " points: the interpolation's error cannot be estimated (six are needed)";
+  if (error_rad <= 0.1 * r.beamwidth_rad) return "";
+  char b[400];
+  std::snprintf(b, sizeof b,
+                "%s: %d min spacing, the %s interpolation errs by about %.3f deg, more than a tenth of the "
+                "%.3f deg beam%s",
+                r.source.c_str(), spacing_min, method, error_rad * 180 / M_PI, r.beamwidth_rad * 180 / M_PI,
+                advice);
+  return b;
+}
+}  // namespace
 
 std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, const ma::Weather& weather,
                             Target& out) {
@@ -88,25 +108,22 @@ std::string Target::resolve(const Request& r, const ma::GeodeticSite& site, cons
         t.name = r.name.empty() ? env.satellite : r.name;
         t.env = ma::predict_table_from_env(env, r.env_interpolation);
         t.interpolation_error = ma::env_interpolation_error(env, r.env_interpolation);
-        if (r.beamwidth_rad > 0 && std::isnan(t.interpolation_error)) {
-          t.warning = r.source + ": " + std::to_string(env.spacing_min) + " min spacing, only " +
-                      std::to_string(env.vectors.size()) +
-                      " vectors: the interpolation's error cannot be estimated (six are needed)";
-        } else if (r.beamwidth_rad > 0 && t.interpolation_error > 0.1 * r.beamwidth_rad) {
-          const bool angles = r.env_interpolation == ma::EnvInterpolation::kAngles;
-          const double vec = angles ? ma::env_interpolation_error(env, ma::EnvInterpolation::kVector) : 0.0;
-          char b[320];
-          std::snprintf(
-              b, sizeof b,
-              "%s: %d min spacing, the %s interpolation errs by about %.3f deg, more than a tenth of "
-              "the %.3f deg beam%s",
-              r.source.c_str(), env.spacing_min, angles ? "angle" : "vector",
-              t.interpolation_error * 180 / M_PI, r.beamwidth_rad * 180 / M_PI,
-              angles ? (vec <= 0.1 * r.beamwidth_rad ? " (the vector interpolation would not)"
-                                                     : "; closer vectors are needed")
-                     : "; closer vectors are needed");
-          t.warning = b;
-        }
+        const bool angles = r.env_interpolation == ma::EnvInterpolation::kAngles;
+        const double vec = angles ? ma::env_interpolation_error(env, ma::EnvInterpolation::kVector) : 0.0;
+        t.warning = spacing_warning(
+            r, env.spacing_min, env.vectors.size(), t.interpolation_error, angles ? "angle" : "vector",
+            angles && vec <= 0.1 * r.beamwidth_rad ? " (the vector interpolation would not)"
+                                                   : "; closer vectors are needed");
+        return "";
+      }
+      case TargetKind::kXy: {
+        // Angles only: the report's angle interpolation is the only one the message allows.
+        const auto xy = ma::parse_xy(r.source, r.text);
+        t.name = r.name.empty() ? xy.satellite : r.name;
+        t.env = ma::predict_table_from_xy(xy);
+        t.interpolation_error = ma::xy_interpolation_error(xy);
+        t.warning = spacing_warning(r, xy.spacing_min, xy.points.size(), t.interpolation_error, "angle",
+                                    "; closer points are needed (or ENV vectors, interpolated as vectors)");
         return "";
       }
       case TargetKind::kStar:
@@ -174,13 +191,15 @@ LookStatus Target::look(TaiNs t, ma::PredictPoint& p, std::string& why) const {
       return err == ma::Sgp4Error::kDecayed ? LookStatus::kDecayed : LookStatus::kFailed;
     }
     case TargetKind::kEnv:
+    case TargetKind::kXy:
       for (const auto& row : x.env) {
         if (row.tai == t) {
           p = row;
           return LookStatus::kOk;
         }
       }
-      why = "the ENV table has no row at " + meridian::time::iso_utc(t);
+      why = std::string(x.r.kind == TargetKind::kEnv ? "the ENV" : "the X/Y") + " table has no row at " +
+            meridian::time::iso_utc(t);
       return LookStatus::kFailed;
     case TargetKind::kStar:
       p = ma::star_look(x.r.ra_rad, x.r.dec_rad, x.r.pm_ra_rad_yr, x.r.pm_dec_rad_yr, x.site, t, x.weather);
@@ -215,8 +234,9 @@ std::vector<ma::Pass> Target::passes(TaiNs from, TaiNs to, double mask) const {
     case TargetKind::kTle:
     case TargetKind::kOmm:
       return ma::satellite_passes(*x.sat, x.site, from, to, mask);
-    case TargetKind::kEnv: {
-      // The ENV message is one pass: AOS and LOS where it is above the mask inside the window.
+    case TargetKind::kEnv:
+    case TargetKind::kXy: {
+      // An ENV or X/Y message is one pass: AOS and LOS where it is above the mask inside the window.
       ma::Pass pass;
       const ma::PredictPoint* best = nullptr;
       for (const auto& p : x.env) {
@@ -282,10 +302,11 @@ std::string build_rows(const Request& request, const ma::GeodeticSite& site, Tab
   Target target;
   if (const std::string why = Target::resolve(request, site, weather, target); !why.empty()) return why;
   out.target = target.name();
-  if (request.kind == TargetKind::kEnv) {
+  if (request.kind == TargetKind::kEnv || request.kind == TargetKind::kXy) {
     out.rows = target.env_rows();
     out.warning = target.warning();
-    if (static_cast<long>(out.rows.size()) > kMaxRows) return "ENV pass longer than 20000 s";
+    if (static_cast<long>(out.rows.size()) > kMaxRows)
+      return std::string(request.kind == TargetKind::kEnv ? "ENV" : "X/Y") + " pass longer than 20000 s";
     return "";
   }
   TaiNs from = request.from, to = request.to;

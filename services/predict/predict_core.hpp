@@ -24,22 +24,24 @@ enum class TargetKind : int {
   kMoon = 5,
   kFixedAzEl = 6,
   kFixedXy = 7,
-  kCircular = 8
+  kCircular = 8,
+  kXy = 9  // the 1972 report's X/Y acquisition message (USB antennas): angles only, no range
 };
 
 struct Request {
   TargetKind kind = TargetKind::kTle;
   std::string name;
   std::string source = "request";  // how parser errors name the text ("request", or a file path)
-  std::string text;                // file content for TLE, OMM, ENV
+  std::string text;                // file content for TLE, OMM, ENV, X/Y
   long norad = 0;
   double ra_rad = 0, dec_rad = 0;              // kStar: ICRS
   double pm_ra_rad_yr = 0, pm_dec_rad_yr = 0;  // kStar: proper motion (dRA/dt, not mu_alpha cos dec)
   double fixed1_rad = 0, fixed2_rad = 0;       // az/el or X/Y of a fixed position
   meridian::astro::CircularOrbit circular{};   // kCircular
   meridian::time::TaiNs from = 0, to = 0;  // to == 0: the next pass after `from` (within a day), AOS to LOS
-  // ENV: how the vectors are interpolated, and the beam the interpolation's error is judged against (its
-  // half-power width, rad; 0: not judged). An error above a tenth of it is a warning.
+  // ENV: how the vectors are interpolated. ENV and X/Y: the beam the interpolation's error is judged
+  // against (its half-power width, rad; 0: not judged). An error above a tenth of it is a warning. An X/Y
+  // message carries angles only, so it is always interpolated as angles.
   meridian::astro::EnvInterpolation env_interpolation = meridian::astro::EnvInterpolation::kVector;
   double beamwidth_rad = 0;
 };
@@ -64,17 +66,19 @@ class Target {
 
   const std::string& name() const;
   TargetKind kind() const;
-  /// Satellites, the Sun, the Moon and circular orbits have a range; stars and fixed positions do not.
+  /// Satellites, ENV vectors, the Sun, the Moon and circular orbits have a range; stars, fixed positions
+  /// and X/Y messages do not.
   bool has_range() const;
   /// Where the target is seen from the site at `t` (the Sun's and the Moon's range rate from the
-  /// neighbouring half-seconds). ENV targets are tables: their rows only.
+  /// neighbouring half-seconds). ENV and X/Y targets are tables: their rows only.
   LookStatus look(meridian::time::TaiNs t, meridian::astro::PredictPoint& p, std::string& why) const;
-  /// Passes above the mask over [from, to] (crossings to 1 ms); ENV: the one pass its table holds.
+  /// Passes above the mask over [from, to] (crossings to 1 ms); ENV and X/Y: the one pass a table holds.
   std::vector<meridian::astro::Pass> passes(meridian::time::TaiNs from, meridian::time::TaiNs to,
                                             double mask_rad) const;
-  /// ENV only: the message's own rows.
+  /// ENV and X/Y only: the message's own rows, interpolated to 1 s.
   const std::vector<meridian::astro::PredictPoint>& env_rows() const;
-  /// ENV only: the interpolation's estimated error (rad) and, when it is too coarse for the beam, why.
+  /// ENV and X/Y only: the interpolation's estimated error (rad) and, when it is too coarse for the beam,
+  /// why.
   double interpolation_error_rad() const;
   const std::string& warning() const;
 
@@ -86,15 +90,16 @@ class Target {
 struct Table {
   std::string target;
   std::vector<meridian::astro::PredictPoint> rows;
-  std::string warning;  // accepted, but the operator should know (an ENV spacing too coarse for the beam)
+  std::string
+      warning;  // accepted, but the operator should know (an ENV or X/Y spacing too coarse for the beam)
 };
 
 constexpr long kMaxRows = 20001;
 
 /// Builds the table at 1 s over [from, to] (to == 0: the next pass above the mask within a day). Returns
-/// "" and fills `out`, or the reason. A table must cover the span asked for (ENV vectors carry their
-/// own) and, when `now` is known (station time, 0: unknown), reach beyond it: a table wholly in the
-/// past is refused. Not for the periodic path.
+/// "" and fills `out`, or the reason. A table must cover the span asked for (ENV vectors and X/Y
+/// messages carry their own) and, when `now` is known (station time, 0: unknown), reach beyond it: a table
+/// wholly in the past is refused. Not for the periodic path.
 std::string build_table(const Request& request, const meridian::astro::GeodeticSite& site, Table& out,
                         const meridian::astro::Weather& weather = {}, double mask_rad = 0.0,
                         meridian::time::TaiNs now = 0);

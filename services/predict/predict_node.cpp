@@ -46,7 +46,7 @@ struct PredictNode::Impl {
     weather = {w.pressure_hpa(), w.temperature_c(), w.relative_humidity(), w.wavelength_um()};
     mask_rad = s.site().elevation_mask_deg() * meridian::config::kDegToRad;
     env_interpolation = how;
-    beamwidth_rad = 1.2 * 299792458.0 / s.receiver().frequency_hz() / s.receiver().dish_diameter_m();
+    beamwidth_rad = meridian::config::beamwidth_rad(s.receiver());
     spdlog::info(
         "meridian-predict: ENV vectors by the {} interpolation; a spacing that errs by more than {:.3f} deg "
         "(a tenth of the beam) is warned of",

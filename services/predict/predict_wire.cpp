@@ -8,6 +8,7 @@ static_assert(static_cast<int>(msg::TARGET_TLE) == static_cast<int>(TargetKind::
 static_assert(static_cast<int>(msg::TARGET_MOON) == static_cast<int>(TargetKind::kMoon));
 static_assert(static_cast<int>(msg::TARGET_FIXED_XY) == static_cast<int>(TargetKind::kFixedXy));
 static_assert(static_cast<int>(msg::TARGET_CIRCULAR) == static_cast<int>(TargetKind::kCircular));
+static_assert(static_cast<int>(msg::TARGET_XY) == static_cast<int>(TargetKind::kXy));
 
 Request from_wire(const msg::TargetRequest& r) {
   Request q;

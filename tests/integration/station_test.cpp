@@ -409,6 +409,44 @@ TEST(Meridianctl, PredictSunAndStar) {
   EXPECT_EQ(run(base + "--star 400,0 --from 2026-12-13T04:00:00Z --to 2026-12-13T04:00:00Z").rc, 2);
 }
 
+TEST(Meridianctl, PredictAnXyMessageJudgedAgainstTheStationsBeam) {
+  // An X/Y acquisition message's rows are its interpolated angles with empty range columns; with the
+  // station's file (its receiver's beam) a message too coarse for the beam is warned of on stderr, and
+  // with --site (no receiver) it is not judged.
+  const fs::path dir = out_dir("xyctl");
+  fs::create_directories(dir);
+  {
+    std::ofstream f(dir / "bent.xy");
+    f << "satellite BENT\nspacing_min 1\n";
+    for (int k = 0; k < 10; ++k)
+      f << "2026-12-13T04:0" << k << ":00Z " << 70 * std::tanh((k - 4.5) / 1.0) << " 20\n";
+  }
+  const std::string span = " --xy " + (dir / "bent.xy").string() +
+                           " --from 2026-12-13T04:00:00Z --to 2026-12-13T04:09:00Z --step 60";
+  const CmdResult judged =
+      run(kBin + "/meridianctl --station " + kSrc + "/deploy/stations/sim40.pbtxt predict" + span);
+  ASSERT_EQ(judged.rc, 0) << judged.out;
+  EXPECT_NE(judged.out.find("meridianctl predict: warning: " + (dir / "bent.xy").string() +
+                            ": 1 min spacing, the angle interpolation errs by about"),
+            std::string::npos)
+      << judged.out;
+  EXPECT_NE(judged.out.find("2026-12-13T04:09:00.000Z,"), std::string::npos) << judged.out;
+  const CmdResult plain = run(kBin + "/meridianctl predict --site 39,-76.8,50" + span);
+  ASSERT_EQ(plain.rc, 0) << plain.out;
+  EXPECT_EQ(plain.out.find("warning"), std::string::npos) << plain.out;
+  std::stringstream ss(plain.out);
+  std::string line;
+  std::getline(ss, line);
+  int n = 0;
+  while (std::getline(ss, line)) {
+    ++n;
+    EXPECT_EQ(line.substr(line.size() - 2), ",,") << line;  // no range
+  }
+  EXPECT_EQ(n, 10);
+  // Both a file and an ENV file: one target only.
+  EXPECT_NE(run(kBin + "/meridianctl predict --site 39,-76.8,50 --env x.env" + span).rc, 0);
+}
+
 TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   // meridian-predict as a real process: a target's table arrives whole on the state class, a subscriber
   // that joins afterwards still gets it, a new target replaces it, a bad request is refused in its ack
@@ -459,6 +497,33 @@ TEST(Predict, TargetRequestTableForLateJoinersAndRefusals) {
   j = table();
   EXPECT_EQ(j["target"], "Sun");
   EXPECT_EQ(j["rows"].size(), 601u);
+  // An X/Y acquisition message (angles only), ten points a minute apart: flown by its own angles, no
+  // range. A smooth one is accepted as it is; one that bends faster than its spacing can follow is accepted
+  // with a warning in the DONE ack that names the file and the beam (40 ft at S-band: 0.739 deg).
+  auto xy_message = [&](const std::string& name, double bend) {
+    std::ofstream f(dir / name);
+    f << "satellite XY-TEST\nspacing_min 1\nutc x_deg y_deg\n";
+    for (int k = 0; k < 10; ++k)
+      f << utc_of(t0 + 60 * k) << " " << (bend > 0 ? 70 * std::tanh((k - 4.5) / bend) : -40.0 + 8 * k) << " "
+        << 20 + 0.5 * k << "\n";
+    return (dir / name).string();
+  };
+  const CmdResult smooth = run(ctl + "target --xy " + xy_message("smooth.xy", 0) + " --from " + from);
+  EXPECT_EQ(smooth.rc, 0) << smooth.out;
+  EXPECT_NE(smooth.out.find("DONE: table of 541 rows for XY-TEST"), std::string::npos) << smooth.out;
+  EXPECT_EQ(smooth.out.find("warning"), std::string::npos) << smooth.out;
+  j = table();
+  EXPECT_EQ(j["target"], "XY-TEST");
+  ASSERT_EQ(j["rows"].size(), 541u);
+  EXPECT_NEAR(j["rows"][120]["x_rad"].get<double>() * 180 / M_PI, -24.0, 1e-9);
+  EXPECT_NEAR(j["rows"][120]["y_rad"].get<double>() * 180 / M_PI, 21.0, 1e-9);
+  EXPECT_EQ(j["rows"][120]["range_km"].get<double>(), 0.0);
+  const CmdResult bent = run(ctl + "target --xy " + xy_message("bent.xy", 1.0) + " --from " + from);
+  EXPECT_EQ(bent.rc, 0) << bent.out;
+  EXPECT_NE(bent.out.find("warning: request: 1 min spacing, the angle interpolation errs by about"),
+            std::string::npos)
+      << bent.out;
+  EXPECT_NE(bent.out.find("more than a tenth of the 0.739 deg beam"), std::string::npos) << bent.out;
 }
 
 TEST(Meridianctl, PassesRespectTheElevationMask) {
@@ -494,4 +559,74 @@ TEST(Meridianctl, PassesRespectTheElevationMask) {
     for (const auto& p : all) inside = inside || (p[0] < h[0] && h[2] < p[2]);
     EXPECT_TRUE(inside) << h[0];
   }
+}
+
+TEST(Meridianctl, EstimatePrintsTheModelTermsAndAddsItsTimeBiasToTheOneInUse) {
+  // meridianctl estimate against a pointing service and an estimate published here (as meridian-augment
+  // would, on the state class): the misalignment is printed as pointing-model terms; --apply-time-bias
+  // sends the bias in use plus the estimate (5 ms + 12.3 ms), and a second apply adds to that; an estimate
+  // of no samples sends nothing.
+  LocalStation station("estimatectl");
+  station.start("meridian-pointing");
+  const std::string ctl = station.ctl();
+  const CmdResult first = run(ctl + "pointing time-bias 0.005");
+  ASSERT_EQ(first.rc, 0) << first.out;
+  meridian::dds::Participant p(kSrc + "/deploy/profiles/meridian.xml", station.lease.domain(), "test");
+  auto writer = p.writer<meridian::dds::topic::AugmentEstimate>();
+  meridian::msg::PredictErrorEstimate e;
+  e.antenna("sim40");
+  e.seq(1);
+  e.target("REF-160.9");
+  e.in_use(true);
+  e.updating(true);
+  e.time_bias_s(0.0123);
+  e.time_bias_sigma_s(0.0011);
+  e.misalignment_rad({-1.2e-3, 0.05e-3});
+  e.misalignment_sigma_rad({0.06e-3, 0.05e-3});
+  e.samples(4000);
+  ASSERT_TRUE(writer.write(e));
+  const CmdResult shown = run(ctl + "estimate --json --wait 20");
+  ASSERT_EQ(shown.rc, 0) << shown.out;
+  const json j = json::parse(shown.out.substr(shown.out.find('{')));
+  EXPECT_EQ(j["target"], "REF-160.9");
+  EXPECT_NEAR(j["pointing_model_terms"]["ca_arcsec"].get<double>(), -1.2e-3 * 180 / M_PI * 3600, 1e-6);
+  EXPECT_NEAR(j["pointing_model_terms"]["ie_arcsec"].get<double>(), -0.05e-3 * 180 / M_PI * 3600, 1e-6);
+  const CmdResult text = run(ctl + "estimate --wait 20");
+  ASSERT_EQ(text.rc, 0) << text.out;
+  EXPECT_NE(text.out.find("+12.300 ms  +- 1.100 ms"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("add to pointing.model: ca_arcsec -247.5, ie_arcsec -10.3"), std::string::npos)
+      << text.out;
+  auto bias_in_use = [&](double want) {
+    // The pointing state is written on every change: wait for the one that carries `want`.
+    double got = NAN;
+    for (int i = 0; i < 20; ++i) {
+      const CmdResult st = run(ctl + "echo meridian/pointing/state --count 1 --json --timeout 10");
+      if (st.rc == 0) got = json::parse(st.out.substr(st.out.find('{')))["time_bias_s"];
+      if (std::abs(got - want) < 1e-9) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return got;
+  };
+  const CmdResult applied = run(ctl + "estimate --apply-time-bias --wait 20");
+  ASSERT_EQ(applied.rc, 0) << applied.out;
+  EXPECT_NE(applied.out.find("+5.000 ms in use +12.300 ms estimated = +17.300 ms"), std::string::npos)
+      << applied.out;
+  EXPECT_NEAR(bias_in_use(0.0173), 0.0173, 1e-9);
+  // A new estimate, then apply: the meridianctl run's answer.
+  auto apply = [&](std::uint64_t seq, double tau, std::uint64_t samples) {
+    e.seq(seq);
+    e.time_bias_s(tau);
+    e.samples(samples);
+    EXPECT_TRUE(writer.write(e));
+    return run(ctl + "estimate --apply-time-bias --wait 20");
+  };
+  // What the new demand leaves, applied again: added, not put in place of the first.
+  const CmdResult again = apply(2, 0.0004, 4000);
+  ASSERT_EQ(again.rc, 0) << again.out;
+  EXPECT_NEAR(bias_in_use(0.0177), 0.0177, 1e-9);
+  // Nothing estimated yet: nothing sent, the bias stays.
+  const CmdResult none = apply(3, 0.0004, 0);
+  EXPECT_EQ(none.rc, 1) << none.out;
+  EXPECT_NE(none.out.find("no time bias estimated yet; nothing sent"), std::string::npos) << none.out;
+  EXPECT_NEAR(bias_in_use(0.0177), 0.0177, 1e-9);
 }

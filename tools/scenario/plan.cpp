@@ -109,15 +109,17 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     try {
       if (t.has_tle_file()) t.set_tle(read_file(resolve_path(t.tle_file(), dir)));
       if (t.has_env_file()) t.set_env(read_file(resolve_path(t.env_file(), dir)));
+      if (t.has_xy_file()) t.set_xy(read_file(resolve_path(t.xy_file(), dir)));
     } catch (const std::exception& e) {
       throw file.error(where, e.what());
     }
     t.clear_tle_file();
     t.clear_env_file();
+    t.clear_xy_file();
     const int kinds = (t.has_tle() ? 1 : 0) + (t.has_ra_deg() || t.has_dec_deg() ? 1 : 0) +
-                      (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0);
+                      (t.has_circular() ? 1 : 0) + (t.has_env() ? 1 : 0) + (t.has_xy() ? 1 : 0);
     if (kinds != 1)
-      throw file.error(where, "exactly one of tle(_file), ra_deg/dec_deg, circular, env(_file)");
+      throw file.error(where, "exactly one of tle(_file), ra_deg/dec_deg, circular, env(_file), xy(_file)");
     if ((t.has_ra_deg() && !(t.ra_deg() >= 0 && t.ra_deg() < 360)) ||
         (t.has_dec_deg() && !(std::abs(t.dec_deg()) <= 90)))
       throw file.error(where, "ra_deg within [0, 360), dec_deg within [-90, 90]");

@@ -198,6 +198,9 @@ msg::TargetRequest target_request(const Target& t, const Plan& plan, TaiNs epoch
   } else if (t.has_env()) {
     q.kind = TargetKind::kEnv;
     q.text = t.env();
+  } else if (t.has_xy()) {
+    q.kind = TargetKind::kXy;
+    q.text = t.xy();
   } else if (t.has_circular()) {
     q.kind = TargetKind::kCircular;
     q.circular.height_km = t.circular().height_km();

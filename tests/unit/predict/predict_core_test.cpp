@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -141,4 +142,88 @@ TEST(PredictCore, AnEnvSpacingTooCoarseForTheBeamIsWarnedOf) {
       }
     }
   }
+}
+
+TEST(PredictCore, AnXyAcquisitionMessageIsFlownByItsAnglesAndACoarseOneIsWarnedOf) {
+  // The ISS pass as the 1972 report's X/Y acquisition message (angles only) at 1 min spacing: the
+  // service interpolates its angles (the message allows nothing else), gives no range, and judges the
+  // spacing by the estimated error against the beam. The estimate is held against the error measured
+  // on the pass itself, every second above 10 deg, within a factor of ten either way.
+  mp::Table pass;
+  ASSERT_EQ(mp::build_table(iss(), kSite, pass), "");
+  const double beam = 1.2 * 299792458.0 / 2.2875e9 / 12.2;
+  const auto message = [&](int spacing, std::size_t count) {
+    std::string text = "satellite ISS\nspacing_min " + std::to_string(spacing) + "\nutc x_deg y_deg\n";
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < pass.rows.size() && n < count;
+         k += 60 * static_cast<std::size_t>(spacing), ++n) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%s %.6f %.6f\n", mt::iso_utc(pass.rows[k].tai).c_str(),
+                    pass.rows[k].x_rad * 180 / M_PI, pass.rows[k].y_rad * 180 / M_PI);
+      text += line;
+    }
+    return text;
+  };
+  {
+    const int spacing = 1;  // the pass is 9 minutes: at 2 min it would hold five points, too few to tell
+    mp::Request r;
+    r.kind = mp::TargetKind::kXy;
+    r.source = "iss.xy";
+    r.text = message(spacing, 1000);
+    r.beamwidth_rad = beam;
+    r.env_interpolation = meridian::astro::EnvInterpolation::kVector;  // not for X/Y: angles only
+    mp::Table t;
+    ASSERT_EQ(mp::build_table(r, kSite, t), "") << spacing;
+    mp::Target target;
+    ASSERT_EQ(mp::Target::resolve(r, kSite, {}, target), "");
+    EXPECT_FALSE(target.has_range());
+    EXPECT_EQ(target.name(), "ISS");
+    double worst = 0;
+    std::size_t compared = 0;
+    for (const auto& row : t.rows) {
+      EXPECT_EQ(row.range_km, 0.0);
+      // The message's times are written to the millisecond: the pass's row within one.
+      const auto it = std::find_if(pass.rows.begin(), pass.rows.end(),
+                                   [&](const auto& p) { return std::abs(p.tai - row.tai) < 1'000'000; });
+      if (it == pass.rows.end() || it->el_rad < 10 * M_PI / 180) continue;
+      ++compared;
+      const double c = std::sin(row.el_rad) * std::sin(it->el_rad) +
+                       std::cos(row.el_rad) * std::cos(it->el_rad) * std::cos(row.az_rad - it->az_rad);
+      worst = std::max(worst, std::acos(std::min(1.0, c)));
+    }
+    const double est = target.interpolation_error_rad();
+    std::printf("ISS X/Y at %d min: measured %.4f deg, estimated %.4f deg (beam %.3f): %s\n", spacing,
+                worst * 180 / M_PI, est * 180 / M_PI, beam * 180 / M_PI,
+                t.warning.empty() ? "no warning" : t.warning.c_str());
+    EXPECT_GT(compared, 200u);
+    EXPECT_GT(worst, 0.0);
+    EXPECT_LT(est, 10 * worst);
+    EXPECT_GT(est, 0.1 * worst);
+    EXPECT_EQ(t.warning.empty(), est <= 0.1 * beam);
+    if (!t.warning.empty()) {
+      EXPECT_NE(t.warning.find("iss.xy"), std::string::npos);
+      EXPECT_NE(t.warning.find(std::to_string(spacing) + " min spacing, the angle interpolation"),
+                std::string::npos)
+          << t.warning;
+    }
+    // Without a beam to judge by, the same message is not warned of.
+    r.beamwidth_rad = 0;
+    ASSERT_EQ(mp::build_table(r, kSite, t), "");
+    EXPECT_TRUE(t.warning.empty()) << t.warning;
+  }
+  // Five points are enough to fly but not to tell the error: that is said.
+  mp::Request r;
+  r.kind = mp::TargetKind::kXy;
+  r.source = "short.xy";
+  r.text = message(1, 5);
+  r.beamwidth_rad = beam;
+  mp::Table t;
+  ASSERT_EQ(mp::build_table(r, kSite, t), "");
+  EXPECT_NE(t.warning.find("short.xy: 1 min spacing, only 5 points"), std::string::npos) << t.warning;
+  // A malformed message names the file, the line and the field.
+  r.text = "spacing_min 1\n";
+  for (int k = 0; k < 5; ++k)
+    r.text += "2026-12-13T19:0" + std::to_string(k) + ":00Z " + (k == 2 ? "95" : "10") + " 0\n";
+  const std::string why = mp::build_table(r, kSite, t);
+  EXPECT_NE(why.find("short.xy:4: x_deg"), std::string::npos) << why;
 }
