@@ -10,7 +10,7 @@ target_compile_definitions(loop_margins PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOU
 meridian_warnings(loop_margins)
 
 add_executable(core_bench core_bench.cpp)
-target_link_libraries(core_bench PRIVATE meridian_servo_core meridian_sim_core meridian_astro meridian_pointing_core benchmark::benchmark)
+target_link_libraries(core_bench PRIVATE meridian_servo_core meridian_sim_core meridian_astro meridian_pointing_core meridian_augment_core benchmark::benchmark)
 target_include_directories(core_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/servo)
 target_compile_definitions(core_bench PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 meridian_warnings(core_bench)

@@ -1,9 +1,12 @@
 // Cost of the periodic paths: one servo core tick, and one sim tick (a 20 Hz period of plant at 2 kHz).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "astro/circular_orbit.hpp"
 #include "astro/sgp4.hpp"
 #include "closed_loop.hpp"
+#include "estimator.hpp"
 #include "pointing/pass_plan.hpp"
 #include "pointing_core.hpp"
 
@@ -56,7 +59,8 @@ BENCHMARK(BM_Sgp4NearEarth);
 // propagator each time), which is what every call cost before.
 static const meridian::astro::ElementSet& molniya() {
   static const auto e = [] {
-    for (const auto& s : meridian::astro::load_tle("/usr/lib/python3/dist-packages/sgp4/SGP4-VER.TLE", {false, true})) {
+    for (const auto& s :
+         meridian::astro::load_tle("/usr/lib/python3/dist-packages/sgp4/SGP4-VER.TLE", {false, true})) {
       const meridian::astro::Sgp4 p(s);
       if (p.init_error() == meridian::astro::Sgp4Error::kNone && p.resonance() == 2) return s;
     }
@@ -101,7 +105,8 @@ static std::vector<meridian::pointing::TableRow> reference_rows() {
 }
 
 static void BM_PassPlanKeyhole(benchmark::State& state) {
-  const auto st = meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim34_azel.pbtxt");
+  const auto st =
+      meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim34_azel.pbtxt");
   meridian::pointing::PointingCore core(meridian::pointing::PointingParams::from_station(st.station));
   const auto rows = reference_rows();
   for (auto _ : state) benchmark::DoNotOptimize(core.load("ref", rows, false, 0.0));
@@ -110,7 +115,8 @@ static void BM_PassPlanKeyhole(benchmark::State& state) {
 BENCHMARK(BM_PassPlanKeyhole)->Unit(benchmark::kMillisecond);
 
 static void BM_PointingTick(benchmark::State& state) {
-  const auto st = meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim34_azel.pbtxt");
+  const auto st =
+      meridian::config::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/sim34_azel.pbtxt");
   meridian::pointing::PointingCore core(meridian::pointing::PointingParams::from_station(st.station));
   const auto rows = reference_rows();
   core.load("ref", rows, false, 0.0);
@@ -122,5 +128,25 @@ static void BM_PointingTick(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PointingTick);
+
+// One tick of the predict-error estimator as meridian-augment runs it: propagate, one two-axis sample,
+// the correction and its rate and 1-sigma for the servo.
+static void BM_EstimatorTick(benchmark::State& state) {
+  meridian::augment::PredictErrorEstimator est;
+  meridian::augment::Geometry g;
+  double t = -100;
+  for (auto _ : state) {
+    const double v = 0.0485 / (1 + (t / 20) * (t / 20));
+    g.position_rad = {std::atan(t / 20), 0.001};
+    g.velocity_rad_s = {v, 0.0};
+    est.predict(0.05);
+    benchmark::DoNotOptimize(est.update({v * 0.02 + 1e-4, -1.2e-3}, g));
+    benchmark::DoNotOptimize(est.correction(g));
+    benchmark::DoNotOptimize(est.correction_rate(g));
+    benchmark::DoNotOptimize(est.correction_sigma(g));
+    t = t > 100 ? -100 : t + 0.05;
+  }
+}
+BENCHMARK(BM_EstimatorTick);
 
 BENCHMARK_MAIN();

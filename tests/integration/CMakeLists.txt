@@ -15,13 +15,14 @@ target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE
                            MERIDIAN_BUILD_DIR="${CMAKE_BINARY_DIR}" MERIDIAN_SANITIZED="${MERIDIAN_SANITIZE}")
 meridian_warnings(integration_test)
 add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher meridian-discovery meridian-recorder meridian-web meridian-faults meridian-soak meridian_js_tools)
-# The real-time readiness verifications drive the plant through its structural mode for a minute each; a
+# The real-time readiness verification drives the plant through its structural mode for a minute a run; a
 # neighbour test's load on a 2-core machine has twice made the servo refuse its encoder mid-run (the
-# servo's staleness and plausibility rules, acting as they should): they run alone, and so do the
-# real-time passes across hosts (their tracking bounds are one host's).
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "-Monitor.TheReadinessVerification*:DeployPass.*"
+# servo's staleness and plausibility rules, acting as they should): it runs alone, and so do the
+# real-time passes across hosts (their tracking bounds are one host's). The other readiness tests are
+# lockstep and run beside the rest.
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "-Monitor.TheReadinessVerificationIdentifiesThePlant*:DeployPass.*"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Monitor.TheReadinessVerification*:DeployPass.*"
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Monitor.TheReadinessVerificationIdentifiesThePlant*:DeployPass.*"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE)
 
 # The saturated-machine run: alone, so that its busy processes slow nothing else.

@@ -408,17 +408,20 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
 }
 
 TEST(Monitor, TheReadinessVerificationNamesATachometerAndASynchroFaultOnTheirAxes) {
-  LocalStation station("monitor_readiness_faults");
-  ASSERT_TRUE(start_for_readiness(station));
-  const auto file = meridian::config::load_station(station.station);
+  // Two faults at once, on different axes (lockstep: the diagnosis does not depend on the clock, and the
+  // real-time run above already shows the verification in real time): axis 1's tachometer reads 25 % low,
+  // axis 2's synchro is 0.8 deg out. Each is named on its own axis and on no other.
+  const fs::path dir = out_dir("monitor_readiness_faults");
+  const fs::path sc = step_scenario(
+      "faults { at_s: 5 axis: 1 parameter: \"tach_gain_v_rad_s\" factor: 0.75 }\n"
+      "faults { at_s: 5 axis: 2 parameter: \"synchro_offset_deg\" value: 0.8 }\n"
+      "timeline { at_s: 10 label: \"readiness\" readiness: true }\n",
+      120, dir);
+  const json s = scenario(sc.string(), dir / "run");
+  ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
+  const json& rep = s["readiness"];
+  const auto file = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
   const auto pa1 = meridian::config::plant_axis(file.station, 0);
-  // Axis 1's tachometer reads 25 % low; axis 2's synchro is 0.8 deg out.
-  CmdResult f = run(station.ctl() + "fault --axis 1 --parameter tach_gain_v_rad_s --factor 0.75");
-  ASSERT_EQ(f.rc, 0) << f.out;
-  f = run(station.ctl() + "fault --axis 2 --parameter synchro_offset_deg --value 0.8");
-  ASSERT_EQ(f.rc, 0) << f.out;
-  const json rep = readiness(station);
-  ASSERT_FALSE(rep.empty());
   EXPECT_EQ(rep["verdict"], "NOT_READY") << rep.dump(1);
   auto named = [&](const std::string& component, int axis) {
     for (const auto& d : rep["diagnosis"])
@@ -428,6 +431,7 @@ TEST(Monitor, TheReadinessVerificationNamesATachometerAndASynchroFaultOnTheirAxe
   EXPECT_TRUE(named("tachometer", 1)) << rep["diagnosis"].dump(1);
   EXPECT_TRUE(named("synchro", 2)) << rep["diagnosis"].dump(1);
   EXPECT_FALSE(named("synchro", 1)) << rep["diagnosis"].dump(1);
+  EXPECT_FALSE(named("tachometer", 2)) << rep["diagnosis"].dump(1);
   const json* t = test_of(rep, "2.3", 1);
   ASSERT_TRUE(t);
   EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), 0.75 * pa1.tach_gain_v_rad_s(),
