@@ -4,11 +4,14 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
+#include <cstdio>
 #include <regex>
 #include <thread>
 
@@ -191,6 +194,52 @@ TEST(Web, ThePageInChromiumShowsTheAntennaMovingAnAlarmItAcknowledgesAndAnAcknow
   for (const auto& a : list.is_array() ? list : list.value("alarms", json::array()))
     acked = acked || (a.value("code", "") == out["alarm_code"] && a.value("acknowledged_by", "") == "ana");
   EXPECT_TRUE(acked) << alarms.out;
+}
+
+TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
+  // ./meridian demo --console: the live demo scenario (real time), cut to its first 20 s, with the console
+  // the scenario runner starts and announces before time 0 (15 s after the start in real time); a Foxglove
+  // client reads the servo through it, in STANDBY and then in PROGRAM, and the run ends as any other (its
+  // summary, the console's log).
+  const fs::path dir = out_dir("web_demo");
+  const fs::path sc = variant("demo_live.pbtxt", "", dir / "cfg", {{"duration_s: 700", "duration_s: 20"}});
+  std::string text = read_text(sc);
+  for (const char* cut :
+       {"timeline { at_s: 150", "timeline { at_s: 270", "timeline { at_s: 400", "timeline { at_s: 660"})
+    text.erase(text.find(cut), text.find('\n', text.find(cut)) - text.find(cut) + 1);
+  std::ofstream(sc) << text;
+  const std::string cmd = kBin + "/meridian-scenario " + sc.string() + " --no-record --console 0 --out " +
+                          (dir / "run").string() + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out, url;
+  std::array<char, 4096> buf{};
+  while (url.empty() && fgets(buf.data(), buf.size(), p)) {
+    out += buf.data();
+    static const std::regex re("^operator console: (http://127\\.0\\.0\\.1:([0-9]+)/)");
+    std::smatch m;
+    const std::string line = buf.data();
+    if (std::regex_search(line, m, re)) url = m[1];
+  }
+  ASSERT_FALSE(url.empty()) << out;
+  const int port = std::stoi(url.substr(url.rfind(':') + 1));
+  const auto [status, body] = http_get(port, "/");
+  EXPECT_NE(status.find("200"), std::string::npos) << status;
+  EXPECT_NE(body.find("<title>Meridian console</title>"), std::string::npos);
+  const CmdResult r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
+                          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) +
+                          "/ --samples 5 --until-mode MODE_PROGRAM --timeout 40");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const json check = json::parse(r.out.substr(r.out.find('{')));
+  const json& modes = check["modes"];
+  EXPECT_NE(std::find(modes.begin(), modes.end(), "MODE_STANDBY"), modes.end()) << modes.dump();
+  EXPECT_NE(std::find(modes.begin(), modes.end(), "MODE_PROGRAM"), modes.end()) << modes.dump();
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = pclose(p);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  const json summary = json::parse(read_text(dir / "run" / "summary.json"));
+  EXPECT_EQ(summary["clock"], "realtime");
+  EXPECT_NE(read_text(dir / "run" / "meridian-web.log").find("console at " + url), std::string::npos);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ namespace {
 
 /// The comparison: every mode with the receiver noise and without it, one run each on its own domain.
 int compare(const meridian::scenario::Plan& plan, const std::string& scenario_path,
-            const std::string& out_dir) {
+            const std::string& out_dir, const std::string& clock) {
   const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
   std::vector<meridian::scenario::ModeRuns> runs;
   for (const auto& m : plan.compare_modes) {
@@ -37,6 +37,7 @@ int compare(const meridian::scenario::Plan& plan, const std::string& scenario_pa
                  "--track-mode",
                  m};
       if (noiseless) ps.argv.insert(ps.argv.end(), {"--receiver-noise-mrad", "0"});
+      if (!clock.empty()) ps.argv.insert(ps.argv.end(), {"--clock", clock});
       ps.log = fs::path(out_dir) / (sub + ".log");
       spdlog::info("compare: {} {}", m, noiseless ? "without receiver noise" : "with receiver noise");
       meridian::launch::Process run(ps);
@@ -72,15 +73,23 @@ int main(int argc, char** argv) {
                  "the mode timeline entries \"TRACK\" stand for (compare_modes runs)")
       ->check(CLI::IsMember({"AUTOTRACK", "PROGRAM", "AUGMENT", "AUGMENT_ESTIMATOR"}));
   app.add_flag("!--no-record", opt.record, "no meridian-recorder (no DIR/recording/*.mcap)");
+  std::string clock;
+  app.add_option("--clock", clock, "run the scenario in this clock instead of its own")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--console", opt.console_port,
+                 "also start the operator console (meridian-web) on 127.0.0.1 at this port (0: any free one)")
+      ->check(CLI::Range(0, 65535));
   app.add_option("--receiver-noise-mrad", opt.noise_override_mrad,
                  "overrides the receiver noise (compare_modes runs)")
       ->check(CLI::Range(0.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
   meridian::node::install_stop();
   try {
-    const auto plan = meridian::scenario::load_plan(scenario_path, track_mode);
+    auto plan = meridian::scenario::load_plan(scenario_path, track_mode);
+    if (!clock.empty()) plan.lockstep = clock == "lockstep";
     fs::create_directories(opt.out_dir);
-    if (!plan.compare_modes.empty() && track_mode.empty()) return compare(plan, scenario_path, opt.out_dir);
+    if (!plan.compare_modes.empty() && track_mode.empty())
+      return compare(plan, scenario_path, opt.out_dir, clock);
     json summary;
     return static_cast<int>(meridian::scenario::run(plan, opt, summary));
   } catch (const std::exception& e) {

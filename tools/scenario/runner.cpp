@@ -282,6 +282,7 @@ class Run {
     spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan_.name, dom_, port_,
                  launcher_.processes().size(), lockstep_ ? "lockstep" : "real time");
     wait_ready();
+    if (o_.console_port >= 0) announce_console();
     // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
     if (tracking_) retarget(*plan_.target, true);
     schedule();
@@ -359,6 +360,11 @@ class Run {
       extra_["meridian-recorder"] = {"--out", (out_ / "recording").string()};
       order.erase(std::find(order.begin(), order.end(), "meridian-recorder"));
       order.insert(order.begin(), "meridian-recorder");
+    }
+    if (o_.console_port >= 0) {
+      // The operator console beside the run (a viewer: it takes no part in a lockstep tick).
+      extra_["meridian-web"] = {"--bind", "127.0.0.1", "--port", std::to_string(o_.console_port)};
+      order.push_back("meridian-web");
     }
     for (const auto& name : order) {
       if (!extra_.count(name)) continue;
@@ -439,6 +445,27 @@ class Run {
   }
 
   /// Every process up with its inputs matched, and every command path of this runner matched.
+  /// The console's address, from its log (it may have taken any free port).
+  void announce_console() {
+    const fs::path log = out_ / "meridian-web.log";
+    const auto by = steady::now() + 10s;
+    while (steady::now() < by && !meridian::node::stop_requested()) {
+      std::ifstream in(log);
+      for (std::string line; std::getline(in, line);) {
+        const auto at = line.find("console at ");
+        if (at == std::string::npos) continue;
+        const std::string url = line.substr(at + 11, line.find(' ', at + 11) - at - 11);
+        spdlog::info("operator console: {} (open it in a browser)", url);
+        std::printf("operator console: %s\n", url.c_str());
+        std::fflush(stdout);
+        return;
+      }
+      fail_if_dead("during start-up");
+      waiter_.wait_for(50ms);
+    }
+    spdlog::warn("the console did not say where it listens within 10 s; see {}", log.string());
+  }
+
   void wait_ready() {
     auto& st = *st_;
     auto& rec = *rec_;
