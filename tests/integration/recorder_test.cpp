@@ -211,3 +211,63 @@ TEST(Recorder, ReplayingALockstepRunsInputsIntoAFreshServoReproducesItsDrivesExa
   std::printf("[ replay ] %zu drives of a fresh servo equal the recorded ones (%zu with current)\n", common,
               moving);
 }
+
+TEST(Recorder, ReplayingAPassIntoAFreshMonitorReproducesItsAlarms) {
+  // The lockstep star pass with a clogged pressure filter from the start and the pump losing half its
+  // pressure at 100 s, recorded. Its hardware frames, encoder, servo status and clock replayed into a fresh
+  // monitor on a domain of its own: the same alarms, raised at the same station time to the nanosecond
+  // (the rules count the frames' own stamps, not their arrival). At half the recorded pace (the run went
+  // at about 24 station seconds a wall second): the hardware frames are best-effort and keep-last 1, so
+  // a monitor that could not keep up would miss some. The one difference is honest: the fresh
+  // monitor's STANDBY for the pump finds no servo to answer it, and it says so (monitor.action_failed).
+  const fs::path dir = out_dir("recorder-monitor");
+  const fs::path sc = variant("star_case2.pbtxt",
+                              "faults { at_s: 0 axis: 1 parameter: \"filter1_k\" factor: 3 }\n"
+                              "faults { at_s: 100 axis: 1 parameter: \"supply_pressure_pa\" factor: 0.5 }\n",
+                              dir / "cfg", {{"duration_s: 1000", "duration_s: 130"}});
+  const json s = scenario(sc.string(), dir / "run", 0, true);
+  const auto files = recordings(dir / "run" / "recording");
+  ASSERT_EQ(files.size(), 1u);
+  // The original monitor's records, from the recording.
+  const CmdResult ex = run(kBin + "/meridianctl export " + files[0].string() + " --csv " +
+                           (dir / "csv").string() + " --topics meridian/monitor/alarm");
+  ASSERT_EQ(ex.rc, 0) << ex.out;
+  const Csv rec = read_csv(dir / "csv" / "meridian_monitor_alarm.csv");
+  // The monitor's own alarms (the pointing service's plan events reach it on meridian/alarm, not replayed).
+  std::map<std::string, std::string> original;  // code -> raised_tai_ns
+  for (const auto& row : rec.rows)
+    if (row[rec.col.at("raised_tai_ns")] != "0" && row[rec.col.at("source")] == "meridian-monitor")
+      original[row[rec.col.at("code")]] = row[rec.col.at("raised_tai_ns")];
+  ASSERT_TRUE(original.count("hyd.pressure_filter.1") && original.count("hyd.supply_low.1")) << ex.out;
+
+  LocalStation station("replay-monitor", kSrc + "/deploy/stations/sim34_azel.pbtxt");
+  station.start("meridian-monitor",
+                {"--clock", "sim", "--database", (station.dir / "alarms.sqlite").string()});
+  const CmdResult r = run(station.ctl() + "replay " + files[0].string() +
+                          " --rate 0.5 --topics meridian/clock,meridian/hw/health,meridian/hw/encoder,"
+                          "meridian/servo/status");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  json fresh;
+  std::string said;
+  ASSERT_TRUE(eventually(15, [&] {
+    const CmdResult a = run(station.ctl() + "alarms --all --json");
+    said = a.out;
+    if (a.rc != 1 || a.out.find('[') == std::string::npos) return false;  // 1: alarms active
+    fresh = json::parse(a.out.substr(a.out.find('[')));
+    std::size_t found = 0;
+    for (const auto& x : fresh) found += original.count(x["code"].get<std::string>());
+    said += "\n(" + std::to_string(found) + " of the " + std::to_string(original.size()) + " recorded)";
+    return found == original.size();
+  })) << said;
+  for (const auto& x : fresh) {
+    const std::string code = x["code"];
+    if (code == "monitor.action_failed") {
+      EXPECT_NE(x["text"].get<std::string>().find("hyd.supply_low.1"), std::string::npos) << x.dump();
+      continue;
+    }
+    ASSERT_TRUE(original.count(code)) << "raised only in the replay: " << x.dump();
+    EXPECT_EQ(std::to_string(x["raised_tai_ns"].get<std::int64_t>()), original[code]) << code;
+  }
+  std::printf("[ replay ] %zu alarms of the pass raised again by a fresh monitor at the same stamps\n",
+              original.size());
+}
