@@ -208,10 +208,13 @@ namespace meridian::tools {
 
 namespace {
 
-/// Ticks of the answer topic seen so far.
-class Answers final : public eprosima::fastdds::dds::DataReaderListener {
+/// What a reader's samples told so far, decoded from the catalogue's type and noted into `State` under a
+/// lock; a replay waits on it until a condition of the state holds.
+template <class State>
+class Awaited final : public eprosima::fastdds::dds::DataReaderListener {
  public:
-  explicit Answers(const md::TopicInfo& topic) : topic_(topic) {}
+  using Note = void (*)(State&, const json&);
+  Awaited(const md::TopicInfo& topic, Note note) : topic_(topic), note_(note) {}
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     md::RawSample s;
     eprosima::fastdds::dds::SampleInfo info;
@@ -220,57 +223,43 @@ class Answers final : public eprosima::fastdds::dds::DataReaderListener {
       try {
         const json v = decode_payload(topic_, s.bytes);
         std::lock_guard lock(mutex_);
-        newest_ = std::max(newest_, v.value("tick", std::uint64_t{0}));
-        any_ = true;
+        note_(state_, v);
       } catch (const std::exception&) {
       }
       cv_.notify_all();
     }
   }
-  /// Waits until a sample of tick >= k arrived; false after `guard`.
-  bool wait(std::uint64_t k, std::chrono::duration<double> guard) {
+  /// Waits until `ready(state)`; false after `guard`.
+  template <class Ready>
+  bool wait(std::chrono::duration<double> guard, Ready ready) {
     std::unique_lock lock(mutex_);
-    return cv_.wait_for(lock, guard, [&] { return any_ && newest_ >= k; });
+    return cv_.wait_for(lock, guard, [&] { return ready(state_); });
   }
 
  private:
   const md::TopicInfo& topic_;
+  Note note_;
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::uint64_t newest_ = 0;
-  bool any_ = false;
+  State state_{};
 };
 
-/// The command seqs answered on an ack topic so far.
-class Acks final : public eprosima::fastdds::dds::DataReaderListener {
- public:
-  explicit Acks(const md::TopicInfo& topic) : topic_(topic) {}
-  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
-    md::RawSample s;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (r->take_next_sample(&s, &info) == md::ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      try {
-        const json v = decode_payload(topic_, s.bytes);
-        std::lock_guard lock(mutex_);
-        seen_.insert(v.value("command_seq", std::uint64_t{0}));
-      } catch (const std::exception&) {
-      }
-      cv_.notify_all();
-    }
-  }
-  /// Waits until command `seq` is answered; false after `guard`.
-  bool wait(std::uint64_t seq, std::chrono::duration<double> guard) {
-    std::unique_lock lock(mutex_);
-    return cv_.wait_for(lock, guard, [&] { return seen_.count(seq) > 0; });
-  }
-
- private:
-  const md::TopicInfo& topic_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::set<std::uint64_t> seen_;
+/// The newest tick of the answer topic seen so far.
+struct AnsweredTicks {
+  std::uint64_t newest = 0;
+  bool any = false;
 };
+using Answers = Awaited<AnsweredTicks>;
+void note_answer(AnsweredTicks& s, const json& v) {
+  s.newest = std::max(s.newest, v.value("tick", std::uint64_t{0}));
+  s.any = true;
+}
+
+/// The command sequence numbers an ack topic has answered.
+using Acks = Awaited<std::set<std::uint64_t>>;
+void note_ack(std::set<std::uint64_t>& seen, const json& v) {
+  seen.insert(v.value("command_seq", std::uint64_t{0}));
+}
 
 /// The ack topic of a command topic ("meridian/servo/mode" -> "meridian/servo/ack"), or nullptr.
 const md::TopicInfo* ack_topic_of(const md::TopicInfo& command) {
@@ -345,12 +334,12 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
   if (o.lockstep)
     for (const auto& [t, w] : writers)
       if (const auto* a = ack_topic_of(*t); a && !writers.count(a) && !acks.count(t)) {
-        auto listener = std::make_unique<Acks>(*a);
+        auto listener = std::make_unique<Acks>(*a, note_ack);
         auto* reader = raw.reader(*a, listener.get());
         acks[t] = {std::move(listener), reader};
       }
   if (o.lockstep) {
-    answers = std::make_unique<Answers>(*answer);
+    answers = std::make_unique<Answers>(*answer, note_answer);
     answer_reader = raw.reader(*answer, answers.get());
     // On the recorded clock each tick goes: its clock sample, the inputs the recorded answer came after,
     // the wait for the new answer, then what the recording holds after the answer. The recording has
@@ -415,7 +404,7 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
 
   const auto guard = std::chrono::duration<double>(o.answer_guard_s);
   auto await_answer = [&](std::uint64_t tick) {
-    if (answers->wait(tick, guard)) return;
+    if (answers->wait(guard, [tick](const AnsweredTicks& a) { return a.any && a.newest >= tick; })) return;
     ++result.unanswered;
     if (result.unanswered_ticks.size() < 10) result.unanswered_ticks.push_back(tick);
   };
@@ -455,7 +444,10 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
     if (writers[it.topic]->write(&s)) {
       ++result.messages;
       ++result.per_topic[it.topic->name];
-      if (ack != acks.end() && !ack->second.first->wait(seq, guard)) ++result.unacked;
+      if (ack != acks.end() && !ack->second.first->wait(guard, [seq](const std::set<std::uint64_t>& seen) {
+            return seen.count(seq) > 0;
+          }))
+        ++result.unacked;
     }
   }
   if (o.lockstep && tick && awaited != tick) await_answer(*tick);
