@@ -143,6 +143,15 @@ constexpr AlarmRule kRules[] = {
      "the host's launcher starts again (`./meridian up`)",
      "a station process keeps failing: read its log, remove the cause, then restart the host's launcher", 0.0,
      0.0},
+    {"launch.frozen.*", "service", S::kSerious, A::kNone, "meridian-launcher",
+     "a process placed on a host was alive but silent for `supervision.watchdog_s` (no ServiceState "
+     "heartbeat): stopped or stuck whole (`launch.frozen.<service>`); its launcher killed it to be started "
+     "again (the text names the process, its pid, the host and the silence). The one way a frozen monitor "
+     "is named: its successor takes the alarm over",
+     "its next instance has been heard for 5 s (or `watchdog_s` if longer)",
+     "a station process froze: read its log around the time; if it recurs, look for what stops it (a "
+     "debugger, a stalled disk, memory pressure)",
+     0.0, 0.0},
     {"gateway.duplicate", "service", S::kSerious, A::kNone, "meridian-gateway",
      "another gateway of the antenna started earlier: this one stands by", "the other gateway is gone",
      "two gateways for one antenna: stop the one that should not run", 0.0, 0.0},

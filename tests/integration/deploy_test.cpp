@@ -11,6 +11,12 @@
 
 namespace {
 
+/// The loop's processes (sim, gateway, servo) placed on the one host.
+constexpr const char* kLoopPlacements =
+    "placement { process: \"meridian-sim\" host: \"local\" }\n"
+    "placement { process: \"meridian-gateway\" host: \"local\" }\n"
+    "placement { process: \"meridian-servo\" host: \"local\" }\n";
+
 /// sim40 with one host (this machine's loopback), its hardware on `port`, and `placements` appended.
 fs::path placed_station(const fs::path& dir, const std::string& port, const std::string& placements) {
   std::ifstream in(kSrc + "/deploy/stations/sim40.pbtxt");
@@ -58,13 +64,11 @@ TEST(Deploy, TheLauncherStartsWhatIsPlacedRestartsAKilledProcessAndStopsAFailing
   const fs::path dir = out_dir("deploy_launcher");
   const std::string port = std::to_string(meridian::launch::free_tcp_port());
   // meridian-predict is given an option it does not know: it exits at once, every time.
-  const fs::path st =
-      placed_station(dir, port,
-                     "placement { process: \"meridian-sim\" host: \"local\" }\n"
-                     "placement { process: \"meridian-gateway\" host: \"local\" }\n"
-                     "placement { process: \"meridian-servo\" host: \"local\" }\n"
-                     "placement { process: \"meridian-predict\" host: \"local\" arg: \"--no-such-option\" }\n"
-                     "supervision { restart_min_s: 0.2 crash_loop_exits: 3 crash_loop_window_s: 60 }\n");
+  const fs::path st = placed_station(
+      dir, port,
+      std::string(kLoopPlacements) +
+          "placement { process: \"meridian-predict\" host: \"local\" arg: \"--no-such-option\" }\n"
+          "supervision { restart_min_s: 0.2 crash_loop_exits: 3 crash_loop_window_s: 60 }\n");
   meridian::launch::Launcher procs;
   auto& launcher = start_launcher(procs, st, dir, lease.domain());
   const std::string ctl =
@@ -119,6 +123,72 @@ TEST(Deploy, TheLauncherStartsWhatIsPlacedRestartsAKilledProcessAndStopsAFailing
   EXPECT_TRUE(children_of(st).empty());
   EXPECT_FALSE(fs::exists(dir / "run" / "placed.local.pid"));
   EXPECT_NE(read_text(dir / "launcher.log").find("every process stopped"), std::string::npos);
+}
+
+TEST(Deploy, TheLaunchersWatchdogNamesAFrozenMonitorKillsItAndItsRestartRaisesNoFalseAlarm) {
+  // The monitor frozen (SIGSTOP) under its launcher: it cannot name itself, so the launcher does. Silent
+  // for supervision.watchdog_s (2 s here) while alive: launch.frozen.monitor is raised, the monitor is
+  // killed and started again, the new one names the crash (service.monitor.restarted, its running marker)
+  // and takes the launcher's alarm over, which clears once the new instance is heard.
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_frozen");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  const fs::path st = placed_station(
+      dir, port,
+      std::string(kLoopPlacements) +
+          "placement { process: \"meridian-monitor\" host: \"local\" arg: \"--database\" arg: \"" +
+          (dir / "alarms.sqlite").string() +
+          "\" }\n"
+          "supervision { restart_min_s: 0.2 watchdog_s: 2 }\n");
+  meridian::launch::Launcher procs;
+  start_launcher(procs, st, dir, lease.domain());
+  const std::string ctl =
+      kBin + "/meridianctl --station " + st.string() + " --domain " + std::to_string(lease.domain()) + " ";
+  CmdResult s;
+  ASSERT_TRUE(eventually(30,
+                         [&] {
+                           s = run(ctl + "status --json --wait 1");
+                           return s.rc == 0 && s.out.find("\"meridian-monitor\"") != std::string::npos &&
+                                  children_of(st).count("meridian-monitor");
+                         }))
+      << s.out << read_text(dir / "launcher.log");
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // heard for a while: the watchdog is armed
+  const pid_t monitor = children_of(st).at("meridian-monitor");
+  const auto frozen_at = std::chrono::steady_clock::now();
+  kill(monitor, SIGSTOP);
+  ASSERT_TRUE(eventually(20, [&] {
+    const auto c = children_of(st);
+    return c.count("meridian-monitor") && c.at("meridian-monitor") != monitor;
+  })) << read_text(dir / "launcher.log");
+  const double replaced_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - frozen_at).count();
+  const std::string log = read_text(dir / "launcher.log");
+  EXPECT_NE(log.find("meridian-monitor (pid " + std::to_string(monitor) +
+                     ") on host local is alive but silent for"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("supervision.watchdog_s 2.0): frozen; killed, to be started again"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("restarted meridian-monitor"), std::string::npos) << log;
+  // The new monitor: the crash named, and the launcher's alarm taken over and cleared once it was heard.
+  json rec;
+  ASSERT_TRUE(eventually(20, [&] {
+    const CmdResult a = run(ctl + "alarms --all --json");
+    if (a.out.find('[') == std::string::npos) return false;
+    rec = json::parse(a.out.substr(a.out.find('[')));
+    bool restarted = false, frozen_cleared = false;
+    for (const auto& x : rec) {
+      restarted = restarted || x["code"] == "service.monitor.restarted";
+      frozen_cleared =
+          frozen_cleared || (x["code"] == "launch.frozen.monitor" && x["raises"].get<int>() >= 1 &&
+                             x["cleared_tai_ns"].get<std::int64_t>() != 0);
+    }
+    return restarted && frozen_cleared;
+  })) << rec.dump(1);
+  // No service is called lost for the time the monitor was frozen or restarting.
+  for (const auto& x : rec)
+    EXPECT_EQ(x["code"].get<std::string>().find(".lost"), std::string::npos) << x.dump();
+  std::printf("[ watchdog ] a frozen monitor (2 s watchdog) replaced %.1f s after the freeze\n", replaced_s);
 }
 
 TEST(Deploy, AKilledLauncherLeavesNothingAndAHostThatIsNotThisMachineIsRefused) {

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -38,6 +39,9 @@ double now_s() {
 struct Supervised {
   meridian::launch::Process* proc = nullptr;
   ml::RestartPolicy policy;
+  ml::Watchdog dog;
+  bool frozen = false;  // killed by the watchdog: its alarm clears once the next instance has run a while
+  std::optional<double> heard_again;  // when the next instance was first heard
   double started = 0;
   std::optional<double> restart_at;  // when it is to start again
   bool given_up = false;
@@ -47,6 +51,12 @@ struct Supervised {
 std::string crash_code(const std::string& process) {
   const std::string prefix = "meridian-";
   return "launch.crash_loop." + (process.rfind(prefix, 0) == 0 ? process.substr(prefix.size()) : process);
+}
+
+/// The alarm of a frozen process: launch.frozen.monitor for meridian-monitor.
+std::string frozen_code(const std::string& process) {
+  const std::string prefix = "meridian-";
+  return "launch.frozen." + (process.rfind(prefix, 0) == 0 ? process.substr(prefix.size()) : process);
 }
 
 /// The directory of this executable: the station's other binaries sit beside it.
@@ -99,7 +109,15 @@ int main(int argc, char** argv) {
       spec.argv.push_back(exe.string());
       spec.argv.insert(spec.argv.end(), p.args.begin(), p.args.end());
       spec.log = logs / (p.process + ".log");
-      sup.push_back({&launcher.add(spec), ml::RestartPolicy(st.supervision()), 0, std::nullopt, false});
+      Supervised one{&launcher.add(spec),
+                     ml::RestartPolicy(st.supervision()),
+                     ml::Watchdog(st.supervision().watchdog_s()),
+                     false,
+                     std::nullopt,
+                     0,
+                     std::nullopt,
+                     false};
+      sup.push_back(std::move(one));
     }
     auto describe = [&] {
       std::string running, stopped;
@@ -113,8 +131,12 @@ int main(int argc, char** argv) {
     };
     spdlog::info("host {} ({}): {} processes placed here, logs in {}", host.name(), host.address(),
                  plan.size(), logs.string());
+    // Every process's heartbeat (its ServiceState, state class), for the watchdog.
+    auto states = node.participant().reader<meridian::dds::topic::ServiceState>();
     for (auto& s : sup) {  // a crash loop of an earlier launcher is over once this one starts the process
       alarms.set(crash_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
+                 "started again by the launcher of host " + host.name(), node.clock().now());
+      alarms.set(frozen_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
                  "started again by the launcher of host " + host.name(), node.clock().now());
       s.proc->start();
       s.started = now_s();
@@ -129,15 +151,48 @@ int main(int argc, char** argv) {
     while (!meridian::node::stop_requested()) {
       bool changed = false;
       const double t = now_s();
+      msg::ServiceState heard;
+      while (states.take(heard))
+        for (auto& s : sup)
+          if (s.proc->alive() && heard.service() == s.proc->name() && heard.pid() == s.proc->pid()) {
+            s.dog.heard(t);
+            if (s.frozen && !s.heard_again) s.heard_again = t;
+          }
+      // A frozen process's alarm clears once its next instance has been heard for a while (at least 5 s):
+      // long enough for a restarted monitor to have taken the raise before the clear.
+      for (auto& s : sup)
+        if (s.frozen && s.heard_again && t - *s.heard_again >= std::max(5.0, st.supervision().watchdog_s())) {
+          s.frozen = false;
+          s.heard_again.reset();
+          alarms.set(frozen_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
+                     "running again (pid " + std::to_string(s.proc->pid()) + ")", node.clock().now());
+        }
       for (auto& s : sup) {
         if (s.given_up) continue;
         if (s.restart_at) {
           if (t < *s.restart_at) continue;
           s.restart_at.reset();
           s.proc->start();
+          s.dog.started();
           s.started = t;
           spdlog::warn("restarted {} (pid {}, start {})", s.proc->name(), s.proc->pid(), s.proc->starts());
           changed = true;
+          continue;
+        }
+        if (s.proc->alive() && s.dog.frozen(t)) {
+          // Stopped or stuck whole: a SIGKILL reaches it either way, and the exit path below restarts it.
+          char why[320];
+          std::snprintf(why, sizeof why,
+                        "%s (pid %d) on host %s is alive but silent for %.1f s (no heartbeat; "
+                        "supervision.watchdog_s %.1f): frozen; killed, to be started again",
+                        s.proc->name().c_str(), static_cast<int>(s.proc->pid()), host.name().c_str(),
+                        s.dog.silent_s(t), st.supervision().watchdog_s());
+          spdlog::error("{}", why);
+          alarms.raise(frozen_code(s.proc->name()), msg::SEVERITY_SERIOUS, why, node.clock().now());
+          s.frozen = true;
+          s.heard_again.reset();
+          s.dog.started();
+          ::kill(s.proc->pid(), SIGKILL);
           continue;
         }
         if (s.proc->alive()) continue;

@@ -1,7 +1,7 @@
 // The per-host launcher's decisions, apart from processes and DDS so that they can be tested: which host
 // of the station file this machine is, what it starts there, and when a process that ended is started
 // again (back-off doubling from supervision.restart_min_s to restart_max_s; crash_loop_exits ends within
-// crash_loop_window_s stop the restarts).
+// crash_loop_window_s stop the restarts), and when a process that is alive but silent is frozen.
 #pragma once
 #include <optional>
 #include <string>
@@ -24,6 +24,25 @@ struct Planned {
 /// take it) --clock real, then the placement's own arguments.
 std::vector<Planned> plan_host(const meridian::config::Station& station, const std::string& host,
                                const std::string& station_path, unsigned domain);
+
+/// The heartbeat watchdog of one process (supervision.watchdog_s), on the launcher's monotonic clock: armed
+/// by the first ServiceState heard from the running instance (a process that never comes up is the exit
+/// path's to judge), frozen once silent for the timeout since the last one.
+class Watchdog {
+ public:
+  explicit Watchdog(double timeout_s) : timeout_(timeout_s) {}
+  /// A new instance started: not judged until it is heard.
+  void started() { heard_.reset(); }
+  void heard(double now) { heard_ = now; }
+  bool armed() const { return heard_.has_value(); }
+  bool frozen(double now) const { return timeout_ > 0 && heard_ && now - *heard_ >= timeout_; }
+  /// Seconds since the last heartbeat (0 before the first).
+  double silent_s(double now) const { return heard_ ? now - *heard_ : 0.0; }
+
+ private:
+  double timeout_;
+  std::optional<double> heard_;
+};
 
 /// The restart policy of one process, on the launcher's monotonic clock (seconds).
 class RestartPolicy {

@@ -89,6 +89,26 @@ TEST(Launcher, RestartsBackOffDoublingAndACrashLoopStopsThem) {
   for (int k = 0; k < 10; ++k) EXPECT_DOUBLE_EQ(*q.ended(100.0 * k, 100.0 * k + 90), 100.0 * k + 90.5);
 }
 
+TEST(Launcher, TheWatchdogJudgesAProcessOnlyOnceHeardAndFrozenAfterItsTimeoutOfSilence) {
+  ml::Watchdog dog(10);
+  EXPECT_FALSE(dog.armed());
+  EXPECT_FALSE(dog.frozen(1000));  // never heard: starting up, not frozen
+  dog.heard(100);
+  for (double t = 100; t < 200; t += 0.5) {  // heartbeats every 0.5 s
+    dog.heard(t);
+    EXPECT_FALSE(dog.frozen(t + 0.4));
+  }
+  EXPECT_FALSE(dog.frozen(209.4));
+  EXPECT_TRUE(dog.frozen(209.5));  // 10 s since the last, at 199.5
+  EXPECT_DOUBLE_EQ(dog.silent_s(209.5), 10.0);
+  dog.started();  // the next instance
+  EXPECT_FALSE(dog.frozen(1000));
+  EXPECT_DOUBLE_EQ(dog.silent_s(1000), 0.0);
+  ml::Watchdog off(0);
+  off.heard(0);
+  EXPECT_FALSE(off.frozen(1e9));
+}
+
 }  // namespace
 
 namespace {
