@@ -52,6 +52,7 @@ class RepeatedCause {
 
 struct GatewayNode::Impl {
   meridian::node::Node& node;
+  HardwareClock hardware_clock;
   std::uint16_t port;
   meridian::dds::Writer<msg::Encoder> encoder;
   meridian::dds::Writer<msg::Receiver> receiver;
@@ -80,8 +81,9 @@ struct GatewayNode::Impl {
   std::atomic<std::uint64_t> foreign_drives{0};  // drives from a second writer, refused (forwarder thread)
   std::uint64_t foreign_announced = 0;
 
-  Impl(meridian::node::Node& n, int p)
+  Impl(meridian::node::Node& n, int p, HardwareClock c)
       : node(n),
+        hardware_clock(c),
         port(static_cast<std::uint16_t>(p > 0 ? p : static_cast<int>(n.station().hardware().port()))),
         encoder(n.participant().writer<topic::Encoder>()),
         receiver(n.participant().writer<topic::Receiver>()),
@@ -281,6 +283,16 @@ struct GatewayNode::Impl {
       if (!m.has_frame()) continue;
       const auto& f = m.frame();
       lockstep = f.lockstep();
+      if ((hardware_clock == HardwareClock::kReal && lockstep) ||
+          (hardware_clock == HardwareClock::kLockstep && !lockstep)) {
+        fault(lockstep ? "hardware refused: a frame claims lockstep, but this gateway runs in real time "
+                         "(--hardware-clock real): frames that claim lockstep are not judged for a flood"
+                       : "hardware refused: a frame claims real time, but this gateway runs in lockstep "
+                         "(--hardware-clock lockstep)");
+        publish_unavailable();
+        flooded = true;  // backed off from like a refusal
+        return served;
+      }
       if (f.axis_size() != 2) {
         fault("hardware frame with " + std::to_string(f.axis_size()) +
               (f.axis_size() == 1 ? " axis" : " axes") + ", the mount has 2");
@@ -465,7 +477,8 @@ struct GatewayNode::Impl {
   }
 };
 
-GatewayNode::GatewayNode(meridian::node::Node& node, int port) : impl_(std::make_unique<Impl>(node, port)) {}
+GatewayNode::GatewayNode(meridian::node::Node& node, int port, HardwareClock clock)
+    : impl_(std::make_unique<Impl>(node, port, clock)) {}
 GatewayNode::~GatewayNode() = default;
 int GatewayNode::run() { return impl_->run(); }
 

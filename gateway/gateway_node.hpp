@@ -9,8 +9,13 @@ namespace meridian::gateway {
 
 class GatewayNode {
  public:
+  /// Which clock the hardware's frames may declare: kAny believes each frame's `lockstep` flag (a test
+  /// bench, where the sim may run either way); kReal refuses a frame that claims lockstep, and kLockstep
+  /// one that claims real time. A frame that claims lockstep is not judged for a flood (the sim paces it),
+  /// so a deployed gateway runs kReal: a hostile peer cannot opt out of the check.
+  enum class HardwareClock { kAny, kReal, kLockstep };
   /// port: the hardware's TCP port, -1 for the station file's.
-  GatewayNode(meridian::node::Node& node, int port);
+  GatewayNode(meridian::node::Node& node, int port, HardwareClock clock = HardwareClock::kAny);
   ~GatewayNode();
   int run();
 

@@ -36,9 +36,10 @@ class FakeHardware {
     std::string garbage;        // bytes sent instead of anything else when not empty
     bool frames = true;         // frames at `period_s` after the Hello
     double period_s = 0.05;
-    int axes = 2;          // axes in each frame
-    bool flood = false;    // frames back to back, each stamped now, never paced
-    int step_back_at = 0;  // from this frame on, stamps 200 ms earlier (a clock stepped back)
+    int axes = 2;                 // axes in each frame
+    bool flood = false;           // frames back to back, each stamped now, never paced
+    int step_back_at = 0;         // from this frame on, stamps 200 ms earlier (a clock stepped back)
+    bool claim_lockstep = false;  // frames say lockstep (a real-time gateway must refuse them)
     // After this many good frames: the raw bytes of `cut_bytes`, or the first half of the next frame
     // when empty; then the peer hangs up (0: never).
     int cut_after = 0;
@@ -118,7 +119,7 @@ class FakeHardware {
         f->set_tai_ns(meridian::time::RealClock().now() -
                       (b.step_back_at > 0 && static_cast<int>(k) >= b.step_back_at ? 200'000'000LL : 0));
         f->set_period_s(b.period_s);
-        f->set_lockstep(false);
+        f->set_lockstep(b.claim_lockstep);
         for (int i = 0; i < std::max(b.axes, 2); ++i) f->add_axis();
         f->mutable_health()->set_interlocks_ok(true);
         f->mutable_health()->set_breakers_ok(true);

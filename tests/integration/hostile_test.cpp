@@ -415,7 +415,8 @@ json newest_servo_status(const LocalStation& st) {
 TEST(Hostile, AHardwarePeerThatMisbehavesIsRefusedWithAReasonAnAlarmAndABrakedServo) {
   // One station (gateway, servo, monitor) and one hardware peer that turns hostile in each way in turn,
   // after serving good frames with the servo holding a position: a length prefix of 2^31, a frame cut
-  // in half by a hang-up, frames with three axes and with one, a flood of frames. Each time the gateway
+  // in half by a hang-up, frames with three axes and with one, a flood of frames, a flood whose frames
+  // claim lockstep (so as not to be judged for a flood). Each time the gateway
   // survives and says why; where the link stays down, the monitor's link.down alarm carries the reason
   // and the servo brakes.
   LocalStation station("hostile-hardware");
@@ -428,7 +429,9 @@ TEST(Hostile, AHardwarePeerThatMisbehavesIsRefusedWithAReasonAnAlarmAndABrakedSe
       f.mutable_axis(i)->set_brake_engaged(!last.brake_release[i]);
     }
   });
-  auto& gateway = station.start("meridian-gateway", {"--port", std::to_string(port)});
+  // As deployed (the launcher's placement): the hardware's frames must be real time.
+  auto& gateway =
+      station.start("meridian-gateway", {"--port", std::to_string(port), "--hardware-clock", "real"});
   auto& servo = station.start("meridian-servo", {"--clock", "real"});
   station.start("meridian-monitor",
                 {"--clock", "real", "--database", (station.dir / "alarms.sqlite").string()});
@@ -467,6 +470,13 @@ TEST(Hostile, AHardwarePeerThatMisbehavesIsRefusedWithAReasonAnAlarmAndABrakedSe
     auto b = good;
     b.flood = true;
     cases.push_back({"flood", b, "hardware floods the link", true});
+  }
+  {
+    // The same flood, its frames claiming lockstep (which the flood check does not judge): refused.
+    auto b = good;
+    b.flood = true;
+    b.claim_lockstep = true;
+    cases.push_back({"flood claiming lockstep", b, "hardware refused: a frame claims lockstep", true});
   }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);

@@ -30,6 +30,11 @@ std::vector<Planned> plan_host(const meridian::config::Station& station, const s
         p.args.push_back("--clock");
         p.args.push_back("real");
       }
+      // The gateway believes no frame that claims lockstep: a deployed station's hardware is real time.
+      if (pl.process() == std::string("meridian-gateway")) {
+        p.args.push_back("--hardware-clock");
+        p.args.push_back("real");
+      }
       p.args.insert(p.args.end(), pl.arg().begin(), pl.arg().end());
       out.push_back(std::move(p));
     }

@@ -324,7 +324,8 @@ class Run {
       extra_["meridian-sim"].push_back("--duration");
       extra_["meridian-sim"].push_back(std::to_string(plan_.scenario.duration_s()));
     }
-    extra_["meridian-gateway"] = {"--port", std::to_string(port_)};
+    extra_["meridian-gateway"] = {"--port", std::to_string(port_), "--hardware-clock",
+                                  lockstep_ ? "lockstep" : "real"};
     extra_["meridian-monitor"] = {"--clock", clock, "--database", (out_ / "alarms.sqlite").string()};
     extra_["meridian-servo"] = {"--clock", clock, "--rate-hz", rate};
     if (plan_.scenario.has_feed_forward()) {

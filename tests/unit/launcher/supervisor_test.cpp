@@ -61,9 +61,11 @@ TEST(Launcher, AHostStartsItsProcessesInTheStationsOrderWithTheirArguments) {
                                           "--clock",        "real",
                                           "--feed-forward", "on"};
   EXPECT_EQ(plan[2].args, servo);
+  // No station clock of its own; the hardware's frames must be real time (a claim of lockstep is refused).
   const std::vector<std::string> gateway = {
-      "--station", "/etc/meridian/three.pbtxt", "--domain", "7", "--host", "antenna"};
-  EXPECT_EQ(plan[1].args, gateway);  // no station clock of its own
+      "--station", "/etc/meridian/three.pbtxt", "--domain", "7", "--host",
+      "antenna",   "--hardware-clock",          "real"};
+  EXPECT_EQ(plan[1].args, gateway);
   EXPECT_EQ(ml::plan_host(three_hosts(), "ops", "f", 0).size(), 2u);
   EXPECT_TRUE(ml::plan_host(three_hosts(), "tools", "f", 0).empty());
 }
@@ -148,7 +150,7 @@ TEST(Launcher, SystemdUnitsPerPlacedProcessWithRealTimeForTheLoopAndATarget) {
     if (pl.process() == "meridian-gateway") pl.add_arg("--realtime"), pl.add_arg("60");
   const std::string gw =
       meridian::launcher::systemd_units(own, "antenna", paths).at("meridian-three-gateway.service");
-  EXPECT_NE(gw.find("--host antenna --realtime 60\n"), std::string::npos) << gw;
+  EXPECT_NE(gw.find("--host antenna --hardware-clock real --realtime 60\n"), std::string::npos) << gw;
   EXPECT_NE(gw.find("LimitRTPRIO=60\n"), std::string::npos) << gw;
 }
 
