@@ -529,22 +529,29 @@ int pointing(meridian::dds::Participant& p, const std::string& antenna, const st
 /// goes to the pointing service. The estimate is of the error of the demand, which already runs ahead by the
 /// pointing service's time bias (the estimator moves with every change of it): what is sent is the bias in
 /// use (the pointing state) plus the estimate, so that applying twice does not undo the first.
-int estimate(meridian::dds::Participant& p, const std::string& antenna, double wait_s, bool as_json,
-             bool apply) {
-  auto reader = p.reader<topic::AugmentEstimate>();
-  msg::PredictErrorEstimate e;
+/// The newest sample of a state-class topic for `antenna` ("": any) within `wait_s`; false if none came.
+template <class Tag>
+bool newest_state(meridian::dds::Participant& p, const std::string& antenna, double wait_s,
+                  typename Tag::Type& out) {
+  auto reader = p.reader<Tag>();
   bool have = false;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested() && !have) {
-    msg::PredictErrorEstimate x;
+    typename Tag::Type x;
     while (reader.take(x))
       if (antenna.empty() || x.antenna() == antenna) {
-        e = x;
+        out = x;
         have = true;
       }
     if (!have) std::this_thread::sleep_for(50ms);
   }
-  if (!have) {
+  return have;
+}
+
+int estimate(meridian::dds::Participant& p, const std::string& antenna, double wait_s, bool as_json,
+             bool apply) {
+  msg::PredictErrorEstimate e;
+  if (!newest_state<topic::AugmentEstimate>(p, antenna, wait_s, e)) {
     std::cerr << "meridianctl estimate: no estimate from meridian-augment in " << wait_s << " s\n";
     return 3;
   }
@@ -576,20 +583,8 @@ int estimate(meridian::dds::Participant& p, const std::string& antenna, double w
     std::cerr << "meridianctl estimate: no time bias estimated yet; nothing sent\n";
     return 1;
   }
-  auto states = p.reader<topic::PointingState>();
   msg::PointingState ps;
-  bool have_state = false;
-  const auto state_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-  while (!have_state && std::chrono::steady_clock::now() < state_end && !meridian::node::stop_requested()) {
-    msg::PointingState x;
-    while (states.take(x))
-      if (x.antenna() == e.antenna()) {
-        ps = x;
-        have_state = true;
-      }
-    if (!have_state) std::this_thread::sleep_for(50ms);
-  }
-  if (!have_state) {
+  if (!newest_state<topic::PointingState>(p, e.antenna(), wait_s, ps)) {
     std::cerr << "meridianctl estimate: no state from meridian-pointing for " << e.antenna() << " in "
               << wait_s << " s: the time bias in use is unknown; nothing sent\n";
     return 3;

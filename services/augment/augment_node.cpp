@@ -187,8 +187,7 @@ struct AugmentNode::Impl {
       DemandAt d;
       d.tai = m.tai_ns();
       d.usable = m.valid() && m.tracking() && !m.scanning() && !m.limited() &&
-                 std::isfinite(m.time_bias_s()) && std::isfinite(m.position_bias_rad()[0]) &&
-                 std::isfinite(m.position_bias_rad()[1]);
+                 std::isfinite(m.position_bias_rad()[0]) && std::isfinite(m.position_bias_rad()[1]);
       d.time_bias_s = m.time_bias_s();
       for (std::size_t i = 0; i < 2; ++i) {
         d.g.position_rad[i] = m.axis()[i].position_rad();
@@ -260,7 +259,8 @@ struct AugmentNode::Impl {
     // time bias in the demand (the estimate handed to the pointing service, or the operator's) moves the
     // error it leaves by as much: the model follows at once instead of learning it again.
     if (have_g && from->time_bias_s != demand_time_bias) {
-      if (std::isfinite(from->time_bias_s)) est.shift_time_bias(-(from->time_bias_s - demand_time_bias));
+      est.shift_time_bias(
+          -(from->time_bias_s - demand_time_bias));  // finite: a demand that is not is refused
       spdlog::info("estimator: the demand's time bias {:+.3f} -> {:+.3f} ms; the estimate moved with it",
                    demand_time_bias * 1e3, from->time_bias_s * 1e3);
       demand_time_bias = from->time_bias_s;

@@ -47,17 +47,14 @@ struct Supervised {
   bool given_up = false;
 };
 
-/// The alarm of a crash loop: launch.crash_loop.servo for meridian-servo.
-std::string crash_code(const std::string& process) {
+/// A launcher alarm's code for a process: launch.<what>.servo for meridian-servo.
+std::string launch_code(const std::string& what, const std::string& process) {
   const std::string prefix = "meridian-";
-  return "launch.crash_loop." + (process.rfind(prefix, 0) == 0 ? process.substr(prefix.size()) : process);
+  return "launch." + what + "." + (process.rfind(prefix, 0) == 0 ? process.substr(prefix.size()) : process);
 }
-
-/// The alarm of a frozen process: launch.frozen.monitor for meridian-monitor.
-std::string frozen_code(const std::string& process) {
-  const std::string prefix = "meridian-";
-  return "launch.frozen." + (process.rfind(prefix, 0) == 0 ? process.substr(prefix.size()) : process);
-}
+/// The alarm of a crash loop (launch.crash_loop.servo) and of a frozen process (launch.frozen.monitor).
+std::string crash_code(const std::string& process) { return launch_code("crash_loop", process); }
+std::string frozen_code(const std::string& process) { return launch_code("frozen", process); }
 
 /// The directory of this executable: the station's other binaries sit beside it.
 fs::path own_dir() {
