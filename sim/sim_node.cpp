@@ -267,6 +267,10 @@ struct SimNode::Impl {
   }
 
   void accept_if_idle(int timeout_ms) {
+    // Before time starts or while held nothing is read from the controller, so its leaving is looked
+    // for here: a gateway restarted meanwhile is served, not refused as a second controller while the
+    // first tick would go to the one that left.
+    if (conn.open() && conn.peer_gone()) drop("closed by peer while time stood still");
     if (conn.open()) {
       // One controller at a time: a second one is accepted only to be refused, said and counted.
       const int extra = meridian::hwlink::accept_tcp(listen_fd, 0, -1);

@@ -57,6 +57,13 @@ void Connection::close() {
   in_.clear();
 }
 
+bool Connection::peer_gone() const {
+  if (fd_ < 0) return true;
+  pollfd p{fd_, POLLRDHUP, 0};
+  if (::poll(&p, 1, 0) < 0) return false;  // EINTR: asked again on the next look
+  return (p.revents & (POLLRDHUP | POLLHUP | POLLERR | POLLNVAL)) != 0;
+}
+
 void Connection::shutdown() {
   if (fd_ >= 0) ::shutdown(fd_, SHUT_RDWR);
 }

@@ -35,6 +35,10 @@ class Connection {
   const std::string& error() const { return error_; }
   /// Why the last send failed (the writing thread's).
   const std::string& send_error() const { return send_error_; }
+  /// True when the peer has closed or reset its end, whatever is still unread: for a side that is not
+  /// reading now (a sim before time starts), so that it does not keep serving a controller that is gone.
+  /// Does not block and reads nothing.
+  bool peer_gone() const;
   void close();
   /// Shuts the socket down so that a blocked receive in another thread returns.
   void shutdown();

@@ -96,13 +96,24 @@ inline Csv read_csv(const fs::path& file) {
 /// The rows of a CSV file, without its header.
 inline std::vector<std::vector<std::string>> csv(const fs::path& file) { return read_csv(file).rows; }
 
-/// Processes of a test station on a domain of its own; every process is stopped when it goes, whatever
-/// the test did (an ASSERT between starts leaks nothing).
+/// A file's whole text ("" when it cannot be read).
 inline std::string read_text(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+/// The last `lines` lines of a log, for a failure message: where a process gave up is at its end, and a
+/// whole log in a failure is cut in the middle by whoever shows it.
+inline std::string log_tail(const fs::path& p, std::size_t lines = 40) {
+  const std::string text = read_text(p);
+  std::size_t at = text.size(), seen = 0;
+  while (at > 0 && seen <= lines)
+    if (text[--at] == '\n') ++seen;
+  return (at > 0 ? "[... " + p.filename().string() + ", its last " + std::to_string(lines) + " lines]\n"
+                 : "") +
+         text.substr(at == 0 ? 0 : at + 1);
 }
 
 inline std::size_t count_of(const std::string& text, const std::string& what) {
@@ -122,6 +133,8 @@ bool eventually(double seconds, Pred pred) {
   return pred();
 }
 
+/// Processes of a test station on a domain of its own; every process is stopped when it goes, whatever
+/// the test did (an ASSERT between starts leaks nothing).
 struct LocalStation {
   meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
   meridian::launch::Launcher procs;

@@ -646,6 +646,42 @@ TEST(Hostile, TheSimRefusesAHostileControllerAndASecondOneWhileItServesTheGatewa
   EXPECT_NE(st.out.find("hardware link up"), std::string::npos) << st.out;
 }
 
+TEST(Hostile, TheSimServesTheControllerThatReplacedOneThatLeftWhileTimeStoodStill) {
+  // A lockstep sim held at tick 0 reads nothing from its controller. A gateway restarted then (the
+  // scenario runner's repair of a secure start does so) must be served: before, the sim kept the one that
+  // had left, refused the new one as a second controller, and the first ticks went unanswered.
+  LocalStation station("hostile-replaced");
+  const auto port = meridian::launch::free_tcp_port();
+  station.start("meridian-sim", {"--clock", "sim", "--port", std::to_string(port), "--wait-start"});
+  const fs::path sim_log = station.dir / "meridian-sim.log";
+  ASSERT_TRUE(eventually(10, [&] {
+    return read_text(sim_log).find("hardware side on") != std::string::npos;
+  })) << read_text(sim_log);
+  auto hello_from_sim = [&](meridian::hwlink::Connection& c) {
+    meridian::hw::FromHardware m;
+    const auto r = c.receive(m, 5000);
+    return r == meridian::hwlink::ReadResult::kMessage && m.has_hello();
+  };
+  for (int k = 1; k <= 3; ++k) {
+    SCOPED_TRACE("controller " + std::to_string(k));
+    std::string err;
+    const int fd = meridian::hwlink::connect_tcp("127.0.0.1", port, 2000, err);
+    ASSERT_GE(fd, 0) << err;
+    meridian::hwlink::Connection c(fd);
+    ASSERT_TRUE(hello_from_sim(c)) << read_text(sim_log);
+    // Each leaves with a drive unread: a peer gone is seen whatever it left in the pipe.
+    meridian::hw::ToHardware d;
+    d.mutable_drive()->set_answers_tick(0);
+    ASSERT_TRUE(c.send(d));
+  }
+  EXPECT_TRUE(eventually(5, [&] {
+    return count_of(read_text(sim_log), "closed by peer while time stood still") == 3;
+  })) << read_text(sim_log);
+  const std::string log = read_text(sim_log);
+  EXPECT_EQ(count_of(log, "gateway connected at tick 0"), 3u) << log;
+  EXPECT_EQ(log.find("a second controller"), std::string::npos) << log;
+}
+
 TEST(Hostile, ARestartedServoNeverExecutesACommandItWasNotThereFor) {
   // The command class is never replayed: a servo killed and started again, or one that joins late, comes
   // up in STANDBY and stays there though the writer of an earlier MANUAL_RATE is still alive and its

@@ -114,12 +114,14 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
       "--domain",
       std::to_string(dom)};
   spec.log = dir / "scenario.log";
-  auto& run_secure = procs.start(spec);
 
   // Without credentials; with another CA's operator; the observer; the operator; the pointing service.
+  // They join before the station, so that its start is not also theirs (secure handshakes in one burst).
   auto none = stranger(dom, "stranger");
   auto foreign = as(other / "sec", ms::kOperator, dom);
   auto observer = as(dir / "sec", ms::kObserver, dom);
+  auto observer_joined = std::chrono::steady_clock::now();
+  int observer_joins = 1;
   auto op = as(dir / "sec", ms::kOperator, dom);
   auto pointing = as(dir / "sec", "meridian-pointing", dom);
   Ears none_ears(*none), foreign_ears(*foreign);
@@ -127,12 +129,16 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   auto none_drive = none->writer<md::topic::Drive>();
   auto foreign_mode = foreign->writer<md::topic::ServoMode>();
   auto observer_status = observer->reader<md::topic::ServoStatus>();
+  std::size_t observer_matched = 0;
   // What the grants forbid cannot even be created.
   EXPECT_THROW(observer->writer<md::topic::ServoMode>(), md::DdsError);
   EXPECT_THROW(observer->writer<md::topic::PointingRequest>(), md::DdsError);
   EXPECT_THROW(observer->writer<md::topic::Drive>(), md::DdsError);
   EXPECT_THROW(op->writer<md::topic::Drive>(), md::DdsError);
   EXPECT_THROW(pointing->writer<md::topic::Drive>(), md::DdsError);
+
+  auto& run_secure = procs.start(spec);
+  observer_joined = std::chrono::steady_clock::now();
 
   std::size_t observed = 0, matched = 0;
   std::uint64_t seq = 1000000;
@@ -141,6 +147,19 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
     foreign_ears.listen();
     msg::ServoStatus s;
     while (observer_status.take(s)) ++observed;
+    observer_matched = std::max(observer_matched, observer_status.matched());
+    // Fast DDS 2.9.1 now and then never delivers the endpoint discovery between secure participants that
+    // start together (docs/security.md): an observer that has matched no servo 8 s after it joined joins
+    // again, as the runner's own processes do, twice at most. Refusals are judged whatever the joins.
+    if (observer_matched == 0 && observer_joins < 3 &&
+        std::chrono::steady_clock::now() - observer_joined > std::chrono::seconds(8)) {
+      observer_status = {};
+      observer.reset();
+      observer = as(dir / "sec", ms::kObserver, dom);
+      observer_status = observer->reader<md::topic::ServoStatus>();
+      observer_joined = std::chrono::steady_clock::now();
+      ++observer_joins;
+    }
     auto c = stow(++seq);
     none_mode.write(c);
     foreign_mode.write(c);
@@ -154,11 +173,13 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ASSERT_TRUE(run_secure.exit() && run_secure.exit()->exited && run_secure.exit()->code == 0)
-      << read_text(spec.log);
+      << log_tail(spec.log);
   EXPECT_EQ(none_ears.heard, 0u) << "a participant without credentials read samples";
   EXPECT_EQ(foreign_ears.heard, 0u) << "a participant of another CA read samples";
   EXPECT_EQ(matched, 0u) << "a reader matched a writer without credentials";
-  EXPECT_GT(observed, 100u) << "the observer reads servo status";
+  // It looks every 50 ms at a best-effort keep-last-1 reader: about 14 a second however fast the run.
+  EXPECT_GT(observed, 20u) << "the observer reads servo status (it joined " << observer_joins
+                           << " times, matched at most " << observer_matched << " writers)";
   std::printf(
       "stranger and foreign operator: %zu samples heard, %zu readers matched, %llu STOW commands "
       "and drives refused; observer read %zu servo status samples\n",

@@ -1,7 +1,9 @@
 // Delimited protobuf over a stream socket, and what happens to garbage and closed peers.
 #include "hwlink/link.hpp"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -51,6 +53,35 @@ TEST(HwLink, ClosedPeerIsReported) {
   close(sv[0]);
   meridian::hw::FromHardware m;
   EXPECT_EQ(b.receive(m, 200), mh::ReadResult::kClosed);
+}
+
+TEST(HwLink, APeerThatLeftIsSeenWithoutReadingEvenWithBytesUnread) {
+  // Over loopback TCP, as the sim and the gateway are linked.
+  const int listener = mh::listen_tcp("127.0.0.1", 0);
+  sockaddr_in at{};
+  socklen_t len = sizeof at;
+  ASSERT_EQ(getsockname(listener, reinterpret_cast<sockaddr*>(&at), &len), 0);
+  std::string err;
+  const int client = mh::connect_tcp("127.0.0.1", ntohs(at.sin_port), 1000, err);
+  ASSERT_GE(client, 0) << err;
+  mh::Connection served(mh::accept_tcp(listener, 1000));
+  ASSERT_TRUE(served.open());
+  EXPECT_FALSE(served.peer_gone());
+  meridian::hw::ToHardware d;
+  d.mutable_drive()->set_answers_tick(7);
+  {
+    mh::Connection c(client);
+    ASSERT_TRUE(c.send(d));
+    EXPECT_FALSE(served.peer_gone());  // bytes waiting are not a peer gone
+  }                                    // closed, with its drive unread
+  bool gone = false;                   // the FIN crosses loopback at once; looked for a while all the same
+  for (int i = 0; i < 200 && !gone; ++i) {
+    gone = served.peer_gone();
+    if (!gone) usleep(10000);
+  }
+  EXPECT_TRUE(gone);
+  EXPECT_TRUE(mh::Connection().peer_gone());
+  close(listener);
 }
 
 TEST(HwLink, ConnectToNothingFailsWithTheAddress) {
