@@ -649,6 +649,24 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     holding_ = false;
   }
 
+  // The pointing command and the augment correction hold for their own stamps; the drive answers the
+  // encoder's frame. In real time the pointing loop ticks apart from the frames (up to a period, the phase
+  // drifting), so each is carried to the frame's time along its own rates: else the servo error carries
+  // velocity x offset, a sawtooth as the phases drift (2.4 mrad at 50 ms on the 1972 reference pass).
+  // In lockstep all three are the tick's time and nothing changes.
+  const auto offset_s = [&](meridian::time::TaiNs stamp) {
+    if (stamp == 0 || in.encoder_tai == 0) return 0.0;
+    return std::clamp(meridian::time::seconds(in.encoder_tai - stamp), -p_.stale_hold_s, p_.stale_hold_s);
+  };
+  const double dt_program = offset_s(in.program.tai), dt_correction = offset_s(in.correction.tai);
+  std::array<double, 2> program_rad{}, program_rate{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double a = in.program.accel_rad_s2[i];
+    program_rad[i] =
+        in.program.position_rad[i] + dt_program * (in.program.velocity_rad_s[i] + 0.5 * a * dt_program);
+    program_rate[i] = in.program.velocity_rad_s[i] + a * dt_program;
+  }
+
   bool all_settled = true;
   int stalled = -1;
   for (std::size_t i = 0; i < 2; ++i) {
@@ -670,8 +688,9 @@ ServoOutput ServoCore::step(const ServoInput& in) {
         break;
       case ServoMode::kAugment:
         // The predicts plus the filtered receiver error (section 4.5).
-        cmd = sh.step_position(in.program.position_rad[i] + in.correction.correction_rad[i],
-                               in.program.velocity_rad_s[i] + in.correction.rate_rad_s[i], p_.period_s);
+        cmd = sh.step_position(
+            program_rad[i] + in.correction.correction_rad[i] + dt_correction * in.correction.rate_rad_s[i],
+            program_rate[i] + in.correction.rate_rad_s[i], p_.period_s);
         if (!cmd.limited) cmd.accel_rad_s2 = in.program.accel_rad_s2[i];
         break;
       case ServoMode::kAutotrack: {
@@ -688,7 +707,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       }
       case ServoMode::kProgram:
         if (program_ok) {
-          cmd = sh.step_position(in.program.position_rad[i], in.program.velocity_rad_s[i], p_.period_s);
+          cmd = sh.step_position(program_rad[i], program_rate[i], p_.period_s);
           // The command's own acceleration feeds forward while the shaper follows it unmodified.
           if (!cmd.limited) cmd.accel_rad_s2 = in.program.accel_rad_s2[i];
         } else {

@@ -19,14 +19,19 @@ struct Program {
   double y2 = 0.349;
   bool stale_after_set = false;
   double stale_after_s = 1e9;
+  /// The command is for this long before the tick (seconds, by the time since the start), and says so in
+  /// its stamp: a pointing loop ticking apart from the frames.
+  std::function<double(double)> offset;
   double t0 = -1;
   void operator()(ms::ServoInput& in) {
     const double t = static_cast<double>(in.now) * 1e-9;
     if (t0 < 0) t0 = t;
     const double s = t - t0;
+    const double off = offset ? offset(s) : 0.0;
     in.program.valid = true;
-    in.program.tai = s < stale_after_s ? in.now : in.now - static_cast<long long>((s - stale_after_s) * 1e9);
-    const double ss = std::min(s, stale_after_s);
+    in.program.tai = s < stale_after_s ? in.now - std::llround(off * 1e9)
+                                       : in.now - static_cast<long long>((s - stale_after_s) * 1e9);
+    const double ss = std::min(s - off, stale_after_s);
     in.program.position_rad = {pos(ss), y2};
     in.program.velocity_rad_s = {vel(ss), 0.0};
     in.program.accel_rad_s2 = {acc(ss), 0.0};
@@ -85,6 +90,24 @@ TEST(ServoProgram, FeedForwardRemovesTheLagOfASinusoidalTrack) {
   EXPECT_GT(without, 0.5e-3);
   EXPECT_LT(without, 2.0e-3);
   EXPECT_LT(with, 0.2 * without);
+}
+
+TEST(ServoProgram, ACommandStampedApartFromTheFrameIsCarriedToTheFramesTime) {
+  // In real time the pointing service ticks apart from the hardware frames, the offset drifting through
+  // a period (here 0 to 50 ms once a second). Each command says when it is for; the servo carries it to
+  // the frame's time along its own rate and acceleration, so that its error is that of commands aligned
+  // with the frames, not rate x offset (2.4 mrad at 0.048 rad/s and 50 ms, the 1972 reference pass at
+  // culmination): a sawtooth a second long on the console's strip chart before.
+  auto run = [](bool apart) {
+    ClosedLoop loop({}, 0.0, 0.1745, 0.349);
+    Program prog = sine(0.1745, 0.3, 0.16);  // peak rate 0.048 rad/s
+    if (apart) prog.offset = [](double s) { return 0.05 * std::fmod(s, 1.0); };
+    EXPECT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
+    return max_error_over(loop, prog, 20.0, 40.0);
+  };
+  const double aligned = run(false), apart = run(true);
+  EXPECT_LT(aligned, 0.2e-3);
+  EXPECT_LT(apart, aligned + 0.05e-3) << "aligned " << aligned;
 }
 
 TEST(ServoProgram, StaleCommandStopsThenBrakes) {
