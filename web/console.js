@@ -10,7 +10,7 @@ const WINDOW_S = 120;            // the strip charts' span
 const READS = ["meridian/servo/status", "meridian/autotrack/error", "meridian/autotrack/state",
   "meridian/system/state", "meridian/monitor/alarm", "meridian/monitor/readiness", "meridian/predict/table",
   "meridian/pointing/state", "meridian/servo/ack", "meridian/pointing/ack", "meridian/predict/ack",
-  "meridian/autotrack/ack", "meridian/monitor/ack"];
+  "meridian/autotrack/ack", "meridian/monitor/ack", "meridian/augment/estimate"];
 const WRITES = ["meridian/servo/mode", "meridian/pointing/request", "meridian/autotrack/request",
   "meridian/monitor/request"];
 const ACK_OF = {"meridian/servo/mode": "meridian/servo/ack", "meridian/pointing/request": "meridian/pointing/ack",
@@ -25,7 +25,7 @@ const fmt = (v, digits) => Number.isFinite(v) ? v.toFixed(digits) : "—";
 const state = {
   ws: null, channels: new Map(), byTopic: new Map(), subs: new Map(), clientChannels: new Map(),
   canPublish: false, retry: 1, station: null, alarms: new Map(), services: new Map(),
-  pass: [], target: null, pending: [], log: [], servo: null,
+  pass: [], target: null, pending: [], log: [], servo: null, estimate: null, pointing: null,
   series: {t: [], e1: [], e2: [], te: [], agc: []}, dirty: false,
 };
 
@@ -146,7 +146,10 @@ const HANDLERS = {
     $("target").textContent = p.target || "—";
     state.dirty = true;
   },
+  "meridian/augment/estimate": (e) => { state.estimate = e; renderEstimate(); },
   "meridian/pointing/state": (p) => {
+    state.pointing = p;
+    renderEstimate();
     $("plan").textContent = p.target ? `${short(p.strategy)}, culmination ${fmt(p.culmination_el_rad * DEG, 1)}° at ${hms(p.culmination_tai_ns)}` : "none";
   },
   "meridian/system/state": (s) => { state.services.set(s.service, s); renderServices(); },
@@ -159,6 +162,32 @@ const HANDLERS = {
   },
 };
 for (const t of Object.values(ACK_OF)) HANDLERS[t] = (ack) => onAck(ack);
+
+// The predict-error estimator (augment.method ESTIMATOR or beside another method): its model of what the
+// predicts get wrong, and the one step an operator takes with it, the time bias into the pointing service.
+function renderEstimate() {
+  const e = state.estimate;
+  if (!e) return;
+  const mrad = (v) => fmt(v * 1000, 3);
+  $("estimate-phase").textContent = `(${e.target || "no plan"}; ${e.in_use ? "its correction is sent" : "watching, not sent"}; ${e.updating ? "updating" : "held: no valid track error"})`;
+  $("est-tb").textContent = fmt(e.time_bias_s * 1000, 2);
+  $("est-tb-s").textContent = fmt(e.time_bias_sigma_s * 1000, 2);
+  for (const i of [0, 1]) {
+    $("est-m" + (i + 1)).textContent = mrad(e.misalignment_rad[i]);
+    $("est-m" + (i + 1) + "-s").textContent = mrad(e.misalignment_sigma_rad[i]);
+    $("est-r" + (i + 1)).textContent = mrad(e.residual_rad[i]);
+    $("est-r" + (i + 1) + "-s").textContent = mrad(e.residual_sigma_rad[i]);
+  }
+  $("est-inn").textContent = `${mrad(e.innovation_rms_rad[0])}, ${mrad(e.innovation_rms_rad[1])}`;
+  $("est-samples").textContent = e.samples;
+  $("est-refused").textContent = e.refused;
+  $("est-refits").textContent = e.refits;
+  $("est-since").textContent = hms(e.since_tai_ns);
+  const inUse = state.pointing?.time_bias_s;
+  const b = $("apply-tbias");
+  b.disabled = !(e.samples > 0 && Number.isFinite(e.time_bias_s) && Number.isFinite(inUse));
+  b.title = Number.isFinite(inUse) ? `in use ${fmt(inUse * 1000, 2)} ms; would become ${fmt((inUse + e.time_bias_s) * 1000, 2)} ms` : "no pointing state heard";
+}
 
 function renderServices() {
   const rows = [...state.services.values()].sort((a, b) => a.service.localeCompare(b.service));
@@ -331,6 +360,13 @@ function wire() {
   $("go-tbias").onclick = () => { const s = num("tbias");
     if (Number.isFinite(s)) command("meridian/pointing/request", {action: "POINTING_TIME_BIAS", value: [s, 0]}, `Time bias ${s} s`);
     else alert("Time bias: enter seconds as a number."); };
+  $("apply-tbias").onclick = () => {
+    const e = state.estimate, inUse = state.pointing?.time_bias_s;
+    if (!e || !Number.isFinite(inUse)) return;
+    const s = inUse + e.time_bias_s;
+    command("meridian/pointing/request", {action: "POINTING_TIME_BIAS", value: [s, 0]},
+        `Time bias ${fmt(s * 1000, 2)} ms (in use ${fmt(inUse * 1000, 2)} + estimated ${fmt(e.time_bias_s * 1000, 2)} ± ${fmt(e.time_bias_sigma_s * 1000, 2)})`);
+  };
   $("go-acquire").onclick = () => command("meridian/autotrack/request", {action: "ACQUIRE_START", then_mode: $("acq-then").value},
       "Acquire, then " + short($("acq-then").value));
   $("stop-acquire").onclick = () => command("meridian/autotrack/request", {action: "ACQUIRE_STOP"}, "Stop the acquisition");

@@ -109,7 +109,8 @@ const ProcessInfo* find_process(std::string_view binary);
     "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per "      \
     "antenna)")                                                                                             \
   X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry,                                         \
-    proc::Services | proc::Launcher | proc::Discovery | proc::Recorder, proc::Ctl | proc::Monitor,          \
+    proc::Services | proc::Launcher | proc::Discovery | proc::Recorder | proc::Web,                         \
+    proc::Ctl | proc::Monitor,                                                                              \
     "each process's loop: iterations, compute time, jitter, overruns, late inputs, lockstep waits, write "  \
     "failures")                                                                                             \
   X(SimCommand, "meridian/sim/command", SimCommand, kCommand, proc::Scenario | proc::Ctl, proc::Sim,        \

@@ -184,6 +184,20 @@ inline fs::path variant(const std::string& shipped, const std::string& extra, co
   return p;
 }
 
+/// sim40 with security on: its directory made by `meridianctl security init` (every domain, the test's
+/// domains coming from the allocator). Returns the station file.
+inline fs::path secure_station(const fs::path& dir, const std::string& name = "secure.pbtxt") {
+  std::string text = read_text(kSrc + "/deploy/stations/sim40.pbtxt");
+  const std::string key = "profiles: \"";
+  text.replace(text.find(key), key.size(), key + kSrc + "/deploy/stations/");
+  fs::create_directories(dir);
+  const fs::path st = dir / name;
+  std::ofstream(st) << text << "security { dir: \"" << (dir / "sec").string() << "\" }\n";
+  const CmdResult r = run(kBin + "/meridianctl --station " + st.string() + " security init --domains any");
+  EXPECT_EQ(r.rc, 0) << r.out;
+  return st;
+}
+
 /// Two runs of one scenario agree tick by tick in `file` (rows keyed by their first column; a row one
 /// recorder missed is skipped, not compared); at least `min_common` ticks are in both.
 inline void expect_same_ticks(const fs::path& d1, const fs::path& d2, const std::string& file,

@@ -21,20 +21,6 @@ namespace msg = meridian::msg;
 
 const std::string kProfiles = kSrc + "/deploy/profiles/meridian.xml";
 
-/// sim40 with security on: its directory made by `meridianctl security init` (every domain, the test's
-/// domains coming from the allocator). Returns the station file.
-fs::path secure_station(const fs::path& dir, const std::string& name = "secure.pbtxt") {
-  std::string text = read_text(kSrc + "/deploy/stations/sim40.pbtxt");
-  const std::string key = "profiles: \"";
-  text.replace(text.find(key), key.size(), key + kSrc + "/deploy/stations/");
-  fs::create_directories(dir);
-  const fs::path st = dir / name;
-  std::ofstream(st) << text << "security { dir: \"" << (dir / "sec").string() << "\" }\n";
-  const CmdResult r = run(kBin + "/meridianctl --station " + st.string() + " security init --domains any");
-  EXPECT_EQ(r.rc, 0) << r.out;
-  return st;
-}
-
 /// A shipped scenario on another station file.
 fs::path on_station(const std::string& shipped, const fs::path& station, const fs::path& dir,
                     const std::string& extra = "") {

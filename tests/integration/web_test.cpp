@@ -196,50 +196,156 @@ TEST(Web, ThePageInChromiumShowsTheAntennaMovingAnAlarmItAcknowledgesAndAnAcknow
   EXPECT_TRUE(acked) << alarms.out;
 }
 
+/// The live demo scenario cut to its first `duration_s` (its preposition in PROGRAM), on `station` when
+/// given (else the shipped sim40).
+fs::path live_demo(const fs::path& dir, int duration_s, const fs::path& station = {}) {
+  const fs::path sc =
+      variant("demo_live.pbtxt", "", dir, {{"duration_s: 700", "duration_s: " + std::to_string(duration_s)}});
+  std::string text = read_text(sc);
+  for (const char* cut :
+       {"timeline { at_s: 150", "timeline { at_s: 270", "timeline { at_s: 400", "timeline { at_s: 660"})
+    text.erase(text.find(cut), text.find('\n', text.find(cut)) - text.find(cut) + 1);
+  if (!station.empty()) {
+    const std::string shipped = kSrc + "/deploy/stations/sim40.pbtxt";
+    text.replace(text.find(shipped), shipped.size(), station.string());
+  }
+  std::ofstream(sc) << text;
+  return sc;
+}
+
+/// meridian-scenario with --console 0: the console it starts beside the station and announces on its
+/// standard output before time 0.
+struct ConsoleRun {
+  FILE* p = nullptr;
+  std::string out, url;
+  int port = 0;
+  ConsoleRun(const fs::path& scenario, const fs::path& out_dir, const std::string& extra = "") {
+    const std::string cmd = kBin + "/meridian-scenario " + scenario.string() +
+                            " --no-record --console 0 --out " + out_dir.string() + " " + extra + " 2>&1";
+    p = popen(cmd.c_str(), "r");
+    if (!p) return;
+    std::array<char, 4096> buf{};
+    static const std::regex re("^operator console: (http://127\\.0\\.0\\.1:([0-9]+)/)");
+    while (url.empty() && fgets(buf.data(), buf.size(), p)) {
+      out += buf.data();
+      std::smatch m;
+      const std::string line = buf.data();
+      if (std::regex_search(line, m, re)) {
+        url = m[1];
+        port = std::stoi(m[2]);
+      }
+    }
+  }
+  ConsoleRun(const ConsoleRun&) = delete;
+  ConsoleRun& operator=(const ConsoleRun&) = delete;
+  /// Reads the rest of its output until it ends; true when it exited 0.
+  bool finish() {
+    if (!p) return false;
+    std::array<char, 4096> buf{};
+    while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+    const int st = pclose(p);
+    p = nullptr;
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  }
+  ~ConsoleRun() { finish(); }
+};
+
+/// web_check.cjs against the console's WebSocket; its JSON ({} when it printed none).
+json web_check(int port, const std::string& args, CmdResult& r) {
+  r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
+          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) + "/ " + args);
+  const auto at = r.out.find('{');
+  return at == std::string::npos ? json::object() : json::parse(r.out.substr(at));
+}
+
 TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
   // ./meridian demo --console: the live demo scenario (real time), cut to its first 20 s, with the console
   // the scenario runner starts and announces before time 0 (15 s after the start in real time); a Foxglove
   // client reads the servo through it, in STANDBY and then in PROGRAM, and the run ends as any other (its
   // summary, the console's log).
   const fs::path dir = out_dir("web_demo");
-  const fs::path sc = variant("demo_live.pbtxt", "", dir / "cfg", {{"duration_s: 700", "duration_s: 20"}});
-  std::string text = read_text(sc);
-  for (const char* cut :
-       {"timeline { at_s: 150", "timeline { at_s: 270", "timeline { at_s: 400", "timeline { at_s: 660"})
-    text.erase(text.find(cut), text.find('\n', text.find(cut)) - text.find(cut) + 1);
-  std::ofstream(sc) << text;
-  const std::string cmd = kBin + "/meridian-scenario " + sc.string() + " --no-record --console 0 --out " +
-                          (dir / "run").string() + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out, url;
-  std::array<char, 4096> buf{};
-  while (url.empty() && fgets(buf.data(), buf.size(), p)) {
-    out += buf.data();
-    static const std::regex re("^operator console: (http://127\\.0\\.0\\.1:([0-9]+)/)");
-    std::smatch m;
-    const std::string line = buf.data();
-    if (std::regex_search(line, m, re)) url = m[1];
-  }
-  ASSERT_FALSE(url.empty()) << out;
-  const int port = std::stoi(url.substr(url.rfind(':') + 1));
-  const auto [status, body] = http_get(port, "/");
+  ConsoleRun live(live_demo(dir / "cfg", 20), dir / "run");
+  ASSERT_FALSE(live.url.empty()) << live.out;
+  const auto [status, body] = http_get(live.port, "/");
   EXPECT_NE(status.find("200"), std::string::npos) << status;
   EXPECT_NE(body.find("<title>Meridian console</title>"), std::string::npos);
-  const CmdResult r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
-                          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) +
-                          "/ --samples 5 --until-mode MODE_PROGRAM --timeout 40");
+  CmdResult r;
+  const json check = web_check(live.port, "--samples 5 --until-mode MODE_PROGRAM --timeout 40", r);
   ASSERT_EQ(r.rc, 0) << r.out;
-  const json check = json::parse(r.out.substr(r.out.find('{')));
   const json& modes = check["modes"];
   EXPECT_NE(std::find(modes.begin(), modes.end(), "MODE_STANDBY"), modes.end()) << modes.dump();
   EXPECT_NE(std::find(modes.begin(), modes.end(), "MODE_PROGRAM"), modes.end()) << modes.dump();
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  EXPECT_TRUE(live.finish()) << live.out;
   const json summary = json::parse(read_text(dir / "run" / "summary.json"));
   EXPECT_EQ(summary["clock"], "realtime");
-  EXPECT_NE(read_text(dir / "run" / "meridian-web.log").find("console at " + url), std::string::npos);
+  EXPECT_NE(read_text(dir / "run" / "meridian-web.log").find("console at " + live.url), std::string::npos);
+}
+
+TEST(Web, TheConsoleOfASecureStationReadsAndCommandsWithinItsGrant) {
+  // With DDS Security on (meridianctl security init), the console's participants authenticate as
+  // meridian-web: a Foxglove client reads the servo through it into PROGRAM, commands STOW and gets the
+  // servo's DONE, and a topic outside the console's grant (the drive) is refused with a status.
+  const fs::path dir = out_dir("web_secure");
+  const fs::path st = secure_station(dir);
+  ConsoleRun live(live_demo(dir / "cfg", 40, st), dir / "run");
+  ASSERT_FALSE(live.url.empty()) << live.out;
+  CmdResult r;
+  json check = web_check(live.port, "--samples 5 --until-mode MODE_PROGRAM --timeout 60", r);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_TRUE(std::isfinite(check["samples"][0]["axis"][0]["angle_rad"].get<double>())) << r.out;
+  check = web_check(live.port, "--samples 2 --mode MODE_STOW --timeout 30", r);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  ASSERT_TRUE(check["ack"].is_object()) << r.out;
+  EXPECT_EQ(check["ack"]["status"], "ACK_DONE") << check["ack"].dump();
+  bool refused = false;
+  for (const auto& s : check["statuses"])
+    refused = refused || (s["level"] == 2 &&
+                          s["message"].get<std::string>().find("meridian/hw/drive") != std::string::npos);
+  EXPECT_TRUE(refused) << check["statuses"].dump();
+  EXPECT_TRUE(live.finish()) << live.out;
+  const std::string web_log = read_text(dir / "run" / "meridian-web.log");
+  EXPECT_NE(web_log.find("meridian/servo/mode from"), std::string::npos) << web_log;
+  EXPECT_NE(read_text(dir / "run" / "meridian-servo.log").find("meridian-web"), std::string::npos)
+      << "the servo names the console as the command's source";
 }
 
 }  // namespace
+
+TEST(Web, ThePredictErrorCardShowsTheEstimateAndAddsItsTimeBiasToTheOneInUse) {
+  // The 1972 error-budget pass in real time, cut to the minute about culmination and tracked in
+  // AUGMENT_ESTIMATOR, with the console beside the station. The page's predict-error card shows the
+  // estimator's time bias with its sigma as it learns (the truth: the predicts are 20 ms late), and its
+  // button sends the pointing service the bias in use plus the estimate, acknowledged on the page.
+  const fs::path dir = out_dir("web_estimate");
+  const fs::path sc = variant("error_budget_1972.pbtxt", "", dir / "cfg",
+                              {{"clock: LOCKSTEP", "clock: REALTIME"},
+                               {"duration_s: 230", "duration_s: 60"},
+                               {"tca_s: 150", "tca_s: 45"},
+                               {"timeline { at_s: 80 label: \"settle\" mode: \"TRACK\" }",
+                                "timeline { at_s: 15 label: \"track\" mode: \"TRACK\" }"},
+                               {"timeline { at_s: 100 label: \"track\" }\n", ""},
+                               {"timeline { at_s: 200 label: \"after\" }\n", ""}});
+  ConsoleRun live(sc, dir / "run", "--track-mode AUGMENT_ESTIMATOR");
+  ASSERT_FALSE(live.url.empty()) << live.out;
+  const fs::path shot = dir / "estimate.png";
+  const CmdResult r =
+      run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc + "/tests/js/estimate_check.cjs " +
+          live.url + " --user ana --min-samples 200 --max-sigma-ms 5 --screenshot " + shot.string() +
+          " --timeout 70");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const json out = json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_NE(out["phase"].get<std::string>().find("its correction is sent"), std::string::npos) << out.dump();
+  const double tb = out["time_bias_ms"].get<double>(), sigma = out["time_bias_sigma_ms"].get<double>();
+  ASSERT_TRUE(std::isfinite(tb) && std::isfinite(sigma) && sigma > 0) << out.dump();
+  // In milliseconds, learnt (the page waited for a sigma of 5 ms at most), and within what its own sigma
+  // says of the truth.
+  EXPECT_LE(sigma, 5.0) << out.dump();
+  EXPECT_LT(std::abs(tb - 20.0), 4 * sigma + 1.0) << out.dump();
+  EXPECT_EQ(out["apply_status"], "ACK_DONE") << out.dump();
+  EXPECT_NE(out["apply_text"].get<std::string>().find("Time bias"), std::string::npos) << out.dump();
+  EXPECT_NE(out["apply_text"].get<std::string>().find("ana"), std::string::npos) << out.dump();
+  EXPECT_TRUE(fs::exists(shot));
+  std::printf("the page's estimate: time bias %.2f +- %.2f ms (truth 20) after %d samples; %s\n", tb, sigma,
+              out["samples"].get<int>(), out["apply_text"].get<std::string>().c_str());
+  EXPECT_TRUE(live.finish()) << live.out;
+}

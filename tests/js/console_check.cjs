@@ -6,7 +6,7 @@
 // test stops and restarts the console on its port) and waits for the page to say the connection is lost
 // and to come back by itself with the servo's samples. Prints one JSON object.
 "use strict";
-const puppeteer = require("puppeteer-core");
+const { openPage, giveUpAfter } = require("./browser.cjs");
 const { execSync } = require("child_process");
 
 const args = process.argv.slice(2);
@@ -20,24 +20,8 @@ const timeout = Number(opt("--timeout", "90")) * 1000;
 const out = { url, connected: false, dialogs: [], errors: [] };
 
 async function main() {
-  const browser = await puppeteer.launch({
-    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-    headless: true,
-    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
-  });
-  let page = null;
-  const killer = setTimeout(async () => {
-    out.timed_out = true;
-    if (shot && page) await page.screenshot({ path: shot, fullPage: true }).catch(() => {});
-    process.stdout.write(JSON.stringify(out) + "\n");
-    await browser.close().catch(() => {});
-    process.exit(1);
-  }, timeout);
-  page = await browser.newPage();
-  await page.setViewport({ width: 1400, height: 1000 });
-  page.on("dialog", async (d) => { out.dialogs.push(d.message()); await d.accept(); });
-  page.on("pageerror", (e) => out.errors.push(String(e)));
-  page.on("requestfailed", (r) => out.errors.push("request failed: " + r.url()));
+  const { browser, page } = await openPage(out);
+  const killer = giveUpAfter(timeout, browser, page, out, shot);
   await page.goto(url, { waitUntil: "load" });
   await page.waitForSelector("body[data-link=up]", { timeout: 20000 });
   out.connected = true;
