@@ -267,10 +267,6 @@ struct SimNode::Impl {
   }
 
   void accept_if_idle(int timeout_ms) {
-    // Before time starts or while held nothing is read from the controller, so its leaving is looked
-    // for here: a gateway restarted meanwhile is served, not refused as a second controller while the
-    // first tick would go to the one that left.
-    if (conn.open() && conn.peer_gone()) drop("closed by peer while time stood still");
     if (conn.open()) {
       // One controller at a time: a second one is accepted only to be refused, said and counted.
       const int extra = meridian::hwlink::accept_tcp(listen_fd, 0, -1);
@@ -479,6 +475,10 @@ struct SimNode::Impl {
     while (!meridian::node::stop_requested()) {
       poll_commands();
       if (!started || held) {
+        // Nothing is read from the controller while time stands still, so its leaving is looked for here
+        // (while time runs, the tick's receive sees it): a gateway restarted meanwhile is served, not
+        // refused as a second controller while the first tick would go to the one that left.
+        if (conn.open() && conn.peer_gone()) drop("closed by peer while time stood still");
         accept_if_idle(conn.open() ? 0 : 20);
         node.waiter().wait_for(20ms);  // commands wake it; the link is re-checked 50 times a second
         next = steady::now();

@@ -259,8 +259,8 @@ struct AugmentNode::Impl {
     // time bias in the demand (the estimate handed to the pointing service, or the operator's) moves the
     // error it leaves by as much: the model follows at once instead of learning it again.
     if (have_g && from->time_bias_s != demand_time_bias) {
-      est.shift_time_bias(
-          -(from->time_bias_s - demand_time_bias));  // finite: a demand that is not is refused
+      // Finite: a demand whose time bias is not is refused before it is matched.
+      est.shift_time_bias(-(from->time_bias_s - demand_time_bias));
       spdlog::info("estimator: the demand's time bias {:+.3f} -> {:+.3f} ms; the estimate moved with it",
                    demand_time_bias * 1e3, from->time_bias_s * 1e3);
       demand_time_bias = from->time_bias_s;

@@ -75,6 +75,21 @@ int start_console(LocalStation& station, std::vector<std::string> web_args = {},
   return web;
 }
 
+/// web_check.cjs against the console's WebSocket; its JSON ({} when it printed none).
+json web_check(int port, const std::string& args, CmdResult& r) {
+  r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
+          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) + "/ " + args);
+  const auto at = r.out.find('{');
+  return at == std::string::npos ? json::object() : json::parse(r.out.substr(at));
+}
+
+/// An error status (level 2) of web_check's output naming `topic`: a publish the console refused.
+bool refused_naming(const json& check, const std::string& topic) {
+  for (const auto& s : check["statuses"])
+    if (s["level"] == 2 && s["message"].get<std::string>().find(topic) != std::string::npos) return true;
+  return false;
+}
+
 TEST(Web, TheConsoleServesItsPageAndAFoxgloveClientReadsTheServoAndCommandsIt) {
   LocalStation station("web_foxglove");
   const int port = start_console(station);
@@ -93,11 +108,9 @@ TEST(Web, TheConsoleServesItsPageAndAFoxgloveClientReadsTheServoAndCommandsIt) {
   EXPECT_NE(http_get(port, "/../CMakeLists.txt").first.find("404"), std::string::npos);
   EXPECT_NE(http_get(port, "/nothing.html").first.find("404"), std::string::npos);
 
-  const CmdResult r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
-                          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) +
-                          "/ --samples 5 --mode MODE_STOW --timeout 40");
+  CmdResult r;
+  const json out = web_check(port, "--samples 5 --mode MODE_STOW --timeout 40", r);
   ASSERT_EQ(r.rc, 0) << r.out;
-  const json out = json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(out["server"]["name"], "meridian-web");
   EXPECT_NE(out["server"]["capabilities"].dump().find("clientPublish"), std::string::npos);
   // Every catalogue topic is a channel, with a JSON Schema from the IDL.
@@ -114,11 +127,7 @@ TEST(Web, TheConsoleServesItsPageAndAFoxgloveClientReadsTheServoAndCommandsIt) {
   EXPECT_TRUE(std::isfinite(first["axis"][0]["angle_rad"].get<double>()));
   EXPECT_GT(last["tick"].get<std::uint64_t>(), first["tick"].get<std::uint64_t>());
   // A topic the console may not write is refused with a status naming it.
-  bool refused = false;
-  for (const auto& s : out["statuses"])
-    refused = refused || (s["level"] == 2 &&
-                          s["message"].get<std::string>().find("meridian/hw/drive") != std::string::npos);
-  EXPECT_TRUE(refused) << out["statuses"].dump();
+  EXPECT_TRUE(refused_naming(out, "meridian/hw/drive")) << out["statuses"].dump();
   // The mode command went through the servo's acknowledged topic.
   ASSERT_TRUE(out["ack"].is_object()) << out.dump();
   EXPECT_EQ(out["ack"]["status"], "ACK_DONE") << out["ack"].dump();
@@ -132,11 +141,9 @@ TEST(Web, AReadOnlyConsoleRefusesCommands) {
   LocalStation station("web_read_only");
   const int port = start_console(station, {"--read-only"});
   ASSERT_NE(port, 0) << read_text(station.dir / "meridian-web.log");
-  const CmdResult r =
-      run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
-          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) + "/ --samples 2 --timeout 20");
+  CmdResult r;
+  const json out = web_check(port, "--samples 2 --timeout 20", r);
   ASSERT_EQ(r.rc, 0) << r.out;
-  const json out = json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(out["server"]["capabilities"], json::array());
   EXPECT_NE(out["statuses"].dump().find("read only"), std::string::npos) << out["statuses"].dump();
 }
@@ -250,14 +257,6 @@ struct ConsoleRun {
   ~ConsoleRun() { finish(); }
 };
 
-/// web_check.cjs against the console's WebSocket; its JSON ({} when it printed none).
-json web_check(int port, const std::string& args, CmdResult& r) {
-  r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
-          "/tests/js/web_check.cjs ws://127.0.0.1:" + std::to_string(port) + "/ " + args);
-  const auto at = r.out.find('{');
-  return at == std::string::npos ? json::object() : json::parse(r.out.substr(at));
-}
-
 TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
   // ./meridian demo --console: the live demo scenario (real time), cut to its first 20 s, with the console
   // the scenario runner starts and announces before time 0 (15 s after the start in real time); a Foxglove
@@ -297,11 +296,7 @@ TEST(Web, TheConsoleOfASecureStationReadsAndCommandsWithinItsGrant) {
   ASSERT_EQ(r.rc, 0) << r.out;
   ASSERT_TRUE(check["ack"].is_object()) << r.out;
   EXPECT_EQ(check["ack"]["status"], "ACK_DONE") << check["ack"].dump();
-  bool refused = false;
-  for (const auto& s : check["statuses"])
-    refused = refused || (s["level"] == 2 &&
-                          s["message"].get<std::string>().find("meridian/hw/drive") != std::string::npos);
-  EXPECT_TRUE(refused) << check["statuses"].dump();
+  EXPECT_TRUE(refused_naming(check, "meridian/hw/drive")) << check["statuses"].dump();
   EXPECT_TRUE(live.finish()) << live.out;
   const std::string web_log = read_text(dir / "run" / "meridian-web.log");
   EXPECT_NE(web_log.find("meridian/servo/mode from"), std::string::npos) << web_log;
