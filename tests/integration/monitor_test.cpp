@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "config/station.hpp"
 #include "fake_hardware.hpp"
@@ -18,13 +19,23 @@ using meridian::testing::FakeHardware;
 using namespace meridian::testing;
 using json = nlohmann::json;
 
-/// The monitor's records by code (meridianctl alarms --all --json).
+/// The monitor's records by code (meridianctl alarms --all --json). A tool that found no monitor in its
+/// second (exit 3: discovery on a busy machine, or the monitor restarting) asks again, up to 15 s; its
+/// records are only ever read from a run that heard the monitor.
 std::map<std::string, json> records(const LocalStation& st) {
-  const CmdResult r = run(st.ctl() + "alarms --all --json --wait 1");
+  CmdResult r;
+  eventually(15, [&] {
+    r = run(st.ctl() + "alarms --all --json --wait 1");
+    return r.rc != 3;
+  });
   std::map<std::string, json> out;
-  const auto at = r.out.find('[');
-  if (at == std::string::npos) return out;
-  for (const auto& a : json::parse(r.out.substr(at, r.out.find('\n', at) - at))) out[a["code"]] = a;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    const json j = json::parse(line, nullptr, false);  // a log line beside the records is not JSON
+    if (!j.is_array()) continue;
+    for (const auto& a : j) out[a["code"]] = a;
+    break;
+  }
   return out;
 }
 
