@@ -429,22 +429,47 @@ function drawSky() {
 // --- strip charts ---------------------------------------------------------------------------------------
 
 let errorsPlot, agcPlot;
+// A legend shows the values under the cursor; with the cursor elsewhere it shows each series' newest value
+// (and the time "now"), not uPlot's "--": an operator glancing at the page reads the figures at once.
+function newest(values) {
+  for (let i = values.length - 1; i >= 0; i--) if (values[i] != null) return values[i];
+  return null;
+}
+const legendValue = (digits) => (u, v, si) => {
+  const x = v ?? newest(u.data[si]);
+  return x == null ? "none yet" : x.toFixed(digits);
+};
+const legendTime = (u, v) => {
+  const t = v ?? newest(u.data[0]);
+  if (t == null) return "--";
+  const hms = new Date(t * 1000).toISOString().substring(11, 19);
+  return v == null ? hms + " (now)" : hms;
+};
 function makeCharts() {
   const width = Math.max(400, $("charts-card").clientWidth - 30);
   const axes = (label) => [{}, {label, size: 60}];
+  const time = {value: legendTime};
   errorsPlot = new uPlot({width, height: 180, scales: {x: {time: true}}, axes: axes("mdeg / mrad"),
-    series: [{}, {label: "servo error 1 (mdeg)", stroke: "#1f4fa8"}, {label: "servo error 2 (mdeg)", stroke: "#7c3aed"},
-      {label: "tracking error (mrad)", stroke: "#d97706", spanGaps: false}]}, [[], [], [], []], $("chart-errors"));
+    series: [time, {label: "servo error 1 (mdeg)", stroke: "#1f4fa8", value: legendValue(2)},
+      {label: "servo error 2 (mdeg)", stroke: "#7c3aed", value: legendValue(2)},
+      {label: "tracking error (mrad)", stroke: "#d97706", spanGaps: false, value: legendValue(3)}]},
+    [[], [], [], []], $("chart-errors"));
   agcPlot = new uPlot({width, height: 120, scales: {x: {time: true}}, axes: axes("V"),
-    series: [{}, {label: "AGC (V)", stroke: "#1f7a3a"}]}, [[], []], $("chart-agc"));
+    series: [time, {label: "AGC (V)", stroke: "#1f7a3a", value: legendValue(3)}]}, [[], []], $("chart-agc"));
+}
+
+// New data, and the cursor off the chart: the legend is set again to the newest values.
+function setChart(plot, data) {
+  plot.setData(data);
+  if (plot.cursor.idx == null) plot.setLegend({idx: null});
 }
 
 function frame() {
   if (state.dirty) {
     state.dirty = false;
     const s = state.series;
-    errorsPlot?.setData([s.t, s.e1, s.e2, s.te]);
-    agcPlot?.setData([s.t, s.agc]);
+    if (errorsPlot) setChart(errorsPlot, [s.t, s.e1, s.e2, s.te]);
+    if (agcPlot) setChart(agcPlot, [s.t, s.agc]);
     drawSky();
   }
   setTimeout(() => requestAnimationFrame(frame), 200);

@@ -11,7 +11,9 @@
 
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <regex>
 #include <thread>
 
@@ -156,11 +158,12 @@ TEST(Web, ThePageInChromiumShowsTheAntennaMovingAnAlarmItAcknowledgesAndAnAcknow
   // The oil pump's supply falls to half: the monitor's hydraulic alarm, with its safety action.
   const fs::path shot = station.dir / "console.png";
   const fs::path ready = station.dir / "restart-now";
-  const std::string cmd = "NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
-                          "/tests/js/console_check.cjs http://127.0.0.1:" + std::to_string(port) +
-                          "/ --user ana --screenshot " + shot.string() + " --fault-cmd '" + station.ctl() +
-                          "fault --axis 1 --parameter supply_pressure_pa --factor 0.5' --ready " +
-                          ready.string() + " --timeout 120";
+  const std::string cmd =
+      "NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
+      "/tests/js/console_check.cjs http://127.0.0.1:" + std::to_string(port) + "/ --user ana --screenshot " +
+      shot.string() + " --fault-cmd '" + station.ctl() +
+      "fault --axis 1 --parameter supply_pressure_pa --factor 0.5' --alarm hyd.supply_low.1 --ready " +
+      ready.string() + " --timeout 120";
   // The page runs in a thread of its own; when it says so, the console is stopped and started again on
   // its port, and the page must notice and come back by itself.
   CmdResult r;
@@ -187,9 +190,20 @@ TEST(Web, ThePageInChromiumShowsTheAntennaMovingAnAlarmItAcknowledgesAndAnAcknow
   EXPECT_TRUE(out["connected"].get<bool>());
   EXPECT_NE(out["angle_before"], out["angle_after"]) << "the axis angles change as the antenna moves";
   EXPECT_EQ(out["go_status"], "ACK_DONE") << out.dump();
-  ASSERT_FALSE(out["alarm_code"].get<std::string>().empty()) << out.dump();
+  ASSERT_EQ(out["alarm_code"], "hyd.supply_low.1") << out.dump();
   EXPECT_NE(out["acked_text"].get<std::string>().find("ana"), std::string::npos) << out.dump();
   EXPECT_TRUE(fs::exists(shot));
+  // The strip chart's legend, the pointer elsewhere: the time now and both servo errors as numbers.
+  const json& legend = out["legend_errors"];
+  ASSERT_EQ(legend.size(), 4u) << out.dump();
+  EXPECT_NE(legend[0].get<std::string>().find("(now)"), std::string::npos) << legend.dump();
+  for (int i : {1, 2}) {
+    const std::string v = legend[i].get<std::string>();
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    EXPECT_TRUE(!v.empty() && *end == '\0' && std::isfinite(x))
+        << "servo error " << i << ": " << legend.dump();
+  }
   // Dropped and back: the page said so, and resumed by itself with the alarm still shown.
   EXPECT_NE(out.value("lost_text", "").find("connection lost"), std::string::npos) << out.dump();
   EXPECT_TRUE(out.value("reconnected", false)) << out.dump();

@@ -1,8 +1,9 @@
 // The console page in a real browser: Debian's Chromium, headless, driven by puppeteer-core from npm.
-// node console_check.cjs URL --user NAME --screenshot FILE --fault-cmd "COMMAND" [--ready FILE] [--timeout S]
+// node console_check.cjs URL --user NAME --screenshot FILE --fault-cmd "COMMAND" [--alarm CODE] [--ready FILE]
+//   [--timeout S]
 // Loads the page, waits for the link and the servo, commands a position from the page (confirming it)
 // and waits for its ack and for the angles to move, runs the fault command, waits for the alarm it raises
-// to appear, acknowledges it on the page, and takes a screenshot. With --ready, then writes that file (the
+// (CODE) to appear, acknowledges it on the page, and takes a screenshot. With --ready, then writes that file (the
 // test stops and restarts the console on its port) and waits for the page to say the connection is lost
 // and to come back by itself with the servo's samples. Prints one JSON object.
 "use strict";
@@ -15,6 +16,7 @@ const opt = (name, dflt) => { const i = args.indexOf(name); return i >= 0 ? args
 const user = opt("--user", "ana");
 const shot = opt("--screenshot", "");
 const fault = opt("--fault-cmd", "");
+const alarm = opt("--alarm", "");
 const ready = opt("--ready", "");
 const timeout = Number(opt("--timeout", "90")) * 1000;
 const out = { url, connected: false, dialogs: [], errors: [] };
@@ -44,14 +46,20 @@ async function main() {
   out.angle_after = await page.$eval("#axis1 .angle", (e) => e.textContent);
   out.mode_after = await page.$eval("#mode", (e) => e.textContent);
   if (fault) execSync(fault, { stdio: "ignore" });
-  await page.waitForSelector("#alarm-rows tr[data-code] button.ack", { timeout: 30000 });
-  out.alarm_code = await page.$eval("#alarm-rows tr[data-code]", (e) => e.dataset.code);
+  // The alarm the fault raises (--alarm CODE), or else the first to appear. Another may come and go
+  // before it (a real-time station on a loaded machine can trip the hardware watchdog): it is left alone.
+  const row = alarm ? `#alarm-rows tr[data-code="${alarm}"]` : "#alarm-rows tr[data-code]";
+  await page.waitForSelector(`${row} button.ack`, { timeout: 30000 });
+  out.alarm_code = await page.$eval(row, (e) => e.dataset.code);
   await page.click(`#alarm-rows tr[data-code="${out.alarm_code}"] button.ack`);
   await page.waitForFunction((code, who) => { const row = document.querySelector(`#alarm-rows tr[data-code="${code}"]`);
     return row && row.children[6].textContent.includes(who); }, { timeout: 20000 }, out.alarm_code, user);
   out.acked_text = await page.$eval(`#alarm-rows tr[data-code="${out.alarm_code}"]`, (e) => e.children[6].textContent);
   out.log = await page.$$eval("#log li", (l) => l.map((e) => e.textContent));
   await new Promise((r) => setTimeout(r, 1500));  // the strip charts' next frames
+  // The legends with the pointer off the charts: each series' newest value, not a placeholder.
+  out.legend_errors = await page.$$eval("#chart-errors .u-legend .u-value", (l) => l.map((e) => e.textContent));
+  out.legend_agc = await page.$$eval("#chart-agc .u-legend .u-value", (l) => l.map((e) => e.textContent));
   if (shot) await page.screenshot({ path: shot, fullPage: true });
   if (ready) {
     require("fs").writeFileSync(ready, "ready\n");
