@@ -1,4 +1,4 @@
-add_library(meridian_augment_core STATIC augment_core.cpp estimator.cpp)
+add_library(meridian_augment_core STATIC augment_core.cpp estimator.cpp estimator_inputs.cpp)
 target_include_directories(meridian_augment_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 meridian_warnings(meridian_augment_core)
 

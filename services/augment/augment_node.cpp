@@ -11,6 +11,7 @@
 
 #include "augment_core.hpp"
 #include "estimator.hpp"
+#include "estimator_inputs.hpp"
 
 namespace meridian::augment {
 
@@ -37,45 +38,13 @@ EstimatorParams estimator_params(const meridian::config::Station& s, double peri
   return p;
 }
 
-/// The last few samples of a stream, newest last (no allocation after construction).
-template <typename T, std::size_t N = 64>
-struct Ring {
-  std::array<T, N> v{};
-  std::size_t n = 0, head = 0;  // head: next slot
-  void push(const T& t) {
-    v[head] = t;
-    head = (head + 1) % N;
-    n = std::min(n + 1, N);
-  }
-  /// i = 0 the newest.
-  const T& at(std::size_t i) const { return v[(head + N - 1 - i) % N]; }
-};
-
-struct EncoderAt {
-  std::uint64_t tick = 0;
-  meridian::time::TaiNs tai = 0;
-  std::array<double, 2> angle{0, 0};
-};
-
-struct DemandAt {
-  meridian::time::TaiNs tai = 0;
-  bool usable = false;  // valid, tracking, not scanning, not limited
-  Geometry g;
-  double time_bias_s = 0;  // the operator's time bias in these demands
-};
-
-double smoothstep(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return u * u * (3 - 2 * u);
-}
-
 }  // namespace
 
 struct AugmentNode::Impl {
   meridian::node::Node& node;
   std::string antenna;
   bool use_estimator = false;
-  double period = 0.05, limit = 0.01, entry_s = 1.0;
+  double period = 0.05, limit = 0.01;
   std::array<AugmentFilter, 2> filter;
   PredictErrorEstimator est;
   meridian::dds::Reader<msg::TrackError> errors;
@@ -91,15 +60,14 @@ struct AugmentNode::Impl {
   bool have_status = false;
   std::uint64_t status_tick = 0;
   meridian::time::TaiNs status_tai = 0;
-  Ring<EncoderAt> encoders;
-  Ring<DemandAt> demands;
+  SampleMatcher matcher;
+  EntryBlend blend;
   std::uint64_t encoder_tick = 0, command_tick = 0;
   bool have_encoder = false, have_command = false;
   std::string target, pending_target;
   bool retarget = false;
-  // The estimator's time, its entry blend and what it publishes.
-  meridian::time::TaiNs est_tai = 0, since_tai = 0, blend_from_tai = 0, last_published = 0;
-  std::array<double, 2> blend_from{0, 0}, sent{0, 0};
+  // The estimator's time and what it publishes.
+  meridian::time::TaiNs est_tai = 0, since_tai = 0, last_published = 0;
   std::array<double, 2> innov_ms{0, 0};  // exponential mean of the squared innovation, 10 s
   bool updating = false, published_updating = false;
   std::uint64_t no_geometry = 0, refused_inputs = 0;
@@ -118,7 +86,8 @@ struct AugmentNode::Impl {
     period = 1.0 / n.rate_hz();
     const double kf = s.augment().crossover_rad_s() / 10.0;
     limit = s.augment().correction_limit_deg() * meridian::config::kDegToRad;
-    entry_s = s.augment().estimator().entry_s();
+    matcher = SampleMatcher(period);
+    blend = EntryBlend(s.augment().estimator().entry_s(), limit);
     filter = {AugmentFilter(kf, period, limit), AugmentFilter(kf, period, limit)};
     est = PredictErrorEstimator(estimator_params(s, period));
     use_estimator =
@@ -166,8 +135,7 @@ struct AugmentNode::Impl {
         have_encoder = true;
         continue;
       }
-      EncoderAt a{e.tick(), e.tai_ns(), {e.axis()[0].angle_rad(), e.axis()[1].angle_rad()}};
-      encoders.push(a);
+      matcher.add(EncoderSample{e.tick(), e.tai_ns(), {e.axis()[0].angle_rad(), e.axis()[1].angle_rad()}});
       encoder_tick = e.tick();
       have_encoder = true;
     }
@@ -184,8 +152,8 @@ struct AugmentNode::Impl {
         have_command = true;
         continue;
       }
-      DemandAt d;
-      d.tai = m.tai_ns();
+      DemandSample d;
+      d.tai_ns = m.tai_ns();
       d.usable = m.valid() && m.tracking() && !m.scanning() && !m.limited() &&
                  std::isfinite(m.position_bias_rad()[0]) && std::isfinite(m.position_bias_rad()[1]);
       d.time_bias_s = m.time_bias_s();
@@ -194,7 +162,7 @@ struct AugmentNode::Impl {
         d.g.velocity_rad_s[i] = m.axis()[i].velocity_rad_s();
         d.g.accel_rad_s2[i] = m.axis()[i].accel_rad_s2();
       }
-      demands.push(d);
+      matcher.add(d);
       command_tick = m.tick();
       have_command = true;
       if (m.valid() && m.target() != target && m.target() != pending_target) {
@@ -202,39 +170,6 @@ struct AugmentNode::Impl {
         retarget = true;
       }
     }
-  }
-
-  /// The predict's geometry at `t`: the newest demand at or before it, carried forward by its rate and
-  /// acceleration (in lockstep the demand of the same tick: no extrapolation).
-  bool geometry_at(meridian::time::TaiNs t, Geometry& g, bool& usable, const DemandAt*& from) const {
-    const auto half = static_cast<meridian::time::TaiNs>(period * 0.5e9);
-    const DemandAt* best = nullptr;
-    for (std::size_t i = 0; i < demands.n; ++i) {
-      const auto& d = demands.at(i);
-      if (d.tai <= t + half && (!best || d.tai > best->tai)) best = &d;
-    }
-    if (!best) return false;
-    const double dt = static_cast<double>(t - best->tai) * 1e-9;
-    if (dt > 2.0 * period) return false;
-    for (std::size_t k = 0; k < 2; ++k) {
-      g.position_rad[k] =
-          best->g.position_rad[k] + best->g.velocity_rad_s[k] * dt + 0.5 * best->g.accel_rad_s2[k] * dt * dt;
-      g.velocity_rad_s[k] = best->g.velocity_rad_s[k] + best->g.accel_rad_s2[k] * dt;
-      g.accel_rad_s2[k] = best->g.accel_rad_s2[k];
-    }
-    usable = best->usable;
-    from = best;
-    return true;
-  }
-
-  /// The encoder of the receiver sample's own frame: the same tick and stamp.
-  const EncoderAt* encoder_of(std::uint64_t tick, meridian::time::TaiNs t) const {
-    const auto half = static_cast<meridian::time::TaiNs>(period * 0.5e9);
-    for (std::size_t i = 0; i < encoders.n; ++i) {
-      const auto& e = encoders.at(i);
-      if (e.tick == tick && e.tai > t - half && e.tai < t + half) return &e;
-    }
-    return nullptr;
   }
 
   /// One estimator step on this track error; returns the geometry of its instant (false: none).
@@ -246,38 +181,38 @@ struct AugmentNode::Impl {
       est.reset();
       since_tai = t;
       innov_ms = {0, 0};
-      if (augmenting) start_blend(t);  // from what the servo follows now, not from zero
+      if (augmenting) blend.start(t);  // from what the servo follows now, not from zero
       spdlog::info("estimator: target '{}': estimated afresh", target);
     }
     if (est_tai != 0 && t > est_tai) est.predict(static_cast<double>(t - est_tai) * 1e-9);
     if (t > est_tai) est_tai = t;
-    bool usable = false;
-    const DemandAt* from = nullptr;
-    const bool have_g = geometry_at(t, g, usable, from);
+    DemandAt at;
+    const bool have_g = matcher.geometry_at(t, at);
+    if (have_g) g = at.g;
     if (!have_g) ++no_geometry;
     // The estimate is of the error of the demand, biases included (as the report's filter sees it). A new
     // time bias in the demand (the estimate handed to the pointing service, or the operator's) moves the
     // error it leaves by as much: the model follows at once instead of learning it again.
-    if (have_g && from->time_bias_s != demand_time_bias) {
+    if (have_g && at.time_bias_s != demand_time_bias) {
       // Finite: a demand whose time bias is not is refused before it is matched.
-      est.shift_time_bias(-(from->time_bias_s - demand_time_bias));
+      est.shift_time_bias(-(at.time_bias_s - demand_time_bias));
       spdlog::info("estimator: the demand's time bias {:+.3f} -> {:+.3f} ms; the estimate moved with it",
-                   demand_time_bias * 1e3, from->time_bias_s * 1e3);
-      demand_time_bias = from->time_bias_s;
+                   demand_time_bias * 1e3, at.time_bias_s * 1e3);
+      demand_time_bias = at.time_bias_s;
     }
     updating = false;
-    const EncoderAt* enc = encoder_of(e.tick(), t);
-    if (have_g && usable && e.valid() && enc) {
+    const EncoderSample* enc = matcher.encoder_of(e.tick(), t);
+    if (have_g && at.usable && e.valid() && enc) {
       const std::uint64_t refits = est.refits();
-      const std::array<double, 2> z{enc->angle[0] + e.error_rad()[0] - g.position_rad[0],
-                                    enc->angle[1] + e.error_rad()[1] - g.position_rad[1]};
+      const std::array<double, 2> z{enc->angle_rad[0] + e.error_rad()[0] - g.position_rad[0],
+                                    enc->angle_rad[1] + e.error_rad()[1] - g.position_rad[1]};
       updating = est.update(z, g) > 0;
       if (est.refits() != refits) {
         spdlog::warn("estimator: {} samples in a row off the model by more than {:g} sigma: estimated afresh",
                      node.station().augment().estimator().refit_after_s() / period,
                      node.station().augment().estimator().gate_sigma());
         since_tai = t;
-        if (augmenting) start_blend(t);
+        if (augmenting) blend.start(t);
       }
       const double w = period / 10.0;
       for (std::size_t i = 0; i < 2; ++i)
@@ -285,11 +220,6 @@ struct AugmentNode::Impl {
           innov_ms[i] += w * (est.innovation_rad()[i] * est.innovation_rad()[i] - innov_ms[i]);
     }
     return have_g;
-  }
-
-  void start_blend(meridian::time::TaiNs t) {
-    blend_from_tai = t;
-    blend_from = sent;
   }
 
   void publish_estimate(meridian::time::TaiNs t, const Geometry& g, bool have_g) {
@@ -324,27 +254,21 @@ struct AugmentNode::Impl {
     }
     Geometry g;
     const bool have_g = estimate(e, g);
-    if (augmenting && !was_augmenting) start_blend(e.tai_ns());
+    if (augmenting && !was_augmenting) blend.start(e.tai_ns());
     was_augmenting = augmenting;
     if (use_estimator) {
       // The model's correction at this instant, blended in over entry_s from what the servo followed before
       // (nothing on entry from another mode; the previous output after a fresh estimate).
       // Without the demand's geometry (no pointing command near this sample) the model cannot be evaluated:
       // the last correction is held.
-      std::array<double, 2> cm = sent, cr{0, 0};
+      std::array<double, 2> cm = blend.sent(), cr{0, 0};
       if (have_g) {
         cm = est.correction(g);
         cr = est.correction_rate(g);
       }
-      const double u = entry_s > 0 ? static_cast<double>(e.tai_ns() - blend_from_tai) * 1e-9 / entry_s : 1.0;
-      const double w = augmenting ? smoothstep(u) : 0.0;
-      const double dw = augmenting && entry_s > 0 && u > 0 && u < 1 ? 6 * u * (1 - u) / entry_s : 0.0;
-      for (std::size_t i = 0; i < 2; ++i) {
-        const double v = std::clamp(w * cm[i] + (1 - w) * blend_from[i], -limit, limit);
-        c.correction_rad()[i] = v;
-        c.rate_rad_s()[i] = augmenting ? w * cr[i] + dw * (cm[i] - blend_from[i]) : 0.0;
-        sent[i] = augmenting ? v : 0.0;
-      }
+      const Blended b = blend.step(e.tai_ns(), cm, cr, augmenting);
+      c.correction_rad() = b.correction_rad;
+      c.rate_rad_s() = b.rate_rad_s;
       c.frozen(!(augmenting && updating && have_g));
     } else {
       for (std::size_t i = 0; i < 2; ++i) {

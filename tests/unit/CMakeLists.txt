@@ -50,7 +50,8 @@ target_compile_definitions(pointing_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SO
 meridian_unit_test(autotrack_test autotrack/autotrack_core_test.cpp)
 target_link_libraries(autotrack_test PRIVATE meridian_autotrack_core)
 
-meridian_unit_test(augment_test augment/augment_core_test.cpp augment/estimator_test.cpp)
+meridian_unit_test(augment_test augment/augment_core_test.cpp augment/estimator_test.cpp
+                   augment/estimator_inputs_test.cpp)
 target_link_libraries(augment_test PRIVATE meridian_augment_core)
 
 meridian_unit_test(csv_test csv/csv_test.cpp)
