@@ -1,6 +1,5 @@
 #include "ctl_alarms.hpp"
 
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -25,22 +24,12 @@ std::string when(std::int64_t tai_ns) { return tai_ns == 0 ? "-" : meridian::tim
 int alarms(meridian::dds::Participant& p, const std::string& antenna, bool as_json, bool all, double wait_s) {
   auto reader = p.reader<topic::AlarmState>();
   std::map<std::string, msg::AlarmState> seen;
-  // The records are kept for late joiners (transient local), but they come only after discovery, which a
-  // busy machine can bring near the end of the wait: once a monitor is matched, its records are given at
-  // least kSettle to arrive, so that a late match is never read as an empty record.
-  constexpr auto kSettle = std::chrono::milliseconds(500);
-  auto end =
-      std::chrono::steady_clock::now() +
-      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(wait_s));
-  bool matched = false;
-  while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested()) {
+  // The records are kept for late joiners (transient local) and come just after discovery.
+  ListenWindow window(wait_s);
+  while (window.open(reader)) {
     msg::AlarmState a;
     while (reader.take(a)) {
       if (antenna.empty() || a.antenna() == antenna) seen[a.antenna() + "/" + a.code()] = a;
-    }
-    if (!matched && reader.matched() > 0) {
-      matched = true;
-      end = std::max(end, std::chrono::steady_clock::now() + kSettle);
     }
     reader.wait(50ms);
   }

@@ -1,6 +1,7 @@
 // meridianctl's command path: write a command once its executor matched, repeat it until answered, wait
 // for the ack.
 #pragma once
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <iostream>
@@ -15,6 +16,35 @@
 namespace meridian::tools {
 
 using namespace std::chrono_literals;
+
+/// A window of `seconds` for listening to a topic that, once its first writer matches, stays open at least
+/// kSettle past that match: kept samples (the state class's, for late joiners) come just after discovery,
+/// which a busy machine can bring near the window's end, and a late match must not read as silence.
+/// seconds <= 0: open until stopped.
+class ListenWindow {
+ public:
+  static constexpr auto kSettle = std::chrono::milliseconds(500);
+  explicit ListenWindow(double seconds)
+      : forever_(seconds <= 0),
+        end_(std::chrono::steady_clock::now() +
+             std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                 std::chrono::duration<double>(seconds))) {}
+  /// Whether to listen on, given the reader's writers now.
+  template <class Reader>
+  bool open(const Reader& reader) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!matched_ && reader.matched() > 0) {
+      matched_ = true;
+      end_ = std::max(end_, now + kSettle);
+    }
+    return !meridian::node::stop_requested() && (forever_ || now < end_);
+  }
+
+ private:
+  bool forever_;
+  bool matched_ = false;
+  std::chrono::steady_clock::time_point end_;
+};
 
 /// Writes a command once its executor matches, then waits for its ack: 0 done, 4 rejected, 3 nobody there
 /// or no ack within `wait_s`. `accepted_is_enough`: a command that is done later (a scheduled one).

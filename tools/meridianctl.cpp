@@ -63,9 +63,8 @@ int echo_topic(meridian::dds::Participant& p, int count, bool as_json, double ti
   auto reader = p.reader<Tag>();
   typename Tag::Type sample;
   int seen = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!meridian::node::stop_requested() && (count <= 0 || seen < count)) {
-    if (timeout_s > 0 && std::chrono::steady_clock::now() > end) break;
+  meridian::tools::ListenWindow window(timeout_s);
+  while (window.open(reader) && (count <= 0 || seen < count)) {
     if (!reader.wait(100ms)) continue;
     while ((count <= 0 || seen < count) && reader.take(sample)) {
       const json j = sample;
@@ -645,7 +644,8 @@ int main(int argc, char** argv) {
   echo->add_option("topic", echo_topic_name, "topic, e.g. meridian/servo/status")->required();
   echo->add_option("--count", count, "stop after N samples (exit 3 if fewer arrive before --timeout)")
       ->check(CLI::Range(0, 100000000));
-  echo->add_option("--timeout", echo_timeout, "give up after this many seconds (0: never)")
+  echo->add_option("--timeout", echo_timeout,
+                   "give up after this many seconds (0: never; at least 0.5 s after a writer matched)")
       ->check(CLI::Range(0.0, 7 * 86400.0));
   echo->add_flag("--json", as_json, "JSON lines");
 
