@@ -94,6 +94,8 @@ const char* cause_text(Cause cause) {
     case Cause::kPointingBackResumed:
       return "pointing command fresh again after a stale brake: PROGRAM resumed (servo.pointing_recovery "
              "RESUME)";
+    case Cause::kAugmentResumed:
+      return "augment correction fresh again: AUGMENT resumed (servo.augment_resume_within_s)";
     case Cause::kEncoderStaleHolding:
       return "encoder stale: holding";
     case Cause::kEncoderInvalidHolding:
@@ -178,6 +180,7 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
   p.pointing_resume_within_s = sv.pointing_recovery() == meridian::config::POINTING_RECOVERY_RESUME
                                    ? sv.pointing_resume_within_s()
                                    : 0.0;
+  p.augment_resume_within_s = sv.augment_resume_within_s();
   p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
   p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
   p.track_coast_s = s.autotrack().coast_s();
@@ -561,10 +564,25 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     mode_ = ServoMode::kStandby;
     cause_ = Cause::kEncoderInvalidBraked;
   }
+  // servo.augment_resume_within_s: fallen from AUGMENT to PROGRAM for a stale correction and nothing else
+  // since (a command, a refusal, a brake or a fault changes the mode or the cause), fresh corrections and
+  // a fresh pointing command within the window: AUGMENT again, through the shaper as every switch is.
+  if (augment_resume_until_ != 0) {
+    if (mode_ != ServoMode::kProgram || cause_ != Cause::kCorrectionStaleProgram ||
+        in.now > augment_resume_until_) {
+      augment_resume_until_ = 0;
+    } else if (correction_fresh(in) && program_fresh(in)) {
+      mode_ = ServoMode::kAugment;
+      cause_ = Cause::kAugmentResumed;
+      augment_resume_until_ = 0;
+    }
+  }
   // AUGMENT without a fresh correction: PROGRAM on the predicts alone (announced).
   if (mode_ == ServoMode::kAugment && !correction_fresh(in)) {
     mode_ = ServoMode::kProgram;
     cause_ = Cause::kCorrectionStaleProgram;
+    if (p_.augment_resume_within_s > 0)
+      augment_resume_until_ = in.now + meridian::time::nanoseconds(p_.augment_resume_within_s);
   }
   // AUTOTRACK: a short fade is coasted (zero error: the type II loop keeps its rate); a longer loss of
   // signal goes to PROGRAM when the predicts are there, else holds the position. Never runs away.

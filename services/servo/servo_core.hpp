@@ -69,6 +69,7 @@ enum class Cause : std::uint8_t {
   kNotInFault,
   kSuperseded,
   kPointingBackResumed,  // appended: the causes' numbers are on the wire (idl/servo.idl)
+  kAugmentResumed,
   kCount
 };
 /// The cause in words (static text), for acks, status and logs.
@@ -97,6 +98,9 @@ struct ServoParams {
   // PROGRAM braked for a stale pointing command: resume by itself when it is fresh again within this long
   // (servo.pointing_recovery RESUME); 0: wait for the operator.
   double pointing_resume_within_s = 0.0;
+  // AUGMENT dropped to PROGRAM for a stale correction: AUGMENT again when fresh corrections return within
+  // this long (servo.augment_resume_within_s); 0: wait for the operator.
+  double augment_resume_within_s = 0.0;
   double manual_rate_limit_rad_s = 0.035;
   double settle_band_rad = 1.7e-4;
   double track_coast_s = 0.25;  // AUTOTRACK: invalid track error this long -> loss of signal
@@ -291,6 +295,7 @@ class ServoCore {
   meridian::time::TaiNs track_ok_at_ = 0;  // last tick with a valid track error
   Cause cause_ = Cause::kStartup;
   meridian::time::TaiNs resume_until_ = 0;  // servo.pointing_recovery RESUME: the window after a stale brake
+  meridian::time::TaiNs augment_resume_until_ = 0;  // the window after AUGMENT fell to PROGRAM
 };
 
 }  // namespace meridian::servo

@@ -334,3 +334,71 @@ TEST(ServoAugment, AddsTheCorrectionAndDropsToProgramWhenItGoesStale) {
   }
   EXPECT_NEAR(out.axis[0].command_rad, 0.1745, 1e-9);
 }
+
+// A stalled augment correction (its process frozen, restarted or cut off for a moment) drops AUGMENT to
+// PROGRAM; fresh corrections within servo.augment_resume_within_s (5 s) bring AUGMENT back by itself,
+// bumplessly, unless the operator commanded something meanwhile. After the window, or with 0, it stays in
+// PROGRAM.
+TEST(ServoAugment, AStalledCorrectionResumesAugmentWithinTheWindowOnly) {
+  auto run = [](double within_s, double stall_s, bool operator_program) {
+    ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
+      s.mutable_servo()->set_augment_resume_within_s(within_s);
+    });
+    Program prog;
+    prog.pos = [](double) { return 0.1745; };
+    prog.vel = [](double) { return 0.0; };
+    prog.acc = [](double) { return 0.0; };
+    bool fresh = true;
+    auto inputs = [&](ms::ServoInput& in) {
+      prog(in);
+      if (fresh) in.correction.tai = in.now;  // else it ages from its last stamp
+      in.correction.valid = true;
+      in.correction.correction_rad = {0.5e-3, -0.2e-3};
+    };
+    EXPECT_EQ(loop.request(ms::ServoMode::kAugment), std::nullopt);
+    ms::ServoOutput out;
+    for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
+    EXPECT_EQ(out.mode, ms::ServoMode::kAugment);
+    fresh = false;
+    bool fell = false;
+    for (int k = 0; k < static_cast<int>(std::lround(stall_s / 0.05)); ++k) {
+      out = loop.tick(0.0, inputs);
+      fell = fell || (out.mode == ms::ServoMode::kProgram && out.cause == ms::Cause::kCorrectionStaleProgram);
+    }
+    EXPECT_TRUE(fell);
+    if (operator_program) {
+      EXPECT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
+    }
+    fresh = true;
+    out = loop.tick(0.0, inputs);
+    const ms::ServoOutput first = out;
+    double prev = out.axis[0].command_rad, step_max = 0;
+    for (int k = 0; k < 100; ++k) {
+      out = loop.tick(0.0, inputs);
+      step_max = std::max(step_max, std::abs(out.axis[0].command_rad - prev));
+      prev = out.axis[0].command_rad;
+    }
+    EXPECT_LE(step_max, 5 * kDeg * 0.05 + 1e-12) << "within the rate limit either way";
+    return std::pair{first, out};
+  };
+  // A 0.5 s stall: AUGMENT again on the first fresh correction, and on the corrected track.
+  auto [back, later] = run(5.0, 0.5, false);
+  EXPECT_EQ(back.mode, ms::ServoMode::kAugment);
+  EXPECT_EQ(back.cause, ms::Cause::kAugmentResumed);
+  EXPECT_EQ(later.mode, ms::ServoMode::kAugment);
+  EXPECT_NEAR(later.axis[0].command_rad, 0.1745 + 0.5e-3, 1e-9);
+  // Longer than the window: PROGRAM stays.
+  auto [late, late_after] = run(5.0, 6.0, false);
+  EXPECT_EQ(late.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(late_after.mode, ms::ServoMode::kProgram);
+  EXPECT_NEAR(late_after.axis[0].command_rad, 0.1745, 1e-9);
+  // The operator's PROGRAM in between is what stands.
+  auto [commanded, commanded_after] = run(5.0, 0.5, true);
+  EXPECT_EQ(commanded.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(commanded_after.mode, ms::ServoMode::kProgram);
+  // 0: never by itself.
+  auto [never, never_after] = run(0.0, 0.5, false);
+  EXPECT_EQ(never.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(never_after.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(never_after.cause, ms::Cause::kCorrectionStaleProgram);
+}
