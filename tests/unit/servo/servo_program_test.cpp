@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <memory>
 
 #include "closed_loop.hpp"
 #include "servo_core.hpp"
@@ -302,19 +304,29 @@ TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
   EXPECT_NEAR(loop.angle(0), at, 0.05e-3);
 }
 
-TEST(ServoAugment, AddsTheCorrectionAndDropsToProgramWhenItGoesStale) {
-  ClosedLoop loop;
-  Program prog;
-  prog.pos = [](double) { return 0.1745; };
-  prog.vel = [](double) { return 0.0; };
-  prog.acc = [](double) { return 0.0; };
-  bool fresh = true;
-  auto inputs = [&](ms::ServoInput& in) {
-    prog(in);
+namespace {
+
+/// AUGMENT's inputs: a pointing command standing at 0.1745 rad and a correction of (0.5, -0.2) mrad, stamped
+/// now while `fresh`, else a second old.
+std::function<void(ms::ServoInput&)> augment_inputs(const bool& fresh) {
+  auto prog = std::make_shared<Program>();
+  prog->pos = [](double) { return 0.1745; };
+  prog->vel = [](double) { return 0.0; };
+  prog->acc = [](double) { return 0.0; };
+  return [prog, &fresh](ms::ServoInput& in) {
+    (*prog)(in);
     in.correction.tai = fresh ? in.now : in.now - 1'000'000'000LL;
     in.correction.valid = true;
     in.correction.correction_rad = {0.5e-3, -0.2e-3};
   };
+}
+
+}  // namespace
+
+TEST(ServoAugment, AddsTheCorrectionAndDropsToProgramWhenItGoesStale) {
+  ClosedLoop loop;
+  bool fresh = true;
+  const auto inputs = augment_inputs(fresh);
   ASSERT_EQ(loop.request(ms::ServoMode::kAugment), std::nullopt);
   ms::ServoOutput out;
   for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
@@ -344,17 +356,8 @@ TEST(ServoAugment, AStalledCorrectionResumesAugmentWithinTheWindowOnly) {
     ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
       s.mutable_servo()->set_augment_resume_within_s(within_s);
     });
-    Program prog;
-    prog.pos = [](double) { return 0.1745; };
-    prog.vel = [](double) { return 0.0; };
-    prog.acc = [](double) { return 0.0; };
     bool fresh = true;
-    auto inputs = [&](ms::ServoInput& in) {
-      prog(in);
-      if (fresh) in.correction.tai = in.now;  // else it ages from its last stamp
-      in.correction.valid = true;
-      in.correction.correction_rad = {0.5e-3, -0.2e-3};
-    };
+    const auto inputs = augment_inputs(fresh);
     EXPECT_EQ(loop.request(ms::ServoMode::kAugment), std::nullopt);
     ms::ServoOutput out;
     for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
