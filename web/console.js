@@ -435,15 +435,16 @@ function newest(values) {
   for (let i = values.length - 1; i >= 0; i--) if (values[i] != null) return values[i];
   return null;
 }
-const legendValue = (digits) => (u, v, si) => {
-  const x = v ?? newest(u.data[si]);
-  return x == null ? "none yet" : x.toFixed(digits);
+// Under the pointer (idx set) a gap in a series shows as "—", never another sample's value.
+const legendValue = (digits) => (u, v, si, idx) => {
+  const x = idx == null ? newest(u.data[si]) : v;
+  return x == null ? (idx == null ? "none yet" : "—") : x.toFixed(digits);
 };
-const legendTime = (u, v) => {
-  const t = v ?? newest(u.data[0]);
-  if (t == null) return "--";
+const legendTime = (u, v, si, idx) => {
+  const t = idx == null ? newest(u.data[0]) : v;
+  if (t == null) return "—";
   const hms = new Date(t * 1000).toISOString().substring(11, 19);
-  return v == null ? hms + " (now)" : hms;
+  return idx == null ? hms + " (now)" : hms;
 };
 function makeCharts() {
   const width = Math.max(400, $("charts-card").clientWidth - 30);

@@ -188,8 +188,10 @@ struct AugmentNode::Impl {
     if (t > est_tai) est_tai = t;
     DemandAt at;
     const bool have_g = matcher.geometry_at(t, at);
-    if (have_g) g = at.g;
-    if (!have_g) ++no_geometry;
+    if (have_g)
+      g = at.g;
+    else
+      ++no_geometry;
     // The estimate is of the error of the demand, biases included (as the report's filter sees it). A new
     // time bias in the demand (the estimate handed to the pointing service, or the operator's) moves the
     // error it leaves by as much: the model follows at once instead of learning it again.
