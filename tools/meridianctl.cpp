@@ -129,10 +129,14 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
 }
 
 int mode(meridian::dds::Participant& p, const std::string& antenna, const std::string& mode_text,
-         std::vector<double> values, double wait_s) {
+         std::vector<double> values, bool brake_test, double wait_s) {
   meridian::servo::ServoMode m;
   if (!meridian::servo::parse_mode(mode_text.c_str(), m)) {
     std::cerr << "meridianctl: unknown mode '" << mode_text << "'\n";
+    return 2;
+  }
+  if (brake_test && m != meridian::servo::ServoMode::kTest) {
+    std::cerr << "meridianctl mode " << mode_text << ": --brake-test goes with TEST\n";
     return 2;
   }
   // Exactly the values the mode takes: one per axis for the manual modes and TEST, none otherwise.
@@ -157,8 +161,10 @@ int mode(meridian::dds::Participant& p, const std::string& antenna, const std::s
   c.seq(command_seq());
   c.mode(static_cast<msg::ServoMode>(static_cast<int>(m)));
   values.resize(2, 0.0);
-  c.value()[0] = values[0] * meridian::config::kDegToRad;
-  c.value()[1] = values[1] * meridian::config::kDegToRad;
+  const double unit = brake_test ? 1.0 : meridian::config::kDegToRad;  // the brake test's values are mA
+  c.value()[0] = values[0] * unit;
+  c.value()[1] = values[1] * unit;
+  c.brake_test(brake_test);
   c.source("meridianctl");
   return send_and_wait<topic::ServoMode, topic::ServoAck>(p, c, "mode", wait_s);
 }
@@ -654,7 +660,11 @@ int main(int argc, char** argv) {
   std::vector<double> values;
   double mode_wait = 5.0;
   md->add_option("mode", mode_name, "STANDBY, MANUAL_RATE, MANUAL_POSITION, STOW, TEST")->required();
-  md->add_option("values", values, "per axis: degrees (MANUAL_POSITION, TEST step) or deg/s (MANUAL_RATE)");
+  bool brake_test = false;
+  md->add_option("values", values,
+                 "per axis: degrees (MANUAL_POSITION, TEST step), deg/s (MANUAL_RATE) or mA (--brake-test)");
+  md->add_flag("--brake-test", brake_test,
+               "TEST from STANDBY: the brake hold test, the drive (mA per axis) against the set brakes");
   md->add_option("--wait", mode_wait, "seconds to wait for the ack")->check(CLI::Range(0.1, 3600.0));
   auto* rs = app.add_subcommand("reset", "leave FAULT for a braked STANDBY (refused while the cause lasts)");
 
@@ -1064,7 +1074,7 @@ int main(int argc, char** argv) {
       }
       return rc;
     }
-    if (*md) return mode(participant, antenna, mode_name, values, mode_wait);
+    if (*md) return mode(participant, antenna, mode_name, values, brake_test, mode_wait);
     if (*rs) return reset(participant, antenna, mode_wait);
     if (*bu) return burst(participant, antenna, burst_channel, burst_rate, burst_count, burst_json, 5.0);
     if (*tg) return target(participant, antenna, ta);

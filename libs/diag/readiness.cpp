@@ -182,29 +182,45 @@ double quadratic_at(const std::vector<double>& p, std::size_t from, std::size_t 
   const double u = x - kc;
   return k_m * (m[0][3] / m[0][0] + m[1][3] / m[1][1] * u + m[2][3] / m[2][2] * u * u);
 }
+/// A recording of the motor's pressure and the load's encoder that begins at rest (before rest_end): the
+/// rest's mean angle and pressure, the encoder's largest excursion there, and the build-up's start.
+struct FromRest {
+  std::size_t n = 0;
+  double th = 0, pr = 0, band = 0;
+  std::vector<double> p;  // the pressure, as long as both
+  std::size_t k0 = 0;
+  std::string why;  // no rest, or the pressure never left it
+};
+FromRest from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                   std::size_t rest_end) {
+  FromRest r;
+  r.n = std::min(motor_dp_pa.size(), theta.size());
+  if (rest_end < 2 || rest_end >= r.n) {
+    r.why = "the recording holds no rest before the drive";
+    return r;
+  }
+  for (std::size_t k = 0; k < rest_end; ++k) r.th += theta[k], r.pr += motor_dp_pa[k];
+  r.th /= static_cast<double>(rest_end);
+  r.pr /= static_cast<double>(rest_end);
+  for (std::size_t k = 0; k < rest_end; ++k) r.band = std::max(r.band, std::abs(theta[k] - r.th));
+  r.p.assign(motor_dp_pa.begin(), motor_dp_pa.begin() + static_cast<long>(r.n));
+  r.k0 = step_onset(r.p, rest_end);
+  if (r.k0 >= r.n) r.why = "the motor pressure never left rest";
+  return r;
+}
 }  // namespace
 
 BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
                                      double k_m, std::size_t rest_end, double lsb) {
   BreakawayFigures f;
-  const std::size_t n = std::min(motor_dp_pa.size(), theta.size());
-  if (rest_end < 2 || rest_end >= n) {
-    f.why = "the recording holds no rest before the drive";
+  const FromRest r = from_rest(motor_dp_pa, theta, rest_end);
+  if (!r.why.empty()) {
+    f.why = r.why;
     return f;
   }
-  double th = 0, pr = 0;
-  for (std::size_t k = 0; k < rest_end; ++k) th += theta[k], pr += motor_dp_pa[k];
-  th /= static_cast<double>(rest_end);
-  pr /= static_cast<double>(rest_end);
-  double band = 0;
-  for (std::size_t k = 0; k < rest_end; ++k) band = std::max(band, std::abs(theta[k] - th));
-  band += 2.0 * lsb;
-  const std::vector<double> p(motor_dp_pa.begin(), motor_dp_pa.begin() + static_cast<long>(n));
-  const std::size_t k0 = step_onset(p, rest_end);
-  if (k0 >= n) {
-    f.why = "the motor pressure never left rest";
-    return f;
-  }
+  const std::size_t n = r.n, k0 = r.k0;
+  const double th = r.th, pr = r.pr, band = r.band + 2.0 * lsb;
+  const std::vector<double>& p = r.p;
   std::size_t km = n;
   for (std::size_t k = k0 + 1; k < n; ++k)
     if (std::abs(theta[k] - th) > band) {
@@ -240,6 +256,63 @@ BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, con
                                     : k_m * sense * best;
   f.valid = true;
   return f;
+}
+
+BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                            const std::vector<double>& tach_v, double k_m, std::size_t rest_end, double lsb) {
+  BrakeHoldFigures h;
+  const FromRest r = from_rest(motor_dp_pa, theta, rest_end);
+  if (!r.why.empty()) {
+    h.why = r.why;
+    return h;
+  }
+  const std::size_t n = r.n, k0 = r.k0;
+  const double th = r.th, pr = r.pr, band = r.band;
+  const std::vector<double>& p = r.p;
+  std::size_t moved = n;
+  for (std::size_t k = k0 + 1; k < n && moved == n; ++k)
+    if (std::abs(theta[k] - th) > band + 8.0 * lsb) moved = k;
+  h.judged = true;
+  if (moved == n) {  // held: the most the brakes were seen to hold
+    double best = 0;
+    for (std::size_t k = k0; k < n; ++k) {
+      const std::size_t a = k >= k0 + 4 ? k - 4 : k0;
+      double sm = 0;
+      for (std::size_t j = a; j <= k; ++j) sm += p[j];
+      sm = sm / static_cast<double>(k + 1 - a) - pr;
+      if (std::abs(sm) > std::abs(best)) best = sm;
+    }
+    h.torque_nm = k_m * std::abs(best);
+    return h;
+  }
+  h.slipped = true;
+  // Where the motor began to turn: the tach out of its rest noise, before the encoder showed the move.
+  const std::size_t nt = std::min(n, tach_v.size());
+  std::size_t kt = nt;
+  if (rest_end < nt) {
+    double tm = 0, tv = 0;
+    for (std::size_t k = 0; k < rest_end; ++k) tm += tach_v[k];
+    tm /= static_cast<double>(rest_end);
+    for (std::size_t k = 0; k < rest_end; ++k) tv += (tach_v[k] - tm) * (tach_v[k] - tm);
+    const double noise = std::sqrt(tv / static_cast<double>(rest_end));
+    for (std::size_t k = k0 + 1; k <= moved && k < nt && kt == nt; ++k)
+      if (std::abs(tach_v[k] - tm) > 5.0 * noise && noise > 0) kt = k;
+  }
+  if (kt < nt) {
+    h.k_slip = kt;
+    h.torque_nm = kt - k0 >= 4 ? quadratic_at(p, k0, kt + 1, static_cast<double>(kt), k_m) - k_m * pr
+                               : k_m * (p[kt] - pr);
+    h.torque_nm = std::abs(h.torque_nm);
+    return h;
+  }
+  const BreakawayFigures b = breakaway_from_rest(motor_dp_pa, theta, k_m, rest_end, lsb);
+  h.k_slip = b.k_onset + b.k_b;
+  h.torque_nm = std::abs(b.torque_at_break_nm);
+  if (!b.valid) {
+    h.judged = false;
+    h.why = "slipped, but the break is not located: " + b.why;
+  }
+  return h;
 }
 
 std::vector<StuckBit> stuck_encoder_bits(const std::vector<double>& theta, double lsb, int bits) {

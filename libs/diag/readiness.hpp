@@ -87,6 +87,27 @@ BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::ve
 BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
                                      double k_m, std::size_t rest_end, double lsb);
 
+/// The brake hold test (beyond the report): the drive rises against the set brakes from a rest (the
+/// samples before `rest_end`); the motor's pressure, the tach and the load's encoder sampled together.
+/// Slipped when the encoder leaves its rest band (the largest excursion at rest) by more than eight counts
+/// (`lsb` a count): a structure settling by a count or two is not a slip. The break is where the motor
+/// began to turn, the first sample after the build-up's start at which the tach leaves five times its rest
+/// noise (the load's encoder shows it only through the structure's spring, and the ramp has gone on
+/// meanwhile); `torque_nm` is the pressure there (a quadratic through the build-up, as breakaway) times
+/// k_m above its rest: the static friction plus what the brakes held. With no tach, the break is the
+/// pressure's peak before the encoder left its band (breakaway_from_rest). Held otherwise: `torque_nm` is
+/// the highest trailing 5-sample mean of the pressure above its rest, the most the brakes were seen to
+/// hold. Not judged when the recording has no rest or the pressure never left it.
+struct BrakeHoldFigures {
+  bool judged = false;
+  bool slipped = false;
+  double torque_nm = 0;
+  std::size_t k_slip = 0;  // slipped: the sample of the break
+  std::string why;         // when not judged
+};
+BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                            const std::vector<double>& tach_v, double k_m, std::size_t rest_end, double lsb);
+
 /// The encoder's bits over runs that sweep many counts (beyond the report; a stuck bit is the classic
 /// encoder fault): a bit is stuck when every sample reads it the same although the counts covered make it
 /// change (a range of at least four times its weight, or so many counts per sample that it falls at

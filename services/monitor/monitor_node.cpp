@@ -687,6 +687,7 @@ struct MonitorNode::Impl {
     }
     c.value()[0] = a.value[0];
     c.value()[1] = a.value[1];
+    c.brake_test(a.brake_test);
     c.source("meridian-monitor (readiness)");
     servo_mode.write(c);
   }

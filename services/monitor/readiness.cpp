@@ -113,6 +113,24 @@ ReadinessRun::ReadinessRun(const meridian::config::Station& station) : station_(
   slow_rad_s_ = fast_rad_s_ / 4.0;
   creep_rad_s_ = std::min(mo.readiness_creep_deg_s(), limit) * meridian::config::kDegToRad;
   step_rad_ = mo.readiness_step_deg() * meridian::config::kDegToRad;
+  // The brake hold test: the drive against the set brakes that, by the nominal plant, holds the motors at
+  // the test torque. The motor stands still, so the valve's flow all goes into the leakages:
+  //   K_s i sqrt(P_s - P_r - p) = L_m (P_r + p) + L_d p,  p = T / D_m.
+  for (int i = 0; i < 2; ++i) {
+    const auto pa = meridian::config::plant_axis(station, i);
+    hold_torque_nm_[i] = mo.brake_test_fraction() * (pa.static_friction_nm() + pa.brake_torque_nm());
+    const double p = hold_torque_nm_[i] / pa.motor_displacement_m3_rad();
+    const double head = pa.supply_pressure_pa() - pa.return_pressure_pa() - p;
+    if (!(hold_torque_nm_[i] > 0) || head < 0.1 * pa.supply_pressure_pa())
+      continue;  // not reachable: not run
+    const double ma =
+        (pa.motor_leakage_m3_s_pa() * (pa.return_pressure_pa() + p) + pa.damping_leakage_m3_s_pa() * p) /
+        (pa.valve_gain() * std::sqrt(head));
+    hold_ma_[i] = std::min(ma, station.servo().drive_limit_ma());
+  }
+  hold_s_ = std::max(hold_ma_[0], hold_ma_[1]) / station.servo().brake_test_ramp_ma_s() +
+            station.servo().brake_test_hold_s();
+  brake_tested_ = hold_ma_[0] == 0 && hold_ma_[1] == 0;
   if (station.receiver().has_boresight()) {
     // The tower's axis angles by the nominal mount (its errors are what 2.7's null shows).
     const auto& b = station.receiver().boresight();
@@ -222,14 +240,16 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   if (phase_ == Phase::kHold || phase_ == Phase::kToTower || phase_ == Phase::kTowerNull ||
       phase_ == Phase::kTowerOffset || phase_ == Phase::kTowerOffsetCollect)
     want = SeenMode::kManualPosition;
-  if (phase_ == Phase::kPositionStep) want = SeenMode::kTest;
+  if (phase_ == Phase::kPositionStep || phase_ == Phase::kBrakeHold) want = SeenMode::kTest;
   if (!entered_) {
     if (s.mode != want) {
       if (phase_ == Phase::kBrake) add(brake_, s);  // the speed before the brakes
       if (seconds(s.t - phase_start_) <= ask_timeout_s_) {
         // The servo may refuse an ask for a moment (an encoder sample late on a loaded machine): the same
         // ask again every second. Not a TEST step, which is relative: a second one could add to the first.
-        if (want == SeenMode::kTest || seconds(s.t - last_ask_at_) < kReaskS) return std::nullopt;
+        // The brake hold test may be asked again: the servo takes it from STANDBY only.
+        if ((want == SeenMode::kTest && !last_ask_.brake_test) || seconds(s.t - last_ask_at_) < kReaskS)
+          return std::nullopt;
         last_ask_at_ = s.t;
         return last_ask_;
       }
@@ -240,6 +260,11 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
     entered_ = true;
     entered_at_ = s.t;
   } else if (s.mode != want) {
+    // The servo ends the brake hold test by itself, braked: held, or at once on a slip.
+    if (phase_ == Phase::kBrakeHold && s.mode == SeenMode::kStandby) {
+      hold_end_at_ = s.t;
+      return finish(s);
+    }
     abort(std::string("the servo left ") + mode_name(want) + " for " + mode_name(s.mode) +
           " during the run (a safety action, an operator or a fault)");
     return s.mode == SeenMode::kStandby ? std::nullopt : std::optional<ServoAsk>(stop);
@@ -312,6 +337,21 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
         quiet = *hi - *lo <= 4.0 * lsb;
       }
       if (!quiet && in_phase < rest_max_s_) return std::nullopt;
+      if (ask_creep_at_ != 0) {
+        // The brakes last, on a structure at rest again, so that no run before sees the test: the encoder
+        // and the motor pressure at 100 Hz from creep_rest_s_ before the ask to a second past its end.
+        brake_tested_ = true;
+        const auto count =
+            static_cast<std::uint32_t>(std::ceil((creep_rest_s_ + hold_s_ + 1.0) * kCreepRecordHz));
+        for (const char* ch : {"encoder1", "encoder2", "dp_motor1", "dp_motor2", "tach1", "tach2"})
+          ask_record("hold", ch, kCreepRecordHz, std::min<std::uint32_t>(count, 4096),
+                     s.t - meridian::time::nanoseconds(creep_rest_s_));
+        ask_hold_at_ = s.t;
+        ServoAsk a = go(Phase::kBrakeHold, s, SeenMode::kTest, hold_ma_[0], hold_ma_[1]);
+        a.brake_test = true;
+        last_ask_ = a;
+        return a;
+      }
       // 2.6 as the report takes it: encoder and motor pressure pairs at 100 Hz, recorded from rest (the
       // last creep_rest_s_ of the stop) through the break.
       for (const char* ch : {"encoder1", "encoder2", "dp_motor1", "dp_motor2"})
@@ -329,6 +369,14 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       }
       return go(Phase::kCreep, s, SeenMode::kManualRate, creep_rad_s_, creep_rad_s_);
     }
+    case Phase::kBrakeHold:
+      // The servo ends the test (above); it must within the test's own length.
+      if (since > hold_s_ + ask_timeout_s_) {
+        abort("the servo did not end the brake hold test within " +
+              std::to_string(static_cast<int>(hold_s_ + ask_timeout_s_)) + " s");
+        return stop;
+      }
+      return std::nullopt;
     case Phase::kCreep: {
       // 2.6: from rest, the drive builds as the command creeps away, until each axis breaks away.
       add(creep_, s);
@@ -355,16 +403,8 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       // 2.11: the position loop's response to the TEST step.
       add(position_step_, s);
       if (since < position_step_s_) return std::nullopt;
-      if (!awaited_s_.empty()) {  // recordings still coming in: the antenna waits in STANDBY
-        await_max_s_ = kRecordingGraceS;
-        for (const auto& [key, length_s] : awaited_s_)
-          await_max_s_ = std::max(await_max_s_, length_s + kRecordingGraceS);
-        go(Phase::kAwaitRecordings, s, SeenMode::kStandby, 0, 0);
-        return stop;
-      }
-      evaluate();
-      phase_ = Phase::kDone;
-      return stop;
+      if (!brake_tested_) return to_rest(s);  // then the brake hold test
+      return finish(s);
     case Phase::kAwaitRecordings:
       if (!awaited_s_.empty() && in_phase < await_max_s_) return std::nullopt;
       evaluate();  // what did not come is judged from the frames, and the report says so
@@ -374,6 +414,18 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       break;
   }
   return std::nullopt;
+}
+
+std::optional<ServoAsk> ReadinessRun::finish(const FrameSample& s) {
+  if (!awaited_s_.empty()) {  // recordings still coming in: the antenna waits in STANDBY
+    await_max_s_ = kRecordingGraceS;
+    for (const auto& [key, length_s] : awaited_s_)
+      await_max_s_ = std::max(await_max_s_, length_s + kRecordingGraceS);
+    return go(Phase::kAwaitRecordings, s, SeenMode::kStandby, 0, 0);
+  }
+  evaluate();
+  phase_ = Phase::kDone;
+  return ServoAsk{};  // STANDBY
 }
 
 void ReadinessRun::ask_record(const std::string& what, const char* channel, double rate_hz,
@@ -712,6 +764,7 @@ void ReadinessRun::evaluate() {
              d.valid ? std::log(d.stop_time_s / st_max) + 0.5 : 5.0, true});
     }
     // 2.6: breakaway torque from the creep off rest (the motors' differential pressure at the break).
+    double static_nm = pa.static_friction_nm();  // this run's figure once judged, for the brakes' share
     {
       meridian::diag::BreakawayFigures b;
       std::string data;
@@ -746,6 +799,7 @@ void ReadinessRun::evaluate() {
       // (a stiff drive, a fast loop at this frame rate) is reported, not judged.
       const bool judged = b.valid && b.k_b >= kBreakawayMinSamples;
       const bool ok = !judged || std::abs(ratio - 1.0) <= tol;
+      if (judged) static_nm = b.torque_at_break_nm;
       tests.push_back(
           {{"test", "breakaway torque"},
            {"section", "2.6"},
@@ -770,6 +824,67 @@ void ReadinessRun::evaluate() {
           findings.push_back(
               {"brake", axis, ev, "a brake may be dragging: check that it releases", 0.5 * score, true});
       }
+    }
+    // The brake hold test (beyond the report): the drive rose against the set brakes to the test torque.
+    if (hold_ma_[i] != 0) {
+      meridian::diag::BrakeHoldFigures h;
+      std::string data;
+      const Recorded* rp = recording("hold/dp_motor" + n);
+      const Recorded* re = recording("hold/encoder" + n);
+      if (rp && re && rp->first == re->first && rp->rate_hz == re->rate_hz) {
+        const double dt = 1.0 / rp->rate_hz;
+        const std::size_t m = std::min(rp->samples.size(), re->samples.size());
+        const auto at = [&](TaiNs t) {
+          return static_cast<std::size_t>(
+              std::clamp(seconds(t - rp->first) / dt, 0.0, static_cast<double>(m)));
+        };
+        // From rest until the servo ended the test, and a tenth of a second on (the slip it saw): what
+        // follows is the rest and the creep of 2.6, not the brakes.
+        const std::size_t rest = at(ask_hold_at_), end = at(hold_end_at_ + meridian::time::nanoseconds(0.1));
+        const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(pa.encoder_bits()));
+        const std::vector<double> dp(rp->samples.begin(), rp->samples.begin() + static_cast<long>(end)),
+            enc(re->samples.begin(), re->samples.begin() + static_cast<long>(end));
+        // The tach, where it was recorded alike, places the break (else the pressure's peak does).
+        const Recorded* rt = recording("hold/tach" + n);
+        std::vector<double> tach_v;
+        if (rt && rt->first == rp->first && rt->rate_hz == rp->rate_hz)
+          tach_v.assign(rt->samples.begin(),
+                        rt->samples.begin() + static_cast<long>(std::min(end, rt->samples.size())));
+        h = meridian::diag::brake_hold(dp, enc, tach_v, pa.motor_displacement_m3_rad(), rest, lsb);
+        data = say("encoder and motor pressure recorded at %.0f Hz, %.3g mA asked against the brakes: ",
+                   rp->rate_hz, hold_ma_[i]) +
+               (!h.judged   ? h.why
+                : h.slipped ? say("slipped at sample %zu", h.k_slip)
+                            : std::string("held"));
+      } else {
+        data = "not judged: " + recording_why(rp ? "hold/encoder" + n : "hold/dp_motor" + n);
+      }
+      const double test = hold_torque_nm_[i], nominal = pa.brake_torque_nm();
+      // What the brakes held beyond the bearings' own static friction (a slip only says it).
+      const double brake_nm = h.slipped ? h.torque_nm - static_nm : NAN;
+      const bool reached = h.judged && (h.slipped || h.torque_nm >= 0.9 * test);
+      json hq = {{"brake_hold_torque_nm", h.torque_nm},
+                 {"brake_test_torque_nm", test},
+                 {"brake_slipped", h.slipped},
+                 {"brake_test_drive_ma", hold_ma_[i]}};
+      if (h.slipped) hq["brake_torque_nm"] = brake_nm;
+      if (h.judged && !reached)
+        data += say(": the drive reached %.4g N m of the %.4g asked", h.torque_nm, test);
+      tests.push_back({{"test", "brake hold"},
+                       {"section", "brake hold"},
+                       {"axis", axis},
+                       {"quantities", hq},
+                       {"limits", {{"brake_hold_torque_nm", {0.9 * test, nullptr}}}},
+                       {"data", data},
+                       {"verdict", !reached ? "NOT_JUDGED" : verdict_of(!h.slipped)}});
+      if (reached && h.slipped)
+        findings.push_back(
+            {"brake", axis,
+             say("slipped at %.4g N m against the %.4g N m test: the brakes hold about %.4g N m against "
+                 "nominal %.4g (x%.2f)",
+                 h.torque_nm, test, brake_nm, nominal, brake_nm / nominal),
+             "the brakes do not hold: adjust or reline them before the antenna is left braked",
+             1.0 + std::abs(std::log(std::max(std::abs(brake_nm), 1.0) / nominal)), true});
     }
     // 2.8: the synchro against the encoder over the constant-rate runs.
     {

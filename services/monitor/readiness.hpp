@@ -9,7 +9,10 @@
 // 100 Hz), a rate step from the creep to a quarter of `monitor.readiness_fast_deg_s` (2.10), which settles
 // into the slow run (2.4, the 2.9 slow reading), the fast rate (2.3, the 2.9 fast reading; the servo's
 // MANUAL_RATE limit caps it), STANDBY from the fast rate (2.5: the brakes stop the antenna; the tach
-// recorded at 800 Hz), a hold in MANUAL_POSITION and a TEST position step (2.11), STANDBY. The synchro
+// recorded at 800 Hz), a hold in MANUAL_POSITION and a TEST position step (2.11), STANDBY until at rest
+// again and the brake hold test (beyond the report: TEST with brake_test, the drive rising against the set
+// brakes to a share of their nominal holding torque; the encoder, motor pressure and tach recorded at
+// 100 Hz), STANDBY. The synchro
 // against the encoder over the constant-rate runs gives 2.8, the station's channels over every run
 // 2.1/2.2. With a boresight source in the station file (`receiver.boresight`), the sequence begins with
 // 2.7: MANUAL_POSITION onto the tower, 6 s of error volts, the same `offset_deg` off it on both axes, 6 s
@@ -34,10 +37,12 @@ using meridian::time::TaiNs;
 enum class SeenMode { kOther, kStandby, kManualRate, kManualPosition, kTest };
 
 /// What the node must ask of the servo: STANDBY, MANUAL_RATE (value: rad/s), MANUAL_POSITION (value:
-/// rad) or a TEST step (value: rad, relative to the command).
+/// rad), a TEST step (value: rad, relative to the command) or, with brake_test, the brake hold test (TEST
+/// from STANDBY, value: the drive against the set brakes, mA).
 struct ServoAsk {
   SeenMode mode = SeenMode::kStandby;
   double value[2] = {0, 0};
+  bool brake_test = false;
 };
 
 /// A high-rate recording the run needs from the hardware: a burst of one of the plant's channels, taken
@@ -105,6 +110,7 @@ class ReadinessRun {
     kFast,
     kBrake,
     kRest,
+    kBrakeHold,
     kCreep,
     kRateStep,
     kHold,
@@ -125,6 +131,8 @@ class ReadinessRun {
   ServoAsk to_rest(const FrameSample& s);
   ServoAsk go(Phase next, const FrameSample& s, SeenMode mode, double v0, double v1);
   void evaluate();
+  /// The runs are over: STANDBY, and the figures once the recordings are in.
+  std::optional<ServoAsk> finish(const FrameSample& s);
   void ask_record(const std::string& what, const char* channel, double rate_hz, std::uint32_t count,
                   TaiNs from);
   /// The answered recording of `key`, or nullptr (not asked, refused, or not in).
@@ -153,6 +161,11 @@ class ReadinessRun {
   double unheard_s_ = 0;  // frames' time the asks were held for an unmatched writer
   TaiNs unheard_last_ = 0;
   TaiNs ask_creep_at_ = 0;  // when the creep was asked (2.6's rest ends there)
+  // The brake hold test: run once, last, from a rest; the drive asked of each axis (mA) for the torque
+  // it must hold (N m, from the nominal plant), how long the servo takes over it, when it was asked.
+  bool brake_tested_ = false;
+  double hold_ma_[2] = {0, 0}, hold_torque_nm_[2] = {0, 0}, hold_s_ = 0;
+  TaiNs ask_hold_at_ = 0, hold_end_at_ = 0;  // asked; the servo reported STANDBY again
   double await_max_s_ = 0;
   nlohmann::json report_;
   std::string aborted_;

@@ -96,6 +96,14 @@ const char* cause_text(Cause cause) {
              "RESUME)";
     case Cause::kAugmentResumed:
       return "augment correction fresh again: AUGMENT resumed (servo.augment_resume_within_s)";
+    case Cause::kBrakeTestNeedsStandby:
+      return "the brake hold test starts from STANDBY (braked, not stowed)";
+    case Cause::kBrakeTestDriveTooLarge:
+      return "brake hold test drive beyond the drive limit";
+    case Cause::kBrakeTestHeld:
+      return "brake hold test ended: the brakes held, braked";
+    case Cause::kBrakeTestSlipped:
+      return "brake hold test: an axis slipped against its brakes: drive cut, braked";
     case Cause::kEncoderStaleHolding:
       return "encoder stale: holding";
     case Cause::kEncoderInvalidHolding:
@@ -132,6 +140,7 @@ bool cause_brakes(Cause cause) {
     case Cause::kEncoderInvalidBraked:
     case Cause::kPointingStaleBraked:
     case Cause::kNoPlanBraked:
+    case Cause::kBrakeTestSlipped:
       return true;
     default:
       return cause_faults(cause);
@@ -181,6 +190,9 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
                                    ? sv.pointing_resume_within_s()
                                    : 0.0;
   p.augment_resume_within_s = sv.augment_resume_within_s();
+  p.brake_test_ramp_ma_s = sv.brake_test_ramp_ma_s();
+  p.brake_test_hold_s = sv.brake_test_hold_s();
+  p.brake_test_slip_rad = sv.brake_test_slip_deg() * kDegToRad;
   p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
   p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
   p.track_coast_s = s.autotrack().coast_s();
@@ -273,6 +285,14 @@ std::optional<Cause> ServoCore::validate(const ModeRequest& r) const {
       }
       return std::nullopt;
     case ServoMode::kTest:
+      if (r.brake_test) {
+        // The brake hold test: from a braked STANDBY only, and no more drive than the loop may give.
+        for (double v : r.value) {
+          if (std::abs(v) > p_.drive_limit_ma) return Cause::kBrakeTestDriveTooLarge;
+        }
+        if (mode_ != ServoMode::kStandby) return Cause::kBrakeTestNeedsStandby;
+        return std::nullopt;
+      }
       for (double v : r.value) {
         if (std::abs(v) > kMaxTestStepRad) return Cause::kTestStepTooLarge;
       }
@@ -388,7 +408,7 @@ void ServoCore::check_encoder(const ServoInput& in) {
 
 void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
   const bool from_rest = !active(mode_) || stowed_;
-  if (r.mode == ServoMode::kTest && !active(mode_)) {
+  if (r.mode == ServoMode::kTest && !r.brake_test && !active(mode_)) {
     cause_ = Cause::kTestRefusedNotActive;
     return;
   }
@@ -399,7 +419,11 @@ void ServoCore::enter(const ModeRequest& r, const ServoInput& in) {
     }
   }
   ModeRequest next = r;
-  if (r.mode == ServoMode::kTest) {
+  brake_test_ = r.mode == ServoMode::kTest && r.brake_test;
+  if (brake_test_) {
+    brake_test_start_ = in.now;
+    for (std::size_t i = 0; i < 2; ++i) brake_test_from_rad_[i] = in.axis[i].angle_rad;
+  } else if (r.mode == ServoMode::kTest) {
     // A raw step relative to where the command is now (the 1972 report's section 2.11 test).
     for (std::size_t i = 0; i < 2; ++i) {
       const double target = shapers_[i].last().position_rad + r.value[i];
@@ -638,7 +662,43 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     out.fault_axis = mode_ == ServoMode::kFault ? fault_axis_ : -1;
     return out;
   };
+  if (mode_ != ServoMode::kTest) brake_test_ = false;
   if (!active(mode_)) return braked();
+
+  if (brake_test_) {
+    // The brake hold test: the brakes stay set and the drive rises against them. It ends braked in
+    // STANDBY: held for brake_test_hold_s at the asked drive, at once on a slip, or on a stale or invalid
+    // encoder (a test that cannot see a slip does not go on driving).
+    const double t = meridian::time::seconds(in.now - brake_test_start_);
+    double top = 0.0;
+    int slipped = -1;
+    for (std::size_t i = 0; i < 2; ++i) {
+      top = std::max(top, std::abs(active_.value[i]));
+      if (slipped < 0 && std::abs(in.axis[i].angle_rad - brake_test_from_rad_[i]) > p_.brake_test_slip_rad)
+        slipped = static_cast<int>(i);
+    }
+    const bool ended = t >= top / p_.brake_test_ramp_ma_s + p_.brake_test_hold_s;
+    if (hold || slipped >= 0 || ended) {
+      brake_test_ = false;
+      mode_ = ServoMode::kStandby;
+      cause_ = hold           ? (inputs_ok ? Cause::kEncoderStaleBraked : Cause::kEncoderInvalidBraked)
+               : slipped >= 0 ? Cause::kBrakeTestSlipped
+                              : Cause::kBrakeTestHeld;
+      return braked();
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      auto& o = out.axis[i];
+      const double v = active_.value[i];
+      o.enable = true;
+      o.brake_release = false;
+      o.valve_ma = sgn(v) * std::min(std::abs(v), p_.brake_test_ramp_ma_s * t);
+      o.command_rad = brake_test_from_rad_[i];
+      o.error_rad = brake_test_from_rad_[i] - in.axis[i].angle_rad;
+    }
+    out.mode = mode_;
+    out.cause = cause_;
+    return out;
+  }
 
   if (hold) {
     // Inputs missing or too old: centre the valves, keep the brakes released briefly, freeze every state.

@@ -70,6 +70,10 @@ enum class Cause : std::uint8_t {
   kSuperseded,
   kPointingBackResumed,  // appended: the causes' numbers are on the wire (idl/servo.idl)
   kAugmentResumed,
+  kBrakeTestNeedsStandby,
+  kBrakeTestDriveTooLarge,
+  kBrakeTestHeld,
+  kBrakeTestSlipped,
   kCount
 };
 /// The cause in words (static text), for acks, status and logs.
@@ -117,6 +121,11 @@ struct ServoParams {
   std::array<double, 2> mechanical_max_rad{3.2, 3.2};
   std::array<meridian::control::AxisLimitsRad, 2> limits{};
   std::array<double, 2> stow_rad{0.0, 0.0};
+  // The brake hold test: the drive's rise against the set brakes (mA/s), the hold at the asked current,
+  // and the encoder's excursion from the test's start that is a slip.
+  double brake_test_ramp_ma_s = 0.5;
+  double brake_test_hold_s = 1.0;
+  double brake_test_slip_rad = 8.7e-5;
 
   /// From a validated station file; period from rate_hz_override when > 0.
   static ServoParams from_station(const meridian::config::Station& station, double rate_hz_override = 0.0);
@@ -196,7 +205,11 @@ struct ServoOutput {
 
 struct ModeRequest {
   ServoMode mode = ServoMode::kStandby;
-  std::array<double, 2> value{0.0, 0.0};  // MANUAL_POSITION rad, MANUAL_RATE rad/s
+  std::array<double, 2> value{0.0, 0.0};  // MANUAL_POSITION rad, MANUAL_RATE rad/s, brake test mA
+  // TEST from STANDBY: the brake hold test. The brakes stay set while the drive rises at
+  // brake_test_ramp_ma_s to value[i] mA and holds brake_test_hold_s; then STANDBY (kBrakeTestHeld), or at
+  // once when an axis moves brake_test_slip_rad (kBrakeTestSlipped).
+  bool brake_test = false;
 };
 
 /// The digital compensation of one axis:
@@ -296,6 +309,12 @@ class ServoCore {
   Cause cause_ = Cause::kStartup;
   meridian::time::TaiNs resume_until_ = 0;  // servo.pointing_recovery RESUME: the window after a stale brake
   meridian::time::TaiNs augment_resume_until_ = 0;  // the window after AUGMENT fell to PROGRAM
+  // The brake hold test under way: when it began and where each axis stood.
+  bool brake_test_ = false;
+  meridian::time::TaiNs brake_test_start_ = 0;
+  std::array<double, 2> brake_test_from_rad_{0.0, 0.0};
+  /// One tick of the brake hold test: brakes set, the drive on its ramp; STANDBY when it ends or slips.
+  ServoOutput brake_test_step(const ServoInput& in);
 };
 
 }  // namespace meridian::servo

@@ -27,7 +27,7 @@ static_assert(static_cast<int>(msg::MODE_AUGMENT) == static_cast<int>(ServoMode:
 static_assert(static_cast<int>(msg::MODE_STOW) == static_cast<int>(ServoMode::kStow));
 static_assert(static_cast<int>(msg::MODE_TEST) == static_cast<int>(ServoMode::kTest));
 static_assert(static_cast<int>(msg::MODE_FAULT) == static_cast<int>(ServoMode::kFault));
-static_assert(static_cast<int>(msg::CAUSE_AUGMENT_RESUMED) + 1 == static_cast<int>(Cause::kCount),
+static_assert(static_cast<int>(msg::CAUSE_BRAKE_TEST_SLIPPED) + 1 == static_cast<int>(Cause::kCount),
               "idl/servo.idl ServoCause and servo_core.hpp Cause must list the same causes in order");
 static_assert(static_cast<int>(msg::CAUSE_SIGNAL_LOST_PROGRAM) ==
               static_cast<int>(Cause::kSignalLostProgram));
@@ -119,6 +119,10 @@ struct ServoNode::Impl {
           detail = fields::outside(field.c_str(), r.value[i], -p.manual_rate_limit_rad_s,
                                    p.manual_rate_limit_rad_s, "rad/s");
           break;
+        case Cause::kBrakeTestDriveTooLarge:
+          if (std::abs(r.value[i]) > p.drive_limit_ma)
+            detail = fields::outside(field.c_str(), r.value[i], -p.drive_limit_ma, p.drive_limit_ma, "mA");
+          break;
         default:
           break;
       }
@@ -163,6 +167,7 @@ struct ServoNode::Impl {
       ModeRequest r;
       r.mode = static_cast<ServoMode>(m);
       r.value = {c.value()[0], c.value()[1]};
+      r.brake_test = c.brake_test();
       if (const auto why = core.request(r, c.at_tai_ns(), c.seq())) {
         ack(c.seq(), msg::ACK_REJECTED, refusal(r, *why));
       } else {

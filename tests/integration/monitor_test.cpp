@@ -481,6 +481,14 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
     const json* d = test_of(file, "2.5", axis);
     ASSERT_TRUE(d);
     EXPECT_NE((*d)["data"].get<std::string>().find("recorded at 800 Hz"), std::string::npos) << d->dump();
+    // The brakes held the drive against them at the test torque, and nothing slipped.
+    const json* h = test_of(file, "brake hold", axis);
+    ASSERT_TRUE(h) << file.dump(1);
+    EXPECT_EQ((*h)["verdict"], "PASS") << h->dump();
+    EXPECT_FALSE((*h)["quantities"]["brake_slipped"].get<bool>()) << h->dump();
+    EXPECT_GE((*h)["quantities"]["brake_hold_torque_nm"].get<double>(),
+              0.9 * (*h)["quantities"]["brake_test_torque_nm"].get<double>())
+        << h->dump();
   }
 }
 
@@ -532,6 +540,8 @@ std::vector<MatrixCase> matrix_cases() {
       {"hydraulic_pump", 2, "supply_pressure_pa", 0.7, 0, "hydraulic_pump", 2, "2.9", "supply_pressure_pa",
        0.7 * a2.supply_pressure_pa()},
       {"encoder", 2, "encoder_stuck_bit", NAN, 3, "encoder", 2, "2.8", "encoder_stuck_bit", 3},
+      {"brake", 2, "brake_torque_nm", 0.2, 0, "brake", 2, "brake hold", "brake_torque_nm",
+       0.2 * a2.brake_torque_nm()},
   };
 }
 

@@ -136,6 +136,38 @@ TEST(Readiness, BreakawayFromARecordedRestOnARingingStructure) {
   EXPECT_FALSE(md::breakaway_from_rest(p, theta, k_m, 0, lsb).valid);
 }
 
+TEST(Readiness, TheBrakeHoldTestFindsWhereTheMotorBeganToTurnOrWhatTheBrakesHeld) {
+  // 100 Hz: rest 50 samples (1 kPa, the encoder wobbling a count), a pressure ramp from sample 60 of
+  // 2e4 Pa a sample. Held: the encoder wobbles by up to three counts (a structure settling) and the most
+  // held is the ramp's top. Slipped: the tach leaves its noise at sample 120, the encoder shows the
+  // move from sample 126; the break is the pressure at 120, not the higher one the encoder saw.
+  const double lsb = 2 * M_PI / std::ldexp(1.0, 20), k_m = 1.5e-2;
+  std::vector<double> p, theta, tach, wobble;
+  for (std::size_t k = 0; k < 200; ++k) {
+    p.push_back(1e3 + (k > 60 ? 2e4 * static_cast<double>(std::min<std::size_t>(k, 150) - 60) : 0.0));
+    const double rest = 0.2 + (k % 7 == 0 ? lsb : 0.0);
+    wobble.push_back(rest + (k > 90 && k % 3 == 0 ? 3 * lsb : 0.0));
+    theta.push_back(rest + (k >= 126 ? (static_cast<double>(k) - 125) * 3 * lsb : 0.0));
+    tach.push_back((k % 2 ? 1e-3 : -1e-3) + (k >= 120 ? 0.05 * static_cast<double>(k - 119) : 0.0));
+  }
+  const auto held = md::brake_hold(p, wobble, tach, k_m, 50, lsb);
+  ASSERT_TRUE(held.judged) << held.why;
+  EXPECT_FALSE(held.slipped);
+  EXPECT_NEAR(held.torque_nm, k_m * 2e4 * 90, 1e-6 * k_m * 2e4 * 90);
+  const auto slip = md::brake_hold(p, theta, tach, k_m, 50, lsb);
+  ASSERT_TRUE(slip.judged) << slip.why;
+  EXPECT_TRUE(slip.slipped);
+  EXPECT_EQ(slip.k_slip, 120u);
+  EXPECT_NEAR(slip.torque_nm, k_m * 2e4 * 60, 1e-3 * k_m * 2e4 * 60);
+  // Without the tach the break is the pressure's peak before the encoder left its band: later, higher.
+  const auto untimed = md::brake_hold(p, theta, {}, k_m, 50, lsb);
+  EXPECT_TRUE(untimed.slipped);
+  EXPECT_GT(untimed.torque_nm, slip.torque_nm);
+  // No rest, or a drive that never builds: not judged.
+  EXPECT_FALSE(md::brake_hold(p, theta, tach, k_m, 0, lsb).judged);
+  EXPECT_FALSE(md::brake_hold(std::vector<double>(200, 1e3), theta, tach, k_m, 50, lsb).judged);
+}
+
 TEST(Readiness, StepOnsetIsTheLastSampleAtRest) {
   std::vector<double> x(100, 5.0);
   for (std::size_t k = 0; k < 100; ++k) x[k] += (k % 2 ? 0.1 : -0.1);

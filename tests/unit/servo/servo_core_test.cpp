@@ -224,3 +224,97 @@ TEST(ServoModes, ActiveModeIsNotEnteredOnStaleInputs) {
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
   EXPECT_EQ(out.cause, ms::Cause::kEncoderBadNotEntered);
 }
+
+namespace {
+ms::ModeRequest brake_test(double ma1, double ma2) {
+  ms::ModeRequest r;
+  r.mode = ms::ServoMode::kTest;
+  r.value = {ma1, ma2};
+  r.brake_test = true;
+  return r;
+}
+}  // namespace
+
+// The brake hold test: from a braked STANDBY the brakes stay set while the drive rises at its ramp to the
+// asked current and holds; the servo then returns to STANDBY by itself. Healthy brakes hold the axes
+// still; a weakened one slips, and the drive is cut on the tick that sees it.
+TEST(ServoSafety, TheBrakeHoldTestDrivesOnlyAgainstSetBrakesAndEndsBraked) {
+  ClosedLoop loop;
+  loop.run(1.0);
+  const double from[2] = {loop.angle(0), loop.angle(1)};
+  const auto& p = loop.params();
+  ASSERT_EQ(loop.core().request(brake_test(0.7, -0.5)), std::nullopt);
+  const double ramp_s = 0.7 / p.brake_test_ramp_ma_s, length_s = ramp_s + p.brake_test_hold_s;
+  double last = 0.0, moved = 0.0;
+  int ticks = 0;
+  ms::ServoOutput out = loop.tick();
+  for (; out.mode == ms::ServoMode::kTest && ticks < 200; ++ticks, out = loop.tick()) {
+    for (const auto& a : out.axis) {
+      EXPECT_FALSE(a.brake_release);
+      EXPECT_TRUE(a.enable);
+    }
+    EXPECT_GE(out.axis[0].valve_ma, last);  // rising, never beyond the ask or the ramp
+    EXPECT_LE(out.axis[0].valve_ma, std::min(0.7, p.brake_test_ramp_ma_s * ticks * p.period_s) + 1e-12);
+    EXPECT_LE(out.axis[1].valve_ma, 0.0);
+    EXPECT_GE(out.axis[1].valve_ma, -0.5);
+    last = out.axis[0].valve_ma;
+    for (int i = 0; i < 2; ++i) moved = std::max(moved, std::abs(loop.angle(i) - from[i]));
+  }
+  EXPECT_DOUBLE_EQ(last, 0.7);
+  EXPECT_NEAR(ticks * p.period_s, length_s, 1.5 * p.period_s);
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  EXPECT_EQ(out.cause, ms::Cause::kBrakeTestHeld);
+  EXPECT_LT(moved, p.brake_test_slip_rad);
+  for (const auto& a : out.axis) {
+    EXPECT_EQ(a.valve_ma, 0.0);
+    EXPECT_FALSE(a.brake_release);
+  }
+
+  // A brake at a fifth of its torque slips below the drive asked: cut at once, braked, barely moved.
+  loop.run(1.0);
+  loop.hw().inject(1, "brake_torque_nm", 0.2, std::nullopt);
+  const double at = loop.angle(0);
+  ASSERT_EQ(loop.core().request(brake_test(0.7, 0.0)), std::nullopt);
+  ticks = 0;
+  for (out = loop.tick(); out.mode == ms::ServoMode::kTest && ticks < 200; ++ticks) out = loop.tick();
+  EXPECT_EQ(out.cause, ms::Cause::kBrakeTestSlipped);
+  EXPECT_EQ(out.health, ms::Health::kBraked);
+  EXPECT_LT(ticks * p.period_s, ramp_s);
+  EXPECT_EQ(out.axis[0].valve_ma, 0.0);
+  EXPECT_FALSE(out.axis[0].brake_release);
+  loop.run(2.0);
+  EXPECT_LT(std::abs(loop.angle(0) - at), 0.01 * kDeg);
+}
+
+TEST(ServoSafety, TheBrakeHoldTestIsRefusedOutsideABrakedStandbyAndEndsOnAStaleEncoder) {
+  ClosedLoop loop;
+  loop.run(0.5);
+  EXPECT_EQ(loop.core().request(brake_test(10.5, 0.0)), ms::Cause::kBrakeTestDriveTooLarge);
+  EXPECT_EQ(loop.core().request(brake_test(NAN, 0.0)), ms::Cause::kNonFiniteValue);
+  EXPECT_EQ(loop.request(ms::ServoMode::kTest, 0.1 * kDeg, 0.0), ms::Cause::kTestNeedsActiveMode);
+  ASSERT_EQ(loop.request(ms::ServoMode::kManualPosition, 0.1745, 0.349), std::nullopt);
+  loop.run(1.0);
+  EXPECT_EQ(loop.core().request(brake_test(0.5, 0.5)), ms::Cause::kBrakeTestNeedsStandby);
+  ASSERT_EQ(loop.request(ms::ServoMode::kStandby), std::nullopt);
+  loop.run(1.0);
+  ASSERT_EQ(loop.core().request(brake_test(0.5, 0.5)), std::nullopt);
+  loop.run(0.3);
+  ASSERT_EQ(loop.core().mode(), ms::ServoMode::kTest);
+  // The encoder stops: a test that cannot see a slip does not go on driving.
+  meridian::time::TaiNs frozen = 0;
+  auto stale = [&](ms::ServoInput& in) {
+    if (frozen == 0) frozen = in.encoder_tai;
+    in.encoder_tai = frozen;
+  };
+  ms::ServoOutput out;
+  int ticks = 0;
+  for (out = loop.tick(0.0, stale); out.mode == ms::ServoMode::kTest && ticks < 20; ++ticks)
+    out = loop.tick(0.0, stale);
+  EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
+  EXPECT_EQ(out.cause, ms::Cause::kEncoderStaleBraked);
+  EXPECT_LE(ticks * loop.params().period_s, loop.params().stale_hold_s + 0.05);
+  for (const auto& a : out.axis) {
+    EXPECT_EQ(a.valve_ma, 0.0);
+    EXPECT_FALSE(a.brake_release);
+  }
+}
