@@ -5,6 +5,7 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include "diag/burst_analysis.hpp"
 #include "diag/readiness.hpp"
 #include "pointing/mount.hpp"
 
@@ -66,6 +67,9 @@ constexpr std::size_t kBreakawayMinSamples = 6;
 // The report's sampling: 2.5, 1000 tach samples at 800 Hz after the brakes; 2.6, 500 pairs at 100 Hz.
 constexpr double kBrakeRecordHz = 800, kCreepRecordHz = 100;
 constexpr std::uint32_t kBrakeRecordCount = 1000, kCreepRecordCount = 500;
+// 2.1 / 2.2: 300 samples at 12 kHz of the mains and of each DC supply.
+constexpr double kPowerBurstHz = 12000;
+constexpr std::uint32_t kPowerBurstCount = 300;
 // An ask the servo has not taken is made again this often (until ask_timeout_s_), s.
 constexpr double kReaskS = 1.0;
 // The hydraulic runs are cut into this many blocks to see the leakages' scatter (2.9).
@@ -305,6 +309,11 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       return std::nullopt;
     case Phase::kSlow:
       add(slow_, s);
+      // 2.1 / 2.2 as the report takes them: a burst of the mains and of each DC supply, 300 samples at
+      // 12 kHz, while the drive runs.
+      if (slow_.t.size() == 1)
+        for (const char* ch : {"ac_mains", "dc_28v", "dc_p15v", "dc_n15v"})
+          ask_record("power", ch, kPowerBurstHz, kPowerBurstCount, s.t);
       if (in_phase < collect_s_) return std::nullopt;
       return go(Phase::kFastSettle, s, SeenMode::kManualRate, fast_rad_s_, fast_rad_s_);
     case Phase::kFast:
@@ -988,7 +997,9 @@ void ReadinessRun::evaluate() {
              p2.valid ? std::log(p2.ppi / mo.ppi_max()) : 1.0, false});
     }
   }
-  // 2.1 / 2.2: the station's power, from the channels' means and ripples over both runs.
+  // 2.1 / 2.2: the station's power, from the bursts the hardware recorded during the slow run (the
+  // report's procedure); without them, from the channels' means and ripples over every run.
+  std::string power_data;
   auto all = [&](const std::string& k, bool rip) {
     std::vector<double> v;
     for (const Window* w :
@@ -998,7 +1009,20 @@ void ReadinessRun::evaluate() {
     }
     return mean(v);
   };
-  const double v = all("ac_mains", false), hz = all("ac_mains_freq", false);
+  double v = all("ac_mains", false), hz = all("ac_mains_freq", false);
+  if (const Recorded* r = recording("power/ac_mains")) {
+    const auto ac = meridian::diag::ac_figures(r->samples, r->rate_hz);
+    if (ac.valid) {
+      v = ac.v_rms;
+      hz = ac.frequency_hz;
+      power_data = say("mains from a burst of %zu samples at %.0f Hz (2.1, the window from sample %zu)",
+                       r->samples.size(), r->rate_hz, ac.first);
+    } else {
+      power_data = "mains from the frames (the burst: " + ac.why + ")";
+    }
+  } else {
+    power_data = "mains from the frames (" + recording_why("power/ac_mains") + ")";
+  }
   const double v_nom = station_.plant().mains_v_rms(), hz_nom = station_.plant().mains_hz();
   json pq = {{"ac_v_rms", v}, {"ac_frequency_hz", hz}};
   json pl = {{"ac_v_rms", {v_nom * (1 - mo.ac_tolerance()), v_nom * (1 + mo.ac_tolerance())}},
@@ -1012,7 +1036,16 @@ void ReadinessRun::evaluate() {
                         std::abs(std::log(v / v_nom)) + std::abs(hz / hz_nom - 1), true});
   for (const auto& [name, nominal] :
        {std::pair{"dc_28v", 28.0}, std::pair{"dc_p15v", 15.0}, std::pair{"dc_n15v", -15.0}}) {
-    const double m = all(name, false), r = all(name, true);
+    double m = all(name, false), r = all(name, true);
+    const std::string key = std::string("power/") + name;
+    if (const Recorded* b = recording(key)) {
+      const auto dc = meridian::diag::dc_figures(b->samples);
+      m = dc.mean;
+      r = dc.ripple_rms;
+      power_data += std::string("; ") + name + " from a burst (2.2)";
+    } else {
+      power_data += std::string("; ") + name + " from the frames (" + recording_why(key) + ")";
+    }
     pq[std::string(name) + "_mean"] = m;
     pq[std::string(name) + "_ripple"] = r;
     const bool ok = std::abs(m / nominal - 1) <= mo.dc_tolerance() && r <= mo.dc_ripple_max_v();
@@ -1030,6 +1063,7 @@ void ReadinessRun::evaluate() {
                    {"axis", 0},
                    {"quantities", pq},
                    {"limits", pl},
+                   {"data", power_data},
                    {"verdict", verdict_of(p_ok)}});
   // The diagnosis: the serious findings first, each kind the most deviant first.
   std::stable_sort(findings.begin(), findings.end(), [](const Finding& a, const Finding& b) {

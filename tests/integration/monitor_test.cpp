@@ -481,6 +481,11 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
     const json* d = test_of(file, "2.5", axis);
     ASSERT_TRUE(d);
     EXPECT_NE((*d)["data"].get<std::string>().find("recorded at 800 Hz"), std::string::npos) << d->dump();
+    // 2.1/2.2 on the hardware's bursts, as the report takes them.
+    const json* pw = test_of(file, "2.1, 2.2", 0);
+    ASSERT_TRUE(pw);
+    EXPECT_NE((*pw)["data"].get<std::string>().find("mains from a burst of 300 samples"), std::string::npos)
+        << pw->dump();
     // The brakes held the drive against them at the test torque, and nothing slipped.
     const json* h = test_of(file, "brake hold", axis);
     ASSERT_TRUE(h) << file.dump(1);
