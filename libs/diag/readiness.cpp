@@ -269,9 +269,25 @@ BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::v
   const std::size_t n = r.n, k0 = r.k0;
   const double th = r.th, pr = r.pr, band = r.band;
   const std::vector<double>& p = r.p;
+  // Where the motor began to turn: the tach (on the motor) out of its rest noise.
+  const std::size_t nt = std::min(n, tach_v.size());
+  std::size_t kt = nt;
+  if (rest_end < nt) {
+    double tm = 0, tv = 0;
+    for (std::size_t k = 0; k < rest_end; ++k) tm += tach_v[k];
+    tm /= static_cast<double>(rest_end);
+    for (std::size_t k = 0; k < rest_end; ++k) tv += (tach_v[k] - tm) * (tach_v[k] - tm);
+    const double noise = std::sqrt(tv / static_cast<double>(rest_end));
+    for (std::size_t k = k0 + 1; k < nt && kt == nt; ++k)
+      if (std::abs(tach_v[k] - tm) > 5.0 * noise && noise > 0) kt = k;
+  }
+  // Slipped: the load's encoder left its rest band by eight counts, or by two once the tach showed the
+  // motor turning (a structure settling by a count or two, its motor still, is not a slip).
   std::size_t moved = n;
-  for (std::size_t k = k0 + 1; k < n && moved == n; ++k)
-    if (std::abs(theta[k] - th) > band + 8.0 * lsb) moved = k;
+  for (std::size_t k = k0 + 1; k < n && moved == n; ++k) {
+    const double off = std::abs(theta[k] - th) - band;
+    if (off > 8.0 * lsb || (k >= kt && off > 2.0 * lsb)) moved = k;
+  }
   h.judged = true;
   if (moved == n) {  // held: the most the brakes were seen to hold
     double best = 0;
@@ -286,19 +302,7 @@ BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::v
     return h;
   }
   h.slipped = true;
-  // Where the motor began to turn: the tach out of its rest noise, before the encoder showed the move.
-  const std::size_t nt = std::min(n, tach_v.size());
-  std::size_t kt = nt;
-  if (rest_end < nt) {
-    double tm = 0, tv = 0;
-    for (std::size_t k = 0; k < rest_end; ++k) tm += tach_v[k];
-    tm /= static_cast<double>(rest_end);
-    for (std::size_t k = 0; k < rest_end; ++k) tv += (tach_v[k] - tm) * (tach_v[k] - tm);
-    const double noise = std::sqrt(tv / static_cast<double>(rest_end));
-    for (std::size_t k = k0 + 1; k <= moved && k < nt && kt == nt; ++k)
-      if (std::abs(tach_v[k] - tm) > 5.0 * noise && noise > 0) kt = k;
-  }
-  if (kt < nt) {
+  if (kt <= moved && kt < nt) {
     h.k_slip = kt;
     h.torque_nm = kt - k0 >= 4 ? quadratic_at(p, k0, kt + 1, static_cast<double>(kt), k_m) - k_m * pr
                                : k_m * (p[kt] - pr);

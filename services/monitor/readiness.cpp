@@ -847,9 +847,9 @@ void ReadinessRun::evaluate() {
           return static_cast<std::size_t>(
               std::clamp(seconds(t - rp->first) / dt, 0.0, static_cast<double>(m)));
         };
-        // From rest until the servo ended the test, and a tenth of a second on (the slip it saw): what
-        // follows is the rest and the creep of 2.6, not the brakes.
-        const std::size_t rest = at(ask_hold_at_), end = at(hold_end_at_ + meridian::time::nanoseconds(0.1));
+        // From rest until half a second after the servo ended the test (the load swings on after a slip
+        // the servo saw); nothing drives after it.
+        const std::size_t rest = at(ask_hold_at_), end = at(hold_end_at_ + meridian::time::nanoseconds(0.5));
         const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(pa.encoder_bits()));
         const std::vector<double> dp(rp->samples.begin(), rp->samples.begin() + static_cast<long>(end)),
             enc(re->samples.begin(), re->samples.begin() + static_cast<long>(end));

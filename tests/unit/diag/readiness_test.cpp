@@ -150,7 +150,9 @@ TEST(Readiness, TheBrakeHoldTestFindsWhereTheMotorBeganToTurnOrWhatTheBrakesHeld
     theta.push_back(rest + (k >= 126 ? (static_cast<double>(k) - 125) * 3 * lsb : 0.0));
     tach.push_back((k % 2 ? 1e-3 : -1e-3) + (k >= 120 ? 0.05 * static_cast<double>(k - 119) : 0.0));
   }
-  const auto held = md::brake_hold(p, wobble, tach, k_m, 50, lsb);
+  std::vector<double> quiet;  // a motor that never turns
+  for (std::size_t k = 0; k < 200; ++k) quiet.push_back(k % 2 ? 1e-3 : -1e-3);
+  const auto held = md::brake_hold(p, wobble, quiet, k_m, 50, lsb);
   ASSERT_TRUE(held.judged) << held.why;
   EXPECT_FALSE(held.slipped);
   EXPECT_NEAR(held.torque_nm, k_m * 2e4 * 90, 1e-6 * k_m * 2e4 * 90);
@@ -160,6 +162,11 @@ TEST(Readiness, TheBrakeHoldTestFindsWhereTheMotorBeganToTurnOrWhatTheBrakesHeld
   EXPECT_EQ(slip.k_slip, 120u);
   EXPECT_NEAR(slip.torque_nm, k_m * 2e4 * 60, 1e-3 * k_m * 2e4 * 60);
   // Without the tach the break is the pressure's peak before the encoder left its band: later, higher.
+  // A motor that turns while the encoder moves less than eight counts past its band is a slip too.
+  std::vector<double> small = theta;
+  for (std::size_t k = 126; k < 200; ++k) small[k] = 0.2 + 4 * lsb;
+  EXPECT_TRUE(md::brake_hold(p, small, tach, k_m, 50, lsb).slipped);
+  EXPECT_FALSE(md::brake_hold(p, small, quiet, k_m, 50, lsb).slipped);
   const auto untimed = md::brake_hold(p, theta, {}, k_m, 50, lsb);
   EXPECT_TRUE(untimed.slipped);
   EXPECT_GT(untimed.torque_nm, slip.torque_nm);
