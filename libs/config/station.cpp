@@ -98,6 +98,11 @@ void check_placement(const TextProtoFile& file, const Station& s);
 void validate(const TextProtoFile& file, const Station& s) {
   if (s.name().empty())
     throw file.error("name", "missing: the station needs a name (the antenna key on every topic)");
+  for (const char c : s.name())
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
+      throw file.error("name", "'" + s.name() +
+                                   "': an antenna's name is letters, digits, '-', '_' and '.' (it keys every "
+                                   "topic and names the antenna's DDS partition)");
   if (!s.has_site()) throw file.error("site", "missing");
   if (s.mount().type() == MOUNT_UNSET) throw file.error("mount.type", "missing: AZEL or XY");
   if (s.mount().axis_size() != 2)

@@ -42,11 +42,14 @@ bool CommandRepeats::first(const fdds::InstanceHandle_t& writer, std::uint64_t s
 
 Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
                          const std::string& host_profile_name, const std::string& host_profile,
-                         const Properties& properties, fdds::DomainParticipantListener* listener)
+                         const Properties& properties, fdds::DomainParticipantListener* listener,
+                         const std::string& antenna)
     : domain_(domain), secure_(!properties.empty()) {
   if (domain > kMaxDomain)
     throw DdsError("DDS domain " + std::to_string(domain) + " is out of range: use 0.." +
                    std::to_string(kMaxDomain) + " (Fast DDS's default port mapping)");
+  if (antenna.find_first_of("*?[]\\") != std::string::npos)
+    throw DdsError("antenna name '" + antenna + "' cannot name a DDS partition: no * ? [ ] or \\ in it");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   static std::mutex loaded_mutex;
   static std::string loaded;
@@ -94,8 +97,20 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
   if (!participant_)
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain) +
                    (secure_ ? " (DDS Security refused its credentials: see Fast DDS's error above)" : ""));
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  // One partition per antenna keeps an antenna's samples and reliability traffic among its own processes
+  // (docs/performance.md, "Scale"); "" beside it lets an outside reader with default QoS hear them.
+  fdds::PublisherQos pub = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos sub = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (antenna.empty()) {
+    pub.partition().push_back("*");
+    sub.partition().push_back("*");
+  } else {
+    pub.partition().push_back(antenna.c_str());
+    pub.partition().push_back("");
+    sub.partition().push_back(antenna.c_str());
+  }
+  publisher_ = participant_->create_publisher(pub);
+  subscriber_ = participant_->create_subscriber(sub);
   if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber");
 }
 

@@ -222,9 +222,14 @@ class Participant {
   /// security/security.hpp).
   using Properties = std::vector<std::pair<std::string, std::string>>;
   /// `listener`, when given, hears discovery from the participant's creation on (meridianctl topics).
+  /// `antenna`, when given, keeps the participant's traffic within that antenna's DDS partition: its
+  /// readers match only writers of that partition (and station-wide ones), its writers that partition and
+  /// the default one (an outside reader with default QoS still hears them). Without it the participant is
+  /// station-wide: it reads and writes every partition ("*").
   Participant(const std::string& profiles_xml, std::uint32_t domain, const std::string& name,
               const std::string& host_profile_name = "", const std::string& host_profile = "",
-              const Properties& properties = {}, fdds::DomainParticipantListener* listener = nullptr);
+              const Properties& properties = {}, fdds::DomainParticipantListener* listener = nullptr,
+              const std::string& antenna = "");
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

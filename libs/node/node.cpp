@@ -153,7 +153,7 @@ std::string LoopStats::json() const {
 std::unique_ptr<meridian::dds::Participant> open_participant(
     const meridian::config::StationFile& station, std::uint32_t domain, const std::string& name,
     const std::string& host, bool server, std::string* host_out, const std::string& identity,
-    eprosima::fastdds::dds::DomainParticipantListener* listener) {
+    eprosima::fastdds::dds::DomainParticipantListener* listener, const std::string& antenna) {
   namespace mc = meridian::config;
   const auto& st = station.station;
   meridian::dds::Participant::Properties props;
@@ -174,7 +174,7 @@ std::unique_ptr<meridian::dds::Participant> open_participant(
   if (host_out) *host_out = used;
   if (!mc::needs_host_profile(st) && !server)
     return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, "", "", props,
-                                                        listener);
+                                                        listener, antenna);
   std::optional<int> index;
   if (server) {
     index = mc::discovery_server_on(st, used);
@@ -184,7 +184,7 @@ std::unique_ptr<meridian::dds::Participant> open_participant(
   }
   const auto profile = mc::host_participant_profile(st, used, domain, index);
   return std::make_unique<meridian::dds::Participant>(station.profiles_path, domain, name, profile.name,
-                                                      profile.xml, props, listener);
+                                                      profile.xml, props, listener, antenna);
 }
 
 std::string per_host_name(const std::string& base, int argc, char** argv) {
@@ -208,8 +208,8 @@ Node::Node(const Options& options) : options_(options) {
   antenna_ = station_.station.name();
   const std::uint32_t domain =
       options.domain >= 0 ? static_cast<std::uint32_t>(options.domain) : station_.station.dds().domain();
-  participant_ =
-      open_participant(station_, domain, options.binary, options.host, options.discovery_server, &host_);
+  participant_ = open_participant(station_, domain, options.binary, options.host, options.discovery_server,
+                                  &host_, "", nullptr, antenna_);
   const double period = 1.0 / rate_hz();
   waiter_ = std::make_unique<Waiter>();
   prepare(*waiter_);

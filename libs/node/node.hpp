@@ -48,11 +48,13 @@ struct Options {
 /// name). `server`: as that host's discovery server. Sets `*host_out` to the host used ("" when none).
 /// Throws when the station needs a host and this machine is none of them. With the station's security on,
 /// the participant authenticates as `identity` (default: the process `name` names, without its "@host"),
-/// after its credentials were checked (a bad one throws, naming the file and the reason).
+/// after its credentials were checked (a bad one throws, naming the file and the reason). `antenna`: the
+/// antenna's DDS partition, for a process of one antenna (a Node's); "" for a station-wide tool.
 std::unique_ptr<meridian::dds::Participant> open_participant(
     const meridian::config::StationFile& station, std::uint32_t domain, const std::string& name,
     const std::string& host, bool server = false, std::string* host_out = nullptr,
-    const std::string& identity = "", eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr);
+    const std::string& identity = "", eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr,
+    const std::string& antenna = "");
 
 /// The process's ServiceState on the state class, stamped by the loop clock; repeats are suppressed.
 class ServiceStateWriter {

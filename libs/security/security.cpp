@@ -368,7 +368,10 @@ std::string permissions_xml(const std::string& identity, const std::string& subj
     if (topics.empty()) return;
     x << "        <" << what << ">\n          <topics>\n";
     for (const auto& t : topics) x << "            <topic>" << t << "</topic>\n";
-    x << "          </topics>\n        </" << what << ">\n";
+    // Every partition: an antenna's processes use the antenna's and the default one, station-wide tools
+    // "*" (dds/participant.hpp). Without this element only the default partition would be granted.
+    x << "          </topics>\n          <partitions>\n            <partition>*</partition>\n"
+      << "          </partitions>\n        </" << what << ">\n";
   };
   list("publish", g.publish);
   list("subscribe", g.subscribe);

@@ -281,6 +281,59 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
   EXPECT_NE(far.out.find("300"), std::string::npos) << far.out;
 }
 
+TEST(Station, AnAntennasSamplesStayWithinItsPartition) {
+  // Each antenna's processes meet in the antenna's DDS partition, so another antenna's readers never match
+  // its writers (no sample, no reliability traffic between them: docs/performance.md, "Scale"); a
+  // station-wide tool ("*") matches every antenna both ways. An outside reader with default QoS is the
+  // public API test's.
+  const auto lease = meridian::launch::DomainLease::acquire();
+  const std::string prof = kSrc + "/deploy/profiles/meridian.xml";
+  namespace topic = meridian::dds::topic;
+  meridian::dds::Participant a(prof, lease.domain(), "a", "", "", {}, nullptr, "dss-a");
+  meridian::dds::Participant b(prof, lease.domain(), "b", "", "", {}, nullptr, "dss-b");
+  meridian::dds::Participant tool(prof, lease.domain(), "tool");
+  auto wa = a.writer<topic::ServoStatus>();
+  auto wb = b.writer<topic::ServoStatus>();
+  auto rb = b.reader<topic::ServoStatus>();
+  auto rt = tool.reader<topic::ServoStatus>();
+  auto wt = tool.writer<topic::LoopStats>();
+  auto ra_stats = a.reader<topic::LoopStats>();
+  auto rb_stats = b.reader<topic::LoopStats>();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  const auto all_matched = [&] {
+    return rt.matched() >= 2 && rb.matched() >= 1 && wt.matched() >= 2 && wa.matched() >= 1;
+  };
+  while (!all_matched() && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(all_matched()) << "tool reader " << rt.matched() << ", b's reader " << rb.matched()
+                             << ", tool writer " << wt.matched() << ", a's writer " << wa.matched();
+  // Every endpoint has been announced to every participant by now; a second more for any late match.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_EQ(wa.matched(), 1u) << "a's writer matched b's reader";
+  EXPECT_EQ(rb.matched(), 1u) << "b's reader matched a's writer";
+  EXPECT_EQ(wb.matched(), 2u);
+  EXPECT_EQ(rt.matched(), 2u);
+  EXPECT_EQ(wt.matched(), 2u);
+  meridian::msg::ServoStatus s;
+  s.antenna("dss-a");
+  for (int i = 0; i < 20; ++i) {
+    s.seq(static_cast<std::uint64_t>(i + 1));
+    wa.write(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  meridian::msg::ServoStatus got;
+  int heard = 0;
+  const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (heard == 0 && std::chrono::steady_clock::now() < by) {
+    while (rt.take(got)) heard += got.antenna() == "dss-a";
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_GT(heard, 0) << "the station-wide reader heard nothing of antenna a";
+  int leaked = 0;
+  while (rb.take(got)) ++leaked;
+  EXPECT_EQ(leaked, 0) << "b's reader received a's samples";
+}
+
 TEST(Station, SimCommandsOtherThanStopDoNotStopTheSim) {
   // Before: every sim command but START stopped the sim. Now a hold in the past, a resume when not held and
   // an action the sim does not know are each refused with the reason, and the sim goes on; STOP stops it.

@@ -89,6 +89,18 @@ TEST(StationFile, OutOfRangeValueNamesTheFieldAndItsPlace) {
       << e;
 }
 
+TEST(StationFile, AnAntennaNameThatCannotNameAPartitionIsRefused) {
+  for (const std::string bad : {"a b", "sim*", "s?m", "[x]", "a\\\\b"}) {
+    std::string body = good_body();
+    body.replace(0, body.find('\n'), "name: \"" + bad + "\"");
+    const std::string e = refusal("name.pbtxt", body);
+    EXPECT_NE(e.find("an antenna's name is letters, digits"), std::string::npos) << bad << ": " << e;
+  }
+  std::string body = good_body();
+  body.replace(0, body.find('\n'), "name: \"dss-43_b.1\"");
+  EXPECT_EQ(mcfg::load_station(write("name_ok.pbtxt", body)).station.name(), "dss-43_b.1");
+}
+
 TEST(StationFile, InvertedLimitsOnTheSecondAxis) {
   std::string body = good_body();
   const auto at = body.find("axis { name: \"y\" min_deg: -85 max_deg: 85");
