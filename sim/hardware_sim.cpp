@@ -43,7 +43,10 @@ HardwareSim::HardwareSim(const meridian::config::Station& station, double period
       nominal_v_rms_(station.plant().mains_v_rms()),
       nominal_hz_(station.plant().mains_hz()),
       oil_temp_c_(station.plant().start_oil_temp_c()),
+      ambient_c_(station.plant().ambient_temp_c()),
+      cooler_effectiveness_(station.plant().oil_cooler_effectiveness()),
       rng_(station.plant().seed()),
+      thermal_rng_(station.plant().seed() ^ 0x636f6f6c6572ULL),
       burst_rng_(station.plant().seed() ^ 0x6275727374ULL),
       burst_seed_(station.plant().seed() ^ 0x7265636f7264ULL) {
   // The mains is not locked to the station clock.
@@ -97,6 +100,13 @@ meridian::hw::Frame HardwareSim::frame(bool lockstep) {
   channel(*h, "dc_p15v", "V", 15.0 + 0.005 * noise_(rng_), 0.02 * dc_ripple_factor_);
   channel(*h, "dc_n15v", "V", -15.0 + 0.005 * noise_(rng_), 0.02 * dc_ripple_factor_);
   channel(*h, "oil_temp", "degC", oil_temp_c_, 0.0);
+  // The cooler's outlet: the true effectiveness takes its share of the oil's excess over ambient off the
+  // flow through it; each sensor reads to some 0.02 degC.
+  const double effectiveness = std::min(1.0, cooler_effectiveness_ * oil_cooling_factor_);
+  channel(*h, "oil_cooler_out", "degC",
+          oil_temp_c_ - effectiveness * (oil_temp_c_ - ambient_c_) + 0.02 * thermal_noise_(thermal_rng_),
+          0.0);
+  channel(*h, "ambient_temp", "degC", ambient_c_ + 0.02 * thermal_noise_(thermal_rng_), 0.0);
   h->set_oil_temp_c(oil_temp_c_);
   h->set_interlocks_ok(true);
   h->set_breakers_ok(true);
@@ -143,8 +153,9 @@ void HardwareSim::advance() {
     const auto hy = ax.hydraulics();
     power_w += hy.q1 * (hy.p1 - hy.p5);
   }
-  // Oil warms with hydraulic power and cools toward 25 degC (time constant ~ 30 min).
-  oil_temp_c_ += period_s_ * (power_w * 2e-6 - oil_cooling_factor_ * (oil_temp_c_ - 25.0) / 1800.0);
+  // Oil warms with hydraulic power and cools toward the ambient air (time constant ~ 30 min with the
+  // cooler's nominal effectiveness; a failing cooler, oil_cooling below 1, takes longer).
+  oil_temp_c_ += period_s_ * (power_w * 2e-6 - oil_cooling_factor_ * (oil_temp_c_ - ambient_c_) / 1800.0);
   ++tick_;
 }
 

@@ -108,7 +108,13 @@ class HardwareSim {
   double oil_cooling_factor_ = 1.0;
   double mains_phase_ = 0.0;
   double oil_temp_c_;
+  double ambient_c_;             // the air the cooler rejects heat to
+  double cooler_effectiveness_;  // nominal; the true one is this times oil_cooling_factor_ (at most 1)
   std::mt19937_64 rng_;
+  // The temperature sensors draw from a stream of their own, so that the frames' other noise (and every
+  // lockstep run's figures) stays as it was before they were added.
+  std::mt19937_64 thermal_rng_;
+  std::normal_distribution<double> thermal_noise_{0.0, 1.0};
   // Bursts draw from a stream of their own: one answered at any tick leaves the frames' noise, and with it
   // a lockstep run, unchanged.
   std::mt19937_64 burst_rng_;

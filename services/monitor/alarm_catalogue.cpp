@@ -38,6 +38,13 @@ constexpr AlarmRule kRules[] = {
      "oil temperature above `monitor.oil_critical_c` for 2 s", "2 degC below that for 10 s",
      "hydraulic oil over temperature: the antenna is braked; let the oil cool and check the cooler", 2.0,
      10.0},
+    {"oil.cooler", "hydraulic_cooling", S::kWarning, A::kNone, "monitor",
+     "the oil cooler's effectiveness ((`oil_temp` - `oil_cooler_out`) / (`oil_temp` - `ambient_temp`), "
+     "measured while the oil is `monitor.cooler_min_excess_c` above the air) below "
+     "`monitor.cooler_min_fraction` of `plant.oil_cooler_effectiveness` for 30 s",
+     "above that limit over 0.9 for 30 s",
+     "the oil cooler removes too little heat: check its fan, fins and coolant flow before a long pass", 30.0,
+     30.0},
     // Power (report 2.1, 2.2).
     {"power.ac_voltage", "ac_power", S::kSerious, A::kNone, "monitor",
      "mains V_rms (`ac_mains`) outside `plant.mains_v_rms` +/- `monitor.ac_tolerance` for 2 s",

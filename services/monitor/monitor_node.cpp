@@ -56,6 +56,14 @@ Severity core(msg::Severity s) {
   return v >= 0 && v <= 3 ? static_cast<Severity>(v) : Severity::kCritical;
 }
 
+/// The axis an alarm code names by its last part ("hyd.supply_low.2": 2); 0 for a station-wide one.
+int axis_of_code(const std::string& code) {
+  const auto dot = code.rfind('.');
+  if (dot == std::string::npos) return 0;
+  const std::string tail = code.substr(dot + 1);
+  return tail == "1" ? 1 : tail == "2" ? 2 : 0;
+}
+
 const std::vector<std::string> kDefaultExpected = {"meridian-gateway", "meridian-servo", "meridian-predict",
                                                    "meridian-pointing"};
 
@@ -760,6 +768,25 @@ struct MonitorNode::Impl {
 
   void finish_readiness() {
     auto rep = readiness_run->report();
+    if (!readiness_run->aborted().empty()) {
+      // A run stopped early has no figures; what the monitor holds now is its diagnosis (a low supply
+      // that braked the antenna: the pump), the most severe first.
+      std::vector<const Record*> held;
+      for (const auto& [code, rec] : book.records())
+        if (rec.active) held.push_back(&rec);
+      std::stable_sort(held.begin(), held.end(),
+                       [](const Record* a, const Record* b) { return a->severity > b->severity; });
+      std::string said;
+      for (const Record* a : held) {
+        const bool serious = a->severity >= Severity::kSerious;
+        rep["diagnosis"].push_back({{"component", a->component},
+                                    {"axis", axis_of_code(a->code)},
+                                    {"evidence", a->code + ": " + a->text},
+                                    {"severity", serious ? "SERIOUS" : "WARNING"}});
+        said += (said.empty() ? "" : "; ") + a->code + " (" + severity_name(a->severity) + ")";
+      }
+      if (!said.empty()) rep["message"] = rep.value("message", "") + "; alarms active: " + said;
+    }
     rep["request_seq"] = readiness_seq_asked;  // which request this report answers
     last_report = rep.dump();
     const std::string verdict = rep.value("verdict", "NOT_READY");

@@ -1065,6 +1065,50 @@ void ReadinessRun::evaluate() {
                    {"limits", pl},
                    {"data", power_data},
                    {"verdict", verdict_of(p_ok)}});
+  // The oil cooler (beyond the report, which has no cooler): its thermal effectiveness, the share of the
+  // oil's excess over ambient it takes off the oil flowing through it, from the means of the three
+  // temperatures over every run. The nominal oil cools over some 30 min, so the figure comes from the
+  // cooler's outlet, not from the oil's slow fall during a verification of a minute.
+  {
+    const double oil = all("oil_temp", false), out = all("oil_cooler_out", false),
+                 air = all("ambient_temp", false);
+    const double nominal = station_.plant().oil_cooler_effectiveness();
+    const double floor = mo.cooler_min_fraction() * nominal;
+    const bool have = std::isfinite(oil) && std::isfinite(out) && std::isfinite(air);
+    const bool judged = have && oil - air >= mo.cooler_min_excess_c();
+    const double eff = judged ? (oil - out) / (oil - air) : NAN;
+    std::string data;
+    if (!have)
+      data = "the hardware reports no oil_temp, oil_cooler_out or ambient_temp channel";
+    else if (!judged)
+      data =
+          say("the oil (%.2f degC) is less than %.3g degC above ambient (%.2f degC): the cooler has "
+              "nothing to take off",
+              oil, mo.cooler_min_excess_c(), air);
+    else
+      data = say("means over every run: oil %.3f degC, cooler outlet %.3f degC, ambient %.3f degC", oil, out,
+                 air);
+    const bool ok = !judged || eff >= floor;
+    tests.push_back({{"test", "oil cooler"},
+                     {"section", "oil cooler"},
+                     {"axis", 0},
+                     {"quantities",
+                      {{"oil_temp_c", oil},
+                       {"oil_cooler_out_c", out},
+                       {"ambient_temp_c", air},
+                       {"cooler_effectiveness", eff}}},
+                     {"limits", {{"cooler_effectiveness", {floor, nullptr}}}},
+                     {"data", data},
+                     {"verdict", judged ? verdict_of(ok) : "NOT_JUDGED"}});
+    if (!ok)
+      findings.push_back({"hydraulic_cooling", 0,
+                          say("cooler effectiveness %.3f against nominal %.3f (x%.2f): the outlet %.2f degC "
+                              "with the oil at %.2f degC and the air at %.2f degC",
+                              eff, nominal, eff / nominal, out, oil, air),
+                          "the oil cooler removes too little heat (fan, fins or coolant flow): the oil will "
+                          "overheat on a long pass",
+                          std::abs(std::log(eff > 0 ? eff / nominal : 1e-3)), false});
+  }
   // The diagnosis: the serious findings first, each kind the most deviant first.
   std::stable_sort(findings.begin(), findings.end(), [](const Finding& a, const Finding& b) {
     return a.serious != b.serious ? a.serious : a.score > b.score;

@@ -95,6 +95,8 @@ class ReadinessRun {
   /// Ends the run early (the servo refused, a timeout): the report says why.
   void abort(const std::string& why);
   bool done() const { return phase_ == Phase::kDone; }
+  /// Why the run stopped early; "" when it ran to its end.
+  const std::string& aborted() const { return aborted_; }
   /// The report (verdict READY / DEGRADED / NOT_READY, tests, diagnosis, message); once done.
   const nlohmann::json& report() const { return report_; }
 

@@ -34,6 +34,8 @@ Rules::Rules(const meridian::config::Station& station) {
     filters_.push_back({"hyd.pressure_filter." + n, "dp1_" + n, "q1_" + n, pa.filter1_k(), 0.1 * q_rated});
     filters_.push_back({"hyd.return_filter." + n, "dp2_" + n, "q2_" + n, pa.filter2_k(), 0.1 * q_rated});
   }
+  cooler_min_ = m.cooler_min_fraction() * station.plant().oil_cooler_effectiveness();
+  cooler_excess_c_ = m.cooler_min_excess_c();
   Limit warm{"oil.warm", "oil_temp", std::nullopt, m.oil_warning_c(), std::nullopt, 2.0, -1, -1, "degC"};
   Limit hot{"oil.hot", "oil_temp", std::nullopt, m.oil_critical_c(), std::nullopt, 2.0, -1, -1, "degC"};
   limits_.push_back(warm);
@@ -130,6 +132,22 @@ std::vector<Observation> Rules::health(const std::vector<ChannelReading>& channe
          holds ? fmt::format("{}/{}^2 = {} Pa/(m3/s)^2, nominal {}, limit {}: {}", f.dp, f.q, num(it->second),
                              num(f.k_nominal), num(filter_factor_ * f.k_nominal), rule->text)
                : ""});
+  }
+  if (const auto* oil = find("oil_temp"), *out_c = find("oil_cooler_out"), *air = find("ambient_temp");
+      oil && out_c && air) {
+    const double excess = oil->value - air->value;
+    if (std::isfinite(excess) && std::isfinite(out_c->value) && excess >= cooler_excess_c_)
+      cooler_last_ = (oil->value - out_c->value) / excess;
+    if (cooler_last_) {
+      const double limit = cooler_min_ / (book.active("oil.cooler") ? 0.9 : 1.0);
+      const bool holds = *cooler_last_ < limit;
+      const auto* rule = find_rule("oil.cooler");
+      out.push_back({"oil.cooler", holds, rule->severity,
+                     holds ? fmt::format("oil cooler effectiveness {:.3f} ((oil_temp - oil_cooler_out) / "
+                                         "(oil_temp - ambient_temp)) below {:.3f}: {}",
+                                         *cooler_last_, cooler_min_, rule->text)
+                           : ""});
+    }
   }
   out.push_back({"interlock.open", !interlocks_ok, Severity::kCritical,
                  interlocks_ok ? ""

@@ -71,6 +71,12 @@ class Rules {
     double q_min = 0;
   };
   std::vector<Filter> filters_;
+  // The oil cooler: its effectiveness (oil_temp - oil_cooler_out) / (oil_temp - ambient_temp) against
+  // `cooler_min_` (the station's share of the nominal), measured while the oil is `cooler_excess_c_`
+  // above the air; between, the last measurement stands.
+  double cooler_min_ = 0.0;
+  double cooler_excess_c_ = 2.0;
+  std::optional<double> cooler_last_;
   double filter_factor_ = 2.0;
   double link_timeout_s_ = 1.0;
   double overrun_window_s_ = 60;

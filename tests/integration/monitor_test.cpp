@@ -229,10 +229,12 @@ TEST(Monitor, AKilledServiceIsAnAlarmAndItsRestartClearsIt) {
 
 TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrakesTheAntenna) {
   // A clogged pressure filter from the start (seen while the preposition slew gives it flow; tracking
-  // goes on), then the pump loses half its pressure at 100 s: CRITICAL, the servo is asked for STANDBY.
+  // goes on), the oil cooler failing at 20 s (a warning; tracking goes on), then the pump loses half its
+  // pressure at 100 s: CRITICAL, the servo is asked for STANDBY.
   const fs::path dir = out_dir("monitor_faults");
   const fs::path sc = variant("star_case2.pbtxt",
                               "faults { at_s: 0 axis: 1 parameter: \"filter1_k\" factor: 3 }\n"
+                              "faults { at_s: 20 axis: 0 parameter: \"oil_cooling\" factor: 0.2 }\n"
                               "faults { at_s: 100 axis: 1 parameter: \"supply_pressure_pa\" factor: 0.5 }\n"
                               "timeline { at_s: 100 label: \"fault\" }\n",
                               dir / "cfg");
@@ -243,11 +245,19 @@ TEST(Monitor, FaultsInjectedIntoALockstepPassRaiseTheirAlarmsAndACriticalOneBrak
   ASSERT_TRUE(s.contains("alarms")) << s.dump(1);
   const json* filter = nullptr;
   const json* supply = nullptr;
+  const json* cooler = nullptr;
   for (const auto& a : s["alarms"]) {
     if (a["code"] == "hyd.pressure_filter.1") filter = &a;
     if (a["code"] == "hyd.supply_low.1") supply = &a;
+    if (a["code"] == "oil.cooler") cooler = &a;
   }
-  ASSERT_TRUE(filter && supply) << s["alarms"].dump(1);
+  ASSERT_TRUE(filter && supply && cooler) << s["alarms"].dump(1);
+  // The cooler failing at 20 s, long before the oil would warm: seen on its outlet, a WARNING after its
+  // 30 s debounce, and nothing done about it.
+  EXPECT_EQ((*cooler)["component"], "hydraulic_cooling");
+  EXPECT_EQ((*cooler)["severity"], "WARNING");
+  EXPECT_NEAR((*cooler)["raised_s"].get<double>(), 50.0, 0.2) << cooler->dump();
+  EXPECT_EQ((*cooler)["action"], "NONE");
   EXPECT_EQ((*filter)["component"], "pressure_filter");
   EXPECT_EQ((*filter)["severity"], "SERIOUS");
   EXPECT_LT((*filter)["raised_s"].get<double>(), 60.0);
@@ -468,9 +478,16 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   for (const auto& t : file["tests"])
     hydraulic = hydraulic || (t["section"] == "2.9" && t["verdict"] == "PASS");
   EXPECT_TRUE(hydraulic) << file.dump(1);
+  const auto st = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
+  // The oil cooler: judged (the oil starts above the air) and within 10 % of the sim's effectiveness.
+  const json* cooler = test_of(file, "oil cooler", 0);
+  ASSERT_TRUE(cooler) << file.dump(1);
+  EXPECT_EQ((*cooler)["verdict"], "PASS") << cooler->dump();
+  const double eff = st.station.plant().oil_cooler_effectiveness();
+  EXPECT_NEAR((*cooler)["quantities"]["cooler_effectiveness"].get<double>(), eff, 0.1 * eff)
+      << cooler->dump();
   // 2.6 on the hardware's 100 Hz recording: judged, and the breakaway torque within 10 % of the sim's
   // static friction on both axes; 2.5 on its 800 Hz tach.
-  const auto st = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
   for (int axis = 1; axis <= 2; ++axis) {
     const json* b = test_of(file, "2.6", axis);
     ASSERT_TRUE(b) << file.dump(1);
@@ -495,6 +512,29 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
               0.9 * (*h)["quantities"]["brake_test_torque_nm"].get<double>())
         << h->dump();
   }
+}
+
+TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsAlarm) {
+  // The pump of axis 2 loses 30 % of its pressure 3 s into the verification: its CRITICAL alarm brakes the
+  // antenna under the run, which stops without figures; the report names the pump on its axis, from the
+  // alarm the monitor holds.
+  const fs::path dir = out_dir("monitor_readiness_stopped");
+  const fs::path sc = step_scenario(
+      "faults { at_s: 13 axis: 2 parameter: \"supply_pressure_pa\" factor: 0.7 }\n"
+      "timeline { at_s: 10 label: \"readiness\" readiness: true }\n",
+      120, dir);
+  const json s = scenario(sc.string(), dir / "run");
+  ASSERT_TRUE(s.contains("readiness")) << s.dump(1);
+  const json& rep = s["readiness"];
+  EXPECT_EQ(rep["verdict"], "NOT_READY") << rep.dump(1);
+  EXPECT_NE(rep["message"].get<std::string>().find("the readiness run stopped"), std::string::npos)
+      << rep["message"];
+  ASSERT_FALSE(rep["diagnosis"].empty()) << rep.dump(1);
+  const json& first = rep["diagnosis"][0];
+  EXPECT_EQ(first["component"], "hydraulic_pump") << rep["diagnosis"].dump(1);
+  EXPECT_EQ(first["axis"], 2) << first.dump();
+  EXPECT_EQ(first["severity"], "SERIOUS") << first.dump();
+  EXPECT_NE(first["evidence"].get<std::string>().find("hyd.supply_low.2"), std::string::npos) << first.dump();
 }
 
 }  // namespace
@@ -547,6 +587,8 @@ std::vector<MatrixCase> matrix_cases() {
       {"encoder", 2, "encoder_stuck_bit", NAN, 3, "encoder", 2, "2.8", "encoder_stuck_bit", 3},
       {"brake", 2, "brake_torque_nm", 0.2, 0, "brake", 2, "brake hold", "brake_torque_nm",
        0.2 * a2.brake_torque_nm()},
+      {"hydraulic_cooling", 0, "oil_cooling", 0.3, 0, "hydraulic_cooling", 0, "oil cooler",
+       "cooler_effectiveness", 0.3 * file.station.plant().oil_cooler_effectiveness()},
   };
 }
 

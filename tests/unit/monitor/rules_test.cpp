@@ -61,6 +61,29 @@ TEST(Rules, SupplyPressureHasHysteresis) {
   EXPECT_FALSE(find(r.health(ch, true, true, b), "hyd.supply_low.1")->holds);
 }
 
+TEST(Rules, TheOilCoolerIsJudgedByItsEffectivenessWhileTheOilIsAboveTheAir) {
+  Rules r(station());  // nominal effectiveness 0.3, limit 0.7 of it: 0.21
+  AlarmBook b;
+  auto ch = healthy();  // oil at 30 degC
+  ch.push_back({"ambient_temp", 25.0, 0});
+  ch.push_back({"oil_cooler_out", 30.0 - 0.3 * 5.0, 0});
+  auto o = r.health(ch, true, true, b);
+  ASSERT_NE(find(o, "oil.cooler"), nullptr);
+  EXPECT_FALSE(find(o, "oil.cooler")->holds) << find(o, "oil.cooler")->text;
+  ch.back().value = 30.0 - 0.1 * 5.0;  // a third of its nominal effectiveness
+  o = r.health(ch, true, true, b);
+  ASSERT_TRUE(find(o, "oil.cooler")->holds);
+  EXPECT_NE(find(o, "oil.cooler")->text.find("oil cooler effectiveness 0.100"), std::string::npos)
+      << find(o, "oil.cooler")->text;
+  // The oil near the air: nothing to measure, the last measurement stands.
+  ch[5].value = 26.0;
+  ch.back().value = 26.0;
+  EXPECT_TRUE(find(r.health(ch, true, true, b), "oil.cooler")->holds);
+  // A hardware without the cooler's channels has no such condition.
+  Rules fresh(station());
+  EXPECT_EQ(find(fresh.health(healthy(), true, true, b), "oil.cooler"), nullptr);
+}
+
 TEST(Rules, FilterResistanceIsMeasuredOnlyWithFlowAndKeptBetween) {
   Rules r(station());
   AlarmBook b;
