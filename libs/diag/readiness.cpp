@@ -259,7 +259,8 @@ BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, con
 }
 
 BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
-                            const std::vector<double>& tach_v, double k_m, std::size_t rest_end, double lsb) {
+                            const std::vector<double>& tach_v, double k_m, std::size_t rest_end, double lsb,
+                            bool servo_saw_slip) {
   BrakeHoldFigures h;
   const FromRest r = from_rest(motor_dp_pa, theta, rest_end);
   if (!r.why.empty()) {
@@ -281,12 +282,14 @@ BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::v
     for (std::size_t k = k0 + 1; k < nt && kt == nt; ++k)
       if (std::abs(tach_v[k] - tm) > 5.0 * noise && noise > 0) kt = k;
   }
-  // Slipped: the load's encoder left its rest band by eight counts, or by two once the tach showed the
-  // motor turning (a structure settling by a count or two, its motor still, is not a slip).
+  // Slipped: the load's encoder left its rest band by eight counts; or, on the axis the servo saw slip, by
+  // two once the tach showed the motor turning (a structure settling by a count or two is not a slip, and
+  // with the tach's noise and the settling together a held axis could pass that test: a clean-clone run
+  // read a healthy 60 kN m brake as slipped at 11 kN m so).
   std::size_t moved = n;
   for (std::size_t k = k0 + 1; k < n && moved == n; ++k) {
     const double off = std::abs(theta[k] - th) - band;
-    if (off > 8.0 * lsb || (k >= kt && off > 2.0 * lsb)) moved = k;
+    if (off > 8.0 * lsb || (servo_saw_slip && k >= kt && off > 2.0 * lsb)) moved = k;
   }
   h.judged = true;
   if (moved == n) {  // held: the most the brakes were seen to hold

@@ -106,7 +106,8 @@ struct BrakeHoldFigures {
   std::string why;         // when not judged
 };
 BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
-                            const std::vector<double>& tach_v, double k_m, std::size_t rest_end, double lsb);
+                            const std::vector<double>& tach_v, double k_m, std::size_t rest_end, double lsb,
+                            bool servo_saw_slip = false);
 
 /// The encoder's bits over runs that sweep many counts (beyond the report; a stuck bit is the classic
 /// encoder fault): a bit is stuck when every sample reads it the same although the counts covered make it

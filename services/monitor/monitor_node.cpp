@@ -758,6 +758,8 @@ struct MonitorNode::Impl {
         default:
           break;
       }
+      if (last_status.cause() == msg::CAUSE_BRAKE_TEST_SLIPPED)
+        f.brake_test_slipped_axis = last_status.fault_axis();
     }
     // Until the servo has answered one of the run's asks it may not have heard them (discovery).
     if (!readiness_heard) readiness_run->unheard(f.t);

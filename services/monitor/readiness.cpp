@@ -267,6 +267,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
     // The servo ends the brake hold test by itself, braked: held, or at once on a slip.
     if (phase_ == Phase::kBrakeHold && s.mode == SeenMode::kStandby) {
       hold_end_at_ = s.t;
+      servo_slipped_axis_ = s.brake_test_slipped_axis;
       return finish(s);
     }
     abort(std::string("the servo left ") + mode_name(want) + " for " + mode_name(s.mode) +
@@ -859,7 +860,8 @@ void ReadinessRun::evaluate() {
         if (rt && rt->first == rp->first && rt->rate_hz == rp->rate_hz)
           tach_v.assign(rt->samples.begin(),
                         rt->samples.begin() + static_cast<long>(std::min(end, rt->samples.size())));
-        h = meridian::diag::brake_hold(dp, enc, tach_v, pa.motor_displacement_m3_rad(), rest, lsb);
+        h = meridian::diag::brake_hold(dp, enc, tach_v, pa.motor_displacement_m3_rad(), rest, lsb,
+                                       servo_slipped_axis_ == axis);
         data = say("encoder and motor pressure recorded at %.0f Hz, %.3g mA asked against the brakes: ",
                    rp->rate_hz, hold_ma_[i]) +
                (!h.judged   ? h.why

@@ -75,6 +75,7 @@ struct FrameSample {
   double error_v[2] = {0, 0};  // the receiver's error channels of the same frame
   bool have_receiver = false;
   SeenMode mode = SeenMode::kOther;  // the servo's mode as it reports it
+  int brake_test_slipped_axis = 0;   // 1 or 2 while the servo reports that axis slipped in a brake test
 };
 
 class ReadinessRun {
@@ -168,6 +169,7 @@ class ReadinessRun {
   bool brake_tested_ = false;
   double hold_ma_[2] = {0, 0}, hold_torque_nm_[2] = {0, 0}, hold_s_ = 0;
   TaiNs ask_hold_at_ = 0, hold_end_at_ = 0;  // asked; the servo reported STANDBY again
+  int servo_slipped_axis_ = 0;               // the axis the servo saw slip (1, 2), 0 when it held
   double await_max_s_ = 0;
   nlohmann::json report_;
   std::string aborted_;

@@ -659,7 +659,9 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     out.mode = mode_;
     out.health = cause_brakes(cause_) ? Health::kBraked : Health::kOk;
     out.cause = cause_;
-    out.fault_axis = mode_ == ServoMode::kFault ? fault_axis_ : -1;
+    out.fault_axis = mode_ == ServoMode::kFault           ? fault_axis_
+                     : cause_ == Cause::kBrakeTestSlipped ? brake_test_slipped_axis_
+                                                          : -1;
     return out;
   };
   if (mode_ != ServoMode::kTest) brake_test_ = false;
@@ -684,6 +686,7 @@ ServoOutput ServoCore::step(const ServoInput& in) {
       cause_ = hold           ? (inputs_ok ? Cause::kEncoderStaleBraked : Cause::kEncoderInvalidBraked)
                : slipped >= 0 ? Cause::kBrakeTestSlipped
                               : Cause::kBrakeTestHeld;
+      brake_test_slipped_axis_ = slipped;
       return braked();
     }
     for (std::size_t i = 0; i < 2; ++i) {

@@ -313,6 +313,7 @@ class ServoCore {
   bool brake_test_ = false;
   meridian::time::TaiNs brake_test_start_ = 0;
   std::array<double, 2> brake_test_from_rad_{0.0, 0.0};
+  int brake_test_slipped_axis_ = -1;  // the axis that slipped, reported while the cause stands
   /// One tick of the brake hold test: brakes set, the drive on its ramp; STANDBY when it ends or slips.
   ServoOutput brake_test_step(const ServoInput& in);
 };

@@ -162,11 +162,15 @@ TEST(Readiness, TheBrakeHoldTestFindsWhereTheMotorBeganToTurnOrWhatTheBrakesHeld
   EXPECT_EQ(slip.k_slip, 120u);
   EXPECT_NEAR(slip.torque_nm, k_m * 2e4 * 60, 1e-3 * k_m * 2e4 * 60);
   // Without the tach the break is the pressure's peak before the encoder left its band: later, higher.
-  // A motor that turns while the encoder moves less than eight counts past its band is a slip too.
+  // On the axis the servo saw slip, a motor that turns while the encoder moves less than eight counts past
+  // its band is a slip too; where the servo saw the brakes hold, the same few counts with the tach out of
+  // its noise are not (a settling structure and the tach's noise).
   std::vector<double> small = theta;
   for (std::size_t k = 126; k < 200; ++k) small[k] = 0.2 + 4 * lsb;
-  EXPECT_TRUE(md::brake_hold(p, small, tach, k_m, 50, lsb).slipped);
-  EXPECT_FALSE(md::brake_hold(p, small, quiet, k_m, 50, lsb).slipped);
+  EXPECT_TRUE(md::brake_hold(p, small, tach, k_m, 50, lsb, true).slipped);
+  EXPECT_FALSE(md::brake_hold(p, small, tach, k_m, 50, lsb, false).slipped);
+  EXPECT_FALSE(md::brake_hold(p, small, quiet, k_m, 50, lsb, true).slipped);
+  EXPECT_TRUE(md::brake_hold(p, theta, tach, k_m, 50, lsb, false).slipped) << "eight counts and more";
   const auto untimed = md::brake_hold(p, theta, {}, k_m, 50, lsb);
   EXPECT_TRUE(untimed.slipped);
   EXPECT_GT(untimed.torque_nm, slip.torque_nm);

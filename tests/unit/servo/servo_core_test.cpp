@@ -264,6 +264,7 @@ TEST(ServoSafety, TheBrakeHoldTestDrivesOnlyAgainstSetBrakesAndEndsBraked) {
   EXPECT_NEAR(ticks * p.period_s, length_s, 1.5 * p.period_s);
   EXPECT_EQ(out.mode, ms::ServoMode::kStandby);
   EXPECT_EQ(out.cause, ms::Cause::kBrakeTestHeld);
+  EXPECT_EQ(out.fault_axis, -1);
   EXPECT_LT(moved, p.brake_test_slip_rad);
   for (const auto& a : out.axis) {
     EXPECT_EQ(a.valve_ma, 0.0);
@@ -278,6 +279,7 @@ TEST(ServoSafety, TheBrakeHoldTestDrivesOnlyAgainstSetBrakesAndEndsBraked) {
   ticks = 0;
   for (out = loop.tick(); out.mode == ms::ServoMode::kTest && ticks < 200; ++ticks) out = loop.tick();
   EXPECT_EQ(out.cause, ms::Cause::kBrakeTestSlipped);
+  EXPECT_EQ(out.fault_axis, 0) << "the status names the axis that slipped";
   EXPECT_EQ(out.health, ms::Health::kBraked);
   EXPECT_LT(ticks * p.period_s, ramp_s);
   EXPECT_EQ(out.axis[0].valve_ma, 0.0);
