@@ -498,4 +498,10 @@ PpiFigures position_loop_index_type2(const std::vector<double>& position, double
   return f;
 }
 
+std::optional<double> cooler_effectiveness(double oil_c, double out_c, double air_c, double min_excess_c) {
+  const double excess = oil_c - air_c;
+  if (!std::isfinite(excess) || !std::isfinite(out_c) || !(excess >= min_excess_c)) return std::nullopt;
+  return (oil_c - out_c) / excess;
+}
+
 }  // namespace meridian::diag

@@ -219,4 +219,10 @@ struct PpiFigures {
 PpiFigures position_loop_index_type1(const std::vector<double>& position, double dt_s);
 PpiFigures position_loop_index_type2(const std::vector<double>& position, double dt_s);
 
+/// The oil cooler's thermal effectiveness (beyond the report): the share of the oil's excess over the air
+/// that the cooler takes off the oil flowing through it, (T_oil - T_out) / (T_oil - T_air), in degC.
+/// Nothing when a temperature is not finite or the oil is less than `min_excess_c` above the air (the
+/// cooler then has too little to take off to be measured).
+std::optional<double> cooler_effectiveness(double oil_c, double out_c, double air_c, double min_excess_c);
+
 }  // namespace meridian::diag

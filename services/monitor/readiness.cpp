@@ -1077,8 +1077,9 @@ void ReadinessRun::evaluate() {
     const double nominal = station_.plant().oil_cooler_effectiveness();
     const double floor = mo.cooler_min_fraction() * nominal;
     const bool have = std::isfinite(oil) && std::isfinite(out) && std::isfinite(air);
-    const bool judged = have && oil - air >= mo.cooler_min_excess_c();
-    const double eff = judged ? (oil - out) / (oil - air) : NAN;
+    const auto measured = meridian::diag::cooler_effectiveness(oil, out, air, mo.cooler_min_excess_c());
+    const bool judged = measured.has_value();
+    const double eff = measured.value_or(NAN);
     std::string data;
     if (!have)
       data = "the hardware reports no oil_temp, oil_cooler_out or ambient_temp channel";

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "diag/readiness.hpp"
+
 namespace meridian::monitor {
 
 namespace {
@@ -135,9 +137,9 @@ std::vector<Observation> Rules::health(const std::vector<ChannelReading>& channe
   }
   if (const auto* oil = find("oil_temp"), *out_c = find("oil_cooler_out"), *air = find("ambient_temp");
       oil && out_c && air) {
-    const double excess = oil->value - air->value;
-    if (std::isfinite(excess) && std::isfinite(out_c->value) && excess >= cooler_excess_c_)
-      cooler_last_ = (oil->value - out_c->value) / excess;
+    if (const auto e =
+            meridian::diag::cooler_effectiveness(oil->value, out_c->value, air->value, cooler_excess_c_))
+      cooler_last_ = e;
     if (cooler_last_) {
       const double limit = cooler_min_ / (book.active("oil.cooler") ? 0.9 : 1.0);
       const bool holds = *cooler_last_ < limit;

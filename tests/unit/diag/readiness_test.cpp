@@ -354,3 +354,12 @@ TEST(Readiness, RateLoopIndexOfSection2_10) {
 }
 
 }  // namespace
+
+TEST(Readiness, TheCoolerEffectivenessIsItsShareOfTheOilsExcessOverTheAir) {
+  // Oil 40 degC, air 20 degC, outlet 34 degC: 6 of the 20 degC excess taken off, 0.3.
+  EXPECT_NEAR(*meridian::diag::cooler_effectiveness(40.0, 34.0, 20.0, 2.0), 0.3, 1e-12);
+  // Within the excess it needs, or a temperature not finite: not measured.
+  EXPECT_FALSE(meridian::diag::cooler_effectiveness(21.5, 21.0, 20.0, 2.0).has_value());
+  EXPECT_FALSE(meridian::diag::cooler_effectiveness(NAN, 21.0, 20.0, 2.0).has_value());
+  EXPECT_FALSE(meridian::diag::cooler_effectiveness(40.0, INFINITY, 20.0, 2.0).has_value());
+}
