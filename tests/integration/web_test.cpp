@@ -269,6 +269,12 @@ struct ConsoleRun {
     return WIFEXITED(st) && WEXITSTATUS(st) == 0;
   }
   ~ConsoleRun() { finish(); }
+  /// On a failure: the run's whole output (it is waited for to its end), so that what the runner saw (a
+  /// process started again, a start-up that failed) is in the failure's message.
+  std::string rest() {
+    finish();
+    return "\n--- meridian-scenario:\n" + out;
+  }
 };
 
 TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
@@ -284,7 +290,7 @@ TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
   EXPECT_NE(body.find("<title>Meridian console</title>"), std::string::npos);
   CmdResult r;
   const json check = web_check(live.port, "--samples 5 --until-mode MODE_PROGRAM --timeout 40", r);
-  ASSERT_EQ(r.rc, 0) << r.out;
+  ASSERT_EQ(r.rc, 0) << r.out << live.rest();
   const json& modes = check["modes"];
   EXPECT_NE(std::find(modes.begin(), modes.end(), "MODE_STANDBY"), modes.end()) << modes.dump();
   EXPECT_NE(std::find(modes.begin(), modes.end(), "MODE_PROGRAM"), modes.end()) << modes.dump();
@@ -304,10 +310,10 @@ TEST(Web, TheConsoleOfASecureStationReadsAndCommandsWithinItsGrant) {
   ASSERT_FALSE(live.url.empty()) << live.out;
   CmdResult r;
   json check = web_check(live.port, "--samples 5 --until-mode MODE_PROGRAM --timeout 60", r);
-  ASSERT_EQ(r.rc, 0) << r.out;
+  ASSERT_EQ(r.rc, 0) << r.out << live.rest();
   EXPECT_TRUE(std::isfinite(check["samples"][0]["axis"][0]["angle_rad"].get<double>())) << r.out;
   check = web_check(live.port, "--samples 2 --mode MODE_STOW --timeout 30", r);
-  ASSERT_EQ(r.rc, 0) << r.out;
+  ASSERT_EQ(r.rc, 0) << r.out << live.rest();
   ASSERT_TRUE(check["ack"].is_object()) << r.out;
   EXPECT_EQ(check["ack"]["status"], "ACK_DONE") << check["ack"].dump();
   EXPECT_TRUE(refused_naming(check, "meridian/hw/drive")) << check["statuses"].dump();

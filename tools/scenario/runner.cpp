@@ -295,12 +295,15 @@ class Run {
  private:
   void set_epoch() {
     // Real time: scenario time 0 is now (the sim runs on the system clock), whole seconds, a little ahead
-    // so that the predicts and the plan are ready before it.
+    // so that the station is up and the predicts and the plan are ready before it. The truth the sim is
+    // started with is reckoned from it, so it is fixed before the start: with DDS Security the lead
+    // covers the one-at-a-time start and the start-up repair's restarts (8 s each) as well.
     epoch_ = plan_.epoch_tai;
     epoch_utc_ = plan_.epoch_utc;
     if (!lockstep_) {
       const auto now = meridian::time::RealClock().now();
-      epoch_ = (now / meridian::time::kNsPerSecond + 15) * meridian::time::kNsPerSecond;
+      const std::int64_t lead_s = plan_.station.station.has_security() ? kSecureLeadS : kLeadS;
+      epoch_ = (now / meridian::time::kNsPerSecond + lead_s) * meridian::time::kNsPerSecond;
       epoch_utc_ = meridian::time::iso_utc(epoch_);
       if (plan_.scenario.has_start_utc())
         spdlog::warn("start_utc is ignored in real time: scenario time 0 is {}", epoch_utc_);
@@ -445,17 +448,33 @@ class Run {
            st.monitor.matched() >= expected(md::TopicId::kMonitorRequest);
   }
 
-  /// Every process up with its inputs matched, and every command path of this runner matched.
-  /// The console's address, from its log (it may have taken any free port).
+  /// The console's address, from its log (it may have taken any free port): the start-up line of its
+  /// current start (the log is appended to when it is started again). The port is then pinned, so that a
+  /// console started again later (DDS Security's start-up repair, a scenario's kill) listens where the
+  /// run said it does.
   void announce_console() {
     const fs::path log = out_ / "meridian-web.log";
+    const auto* web = launcher_.find("meridian-web");
+    const int wanted = web ? web->starts() : 1;
     const auto by = steady::now() + 10s;
     while (steady::now() < by && !meridian::node::stop_requested()) {
       std::ifstream in(log);
+      std::string url;
+      int lines = 0;
       for (std::string line; std::getline(in, line);) {
         const auto at = line.find("console at ");
-        if (at == std::string::npos) continue;
-        const std::string url = line.substr(at + 11, line.find(' ', at + 11) - at - 11);
+        const auto end = at == std::string::npos ? at : line.find(' ', at + 11);
+        // The start-up line ("console at URL (commands allowed), ..."), not the periodic status lines.
+        if (end == std::string::npos || line.compare(end, 2, " (") != 0) continue;
+        url = line.substr(at + 11, end - at - 11);
+        ++lines;
+      }
+      const auto colon = url.rfind(':');
+      if (lines >= wanted && colon != std::string::npos) {
+        auto& args = extra_["meridian-web"];
+        const auto port = std::find(args.begin(), args.end(), "--port");
+        if (port != args.end() && port + 1 != args.end())
+          *(port + 1) = std::to_string(std::atoi(url.c_str() + colon + 1));
         spdlog::info("operator console: {} (open it in a browser)", url);
         std::printf("operator console: %s\n", url.c_str());
         std::fflush(stdout);
@@ -467,6 +486,7 @@ class Run {
     spdlog::warn("the console did not say where it listens within 10 s; see {}", log.string());
   }
 
+  /// Every process up with its inputs matched, and every command path of this runner matched.
   void wait_ready() {
     auto& st = *st_;
     auto& rec = *rec_;
@@ -618,6 +638,17 @@ class Run {
   /// time the station itself is acted on (kill, restart, retarget), so that these happen at an exact tick.
   void schedule() {
     if (!fixed_epoch_) return;
+    if (!lockstep_) {
+      // A start-up that took past scenario time 0 would send the first commands late (a PROGRAM before
+      // any pointing command refused, a pass begun in the middle): the run is refused instead.
+      const double late_s =
+          meridian::time::seconds(meridian::time::RealClock().now() + kScheduleMarginNs - t0_);
+      if (late_s > 0)
+        throw std::runtime_error(fmt::format(
+            "the station's start-up ended {:.1f} s too late: it must be done {:.0f} s before the real-time "
+            "scenario's time 0, {} s after the start ({} s with DDS Security); see the processes' logs in {}",
+            late_s, meridian::time::seconds(kScheduleMarginNs), kLeadS, kSecureLeadS, out_.string()));
+    }
     std::set<double> hold_times;
     for (const auto& e : plan_.timeline) {
       if (e.mode) send_mode(e, t0_);
@@ -1000,6 +1031,10 @@ class Run {
   std::set<std::uint64_t> faults_;          // fault commands not yet acknowledged
   std::set<std::uint64_t> sim_unanswered_;  // hold commands not yet acknowledged
   static constexpr std::size_t kSimInFlight = 16;
+  // Real time: scenario time 0 this long after the start (whole seconds), and the start-up done this long
+  // before it.
+  static constexpr std::int64_t kLeadS = 15, kSecureLeadS = 35;
+  static constexpr TaiNs kScheduleMarginNs = 1'000'000'000;
   bool readiness_asked_ = false;
   std::set<std::string> killed_;
   std::uint64_t predict_seq_ = 0;
