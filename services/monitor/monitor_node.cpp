@@ -771,8 +771,9 @@ struct MonitorNode::Impl {
   void finish_readiness() {
     auto rep = readiness_run->report();
     if (!readiness_run->aborted().empty()) {
-      // A run stopped early has no figures; what the monitor holds now is its diagnosis (a low supply
-      // that braked the antenna: the pump), the most severe first.
+      // A run stopped early has few figures (the supply pressure it read: a pump that lost it, whose
+      // alarm braked the antenna); the rest of its diagnosis is what the monitor holds now, the most
+      // severe first. An alarm on a component and axis a figure already names adds to that finding.
       std::vector<const Record*> held;
       for (const auto& [code, rec] : book.records())
         if (rec.active) held.push_back(&rec);
@@ -781,11 +782,21 @@ struct MonitorNode::Impl {
       std::string said;
       for (const Record* a : held) {
         const bool serious = a->severity >= Severity::kSerious;
-        rep["diagnosis"].push_back({{"component", a->component},
-                                    {"axis", axis_of_code(a->code)},
-                                    {"evidence", a->code + ": " + a->text},
-                                    {"severity", serious ? "SERIOUS" : "WARNING"}});
+        const int axis = axis_of_code(a->code);
+        const std::string evidence = a->code + ": " + a->text;
         said += (said.empty() ? "" : "; ") + a->code + " (" + severity_name(a->severity) + ")";
+        auto& diagnosis = rep["diagnosis"];
+        const auto same = std::find_if(diagnosis.begin(), diagnosis.end(), [&](const nlohmann::json& d) {
+          return d.value("component", "") == a->component && d.value("axis", -1) == axis;
+        });
+        if (same != diagnosis.end()) {
+          (*same)["evidence"] = (*same)["evidence"].get<std::string>() + "; alarm " + evidence;
+          continue;
+        }
+        diagnosis.push_back({{"component", a->component},
+                             {"axis", axis},
+                             {"evidence", evidence},
+                             {"severity", serious ? "SERIOUS" : "WARNING"}});
       }
       if (!said.empty()) rep["message"] = rep.value("message", "") + "; alarms active: " + said;
     }

@@ -78,6 +78,10 @@ constexpr std::size_t kLeakageBlocks = 4;
 constexpr double kUnheardMaxS = 300.0;
 // How long past a recording's own length the run waits for it before judging from the frames, s.
 constexpr double kRecordingGraceS = 5.0;
+// A run stopped early measures each axis's supply pressure P1 over this much of its last frames, s.
+constexpr double kSupplyWindowS = 1.0;
+constexpr const char* kPumpRemedy =
+    "the pump does not deliver its pressure: check the pump, its drive and its relief valve";
 
 // The band each identified figure must lie in, as a factor of its nominal value, and what a figure
 // outside it means.
@@ -90,6 +94,10 @@ constexpr Figure kHydraulic[] = {
     {"ld", "L_d", "damping_valve", 0.5, 2.0, "damping valve out of adjustment or leaking: readjust it"},
     {"ks", "K_s", "servo_valve", 0.8, 1.25, "servo valve gain off: recalibrate or replace the valve"},
 };
+
+std::string pump_evidence(double p1, double p1_nom) {
+  return say("supply pressure P1 %.4g Pa against nominal %.4g (x%.2f)", p1, p1_nom, p1 / p1_nom);
+}
 
 const char* mode_name(SeenMode m) {
   switch (m) {
@@ -232,6 +240,13 @@ void ReadinessRun::unheard(TaiNs now) {
 
 std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
   if (phase_ == Phase::kDone) return std::nullopt;
+  for (int i = 0; i < 2; ++i) {  // what a run stopped early still measures (abort)
+    const auto it = s.channel.find("p1_" + std::to_string(i + 1));
+    if (it == s.channel.end() || !std::isfinite(it->second)) continue;
+    auto& recent = p1_recent_[i];
+    recent.emplace_back(s.t, it->second);
+    while (!recent.empty() && seconds(s.t - recent.front().first) > kSupplyWindowS) recent.pop_front();
+  }
   ServoAsk stop;  // STANDBY
   if (!s.available) {
     abort("an axis became unavailable during the run");
@@ -481,10 +496,36 @@ void ReadinessRun::abort(const std::string& why) {
   if (phase_ == Phase::kDone) return;
   aborted_ = why;
   phase_ = Phase::kDone;
-  report_ = {{"verdict", "NOT_READY"},
-             {"tests", json::array()},
-             {"diagnosis", json::array()},
-             {"message", "NOT_READY: the readiness run stopped: " + why}};
+  json tests = json::array(), diagnosis = json::array();
+  std::string message = "NOT_READY: the readiness run stopped: " + why;
+  // Its figures are not taken, but each axis's supply pressure is there to be read in every frame: P1
+  // over the last second (the median: the frame the drive stopped in may be a transient) against the
+  // nominal supply, as 2.9 takes it. A pump that lost its pressure, whose CRITICAL alarm braked the
+  // antenna under the run, is named from it.
+  const double p_tol = station_.monitor().supply_tolerance();
+  for (int i = 0; i < 2; ++i) {
+    if (p1_recent_[i].size() < 3) continue;
+    std::vector<double> v;
+    for (const auto& [t, p] : p1_recent_[i]) v.push_back(p);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    const double p1 = v[v.size() / 2],
+                 p1_nom = meridian::config::plant_axis(station_, i).supply_pressure_pa();
+    const bool ok = std::abs(p1 / p1_nom - 1.0) <= p_tol;
+    tests.push_back({{"test", "hydraulic supply when the run stopped"},
+                     {"section", "2.9"},
+                     {"axis", i + 1},
+                     {"quantities", {{"supply_pressure_pa", p1}}},
+                     {"limits", {{"supply_pressure_pa", {(1 - p_tol) * p1_nom, (1 + p_tol) * p1_nom}}}},
+                     {"verdict", ok ? "PASS" : "FAIL"},
+                     {"data", say("P1, the median of the last %zu frames (%.1f s) before the run stopped",
+                                  v.size(), kSupplyWindowS)}});
+    if (ok) continue;
+    const std::string evidence = pump_evidence(p1, p1_nom);
+    diagnosis.push_back(
+        {{"component", "hydraulic_pump"}, {"axis", i + 1}, {"evidence", evidence}, {"severity", "SERIOUS"}});
+    message += "; axis " + std::to_string(i + 1) + ": " + kPumpRemedy + " (" + evidence + ")";
+  }
+  report_ = {{"verdict", "NOT_READY"}, {"tests", tests}, {"diagnosis", diagnosis}, {"message", message}};
 }
 
 void ReadinessRun::evaluate() {
@@ -641,11 +682,8 @@ void ReadinessRun::evaluate() {
       lim["supply_pressure_pa"] = {(1 - p_tol) * p1_nom, (1 + p_tol) * p1_nom};
       if (std::abs(p1 / p1_nom - 1.0) > p_tol) {
         h_ok = false;
-        findings.push_back(
-            {"hydraulic_pump", axis,
-             say("supply pressure P1 %.4g Pa against nominal %.4g (x%.2f)", p1, p1_nom, p1 / p1_nom),
-             "the pump does not deliver its pressure: check the pump, its drive and its relief valve",
-             std::abs(std::log(std::max(p1 / p1_nom, 1e-6))), true});
+        findings.push_back({"hydraulic_pump", axis, pump_evidence(p1, p1_nom), kPumpRemedy,
+                            std::abs(std::log(std::max(p1 / p1_nom, 1e-6))), true});
       }
       // The running friction (not in the report): at constant speed the motors' torque D_m (P3 - P4)
       // is all friction, Coulomb plus viscous; the two speeds separate them.

@@ -19,9 +19,11 @@
 // more. Hardware that cannot record leaves 2.5 and 2.6 to the 20 Hz frames, and the report says so.
 #pragma once
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -171,6 +173,7 @@ class ReadinessRun {
   TaiNs ask_hold_at_ = 0, hold_end_at_ = 0;  // asked; the servo reported STANDBY again
   int servo_slipped_axis_ = 0;               // the axis the servo saw slip (1, 2), 0 when it held
   double await_max_s_ = 0;
+  std::deque<std::pair<TaiNs, double>> p1_recent_[2];  // each axis's supply pressure P1, its last second
   nlohmann::json report_;
   std::string aborted_;
 };

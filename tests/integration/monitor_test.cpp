@@ -514,10 +514,10 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   }
 }
 
-TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsAlarm) {
+TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsPressure) {
   // The pump of axis 2 loses 30 % of its pressure 3 s into the verification: its CRITICAL alarm brakes the
-  // antenna under the run, which stops without figures; the report names the pump on its axis, from the
-  // alarm the monitor holds.
+  // antenna under the run, which stops early. The report names the pump on its axis from the supply
+  // pressure it read to the end (2.9's P1, 0.7 of nominal within 10 %), with the alarm the monitor holds.
   const fs::path dir = out_dir("monitor_readiness_stopped");
   const fs::path sc = step_scenario(
       "faults { at_s: 13 axis: 2 parameter: \"supply_pressure_pa\" factor: 0.7 }\n"
@@ -534,7 +534,19 @@ TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsAlarm) {
   EXPECT_EQ(first["component"], "hydraulic_pump") << rep["diagnosis"].dump(1);
   EXPECT_EQ(first["axis"], 2) << first.dump();
   EXPECT_EQ(first["severity"], "SERIOUS") << first.dump();
-  EXPECT_NE(first["evidence"].get<std::string>().find("hyd.supply_low.2"), std::string::npos) << first.dump();
+  const std::string evidence = first["evidence"];
+  EXPECT_NE(evidence.find("supply pressure P1"), std::string::npos) << evidence;
+  EXPECT_NE(evidence.find("hyd.supply_low.2"), std::string::npos) << evidence;
+  const auto file = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
+  const double p2 = meridian::config::plant_axis(file.station, 1).supply_pressure_pa();
+  const json* t2 = test_of(rep, "2.9", 2);
+  ASSERT_TRUE(t2) << rep.dump(1);
+  EXPECT_EQ((*t2)["verdict"], "FAIL") << t2->dump();
+  EXPECT_NEAR((*t2)["quantities"]["supply_pressure_pa"].get<double>(), 0.7 * p2, 0.1 * 0.7 * p2)
+      << t2->dump();
+  const json* t1 = test_of(rep, "2.9", 1);
+  ASSERT_TRUE(t1) << rep.dump(1);
+  EXPECT_EQ((*t1)["verdict"], "PASS") << t1->dump();
 }
 
 }  // namespace

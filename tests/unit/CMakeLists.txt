@@ -69,7 +69,7 @@ target_link_libraries(catalogue_test PRIVATE meridian_tool_json meridian_idl_jso
 target_compile_definitions(catalogue_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 meridian_unit_test(monitor_test monitor/alarm_book_test.cpp monitor/alarm_store_test.cpp monitor/rules_test.cpp
-                   monitor/clock_offsets_test.cpp)
+                   monitor/clock_offsets_test.cpp monitor/readiness_run_test.cpp)
 target_link_libraries(monitor_test PRIVATE meridian_monitor_core)
 target_compile_definitions(monitor_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 meridian_unit_test(launcher_test launcher/supervisor_test.cpp)
