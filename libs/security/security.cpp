@@ -303,7 +303,10 @@ Grant grant_of(const std::string& identity) {
                         "' is not an identity of a station (operator, observer or a process)");
   const md::ProcessSet bit = md::ProcessSet{1} << static_cast<unsigned>(p->id);
   for (const auto& t : md::topics()) {
-    if (t.writers & bit) g.publish.emplace_back(t.name);
+    // The console's commands are the people's at its page: they go out as the operator, and its own
+    // identity publishes none of them.
+    const bool console_command = p->id == md::Process::kWeb && t.qos == md::QosClass::kCommand;
+    if ((t.writers & bit) && !console_command) g.publish.emplace_back(t.name);
     // The scenario runner and the recorder are tools: they record whatever they like of the station.
     if ((t.readers & bit) || p->id == md::Process::kScenario || p->id == md::Process::kRecorder ||
         p->id == md::Process::kWeb)

@@ -301,13 +301,24 @@ TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
 }
 
 TEST(Web, TheConsoleOfASecureStationReadsAndCommandsWithinItsGrant) {
-  // With DDS Security on (meridianctl security init), the console's participants authenticate as
-  // meridian-web: a Foxglove client reads the servo through it into PROGRAM, commands STOW and gets the
-  // servo's DONE, and a topic outside the console's grant (the drive) is refused with a status.
+  // With DDS Security on (meridianctl security init), the console commands as the operator: a Foxglove
+  // client reads the servo through it into PROGRAM, commands STOW and gets the servo's DONE, and a topic
+  // outside the console's grant (the drive) is refused with a status. A read-only console started beside
+  // it reads as the observer: it shows the servo and takes no command.
   const fs::path dir = out_dir("web_secure");
   const fs::path st = secure_station(dir);
   ConsoleRun live(live_demo(dir / "cfg", 40, st), dir / "run");
   ASSERT_FALSE(live.url.empty()) << live.out;
+  std::smatch dm;
+  static const std::regex domain_re("domain ([0-9]+)");
+  ASSERT_TRUE(std::regex_search(live.out, dm, domain_re)) << live.out;
+  meridian::launch::Launcher viewers;
+  meridian::launch::ProcessSpec ro;
+  ro.name = "meridian-web";
+  ro.argv = {kBin + "/meridian-web", "--station", st.string(), "--domain", dm[1].str(), "--port", "0",
+             "--read-only"};
+  ro.log = dir / "read-only-web.log";
+  viewers.start(ro);
   CmdResult r;
   json check = web_check(live.port, "--samples 5 --until-mode MODE_PROGRAM --timeout 60", r);
   ASSERT_EQ(r.rc, 0) << r.out << live.rest();
@@ -317,8 +328,29 @@ TEST(Web, TheConsoleOfASecureStationReadsAndCommandsWithinItsGrant) {
   ASSERT_TRUE(check["ack"].is_object()) << r.out;
   EXPECT_EQ(check["ack"]["status"], "ACK_DONE") << check["ack"].dump();
   EXPECT_TRUE(refused_naming(check, "meridian/hw/drive")) << check["statuses"].dump();
+  // The read-only console, as the observer: the servo's status, and no command.
+  int ro_port = 0;
+  eventually(20, [&] {
+    std::smatch m;
+    const std::string log = read_text(ro.log);
+    static const std::regex re("console at http://127\\.0\\.0\\.1:([0-9]+)/");
+    if (std::regex_search(log, m, re)) ro_port = std::stoi(m[1]);
+    return ro_port != 0;
+  });
+  ASSERT_NE(ro_port, 0) << read_text(ro.log);
+  const json seen = web_check(ro_port, "--samples 2 --timeout 30", r);
+  EXPECT_EQ(r.rc, 0) << r.out << read_text(ro.log);
+  ASSERT_TRUE(seen["samples"].is_array() && !seen["samples"].empty()) << r.out << read_text(ro.log);
+  EXPECT_TRUE(std::isfinite(seen["samples"][0]["axis"][0]["angle_rad"].get<double>())) << r.out;
+  EXPECT_EQ(seen["server"]["capabilities"], json::array()) << r.out;
+  EXPECT_NE(seen["statuses"].dump().find("read only"), std::string::npos) << seen["statuses"].dump();
+  const std::string ro_log = read_text(ro.log);
+  EXPECT_NE(ro_log.find("reads as observer and takes no commands"), std::string::npos) << ro_log;
+  EXPECT_EQ(ro_log.find("meridian/servo/mode from"), std::string::npos) << ro_log;
+  viewers.stop_all();
   EXPECT_TRUE(live.finish()) << live.out;
   const std::string web_log = read_text(dir / "run" / "meridian-web.log");
+  EXPECT_NE(web_log.find("reads as operator and commands as operator"), std::string::npos) << web_log;
   EXPECT_NE(web_log.find("meridian/servo/mode from"), std::string::npos) << web_log;
   EXPECT_NE(read_text(dir / "run" / "meridian-servo.log").find("meridian-web"), std::string::npos)
       << "the servo names the console as the command's source";

@@ -33,13 +33,15 @@ std::string instance_of(const md::TopicInfo& topic, const json& sample) {
 
 }  // namespace
 
-Bridge::Bridge(md::Participant& raw, md::Participant& typed, std::string antenna, Hub& hub)
+Bridge::Bridge(md::Participant& raw, md::Participant* typed, std::string antenna, Hub& hub,
+               const Access& access)
     : raw_(raw), antenna_(std::move(antenna)), hub_(hub) {
   for (const auto& t : md::topics()) {
-    if (t.qos != md::QosClass::kCommand || !(t.writers & md::proc::Web)) continue;
+    if (!typed || t.qos != md::QosClass::kCommand || !(t.writers & md::proc::Web)) continue;
+    if (access.write && !access.write(t)) continue;
     md::visit_topic(t.name, [&](auto tag) {
       using Tag = decltype(tag);
-      auto w = typed.writer<Tag>();
+      auto w = typed->writer<Tag>();
       writers_[t.name] = [w](json& m) mutable {
         typename Tag::Type value;
         try {
@@ -52,7 +54,8 @@ Bridge::Bridge(md::Participant& raw, md::Participant& typed, std::string antenna
       };
     });
   }
-  for (const auto& t : md::topics()) readers_.emplace_back(&t, raw_.reader(t));
+  for (const auto& t : md::topics())
+    if (!access.read || access.read(t)) readers_.emplace_back(&t, raw_.reader(t));
 }
 
 std::size_t Bridge::poll() {

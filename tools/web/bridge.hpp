@@ -18,11 +18,20 @@
 
 namespace meridian::web {
 
+/// Which topics the console's participants may read and write (with DDS Security: their identities'
+/// grants); an empty test allows every topic.
+struct Access {
+  std::function<bool(const meridian::dds::TopicInfo&)> read, write;
+};
+
 class Bridge {
  public:
-  /// `raw`: a participant that opens nothing typed (the readers); `typed`: the process's own (the
-  /// command writers). `antenna`: the one the console serves.
-  Bridge(meridian::dds::Participant& raw, meridian::dds::Participant& typed, std::string antenna, Hub& hub);
+  /// `raw`: a participant that opens nothing typed (the readers); `typed`: the command writers' (nullptr:
+  /// none, a console that takes no commands). `antenna`: the one the console serves. A topic `access`
+  /// does not allow gets no reader or writer (a publish to it is refused as one the console does not
+  /// write).
+  Bridge(meridian::dds::Participant& raw, meridian::dds::Participant* typed, std::string antenna, Hub& hub,
+         const Access& access = {});
   /// Takes every reader's samples and hands them on; returns how many.
   std::size_t poll();
   /// Writes a client's command: the antenna (this console's), the station time and a sequence number of

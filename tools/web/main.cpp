@@ -4,6 +4,7 @@
 // meridianctl.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "foxglove.hpp"
 #include "node/node.hpp"
 #include "node/stop.hpp"
+#include "security/security.hpp"
 #include "ws_server.hpp"
 
 namespace {
@@ -69,6 +71,7 @@ fs::path default_assets() {
 int main(int argc, char** argv) {
   namespace md = meridian::dds;
   namespace mw = meridian::web;
+  namespace ms = meridian::security;
   meridian::node::Main m("meridian-web", "the operator console: the page, and the station over WebSocket");
   int port = -1;
   std::string bind, assets;
@@ -113,10 +116,35 @@ int main(int argc, char** argv) {
           return r;
         });
 
-    // The readers on a participant that opens nothing typed; the writers on the node's.
-    auto raw =
-        meridian::node::open_participant(node.station_file(), node.domain(), "meridian-web", node.host());
-    bridge = std::make_unique<mw::Bridge>(*raw, node.participant(), node.antenna(), hub);
+    // The readers on a participant that opens nothing typed; the writers on the node's. With DDS
+    // Security the console acts for the people at its page, not as a process: its readers authenticate as
+    // the operator (the observer when it takes no commands) and its commands go out on a participant of
+    // their own as the operator; its own identity publishes only its status (README "Security").
+    const bool secure = !node.station_file().security_dir.empty();
+    const std::string reads_as = !secure ? "meridian-web" : read_only ? ms::kObserver : ms::kOperator;
+    auto raw = meridian::node::open_participant(node.station_file(), node.domain(), "meridian-web",
+                                                node.host(), false, nullptr, secure ? reads_as : "");
+    std::unique_ptr<md::Participant> commands;
+    mw::Access access;
+    md::Participant* writes = read_only && secure ? nullptr : &node.participant();
+    if (secure) {
+      const auto reads = ms::grant_of(reads_as), grant = ms::grant_of(ms::kOperator);
+      access.read = [subscribe = reads.subscribe](const md::TopicInfo& t) {
+        return std::find(subscribe.begin(), subscribe.end(), t.name) != subscribe.end();
+      };
+      access.write = [publish = grant.publish](const md::TopicInfo& t) {
+        return std::find(publish.begin(), publish.end(), t.name) != publish.end();
+      };
+      if (!read_only) {
+        commands =
+            meridian::node::open_participant(node.station_file(), node.domain(), "meridian-web", node.host(),
+                                             false, nullptr, ms::kOperator, nullptr, node.antenna());
+        writes = commands.get();
+      }
+      spdlog::info("DDS Security: the console reads as {} and {}", reads_as,
+                   read_only ? "takes no commands" : std::string("commands as ") + ms::kOperator);
+    }
+    bridge = std::make_unique<mw::Bridge>(*raw, writes, node.antenna(), hub, access);
 
     mw::ServerOptions so;
     so.bind = bind.empty() ? cfg.bind() : bind;

@@ -62,7 +62,10 @@ TEST(Grants, EachProcessPublishesExactlyWhatTheCatalogueSaysItWrites) {
     const auto g = ms::grant_of(p.binary);
     const md::ProcessSet bit = md::ProcessSet{1} << static_cast<unsigned>(p.id);
     for (const auto& t : md::topics()) {
-      EXPECT_EQ(has(g.publish, t.name), (t.writers & bit) != 0) << p.binary << " " << t.name;
+      // The console's commands go out as the operator (its own identity publishes its status only).
+      const bool console_command = p.id == md::Process::kWeb && t.qos == md::QosClass::kCommand;
+      EXPECT_EQ(has(g.publish, t.name), (t.writers & bit) != 0 && !console_command)
+          << p.binary << " " << t.name;
       if (p.id == md::Process::kScenario || p.id == md::Process::kRecorder || p.id == md::Process::kWeb) {
         EXPECT_TRUE(has(g.subscribe, t.name)) << p.binary << " records " << t.name;
       } else {
@@ -71,6 +74,8 @@ TEST(Grants, EachProcessPublishesExactlyWhatTheCatalogueSaysItWrites) {
     }
   }
   EXPECT_TRUE(has(ms::grant_of("meridian-servo").publish, "meridian/hw/drive"));
+  EXPECT_FALSE(has(ms::grant_of("meridian-web").publish, "meridian/servo/mode"));
+  EXPECT_TRUE(has(ms::grant_of("meridian-web").publish, "meridian/system/state"));
   EXPECT_FALSE(has(ms::grant_of("meridian-pointing").publish, "meridian/hw/drive"));
   EXPECT_THROW(ms::grant_of("meridianctl"), ms::SecurityError);
   EXPECT_THROW(ms::grant_of("intruder"), ms::SecurityError);
