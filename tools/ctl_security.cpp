@@ -1,4 +1,4 @@
-// meridianctl security init | rotate | status.
+// meridianctl security init | rotate | revoke | status.
 #include "ctl_security.hpp"
 
 #include <iostream>
@@ -95,6 +95,31 @@ int security_rotate(const SecurityAsk& ask) {
   }
 }
 
+int security_revoke(const SecurityAsk& ask) {
+  try {
+    const auto file = meridian::config::load_station(ask.station_path);
+    const std::string dir = dir_of(ask, file);
+    const auto done = ms::revoke(dir, ask.identities);
+    for (const auto& r : done)
+      std::cout << "revoked certificate serial " << r.serial << " at " << utc(r.at) << "\n";
+    for (const auto& id : ask.identities) {
+      try {
+        ms::check_identity(dir, id);
+        std::cout << id << ": not refused (?)\n";
+      } catch (const ms::SecurityError& e) {
+        std::cout << e.what() << "\n";
+      }
+    }
+    std::cout << "The list is " << ms::Layout(dir).crl().string()
+              << ": copy it with the directory to every host; each process checks its peers against it from "
+                 "its next start. Issue the identity anew with meridianctl security rotate --only NAME.\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "meridianctl security revoke: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 int security_status(const SecurityAsk& ask) {
   try {
     const auto file = meridian::config::load_station(ask.station_path);
@@ -121,12 +146,26 @@ int security_status(const SecurityAsk& ask) {
       row["subscribe"] = g.subscribe;
       out.push_back(row);
     }
+    nlohmann::json revoked = nlohmann::json::array();
+    std::string crl_error;
+    try {
+      for (const auto& r : ms::revocations(dir)) revoked.push_back({{"serial", r.serial}, {"at", utc(r.at)}});
+    } catch (const std::exception& e) {
+      crl_error = e.what();
+      ++bad;
+    }
     if (ask.json) {
-      std::cout << nlohmann::json{{"station", o.station}, {"dir", l.dir.string()}, {"identities", out}}.dump(
-                       1)
-                << "\n";
+      nlohmann::json j{
+          {"station", o.station}, {"dir", l.dir.string()}, {"identities", out}, {"revoked", revoked}};
+      if (!crl_error.empty()) j["revocation_error"] = crl_error;
+      std::cout << j.dump(1) << "\n";
     } else {
       std::cout << "station " << o.station << ", " << l.dir.string() << "\n";
+      if (!crl_error.empty())
+        std::cout << "  REFUSED: " << crl_error << "\n";
+      else if (!revoked.empty())
+        std::cout << "  revocation list " << l.crl().string() << ": " << revoked.size()
+                  << " certificate(s)\n";
       for (const auto& r : out) {
         std::cout << "  " << r["identity"].get<std::string>() << ": ";
         if (r["ok"].get<bool>())

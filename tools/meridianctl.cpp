@@ -837,6 +837,10 @@ int main(int argc, char** argv) {
   ser->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
   ser->add_option("--days", sa.days, "validity in days")->check(CLI::Range(1, 3650));
   ser->add_option("--only", sa.identities, "renew only these identities (repeatable)");
+  auto* sev = se->add_subcommand(
+      "revoke", "put identities' current certificates on the identity CA's revocation list (lost, leaked)");
+  sev->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
+  sev->add_option("identity", sa.identities, "the identities to revoke")->required();
   auto* ses = se->add_subcommand("status", "each identity: checked as a process will, expiry, its grant");
   ses->add_option("--dir", sa.out, "the directory (default: the station file's security.dir)");
   ses->add_flag("--json", sa.json, "one JSON object");
@@ -907,6 +911,7 @@ int main(int argc, char** argv) {
   sa.station_path = station_path;
   if (*sei) return meridian::tools::security_init(sa);
   if (*ser) return meridian::tools::security_rotate(sa);
+  if (*sev) return meridian::tools::security_revoke(sa);
   if (*ses) return meridian::tools::security_status(sa);
   if (*tp || *hz || *inf) {
     try {

@@ -2,6 +2,7 @@
 #include "security/security.hpp"
 
 #include <openssl/bio.h>
+#include <openssl/bn.h>
 #include <openssl/err.h>
 #include <openssl/evp.h>
 #include <openssl/pem.h>
@@ -86,6 +87,8 @@ struct Free {
   void operator()(PKCS7* p) const { PKCS7_free(p); }
   void operator()(X509_STORE* p) const { X509_STORE_free(p); }
   void operator()(X509_STORE_CTX* p) const { X509_STORE_CTX_free(p); }
+  void operator()(X509_CRL* p) const { X509_CRL_free(p); }
+  void operator()(ASN1_TIME* p) const { ASN1_TIME_free(p); }
 };
 template <class T>
 using Ptr = std::unique_ptr<T, Free>;
@@ -266,6 +269,34 @@ std::time_t parse_iso(const std::string& s) {
   std::tm tm{};
   if (!strptime(s.c_str(), "%Y-%m-%dT%H:%M:%S", &tm)) return 0;
   return timegm(&tm);
+}
+
+std::string serial_hex(const ASN1_INTEGER* serial) {
+  BIGNUM* bn = ASN1_INTEGER_to_BN(serial, nullptr);
+  char* hex = bn ? BN_bn2hex(bn) : nullptr;
+  std::string out = hex ? hex : "?";
+  OPENSSL_free(hex);
+  BN_free(bn);
+  return out;
+}
+
+/// The revocation list at `path`, checked: signed by `ca` and not expired.
+Ptr<X509_CRL> load_crl(const fs::path& path, X509* ca) {
+  const std::string text = read_file(path);
+  Ptr<BIO> b(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
+  Ptr<X509_CRL> crl(PEM_read_bio_X509_CRL(b.get(), nullptr, nullptr, nullptr));
+  if (!crl) throw SecurityError("revocation list " + path.string() + ": not a PEM X.509 CRL");
+  if (X509_CRL_verify(crl.get(), X509_get0_pubkey(ca)) != 1) {
+    ERR_clear_error();
+    throw SecurityError("revocation list " + path.string() +
+                        ": its signature does not verify against this station's identity CA (altered, or "
+                        "another CA's)");
+  }
+  const ASN1_TIME* next = X509_CRL_get0_nextUpdate(crl.get());
+  if (next && X509_cmp_current_time(next) < 0)
+    throw SecurityError("revocation list " + path.string() + ": it expired on " + iso(asn1_time(next)) +
+                        " UTC, and the plugins would refuse every identity (revoke again to renew it)");
+  return crl;
 }
 
 }  // namespace
@@ -475,6 +506,73 @@ std::vector<std::string> rotate(const fs::path& dir, int days, const std::vector
   return which;
 }
 
+std::vector<Revocation> revocations(const fs::path& dir) {
+  const Layout l(dir);
+  std::vector<Revocation> out;
+  if (!fs::exists(l.crl())) return out;
+  auto id_ca = load_cert(l.identity_ca());
+  auto crl = load_crl(l.crl(), id_ca.get());
+  const STACK_OF(X509_REVOKED)* list = X509_CRL_get_REVOKED(crl.get());
+  for (int i = 0; i < sk_X509_REVOKED_num(list); ++i) {
+    const X509_REVOKED* r = sk_X509_REVOKED_value(list, i);
+    out.push_back(
+        {serial_hex(X509_REVOKED_get0_serialNumber(r)), asn1_time(X509_REVOKED_get0_revocationDate(r))});
+  }
+  return out;
+}
+
+std::vector<Revocation> revoke(const fs::path& dir, const std::vector<std::string>& which) {
+  const Layout l(dir);
+  read_manifest(dir);
+  if (which.empty()) throw SecurityError("name the identities to revoke");
+  for (const auto& id : which) grant_of(id);  // all known before anything is written
+  if (!fs::exists(l.identity_ca_key()))
+    throw SecurityError("the identity CA's key is not in " + (l.dir / "private").string() +
+                        ": bring it back from where it is kept to revoke a certificate");
+  auto id_ca = load_cert(l.identity_ca());
+  auto id_ca_key = load_key(l.identity_ca_key());
+  Ptr<X509_CRL> crl;
+  if (fs::exists(l.crl())) {
+    const std::string text = read_file(l.crl());
+    Ptr<BIO> b(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
+    crl.reset(PEM_read_bio_X509_CRL(b.get(), nullptr, nullptr, nullptr));
+    if (!crl || X509_CRL_verify(crl.get(), X509_get0_pubkey(id_ca.get())) != 1) {
+      ERR_clear_error();
+      throw SecurityError("revocation list " + l.crl().string() +
+                          ": not a CRL of this station's identity CA; move it away to start a new one");
+    }
+  } else {
+    crl.reset(X509_CRL_new());
+    if (!crl || !X509_CRL_set_version(crl.get(), 1) ||
+        !X509_CRL_set_issuer_name(crl.get(), X509_get_subject_name(id_ca.get())))
+      fail("cannot make a revocation list");
+  }
+  const std::time_t now = std::time(nullptr);
+  Ptr<ASN1_TIME> when(ASN1_TIME_set(nullptr, now));
+  std::vector<Revocation> out;
+  for (const auto& id : which) {
+    auto cert = load_cert(l.cert(id));
+    X509_REVOKED* listed = nullptr;
+    if (X509_CRL_get0_by_cert(crl.get(), &listed, cert.get()) == 1) continue;
+    X509_REVOKED* r = X509_REVOKED_new();
+    if (!r || !X509_REVOKED_set_serialNumber(r, X509_get_serialNumber(cert.get())) ||
+        !X509_REVOKED_set_revocationDate(r, when.get()) || !X509_CRL_add0_revoked(crl.get(), r)) {
+      X509_REVOKED_free(r);
+      fail("cannot revoke the certificate of " + id);
+    }
+    out.push_back({serial_hex(X509_get_serialNumber(cert.get())), now});
+  }
+  // Valid as long as the CA: a list that expired would make the plugins refuse every identity.
+  if (!X509_CRL_set1_lastUpdate(crl.get(), when.get()) ||
+      !X509_CRL_set1_nextUpdate(crl.get(), X509_get0_notAfter(id_ca.get())) || !X509_CRL_sort(crl.get()) ||
+      !X509_CRL_sign(crl.get(), id_ca_key.get(), EVP_sha256()))
+    fail("cannot sign the revocation list");
+  Ptr<BIO> b(BIO_new(BIO_s_mem()));
+  if (!PEM_write_bio_X509_CRL(b.get(), crl.get())) fail("cannot write the revocation list");
+  write_atomic(l.crl(), bio_text(b.get()));
+  return out;
+}
+
 void check_identity(const fs::path& dir, const std::string& identity) {
   const Layout l(dir);
   const InitOptions o = read_manifest(dir);
@@ -506,6 +604,15 @@ void check_identity(const fs::path& dir, const std::string& identity) {
       why = "it was not issued by this station's identity CA " + l.identity_ca().string() + " (" + why + ")";
     ERR_clear_error();
     throw SecurityError("identity '" + identity + "': certificate " + l.cert(identity).string() + ": " + why);
+  }
+  if (fs::exists(l.crl())) {
+    auto crl = load_crl(l.crl(), id_ca.get());
+    X509_REVOKED* r = nullptr;
+    if (X509_CRL_get0_by_cert(crl.get(), &r, cert.get()) == 1)
+      throw SecurityError("identity '" + identity + "': certificate " + l.cert(identity).string() +
+                          " (serial " + serial_hex(X509_get_serialNumber(cert.get())) + ") was revoked on " +
+                          iso(asn1_time(X509_REVOKED_get0_revocationDate(r))) +
+                          " UTC (issue a new one: meridianctl security rotate --only " + identity + ")");
   }
   if (X509_check_private_key(cert.get(), key.get()) != 1) {
     ERR_clear_error();
@@ -540,7 +647,7 @@ std::vector<std::pair<std::string, std::string>> participant_properties(const fs
                                                                         const std::string& identity) {
   const Layout l(dir);
   const auto file = [](const fs::path& p) { return "file://" + p.string(); };
-  return {
+  std::vector<std::pair<std::string, std::string>> props = {
       {"dds.sec.auth.plugin", "builtin.PKI-DH"},
       {"dds.sec.auth.builtin.PKI-DH.identity_ca", file(l.identity_ca())},
       {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file(l.cert(identity))},
@@ -551,6 +658,9 @@ std::vector<std::pair<std::string, std::string>> participant_properties(const fs
       {"dds.sec.access.builtin.Access-Permissions.permissions", file(l.permissions(identity))},
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
+  // The plugin then checks every peer's certificate (and its own) against the list.
+  if (fs::exists(l.crl())) props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", file(l.crl()));
+  return props;
 }
 
 std::time_t certificate_not_after(const fs::path& cert) {

@@ -75,6 +75,8 @@ struct Layout {
   std::filesystem::path permissions_text(const std::string& id) const {
     return identity_dir(id) / "permissions.xml";
   }
+  /// The identity CA's revocation list (X.509 CRL, PEM); absent until an identity is revoked.
+  std::filesystem::path crl() const { return dir / "identity_crl.pem"; }
 };
 
 struct InitOptions {
@@ -94,6 +96,23 @@ void init(const std::filesystem::path& dir, const InitOptions& options);
 std::vector<std::string> rotate(const std::filesystem::path& dir, int days,
                                 const std::vector<std::string>& only = {});
 
+/// A certificate the revocation list holds: its serial (hex) and when it was revoked.
+struct Revocation {
+  std::string serial;
+  std::time_t at = 0;
+};
+
+/// Revokes the current certificate of each identity: its serial goes into the identity CA's revocation
+/// list (signed by the CA, valid as long as the CA), which every participant presents to the PKI-DH plugin
+/// from its next start, so that a certificate that was lost or leaked authenticates to none of them. The
+/// identity is usable again once it is issued anew (rotate). Returns the certificates revoked (one already
+/// on the list is not listed again).
+std::vector<Revocation> revoke(const std::filesystem::path& dir, const std::vector<std::string>& identities);
+
+/// The directory's revocation list (empty without one); throws SecurityError when it is not signed by
+/// the directory's identity CA or has expired.
+std::vector<Revocation> revocations(const std::filesystem::path& dir);
+
 /// Issues one identity's key and certificate under the directory's identity CA with the given validity,
 /// and its permissions signed by the permissions CA (init and rotate use it; tests make expired ones).
 void issue_identity(const std::filesystem::path& dir, const std::string& identity, std::time_t not_before,
@@ -103,7 +122,8 @@ void issue_identity(const std::filesystem::path& dir, const std::string& identit
 /// the file and what is wrong: missing, a certificate not issued by the directory's identity CA, expired
 /// or not yet valid, a key that is not the certificate's, a governance or permissions document whose
 /// signature fails against the permissions CA (altered after signing, or signed by another CA), a grant
-/// for another subject or outside its validity.
+/// for another subject or outside its validity, a certificate the revocation list holds, a revocation list
+/// not signed by the identity CA or expired.
 void check_identity(const std::filesystem::path& dir, const std::string& identity);
 
 /// The participant properties that turn security on for `identity` (the built-in plugins and their files).

@@ -199,6 +199,76 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
               secure["wall_seconds"].get<double>(), plain["wall_seconds"].get<double>(), ratio);
 }
 
+TEST(Security, ACertificateRevokedIsRefusedByEveryParticipantThatHoldsTheList) {
+  // The observer's key and certificate leak (a copy of the directory taken before the revocation, so its
+  // holder's own checks pass); the operator revokes the certificate. A station participant started after
+  // the revocation refuses the leaked identity: it reads nothing and is never matched. The station's own
+  // operator reads the same writer, and a process given the revoked identity stops with the reason.
+  const fs::path dir = out_dir("sec-revoke");
+  const fs::path st = secure_station(dir);
+  const fs::path sec = dir / "sec", leaked = dir / "leaked";
+  fs::remove_all(leaked);
+  fs::copy(sec, leaked, fs::copy_options::recursive);
+  const CmdResult rv = run(kBin + "/meridianctl --station " + st.string() + " security revoke observer");
+  ASSERT_EQ(rv.rc, 0) << rv.out;
+  EXPECT_NE(rv.out.find("was revoked on"), std::string::npos) << rv.out;
+  const CmdResult status = run(kBin + "/meridianctl --station " + st.string() + " security status");
+  EXPECT_NE(status.rc, 0) << status.out;  // an identity is refused
+  EXPECT_NE(status.out.find("observer: REFUSED"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("revocation list"), std::string::npos) << status.out;
+
+  const auto lease = meridian::launch::DomainLease::acquire();
+  const unsigned dom = lease.domain();
+  // The leaked identity from its copy (no list): its own checks pass, as an attacker's would.
+  ms::check_identity(leaked, ms::kObserver);
+  auto thief = as(leaked, ms::kObserver, dom);
+  auto thief_status = thief->reader<md::topic::ServoStatus>();
+  auto servo = as(sec, "meridian-servo", dom);
+  auto status_writer = servo->writer<md::topic::ServoStatus>();
+  auto op = as(sec, ms::kOperator, dom);
+  auto op_status = op->reader<md::topic::ServoStatus>();
+  std::size_t thief_heard = 0, op_heard = 0, thief_matched = 0;
+  auto op_joined = std::chrono::steady_clock::now();
+  int op_joins = 1;
+  // Until the operator has read 20 samples (60 s at most), and 3 s more for the thief.
+  auto enough = std::chrono::steady_clock::time_point::max();
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::uint64_t seq = 0;
+  while (std::chrono::steady_clock::now() < std::min(enough, give_up)) {
+    msg::ServoStatus s;
+    s.antenna("sim40");
+    s.seq(++seq);
+    status_writer.write(s);
+    while (thief_status.take(s)) ++thief_heard;
+    while (op_status.take(s)) ++op_heard;
+    thief_matched = std::max(thief_matched, static_cast<std::size_t>(thief_status.matched()));
+    if (op_heard >= 20 && enough == std::chrono::steady_clock::time_point::max())
+      enough = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    // Secure participants started together now and then never complete their endpoint discovery
+    // (docs/security.md): the operator joins again after 8 s without a match, twice at most.
+    if (op_status.matched() == 0 && op_joins < 3 &&
+        std::chrono::steady_clock::now() - op_joined > std::chrono::seconds(8)) {
+      op_status = {};
+      op.reset();
+      op = as(sec, ms::kOperator, dom);
+      op_status = op->reader<md::topic::ServoStatus>();
+      op_joined = std::chrono::steady_clock::now();
+      ++op_joins;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_GE(op_heard, 20u) << "the operator reads the servo's status (joined " << op_joins << " times)";
+  EXPECT_EQ(thief_heard, 0u) << "the revoked observer read samples";
+  EXPECT_EQ(thief_matched, 0u) << "the revoked observer was matched";
+  std::printf("revoked observer: %zu samples heard, %zu matched; operator: %zu samples\n", thief_heard,
+              thief_matched, op_heard);
+  // A process given the revoked identity is refused before it opens anything, saying why.
+  const CmdResult ob = run(kBin + "/meridianctl --station " + st.string() + " --domain " +
+                           std::to_string(dom) + " --identity observer status");
+  EXPECT_NE(ob.rc, 0) << ob.out;
+  EXPECT_NE(ob.out.find("was revoked on"), std::string::npos) << ob.out;
+}
+
 TEST(Security, BadCredentialsStopAProcessWithTheReason) {
   const fs::path dir = out_dir("sec-refused");
   const fs::path st = secure_station(dir);

@@ -170,6 +170,45 @@ TEST(Directory, RotationRenewsAnExpiredIdentityUnderTheSameCas) {
   EXPECT_THROW(ms::rotate(d.path, 30, {"nobody"}), ms::SecurityError);
 }
 
+TEST(Directory, ARevokedCertificateIsRefusedSayingSoUntilTheIdentityIsIssuedAnew) {
+  Dir d("revoke");
+  const ms::Layout l(d.path);
+  EXPECT_TRUE(ms::revocations(d.path).empty());
+  auto has_crl = [&](const std::string& id) {
+    for (const auto& [k, v] : ms::participant_properties(d.path, id))
+      if (k == "dds.sec.auth.builtin.PKI-DH.identity_crl") return v == "file://" + l.crl().string();
+    return false;
+  };
+  EXPECT_FALSE(has_crl("meridian-servo"));
+  const auto done = ms::revoke(d.path, {ms::kObserver});
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_THAT(refusal(d.path, ms::kObserver), HasSubstr("was revoked on"));
+  EXPECT_THAT(refusal(d.path, ms::kObserver), HasSubstr("serial " + done[0].serial));
+  EXPECT_THAT(refusal(d.path, ms::kObserver), HasSubstr("rotate --only observer"));
+  EXPECT_EQ(refusal(d.path, ms::kOperator), "");
+  EXPECT_TRUE(has_crl("meridian-servo"));  // every participant checks its peers against the list
+  // Revoked once: a second revoke lists nothing new; an unknown identity changes nothing.
+  EXPECT_TRUE(ms::revoke(d.path, {ms::kObserver}).empty());
+  EXPECT_THROW(ms::revoke(d.path, {"nobody"}), ms::SecurityError);
+  EXPECT_THROW(ms::revoke(d.path, {}), ms::SecurityError);
+  const auto listed = ms::revocations(d.path);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].serial, done[0].serial);
+  // Issued anew: a new certificate, not on the list.
+  ms::rotate(d.path, 30, {ms::kObserver});
+  EXPECT_EQ(refusal(d.path, ms::kObserver), "");
+  ms::revoke(d.path, {"meridian-gateway"});
+  EXPECT_EQ(ms::revocations(d.path).size(), 2u);
+  EXPECT_THAT(refusal(d.path, "meridian-gateway"), HasSubstr("was revoked"));
+  // Another station's list, or one altered, is refused as such by every identity.
+  Dir other("revoke-other");
+  ms::revoke(other.path, {ms::kOperator});
+  fs::copy_file(ms::Layout(other.path).crl(), l.crl(), fs::copy_options::overwrite_existing);
+  EXPECT_THAT(refusal(d.path, "meridian-servo"),
+              HasSubstr("does not verify against this station's identity CA"));
+  EXPECT_THROW(ms::revocations(d.path), ms::SecurityError);
+}
+
 /// Fast DDS itself holds a participant to its grant: a writer outside it cannot be created.
 class AccessControl : public ::testing::Test {
  protected:
