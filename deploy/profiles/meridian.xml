@@ -2,6 +2,14 @@
 <!-- Meridian QoS classes (docs/architecture.md "Topics and QoS"). Every reader and writer takes its QoS from one of these
      profiles by name; no QoS is set in code, so a writer and its readers cannot disagree. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!-- Between participants of one process (the console's and the recorder's, tests' beside each other),
+       only user samples take the in-process shortcut; discovery and liveliness go through the transport.
+       With the built-in traffic in process too, Fast DDS 2.9.1 now and then deadlocked two participants of
+       one process on the liveliness protocol's lock, and their teardown then never ended (a clean-clone CI
+       run: Station.AnAntennasSamplesStayWithinItsPartition; one in 30 runs by hand). -->
+  <library_settings>
+    <intraprocess_delivery>USER_DATA_ONLY</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <!-- UDPv4 only. Fast DDS's shared-memory transport keeps the segments of a process that was killed
          (SIGKILL) and a restarted process can reuse its port while peers still write to the dead
