@@ -301,12 +301,21 @@ def track(bin_dir, domain, station, servo_log):
     raise RuntimeError(f"{station}: PROGRAM never taken")
 
 
-def window(pids, seconds):
-    c0, t0 = {k: cpu_s(p) for k, p in pids.items()}, time.time()
+def dir_bytes(d):
+    return sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d)) if os.path.isdir(d) else 0
+
+
+def window(pids, seconds, recording=None):
+    """CPU, RSS and PSS of each process over `seconds`; with `recording` (the recorder's folder) also what
+    its files grew by, per minute."""
+    c0, t0, b0 = {k: cpu_s(p) for k, p in pids.items()}, time.time(), dir_bytes(recording) if recording else 0
     time.sleep(seconds)
     dt = time.time() - t0
-    return {k: {"cpu_pct": (cpu_s(p) - c0[k]) / dt * 100, "rss_kb": rss_kb(p), "pss_kb": pss_kb(p)}
-            for k, p in pids.items()}
+    out = {k: {"cpu_pct": (cpu_s(p) - c0[k]) / dt * 100, "rss_kb": rss_kb(p), "pss_kb": pss_kb(p)}
+           for k, p in pids.items()}
+    if recording and "recorder" in out:
+        out["recorder"]["disk_mib_per_min"] = (dir_bytes(recording) - b0) / 1048576 / dt * 60
+    return out
 
 
 def station_run(bin_dir, work, seconds):
@@ -318,10 +327,11 @@ def station_run(bin_dir, work, seconds):
     try:
         pids = start_antenna(bin_dir, procs, station, domain, port, d, True)
         time.sleep(8)
-        idle = window(pids, seconds)
+        rec = os.path.join(d, "recording")
+        idle = window(pids, seconds, rec)
         track(bin_dir, domain, station, os.path.join(d, os.path.basename(station) + "-servo.log"))
         time.sleep(8)
-        tracking = window(pids, seconds)
+        tracking = window(pids, seconds, rec)
     finally:
         procs.stop()
     tools = ("recorder", "web")
@@ -451,6 +461,10 @@ def markdown(res):
                             ("**with the recorder and the web console**", s["idle_total"], s["tracking_total"])):
             lines.append(f"| {label} | {i['cpu_pct']:.2f} | {i['rss_mb']:.1f} / {i['pss_mb']:.1f} | "
                          f"{t['cpu_pct']:.2f} | {t['rss_mb']:.1f} / {t['pss_mb']:.1f} |")
+        ri, rt = s["idle"].get("recorder", {}), s["tracking"].get("recorder", {})
+        if "disk_mib_per_min" in rt:
+            lines += ["", f"Recorder disk (zstd chunks, every topic of the station): {ri['disk_mib_per_min']:.2f} MiB per "
+                      f"minute idle, {rt['disk_mib_per_min']:.2f} tracking."]
     if "scale" in res:
         lines += ["", "| antennas | CPU per antenna (% of a core, mean) | CPU total | frame-to-drive p99 per antenna, worst (ms) | "
                   "discovery traffic (kB/s) | user traffic (kB/s) |", "| --- | --- | --- | --- | --- | --- |"]

@@ -1,9 +1,14 @@
 // MCAP writer and streaming reader (mcap.hpp).
 #include "mcap/mcap.hpp"
 
+#include <lz4frame.h>
+#include <zstd.h>
+
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <fstream>
+#include <memory>
 
 namespace meridian::mcap {
 
@@ -128,6 +133,7 @@ class In {
   }
   std::size_t left() const { return n_ - pos_; }
   std::uint64_t offset() const { return base_ + pos_; }
+  const std::filesystem::path& where() const { return path_; }  // the file, or a place in it
 
  private:
   void need(std::uint64_t len) const {
@@ -188,6 +194,94 @@ const char* op_name(std::uint8_t op) {
   }
 }
 
+// --- Chunk compression ------------------------------------------------------------------------------
+
+constexpr std::size_t kStep = 256 * 1024;  // decompressed output is taken this much at a time
+
+std::vector<std::uint8_t> compress(const std::string& kind, std::span<const std::uint8_t> src,
+                                   const std::filesystem::path& path) {
+  std::vector<std::uint8_t> out;
+  if (kind == "zstd") {
+    out.resize(ZSTD_compressBound(src.size()));
+    const std::size_t n = ZSTD_compress(out.data(), out.size(), src.data(), src.size(), ZSTD_CLEVEL_DEFAULT);
+    if (ZSTD_isError(n))
+      throw McapError(path.string() + ": zstd compression of a chunk failed: " + ZSTD_getErrorName(n));
+    out.resize(n);
+  } else if (kind == "lz4") {
+    LZ4F_preferences_t prefs{};
+    prefs.frameInfo.contentSize = src.size();  // lets a reader size its buffer
+    out.resize(LZ4F_compressFrameBound(src.size(), &prefs));
+    const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), src.data(), src.size(), &prefs);
+    if (LZ4F_isError(n))
+      throw McapError(path.string() + ": lz4 compression of a chunk failed: " + LZ4F_getErrorName(n));
+    out.resize(n);
+  } else {
+    out.assign(src.begin(), src.end());
+  }
+  return out;
+}
+
+// Appends `n` decompressed bytes, refusing to go beyond the size the chunk states.
+void take_output(std::vector<std::uint8_t>& out, const std::uint8_t* p, std::size_t n, std::uint64_t size,
+                 const std::string& where) {
+  if (n > size - out.size())
+    throw McapError(where + "decompresses to more than the " + std::to_string(size) + " bytes it states");
+  out.insert(out.end(), p, p + n);
+}
+
+// Decompresses a chunk's records stepwise: memory grows with what the data really holds, never with the
+// size a (possibly hostile) chunk claims. Several frames one after the other are taken, as both formats
+// allow.
+std::vector<std::uint8_t> decompress(const std::string& kind, std::span<const std::uint8_t> src,
+                                     std::uint64_t size, const std::string& where) {
+  std::vector<std::uint8_t> out;
+  out.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(size, 16 * kStep)));
+  std::vector<std::uint8_t> step(kStep);
+  if (kind == "zstd") {
+    std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> d(ZSTD_createDCtx(), &ZSTD_freeDCtx);
+    if (!d) throw McapError(where + "no memory for a zstd decoder");
+    ZSTD_inBuffer in{src.data(), src.size(), 0};
+    // `hint` is 0 once a frame is whole and flushed; a full output step may leave more to flush.
+    std::size_t hint = 0;
+    bool filled = false;
+    while (in.pos < in.size || (hint != 0 && filled)) {
+      ZSTD_outBuffer o{step.data(), step.size(), 0};
+      const std::size_t before = in.pos;
+      hint = ZSTD_decompressStream(d.get(), &o, &in);
+      if (ZSTD_isError(hint)) throw McapError(where + "zstd: " + ZSTD_getErrorName(hint));
+      take_output(out, step.data(), o.pos, size, where);
+      filled = o.pos == o.size;
+      if (in.pos == before && o.pos == 0) break;  // no progress
+    }
+    if (hint != 0) throw McapError(where + "zstd frame cut short");
+  } else if (kind == "lz4") {
+    LZ4F_dctx* raw = nullptr;
+    const std::size_t rc = LZ4F_createDecompressionContext(&raw, LZ4F_VERSION);
+    if (LZ4F_isError(rc)) throw McapError(where + "lz4: " + LZ4F_getErrorName(rc));
+    std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> d(raw,
+                                                                           &LZ4F_freeDecompressionContext);
+    // As for zstd: `hint` is 0 once a frame is whole, and a full output step may leave more to flush.
+    std::size_t pos = 0, hint = 0;
+    bool filled = false;
+    while (pos < src.size() || (hint != 0 && filled)) {
+      std::size_t dst_n = step.size(), src_n = src.size() - pos;
+      hint = LZ4F_decompress(d.get(), step.data(), &dst_n, src.data() + pos, &src_n, nullptr);
+      if (LZ4F_isError(hint)) throw McapError(where + "lz4: " + LZ4F_getErrorName(hint));
+      pos += src_n;
+      take_output(out, step.data(), dst_n, size, where);
+      filled = dst_n == step.size();
+      if (src_n == 0 && dst_n == 0) break;  // no progress
+    }
+    if (hint != 0) throw McapError(where + "lz4 frame cut short");
+  } else {
+    throw McapError(where + "compression '" + kind + "' is not one this reader takes (zstd, lz4 or none)");
+  }
+  if (out.size() != size)
+    throw McapError(where + "decompresses to " + std::to_string(out.size()) + " bytes, states " +
+                    std::to_string(size));
+  return out;
+}
+
 }  // namespace
 
 std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
@@ -197,10 +291,19 @@ std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
   return c ^ 0xFFFFFFFFu;
 }
 
+const std::vector<std::string>& compressions() {
+  static const std::vector<std::string> kinds = {"zstd", "lz4", ""};
+  return kinds;
+}
+
 // --- Writer ---------------------------------------------------------------------------------------------
 
 Writer::Writer(const std::filesystem::path& path, Options options)
     : path_(path), options_(std::move(options)) {
+  const auto& kinds = compressions();
+  if (std::find(kinds.begin(), kinds.end(), options_.compression) == kinds.end())
+    throw McapError(path.string() + ": chunk compression '" + options_.compression +
+                    "' is not one of zstd, lz4 or none");
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw McapError(path.string() + ": cannot create: " + std::strerror(errno));
   put(std::vector<std::uint8_t>(kMagic.begin(), kMagic.end()));
@@ -280,10 +383,13 @@ void Writer::write_chunk() {
   ci.end_time = chunk_end_;
   ci.offset = offset_;
   ci.uncompressed = chunk_.size();
+  const auto stored = compress(options_.compression, chunk_, path_);
+  ci.compressed = stored.size();
   Out o;
-  o.u64(chunk_start_).u64(chunk_end_).u64(chunk_.size()).u32(crc32(chunk_)).str("");
-  o.u64(chunk_.size()).bytes(chunk_.data(), chunk_.size());
+  o.u64(chunk_start_).u64(chunk_end_).u64(chunk_.size()).u32(crc32(chunk_)).str(options_.compression);
+  o.u64(stored.size()).bytes(stored.data(), stored.size());
   put(record(kChunk, o));
+  chunk_records_bytes_ += chunk_.size();
   ci.length = offset_ - ci.offset;
   const std::uint64_t index_start = offset_;
   for (const auto& [channel, entries] : chunk_index_) {
@@ -372,7 +478,7 @@ void Writer::close() {
       Out offs;
       for (const auto& [ch, off] : ci.index_offsets) offs.u16(ch).u64(off);
       o.u32(static_cast<std::uint32_t>(offs.b.size())).bytes(offs.b.data(), offs.b.size());
-      o.u64(ci.index_length).str("").u64(ci.uncompressed).u64(ci.uncompressed);
+      o.u64(ci.index_length).str(options_.compression).u64(ci.compressed).u64(ci.uncompressed);
       put_summary(record(kChunkIndex, o));
     }
   });
@@ -408,7 +514,13 @@ ReadSummary read(const std::filesystem::path& path,
                  const std::function<void(const Channel&, const Message&)>& on_message) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError(path.string() + ": cannot open");
-  std::vector<std::uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  return read(bytes, path, on_message);
+}
+
+ReadSummary read(std::span<const std::uint8_t> file, const std::filesystem::path& path,
+                 const std::function<void(const Channel&, const Message&)>& on_message) {
   ReadSummary out;
   if (file.size() < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), file.begin()))
     throw McapError(at(path, 0) + "not an MCAP file (no magic)");
@@ -424,7 +536,7 @@ ReadSummary read(const std::filesystem::path& path,
         s.name = r.str();
         s.encoding = r.str();
         s.data = r.str();
-        if (s.id == 0) throw McapError(at(path, r.offset()) + "Schema id 0 is reserved");
+        if (s.id == 0) throw McapError(at(r.where(), r.offset()) + "Schema id 0 is reserved");
         out.schemas[s.id] = std::move(s);
         break;
       }
@@ -436,7 +548,7 @@ ReadSummary read(const std::filesystem::path& path,
         c.message_encoding = r.str();
         c.metadata = r.map();
         if (c.schema_id != 0 && !out.schemas.count(c.schema_id))
-          throw McapError(at(path, r.offset()) + "Channel " + c.topic + " names schema " +
+          throw McapError(at(r.where(), r.offset()) + "Channel " + c.topic + " names schema " +
                           std::to_string(c.schema_id) + ", not defined before it");
         out.channels[c.id] = std::move(c);
         break;
@@ -450,7 +562,7 @@ ReadSummary read(const std::filesystem::path& path,
         m.data = r.rest();
         auto it = out.channels.find(m.channel_id);
         if (it == out.channels.end())
-          throw McapError(at(path, r.offset()) + "Message on channel " + std::to_string(m.channel_id) +
+          throw McapError(at(r.where(), r.offset()) + "Message on channel " + std::to_string(m.channel_id) +
                           ", not defined before it");
         ++out.messages;
         if (on_message) on_message(it->second, m);
@@ -466,25 +578,39 @@ ReadSummary read(const std::filesystem::path& path,
         const std::uint64_t len = r.u64();
         const std::uint64_t base = r.offset();
         auto records = r.take(len);
-        if (!compression.empty())
-          throw McapError(at(path, base) + "Chunk compressed with '" + compression +
-                          "' (this reader takes uncompressed chunks, as the recorder writes)");
-        if (size != len)
-          throw McapError(at(path, base) + "Chunk says " + std::to_string(size) +
-                          " bytes uncompressed, holds " + std::to_string(len));
+        std::vector<std::uint8_t> plain;
+        // Inside a compressed chunk a place is named by the chunk and the byte of its decompressed records.
+        const std::filesystem::path where =
+            compression.empty()
+                ? path
+                : std::filesystem::path(path.string() + ": " + compression + " Chunk at byte " +
+                                        std::to_string(base) + ", decompressed");
+        std::uint64_t inner_base = base;
+        if (compression.empty()) {
+          if (size != len)
+            throw McapError(at(path, base) + "Chunk says " + std::to_string(size) +
+                            " bytes uncompressed, holds " + std::to_string(len));
+        } else {
+          plain = decompress(compression, records, size, at(path, base) + "Chunk: ");
+          records = plain;
+          inner_base = 0;
+        }
+        out.chunk_compression[compression] += 1;
+        out.chunk_bytes += len;
+        out.chunk_records_bytes += records.size();
         if (crc != 0 && crc32(records) != crc)
           throw McapError(at(path, base) + "Chunk CRC does not match its records");
         std::size_t pos = 0;
         while (pos < records.size()) {
           if (records.size() - pos < 9)
-            throw McapError(at(path, base + pos) + "a record inside a Chunk cut short");
-          In head(records.data() + pos, 9, path, base + pos, "record");
+            throw McapError(at(where, inner_base + pos) + "a record inside a Chunk cut short");
+          In head(records.data() + pos, 9, where, inner_base + pos, "record");
           const std::uint8_t inner_op = head.u8();
           const std::uint64_t inner_len = head.u64();
           if (inner_len > records.size() - pos - 9)
-            throw McapError(at(path, base + pos) + op_name(inner_op) + " of " + std::to_string(inner_len) +
-                            " bytes runs past its Chunk");
-          In body(records.data() + pos + 9, static_cast<std::size_t>(inner_len), path, base + pos + 9,
+            throw McapError(at(where, inner_base + pos) + op_name(inner_op) + " of " +
+                            std::to_string(inner_len) + " bytes runs past its Chunk");
+          In body(records.data() + pos + 9, static_cast<std::size_t>(inner_len), where, inner_base + pos + 9,
                   op_name(inner_op));
           handle(inner_op, body, true);
           pos += 9 + static_cast<std::size_t>(inner_len);

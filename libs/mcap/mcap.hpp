@@ -5,7 +5,8 @@
 // (Schema and Channel records first, then Chunks each followed by its channels' Message Index records,
 // then Metadata), Data End with the data section's CRC, the summary section (Schemas, Channels,
 // Statistics, Chunk Indexes, Metadata Indexes), Summary Offsets, Footer and the closing magic. Chunks are
-// uncompressed and carry the CRC of their records. A chunk is written and flushed to the file as soon as
+// compressed as the specification names it ("zstd": a Zstandard frame, "lz4": an LZ4 frame, "": none)
+// and carry the CRC of their uncompressed records. A chunk is written and flushed to the file as soon as
 // it is full or old enough, so a file cut short (the process killed) holds every complete chunk before
 // the cut: the reader reads it up to there and says where it stopped.
 #pragma once
@@ -27,6 +28,10 @@ class McapError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The chunk compressions the writer and reader take, as the specification spells them: "zstd", "lz4"
+/// and "" (none).
+const std::vector<std::string>& compressions();
 
 /// CRC-32 (ISO-HDLC, zlib's), as the specification's CRC fields use; `crc` continues an earlier call.
 std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc = 0);
@@ -62,8 +67,10 @@ class Writer {
     std::size_t chunk_bytes = 512 * 1024;  // a chunk is written when its records reach this size
     std::string profile;                   // the Header's profile ("" for none)
     std::string library = "meridian";
+    std::string compression;  // one of compressions(): "zstd", "lz4" or "" (none)
   };
-  /// Creates (truncates) the file and writes magic and Header. Throws McapError.
+  /// Creates (truncates) the file and writes magic and Header. Throws McapError, also for a compression
+  /// not in compressions().
   Writer(const std::filesystem::path& path, Options options);
   ~Writer();  // closes (summary written) if still open; errors are swallowed there: call close()
   Writer(const Writer&) = delete;
@@ -87,14 +94,17 @@ class Writer {
   const std::filesystem::path& path() const { return path_; }
   /// Bytes in the file so far (the open chunk not included).
   std::uint64_t bytes() const { return offset_; }
-  /// Bytes waiting in the open chunk.
+  /// Bytes of records the written chunks hold before their compression (their size in the file is in
+  /// bytes()).
+  std::uint64_t chunk_records_bytes() const { return chunk_records_bytes_; }
+  /// Bytes waiting in the open chunk (uncompressed).
   std::size_t pending_bytes() const { return chunk_.size(); }
   std::uint64_t message_count() const { return message_count_; }
   std::uint64_t first_log_time() const { return message_start_; }
 
  private:
   struct ChunkIndex {
-    std::uint64_t start_time, end_time, offset, length, index_length, uncompressed;
+    std::uint64_t start_time, end_time, offset, length, index_length, compressed, uncompressed;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
   };
   struct MetadataIndex {
@@ -118,6 +128,7 @@ class Writer {
   std::vector<MetadataIndex> metadata_indexes_;
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
   std::uint64_t message_count_ = 0, message_start_ = 0, message_end_ = 0;
+  std::uint64_t chunk_records_bytes_ = 0;
 };
 
 /// What a read found besides the messages.
@@ -127,6 +138,9 @@ struct ReadSummary {
   std::vector<std::pair<std::string, Metadata>> metadata;
   std::uint64_t messages = 0;
   std::uint64_t chunks = 0;
+  std::map<std::string, std::uint64_t> chunk_compression;  // chunks by compression ("" for none)
+  std::uint64_t chunk_bytes = 0;                           // the chunks' records as stored in the file
+  std::uint64_t chunk_records_bytes = 0;                   // the same, uncompressed
   bool complete = false;  // the closing magic was reached and every CRC matched
   std::string stopped;    // why the read stopped early ("" when complete): file cut short, and where
   std::map<std::uint16_t, std::uint64_t> statistics_counts;  // the Statistics record's, when there is one
@@ -134,11 +148,17 @@ struct ReadSummary {
 };
 
 /// Reads a file front to back as the specification's streaming reader does, handing each message to
-/// `on_message` in file order (with its channel, known by then). A file cut short ends the read at its
+/// `on_message` in file order (with its channel, known by then); the message's data lives only as long
+/// as the call. A file cut short ends the read at its
 /// last complete record, with `stopped` saying where; a record that breaks the specification (bad
-/// magic, a length beyond its container, an unknown chunk compression, a CRC that does not match, a
-/// message on an unknown channel) throws McapError naming the offset.
+/// magic, a length beyond its container, an unknown chunk compression, a compressed chunk that does not
+/// decompress to the size it states, a CRC that does not match, a message on an unknown channel) throws
+/// McapError naming the offset. A compressed chunk is decompressed as it goes, never beyond the size it
+/// states, so a hostile size costs no memory.
 ReadSummary read(const std::filesystem::path& path,
+                 const std::function<void(const Channel&, const Message&)>& on_message = {});
+/// The same for a file's bytes in memory; `path` names them in errors.
+ReadSummary read(std::span<const std::uint8_t> bytes, const std::filesystem::path& path,
                  const std::function<void(const Channel&, const Message&)>& on_message = {});
 
 }  // namespace meridian::mcap

@@ -53,6 +53,10 @@ target_link_libraries(scenario_fuzz PRIVATE meridian_scenario_core)
 target_compile_definitions(scenario_fuzz PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 meridian_fuzz_test(scenario_fuzz ${CMAKE_SOURCE_DIR}/deploy/scenarios)
 
+meridian_fuzzer(mcap_fuzz mcap_fuzz.cpp)
+target_link_libraries(mcap_fuzz PRIVATE meridian_mcap)
+meridian_fuzz_test(mcap_fuzz)
+
 meridian_fuzzer(command_fuzz command_fuzz.cpp)
 target_link_libraries(command_fuzz PRIVATE meridian_idl meridian_servo_core meridian_predict_core meridian_predict_wire
                       meridian_pointing_core meridian_monitor_core meridian_sim_core meridian_config)

@@ -18,7 +18,7 @@ case "${1:-}" in
 esac
 [[ ${2:-} =~ ^[0-9]+$ && ${2} -gt 0 ]] || { echo "tests/fuzz/run.sh: $1 takes a positive whole number, not '${2:-}'" >&2; exit 2; }
 shift 2
-all=(station_fuzz scenario_fuzz tle_fuzz env_fuzz hardware_fuzz pointing_fuzz command_fuzz)
+all=(station_fuzz scenario_fuzz tle_fuzz env_fuzz hardware_fuzz pointing_fuzz command_fuzz mcap_fuzz)
 targets=("$@")
 ((${#targets[@]})) || targets=("${all[@]}")
 # Seeds beyond the committed corpus: the files the parsers meet in use.

@@ -1,6 +1,7 @@
 // The recorder over real processes: a lockstep pass recorded by the scenario runner's meridian-recorder,
 // read by an independent reader from npm (@mcap/core, @foxglove/omgidl-serialization), exported to CSV,
 // and counted three ways; a recorder killed without warning leaves a file readable up to its last chunk.
+// The pass's chunks are zstd, the killed recorder's lz4.
 #include <signal.h>
 
 #include "harness.hpp"
@@ -74,6 +75,9 @@ TEST(Recorder, ALockstepPassIsRecordedReadByAnIndependentReaderAndExportedWithTh
               files[0].filename().c_str(), static_cast<double>(fs::file_size(files[0])) / 1048576.0);
   ASSERT_TRUE(check["metadata"].contains("meridian.counters"));
   EXPECT_EQ(check["metadata"]["meridian.counters"]["received"], std::to_string(total));
+  // Every chunk is zstd (the recorder's default), decompressed by a JavaScript decoder of its own.
+  ASSERT_EQ(check["chunk_compression"].size(), 1u) << check["chunk_compression"].dump();
+  EXPECT_EQ(check["chunk_compression"].value("zstd", 0), check["statistics"]["chunk_count"].get<int>());
 
   // The decoded sample is the one the runner saw.
   const json& d = check["decoded"];
@@ -113,13 +117,14 @@ TEST(Recorder, ARecorderKilledWithoutWarningLeavesAFileReadableUpToItsLastChunk)
   LocalStation station("recorder-kill");
   const std::string port = std::to_string(meridian::launch::free_tcp_port());
   const fs::path out = station.dir / "rec";
-  auto& rec = station.start("meridian-recorder", {"--out", out.string()});
+  // LZ4 chunks here, read back by lz4js (the pass above is zstd).
+  auto& rec = station.start("meridian-recorder", {"--out", out.string(), "--compression", "lz4"});
   station.start("meridian-sim", {"--clock", "real", "--port", port});
   station.start("meridian-gateway", {"--port", port});
   // Recording until the encoder frames have been flushed at least twice (flush_s is 1 s).
   ASSERT_TRUE(eventually(20, [&] {
     const auto f = recordings(out);
-    return !f.empty() && fs::file_size(f[0]) > 20000;
+    return !f.empty() && fs::file_size(f[0]) > 12000;
   }));
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ASSERT_TRUE(rec.alive());

@@ -1,14 +1,27 @@
-// An independent check of a Meridian MCAP file with the npm readers (@mcap/core, @foxglove/omgidl-*):
+// An independent check of a Meridian MCAP file with the npm readers (@mcap/core, @foxglove/omgidl-*; zstd
+// and lz4 chunks decompressed by fzstd and lz4js, JavaScript decoders of their own):
 //   node mcap_check.cjs FILE [--stream] [--decode TOPIC [--where FIELD=VALUE]]
 // prints one JSON object: channels (topic, schema name and encoding, message encoding, messages read),
 // the Statistics record's counts, the metadata, and with --decode the first message of TOPIC (decoded from
-// its CDR by its omgidl schema) whose FIELD equals VALUE. --stream reads front to back without the summary
+// its CDR by its omgidl schema) whose FIELD equals VALUE; chunk_compression counts the chunks by compression. --stream reads front to back without the summary
 // (a file cut short), as McapStreamReader does.
 "use strict";
 const fs = require("fs");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
+const fzstd = require("fzstd");
+const lz4js = require("lz4js");
+
+// The specification's chunk compressions; @mcap/core checks each chunk's CRC over what these return.
+function sized(out, size, what) {
+  if (out.length !== Number(size)) throw new Error(`${what} chunk decompressed to ${out.length} bytes, states ${size}`);
+  return out;
+}
+const decompressHandlers = {
+  zstd: (buf, size) => sized(fzstd.decompress(buf, new Uint8Array(Number(size))), size, "zstd"),
+  lz4: (buf, size) => sized(Uint8Array.from(lz4js.decompress(buf, Number(size))), size, "lz4"),
+};
 
 function usage(msg) {
   process.stderr.write(`mcap_check: ${msg}\nusage: node mcap_check.cjs FILE [--stream] [--decode TOPIC [--where FIELD=VALUE]]\n`);
@@ -52,7 +65,7 @@ function readerFor(schema) {
   return readers.get(schema.id);
 }
 
-const out = { file, channels: {}, statistics: null, metadata: {}, decoded: null, messages: 0 };
+const out = { file, channels: {}, statistics: null, metadata: {}, decoded: null, messages: 0, chunk_compression: {} };
 const schemas = new Map(), channels = new Map();
 
 function onMessage(m) {
@@ -85,7 +98,11 @@ async function indexed() {
       return new Uint8Array(b.buffer, b.byteOffset, b.byteLength);
     },
   };
-  const r = await McapIndexedReader.Initialize({ readable });
+  const r = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+  for (const ci of r.chunkIndexes) {
+    const k = ci.compression === "" ? "none" : ci.compression;
+    out.chunk_compression[k] = (out.chunk_compression[k] || 0) + 1;
+  }
   for (const s of r.schemasById.values()) schemas.set(s.id, s);
   for (const c of r.channelsById.values()) onChannel(c);
   if (r.statistics) {
@@ -102,7 +119,7 @@ async function indexed() {
 }
 
 function streamed() {
-  const r = new McapStreamReader({ validateCrcs: true });
+  const r = new McapStreamReader({ validateCrcs: true, decompressHandlers });
   r.append(new Uint8Array(fs.readFileSync(file)));
   let rec;
   while ((rec = r.nextRecord()) !== undefined) {

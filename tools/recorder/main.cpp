@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
   m.cli()
       .add_option("--rotate-s", rotate_s, "a new file after this many seconds (0: never)")
       ->check(CLI::Range(0.0, 604800.0));
+  std::string compression;
+  m.cli()
+      .add_option("--compression", compression, "chunk compression: zstd (default), lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
   return m.run(argc, argv, [&](meridian::node::Node& node) {
     const auto& st = node.station();
     const auto& cfg = st.recorder();
@@ -51,6 +55,11 @@ int main(int argc, char** argv) {
     o.rotate_s = rotate_s >= 0 ? rotate_s : cfg.rotate_s();
     o.chunk_bytes = static_cast<std::size_t>(cfg.chunk_kib() * 1024.0);
     o.flush_s = cfg.flush_s();
+    if (compression.empty())
+      compression = cfg.compression() == meridian::config::LZ4            ? "lz4"
+                    : cfg.compression() == meridian::config::UNCOMPRESSED ? "none"
+                                                                          : "zstd";
+    o.compression = compression == "none" ? "" : compression;
     std::vector<std::string> names = split(topics);
     const bool from_cli = !names.empty();
     if (!from_cli) names.assign(cfg.topic().begin(), cfg.topic().end());
@@ -82,7 +91,8 @@ int main(int argc, char** argv) {
       return "recording " + std::to_string(o.topics.size()) + " topics into " + files.back().string() + ": " +
              std::to_string(rec.received()) + " samples, " + std::to_string(rec.missed()) + " missed";
     };
-    spdlog::info("{}", describe());
+    spdlog::info("{} ({} chunks of {} KiB)", describe(), compression == "none" ? "uncompressed" : compression,
+                 o.chunk_bytes / 1024);
     node.state().set(meridian::msg::SERVICE_ENABLED, describe());
     auto last_state = std::chrono::steady_clock::now();
     std::uint64_t missed_seen = 0;
@@ -111,8 +121,16 @@ int main(int argc, char** argv) {
                 "}";
     node.stats().set_extra("files", files + "]");
     node.stats().set_extra("topics", counts + "}");
-    spdlog::info("stopped: {} samples recorded, {} missed, in {} file(s)", rec.received(), rec.missed(),
-                 rec.files().size());
+    const auto volume = rec.volume();
+    node.stats().set_extra("volume", "{\"records_bytes\":" + std::to_string(volume.records_bytes) +
+                                         ",\"file_bytes\":" + std::to_string(volume.stored_bytes) +
+                                         ",\"compression\":" + nlohmann::json(compression).dump() + "}");
+    spdlog::info(
+        "stopped: {} samples recorded, {} missed, in {} file(s): {:.2f} MiB of records in {:.2f} MiB "
+        "({})",
+        rec.received(), rec.missed(), rec.files().size(),
+        static_cast<double>(volume.records_bytes) / 1048576.0,
+        static_cast<double>(volume.stored_bytes) / 1048576.0, compression);
     return 0;
   });
 }

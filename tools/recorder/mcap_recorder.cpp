@@ -78,8 +78,8 @@ void Recorder::open_file() {
   char name[64];
   std::snprintf(name, sizeof name, "-%s-%03zu.mcap", started_utc_.c_str(), index);
   const auto path = options_.dir / (options_.stem + name);
-  file_ =
-      std::make_unique<mc::Writer>(path, mc::Writer::Options{options_.chunk_bytes, "", "meridian-recorder"});
+  file_ = std::make_unique<mc::Writer>(
+      path, mc::Writer::Options{options_.chunk_bytes, "", "meridian-recorder", options_.compression});
   files_.push_back(path);
   std::map<std::string, std::uint16_t> schemas;
   for (auto& s : streams_) {
@@ -129,7 +129,19 @@ void Recorder::close_file() {
   if (!file_) return;
   file_->add_metadata("meridian.counters", counters());
   file_->close();
+  closed_volume_.records_bytes += file_->chunk_records_bytes();
+  closed_volume_.stored_bytes += file_->bytes();
   file_.reset();
+}
+
+Recorder::Volume Recorder::volume() const {
+  std::lock_guard lock(mutex_);
+  Volume v = closed_volume_;
+  if (file_) {
+    v.records_bytes += file_->chunk_records_bytes();
+    v.stored_bytes += file_->bytes();
+  }
+  return v;
 }
 
 void Recorder::take_all() {

@@ -27,6 +27,7 @@ struct Options {
   double rotate_s = 0;             // 0: never
   std::size_t chunk_bytes = 512 * 1024;
   double flush_s = 1.0;
+  std::string compression = "zstd";   // the chunks': "zstd", "lz4" or "" (none)
   meridian::mcap::Metadata metadata;  // written into every file (station, antenna, domain, host)
 };
 
@@ -55,6 +56,11 @@ class Recorder {
   std::uint64_t received() const;
   std::uint64_t missed() const;
   std::vector<std::filesystem::path> files() const;
+  /// What the chunks written so far hold (every file): their records, and the same as stored (compressed).
+  struct Volume {
+    std::uint64_t records_bytes = 0, stored_bytes = 0;
+  };
+  Volume volume() const;
   /// The readers, by topic (for the ServiceState's matched inputs).
   const std::vector<std::pair<const meridian::dds::TopicInfo*, eprosima::fastdds::dds::DataReader*>>&
   readers() const {
@@ -82,6 +88,7 @@ class Recorder {
   std::vector<std::pair<const meridian::dds::TopicInfo*, eprosima::fastdds::dds::DataReader*>> readers_;
   std::unique_ptr<meridian::mcap::Writer> file_;
   std::vector<std::filesystem::path> files_;
+  Volume closed_volume_;  // of the files closed before the open one
   std::chrono::steady_clock::time_point file_opened_{}, chunk_since_{};
   bool chunk_open_ = false;
   bool closed_ = false;
