@@ -1,7 +1,8 @@
 // DDS Security over real processes: a station with security on tracks the reference pass with the same
 // figures in lockstep and tracks in real time; a participant without credentials, one from another CA, the
 // observer and the operator are each held to what they may do; bad credentials stop a process with the
-// reason; and a capture between two hosts holds no plaintext of an encrypted topic.
+// reason; the recorder records a secure pass, encrypted topics included; and a capture between two hosts
+// holds no plaintext of an encrypted topic.
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <cstring>
@@ -84,21 +85,19 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   const fs::path st = secure_station(dir);
   const fs::path other = dir / "other";  // another station's CAs
   secure_station(other);
-  const json plain = scenario(kSrc + "/deploy/scenarios/reference_pass_1972.pbtxt", dir / "plain");
+  const json plain = scenario(kSrc + "/deploy/scenarios/reference_pass_1972.pbtxt", dir / "plain", 0, true);
 
   const auto lease = meridian::launch::DomainLease::acquire();
   const unsigned dom = lease.domain();
   meridian::launch::Launcher procs;
   meridian::launch::ProcessSpec spec;
   spec.name = "meridian-scenario";
-  spec.argv = {
-      kBin + "/meridian-scenario",
-      on_station("reference_pass_1972.pbtxt", st, dir).string(),
-      "--no-record",  // like the plain run (a recorder's two secure participants slow the start past 30 s)
-      "--out",
-      (dir / "secure").string(),
-      "--domain",
-      std::to_string(dom)};
+  spec.argv = {kBin + "/meridian-scenario",
+               on_station("reference_pass_1972.pbtxt", st, dir).string(),
+               "--out",
+               (dir / "secure").string(),
+               "--domain",
+               std::to_string(dom)};
   spec.log = dir / "scenario.log";
 
   // Without credentials; with another CA's operator; the observer; the operator; the pointing service.
@@ -194,6 +193,30 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   ASSERT_FALSE(acks(plain, true).empty());
   EXPECT_EQ(acks(secure, true).back()[3], acks(plain, true).back()[3]);  // the same table, last asked
   EXPECT_EQ(secure["alarms"], plain["alarms"]);
+  // Both runs recorded: the secure recorder (its own identity, granted every topic) holds the encrypted
+  // command and control topics decrypted, and as many samples of each tick-locked topic as the plain one.
+  auto recorded = [](const fs::path& run_dir) {
+    return json::parse(read_text(run_dir / "meridian-recorder.1.stats.json"))["topics"];
+  };
+  const json rec_plain = recorded(dir / "plain"), rec_secure = recorded(dir / "secure");
+  for (const char* t : {"meridian/clock", "meridian/hw/drive", "meridian/servo/status",
+                        "meridian/pointing/command", "meridian/sim/truth"}) {
+    EXPECT_GT(rec_secure[t]["received"].get<std::uint64_t>(), 4000u) << t;
+    EXPECT_EQ(rec_secure[t]["received"], rec_plain[t]["received"]) << t;
+  }
+  for (const char* t : {"meridian/servo/mode", "meridian/predict/request", "meridian/sim/command"})
+    EXPECT_GT(rec_secure[t]["received"].get<std::uint64_t>(), 0u) << t;
+  for (const auto& [t, c] : rec_secure.items()) EXPECT_EQ(c["missed"].get<std::uint64_t>(), 0u) << t;
+  // The encrypted mode command, read back from the file: the scenario's PROGRAM.
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "secure" / "recording")) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  const CmdResult ex = run(kBin + "/meridianctl export " + files[0].string() + " --csv " +
+                           (dir / "secure" / "csv").string() + " --topics meridian/servo/mode");
+  ASSERT_EQ(ex.rc, 0) << ex.out;
+  const Csv modes = read_csv(dir / "secure" / "csv" / "meridian_servo_mode.csv");
+  ASSERT_FALSE(modes.rows.empty());
+  EXPECT_EQ(modes.rows.back()[modes.col.at("mode")], "MODE_PROGRAM");
   const double ratio = secure["wall_seconds"].get<double>() / plain["wall_seconds"].get<double>();
   std::printf("reference pass in lockstep: %.1f s wall with security, %.1f s without (x%.2f)\n",
               secure["wall_seconds"].get<double>(), plain["wall_seconds"].get<double>(), ratio);

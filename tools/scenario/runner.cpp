@@ -491,7 +491,10 @@ class Run {
     auto& st = *st_;
     auto& rec = *rec_;
     bool ready = false;
-    const auto ready_by = steady::now() + 30s;
+    // With DDS Security the processes start one at a time, each with its handshakes (and the repair
+    // below may start one again): the bound is twice the plain one.
+    const auto bound = secure_ ? 60s : 30s;
+    const auto ready_by = steady::now() + bound;
     auto up = [&](const std::string& n) {
       return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING;
     };
@@ -517,7 +520,8 @@ class Run {
     for (const auto& [k, v] : st.seen)
       states_seen +=
           " " + k + "=" + msg::to_string(v.state()) + (inputs_matched(k) ? "" : " (inputs not all matched)");
-    throw std::runtime_error("processes did not come up within 30 s (states:" + states_seen + ")");
+    throw std::runtime_error("processes did not come up within " + std::to_string(bound.count()) +
+                             " s (states:" + states_seen + ")");
   }
 
   /// With DDS Security, a process that has not matched its inputs 8 s after it started is started again (at
