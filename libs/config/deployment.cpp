@@ -56,7 +56,7 @@ std::string local_hostname() {
 }
 
 bool needs_host_profile(const Station& station) {
-  if (station.dds().discovery().server_size() > 0) return true;
+  if (station.dds().discovery().server_size() > 0 || station.dds().discovery().peers()) return true;
   for (const auto& h : station.host())
     if (h.interface_size() > 0) return true;
   return false;
@@ -101,6 +101,10 @@ HostProfile host_participant_profile(const Station& station, const std::string& 
   const std::string transport = "meridian_udp@" + host;
   x += "    <transport_descriptors>\n      <transport_descriptor>\n";
   x += "        <transport_id>" + transport + "</transport_id>\n        <type>UDPv4</type>\n";
+  const bool peers = station.dds().discovery().peers();
+  if (peers)  // how many participant ids of each peer host the announcements go to
+    x += "        <maxInitialPeersRange>" +
+         std::to_string(station.dds().discovery().participants_per_host()) + "</maxInitialPeersRange>\n";
   if (h->interface_size() > 0) {
     x += "        <interfaceWhiteList>\n";
     for (const auto& a : h->interface()) x += "          <address>" + a + "</address>\n";
@@ -127,6 +131,14 @@ HostProfile host_participant_profile(const Station& station, const std::string& 
     }
     x += "            </discoveryServersList>\n";
     x += "          </discovery_config>\n";
+  }
+  if (peers) {
+    // Every host's address with port 0: Fast DDS announces to the well-known metatraffic ports of the
+    // domain's participant ids there.
+    x += "          <initialPeersList>\n";
+    for (const auto& peer : station.host())
+      x += "            <locator><udpv4><address>" + peer.address() + "</address></udpv4></locator>\n";
+    x += "          </initialPeersList>\n";
   }
   if (server_index)
     x += "          <metatrafficUnicastLocatorList>" + locator(h->address(), servers[*server_index].port()) +

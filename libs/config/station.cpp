@@ -238,6 +238,18 @@ void check_placement(const TextProtoFile& file, const Station& s) {
       throw file.error(p + "port", "port " + std::to_string(ds.port()) + " of host '" + ds.host() +
                                        "' is the hardware link's (hardware.port)");
   }
+  if (s.dds().discovery().peers()) {
+    if (!servers.empty())
+      throw file.error("dds.discovery.peers",
+                       "peers and discovery servers are two ways to discover: choose one");
+    if (s.host_size() == 0)
+      throw file.error("dds.discovery.peers", "peers announce to the station file's hosts: declare them");
+  }
+  if (!servers.empty() && s.has_security())
+    throw file.error("dds.discovery.server",
+                     "DDS Security through discovery servers needs Fast DDS 2.10 or later (this build has "
+                     "Debian's 2.9.1, whose servers cannot relay secure endpoint discovery): use "
+                     "dds.discovery.peers instead (docs/deploy.md)");
   if (servers.size() == 1)
     throw file.error("dds.discovery.server",
                      "one discovery server is a single point of failure: add a backup on another host");

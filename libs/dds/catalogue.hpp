@@ -105,7 +105,7 @@ const ProcessInfo* find_process(std::string_view binary);
   X(ServoAck, "meridian/servo/ack", CommandAck, kCommand, proc::Servo,                                      \
     proc::Ctl | proc::Scenario | proc::Monitor, "acknowledgements of mode commands")                        \
   X(ServiceState, "meridian/system/state", ServiceState, kState, proc::All,                                 \
-    proc::Ctl | proc::Scenario | proc::Gateway | proc::Servo | proc::Monitor,                               \
+    proc::Ctl | proc::Scenario | proc::Gateway | proc::Servo | proc::Monitor | proc::Launcher,              \
     "each process's lifecycle state with its reason, host, pid and start (one gateway, one servo per "      \
     "antenna)")                                                                                             \
   X(LoopStats, "meridian/system/loop_stats", LoopStats, kTelemetry,                                         \

@@ -86,6 +86,7 @@ Participant::Participant(const std::string& profiles_xml, std::uint32_t domain, 
     pqos.wire_protocol().prefix = host.wire_protocol().prefix;
     pqos.wire_protocol().builtin.metatrafficUnicastLocatorList =
         host.wire_protocol().builtin.metatrafficUnicastLocatorList;
+    pqos.wire_protocol().builtin.initialPeersList = host.wire_protocol().builtin.initialPeersList;
     pqos.transport().user_transports = host.transport().user_transports;
     pqos.transport().use_builtin_transports = false;
   }

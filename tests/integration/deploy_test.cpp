@@ -343,6 +343,13 @@ TEST(Deploy, ThreeHostsInNetworkNamespacesEachUpWithItsLauncherAndCommandedFromT
   stop_launchers(procs, st);
 }
 
+/// The logs a failure prints: `files` under `dir`, one after the other.
+std::string logs_of(const fs::path& dir, std::initializer_list<const char*> files) {
+  std::string all;
+  for (const char* f : files) all += read_text(dir / f);
+  return all;
+}
+
 /// sim40 across the three hosts of `hosts` (antenna, ops, tools) with discovery servers (the primary on
 /// ops, the backup on tools), each host's DDS limited to its address, the antenna's loop on one host and
 /// the ops services on another; `servo_extra` goes inside the servo entry.
@@ -460,13 +467,9 @@ TEST(Deploy, DiscoveryServersWithABackupAcrossThreeHostsWithoutMulticast) {
   const auto t0 = std::chrono::steady_clock::now();
   start_launchers(procs, hosts, st, dir, lease.domain());
   const auto logs = [&] {
-    std::string all;
-    for (const char* h : {"antenna", "ops", "tools"})
-      all += read_text(dir / (std::string("launcher-") + h + ".log"));
-    for (const char* p :
-         {"ops/meridian-discovery.log", "tools/meridian-discovery.log", "antenna/meridian-servo.log"})
-      all += read_text(dir / p);
-    return all;
+    return logs_of(
+        dir, {"launcher-antenna.log", "launcher-ops.log", "launcher-tools.log", "ops/meridian-discovery.log",
+              "tools/meridian-discovery.log", "antenna/meridian-servo.log"});
   };
   const auto status = [&] {
     return run(ctl_on_tools(hosts, st, lease.domain()) + "status --json --wait 1.5");
@@ -579,6 +582,70 @@ TEST(Deploy, DiscoveryServersWithABackupAcrossThreeHostsWithoutMulticast) {
   stop_launchers(procs, st);
 }
 
+/// DDS Security across three hosts without multicast: discovery by unicast peers (dds.discovery.peers;
+/// Debian's Fast DDS 2.9.1 cannot relay secure discovery through servers, and the station file refuses
+/// that), the directory made by `meridianctl security init`. Every process authenticates and is seen from
+/// the tools host by the operator, whose command the servo obeys; meridianctl on the same host without
+/// credentials sees no process and its STOW is never obeyed.
+TEST(Deploy, ASecureStationAcrossHostsWithoutMulticastDiscoversByPeersAndServesOnlyItsIdentities) {
+  Hosts hosts({"antenna", "ops", "tools"}, /*multicast=*/false);
+  if (!hosts.ok) GTEST_SKIP() << "network namespaces: " << hosts.why;
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_secure_peers");
+  std::string text = read_text(station_across(hosts, dir));
+  const std::string servers =
+      " discovery { server { host: \"ops\" port: 11811 } server { host: \"tools\" port: 11811 } } ";
+  ASSERT_NE(text.find(servers), std::string::npos);
+  text.replace(text.find(servers), servers.size(), " discovery { peers: true } ");
+  const fs::path plain = dir / "peers.pbtxt";
+  std::ofstream(plain) << text;
+  const fs::path st = dir / "secure.pbtxt";
+  std::ofstream(st) << text << "security { dir: \"" << (dir / "sec").string() << "\" }\n";
+  const CmdResult init = run(kBin + "/meridianctl --station " + st.string() + " security init --domains any");
+  ASSERT_EQ(init.rc, 0) << init.out;
+  meridian::launch::Launcher procs;
+  const auto t0 = std::chrono::steady_clock::now();
+  start_launchers(procs, hosts, st, dir, lease.domain());
+  const auto logs = [&] {
+    return logs_of(dir, {"launcher-antenna.log", "launcher-ops.log", "launcher-tools.log",
+                         "antenna/meridian-servo.log"});
+  };
+  const std::string ctl = ctl_on_tools(hosts, st, lease.domain());
+  const std::string stranger = ctl_on_tools(hosts, plain, lease.domain());
+  const auto everyone = [&](const std::string& out) {
+    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo", "meridian-predict",
+                          "meridian-pointing", "meridian-monitor", "meridian-launcher@ops",
+                          "meridian-launcher@antenna", "meridian-launcher@tools"})
+      if (out.find(std::string("\"") + p + "\"") == std::string::npos) return false;
+    return true;
+  };
+  CmdResult s;
+  ASSERT_TRUE(eventually(90,
+                         [&] {
+                           s = run(ctl + "status --json --wait 1.5");
+                           return s.rc == 0 && everyone(s.out) &&
+                                  s.out.find("MODE_STANDBY") != std::string::npos;
+                         }))
+      << s.out << logs();
+  std::printf("secure station by peers: every process seen by the operator %.1f s after the start\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  // Without credentials, announced to the same peers: nothing seen, and a STOW never reaches the servo.
+  const CmdResult none = run(stranger + "status --json --wait 3");
+  EXPECT_EQ(none.out.find("meridian-servo"), std::string::npos) << none.out;
+  EXPECT_EQ(none.out.find("meridian-launcher"), std::string::npos) << none.out;
+  const CmdResult stow = run(stranger + "mode STOW --wait 3");
+  EXPECT_NE(stow.rc, 0) << stow.out;
+  // The operator's command is obeyed: the servo takes MANUAL_RATE and says so.
+  const CmdResult rate = run(ctl + "mode MANUAL_RATE 0.001 0 --wait 10");
+  EXPECT_EQ(rate.rc, 0) << rate.out << logs();
+  EXPECT_TRUE(eventually(15, [&] {
+    s = run(ctl + "status --json --wait 1.5");
+    return s.out.find("MODE_MANUAL_RATE") != std::string::npos;
+  })) << s.out;
+  EXPECT_EQ(s.out.find("MODE_STOW"), std::string::npos) << s.out;
+  stop_launchers(procs, st);
+}
+
 /// A real-time PROGRAM track of a star across three hosts (the loop on antenna, pointing on ops,
 /// meridianctl on tools, discovery servers): the same bounds as on one host
 /// (Tracking.ProgramTrackInRealTime: servo error under 0.1 mrad rms, 0.5 mrad peak); then with 5 ± 2 ms
@@ -597,11 +664,8 @@ void pass_across_hosts(bool resume) {
   start_launchers(procs, hosts, st, dir, lease.domain());
   const std::string ctl = ctl_on_tools(hosts, st, lease.domain());
   const auto logs = [&] {
-    std::string all;
-    for (const char* f : {"launcher-antenna.log", "launcher-ops.log", "antenna/meridian-servo.log",
-                          "ops/meridian-pointing.log"})
-      all += read_text(dir / f);
-    return all;
+    return logs_of(dir, {"launcher-antenna.log", "launcher-ops.log", "antenna/meridian-servo.log",
+                         "ops/meridian-pointing.log"});
   };
   const auto status = [&](int count, double timeout_s) {
     return json_lines(run(ctl + "echo meridian/servo/status --json --count " + std::to_string(count) +

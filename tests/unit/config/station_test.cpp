@@ -391,6 +391,24 @@ TEST(StationFile, DiscoveryServersRunOnDeclaredHostsWithABackupAndInterfacesHold
       << e;
   e = refusal("r.pbtxt", servers(hosts, "server { host: \"ops\" port: 80 } server { host: \"antenna\" }"));
   EXPECT_NE(e.find("dds.discovery.server[0].port"), std::string::npos) << e;
+  // Peers: the other way across machines; never with servers, never without hosts. DDS Security through
+  // servers is refused: Debian's Fast DDS 2.9.1 cannot serve secure endpoint discovery.
+  EXPECT_EQ(refusal("pk.pbtxt", servers(hosts, "peers: true participants_per_host: 16")), "");
+  e = refusal("pp.pbtxt",
+              servers(hosts, "peers: true server { host: \"ops\" } server { host: \"antenna\" }"));
+  EXPECT_NE(e.find("dds.discovery.peers: peers and discovery servers are two ways to discover"),
+            std::string::npos)
+      << e;
+  e = refusal("ph.pbtxt", servers("", "peers: true"));
+  EXPECT_NE(e.find("dds.discovery.peers: peers announce to the station file's hosts"), std::string::npos)
+      << e;
+  e = refusal("pn.pbtxt", servers(hosts, "peers: true participants_per_host: 2"));
+  EXPECT_NE(e.find("participants_per_host"), std::string::npos) << e;
+  e = refusal("ss.pbtxt", servers(hosts, "server { host: \"ops\" } server { host: \"antenna\" }") +
+                              "security { dir: \"sec\" }\n");
+  EXPECT_NE(e.find("dds.discovery.server: DDS Security through discovery servers needs Fast DDS 2.10"),
+            std::string::npos)
+      << e;
   e = refusal("i.pbtxt",
               good_body() + "host { name: \"a\" address: \"10.9.0.1\" interface: \"10.9.0.5\" }\n");
   EXPECT_NE(e.find("host[0].interface: the allow-list of host 'a' must hold its address 10.9.0.1"),

@@ -239,3 +239,35 @@ TEST(Launcher, TheGeneratedParticipantProfilesAreWhatFastDdsReads) {
   EXPECT_EQ(c.transport().user_transports.size(), 1u);
   EXPECT_FALSE(c.transport().use_builtin_transports);
 }
+
+// dds.discovery.peers: every participant announces itself to every host's address (port 0: Fast DDS's
+// well-known ports of the domain), to as many participant ids there as the station file says; no servers.
+TEST(Launcher, APeersProfileAnnouncesToEveryHostOfTheStationFile) {
+  namespace fdds = eprosima::fastdds::dds;
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  auto s = three_hosts();
+  s.mutable_dds()->mutable_discovery()->set_peers(true);
+  s.mutable_dds()->mutable_discovery()->set_participants_per_host(12);
+  const auto p = meridian::config::host_participant_profile(s, "ops", 4);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  ASSERT_EQ(factory->load_XML_profiles_string(p.xml.c_str(), p.xml.size()),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      << p.xml;
+  fdds::DomainParticipantQos q;
+  ASSERT_EQ(factory->get_participant_qos_from_profile(p.name, q),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(q.wire_protocol().builtin.discovery_config.discoveryProtocol, DiscoveryProtocol_t::SIMPLE);
+  EXPECT_TRUE(q.wire_protocol().builtin.discovery_config.m_DiscoveryServers.empty());
+  std::vector<std::string> peers;
+  for (const auto& l : q.wire_protocol().builtin.initialPeersList) {
+    std::ostringstream o;
+    o << l;
+    peers.push_back(o.str());
+  }
+  ASSERT_EQ(peers.size(), static_cast<std::size_t>(s.host_size())) << p.xml;
+  for (int i = 0; i < s.host_size(); ++i)
+    EXPECT_NE(peers[static_cast<std::size_t>(i)].find("[" + s.host(i).address() + "]"), std::string::npos)
+        << peers[static_cast<std::size_t>(i)];
+  EXPECT_NE(p.xml.find("<maxInitialPeersRange>12</maxInitialPeersRange>"), std::string::npos) << p.xml;
+  EXPECT_TRUE(meridian::config::needs_host_profile(s));
+}
