@@ -49,10 +49,11 @@ add_dependencies(meridian-scenario meridian-recorder)
 # The operator console (tools/web/README.md). websocketpp 0.8 builds as C++17 only: its one translation
 # unit is a library of its own behind a plain interface.
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # the console's TLS
 add_library(meridian_ws_server STATIC web/ws_server.cpp)
 set_target_properties(meridian_ws_server PROPERTIES CXX_STANDARD 17)
 target_compile_definitions(meridian_ws_server PRIVATE ASIO_STANDALONE)
-target_link_libraries(meridian_ws_server PUBLIC Threads::Threads)
+target_link_libraries(meridian_ws_server PUBLIC Threads::Threads PRIVATE OpenSSL::SSL OpenSSL::Crypto)
 meridian_warnings(meridian_ws_server)
 
 add_library(meridian_web_core STATIC web/foxglove.cpp web/bridge.cpp)

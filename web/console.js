@@ -118,9 +118,12 @@ const HANDLERS = {
       row.querySelector(".rate").textContent = fmt(a.rate_command_rad_s * DEG, 3);
       row.querySelector(".error").textContent = fmt(a.error_rad * DEG * 1000, 2);
       row.querySelector(".drive").textContent = fmt(a.drive_ma, 2);
-      row.querySelector(".flags").textContent =
-          [a.brake_engaged && "brake", a.saturated && "saturated", a.limited && "limited"].filter(Boolean).join(" ");
     });
+    // Brakes, saturation and limits under the table, per axis by its name ("x brake · y brake").
+    $("axis-flags").textContent = s.axis.map((a, i) => {
+      const f = [a.brake_engaged && "brake", a.saturated && "saturated", a.limited && "limited"].filter(Boolean);
+      return f.length ? $("axis" + (i + 1) + "-name").textContent + " " + f.join(", ") : "";
+    }).filter(Boolean).join(" · ");
     const t = s.tai_ns / 1e9 - TAI_MINUS_UTC_MS / 1000;
     const ser = state.series;
     if (ser.t.length && t < ser.t[ser.t.length - 1]) for (const k in ser) ser[k].length = 0;  // time went back

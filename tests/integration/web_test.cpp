@@ -70,7 +70,7 @@ int start_console(LocalStation& station, std::vector<std::string> web_args = {},
   eventually(20, [&] {
     std::smatch m;
     const std::string log = read_text(station.dir / "meridian-web.log");
-    static const std::regex re("console at http://127\\.0\\.0\\.1:([0-9]+)/");
+    static const std::regex re("console at https?://127\\.0\\.0\\.1:([0-9]+)/");
     if (std::regex_search(log, m, re)) web = std::stoi(m[1]);
     return web != 0;
   });
@@ -137,6 +137,68 @@ TEST(Web, TheConsoleServesItsPageAndAFoxgloveClientReadsTheServoAndCommandsIt) {
   EXPECT_NE(echo.out.find("\"MODE_STOW\""), std::string::npos) << echo.out;
   EXPECT_NE(read_text(station.dir / "meridian-servo.log").find("meridian-web"), std::string::npos)
       << "the servo names the console as the command's source";
+}
+
+/// openssl: a self-signed certificate for 127.0.0.1 (EC P-256, valid a day) and its key.
+bool self_signed(const fs::path& cert, const fs::path& key) {
+  const CmdResult r =
+      run("openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days 1 "
+          "-subj /CN=127.0.0.1 -addext subjectAltName=IP:127.0.0.1 -keyout " +
+          key.string() + " -out " + cert.string() + " 2>&1");
+  EXPECT_EQ(r.rc, 0) << r.out;
+  return r.rc == 0;
+}
+
+// With a certificate and its key the console serves HTTPS and WSS only: a client that trusts the
+// certificate reads the page and the servo over TLS; plain HTTP and WS on that port get nothing, a client
+// that does not trust the certificate is refused by its own check, and a key that is not the
+// certificate's stops the console at its start, naming the file.
+TEST(Web, AConsoleWithTlsServesOnlyHttpsAndWssToClientsThatTrustItsCertificate) {
+  LocalStation station("web_tls");
+  const fs::path cert = station.dir / "console.crt", key = station.dir / "console.key";
+  const fs::path other_cert = station.dir / "other.crt", other_key = station.dir / "other.key";
+  ASSERT_TRUE(self_signed(cert, key));
+  ASSERT_TRUE(self_signed(other_cert, other_key));
+  const CmdResult wrong =
+      run(kBin + "/meridian-web --station " + station.station + " --domain " + station.domain() +
+          " --port 0 --tls-cert " + cert.string() + " --tls-key " + other_key.string());
+  EXPECT_NE(wrong.rc, 0) << wrong.out;
+  EXPECT_NE(wrong.out.find("TLS key " + other_key.string() + " is not the key of the certificate"),
+            std::string::npos)
+      << wrong.out;
+  const int port = start_console(station, {"--tls-cert", cert.string(), "--tls-key", key.string()});
+  ASSERT_NE(port, 0) << read_text(station.dir / "meridian-web.log");
+  EXPECT_NE(read_text(station.dir / "meridian-web.log").find("console at https://127.0.0.1:"),
+            std::string::npos);
+  EXPECT_TRUE(http_get(port, "/").first.empty()) << "plain HTTP answered on the TLS port";
+  // The page over HTTPS, the certificate as the one trusted authority (node's https).
+  const fs::path get = station.dir / "https_get.cjs";
+  std::ofstream(get)
+      << "const https = require('https'), fs = require('fs');\n"
+         "https.get({host: '127.0.0.1', port: Number(process.argv[2]), path: '/', ca: "
+         "fs.readFileSync(process.argv[3])}, (r) => { let b = ''; r.on('data', (d) => b += d); "
+         "r.on('end', () => console.log(r.statusCode, b.includes('<title>Meridian console</title>'))); })"
+         ".on('error', (e) => { console.log('error', e.message); process.exit(1); });\n";
+  const CmdResult page = run(kNode + " " + get.string() + " " + std::to_string(port) + " " + cert.string());
+  EXPECT_EQ(page.rc, 0) << page.out;
+  EXPECT_NE(page.out.find("200 true"), std::string::npos) << page.out;
+  // The Foxglove client over WSS, trusting the certificate: the servo's samples.
+  const std::string js =
+      "NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc + "/tests/js/web_check.cjs ";
+  CmdResult r = run("NODE_EXTRA_CA_CERTS=" + cert.string() + " " + js +
+                    "wss://127.0.0.1:" + std::to_string(port) + "/ --samples 3 --timeout 30");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const json ok = json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(ok["server"]["name"], "meridian-web");
+  EXPECT_EQ(ok["samples"].size(), 3u);
+  // Not trusting it: the client's own check refuses the certificate. WS in the clear: no session.
+  r = run(js + "wss://127.0.0.1:" + std::to_string(port) + "/ --samples 1 --timeout 3");
+  EXPECT_NE(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("certificate"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("\"name\":\"meridian-web\""), std::string::npos) << r.out;
+  r = run(js + "ws://127.0.0.1:" + std::to_string(port) + "/ --samples 1 --timeout 3");
+  EXPECT_NE(r.rc, 0) << r.out;
+  EXPECT_EQ(r.out.find("\"name\":\"meridian-web\""), std::string::npos) << r.out;
 }
 
 TEST(Web, AReadOnlyConsoleRefusesCommands) {

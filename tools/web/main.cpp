@@ -82,6 +82,10 @@ int main(int argc, char** argv) {
   m.cli().add_option("--bind", bind, "listen on this address (overrides web.bind)");
   m.cli().add_option("--assets", assets, "the page's files (default: share/meridian/web next to bin/)");
   m.cli().add_flag("--read-only", read_only, "take no commands (overrides web.read_only)");
+  std::string tls_cert, tls_key;
+  m.cli().add_option("--tls-cert", tls_cert,
+                     "serve HTTPS and WSS with this PEM certificate chain (overrides web.tls_cert)");
+  m.cli().add_option("--tls-key", tls_key, "the certificate's PEM private key (overrides web.tls_key)");
   return m.run(argc, argv, [&](meridian::node::Node& node) {
     const auto& cfg = node.station().web();
     const fs::path root = assets.empty() ? default_assets() : fs::path(assets);
@@ -150,6 +154,18 @@ int main(int argc, char** argv) {
     so.bind = bind.empty() ? cfg.bind() : bind;
     so.port = static_cast<std::uint16_t>(port >= 0 ? port : static_cast<int>(cfg.port()));
     so.max_connections = cfg.max_viewers();
+    {
+      // The station file's paths are relative to its folder; the command line's to the working directory.
+      const fs::path folder = fs::absolute(node.station_file().path).parent_path();
+      const auto from_file = [&](const std::string& p) { return p.empty() ? p : (folder / p).string(); };
+      so.tls_cert = !tls_cert.empty() ? tls_cert : from_file(cfg.tls_cert());
+      so.tls_key = !tls_key.empty() ? tls_key : from_file(cfg.tls_key());
+      if (so.tls_cert.empty() != so.tls_key.empty())
+        throw std::runtime_error(
+            std::string("TLS needs a certificate and its key: ") +
+            (so.tls_cert.empty() ? "--tls-cert or web.tls_cert" : "--tls-key or web.tls_key") +
+            " is missing");
+    }
     mw::ServerHandlers h;
     // What the page needs of the station file: the mount, its axes' limits (the sky plot's keyholes).
     nlohmann::json axes = nlohmann::json::array();
@@ -178,9 +194,15 @@ int main(int argc, char** argv) {
     };
     h.message = [&](mw::ConnectionId id, bool binary, const std::string& p) { hub.message(id, binary, p); };
     server = std::make_unique<mw::WsServer>(so, h);
-    const std::string url = "http://" + so.bind + ":" + std::to_string(server->port()) + "/";
+    const std::string url =
+        (so.tls_cert.empty() ? "http://" : "https://") + so.bind + ":" + std::to_string(server->port()) + "/";
     spdlog::info("console at {} ({}), assets {}", url, read_only ? "read only" : "commands allowed",
                  root.string());
+    if (so.tls_cert.empty() && so.bind != "127.0.0.1" && so.bind != "::1")
+      spdlog::warn(
+          "the console listens on {} without TLS: the page, the station's telemetry{} go over the "
+          "network in the clear (web.tls_cert and web.tls_key, tools/web/README.md \"TLS\")",
+          so.bind, read_only ? "" : " and the commands");
     auto describe = [&] {
       return "console at " + url + ": " + std::to_string(hub.connections()) + " viewer(s), " +
              std::to_string(hub.published()) + " command(s) sent, " + std::to_string(hub.refused()) +

@@ -1,7 +1,7 @@
 // The console's HTTP and WebSocket endpoint: one port serves the page's files and the WebSocket
-// connections (subprotocol foxglove.websocket.v1). websocketpp on standalone Asio, kept behind this
-// interface in a C++17 translation unit of its own (websocketpp 0.8 does not build as C++20). One I/O
-// thread runs every connection; calls from other threads are posted to it.
+// connections (subprotocol foxglove.websocket.v1), in the clear or over TLS. websocketpp on standalone Asio,
+// kept behind this interface in a C++17 translation unit of its own (websocketpp 0.8 does not build as
+// C++20). One I/O thread runs every connection; calls from other threads are posted to it.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -38,11 +38,15 @@ struct ServerOptions {
   /// dropped): a slow viewer cannot make the server hold the station's stream for it.
   std::size_t max_buffered_bytes = 8u << 20;
   std::size_t max_message_bytes = 1u << 20;  // larger client messages close the connection
+  /// HTTPS and WSS on the port instead of HTTP and WS (TLS 1.2 and later): the certificate chain and its
+  /// private key, PEM files; both or neither.
+  std::string tls_cert, tls_key;
 };
 
 class WsServer {
  public:
-  /// Listens at once; throws std::runtime_error naming the address when it cannot.
+  /// Listens at once; throws std::runtime_error naming the address when it cannot, or the file when a TLS
+  /// certificate or key cannot be used.
   WsServer(ServerOptions options, ServerHandlers handlers);
   ~WsServer();
   WsServer(const WsServer&) = delete;
@@ -60,8 +64,9 @@ class WsServer {
   /// Stops listening and closes every connection; idempotent.
   void stop();
 
+  struct Impl;  // the endpoint behind it, plain or TLS (ws_server.cpp)
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
