@@ -280,8 +280,8 @@ std::string serial_hex(const ASN1_INTEGER* serial) {
   return out;
 }
 
-/// The revocation list at `path`, checked: signed by `ca` and not expired.
-Ptr<X509_CRL> load_crl(const fs::path& path, X509* ca) {
+/// The revocation list at `path`, checked: signed by `ca` and (with `check_expiry`) not expired.
+Ptr<X509_CRL> load_crl(const fs::path& path, X509* ca, bool check_expiry = true) {
   const std::string text = read_file(path);
   Ptr<BIO> b(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
   Ptr<X509_CRL> crl(PEM_read_bio_X509_CRL(b.get(), nullptr, nullptr, nullptr));
@@ -293,7 +293,7 @@ Ptr<X509_CRL> load_crl(const fs::path& path, X509* ca) {
                         "another CA's)");
   }
   const ASN1_TIME* next = X509_CRL_get0_nextUpdate(crl.get());
-  if (next && X509_cmp_current_time(next) < 0)
+  if (check_expiry && next && X509_cmp_current_time(next) < 0)
     throw SecurityError("revocation list " + path.string() + ": it expired on " + iso(asn1_time(next)) +
                         " UTC, and the plugins would refuse every identity (revoke again to renew it)");
   return crl;
@@ -533,13 +533,11 @@ std::vector<Revocation> revoke(const fs::path& dir, const std::vector<std::strin
   auto id_ca_key = load_key(l.identity_ca_key());
   Ptr<X509_CRL> crl;
   if (fs::exists(l.crl())) {
-    const std::string text = read_file(l.crl());
-    Ptr<BIO> b(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
-    crl.reset(PEM_read_bio_X509_CRL(b.get(), nullptr, nullptr, nullptr));
-    if (!crl || X509_CRL_verify(crl.get(), X509_get0_pubkey(id_ca.get())) != 1) {
-      ERR_clear_error();
-      throw SecurityError("revocation list " + l.crl().string() +
-                          ": not a CRL of this station's identity CA; move it away to start a new one");
+    // The list so far, expired or not (this revoke renews it); another CA's or an altered one is refused.
+    try {
+      crl = load_crl(l.crl(), id_ca.get(), /*check_expiry=*/false);
+    } catch (const SecurityError& e) {
+      throw SecurityError(std::string(e.what()) + "; move it away to start a new one");
     }
   } else {
     crl.reset(X509_CRL_new());

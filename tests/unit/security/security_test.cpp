@@ -207,6 +207,14 @@ TEST(Directory, ARevokedCertificateIsRefusedSayingSoUntilTheIdentityIsIssuedAnew
   EXPECT_THAT(refusal(d.path, "meridian-servo"),
               HasSubstr("does not verify against this station's identity CA"));
   EXPECT_THROW(ms::revocations(d.path), ms::SecurityError);
+  // Nor does a revoke add to it: it says how to start a new list.
+  try {
+    ms::revoke(d.path, {ms::kOperator});
+    ADD_FAILURE() << "revoked onto another station's list";
+  } catch (const ms::SecurityError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("does not verify against this station's identity CA"));
+    EXPECT_THAT(e.what(), HasSubstr("move it away to start a new one"));
+  }
 }
 
 /// Fast DDS itself holds a participant to its grant: a writer outside it cannot be created.
