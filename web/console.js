@@ -449,10 +449,13 @@ const legendTime = (u, v, si, idx) => {
   const hms = new Date(t * 1000).toISOString().substring(11, 19);
   return idx == null ? hms + " (now)" : hms;
 };
+// The time axis in UTC like the rest of the page (uPlot's default is the browser's local time, in two
+// rows whose dates overlap the next tick's), one row, ticks far enough apart for HH:MM:SS.
+const utcTicks = (u, splits) => splits.map((v) => v == null ? "" : new Date(v * 1000).toISOString().substring(11, 19));
 function makeCharts() {
   const width = Math.max(400, $("charts-card").clientWidth - 30);
-  const axes = (label) => [{}, {label, size: 60}];
-  const time = {value: legendTime};
+  const axes = (label) => [{space: 90, values: utcTicks}, {label, size: 60}];
+  const time = {label: "UTC", value: legendTime};
   errorsPlot = new uPlot({width, height: 180, scales: {x: {time: true}}, axes: axes("mdeg / mrad"),
     series: [time, {label: "servo error 1 (mdeg)", stroke: "#1f4fa8", value: legendValue(2)},
       {label: "servo error 2 (mdeg)", stroke: "#7c3aed", value: legendValue(2)},
