@@ -96,10 +96,12 @@ long decode_satnum(const std::string& file, int line, const std::string& s) {
     int v = c - 'A' + 10;
     if (c > 'I') --v;
     if (c > 'O') --v;
-    for (std::size_t i = 1; i < t.size(); ++i) {
-      if (!std::isdigit(static_cast<unsigned char>(t[i])))
-        fail(file, line, 3, "satnum", "not a catalogue number: '" + t + "'");
-    }
+    // A letter and four digits, the whole field (a lone letter once reached std::stol and threw past the
+    // parser: found by tle_fuzz).
+    bool digits = t.size() == 5;
+    for (std::size_t i = 1; i < t.size(); ++i)
+      digits = digits && std::isdigit(static_cast<unsigned char>(t[i]));
+    if (!digits) fail(file, line, 3, "satnum", "Alpha-5 is a letter and four digits, not '" + t + "'");
     return v * 10000L + std::stol(t.substr(1));
   }
   for (char c : t) {

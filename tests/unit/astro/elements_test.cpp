@@ -60,6 +60,16 @@ TEST(Tle, TwoLineFormAndAlpha5) {
   l1[68] = static_cast<char>('0' + ma::tle_checksum(l1));
   l2[68] = static_cast<char>('0' + ma::tle_checksum(l2));
   EXPECT_EQ(ma::parse_tle("t", l1 + "\n" + l2)[0].norad, 100001);
+  // A letter without its four digits is refused naming the field (tle_fuzz found a lone "M" escaping the
+  // parser as std::invalid_argument).
+  for (const char* bad : {"    M", "  M12", "M12X4"}) {
+    std::string b1 = with(kL1, 3, bad), b2 = with(kL2, 3, bad);
+    b1[68] = static_cast<char>('0' + ma::tle_checksum(b1));
+    b2[68] = static_cast<char>('0' + ma::tle_checksum(b2));
+    EXPECT_NE(refusal(b1 + "\n" + b2).find("t.tle:1:3: satnum: Alpha-5 is a letter and four digits"),
+              std::string::npos)
+        << bad << ": " << refusal(b1 + "\n" + b2);
+  }
 }
 
 TEST(Tle, TheVerificationSetParses) {
