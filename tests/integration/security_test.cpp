@@ -195,23 +195,41 @@ TEST(Security, TheReferencePassWithSecurityHasTheSameFiguresAndStrangersNeitherH
   EXPECT_EQ(secure["alarms"], plain["alarms"]);
   // Both runs recorded: the secure recorder (its own identity, granted every topic) holds the encrypted
   // command and control topics decrypted, and as many samples of each tick-locked topic as the plain one.
-  auto recorded = [](const fs::path& run_dir) {
-    return json::parse(read_text(run_dir / "meridian-recorder.1.stats.json"))["topics"];
+  // Before time starts the runner may start the recorder again (the repair of a secure start, as for the
+  // other processes): its last start's counters and file are the run's.
+  auto last_start = [](const fs::path& run_dir) {
+    int last = 0;
+    for (const auto& e : fs::directory_iterator(run_dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("meridian-recorder.", 0) == 0 && n.find(".stats.json") != std::string::npos)
+        last = std::max(last, std::stoi(n.substr(std::string("meridian-recorder.").size())));
+    }
+    return last;
+  };
+  auto recorded = [&](const fs::path& run_dir) {
+    const int n = last_start(run_dir);
+    EXPECT_GT(n, 0) << "no recorder statistics in " << run_dir;
+    const std::string text = read_text(run_dir / ("meridian-recorder." + std::to_string(n) + ".stats.json"));
+    return text.empty() ? json::object() : json::parse(text)["topics"];
   };
   const json rec_plain = recorded(dir / "plain"), rec_secure = recorded(dir / "secure");
+  auto count = [](const json& topics, const char* t, const char* what) {
+    return topics.contains(t) ? topics.at(t).value(what, std::uint64_t{0}) : std::uint64_t{0};
+  };
   for (const char* t : {"meridian/clock", "meridian/hw/drive", "meridian/servo/status",
                         "meridian/pointing/command", "meridian/sim/truth"}) {
-    EXPECT_GT(rec_secure[t]["received"].get<std::uint64_t>(), 4000u) << t;
-    EXPECT_EQ(rec_secure[t]["received"], rec_plain[t]["received"]) << t;
+    EXPECT_GT(count(rec_secure, t, "received"), 4000u) << t;
+    EXPECT_EQ(count(rec_secure, t, "received"), count(rec_plain, t, "received")) << t;
   }
   for (const char* t : {"meridian/servo/mode", "meridian/predict/request", "meridian/sim/command"})
-    EXPECT_GT(rec_secure[t]["received"].get<std::uint64_t>(), 0u) << t;
-  for (const auto& [t, c] : rec_secure.items()) EXPECT_EQ(c["missed"].get<std::uint64_t>(), 0u) << t;
+    EXPECT_GT(count(rec_secure, t, "received"), 0u) << t;
+  for (const auto& [t, c] : rec_secure.items()) EXPECT_EQ(c.value("missed", std::uint64_t{0}), 0u) << t;
   // The encrypted mode command, read back from the file: the scenario's PROGRAM.
-  std::vector<fs::path> files;
+  std::vector<fs::path> files;  // one per start of the recorder, named by their start's UTC
   for (const auto& e : fs::directory_iterator(dir / "secure" / "recording")) files.push_back(e.path());
-  ASSERT_EQ(files.size(), 1u);
-  const CmdResult ex = run(kBin + "/meridianctl export " + files[0].string() + " --csv " +
+  ASSERT_EQ(files.size(), static_cast<std::size_t>(last_start(dir / "secure")));
+  std::sort(files.begin(), files.end());
+  const CmdResult ex = run(kBin + "/meridianctl export " + files.back().string() + " --csv " +
                            (dir / "secure" / "csv").string() + " --topics meridian/servo/mode");
   ASSERT_EQ(ex.rc, 0) << ex.out;
   const Csv modes = read_csv(dir / "secure" / "csv" / "meridian_servo_mode.csv");
