@@ -249,7 +249,7 @@ void check_placement(const TextProtoFile& file, const Station& s) {
     throw file.error("dds.discovery.server",
                      "DDS Security through discovery servers needs Fast DDS 2.10 or later (this build has "
                      "Debian's 2.9.1, whose servers cannot relay secure endpoint discovery): use "
-                     "dds.discovery.peers instead (docs/deploy.md)");
+                     "dds.discovery.peers instead (deploy/README.md, \"Discovery across machines\")");
   if (servers.size() == 1)
     throw file.error("dds.discovery.server",
                      "one discovery server is a single point of failure: add a backup on another host");

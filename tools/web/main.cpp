@@ -200,9 +200,11 @@ int main(int argc, char** argv) {
                  root.string());
     if (so.tls_cert.empty() && so.bind != "127.0.0.1" && so.bind != "::1")
       spdlog::warn(
-          "the console listens on {} without TLS: the page, the station's telemetry{} go over the "
-          "network in the clear (web.tls_cert and web.tls_key, tools/web/README.md \"TLS\")",
-          so.bind, read_only ? "" : " and the commands");
+          "the console listens on {} without TLS: {} go over the network in the clear (web.tls_cert and "
+          "web.tls_key, tools/web/README.md \"TLS\")",
+          so.bind,
+          read_only ? "the page and the station's telemetry"
+                    : "the page, the station's telemetry and the commands");
     auto describe = [&] {
       return "console at " + url + ": " + std::to_string(hub.connections()) + " viewer(s), " +
              std::to_string(hub.published()) + " command(s) sent, " + std::to_string(hub.refused()) +
