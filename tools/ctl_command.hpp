@@ -93,7 +93,7 @@ int send_and_wait(meridian::dds::Participant& p, typename CommandTag::Type& r, c
     }
     if (!acks.wait(100ms)) continue;
     while (acks.take(ack)) {
-      if (ack.command_seq() != r.seq()) continue;
+      if (ack.command_seq() != r.seq() || ack.antenna() != r.antenna()) continue;  // another's answer
       answered = true;
       std::cout << short_name(meridian::msg::to_string(ack.status())) << ": " << ack.reason() << "\n";
       if (ack.status() == meridian::msg::ACK_REJECTED || ack.status() == meridian::msg::ACK_SUPERSEDED)

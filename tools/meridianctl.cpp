@@ -86,8 +86,7 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
   auto states = p.reader<topic::ServiceState>();
   auto servo = p.reader<topic::ServoStatus>();
   std::map<std::string, msg::ServiceState> seen;
-  msg::ServoStatus st;
-  bool have_servo = false;
+  std::map<std::string, msg::ServoStatus> servos;  // the last of each antenna's servo
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (std::chrono::steady_clock::now() < end && !meridian::node::stop_requested()) {
     msg::ServiceState s;
@@ -95,18 +94,16 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
       if (antenna.empty() || s.antenna() == antenna) seen[s.antenna() + "/" + s.service()] = s;
     }
     msg::ServoStatus x;
-    while (servo.take(x)) {
-      if (antenna.empty() || x.antenna() == antenna) {
-        st = x;
-        have_servo = true;
-      }
-    }
+    while (servo.take(x))
+      if (antenna.empty() || x.antenna() == antenna) servos[x.antenna()] = x;
     std::this_thread::sleep_for(50ms);
   }
   if (as_json) {
-    json out = {{"services", json::array()}};
+    // "servo": the antenna's (the last seen of several when none is named); "servos": each antenna's.
+    json out = {{"services", json::array()}, {"servos", json::object()}};
     for (const auto& [k, s] : seen) out["services"].push_back(s);
-    if (have_servo) out["servo"] = st;
+    for (const auto& [a, x] : servos) out["servos"][a] = x;
+    if (!servos.empty()) out["servo"] = servos.rbegin()->second;
     std::cout << out.dump() << "\n";
   } else {
     std::printf("%-10s %-20s %-9s %-8s %s\n", "antenna", "service", "state", "pid", "reason");
@@ -114,16 +111,16 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
       std::printf("%-10s %-20s %-9s %-8d %s\n", s.antenna().c_str(), s.service().c_str(),
                   short_name(msg::to_string(s.state())).c_str(), s.pid(), s.reason().c_str());
     }
-    if (have_servo) {
+    for (const auto& [a, st] : servos) {
+      const std::string who = servos.size() > 1 ? "servo of " + a : "servo";
       std::printf(
-          "servo mode %s (%s); axis1 %.4f deg err %.4f mrad; axis2 %.4f deg err %.4f mrad; overruns %llu\n",
-          short_name(msg::to_string(st.mode())).c_str(), st.reason().c_str(),
+          "%s mode %s (%s); axis1 %.4f deg err %.4f mrad; axis2 %.4f deg err %.4f mrad; overruns %llu\n",
+          who.c_str(), short_name(msg::to_string(st.mode())).c_str(), st.reason().c_str(),
           st.axis()[0].angle_rad() * meridian::config::kRadToDeg, st.axis()[0].error_rad() * 1e3,
           st.axis()[1].angle_rad() * meridian::config::kRadToDeg, st.axis()[1].error_rad() * 1e3,
           static_cast<unsigned long long>(st.overruns()));
-    } else {
-      std::printf("servo: no status seen in %.1f s\n", wait_s);
     }
+    if (servos.empty()) std::printf("servo: no status seen in %.1f s\n", wait_s);
   }
   return seen.empty() ? 3 : 0;
 }
@@ -625,7 +622,9 @@ int main(int argc, char** argv) {
   app.add_option("--station", station_path, "station file (antenna name, domain and profiles)");
   app.add_option("--domain", domain, "DDS domain (default: the station file's)")
       ->check(CLI::Range(0, static_cast<int>(meridian::dds::kMaxDomain)));
-  app.add_option("--antenna", antenna, "antenna key (default: the station's name)");
+  app.add_option("--antenna", antenna,
+                 "antenna key (default: the station's name; a station of several antennas names one, but for "
+                 "status, alarms and echo, which list them all)");
   std::string host;
   app.add_option("--host", host,
                  "this machine's host in the station file (default: by address or name, where it has hosts)");
@@ -1032,11 +1031,22 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const auto station = meridian::config::load_station(station_path);
-    if (antenna.empty()) antenna = station.station.name();
+    // Named, the antenna's view of the station file (its limits, its monitor's database); a station of
+    // several antennas names one for everything but what lists them all (status, the live alarms, echo),
+    // and what it sends then stays in that antenna's partition: only its processes hear it.
+    const auto station = meridian::config::load_station(station_path, antenna);
+    if (antenna.empty() && station.station.antenna_size() > 0 && !(*st || *echo || (*al && !al_history))) {
+      std::string list;
+      for (const auto& a : meridian::config::antenna_names(station.station))
+        list += (list.empty() ? "'" : ", '") + a + "'";
+      throw std::runtime_error(station_path + ": this station has the antennas " + list +
+                               ": --antenna NAME says which one this is for");
+    }
+    const bool of_one = !antenna.empty() && !station.antenna.empty();  // named in a station of several
+    if (antenna.empty() && station.station.antenna_size() == 0) antenna = station.station.name();
     const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();
-    const auto participant_ptr =
-        meridian::node::open_participant(station, d, "meridianctl", host, false, nullptr, identity);
+    const auto participant_ptr = meridian::node::open_participant(
+        station, d, "meridianctl", host, false, nullptr, identity, nullptr, of_one ? antenna : "");
     auto& participant = *participant_ptr;
     if (*st) return status(participant, antenna, status_wait, status_json);
     if (*al) {

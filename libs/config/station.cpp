@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 
 #include "config/text_proto.hpp"
@@ -66,8 +67,30 @@ double numeric(const pb::Message& m, const pb::FieldDescriptor* fd, int index) {
   }
 }
 
+/// Where a check's refusal points: at the field in the file, or, for the view of one antenna
+/// (antenna_view), at the antenna's entry where that entry wrote the field and at the station's own
+/// field, naming the antenna, where the antenna takes the station's.
+class Where {
+ public:
+  explicit Where(const TextProtoFile& file) : file_(file) {}
+  Where(const TextProtoFile& file, int antenna, std::string name)
+      : file_(file), antenna_(antenna), name_(std::move(name)) {}
+  ConfigError error(const std::string& field_path, const std::string& reason) const {
+    if (antenna_ < 0) return file_.error(field_path, reason);
+    const std::string own = "antenna[" + std::to_string(antenna_) + "]." + field_path;
+    if (file_.written_depth(own) >= 2 || file_.written_depth(field_path) == 0)
+      return file_.error(own, reason);
+    return file_.error(field_path, reason + " (antenna '" + name_ + "', which takes it from the station)");
+  }
+
+ private:
+  const TextProtoFile& file_;
+  int antenna_ = -1;
+  std::string name_;
+};
+
 /// Every numeric field of m (set or defaulted, recursively): finite and within its declared range.
-void check_ranges(const TextProtoFile& file, const pb::Message& m, const std::string& prefix) {
+void check_ranges(const Where& file, const pb::Message& m, const std::string& prefix) {
   const auto* d = m.GetDescriptor();
   const auto* r = m.GetReflection();
   for (int f = 0; f < d->field_count(); ++f) {
@@ -95,14 +118,21 @@ void check_ranges(const TextProtoFile& file, const pb::Message& m, const std::st
 
 void check_placement(const TextProtoFile& file, const Station& s);
 
-void validate(const TextProtoFile& file, const Station& s) {
-  if (s.name().empty())
-    throw file.error("name", "missing: the station needs a name (the antenna key on every topic)");
-  for (const char c : s.name())
+/// A station's or an antenna's name: it keys topics and names a DDS partition.
+void check_name(const TextProtoFile& file, const std::string& field, const std::string& name,
+                const char* whose) {
+  if (name.empty())
+    throw file.error(field,
+                     std::string("missing: ") + whose + " needs a name (the antenna key on every topic)");
+  for (const char c : name)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
-      throw file.error("name", "'" + s.name() +
-                                   "': an antenna's name is letters, digits, '-', '_' and '.' (it keys every "
-                                   "topic and names the antenna's DDS partition)");
+      throw file.error(field, "'" + name +
+                                  "': an antenna's name is letters, digits, '-', '_' and '.' (it keys every "
+                                  "topic and names the antenna's DDS partition)");
+}
+
+/// The checks of one antenna's sections (the station's own, or one antenna's view of them).
+void check_sections(const Where& file, const Station& s) {
   if (!s.has_site()) throw file.error("site", "missing");
   if (s.mount().type() == MOUNT_UNSET) throw file.error("mount.type", "missing: AZEL or XY");
   if (s.mount().axis_size() != 2)
@@ -148,7 +178,6 @@ void validate(const TextProtoFile& file, const Station& s) {
   }
   if (s.hardware().reconnect_max_s() < s.hardware().reconnect_min_s())
     throw file.error("hardware.reconnect_max_s", "must be >= hardware.reconnect_min_s");
-  check_placement(file, s);
   const auto& mo = s.monitor();
   if (!(mo.oil_warning_c() < mo.oil_critical_c()))
     throw file.error("monitor.oil_critical_c", "must be above monitor.oil_warning_c");
@@ -164,8 +193,34 @@ void validate(const TextProtoFile& file, const Station& s) {
   }
 }
 
+void validate(const TextProtoFile& file, const Station& s) {
+  check_name(file, "name", s.name(), "the station");
+  if (s.antenna_size() == 0) {
+    check_sections(Where(file), s);
+  } else {
+    // Every number where it was written (the antennas' entries too), then each antenna's view whole.
+    check_ranges(Where(file), s, "");
+    for (int i = 0; i < s.antenna_size(); ++i) {
+      const std::string p = "antenna[" + std::to_string(i) + "].name";
+      const std::string& name = s.antenna(i).name();
+      check_name(file, p, name, "an antenna");
+      if (name == s.name())
+        throw file.error(p, "'" + name +
+                                "' is the station's name, which keys its station-wide processes (launchers, "
+                                "the recorder): name the antenna otherwise");
+      for (int j = 0; j < i; ++j)
+        if (s.antenna(j).name() == name) throw file.error(p, "antenna '" + name + "' is declared twice");
+    }
+    for (int i = 0; i < s.antenna_size(); ++i)
+      check_sections(Where(file, i, s.antenna(i).name()), antenna_view(s, s.antenna(i).name()));
+  }
+  check_placement(file, s);
+}
+
 /// Hosts and placements: names and addresses unique, every placement a station process on a declared
-/// host, no process twice on one host, and the hardware address where the sim is placed.
+/// host (and, in a station of several antennas, of a declared antenna), no process of one antenna twice
+/// on one host, and the hardware address where the sim is placed; each antenna's own hardware link, and
+/// on a host it shares with another antenna, its own console port and monitor database.
 void check_placement(const TextProtoFile& file, const Station& s) {
   for (int i = 0; i < s.host_size(); ++i) {
     const auto& h = s.host(i);
@@ -185,6 +240,25 @@ void check_placement(const TextProtoFile& file, const Station& s) {
                          "hosts '" + s.host(j).name() + "' and '" + h.name() + "' share " + h.address());
     }
   }
+  // Each antenna's view (the station itself when it has no antenna entries) and where its refusals point.
+  const bool several = s.antenna_size() > 0;
+  std::vector<Station> views;
+  std::vector<Where> where;
+  if (!several) {
+    views.push_back(s);
+    where.emplace_back(file);
+  }
+  for (int i = 0; i < s.antenna_size(); ++i) {
+    views.push_back(antenna_view(s, s.antenna(i).name()));
+    where.emplace_back(file, i, s.antenna(i).name());
+  }
+  auto antenna_index = [&](const std::string& name) {
+    for (int i = 0; i < s.antenna_size(); ++i)
+      if (s.antenna(i).name() == name) return i;
+    return several ? -1 : 0;
+  };
+  std::string antenna_list;
+  for (const auto& a : s.antenna()) antenna_list += (antenna_list.empty() ? "'" : ", '") + a.name() + "'";
   for (int i = 0; i < s.placement_size(); ++i) {
     const auto& pl = s.placement(i);
     const std::string p = "placement[" + std::to_string(i) + "].";
@@ -197,14 +271,62 @@ void check_placement(const TextProtoFile& file, const Station& s) {
     }
     if (!find_host(s, pl.host()))
       throw file.error(p + "host", "'" + pl.host() + "' is not a declared host (host { name address })");
+    if (!several && !pl.antenna().empty())
+      throw file.error(p + "antenna", "'" + pl.antenna() +
+                                          "': this station declares no antennas (antenna { name " +
+                                          "... }); it is the one antenna '" + s.name() + "'");
+    if (several && !serves_one_antenna(pl.process()) && !pl.antenna().empty())
+      throw file.error(p + "antenna",
+                       pl.process() + " serves the whole station, not one antenna: leave it out");
+    if (several && serves_one_antenna(pl.process()) && pl.antenna().empty())
+      throw file.error(p + "antenna", "missing: this station has the antennas " + antenna_list +
+                                          "; name the one this " + pl.process() + " serves");
+    if (several && serves_one_antenna(pl.process()) && antenna_index(pl.antenna()) < 0)
+      throw file.error(p + "antenna",
+                       "'" + pl.antenna() + "' is not an antenna of this station (" + antenna_list + ")");
     for (int j = 0; j < i; ++j)
-      if (s.placement(j).process() == pl.process() && s.placement(j).host() == pl.host())
-        throw file.error(p + "process", pl.process() + " is placed on host '" + pl.host() + "' twice");
-    if (pl.process() == "meridian-sim" && s.hardware().host() != find_host(s, pl.host())->address())
-      throw file.error("hardware.host", "'" + s.hardware().host() + "': the sim is placed on host '" +
-                                            pl.host() + "' (" + find_host(s, pl.host())->address() +
-                                            "), where the gateway must reach it");
+      if (s.placement(j).process() == pl.process() && s.placement(j).host() == pl.host() &&
+          s.placement(j).antenna() == pl.antenna())
+        throw file.error(p + "process",
+                         pl.process() + (pl.antenna().empty() ? "" : " of antenna '" + pl.antenna() + "'") +
+                             " is placed on host '" + pl.host() + "' twice");
+    if (pl.process() == "meridian-sim") {
+      const int k = antenna_index(pl.antenna());
+      const auto& hw = views[k].hardware();
+      if (hw.host() != find_host(s, pl.host())->address())
+        throw where[k].error("hardware.host", "'" + hw.host() + "': the sim is placed on host '" + pl.host() +
+                                                  "' (" + find_host(s, pl.host())->address() +
+                                                  "), where the gateway must reach it");
+    }
   }
+  // Two antennas' hardware links are two links: never one address and port.
+  for (std::size_t i = 0; i < views.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (views[i].hardware().host() == views[j].hardware().host() &&
+          views[i].hardware().port() == views[j].hardware().port())
+        throw where[i].error("hardware.port", views[i].hardware().host() + ":" +
+                                                  std::to_string(views[i].hardware().port()) +
+                                                  " is antenna '" + views[j].name() +
+                                                  "''s hardware link too: each antenna's sim or hardware "
+                                                  "listens on its own port");
+  // On a host that two antennas share: each console on its own port, each monitor with its own database.
+  for (int i = 0; i < s.placement_size(); ++i)
+    for (int j = 0; j < i; ++j) {
+      const auto &a = s.placement(i), &b = s.placement(j);
+      if (!several || a.host() != b.host() || a.process() != b.process() || a.antenna() == b.antenna())
+        continue;
+      const int ka = antenna_index(a.antenna()), kb = antenna_index(b.antenna());
+      if (a.process() == "meridian-web" && views[ka].web().port() == views[kb].web().port())
+        throw where[ka].error("web.port", "port " + std::to_string(views[ka].web().port()) +
+                                              " is the console of antenna '" + b.antenna() +
+                                              "' too, on host '" + a.host() + "'");
+      if (a.process() == "meridian-monitor" &&
+          views[ka].monitor().database() == views[kb].monitor().database())
+        throw where[ka].error("monitor.database", "'" + views[ka].monitor().database() +
+                                                      "' is the database of antenna '" + b.antenna() +
+                                                      "''s monitor too, on host '" + a.host() +
+                                                      "': each antenna's alarms and reports are its own");
+    }
   if (s.supervision().restart_max_s() < s.supervision().restart_min_s())
     throw file.error("supervision.restart_max_s", "must be >= supervision.restart_min_s");
   for (int i = 0; i < s.host_size(); ++i) {
@@ -234,9 +356,11 @@ void check_placement(const TextProtoFile& file, const Station& s) {
       if (servers[j].host() == ds.host() && servers[j].port() == ds.port())
         throw file.error(p + "port",
                          "two discovery servers on " + ds.host() + ":" + std::to_string(ds.port()));
-    if (h->address() == s.hardware().host() && ds.port() == s.hardware().port())
-      throw file.error(p + "port", "port " + std::to_string(ds.port()) + " of host '" + ds.host() +
-                                       "' is the hardware link's (hardware.port)");
+    for (const auto& v : views)
+      if (h->address() == v.hardware().host() && ds.port() == v.hardware().port())
+        throw file.error(p + "port", "port " + std::to_string(ds.port()) + " of host '" + ds.host() +
+                                         "' is the hardware link's (hardware.port" +
+                                         (several ? " of antenna '" + v.name() + "'" : std::string()) + ")");
   }
   if (s.dds().discovery().peers()) {
     if (!servers.empty())
@@ -285,11 +409,20 @@ void check_profiles(const TextProtoFile& file, const std::string& path) {
 }
 }  // namespace
 
-StationFile load_station(const std::string& path) {
+StationFile load_station(const std::string& path, const std::string& antenna) {
   StationFile out;
   out.path = path;
   TextProtoFile file(path, out.station);
   validate(file, out.station);
+  out.name = out.station.name();
+  if (!antenna.empty()) {
+    try {
+      out.station = antenna_view(out.station, antenna);
+    } catch (const std::runtime_error& e) {
+      throw file.error(out.station.antenna_size() ? "antenna" : "name", e.what());
+    }
+    out.antenna = antenna;
+  }
   namespace fs = std::filesystem;
   fs::path prof(out.station.dds().profiles());
   if (prof.is_relative()) prof = fs::path(path).parent_path() / prof;
@@ -312,6 +445,72 @@ meridian::config::Station parse_station_text(const std::string& name, const std:
   validate(file, s);
   return s;
 }
+
+namespace {
+/// `from`'s fields in place of `to`'s (one message type): a field it sets replaces, a repeated one it sets
+/// replaces the list whole, a message field it sets is laid over the other field by field.
+void overlay(google::protobuf::Message& to, const google::protobuf::Message& from) {
+  namespace pb = google::protobuf;
+  std::vector<const pb::FieldDescriptor*> set;
+  from.GetReflection()->ListFields(from, &set);
+  std::unique_ptr<pb::Message> flat(from.New());
+  flat->CopyFrom(from);
+  for (const auto* f : set) {
+    if (f->is_repeated()) {
+      to.GetReflection()->ClearField(&to, f);
+    } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      overlay(*to.GetReflection()->MutableMessage(&to, f), from.GetReflection()->GetMessage(from, f));
+      flat->GetReflection()->ClearField(flat.get(), f);
+    }
+  }
+  to.MergeFrom(*flat);  // the scalars, and the repeated fields cleared above
+}
+}  // namespace
+
+std::vector<std::string> antenna_names(const Station& station) {
+  std::vector<std::string> out;
+  for (const auto& a : station.antenna()) out.push_back(a.name());
+  if (out.empty()) out.push_back(station.name());
+  return out;
+}
+
+Station antenna_view(const Station& station, const std::string& name) {
+  namespace pb = google::protobuf;
+  if (station.antenna_size() == 0) {
+    if (name == station.name()) return station;
+    throw std::runtime_error("no antenna '" + name + "': this station is the one antenna '" + station.name() +
+                             "' (it declares no antenna entries)");
+  }
+  const Antenna* entry = nullptr;
+  std::string list;
+  for (const auto& a : station.antenna()) {
+    if (a.name() == name) entry = &a;
+    list += (list.empty() ? "'" : ", '") + a.name() + "'";
+  }
+  if (!entry)
+    throw std::runtime_error("no antenna '" + name + "' in this station (its antennas: " + list + ")");
+  Station view = station;
+  view.clear_antenna();
+  view.set_name(name);
+  std::vector<const pb::FieldDescriptor*> sections;
+  entry->GetReflection()->ListFields(*entry, &sections);
+  for (const auto* f : sections) {
+    if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE) continue;  // the name
+    const auto* into = Station::descriptor()->FindFieldByName(f->name());
+    overlay(*view.GetReflection()->MutableMessage(&view, into),
+            entry->GetReflection()->GetMessage(*entry, f));
+  }
+  view.clear_placement();
+  for (const auto& pl : station.placement())
+    if (pl.antenna() == name) {
+      auto* own = view.add_placement();
+      *own = pl;
+      own->clear_antenna();
+    }
+  return view;
+}
+
+bool serves_one_antenna(const std::string& process) { return process != "meridian-recorder"; }
 
 bool is_numeric_field(const google::protobuf::FieldDescriptor* fd) {
   using F = google::protobuf::FieldDescriptor;

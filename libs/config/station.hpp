@@ -1,6 +1,7 @@
 // The station file: loading, validation before anything moves, and unit conversion at the edge.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "config.pb.h"
 #include "control/shaper.hpp"
@@ -12,10 +13,28 @@ struct StationFile {
   std::string path;           // as given
   std::string profiles_path;  // QoS profile XML, resolved against the station file's folder
   std::string security_dir;   // security.dir resolved against the station file's folder ("": security off)
+  std::string antenna;        // the antenna `station` is the view of (load_station's); "": the whole station
+  std::string name;           // the station's own name (a view's `station.name()` is its antenna's)
 };
 
 /// Loads and validates a station file. Throws ConfigError "file:line:col: field: reason". Start-up only.
-StationFile load_station(const std::string& path);
+/// With `antenna`, `station` is that antenna's view (antenna_view; an unknown name throws ConfigError
+/// naming the station's antennas).
+StationFile load_station(const std::string& path, const std::string& antenna = "");
+
+/// The names of the station's antennas: its `antenna` entries', or its own name when it has none.
+std::vector<std::string> antenna_names(const Station& station);
+
+/// The station as the processes of antenna `name` see it: a station of one antenna named `name`, each
+/// section the antenna's entry writes standing in for the station's (a field it sets replaces the
+/// station's, a repeated field it sets the station's list whole), only its own placements. A station
+/// without antenna entries is its own view under its own name. Throws std::runtime_error, naming the
+/// antennas, for any other name.
+Station antenna_view(const Station& station, const std::string& name);
+
+/// True for a process that serves one antenna (all of kStationProcesses but the recorder, which records
+/// the whole station): in a station of several antennas its placement names the antenna.
+bool serves_one_antenna(const std::string& process);
 
 /// Parses and validates station text without touching the file system (no profile check). Throws
 /// ConfigError. For tools and fuzzers.

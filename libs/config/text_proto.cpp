@@ -4,6 +4,8 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/io/tokenizer.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -54,11 +56,11 @@ TextProtoFile::TextProtoFile(const std::string& name, const std::string& text, p
   }
 }
 
-ConfigError TextProtoFile::error(const std::string& field_path, const std::string& reason) const {
+TextProtoFile::Found TextProtoFile::find(const std::string& field_path) const {
   // Walk "a.b[2].c", keeping the deepest location that was written.
   const pb::Descriptor* desc = root_->GetDescriptor();
   const pb::TextFormat::ParseInfoTree* tree = &tree_;
-  int line = 0, col = 0;
+  Found found;
   std::stringstream parts(field_path);
   std::string part;
   while (std::getline(parts, part, '.') && desc && tree) {
@@ -66,21 +68,28 @@ ConfigError TextProtoFile::error(const std::string& field_path, const std::strin
     const auto bracket = part.find('[');
     std::string name = part;
     if (bracket != std::string::npos) {
-      index = std::stoi(part.substr(bracket + 1));
+      index = std::atoi(part.c_str() + bracket + 1);
       name = part.substr(0, bracket);
     }
     const pb::FieldDescriptor* field = desc->FindFieldByName(name);
     if (!field) break;
     const auto loc = tree->GetLocation(field, field->is_repeated() ? std::max(index, 0) : -1);
-    if (loc.line >= 0) {
-      line = loc.line;
-      col = loc.column;
-    }
+    if (loc.line < 0) break;
+    found.line = loc.line;
+    found.col = loc.column;
+    ++found.depth;
     if (field->type() != pb::FieldDescriptor::TYPE_MESSAGE) break;
     tree = tree->GetTreeForNested(field, field->is_repeated() ? std::max(index, 0) : -1);
     desc = field->message_type();
   }
-  return ConfigError(path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(col + 1) + ": " +
+  return found;
+}
+
+int TextProtoFile::written_depth(const std::string& field_path) const { return find(field_path).depth; }
+
+ConfigError TextProtoFile::error(const std::string& field_path, const std::string& reason) const {
+  const Found f = find(field_path);
+  return ConfigError(path_ + ":" + std::to_string(f.line + 1) + ":" + std::to_string(f.col + 1) + ": " +
                      field_path + ": " + reason);
 }
 

@@ -30,7 +30,16 @@ class TextProtoFile {
   /// its closest written parent when it was not written.
   ConfigError error(const std::string& field_path, const std::string& reason) const;
 
+  /// How many leading parts of `field_path` were written in the file: 0 when not even its first was, its
+  /// part count when all were ("antenna[1].mount.axis" is 1 where the antenna's entry has no mount).
+  int written_depth(const std::string& field_path) const;
+
  private:
+  struct Found {
+    int depth = 0, line = 0, col = 0;  // written parts; the deepest one's place (0-based)
+  };
+  Found find(const std::string& field_path) const;
+
   std::string path_;
   const google::protobuf::Message* root_;
   google::protobuf::TextFormat::ParseInfoTree tree_;

@@ -204,12 +204,22 @@ std::string per_host_name(const std::string& base, int argc, char** argv) {
 }
 
 Node::Node(const Options& options) : options_(options) {
-  station_ = meridian::config::load_station(options.station_path);
+  station_ = meridian::config::load_station(options.station_path, options.antenna);
   antenna_ = station_.station.name();
+  // A station of several antennas: a process of one antenna names it; a station-wide one keys its own
+  // samples by the station's name and reads and writes every antenna's partition.
+  const bool several = station_.station.antenna_size() > 0;
+  if (several && !options.station_wide) {
+    std::string list;
+    for (const auto& a : meridian::config::antenna_names(station_.station))
+      list += (list.empty() ? "'" : ", '") + a + "'";
+    throw std::runtime_error(station_.path + ": this station has the antennas " + list +
+                             ": --antenna NAME says which one " + options.binary + " serves");
+  }
   const std::uint32_t domain =
       options.domain >= 0 ? static_cast<std::uint32_t>(options.domain) : station_.station.dds().domain();
   participant_ = open_participant(station_, domain, options.binary, options.host, options.discovery_server,
-                                  &host_, "", nullptr, antenna_);
+                                  &host_, "", nullptr, several ? std::string() : antenna_);
   const double period = 1.0 / rate_hz();
   waiter_ = std::make_unique<Waiter>();
   prepare(*waiter_);
@@ -397,6 +407,10 @@ Main::Main(std::string binary, std::string description, Features features)
       "--host", options_.host,
       "this machine's host in the station file (default: by address or name, where it has hosts)");
   options_.discovery_server = features_.discovery_server;
+  options_.station_wide = features_.station_wide;
+  if (!features_.station_wide)
+    app_.add_option("--antenna", options_.antenna,
+                    "the antenna this process serves, in a station of several (antenna { name ... })");
   if (features_.clock)
     app_.add_option("--clock", clock_, "sim (lockstep on meridian/clock) or real")
         ->check(CLI::IsMember({"sim", "real"}));

@@ -39,6 +39,8 @@ struct Options {
       false;             // the sim in lockstep: it makes the clock others follow (its own loop clock is real)
   double rate_hz = 0.0;  // --rate-hz; 0: the station's servo rate
   std::string host;      // --host: the station file's host this process runs on ("": by address or name)
+  std::string antenna;   // --antenna: in a station of several antennas, the one this process serves
+  bool station_wide = false;      // serves the whole station (launcher, discovery server, recorder)
   bool discovery_server = false;  // meridian-discovery: the participant is the host's discovery server
   RealtimeOutcome realtime;  // what --realtime, --lock-memory and --cpus were granted (node/realtime.hpp)
 };
@@ -291,6 +293,10 @@ struct Features {
   bool rate = false;              // --rate-hz
   bool discovery_server = false;  // meridian-discovery
   bool realtime = false;          // --realtime, --lock-memory, --cpus (the control path: sim, gateway, servo)
+  // One process for the whole station (launcher, discovery server, recorder): no --antenna; in a station
+  // of several antennas its participant reads and writes every antenna's partition. Every other process
+  // serves one antenna, and takes --antenna where the station has several.
+  bool station_wide = false;
 };
 
 /// The name in discovery and the ServiceState key of a process that runs once per host (the launcher,

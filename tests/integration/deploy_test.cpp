@@ -59,72 +59,6 @@ meridian::launch::Process& start_launcher(meridian::launch::Launcher& procs, con
   return procs.start(spec);
 }
 
-TEST(Deploy, TheLauncherStartsWhatIsPlacedRestartsAKilledProcessAndStopsAFailingOne) {
-  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
-  const fs::path dir = out_dir("deploy_launcher");
-  const std::string port = std::to_string(meridian::launch::free_tcp_port());
-  // meridian-predict is given an option it does not know: it exits at once, every time.
-  const fs::path st = placed_station(
-      dir, port,
-      std::string(kLoopPlacements) +
-          "placement { process: \"meridian-predict\" host: \"local\" arg: \"--no-such-option\" }\n"
-          "supervision { restart_min_s: 0.2 crash_loop_exits: 3 crash_loop_window_s: 60 }\n");
-  meridian::launch::Launcher procs;
-  auto& launcher = start_launcher(procs, st, dir, lease.domain());
-  const std::string ctl =
-      kBin + "/meridianctl --station " + st.string() + " --domain " + std::to_string(lease.domain()) + " ";
-
-  // Found by its address (127.0.0.1 is this machine's), the three placed loops run, each with its log.
-  ASSERT_TRUE(eventually(20, [&] {
-    const auto c = children_of(st);
-    return c.count("meridian-sim") && c.count("meridian-gateway") && c.count("meridian-servo");
-  })) << read_text(dir / "launcher.log");
-  EXPECT_TRUE(fs::exists(dir / "run" / "placed.local.pid"));
-  CmdResult s;
-  ASSERT_TRUE(eventually(30, [&] {
-    s = run(ctl + "status --json --wait 1");
-    return s.rc == 0 && s.out.find("\"meridian-launcher@local\"") != std::string::npos &&
-           s.out.find("\"meridian-gateway\"") != std::string::npos &&
-           s.out.find("MODE_STANDBY") != std::string::npos;
-  })) << s.out;
-  for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
-    EXPECT_TRUE(fs::exists(dir / "logs" / (std::string(p) + ".log"))) << p;
-
-  // The predict that cannot start: three exits within the window, then no more restarts and an alarm.
-  ASSERT_TRUE(eventually(20, [&] {
-    return read_text(dir / "launcher.log").find("restarts stopped") != std::string::npos;
-  })) << read_text(dir / "launcher.log");
-  const std::string log = read_text(dir / "launcher.log");
-  EXPECT_EQ(count_of(log, "restarted meridian-predict"), 2u) << log;
-  EXPECT_NE(log.find("3 exits within 60 s"), std::string::npos) << log;
-  ASSERT_TRUE(eventually(15, [&] {
-    s = run(ctl + "status --json --wait 1");
-    return s.out.find("SERVICE_DEGRADED") != std::string::npos;
-  })) << s.out;
-  // Every alarm condition for 3 s (the launcher also wrote a clear of each process's crash loop at its
-  // start: the one of predict is the raised one).
-  const CmdResult alarm = run(ctl + "echo meridian/alarm --count 0 --timeout 3 --json");
-  EXPECT_NE(alarm.out.find("launch.crash_loop.predict"), std::string::npos) << alarm.out;
-
-  // The servo killed: started again (a new pid) by the launcher.
-  const pid_t servo = children_of(st).at("meridian-servo");
-  kill(servo, SIGKILL);
-  ASSERT_TRUE(eventually(10, [&] {
-    const auto c = children_of(st);
-    return c.count("meridian-servo") && c.at("meridian-servo") != servo;
-  })) << read_text(dir / "launcher.log");
-  EXPECT_NE(read_text(dir / "launcher.log").find("restarted meridian-servo"), std::string::npos);
-
-  // ./meridian down stops the launcher, which stops its processes: nothing is left, the pid file gone.
-  const CmdResult down = run("bash " + kSrc + "/meridian down --station " + st.string() + " --run-dir " +
-                             (dir / "run").string());
-  EXPECT_EQ(down.rc, 0) << down.out;
-  EXPECT_TRUE(eventually(15, [&] { return !launcher.alive(); }));
-  EXPECT_TRUE(children_of(st).empty());
-  EXPECT_FALSE(fs::exists(dir / "run" / "placed.local.pid"));
-  EXPECT_NE(read_text(dir / "launcher.log").find("every process stopped"), std::string::npos);
-}
-
 TEST(Deploy, TheLaunchersWatchdogNamesAFrozenMonitorKillsItAndItsRestartRaisesNoFalseAlarm) {
   // The monitor frozen (SIGSTOP) under its launcher: it cannot name itself, so the launcher does. Silent
   // for supervision.watchdog_s (2 s here) while alive: launch.frozen.monitor is raised, the monitor is
@@ -414,6 +348,149 @@ std::vector<json> json_lines(const std::string& text) {
     }
   }
   return out;
+}
+
+/// The ServiceState of `service` of `antenna` in `meridianctl status --json` output; {} when none.
+json service_of(const std::string& status_json, const std::string& antenna, const std::string& service) {
+  try {
+    const json j = json::parse(status_json);  // kept: a loop over a temporary's member would dangle
+    for (const auto& s : j.at("services"))
+      if (s.value("antenna", "") == antenna && s.value("service", "") == service) return s;
+  } catch (const std::exception&) {
+  }
+  return json::object();
+}
+
+/// Two antennas, east and west, in one station file on one host and one domain: the launcher (found by
+/// its address) starts each antenna's own sim, gateway and servo, each keyed by its antenna (and in its
+/// antenna's partition), each with its log. A command for east moves east only; a command that names no
+/// antenna is refused. West's predict, which cannot start, is a crash loop: its restarts stop, and the
+/// alarm is west's. West's servo killed is started again while east's runs on. ./meridian down stops
+/// everything and leaves nothing.
+TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFailingOne) {
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_antennas");
+  const std::string east_port = std::to_string(meridian::launch::free_tcp_port());
+  const std::string west_port = std::to_string(meridian::launch::free_tcp_port());
+  std::string placements =
+      "supervision { restart_min_s: 0.2 crash_loop_exits: 3 crash_loop_window_s: 60 }\n"
+      "antenna { name: \"east\" hardware { port: " +
+      east_port +
+      " } }\n"
+      "antenna { name: \"west\" hardware { port: " +
+      west_port + " } }\n";
+  for (const char* a : {"east", "west"})
+    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
+      placements +=
+          std::string("placement { process: \"") + p + "\" host: \"local\" antenna: \"" + a + "\" }\n";
+  // West's predict cannot start (an option it does not know): a crash loop, and its alarm is west's.
+  placements +=
+      "placement { process: \"meridian-predict\" host: \"local\" antenna: \"west\" arg: \"--no-such-option\" "
+      "}\n";
+  const fs::path st = placed_station(dir, east_port, placements);
+  meridian::launch::Launcher procs;
+  auto& launcher = start_launcher(procs, st, dir, lease.domain());
+  const std::string ctl =
+      kBin + "/meridianctl --station " + st.string() + " --domain " + std::to_string(lease.domain()) + " ";
+
+  CmdResult s;
+  ASSERT_TRUE(eventually(40,
+                         [&] {
+                           s = run(ctl + "status --json --wait 1");
+                           if (s.rc != 0) return false;
+                           for (const char* a : {"east", "west"})
+                             for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
+                               if (service_of(s.out, a, p).empty()) return false;
+                           return !service_of(s.out, "sim40", "meridian-launcher@local").empty();
+                         }))
+      << s.out << read_text(dir / "launcher.log");
+  for (const char* f : {"meridian-servo.east.log", "meridian-servo.west.log", "meridian-sim.west.log",
+                        "meridian-gateway.east.log"})
+    EXPECT_TRUE(fs::exists(dir / "logs" / f)) << f;
+  EXPECT_TRUE(fs::exists(dir / "run" / "placed.local.pid"));
+  // Each servo in STANDBY on its own antenna's status.
+  auto servo_of = [&](const std::string& antenna) {
+    const CmdResult r = run(ctl + "--antenna " + antenna + " status --json --wait 1");
+    try {
+      return json::parse(r.out).value("servo", json::object());
+    } catch (const std::exception&) {
+      return json::object();
+    }
+  };
+  json west0;
+  ASSERT_TRUE(eventually(20, [&] {
+    west0 = servo_of("west");
+    return !west0.empty() && west0.value("mode", "") == "MODE_STANDBY" &&
+           servo_of("east").value("mode", "") == "MODE_STANDBY";
+  })) << west0.dump();
+  EXPECT_EQ(west0.value("antenna", ""), "west");
+
+  // A command must say which antenna it is for.
+  const CmdResult unnamed = run(ctl + "mode STANDBY");
+  EXPECT_NE(unnamed.rc, 0);
+  EXPECT_NE(unnamed.out.find("this station has the antennas 'east', 'west': --antenna NAME"),
+            std::string::npos)
+      << unnamed.out;
+  // East commanded to 2 deg, 3 deg: east moves there; west stays where it was.
+  const CmdResult m = run(ctl + "--antenna east mode MANUAL_POSITION 2 3");
+  EXPECT_EQ(m.rc, 0) << m.out;
+  EXPECT_NE(m.out.find("DONE"), std::string::npos) << m.out;
+  json east;
+  EXPECT_TRUE(eventually(30, [&] {
+    east = servo_of("east");
+    return !east.empty() &&
+           std::abs(east["axis"][0].value("angle_rad", 0.0) - 2 * meridian::config::kDegToRad) < 1e-3 &&
+           std::abs(east["axis"][1].value("angle_rad", 0.0) - 3 * meridian::config::kDegToRad) < 1e-3;
+  })) << east.dump();
+  const json west = servo_of("west");
+  ASSERT_FALSE(west.empty());
+  EXPECT_EQ(west.value("mode", ""), "MODE_STANDBY");
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(west["axis"][i].value("angle_rad", 0.0), west0["axis"][i].value("angle_rad", 0.0), 1e-4) << i;
+
+  // West's predict in a crash loop: the launcher's alarm is keyed by west.
+  ASSERT_TRUE(eventually(20, [&] {
+    return read_text(dir / "launcher.log").find("restarts stopped") != std::string::npos;
+  })) << read_text(dir / "launcher.log");
+  const std::string log = read_text(dir / "launcher.log");
+  EXPECT_EQ(count_of(log, "restarted meridian-predict.west"), 2u) << log;
+  EXPECT_NE(log.find("meridian-predict.west on host local exit code"), std::string::npos) << log;
+  EXPECT_NE(log.find("3 exits within 60 s"), std::string::npos) << log;
+  EXPECT_TRUE(eventually(15, [&] {
+    s = run(ctl + "status --json --wait 1");
+    return service_of(s.out, "sim40", "meridian-launcher@local").value("state", "") == "SERVICE_DEGRADED";
+  })) << s.out;
+  const CmdResult alarm = run(ctl + "echo meridian/alarm --count 0 --timeout 3 --json");
+  bool west_alarm = false;
+  for (const auto& a : json_lines(alarm.out))
+    west_alarm = west_alarm || (a.value("code", "") == "launch.crash_loop.predict" &&
+                                a.value("antenna", "") == "west" && a.value("active", false));
+  EXPECT_TRUE(west_alarm) << alarm.out;
+
+  // West's servo killed: started again; east's runs on, the same process.
+  s = run(ctl + "status --json --wait 1");
+  const int east_pid = service_of(s.out, "east", "meridian-servo").value("pid", 0);
+  const int west_pid = service_of(s.out, "west", "meridian-servo").value("pid", 0);
+  ASSERT_GT(east_pid, 0);
+  ASSERT_GT(west_pid, 0);
+  kill(west_pid, SIGKILL);
+  EXPECT_TRUE(eventually(20,
+                         [&] {
+                           s = run(ctl + "status --json --wait 1");
+                           const json w = service_of(s.out, "west", "meridian-servo");
+                           return w.value("pid", 0) != west_pid && w.value("pid", 0) > 0;
+                         }))
+      << s.out << read_text(dir / "launcher.log");
+  EXPECT_NE(read_text(dir / "launcher.log").find("restarted meridian-servo.west"), std::string::npos);
+  EXPECT_EQ(service_of(s.out, "east", "meridian-servo").value("pid", 0), east_pid);
+
+  const CmdResult down = run("bash " + kSrc + "/meridian down --station " + st.string() + " --run-dir " +
+                             (dir / "run").string());
+  EXPECT_EQ(down.rc, 0) << down.out;
+  EXPECT_TRUE(eventually(15, [&] { return !launcher.alive(); }));
+  EXPECT_TRUE(children_of(st).empty());
+  EXPECT_FALSE(fs::exists(dir / "run" / "placed.local.pid"));
+  EXPECT_NE(read_text(dir / "launcher.log").find("every process stopped"), std::string::npos);
 }
 
 struct ErrorFigures {

@@ -14,6 +14,7 @@
 int main(int argc, char** argv) {
   meridian::node::Features f;
   f.discovery_server = true;
+  f.station_wide = true;
   meridian::node::Main m(meridian::node::per_host_name("meridian-discovery", argc, argv),
                          "the station's DDS discovery server on this host", f);
   return m.run(argc, argv, [&](meridian::node::Node& node) {

@@ -38,6 +38,8 @@ double now_s() {
 
 struct Supervised {
   meridian::launch::Process* proc = nullptr;
+  std::string service;                            // its binary's name, as its ServiceState names it
+  meridian::node::AlarmWriter* alarms = nullptr;  // its antenna's (the station's for a station-wide one)
   ml::RestartPolicy policy;
   ml::Watchdog dog;
   bool frozen = false;  // killed by the watchdog: its alarm clears once the next instance has run a while
@@ -67,7 +69,8 @@ fs::path own_dir() {
 
 int main(int argc, char** argv) {
   meridian::node::Main m(meridian::node::per_host_name("meridian-launcher", argc, argv),
-                         "starts, supervises and stops the station's processes placed on this host");
+                         "starts, supervises and stops the station's processes placed on this host",
+                         {.station_wide = true});
   std::string bin_dir, log_dir, run_dir = "/tmp/meridian-run";
   m.cli().add_option("--bin-dir", bin_dir, "where the station's binaries are (default: beside this one)");
   m.cli().add_option("--log-dir", log_dir, "one log file per process (default: /tmp/meridian-STATION-HOST)");
@@ -93,7 +96,16 @@ int main(int argc, char** argv) {
                                  std::to_string(other) + ", " + pid_file.string() + ")");
     }
     std::ofstream(pid_file) << getpid() << "\n";
-    meridian::node::AlarmWriter alarms(node.participant(), node.antenna(), "meridian-launcher");
+    // The alarms about a process are its antenna's: keyed by it (by the station's name for the station's
+    // own processes and for a station of one antenna).
+    std::map<std::string, std::unique_ptr<meridian::node::AlarmWriter>> alarm_writers;
+    auto alarms_of = [&](const std::string& antenna) -> meridian::node::AlarmWriter& {
+      auto& w = alarm_writers[antenna];
+      if (!w)
+        w = std::make_unique<meridian::node::AlarmWriter>(
+            node.participant(), antenna.empty() ? node.antenna() : antenna, "meridian-launcher");
+      return *w;
+    };
 
     meridian::launch::Launcher launcher;
     std::vector<Supervised> sup;
@@ -102,11 +114,13 @@ int main(int argc, char** argv) {
       if (!fs::exists(exe))
         throw std::runtime_error(exe.string() + ": no such binary (build first: ./meridian build)");
       meridian::launch::ProcessSpec spec;
-      spec.name = p.process;
+      spec.name = p.name();
       spec.argv.push_back(exe.string());
       spec.argv.insert(spec.argv.end(), p.args.begin(), p.args.end());
-      spec.log = logs / (p.process + ".log");
+      spec.log = logs / (p.name() + ".log");
       Supervised one{&launcher.add(spec),
+                     p.process,
+                     &alarms_of(p.antenna),
                      ml::RestartPolicy(st.supervision()),
                      ml::Watchdog(st.supervision().watchdog_s()),
                      false,
@@ -131,10 +145,10 @@ int main(int argc, char** argv) {
     // Every process's heartbeat (its ServiceState, state class), for the watchdog.
     auto states = node.participant().reader<meridian::dds::topic::ServiceState>();
     for (auto& s : sup) {  // a crash loop of an earlier launcher is over once this one starts the process
-      alarms.set(crash_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
-                 "started again by the launcher of host " + host.name(), node.clock().now());
-      alarms.set(frozen_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
-                 "started again by the launcher of host " + host.name(), node.clock().now());
+      s.alarms->set(crash_code(s.service), false, msg::SEVERITY_SERIOUS,
+                    "started again by the launcher of host " + host.name(), node.clock().now());
+      s.alarms->set(frozen_code(s.service), false, msg::SEVERITY_SERIOUS,
+                    "started again by the launcher of host " + host.name(), node.clock().now());
       s.proc->start();
       s.started = now_s();
       spdlog::info("started {} (pid {})", s.proc->name(), s.proc->pid());
@@ -151,7 +165,7 @@ int main(int argc, char** argv) {
       msg::ServiceState heard;
       while (states.take(heard))
         for (auto& s : sup)
-          if (s.proc->alive() && heard.service() == s.proc->name() && heard.pid() == s.proc->pid()) {
+          if (s.proc->alive() && heard.service() == s.service && heard.pid() == s.proc->pid()) {
             s.dog.heard(t);
             if (s.frozen && !s.heard_again) s.heard_again = t;
           }
@@ -161,8 +175,8 @@ int main(int argc, char** argv) {
         if (s.frozen && s.heard_again && t - *s.heard_again >= std::max(5.0, st.supervision().watchdog_s())) {
           s.frozen = false;
           s.heard_again.reset();
-          alarms.set(frozen_code(s.proc->name()), false, msg::SEVERITY_SERIOUS,
-                     "running again (pid " + std::to_string(s.proc->pid()) + ")", node.clock().now());
+          s.alarms->set(frozen_code(s.service), false, msg::SEVERITY_SERIOUS,
+                        "running again (pid " + std::to_string(s.proc->pid()) + ")", node.clock().now());
         }
       for (auto& s : sup) {
         if (s.given_up) continue;
@@ -185,7 +199,7 @@ int main(int argc, char** argv) {
                         s.proc->name().c_str(), static_cast<int>(s.proc->pid()), host.name().c_str(),
                         s.dog.silent_s(t), st.supervision().watchdog_s());
           spdlog::error("{}", why);
-          alarms.raise(frozen_code(s.proc->name()), msg::SEVERITY_SERIOUS, why, node.clock().now());
+          s.alarms->raise(frozen_code(s.service), msg::SEVERITY_SERIOUS, why, node.clock().now());
           s.frozen = true;
           s.heard_again.reset();
           s.dog.started();
@@ -196,14 +210,14 @@ int main(int argc, char** argv) {
         const std::string how = s.proc->exit() ? s.proc->exit()->text() : "ended";
         s.restart_at = s.policy.ended(s.started, t);
         changed = true;
-        const std::string code = crash_code(s.proc->name());
+        const std::string code = crash_code(s.service);
         if (!s.restart_at) {
           s.given_up = true;
           const std::string why = s.proc->name() + " on host " + host.name() + " " + how + ": " +
                                   s.policy.why() + ", restarts stopped (see " + s.proc->spec().log.string() +
                                   ")";
           spdlog::error("{}", why);
-          alarms.raise(code, msg::SEVERITY_SERIOUS, why, node.clock().now());
+          s.alarms->raise(code, msg::SEVERITY_SERIOUS, why, node.clock().now());
         } else {
           spdlog::warn("{} {}: restart in {:.1f} s", s.proc->name(), how, s.policy.delay());
         }

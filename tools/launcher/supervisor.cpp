@@ -18,26 +18,35 @@ std::vector<Planned> plan_host(const meridian::config::Station& station, const s
   // The host's discovery server first: the others are its clients.
   if (meridian::config::discovery_server_on(station, host))
     out.push_back({"meridian-discovery",
-                   {"--station", station_path, "--domain", std::to_string(domain), "--host", host}});
+                   {"--station", station_path, "--domain", std::to_string(domain), "--host", host},
+                   ""});
+  std::vector<std::string> antennas{""};
+  for (const auto& a : station.antenna()) antennas.push_back(a.name());
   for (const char* process : meridian::config::kStationProcesses) {
-    for (const auto& pl : station.placement()) {
-      if (pl.process() != process || pl.host() != host) continue;
-      Planned p;
-      p.process = process;
-      p.args = {"--station", station_path, "--domain", std::to_string(domain), "--host", host};
-      if (std::find_if(std::begin(kClocked), std::end(kClocked),
-                       [&](const char* c) { return pl.process() == c; }) != std::end(kClocked)) {
-        p.args.push_back("--clock");
-        p.args.push_back("real");
+    for (const auto& antenna : antennas)
+      for (const auto& pl : station.placement()) {
+        if (pl.process() != process || pl.host() != host || pl.antenna() != antenna) continue;
+        Planned p;
+        p.process = process;
+        p.antenna = pl.antenna();
+        p.args = {"--station", station_path, "--domain", std::to_string(domain), "--host", host};
+        if (!p.antenna.empty()) {
+          p.args.push_back("--antenna");
+          p.args.push_back(p.antenna);
+        }
+        if (std::find_if(std::begin(kClocked), std::end(kClocked),
+                         [&](const char* c) { return pl.process() == c; }) != std::end(kClocked)) {
+          p.args.push_back("--clock");
+          p.args.push_back("real");
+        }
+        // The gateway believes no frame that claims lockstep: a deployed station's hardware is real time.
+        if (pl.process() == std::string("meridian-gateway")) {
+          p.args.push_back("--hardware-clock");
+          p.args.push_back("real");
+        }
+        p.args.insert(p.args.end(), pl.arg().begin(), pl.arg().end());
+        out.push_back(std::move(p));
       }
-      // The gateway believes no frame that claims lockstep: a deployed station's hardware is real time.
-      if (pl.process() == std::string("meridian-gateway")) {
-        p.args.push_back("--hardware-clock");
-        p.args.push_back("real");
-      }
-      p.args.insert(p.args.end(), pl.arg().begin(), pl.arg().end());
-      out.push_back(std::move(p));
-    }
   }
   return out;
 }

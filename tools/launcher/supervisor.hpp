@@ -19,9 +19,14 @@ using meridian::config::pick_host;
 struct Planned {
   std::string process;
   std::vector<std::string> args;
+  std::string antenna;  // in a station of several antennas, the one it serves ("": the whole station)
+  /// Its name on this host, unique there (log file, alarms, unit): "meridian-servo", "meridian-servo.east".
+  std::string name() const { return antenna.empty() ? process : process + "." + antenna; }
 };
-/// The processes placed on `host`, in start order, each with --station, --domain and (for the loops that
-/// take it) --clock real, then the placement's own arguments.
+/// The processes placed on `host`, in start order (a station of several antennas: antenna by antenna, in
+/// the order the station file declares them, within each process), each with --station, --domain, --host,
+/// --antenna where the station has several, --clock real for the loops that take it, then the
+/// placement's own arguments.
 std::vector<Planned> plan_host(const meridian::config::Station& station, const std::string& host,
                                const std::string& station_path, unsigned domain);
 

@@ -28,7 +28,8 @@ std::vector<std::string> split(const std::string& text) {
 
 int main(int argc, char** argv) {
   namespace md = meridian::dds;
-  meridian::node::Main m("meridian-recorder", "records the station's topics into MCAP files");
+  meridian::node::Main m("meridian-recorder", "records the station's topics into MCAP files",
+                         {.station_wide = true});
   std::string out, topics;
   double rotate_mb = -1, rotate_s = -1;
   m.cli().add_option("--out", out, "directory of the files (overrides the station file's recorder.dir)");

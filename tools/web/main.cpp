@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
     ho.session = std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
     ho.allow_publish = !read_only;
     ho.publish_per_s = cfg.commands_per_s();
-    ho.metadata = {{"station", node.station().name()},
+    ho.metadata = {{"station", node.station_file().name},
                    {"antenna", node.antenna()},
                    {"host", node.host()},
                    {"domain", std::to_string(node.domain())},
@@ -126,8 +126,10 @@ int main(int argc, char** argv) {
     // their own as the operator; its own identity publishes only its status (README "Security").
     const bool secure = !node.station_file().security_dir.empty();
     const std::string reads_as = !secure ? "meridian-web" : read_only ? ms::kObserver : ms::kOperator;
-    auto raw = meridian::node::open_participant(node.station_file(), node.domain(), "meridian-web",
-                                                node.host(), false, nullptr, secure ? reads_as : "");
+    // In the antenna's partition: a console of one antenna of a station of several sees only its own.
+    auto raw =
+        meridian::node::open_participant(node.station_file(), node.domain(), "meridian-web", node.host(),
+                                         false, nullptr, secure ? reads_as : "", nullptr, node.antenna());
     std::unique_ptr<md::Participant> commands;
     mw::Access access;
     md::Participant* writes = read_only && secure ? nullptr : &node.participant();
@@ -175,7 +177,7 @@ int main(int argc, char** argv) {
                       {"max_deg", a.max_deg()},
                       {"stow_deg", a.stow_deg()}});
     const std::string station_json = nlohmann::json{
-        {"station", node.station().name()},
+        {"station", node.station_file().name},
         {"antenna", node.antenna()},
         {"mount", meridian::config::MountType_Name(node.station().mount().type())},
         {"axes", axes},

@@ -55,10 +55,13 @@ std::string refusal(const std::string& name, const std::string& text) {
 }  // namespace
 
 TEST(StationFile, ShippedStationsLoad) {
-  for (const char* s : {"sim40.pbtxt", "sim34_azel.pbtxt"}) {
-    const auto st = mcfg::load_station(std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/" + s);
+  for (const char* s : {"sim40.pbtxt", "sim34_azel.pbtxt", "pair.pbtxt"}) {
+    const std::string path = std::string(MERIDIAN_SOURCE_DIR) + "/deploy/stations/" + s;
+    const auto st = mcfg::load_station(path);
     EXPECT_FALSE(st.station.name().empty());
     EXPECT_TRUE(std::filesystem::exists(st.profiles_path)) << st.profiles_path;
+    for (const auto& a : mcfg::antenna_names(st.station))
+      EXPECT_EQ(mcfg::load_station(path, a).station.name(), a);
   }
 }
 
@@ -255,8 +258,23 @@ std::vector<double> violations(const pb::FieldDescriptor* fd) {
 }
 }  // namespace
 
+/// An antenna entry that writes every section an antenna may, each repeated message once at least.
+std::string full_antenna() {
+  const std::string b = good_body();
+  const std::string mount = b.substr(b.find("mount {"), b.find(kProfiles) - b.find("mount {"));
+  return "antenna {\n  name: \"a1\"\n  site { latitude_deg: 39 longitude_deg: -76.8 height_m: 50 }\n  " +
+         mount +
+         "  servo { rate_hz: 20 }\n  plant { rate_hz: 2000 axis { } mount_errors { } }\n"
+         "  hardware { port: 47101 }\n  weather { }\n"
+         "  pointing { model { } encoder_correction_deg: 0 encoder_correction_deg: 0 }\n"
+         "  receiver { }\n  autotrack { }\n  augment { }\n"
+         "  monitor { limit { code: \"oil.warm\" channel: \"oil_temp\" max: 45 } }\n  web { }\n}\n";
+}
+
 TEST(StationFile, EveryNumericFieldHasARangeAndAViolationIsRefusedWhereItStands) {
+  // The antennas' fields (antenna[0]....) on a station that has one antenna writing every section.
   const auto base = mcfg::parse_station_text("base.pbtxt", full_body());
+  const auto base_antenna = mcfg::parse_station_text("base.pbtxt", full_body() + full_antenna());
   std::vector<FieldRef> fields;
   collect(mcfg::Station::descriptor(), "", {}, fields);
   ASSERT_GT(fields.size(), 100u);
@@ -268,7 +286,7 @@ TEST(StationFile, EveryNumericFieldHasARangeAndAViolationIsRefusedWhereItStands)
                 o.HasExtension(mcfg::lt))
         << f.path << " has no range in idl/config.proto";
     for (const double v : violations(f.chain.back())) {
-      mcfg::Station s = base;
+      mcfg::Station s = f.path.rfind("antenna[", 0) == 0 ? base_antenna : base;
       set_number(s, f.chain, v);
       std::string text;
       ASSERT_TRUE(pb::TextFormat::PrintToString(s, &text));
@@ -416,4 +434,124 @@ TEST(StationFile, DiscoveryServersRunOnDeclaredHostsWithABackupAndInterfacesHold
       << e;
   e = refusal("n.pbtxt", good_body() + "host { name: \"a b\" address: \"10.9.0.1\" }\n");
   EXPECT_NE(e.find("host[0].name: 'a b': a host's name is letters, digits"), std::string::npos) << e;
+}
+
+namespace {
+/// good_body with two antennas: east writes its own hardware port, servo rate and mount; west its port.
+std::string two_antennas(const std::string& more = "") {
+  return good_body() +
+         "servo { stale_hold_s: 0.3 }\n"
+         "antenna {\n"
+         "  name: \"east\"\n"
+         "  hardware { port: 47101 }\n"
+         "  servo { rate_hz: 10 }\n"
+         "  mount { axis { name: \"x\" min_deg: -80 max_deg: 80 max_rate_deg_s: 3 max_accel_deg_s2: 6 } "
+         "axis { name: \"y\" min_deg: -80 max_deg: 80 max_rate_deg_s: 3 max_accel_deg_s2: 6 } }\n"
+         "}\n"
+         "antenna {\n"
+         "  name: \"west\"\n"
+         "  hardware { port: 47102 }\n"
+         "}\n" +
+         more;
+}
+}  // namespace
+
+TEST(StationFile, EachAntennaOfAStationSeesItsOwnSectionsOverTheStations) {
+  const std::string path = write("two.pbtxt", two_antennas());
+  const auto whole = mcfg::load_station(path);
+  EXPECT_EQ(mcfg::antenna_names(whole.station), (std::vector<std::string>{"east", "west"}));
+  EXPECT_EQ(whole.antenna, "");
+  const auto east = mcfg::load_station(path, "east");
+  EXPECT_EQ(east.antenna, "east");
+  EXPECT_EQ(east.station.name(), "east");
+  EXPECT_EQ(east.station.antenna_size(), 0);
+  EXPECT_EQ(east.station.hardware().port(), 47101u);
+  EXPECT_EQ(east.station.servo().rate_hz(), 10.0);
+  EXPECT_EQ(east.station.servo().stale_hold_s(), 0.3) << "a field the antenna leaves out is the station's";
+  ASSERT_EQ(east.station.mount().axis_size(), 2) << "a repeated field the antenna writes replaces the list";
+  EXPECT_EQ(east.station.mount().axis(1).max_deg(), 80.0);
+  EXPECT_EQ(east.station.mount().type(), mcfg::XY);
+  EXPECT_EQ(east.station.site().latitude_deg(), 39.0);
+  const auto west = mcfg::load_station(path, "west");
+  EXPECT_EQ(west.station.mount().axis(1).max_deg(), 85.0);
+  EXPECT_EQ(west.station.servo().rate_hz(), mcfg::Servo().rate_hz());
+  // A station of one antenna is its own view; any other name is refused, naming the antennas there are.
+  EXPECT_EQ(mcfg::antenna_view(mcfg::parse_station_text("g", good_body()), "t").name(), "t");
+  try {
+    mcfg::load_station(path, "north");
+    FAIL();
+  } catch (const mcfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no antenna 'north' in this station (its antennas: 'east', 'west')"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(mcfg::load_station(write("one.pbtxt", good_body()), "east"), mcfg::ConfigError);
+}
+
+TEST(StationFile, AntennasAndTheirPlacementsAreRefusedWhereTheyStand) {
+  const std::string hosts =
+      "host { name: \"a\" address: \"127.0.0.1\" }\nhost { name: \"b\" address: \"10.9.0.2\" }\n";
+  struct Case {
+    std::string text;
+    const char* want;
+  };
+  const std::vector<Case> cases = {
+      {good_body() + "antenna { name: \"t\" }\n", "antenna[0].name: 't' is the station's name"},
+      {good_body() + "antenna { name: \"a b\" }\n", "antenna[0].name: 'a b': an antenna's name is"},
+      {good_body() + "antenna { name: \"e\" hardware { port: 47101 } }\nantenna { name: \"e\" }\n",
+       "antenna[1].name: antenna 'e' is declared twice"},
+      // Neither writes its hardware: the second is refused at the station's, which it takes.
+      {good_body() + "antenna { name: \"e\" }\nantenna { name: \"w\" }\n",
+       "hardware.port: 127.0.0.1:47100 is antenna 'e''s hardware link too"},
+      {two_antennas("antenna { name: \"n\" hardware { port: 47101 } }\n"),
+       "antenna[2].hardware.port: 127.0.0.1:47101 is antenna 'east''s hardware link too"},
+      // A view that breaks a rule: refused at the antenna's own field where it wrote it ...
+      {two_antennas(
+           "antenna { name: \"n\" hardware { port: 47103 } mount { axis { min_deg: 10 max_deg: 5 "
+           "max_rate_deg_s: 3 max_accel_deg_s2: 6 } axis { max_rate_deg_s: 3 max_accel_deg_s2: 6 } } }\n"),
+       "antenna[2].mount.axis[0].max_deg: software limits need min_deg < max_deg"},
+      // ... and at the station's, naming the antenna, where the antenna takes the station's.
+      {two_antennas("antenna { name: \"n\" hardware { port: 47103 } servo { stale_brake_s: 0.2 } }\n"),
+       "antenna[2].servo.stale_brake_s: needs stale_hold_s < stale_brake_s"},
+      {good_body() + "servo { stale_hold_s: 0.3 stale_brake_s: 0.2 }\nantenna { name: \"e\" }\n",
+       "servo.stale_brake_s: needs stale_hold_s < stale_brake_s (antenna 'e', which takes it from the "
+       "station)"},
+      {two_antennas(hosts + "placement { process: \"meridian-servo\" host: \"a\" }\n"),
+       "placement[0].antenna: missing: this station has the antennas 'east', 'west'"},
+      {two_antennas(hosts + "placement { process: \"meridian-servo\" host: \"a\" antenna: \"north\" }\n"),
+       "placement[0].antenna: 'north' is not an antenna of this station ('east', 'west')"},
+      {two_antennas(hosts + "placement { process: \"meridian-recorder\" host: \"a\" antenna: \"east\" }\n"),
+       "placement[0].antenna: meridian-recorder serves the whole station"},
+      {good_body() + hosts + "placement { process: \"meridian-servo\" host: \"a\" antenna: \"east\" }\n",
+       "placement[0].antenna: 'east': this station declares no antennas"},
+      {two_antennas(hosts + "placement { process: \"meridian-servo\" host: \"a\" antenna: \"east\" }\n"
+                            "placement { process: \"meridian-servo\" host: \"a\" antenna: \"east\" }\n"),
+       "placement[1].process: meridian-servo of antenna 'east' is placed on host 'a' twice"},
+      {two_antennas(hosts + "placement { process: \"meridian-sim\" host: \"b\" antenna: \"west\" }\n"),
+       // west writes a hardware section, without its host: refused there, where the host belongs
+       "antenna[1].hardware.host: '127.0.0.1': the sim is placed on host 'b' (10.9.0.2)"},
+      {two_antennas(hosts + "placement { process: \"meridian-web\" host: \"a\" antenna: \"east\" }\n"
+                            "placement { process: \"meridian-web\" host: \"a\" antenna: \"west\" }\n"),
+       "web.port: port 8765 is the console of antenna 'east' too, on host 'a'"},
+      {two_antennas(hosts + "placement { process: \"meridian-monitor\" host: \"a\" antenna: \"east\" }\n"
+                            "placement { process: \"meridian-monitor\" host: \"a\" antenna: \"west\" }\n"),
+       "is the database of antenna 'east''s monitor too, on host 'a'"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = refusal("a.pbtxt", c.text);
+    EXPECT_NE(e.find(c.want), std::string::npos) << c.text << "\n=> " << e;
+    EXPECT_NE(e.find("/a.pbtxt:"), std::string::npos) << e;
+  }
+  // Two antennas side by side on one host, each with its own console port and database, and the
+  // recorder of both: accepted.
+  EXPECT_EQ(refusal("a.pbtxt",
+                    two_antennas(hosts +
+                                 "antenna { name: \"n\" hardware { port: 47103 } web { port: 8766 } "
+                                 "monitor { database: \"n.db\" } }\n"
+                                 "placement { process: \"meridian-web\" host: \"a\" antenna: \"east\" }\n"
+                                 "placement { process: \"meridian-web\" host: \"a\" antenna: \"n\" }\n"
+                                 "placement { process: \"meridian-monitor\" host: \"a\" antenna: \"east\" }\n"
+                                 "placement { process: \"meridian-monitor\" host: \"a\" antenna: \"n\" }\n"
+                                 "placement { process: \"meridian-recorder\" host: \"a\" }\n")),
+            "");
 }

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "config/deployment.hpp"
@@ -270,4 +272,59 @@ TEST(Launcher, APeersProfileAnnouncesToEveryHostOfTheStationFile) {
         << peers[static_cast<std::size_t>(i)];
   EXPECT_NE(p.xml.find("<maxInitialPeersRange>12</maxInitialPeersRange>"), std::string::npos) << p.xml;
   EXPECT_TRUE(meridian::config::needs_host_profile(s));
+}
+
+namespace {
+
+/// Two antennas, east and west, of one station: each its own sim, gateway and servo on its own host,
+/// their monitors side by side on ops with the recorder of the whole station.
+meridian::config::Station two_antennas() {
+  return meridian::config::parse_station_text("pair", R"(
+name: "pair"
+site { latitude_deg: 39 longitude_deg: -76.8 height_m: 50 }
+mount {
+  type: XY
+  axis { name: "x" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 }
+  axis { name: "y" min_deg: -85 max_deg: 85 max_rate_deg_s: 5 max_accel_deg_s2: 10 stow_deg: 0 }
+}
+host { name: "east" address: "10.9.0.1" }
+host { name: "west" address: "10.9.0.2" }
+host { name: "ops" address: "10.9.0.3" }
+antenna { name: "e" hardware { host: "10.9.0.1" } monitor { database: "e.db" } }
+antenna { name: "w" hardware { host: "10.9.0.2" } monitor { database: "w.db" } }
+placement { process: "meridian-servo" host: "east" antenna: "e" }
+placement { process: "meridian-sim" host: "east" antenna: "e" }
+placement { process: "meridian-servo" host: "west" antenna: "w" }
+placement { process: "meridian-monitor" host: "ops" antenna: "w" }
+placement { process: "meridian-monitor" host: "ops" antenna: "e" }
+placement { process: "meridian-recorder" host: "ops" }
+)");
+}
+
+}  // namespace
+
+TEST(Launcher, AHostOfSeveralAntennasStartsEachAntennasProcessesWithItsName) {
+  const auto ops = ml::plan_host(two_antennas(), "ops", "/etc/meridian/pair.pbtxt", 7);
+  ASSERT_EQ(ops.size(), 3u);
+  // Process by process in the station's order, and within one the antennas in the file's order.
+  EXPECT_EQ(ops[0].name(), "meridian-monitor.e");
+  EXPECT_EQ(ops[1].name(), "meridian-monitor.w");
+  EXPECT_EQ(ops[2].name(), "meridian-recorder");
+  const std::vector<std::string> monitor = {
+      "--station", "/etc/meridian/pair.pbtxt", "--domain", "7", "--host", "ops", "--antenna", "w", "--clock",
+      "real"};
+  EXPECT_EQ(ops[1].args, monitor);
+  EXPECT_EQ(std::find(ops[2].args.begin(), ops[2].args.end(), "--antenna"), ops[2].args.end())
+      << "the recorder records the whole station";
+  const auto east = ml::plan_host(two_antennas(), "east", "f", 0);
+  ASSERT_EQ(east.size(), 2u);
+  EXPECT_EQ(east[0].name(), "meridian-sim.e");
+
+  meridian::launcher::UnitPaths paths{"/opt/meridian/bin", "/etc/meridian/pair.pbtxt", "", "", 7};
+  const auto u = meridian::launcher::systemd_units(two_antennas(), "ops", paths);
+  ASSERT_TRUE(u.count("meridian-pair-monitor-e.service"));
+  ASSERT_TRUE(u.count("meridian-pair-monitor-w.service"));
+  ASSERT_TRUE(u.count("meridian-pair-recorder.service"));
+  EXPECT_NE(u.at("meridian-pair-monitor-w.service").find("meridian-monitor of antenna w on ops"),
+            std::string::npos);
 }
