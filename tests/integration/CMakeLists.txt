@@ -14,7 +14,10 @@ target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE
                            MERIDIAN_JS_DIR="${MERIDIAN_JS_DIR}" MERIDIAN_NODE="${MERIDIAN_NODE}"
                            MERIDIAN_BUILD_DIR="${CMAKE_BINARY_DIR}" MERIDIAN_SANITIZED="${MERIDIAN_SANITIZE}")
 meridian_warnings(integration_test)
-add_dependencies(integration_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher meridian-discovery meridian-recorder meridian-web meridian-faults meridian-soak meridian_js_tools)
+# The multi-host tests' link with latency where the kernel has no netem qdisc.
+add_executable(meridian-delay-link delay_link.cpp)
+meridian_warnings(meridian-delay-link)
+add_dependencies(integration_test meridian-delay-link meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-monitor meridian-scenario meridianctl meridian-launcher meridian-discovery meridian-recorder meridian-web meridian-faults meridian-soak meridian_js_tools)
 # The real-time readiness verification drives the plant through its structural mode for a minute a run; a
 # neighbour test's load on a 2-core machine has twice made the servo refuse its encoder mid-run (the
 # servo's staleness and plausibility rules, acting as they should): it runs alone, and so do the

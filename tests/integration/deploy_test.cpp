@@ -4,6 +4,7 @@
 #include "harness.hpp"
 #include "netns.hpp"
 
+#include <cctype>
 #include <regex>
 
 #include "config/station.hpp"
@@ -800,20 +801,46 @@ void pass_across_hosts(bool resume) {
   const ErrorFigures across = error_figures(across_samples);
   within_one_host_bounds("", across);
   if (!resume) {
-    // 5 ms ± 2 ms on the ops and antenna links (both ways between them).
+    // 5 ms ± 2 ms between ops and antenna, both ways: netem on both hosts' links where the kernel has
+    // it; else the antenna's link through meridian-delay-link, a user-space relay that holds each frame
+    // as long (both ways, so also between antenna and tools).
     const std::string add0 = "tc -n " + hosts.ns("antenna") + " qdisc add dev v0b root netem delay 5ms 2ms";
     const std::string add1 = "tc -n " + hosts.ns("ops") + " qdisc add dev v1b root netem delay 5ms 2ms";
     std::string why;
-    if (Hosts::sh(add0, &why) && Hosts::sh(add1, &why)) {
-      const ErrorFigures slow = error_figures(status(100, 10));
-      within_one_host_bounds(" with netem 5 +- 2 ms", slow);
-      // The servo and the gateway share a host: the loop's inputs come no later than without latency.
-      EXPECT_LE(slow.late_inputs, across.late_inputs + 3);
-    } else {
-      std::printf("netem not available here (%s): the latency case is not run\n", why.c_str());
+    meridian::launch::Launcher relays;
+    const char* how = " with netem 5 +- 2 ms";
+    bool slowed = Hosts::sh(add0, &why) && Hosts::sh(add1, &why);
+    if (!slowed) {
+      while (!why.empty() && std::isspace(static_cast<unsigned char>(why.back()))) why.pop_back();
+      std::printf("netem not available here (%s): the antenna's link goes through meridian-delay-link\n",
+                  why.c_str());
+      Hosts::sh("tc -n " + hosts.ns("antenna") + " qdisc del dev v0b root 2>/dev/null");
+      slowed = hosts.delay_link(0, 5, 2, relays, dir / "delay-link.log", &why);
+      how = " through a 5 +- 2 ms relay";
     }
+    ASSERT_TRUE(slowed) << why;
+    const ErrorFigures slow = error_figures(status(100, 10));
+    within_one_host_bounds(how, slow);
+    // The servo and the gateway share a host: the loop's inputs come no later than without latency.
+    EXPECT_LE(slow.late_inputs, across.late_inputs + 3);
     Hosts::sh("tc -n " + hosts.ns("antenna") + " qdisc del dev v0b root 2>/dev/null");
     Hosts::sh("tc -n " + hosts.ns("ops") + " qdisc del dev v1b root 2>/dev/null");
+    if (relays.find("delay-link-0")) {
+      hosts.undelay_link(0, relays);
+      const std::string relayed = read_text(dir / "delay-link.log");
+      std::printf("%s", relayed.c_str());
+      // Frames went both ways through the relay, held 3 to 7 ms.
+      const std::regex way(R"(: ([0-9]+) frames, delay ([0-9.]+) ms mean \(([0-9.]+) to ([0-9.]+)\))");
+      int ways = 0;
+      for (auto it = std::sregex_iterator(relayed.begin(), relayed.end(), way); it != std::sregex_iterator();
+           ++it, ++ways) {
+        EXPECT_GT(std::stoull((*it)[1]), 200u) << relayed;
+        EXPECT_NEAR(std::stod((*it)[2]), 5.0, 0.3) << relayed;
+        EXPECT_GE(std::stod((*it)[3]), 3.0) << relayed;
+        EXPECT_LE(std::stod((*it)[4]), 7.0) << relayed;
+      }
+      EXPECT_EQ(ways, 2) << relayed;
+    }
     ASSERT_TRUE(settled(20)) << logs();
   }
   // The partition: blackhole routes between ops and antenna, both ways, for 3 s; the tools host watches.

@@ -66,6 +66,47 @@ struct Hosts {
     for (const auto& h : names) sh("ip netns del " + ns(h) + " 2>/dev/null");
     sh("ip netns del " + tag + "_sw 2>/dev/null");
   }
+  /// Latency on host i's link where the kernel has no netem qdisc: the host's switch port leaves the
+  /// bridge, and meridian-delay-link (in the switch's namespace, run by `procs`, its output in `log`)
+  /// relays every frame between it and a new port of the bridge, `delay_ms` ± `jitter_ms` later, both
+  /// ways. False, with the reason in `failed`, when it cannot.
+  bool delay_link(std::size_t i, double delay_ms, double jitter_ms, meridian::launch::Launcher& procs,
+                  const fs::path& log, std::string* failed) {
+    const std::string sw = tag + "_sw", port = "v" + std::to_string(i) + "a", d = "d" + std::to_string(i);
+    if (!sh("ip -n " + sw + " link add " + d + "a type veth peer name " + d + "b", failed) ||
+        !sh("ip -n " + sw + " link set " + d + "b master br0", failed) ||
+        !sh("ip -n " + sw + " link set " + d + "a up", failed) ||
+        !sh("ip -n " + sw + " link set " + d + "b up", failed))
+      return false;
+    meridian::launch::ProcessSpec spec;
+    spec.name = "delay-link-" + std::to_string(i);
+    spec.argv = {"/usr/sbin/ip",
+                 "netns",
+                 "exec",
+                 sw,
+                 kBin + "/meridian-delay-link",
+                 port,
+                 d + "a",
+                 std::to_string(delay_ms),
+                 std::to_string(jitter_ms)};
+    spec.log = log;
+    auto& relay = procs.start(spec);
+    // Relaying (its sockets open) before the port leaves the bridge: frames are doubled for a moment,
+    // never lost.
+    if (!eventually(5, [&] { return read_text(log).find(" <-> ") != std::string::npos || !relay.alive(); }) ||
+        !relay.alive()) {
+      if (failed) *failed = "meridian-delay-link did not start: " + read_text(log);
+      return false;
+    }
+    return sh("ip -n " + sw + " link set " + port + " nomaster", failed);
+  }
+  /// Host i's link as it was: its port back on the bridge, then the relay stopped and its ports removed.
+  void undelay_link(std::size_t i, meridian::launch::Launcher& procs) {
+    const std::string sw = tag + "_sw", d = "d" + std::to_string(i);
+    sh("ip -n " + sw + " link set v" + std::to_string(i) + "a master br0");
+    if (auto* relay = procs.find("delay-link-" + std::to_string(i))) relay->stop();
+    sh("ip -n " + sw + " link del " + d + "a 2>/dev/null");
+  }
   /// The command line that runs `cmd` on `host`.
   std::vector<std::string> on(const std::string& host, std::vector<std::string> cmd) const {
     std::vector<std::string> v = {"/usr/sbin/ip", "netns", "exec", ns(host)};
