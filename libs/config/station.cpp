@@ -309,6 +309,21 @@ void check_placement(const TextProtoFile& file, const Station& s) {
                                                   " is antenna '" + views[j].name() +
                                                   "''s hardware link too: each antenna's sim or hardware "
                                                   "listens on its own port");
+  // A console never on the port where a sim of the same host listens for its gateway.
+  for (const auto& web : s.placement()) {
+    if (web.process() != "meridian-web") continue;
+    const int kw = antenna_index(web.antenna());
+    for (const auto& sim : s.placement()) {
+      if (sim.process() != "meridian-sim" || sim.host() != web.host() || kw < 0) continue;
+      const int ks = antenna_index(sim.antenna());
+      if (ks >= 0 && views[ks].hardware().port() == views[kw].web().port())
+        throw where[kw].error("web.port",
+                              "port " + std::to_string(views[kw].web().port()) + " of host '" + web.host() +
+                                  "' is where the sim" +
+                                  (several ? " of antenna '" + sim.antenna() + "'" : std::string()) +
+                                  " listens for its gateway (hardware.port)");
+    }
+  }
   // On a host that two antennas share: each console on its own port, each monitor with its own database.
   for (int i = 0; i < s.placement_size(); ++i)
     for (int j = 0; j < i; ++j) {

@@ -530,6 +530,15 @@ TEST(StationFile, AntennasAndTheirPlacementsAreRefusedWhereTheyStand) {
       {two_antennas(hosts + "placement { process: \"meridian-sim\" host: \"b\" antenna: \"west\" }\n"),
        // west writes a hardware section, without its host: refused there, where the host belongs
        "antenna[1].hardware.host: '127.0.0.1': the sim is placed on host 'b' (10.9.0.2)"},
+      {two_antennas(hosts + "placement { process: \"meridian-sim\" host: \"a\" antenna: \"west\" }\n"
+                            "placement { process: \"meridian-web\" host: \"a\" antenna: \"east\" }\n"
+                            "antenna { name: \"n\" hardware { port: 8765 } }\n"
+                            "placement { process: \"meridian-sim\" host: \"a\" antenna: \"n\" }\n"),
+       "web.port: port 8765 of host 'a' is where the sim of antenna 'n' listens for its gateway"},
+      {good_body() + hosts +
+           "hardware { port: 8765 }\nplacement { process: \"meridian-sim\" host: \"a\" }\n"
+           "placement { process: \"meridian-web\" host: \"a\" }\n",
+       "web.port: port 8765 of host 'a' is where the sim listens for its gateway (hardware.port)"},
       {two_antennas(hosts + "placement { process: \"meridian-web\" host: \"a\" antenna: \"east\" }\n"
                             "placement { process: \"meridian-web\" host: \"a\" antenna: \"west\" }\n"),
        "web.port: port 8765 is the console of antenna 'east' too, on host 'a'"},
