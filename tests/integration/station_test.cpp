@@ -52,6 +52,34 @@ TEST(Station, OneDegreeStepAt20HzAgainstTheNearContinuousLoop) {
   EXPECT_NEAR(sct["servo_rate_hz"].get<double>(), 1000.0, 1e-9);
 }
 
+TEST(Station, AScenarioRunsTheAntennaItNamesOfAStationOfSeveral) {
+  // The 2.11 step on antenna west of the pair station (deploy/stations/pair.pbtxt): west's view of the
+  // station file, its processes alone, each given --antenna west, the summary keyed by it.
+  const auto dir = out_dir("scenario_antenna");
+  const std::vector<std::pair<std::string, std::string>> pair = {
+      {"deploy/stations/sim40.pbtxt", "deploy/stations/pair.pbtxt"}};
+  const fs::path west = variant("step.pbtxt", "antenna: \"west\"\n", dir / "west", pair);
+  const json s = scenario(west.string(), dir / "run");
+  EXPECT_EQ(s.value("station", ""), "pair");
+  EXPECT_EQ(s.value("antenna", ""), "west");
+  const json* step = segment(s, "step");
+  ASSERT_TRUE(step && step->contains("step")) << s.dump();
+  EXPECT_TRUE((*step)["step"]["settled"].get<bool>());
+  EXPECT_NE(read_text(dir / "run" / "meridian-servo.log").find("meridian-servo: west domain"),
+            std::string::npos)
+      << log_tail(dir / "run" / "meridian-servo.log");
+  // Naming no antenna, or one the station does not have, is refused before anything starts.
+  for (const auto& [extra, want] : {std::pair<std::string, std::string>{
+                                        "", "antenna: missing: the station has the antennas 'east', 'west'"},
+                                    {"antenna: \"north\"\n", "antenna: 'north' is not an antenna of"}}) {
+    const fs::path sc = variant("step.pbtxt", extra, dir / ("refused" + std::to_string(extra.size())), pair);
+    const CmdResult r =
+        run(kBin + "/meridian-scenario " + sc.string() + " --out " + (dir / "refused").string());
+    EXPECT_NE(r.rc, 0);
+    EXPECT_NE(r.out.find(want), std::string::npos) << r.out;
+  }
+}
+
 TEST(Station, RampSteadyStateErrorGoesToZero) {
   // Type II: at 1 deg/s the servo error (command minus encoder) decays to zero; the last 4 s average
   // below 0.01 mrad on each axis.

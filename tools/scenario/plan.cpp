@@ -63,6 +63,19 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
   } catch (const meridian::config::ConfigError& e) {
     throw file.error("station", e.what());
   }
+  if (plan.station.station.antenna_size() > 0 || sc.has_antenna()) {
+    std::string list;
+    for (const auto& a : meridian::config::antenna_names(plan.station.station))
+      list += (list.empty() ? "'" : ", '") + a + "'";
+    if (sc.antenna().empty())
+      throw file.error("antenna", "missing: the station has the antennas " + list + "; name the one to run");
+    try {
+      plan.station = meridian::config::load_station(station_path, sc.antenna());
+    } catch (const meridian::config::ConfigError&) {
+      throw file.error("antenna",
+                       "'" + sc.antenna() + "' is not an antenna of " + station_path + " (" + list + ")");
+    }
+  }
   // The true starting angles must lie within the software limits (the sim starts the axes there).
   for (int i = 0; i < sc.initial().axis_deg_size(); ++i) {
     const auto& ax = plan.station.station.mount().axis(i);

@@ -389,6 +389,11 @@ class Run {
                std::to_string(dom_),
                "--stats",
                (out_ / (name + "." + std::to_string(start) + ".stats.json")).string()};
+    // The scenario's antenna of a station of several: each of its processes serves it.
+    if (!plan_.station.antenna.empty() && meridian::config::serves_one_antenna(name)) {
+      ps.argv.push_back("--antenna");
+      ps.argv.push_back(plan_.station.antenna);
+    }
     ps.argv.insert(ps.argv.end(), extra_[name].begin(), extra_[name].end());
     ps.log = out_ / (name + ".log");
     return ps;
@@ -917,7 +922,8 @@ class Run {
     const auto& station = plan_.station.station;
     summary = {
         {"scenario", plan_.name},
-        {"station", st.antenna},
+        {"station", plan_.station.name},
+        {"antenna", st.antenna},
         {"clock", lockstep_ ? "lockstep" : "realtime"},
         {"servo_rate_hz", plan_.rate_hz},
         {"feed_forward", plan_.scenario.has_feed_forward() ? json(plan_.scenario.feed_forward())
