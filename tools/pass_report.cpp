@@ -302,6 +302,9 @@ PassReport write_pass_report(const fs::path& input, const fs::path& out_dir) {
   h << "<h1>Pass report: " << html_escape(title) << "</h1>\n<p class=\"meta\">";
   if (summary.contains("station"))
     h << "station " << html_escape(summary["station"].get<std::string>()) << " · ";
+  if (summary.contains("antenna") && summary["antenna"].is_string() &&
+      summary["antenna"] != summary["station"])
+    h << "antenna " << html_escape(summary["antenna"].get<std::string>()) << " · ";
   if (summary.contains("target"))
     h << "target " << html_escape(summary["target"].get<std::string>()) << " · ";
   if (summary.contains("clock")) h << html_escape(summary["clock"].get<std::string>()) << " · ";
