@@ -158,8 +158,8 @@ def run_one(bin_dir, work, n, with_servers, seconds):
 
 def markdown(res):
     lines = ["| discovery | antennas | every process seen after (s) | CPU per antenna, mean (% of a core) | "
-             "servers' CPU (%) / RSS (MB) | servos in PROGRAM | worst servo error (mrad) | discovery traffic "
-             "(kB/s) | user traffic (kB/s) |", "| --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: |"]
+             "servers' CPU (%) / RSS (MB) | servos in PROGRAM | servo error at the end, worst (mrad) | discovery "
+             "traffic (kB/s) | user traffic (kB/s) |", "| --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: |"]
     for r in res["runs"]:
         if "error" in r:
             lines.append(f"| {r['mode']} | {r['antennas']} | {r['error']} | | | | | | |")
