@@ -6,6 +6,7 @@
 
 #include <cctype>
 #include <regex>
+#include <set>
 
 #include "config/station.hpp"
 #include "time/clock.hpp"
@@ -388,6 +389,8 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
   placements +=
       "placement { process: \"meridian-predict\" host: \"local\" antenna: \"west\" arg: \"--no-such-option\" "
       "}\n";
+  // So does the recorder, which serves the whole station: its alarm is every antenna's.
+  placements += "placement { process: \"meridian-recorder\" host: \"local\" arg: \"--no-such-option\" }\n";
   const fs::path st = placed_station(dir, east_port, placements);
   meridian::launch::Launcher procs;
   auto& launcher = start_launcher(procs, st, dir, lease.domain());
@@ -451,10 +454,11 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
 
   // West's predict in a crash loop: the launcher's alarm is keyed by west.
   ASSERT_TRUE(eventually(20, [&] {
-    return read_text(dir / "launcher.log").find("restarts stopped") != std::string::npos;
+    return count_of(read_text(dir / "launcher.log"), "restarts stopped") >= 2;  // predict and recorder
   })) << read_text(dir / "launcher.log");
   const std::string log = read_text(dir / "launcher.log");
   EXPECT_EQ(count_of(log, "restarted meridian-predict.west"), 2u) << log;
+  EXPECT_NE(log.find("meridian-recorder on host local exit code"), std::string::npos) << log;
   EXPECT_NE(log.find("meridian-predict.west on host local exit code"), std::string::npos) << log;
   EXPECT_NE(log.find("3 exits within 60 s"), std::string::npos) << log;
   EXPECT_TRUE(eventually(15, [&] {
@@ -462,11 +466,19 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
     return service_of(s.out, "sim40", "meridian-launcher@local").value("state", "") == "SERVICE_DEGRADED";
   })) << s.out;
   const CmdResult alarm = run(ctl + "echo meridian/alarm --count 0 --timeout 3 --json");
-  bool west_alarm = false;
-  for (const auto& a : json_lines(alarm.out))
-    west_alarm = west_alarm || (a.value("code", "") == "launch.crash_loop.predict" &&
-                                a.value("antenna", "") == "west" && a.value("active", false));
+  bool west_alarm = false, east_predict = false;
+  std::set<std::string> recorder_alarm;
+  for (const auto& a : json_lines(alarm.out)) {
+    if (!a.value("active", false)) continue;
+    if (a.value("code", "") == "launch.crash_loop.predict") {
+      west_alarm = west_alarm || a.value("antenna", "") == "west";
+      east_predict = east_predict || a.value("antenna", "") == "east";
+    }
+    if (a.value("code", "") == "launch.crash_loop.recorder") recorder_alarm.insert(a.value("antenna", ""));
+  }
   EXPECT_TRUE(west_alarm) << alarm.out;
+  EXPECT_FALSE(east_predict) << alarm.out;
+  EXPECT_EQ(recorder_alarm, (std::set<std::string>{"east", "west"})) << alarm.out;
 
   // West's servo killed: started again; east's runs on, the same process.
   s = run(ctl + "status --json --wait 1");

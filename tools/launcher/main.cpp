@@ -36,10 +36,25 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+/// Where the alarms about one process go: its antenna's writer; for a station-wide process of a station of
+/// several antennas (the recorder, which records them all), every antenna's, so that each antenna's
+/// monitor holds it.
+struct AlarmsOf {
+  std::vector<meridian::node::AlarmWriter*> to;
+  template <class... A>
+  void set(const A&... a) {
+    for (auto* w : to) w->set(a...);
+  }
+  template <class... A>
+  void raise(const A&... a) {
+    for (auto* w : to) w->raise(a...);
+  }
+};
+
 struct Supervised {
   meridian::launch::Process* proc = nullptr;
-  std::string service;                            // its binary's name, as its ServiceState names it
-  meridian::node::AlarmWriter* alarms = nullptr;  // its antenna's (the station's for a station-wide one)
+  std::string service;  // its binary's name, as its ServiceState names it
+  AlarmsOf alarms;
   ml::RestartPolicy policy;
   ml::Watchdog dog;
   bool frozen = false;  // killed by the watchdog: its alarm clears once the next instance has run a while
@@ -118,9 +133,14 @@ int main(int argc, char** argv) {
       spec.argv.push_back(exe.string());
       spec.argv.insert(spec.argv.end(), p.args.begin(), p.args.end());
       spec.log = logs / (p.name() + ".log");
+      AlarmsOf to;
+      if (!p.antenna.empty() || st.antenna_size() == 0)
+        to.to.push_back(&alarms_of(p.antenna));
+      else
+        for (const auto& a : st.antenna()) to.to.push_back(&alarms_of(a.name()));
       Supervised one{&launcher.add(spec),
                      p.process,
-                     &alarms_of(p.antenna),
+                     to,
                      ml::RestartPolicy(st.supervision()),
                      ml::Watchdog(st.supervision().watchdog_s()),
                      false,
@@ -145,10 +165,10 @@ int main(int argc, char** argv) {
     // Every process's heartbeat (its ServiceState, state class), for the watchdog.
     auto states = node.participant().reader<meridian::dds::topic::ServiceState>();
     for (auto& s : sup) {  // a crash loop of an earlier launcher is over once this one starts the process
-      s.alarms->set(crash_code(s.service), false, msg::SEVERITY_SERIOUS,
-                    "started again by the launcher of host " + host.name(), node.clock().now());
-      s.alarms->set(frozen_code(s.service), false, msg::SEVERITY_SERIOUS,
-                    "started again by the launcher of host " + host.name(), node.clock().now());
+      s.alarms.set(crash_code(s.service), false, msg::SEVERITY_SERIOUS,
+                   "started again by the launcher of host " + host.name(), node.clock().now());
+      s.alarms.set(frozen_code(s.service), false, msg::SEVERITY_SERIOUS,
+                   "started again by the launcher of host " + host.name(), node.clock().now());
       s.proc->start();
       s.started = now_s();
       spdlog::info("started {} (pid {})", s.proc->name(), s.proc->pid());
@@ -175,8 +195,8 @@ int main(int argc, char** argv) {
         if (s.frozen && s.heard_again && t - *s.heard_again >= std::max(5.0, st.supervision().watchdog_s())) {
           s.frozen = false;
           s.heard_again.reset();
-          s.alarms->set(frozen_code(s.service), false, msg::SEVERITY_SERIOUS,
-                        "running again (pid " + std::to_string(s.proc->pid()) + ")", node.clock().now());
+          s.alarms.set(frozen_code(s.service), false, msg::SEVERITY_SERIOUS,
+                       "running again (pid " + std::to_string(s.proc->pid()) + ")", node.clock().now());
         }
       for (auto& s : sup) {
         if (s.given_up) continue;
@@ -199,7 +219,7 @@ int main(int argc, char** argv) {
                         s.proc->name().c_str(), static_cast<int>(s.proc->pid()), host.name().c_str(),
                         s.dog.silent_s(t), st.supervision().watchdog_s());
           spdlog::error("{}", why);
-          s.alarms->raise(frozen_code(s.service), msg::SEVERITY_SERIOUS, why, node.clock().now());
+          s.alarms.raise(frozen_code(s.service), msg::SEVERITY_SERIOUS, why, node.clock().now());
           s.frozen = true;
           s.heard_again.reset();
           s.dog.started();
@@ -217,7 +237,7 @@ int main(int argc, char** argv) {
                                   s.policy.why() + ", restarts stopped (see " + s.proc->spec().log.string() +
                                   ")";
           spdlog::error("{}", why);
-          s.alarms->raise(code, msg::SEVERITY_SERIOUS, why, node.clock().now());
+          s.alarms.raise(code, msg::SEVERITY_SERIOUS, why, node.clock().now());
         } else {
           spdlog::warn("{} {}: restart in {:.1f} s", s.proc->name(), how, s.policy.delay());
         }
