@@ -17,7 +17,6 @@ import argparse
 import json
 import os
 import re
-import signal
 import subprocess
 import sys
 import tempfile
@@ -66,33 +65,6 @@ def pids_of(station):
         elif "--antenna" in argv:
             out.setdefault(argv[argv.index("--antenna") + 1], {})[exe] = int(pid)
     return out
-
-
-def capture(domain, servers, seconds, d):
-    """Loopback UDP bytes per second, discovery (the domain's metatraffic ports, the servers' ports) and user
-    data (the domain's user ports), by the RTPS port formula as loop_levers.capture."""
-    base = 7400 + 250 * domain
-    pcap = os.path.join(d, "lo.pcap")
-    flt = f"udp and (dst portrange {base}-{base + 249}" + "".join(f" or dst port {p}" for p in servers) + ")"
-    p = subprocess.Popen(["tcpdump", "-i", "lo", "-n", "-q", "-w", pcap, flt], stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL)
-    time.sleep(seconds)
-    p.send_signal(signal.SIGINT)
-    p.wait()
-    out = subprocess.run(["tcpdump", "-r", pcap, "-n", "-q"], capture_output=True, text=True).stdout
-    meta = user = 0
-    for line in out.splitlines():
-        m = re.search(r"\.(\d+): UDP, length (\d+)", line)
-        if not m:
-            continue
-        port, n = int(m.group(1)), int(m.group(2))
-        off = port - base
-        if port in servers or off == 0 or (off >= 10 and off % 2 == 0):
-            meta += n
-        else:
-            user += n
-    os.remove(pcap)
-    return {"discovery_bytes_per_s": meta / seconds, "user_bytes_per_s": user / seconds}
 
 
 def ctl(bin_dir, domain, station, *args):
@@ -150,7 +122,7 @@ def run_one(bin_dir, work, n, with_servers, seconds):
         st = json.loads(ctl(bin_dir, domain, station, "status", "--json", "--wait", "2").stdout)
         res["servo"] = {a: {"mode": s["mode"], "error_mrad": max(abs(x["error_rad"]) for x in s["axis"]) * 1e3,
                             "late_inputs": s["late_inputs"]} for a, s in st.get("servos", {}).items()}
-        res["traffic"] = capture(domain, servers, 10, d)
+        res["traffic"] = ll.capture(domain, 10, d, servers)
     finally:
         procs.stop()
     return res
@@ -165,12 +137,14 @@ def markdown(res):
             lines.append(f"| {r['mode']} | {r['antennas']} | {r['error']} | | | | | | |")
             continue
         cpu = r["cpu_pct_per_antenna"]
+        tr = r.get("traffic") or {}  # None without tcpdump
         prog = sum(1 for s in r["servo"].values() if s["mode"] == "MODE_PROGRAM")
         srv = f"{r['cpu_pct_servers']:.1f} / {r['rss_mb_servers']:.0f}" if r["mode"] == "servers" else "—"
         lines.append(f"| {r['mode']} | {r['antennas']} | {r['discovered_s']:.1f} | {sum(cpu.values()) / len(cpu):.1f} | "
                      f"{srv} | {prog} of {len(r['servo'])} | "
                      f"{max(s['error_mrad'] for s in r['servo'].values()):.3f} | "
-                     f"{r['traffic']['discovery_bytes_per_s'] / 1e3:.1f} | {r['traffic']['user_bytes_per_s'] / 1e3:.1f} |")
+                     f"{tr.get('discovery_bytes_per_s', float('nan')) / 1e3:.1f} | "
+                     f"{tr.get('user_bytes_per_s', float('nan')) / 1e3:.1f} |")
     return "\n".join(lines) + "\n"
 
 

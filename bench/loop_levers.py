@@ -343,14 +343,16 @@ def station_run(bin_dir, work, seconds):
             "tracking_services": total(tracking, tools)}
 
 
-def capture(domain, seconds, pcap_dir):
+def capture(domain, seconds, pcap_dir, meta_ports=()):
     """Loopback UDP bytes for `seconds`, split into the domain's metatraffic (discovery) and user ports by
-    the RTPS port formula: 7400 + 250 d + {0 multicast meta, 1 multicast user, 10 + 2 p meta, 11 + 2 p user}."""
+    the RTPS port formula: 7400 + 250 d + {0 multicast meta, 1 multicast user, 10 + 2 p meta, 11 + 2 p user};
+    `meta_ports` (discovery servers' ports) count as metatraffic too."""
     if not shutil.which("tcpdump"):
         return None
     base = 7400 + 250 * domain
     pcap = os.path.join(pcap_dir, f"lo-{domain}.pcap")
-    p = subprocess.Popen(["tcpdump", "-i", "lo", "-n", "-q", "-w", pcap, f"udp and dst portrange {base}-{base + 249}"],
+    flt = f"udp and (dst portrange {base}-{base + 249}" + "".join(f" or dst port {p}" for p in meta_ports) + ")"
+    p = subprocess.Popen(["tcpdump", "-i", "lo", "-n", "-q", "-w", pcap, flt],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     time.sleep(seconds)
     p.send_signal(signal.SIGINT)
@@ -361,8 +363,9 @@ def capture(domain, seconds, pcap_dir):
         m = re.search(r"\.(\d+): UDP, length (\d+)", line)
         if not m:
             continue
-        off, n = int(m.group(1)) - base, int(m.group(2))
-        if off == 0 or (off >= 10 and off % 2 == 0):
+        port, n = int(m.group(1)), int(m.group(2))
+        off = port - base
+        if port in meta_ports or off == 0 or (off >= 10 and off % 2 == 0):
             meta += n
         else:
             user += n

@@ -99,7 +99,7 @@ int status(meridian::dds::Participant& p, const std::string& antenna, double wai
     std::this_thread::sleep_for(50ms);
   }
   if (as_json) {
-    // "servo": the antenna's (the last seen of several when none is named); "servos": each antenna's.
+    // "servo": the named antenna's (with none named, the last by name); "servos": each antenna's.
     json out = {{"services", json::array()}, {"servos", json::object()}};
     for (const auto& [k, s] : seen) out["services"].push_back(s);
     for (const auto& [a, x] : servos) out["servos"][a] = x;
@@ -1035,13 +1035,10 @@ int main(int argc, char** argv) {
     // several antennas names one for everything but what lists them all (status, the live alarms, echo),
     // and what it sends then stays in that antenna's partition: only its processes hear it.
     const auto station = meridian::config::load_station(station_path, antenna);
-    if (antenna.empty() && station.station.antenna_size() > 0 && !(*st || *echo || (*al && !al_history))) {
-      std::string list;
-      for (const auto& a : meridian::config::antenna_names(station.station))
-        list += (list.empty() ? "'" : ", '") + a + "'";
-      throw std::runtime_error(station_path + ": this station has the antennas " + list +
+    if (antenna.empty() && station.station.antenna_size() > 0 && !(*st || *echo || (*al && !al_history)))
+      throw std::runtime_error(station_path + ": this station has the antennas " +
+                               meridian::config::quoted_antenna_names(station.station) +
                                ": --antenna NAME says which one this is for");
-    }
     const bool of_one = !antenna.empty() && !station.antenna.empty();  // named in a station of several
     if (antenna.empty() && station.station.antenna_size() == 0) antenna = station.station.name();
     const auto d = domain >= 0 ? static_cast<std::uint32_t>(domain) : station.station.dds().domain();

@@ -116,7 +116,8 @@ void check_ranges(const Where& file, const pb::Message& m, const std::string& pr
   }
 }
 
-void check_placement(const TextProtoFile& file, const Station& s);
+void check_placement(const TextProtoFile& file, const Station& s, const std::vector<Station>& views,
+                     const std::vector<Where>& where);
 
 /// A station's or an antenna's name: it keys topics and names a DDS partition.
 void check_name(const TextProtoFile& file, const std::string& field, const std::string& name,
@@ -211,17 +212,28 @@ void validate(const TextProtoFile& file, const Station& s) {
       for (int j = 0; j < i; ++j)
         if (s.antenna(j).name() == name) throw file.error(p, "antenna '" + name + "' is declared twice");
     }
-    for (int i = 0; i < s.antenna_size(); ++i)
-      check_sections(Where(file, i, s.antenna(i).name()), antenna_view(s, s.antenna(i).name()));
   }
-  check_placement(file, s);
+  // Each antenna's view (the station itself when it has no antenna entries) and where its refusals point.
+  std::vector<Station> views;
+  std::vector<Where> where;
+  if (s.antenna_size() == 0) {
+    views.push_back(s);
+    where.emplace_back(file);
+  }
+  for (int i = 0; i < s.antenna_size(); ++i) {
+    views.push_back(antenna_view(s, s.antenna(i).name()));
+    where.emplace_back(file, i, s.antenna(i).name());
+    check_sections(where.back(), views.back());
+  }
+  check_placement(file, s, views, where);
 }
 
 /// Hosts and placements: names and addresses unique, every placement a station process on a declared
 /// host (and, in a station of several antennas, of a declared antenna), no process of one antenna twice
 /// on one host, and the hardware address where the sim is placed; each antenna's own hardware link, and
 /// on a host it shares with another antenna, its own console port and monitor database.
-void check_placement(const TextProtoFile& file, const Station& s) {
+void check_placement(const TextProtoFile& file, const Station& s, const std::vector<Station>& views,
+                     const std::vector<Where>& where) {
   for (int i = 0; i < s.host_size(); ++i) {
     const auto& h = s.host(i);
     const std::string p = "host[" + std::to_string(i) + "].";
@@ -240,25 +252,13 @@ void check_placement(const TextProtoFile& file, const Station& s) {
                          "hosts '" + s.host(j).name() + "' and '" + h.name() + "' share " + h.address());
     }
   }
-  // Each antenna's view (the station itself when it has no antenna entries) and where its refusals point.
   const bool several = s.antenna_size() > 0;
-  std::vector<Station> views;
-  std::vector<Where> where;
-  if (!several) {
-    views.push_back(s);
-    where.emplace_back(file);
-  }
-  for (int i = 0; i < s.antenna_size(); ++i) {
-    views.push_back(antenna_view(s, s.antenna(i).name()));
-    where.emplace_back(file, i, s.antenna(i).name());
-  }
   auto antenna_index = [&](const std::string& name) {
     for (int i = 0; i < s.antenna_size(); ++i)
       if (s.antenna(i).name() == name) return i;
     return several ? -1 : 0;
   };
-  std::string antenna_list;
-  for (const auto& a : s.antenna()) antenna_list += (antenna_list.empty() ? "'" : ", '") + a.name() + "'";
+  const std::string antenna_list = quoted_antenna_names(s);
   for (int i = 0; i < s.placement_size(); ++i) {
     const auto& pl = s.placement(i);
     const std::string p = "placement[" + std::to_string(i) + "].";
@@ -489,6 +489,12 @@ std::vector<std::string> antenna_names(const Station& station) {
   return out;
 }
 
+std::string quoted_antenna_names(const Station& station) {
+  std::string list;
+  for (const auto& a : antenna_names(station)) list += (list.empty() ? "'" : ", '") + a + "'";
+  return list;
+}
+
 Station antenna_view(const Station& station, const std::string& name) {
   namespace pb = google::protobuf;
   if (station.antenna_size() == 0) {
@@ -497,13 +503,11 @@ Station antenna_view(const Station& station, const std::string& name) {
                              "' (it declares no antenna entries)");
   }
   const Antenna* entry = nullptr;
-  std::string list;
-  for (const auto& a : station.antenna()) {
+  for (const auto& a : station.antenna())
     if (a.name() == name) entry = &a;
-    list += (list.empty() ? "'" : ", '") + a.name() + "'";
-  }
   if (!entry)
-    throw std::runtime_error("no antenna '" + name + "' in this station (its antennas: " + list + ")");
+    throw std::runtime_error("no antenna '" + name +
+                             "' in this station (its antennas: " + quoted_antenna_names(station) + ")");
   Station view = station;
   view.clear_antenna();
   view.set_name(name);

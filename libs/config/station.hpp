@@ -24,6 +24,8 @@ StationFile load_station(const std::string& path, const std::string& antenna = "
 
 /// The names of the station's antennas: its `antenna` entries', or its own name when it has none.
 std::vector<std::string> antenna_names(const Station& station);
+/// The same names quoted and joined for a message: "'east', 'west'".
+std::string quoted_antenna_names(const Station& station);
 
 /// The station as the processes of antenna `name` see it: a station of one antenna named `name`, each
 /// section the antenna's entry writes standing in for the station's (a field it sets replaces the

@@ -209,13 +209,10 @@ Node::Node(const Options& options) : options_(options) {
   // A station of several antennas: a process of one antenna names it; a station-wide one keys its own
   // samples by the station's name and reads and writes every antenna's partition.
   const bool several = station_.station.antenna_size() > 0;
-  if (several && !options.station_wide) {
-    std::string list;
-    for (const auto& a : meridian::config::antenna_names(station_.station))
-      list += (list.empty() ? "'" : ", '") + a + "'";
-    throw std::runtime_error(station_.path + ": this station has the antennas " + list +
+  if (several && !options.station_wide)
+    throw std::runtime_error(station_.path + ": this station has the antennas " +
+                             meridian::config::quoted_antenna_names(station_.station) +
                              ": --antenna NAME says which one " + options.binary + " serves");
-  }
   const std::uint32_t domain =
       options.domain >= 0 ? static_cast<std::uint32_t>(options.domain) : station_.station.dds().domain();
   participant_ = open_participant(station_, domain, options.binary, options.host, options.discovery_server,

@@ -64,9 +64,7 @@ Plan load_plan(const std::string& path, const std::string& track_mode) {
     throw file.error("station", e.what());
   }
   if (plan.station.station.antenna_size() > 0 || sc.has_antenna()) {
-    std::string list;
-    for (const auto& a : meridian::config::antenna_names(plan.station.station))
-      list += (list.empty() ? "'" : ", '") + a + "'";
+    const std::string list = meridian::config::quoted_antenna_names(plan.station.station);
     if (sc.antenna().empty())
       throw file.error("antenna", "missing: the station has the antennas " + list + "; name the one to run");
     try {
