@@ -354,6 +354,12 @@ struct MonitorNode::Impl {
       }
     }
     if (sent) pending_actions[mode_seq] = {codes, c.mode(), now() + meridian::time::nanoseconds(2.0)};
+    // A readiness verification stops here: the antenna is the safety action's now, whatever mode its
+    // phase had it in (in STANDBY already, the run would otherwise drive on after the alarm).
+    if (readiness_run) {
+      readiness_run->abort("alarm " + list + " " + what + " (its safety action)");
+      finish_readiness();
+    }
   }
 
   void failed_action(const std::string& code, const std::string& why) {

@@ -282,6 +282,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
     // The servo ends the brake hold test by itself, braked: held, or at once on a slip.
     if (phase_ == Phase::kBrakeHold && s.mode == SeenMode::kStandby) {
       hold_end_at_ = s.t;
+      collected_.insert(Phase::kBrakeHold);
       servo_slipped_axis_ = s.brake_test_slipped_axis;
       return finish(s);
     }
@@ -315,6 +316,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
     case Phase::kTowerOffsetCollect:
       add(tower_offset_, s);
       if (in_phase < tower_collect_s_) return std::nullopt;
+      collected_.insert(phase_);
       return to_rest(s);
     case Phase::kSlowSettle:
     case Phase::kFastSettle:
@@ -331,10 +333,12 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
         for (const char* ch : {"ac_mains", "dc_28v", "dc_p15v", "dc_n15v"})
           ask_record("power", ch, kPowerBurstHz, kPowerBurstCount, s.t);
       if (in_phase < collect_s_) return std::nullopt;
+      collected_.insert(phase_);
       return go(Phase::kFastSettle, s, SeenMode::kManualRate, fast_rad_s_, fast_rad_s_);
     case Phase::kFast:
       add(fast_, s);
       if (in_phase < collect_s_) return std::nullopt;
+      collected_.insert(phase_);
       // 2.5 as the report takes it: the tach at 800 Hz through the stop, recorded by the hardware.
       for (const char* ch : {"tach1", "tach2"})
         ask_record("brake", ch, kBrakeRecordHz, kBrakeRecordCount, s.t - meridian::time::nanoseconds(0.1));
@@ -345,6 +349,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       if (brake_at_ < 0) brake_at_ = static_cast<long>(brake_.t.size());
       add(brake_, s);
       if (since < brake_s_) return std::nullopt;
+      collected_.insert(phase_);
       return go(Phase::kHold, s, SeenMode::kManualPosition, s.angle_rad[0], s.angle_rad[1]);
     case Phase::kRest: {
       // 2.6 starts the run from rest, before any stop has set the structure ringing (its spring torque
@@ -413,12 +418,14 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
         moved = moved && std::abs(s.angle_rad[i] - creep_start_[i]) > creep_band_[i] + 8.0 * lsb;
       }
       if (!moved && since < creep_max_s_) return std::nullopt;
+      collected_.insert(phase_);
       return go(Phase::kRateStep, s, SeenMode::kManualRate, slow_rad_s_, slow_rad_s_);
     }
     case Phase::kRateStep:
       // 2.10: the rate loop's response to a step from the creep to the slow rate.
       add(rate_step_, s);
       if (in_phase < rate_step_s_) return std::nullopt;
+      collected_.insert(phase_);
       return to_slow_run(s);  // already at the slow rate: it settles and 2.4/2.9 take their samples
     case Phase::kHold:
       if (since < settle_s_) return std::nullopt;
@@ -428,6 +435,7 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
       // 2.11: the position loop's response to the TEST step.
       add(position_step_, s);
       if (since < position_step_s_) return std::nullopt;
+      collected_.insert(phase_);
       if (!brake_tested_) return to_rest(s);  // then the brake hold test
       return finish(s);
     case Phase::kAwaitRecordings:
@@ -496,9 +504,15 @@ void ReadinessRun::abort(const std::string& why) {
   if (phase_ == Phase::kDone) return;
   aborted_ = why;
   phase_ = Phase::kDone;
-  json tests = json::array(), diagnosis = json::array();
-  std::string message = "NOT_READY: the readiness run stopped: " + why;
-  // Its figures are not taken, but each axis's supply pressure is there to be read in every frame: P1
+  // The figures of every phase it finished (judged as in a whole run), the others listed as not
+  // measured; the verdict is NOT_READY whatever they say: the antenna was not proven ready.
+  evaluate();
+  json tests = report_["tests"], diagnosis = report_["diagnosis"];
+  std::string found = report_["message"].get<std::string>();
+  found = found.substr(found.find(": ") + 2);
+  std::string message = "NOT_READY: the readiness run stopped: " + why + "; " +
+                        (diagnosis.empty() ? std::string("what it measured is within its limits") : found);
+  // Each axis's supply pressure is there to be read in every frame, whatever phase the run stopped in: P1
   // over the last second (the median: the frame the drive stopped in may be a transient) against the
   // nominal supply, as 2.9 takes it. A pump that lost its pressure, whose CRITICAL alarm braked the
   // antenna under the run, is named from it.
@@ -521,8 +535,11 @@ void ReadinessRun::abort(const std::string& why) {
                                   v.size(), kSupplyWindowS)}});
     if (ok) continue;
     const std::string evidence = pump_evidence(p1, p1_nom);
-    diagnosis.push_back(
-        {{"component", "hydraulic_pump"}, {"axis", i + 1}, {"evidence", evidence}, {"severity", "SERIOUS"}});
+    // First: what the run stopped under.
+    diagnosis.insert(diagnosis.begin(), json{{"component", "hydraulic_pump"},
+                                             {"axis", i + 1},
+                                             {"evidence", evidence},
+                                             {"severity", "SERIOUS"}});
     message += "; axis " + std::to_string(i + 1) + ": " + kPumpRemedy + " (" + evidence + ")";
   }
   report_ = {{"verdict", "NOT_READY"}, {"tests", tests}, {"diagnosis", diagnosis}, {"message", message}};
@@ -539,6 +556,16 @@ void ReadinessRun::evaluate() {
   };
   std::vector<Finding> findings;
   auto verdict_of = [](bool ok) { return ok ? "PASS" : "FAIL"; };
+  // A run stopped early: the tests whose phase it never finished are listed as not measured.
+  auto unmeasured = [&](const char* test, const char* section, int axis, const char* phase) {
+    tests.push_back({{"test", test},
+                     {"section", section},
+                     {"axis", axis},
+                     {"quantities", json::object()},
+                     {"limits", json::object()},
+                     {"verdict", "NOT_MEASURED"},
+                     {"why", std::string("the run stopped before ") + phase + ": " + aborted_}});
+  };
   const double dt_fast = interval(fast_.t);
   const auto& mo = station_.monitor();
   for (int i = 0; i < 2; ++i) {
@@ -553,43 +580,52 @@ void ReadinessRun::evaluate() {
     const bool g_ok = std::abs(tf.gain_v_per_rad_s / g_nom - 1.0) <= 0.1;
     const double ripple_max = 0.05 * std::abs(tf.velocity_rad_s);
     const bool r_ok = tf.ripple_rad_s <= ripple_max;
-    tests.push_back(
-        {{"test", "tachometer gain and ripple"},
-         {"section", "2.3"},
-         {"axis", axis},
-         {"quantities",
-          {{"tach_gain_v_per_rad_s", tf.gain_v_per_rad_s}, {"tach_ripple_rad_s", tf.ripple_rad_s}}},
-         {"limits",
-          {{"tach_gain_v_per_rad_s", {0.9 * g_nom, 1.1 * g_nom}}, {"tach_ripple_rad_s", {0.0, ripple_max}}}},
-         {"verdict", verdict_of(g_ok && r_ok)}});
-    if (!g_ok)
-      findings.push_back({"tachometer", axis,
-                          "tach gain " + std::to_string(tf.gain_v_per_rad_s) + " V/(rad/s) against nominal " +
-                              std::to_string(g_nom),
-                          "tachometer gain off: recalibrate or replace the tachometer",
-                          std::abs(std::log(tf.gain_v_per_rad_s / g_nom)), true});
-    if (!r_ok)
-      findings.push_back(
-          {"tachometer", axis,
-           "tach ripple " + std::to_string(tf.ripple_rad_s) + " rad/s above " + std::to_string(ripple_max),
-           "tachometer ripple high: check its brushes and coupling", std::log(tf.ripple_rad_s / ripple_max),
-           false});
+    if (!measured(Phase::kFast)) unmeasured("tachometer gain and ripple", "2.3", axis, "the fast run ended");
+    if (measured(Phase::kFast)) {
+      tests.push_back(
+          {{"test", "tachometer gain and ripple"},
+           {"section", "2.3"},
+           {"axis", axis},
+           {"quantities",
+            {{"tach_gain_v_per_rad_s", tf.gain_v_per_rad_s}, {"tach_ripple_rad_s", tf.ripple_rad_s}}},
+           {"limits",
+            {{"tach_gain_v_per_rad_s", {0.9 * g_nom, 1.1 * g_nom}},
+             {"tach_ripple_rad_s", {0.0, ripple_max}}}},
+           {"verdict", verdict_of(g_ok && r_ok)}});
+      if (!g_ok)
+        findings.push_back({"tachometer", axis,
+                            "tach gain " + std::to_string(tf.gain_v_per_rad_s) +
+                                " V/(rad/s) against nominal " + std::to_string(g_nom),
+                            "tachometer gain off: recalibrate or replace the tachometer",
+                            std::abs(std::log(tf.gain_v_per_rad_s / g_nom)), true});
+      if (!r_ok)
+        findings.push_back(
+            {"tachometer", axis,
+             "tach ripple " + std::to_string(tf.ripple_rad_s) + " rad/s above " + std::to_string(ripple_max),
+             "tachometer ripple high: check its brushes and coupling", std::log(tf.ripple_rad_s / ripple_max),
+             false});
+    }
     // 2.4: the rate loop at the low rate, as the encoder sees it.
-    const double lr = meridian::diag::velocity_ripple(slow_.theta[i], slow_.t);
-    const double lr_max = 0.2 * slow_rad_s_;
-    tests.push_back({{"test", "low rate performance (rate loop)"},
-                     {"section", "2.4"},
-                     {"axis", axis},
-                     {"quantities",
-                      {{"low_rate_velocity_rad_s", meridian::diag::mean_velocity(slow_.theta[i], slow_.t)},
-                       {"low_rate_ripple_rad_s", lr}}},
-                     {"limits", {{"low_rate_ripple_rad_s", {0.0, lr_max}}}},
-                     {"verdict", verdict_of(lr <= lr_max)}});
-    if (lr > lr_max)
-      findings.push_back({"bearing_friction", axis,
-                          "low-rate ripple " + std::to_string(lr) + " rad/s above " + std::to_string(lr_max),
-                          "the axis does not run smoothly at low rate: check bearings and friction",
-                          std::log(lr / lr_max), false});
+    if (!measured(Phase::kSlow))
+      unmeasured("low rate performance (rate loop)", "2.4", axis, "the slow run ended");
+    if (measured(Phase::kSlow)) {
+      const double lr = meridian::diag::velocity_ripple(slow_.theta[i], slow_.t);
+      const double lr_max = 0.2 * slow_rad_s_;
+      tests.push_back({{"test", "low rate performance (rate loop)"},
+                       {"section", "2.4"},
+                       {"axis", axis},
+                       {"quantities",
+                        {{"low_rate_velocity_rad_s", meridian::diag::mean_velocity(slow_.theta[i], slow_.t)},
+                         {"low_rate_ripple_rad_s", lr}}},
+                       {"limits", {{"low_rate_ripple_rad_s", {0.0, lr_max}}}},
+                       {"verdict", verdict_of(lr <= lr_max)}});
+      if (lr > lr_max)
+        findings.push_back(
+            {"bearing_friction", axis,
+             "low-rate ripple " + std::to_string(lr) + " rad/s above " + std::to_string(lr_max),
+             "the axis does not run smoothly at low rate: check bearings and friction", std::log(lr / lr_max),
+             false});
+    }
     // 2.9: the hydraulic constants from the two runs (the motor rate is the axis rate: D_m is referred to
     // the axis).
     auto point = [&](const Window& w) {
@@ -609,116 +645,122 @@ void ReadinessRun::evaluate() {
       return p;
     };
     const double d_m = pa.motor_displacement_m3_rad();
-    const auto hf = meridian::diag::hydraulic(point(fast_), point(slow_), d_m);
-    // The leakages' scatter as the runs themselves show it: both runs cut alike into consecutive blocks,
-    // each pair of blocks solved on its own; the standard error of L_m and L_d is the spread of the
-    // blocks' solutions over the root of their count. A run shaken by a late drive (a loaded machine's
-    // loop) shows it here, where the 1 % sensitivity cannot.
-    std::vector<double> lm_blocks, ld_blocks;
-    for (std::size_t k = 0; k < kLeakageBlocks; ++k) {
-      const auto hb = meridian::diag::hydraulic(point(block(fast_, k, kLeakageBlocks)),
-                                                point(block(slow_, k, kLeakageBlocks)), d_m);
-      if (!hb.valid) continue;
-      lm_blocks.push_back(hb.lm);
-      ld_blocks.push_back(hb.ld);
-    }
-    const double lm_se = standard_error(lm_blocks), ld_se = standard_error(ld_blocks);
-    std::string h_note;
-    json q = json::object(), lim = json::object();
-    bool h_ok = hf.valid;
-    if (hf.valid) {
-      const double measured[] = {hf.kf1, hf.kf2, hf.ke1, hf.ke2, hf.lm, hf.ld, hf.ks};
-      const double nominal[] = {pa.filter1_k(),
-                                pa.filter2_k(),
-                                pa.line1_k(),
-                                pa.line2_k(),
-                                pa.motor_leakage_m3_s_pa(),
-                                pa.damping_leakage_m3_s_pa(),
-                                pa.valve_gain()};
-      // L_m is judged only where the two readings separate it from L_d: with a 1 % error in the flows
-      // moving it by less than 20 %. Else it is reported, not judged (the runs' pressures scale alike).
-      // A negative leakage is no leakage: the readings have not separated them either.
-      // Nor where the tach's ripple (2.3) shakes the rate loop: the runs are not the steady flows the
-      // two leakages are told apart by.
-      // And each is found out of its band only when its whole two-standard-error interval is (the
-      // blocks' scatter): a noisy reading is not a fault.
-      const bool blocks_ok = lm_blocks.size() >= 2;
-      const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0 && r_ok && blocks_ok;
-      const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0 && r_ok && blocks_ok;
-      if (!r_ok)
-        h_note =
-            "L_m and L_d not judged: the tach's ripple (2.3) is above its limit, the runs are not steady";
-      else if (!blocks_ok)
-        h_note = "L_m and L_d not judged: the runs are too short to be cut into blocks";
-      q["lm_sensitivity"] = hf.lm_sensitivity;
-      q["ld_sensitivity"] = hf.ld_sensitivity;
-      q["lm_standard_error"] = lm_se;
-      q["ld_standard_error"] = ld_se;
-      for (std::size_t k = 0; k < std::size(kHydraulic); ++k) {
-        const auto& f = kHydraulic[k];
-        q[f.name] = measured[k];
-        if ((std::string(f.name) == "lm" && !lm_judged) || (std::string(f.name) == "ld" && !ld_judged))
-          continue;
-        lim[f.name] = {f.lo * nominal[k], f.hi * nominal[k]};
-        const double ratio = measured[k] / nominal[k];
-        const double se = std::string(f.name) == "lm" ? lm_se : std::string(f.name) == "ld" ? ld_se : 0.0;
-        const double lo_ratio = (measured[k] - 2 * se) / nominal[k],
-                     hi_ratio = (measured[k] + 2 * se) / nominal[k];
-        if (!(ratio >= f.lo && ratio <= f.hi) && (lo_ratio > f.hi || hi_ratio < f.lo)) {
-          h_ok = false;
-          char ev[200];
-          std::snprintf(ev, sizeof ev, "%s %.4g against nominal %.4g (x%.2f)", f.symbol, measured[k],
-                        nominal[k], ratio);
-          findings.push_back(
-              {f.component, axis, ev, f.remedy, std::abs(std::log(std::max(ratio, 1e-12))), true});
+    if (!measured(Phase::kSlow) || !measured(Phase::kFast))
+      unmeasured("hydraulic drive system", "2.9", axis, "the slow and the fast runs ended");
+    if (measured(Phase::kSlow) && measured(Phase::kFast)) {
+      const auto hf = meridian::diag::hydraulic(point(fast_), point(slow_), d_m);
+      // The leakages' scatter as the runs themselves show it: both runs cut alike into consecutive blocks,
+      // each pair of blocks solved on its own; the standard error of L_m and L_d is the spread of the
+      // blocks' solutions over the root of their count. A run shaken by a late drive (a loaded machine's
+      // loop) shows it here, where the 1 % sensitivity cannot.
+      std::vector<double> lm_blocks, ld_blocks;
+      for (std::size_t k = 0; k < kLeakageBlocks; ++k) {
+        const auto hb = meridian::diag::hydraulic(point(block(fast_, k, kLeakageBlocks)),
+                                                  point(block(slow_, k, kLeakageBlocks)), d_m);
+        if (!hb.valid) continue;
+        lm_blocks.push_back(hb.lm);
+        ld_blocks.push_back(hb.ld);
+      }
+      const double lm_se = standard_error(lm_blocks), ld_se = standard_error(ld_blocks);
+      std::string h_note;
+      json q = json::object(), lim = json::object();
+      bool h_ok = hf.valid;
+      if (hf.valid) {
+        const double measured[] = {hf.kf1, hf.kf2, hf.ke1, hf.ke2, hf.lm, hf.ld, hf.ks};
+        const double nominal[] = {pa.filter1_k(),
+                                  pa.filter2_k(),
+                                  pa.line1_k(),
+                                  pa.line2_k(),
+                                  pa.motor_leakage_m3_s_pa(),
+                                  pa.damping_leakage_m3_s_pa(),
+                                  pa.valve_gain()};
+        // L_m is judged only where the two readings separate it from L_d: with a 1 % error in the flows
+        // moving it by less than 20 %. Else it is reported, not judged (the runs' pressures scale alike).
+        // A negative leakage is no leakage: the readings have not separated them either.
+        // Nor where the tach's ripple (2.3) shakes the rate loop: the runs are not the steady flows the
+        // two leakages are told apart by.
+        // And each is found out of its band only when its whole two-standard-error interval is (the
+        // blocks' scatter): a noisy reading is not a fault.
+        const bool blocks_ok = lm_blocks.size() >= 2;
+        const bool lm_judged = hf.lm_sensitivity * 0.01 < 0.2 && hf.lm > 0 && r_ok && blocks_ok;
+        const bool ld_judged = hf.ld_sensitivity * 0.01 < 0.2 && hf.ld > 0 && r_ok && blocks_ok;
+        if (!r_ok)
+          h_note =
+              "L_m and L_d not judged: the tach's ripple (2.3) is above its limit, the runs are not steady";
+        else if (!blocks_ok)
+          h_note = "L_m and L_d not judged: the runs are too short to be cut into blocks";
+        q["lm_sensitivity"] = hf.lm_sensitivity;
+        q["ld_sensitivity"] = hf.ld_sensitivity;
+        q["lm_standard_error"] = lm_se;
+        q["ld_standard_error"] = ld_se;
+        for (std::size_t k = 0; k < std::size(kHydraulic); ++k) {
+          const auto& f = kHydraulic[k];
+          q[f.name] = measured[k];
+          if ((std::string(f.name) == "lm" && !lm_judged) || (std::string(f.name) == "ld" && !ld_judged))
+            continue;
+          lim[f.name] = {f.lo * nominal[k], f.hi * nominal[k]};
+          const double ratio = measured[k] / nominal[k];
+          const double se = std::string(f.name) == "lm" ? lm_se : std::string(f.name) == "ld" ? ld_se : 0.0;
+          const double lo_ratio = (measured[k] - 2 * se) / nominal[k],
+                       hi_ratio = (measured[k] + 2 * se) / nominal[k];
+          if (!(ratio >= f.lo && ratio <= f.hi) && (lo_ratio > f.hi || hi_ratio < f.lo)) {
+            h_ok = false;
+            char ev[200];
+            std::snprintf(ev, sizeof ev, "%s %.4g against nominal %.4g (x%.2f)", f.symbol, measured[k],
+                          nominal[k], ratio);
+            findings.push_back(
+                {f.component, axis, ev, f.remedy, std::abs(std::log(std::max(ratio, 1e-12))), true});
+          }
         }
-      }
-      q["kh"] = hf.kh;
-      // The pump's delivery: P1 over both runs against the nominal supply (not one of the report's
-      // constants: what they are measured at).
-      const double p1 = 0.5 * (point(fast_).p1 + point(slow_).p1), p1_nom = pa.supply_pressure_pa();
-      const double p_tol = mo.supply_tolerance();
-      q["supply_pressure_pa"] = p1;
-      lim["supply_pressure_pa"] = {(1 - p_tol) * p1_nom, (1 + p_tol) * p1_nom};
-      if (std::abs(p1 / p1_nom - 1.0) > p_tol) {
-        h_ok = false;
-        findings.push_back({"hydraulic_pump", axis, pump_evidence(p1, p1_nom), kPumpRemedy,
-                            std::abs(std::log(std::max(p1 / p1_nom, 1e-6))), true});
-      }
-      // The running friction (not in the report): at constant speed the motors' torque D_m (P3 - P4)
-      // is all friction, Coulomb plus viscous; the two speeds separate them.
-      const auto f =
-          meridian::diag::running_friction(point(fast_), point(slow_), pa.motor_displacement_m3_rad());
-      if (f.valid) {
-        q["coulomb_friction_nm"] = f.coulomb_nm;
-        q["viscous_friction_nm_s"] = f.viscous_nm_s;
-        const double tc_nom = pa.coulomb_friction_nm(), tol = mo.breakaway_tolerance();
-        lim["coulomb_friction_nm"] = {(1 - tol) * tc_nom, (1 + tol) * tc_nom};
-        const double ratio = f.coulomb_nm / tc_nom;
-        if (std::abs(ratio - 1.0) > tol) {
+        q["kh"] = hf.kh;
+        // The pump's delivery: P1 over both runs against the nominal supply (not one of the report's
+        // constants: what they are measured at).
+        const double p1 = 0.5 * (point(fast_).p1 + point(slow_).p1), p1_nom = pa.supply_pressure_pa();
+        const double p_tol = mo.supply_tolerance();
+        q["supply_pressure_pa"] = p1;
+        lim["supply_pressure_pa"] = {(1 - p_tol) * p1_nom, (1 + p_tol) * p1_nom};
+        if (std::abs(p1 / p1_nom - 1.0) > p_tol) {
           h_ok = false;
-          findings.push_back(
-              {"bearing_friction", axis,
-               say("running friction %.4g N m against nominal %.4g (x%.2f)", f.coulomb_nm, tc_nom, ratio),
-               "friction off nominal: inspect the bearings and gears, and lubricate",
-               std::abs(std::log(std::max(ratio, 1e-6))), true});
+          findings.push_back({"hydraulic_pump", axis, pump_evidence(p1, p1_nom), kPumpRemedy,
+                              std::abs(std::log(std::max(p1 / p1_nom, 1e-6))), true});
         }
+        // The running friction (not in the report): at constant speed the motors' torque D_m (P3 - P4)
+        // is all friction, Coulomb plus viscous; the two speeds separate them.
+        const auto f =
+            meridian::diag::running_friction(point(fast_), point(slow_), pa.motor_displacement_m3_rad());
+        if (f.valid) {
+          q["coulomb_friction_nm"] = f.coulomb_nm;
+          q["viscous_friction_nm_s"] = f.viscous_nm_s;
+          const double tc_nom = pa.coulomb_friction_nm(), tol = mo.breakaway_tolerance();
+          lim["coulomb_friction_nm"] = {(1 - tol) * tc_nom, (1 + tol) * tc_nom};
+          const double ratio = f.coulomb_nm / tc_nom;
+          if (std::abs(ratio - 1.0) > tol) {
+            h_ok = false;
+            findings.push_back(
+                {"bearing_friction", axis,
+                 say("running friction %.4g N m against nominal %.4g (x%.2f)", f.coulomb_nm, tc_nom, ratio),
+                 "friction off nominal: inspect the bearings and gears, and lubricate",
+                 std::abs(std::log(std::max(ratio, 1e-6))), true});
+          }
+        }
+      } else {
+        findings.push_back({"hydraulic_pump", axis, "the hydraulic figures could not be computed: " + hf.why,
+                            "check the hydraulic supply and its transducers", 10.0, true});
       }
-    } else {
-      findings.push_back({"hydraulic_pump", axis, "the hydraulic figures could not be computed: " + hf.why,
-                          "check the hydraulic supply and its transducers", 10.0, true});
+      tests.push_back({{"test", "hydraulic drive system"},
+                       {"section", "2.9"},
+                       {"axis", axis},
+                       {"quantities", q},
+                       {"limits", lim},
+                       {"verdict", verdict_of(h_ok)},
+                       {"rates_rad_s", {fast_rad_s_, slow_rad_s_}}});
+      if (!h_note.empty()) tests.back()["note"] = h_note;
     }
-    tests.push_back({{"test", "hydraulic drive system"},
-                     {"section", "2.9"},
-                     {"axis", axis},
-                     {"quantities", q},
-                     {"limits", lim},
-                     {"verdict", verdict_of(h_ok)},
-                     {"rates_rad_s", {fast_rad_s_, slow_rad_s_}}});
-    if (!h_note.empty()) tests.back()["note"] = h_note;
-    const double gain = tf.gain_v_per_rad_s != 0.0 ? tf.gain_v_per_rad_s : g_nom;
+    const double gain = measured(Phase::kFast) && tf.gain_v_per_rad_s != 0.0 ? tf.gain_v_per_rad_s : g_nom;
     // 2.7: error sensitivity and noise on the boresight tower.
-    if (has_tower_) {
+    if (has_tower_ && !measured(Phase::kTowerOffsetCollect)) {
+      unmeasured("error sensitivity and noise", "2.7", axis, "the boresight tower's two pointings ended");
+    } else if (has_tower_) {
       const auto sf = meridian::diag::error_sensitivity(tower_null_.error[i], tower_null_.theta[i],
                                                         tower_offset_.error[i], tower_offset_.theta[i]);
       // The error is the source's offset from the RF axis: moving the axis by +d moves it by -d, on the
@@ -764,7 +806,9 @@ void ReadinessRun::evaluate() {
                        {"why", "no boresight source: the station file has no receiver.boresight"}});
     }
     // 2.5: the brakes stop the fast run.
-    {
+    if (!measured(Phase::kBrake)) {
+      unmeasured("deceleration and stopping time", "2.5", axis, "the antenna stopped on its brakes");
+    } else {
       const double v0 = tf.velocity_rad_s;
       const double tach0 = fast_.tach[i].empty() ? 0.0 : mean(fast_.tach[i]);
       // The brakes are set from the first frame the servo reports STANDBY; the stop time counts from it.
@@ -813,7 +857,9 @@ void ReadinessRun::evaluate() {
     }
     // 2.6: breakaway torque from the creep off rest (the motors' differential pressure at the break).
     double static_nm = pa.static_friction_nm();  // this run's figure once judged, for the brakes' share
-    {
+    if (!measured(Phase::kCreep)) {
+      unmeasured("breakaway torque", "2.6", axis, "the creep off rest ended");
+    } else {
       meridian::diag::BreakawayFigures b;
       std::string data;
       const Recorded* rp = recording("creep/dp_motor" + n);
@@ -874,7 +920,9 @@ void ReadinessRun::evaluate() {
       }
     }
     // The brake hold test (beyond the report): the drive rose against the set brakes to the test torque.
-    if (hold_ma_[i] != 0) {
+    if (hold_ma_[i] != 0 && !measured(Phase::kBrakeHold)) {
+      unmeasured("brake hold", "brake hold", axis, "the servo ended the brake hold test");
+    } else if (hold_ma_[i] != 0) {
       meridian::diag::BrakeHoldFigures h;
       std::string data;
       const Recorded* rp = recording("hold/dp_motor" + n);
@@ -936,7 +984,9 @@ void ReadinessRun::evaluate() {
              1.0 + std::abs(std::log(std::max(std::abs(brake_nm), 1.0) / nominal)), true});
     }
     // 2.8: the synchro against the encoder over the constant-rate runs.
-    {
+    if (!measured(Phase::kSlow) || !measured(Phase::kFast)) {
+      unmeasured("synchro alignment and encoder bits", "2.8", axis, "the slow and the fast runs ended");
+    } else {
       std::vector<double> d;
       for (const Window* w : {&slow_, &fast_}) {
         const auto it = w->ch.find("synchro_" + n);
@@ -979,7 +1029,9 @@ void ReadinessRun::evaluate() {
              "synchro out of alignment: realign it to the encoder", std::abs(align - nominal) / tol, true});
     }
     // 2.10: the rate loop's step response (creep to the slow rate), velocity from the tach.
-    {
+    if (!measured(Phase::kRateStep)) {
+      unmeasured("rate loop performance index", "2.10", axis, "the rate step ended");
+    } else {
       std::vector<double> v;
       for (double t : rate_step_.tach[i]) v.push_back(t / gain - creep_rad_s_);
       const auto r = meridian::diag::rate_loop_index(v, slow_rad_s_ - creep_rad_s_, interval(rate_step_.t));
@@ -1008,7 +1060,9 @@ void ReadinessRun::evaluate() {
              r.valid ? std::log(judged / mo.rpi_max()) : 1.0, false});
     }
     // 2.11: the position loop's response to the TEST step (the station's loop is type II: C(s) integrates).
-    {
+    if (!measured(Phase::kPositionStep)) {
+      unmeasured("position loop performance index", "2.11", axis, "the position step ended");
+    } else {
       std::vector<double> x;
       for (double a : position_step_.theta[i]) x.push_back(a - hold_angle_[i]);
       const double dt = interval(position_step_.t);
@@ -1039,7 +1093,6 @@ void ReadinessRun::evaluate() {
   }
   // 2.1 / 2.2: the station's power, from the bursts the hardware recorded during the slow run (the
   // report's procedure); without them, from the channels' means and ripples over every run.
-  std::string power_data;
   auto all = [&](const std::string& k, bool rip) {
     std::vector<double> v;
     for (const Window* w :
@@ -1049,67 +1102,74 @@ void ReadinessRun::evaluate() {
     }
     return mean(v);
   };
-  double v = all("ac_mains", false), hz = all("ac_mains_freq", false);
-  if (const Recorded* r = recording("power/ac_mains")) {
-    const auto ac = meridian::diag::ac_figures(r->samples, r->rate_hz);
-    if (ac.valid) {
-      v = ac.v_rms;
-      hz = ac.frequency_hz;
-      power_data = say("mains from a burst of %zu samples at %.0f Hz (2.1, the window from sample %zu)",
-                       r->samples.size(), r->rate_hz, ac.first);
-    } else {
-      power_data = "mains from the frames (the burst: " + ac.why + ")";
-    }
+  if (!measured(Phase::kSlow)) {
+    unmeasured("AC and DC power", "2.1, 2.2", 0, "the slow run ended");
   } else {
-    power_data = "mains from the frames (" + recording_why("power/ac_mains") + ")";
-  }
-  const double v_nom = station_.plant().mains_v_rms(), hz_nom = station_.plant().mains_hz();
-  json pq = {{"ac_v_rms", v}, {"ac_frequency_hz", hz}};
-  json pl = {{"ac_v_rms", {v_nom * (1 - mo.ac_tolerance()), v_nom * (1 + mo.ac_tolerance())}},
-             {"ac_frequency_hz",
-              {hz_nom - mo.ac_frequency_tolerance_hz(), hz_nom + mo.ac_frequency_tolerance_hz()}}};
-  bool p_ok =
-      std::abs(v / v_nom - 1) <= mo.ac_tolerance() && std::abs(hz - hz_nom) <= mo.ac_frequency_tolerance_hz();
-  if (!p_ok)
-    findings.push_back({"ac_power", 0, "mains " + std::to_string(v) + " V " + std::to_string(hz) + " Hz",
-                        "mains out of tolerance: check the supply",
-                        std::abs(std::log(v / v_nom)) + std::abs(hz / hz_nom - 1), true});
-  for (const auto& [name, nominal] :
-       {std::pair{"dc_28v", 28.0}, std::pair{"dc_p15v", 15.0}, std::pair{"dc_n15v", -15.0}}) {
-    double m = all(name, false), r = all(name, true);
-    const std::string key = std::string("power/") + name;
-    if (const Recorded* b = recording(key)) {
-      const auto dc = meridian::diag::dc_figures(b->samples);
-      m = dc.mean;
-      r = dc.ripple_rms;
-      power_data += std::string("; ") + name + " from a burst (2.2)";
+    std::string power_data;
+    double v = all("ac_mains", false), hz = all("ac_mains_freq", false);
+    if (const Recorded* r = recording("power/ac_mains")) {
+      const auto ac = meridian::diag::ac_figures(r->samples, r->rate_hz);
+      if (ac.valid) {
+        v = ac.v_rms;
+        hz = ac.frequency_hz;
+        power_data = say("mains from a burst of %zu samples at %.0f Hz (2.1, the window from sample %zu)",
+                         r->samples.size(), r->rate_hz, ac.first);
+      } else {
+        power_data = "mains from the frames (the burst: " + ac.why + ")";
+      }
     } else {
-      power_data += std::string("; ") + name + " from the frames (" + recording_why(key) + ")";
+      power_data = "mains from the frames (" + recording_why("power/ac_mains") + ")";
     }
-    pq[std::string(name) + "_mean"] = m;
-    pq[std::string(name) + "_ripple"] = r;
-    const bool ok = std::abs(m / nominal - 1) <= mo.dc_tolerance() && r <= mo.dc_ripple_max_v();
-    if (!ok) {
-      p_ok = false;
-      findings.push_back(
-          {"dc_power", 0,
-           std::string(name) + " mean " + std::to_string(m) + " V, ripple " + std::to_string(r) + " V",
-           "DC supply out of tolerance: check the power supply unit",
-           std::abs(std::log(std::abs(m / nominal))) + r / mo.dc_ripple_max_v(), true});
+    const double v_nom = station_.plant().mains_v_rms(), hz_nom = station_.plant().mains_hz();
+    json pq = {{"ac_v_rms", v}, {"ac_frequency_hz", hz}};
+    json pl = {{"ac_v_rms", {v_nom * (1 - mo.ac_tolerance()), v_nom * (1 + mo.ac_tolerance())}},
+               {"ac_frequency_hz",
+                {hz_nom - mo.ac_frequency_tolerance_hz(), hz_nom + mo.ac_frequency_tolerance_hz()}}};
+    bool p_ok = std::abs(v / v_nom - 1) <= mo.ac_tolerance() &&
+                std::abs(hz - hz_nom) <= mo.ac_frequency_tolerance_hz();
+    if (!p_ok)
+      findings.push_back({"ac_power", 0, "mains " + std::to_string(v) + " V " + std::to_string(hz) + " Hz",
+                          "mains out of tolerance: check the supply",
+                          std::abs(std::log(v / v_nom)) + std::abs(hz / hz_nom - 1), true});
+    for (const auto& [name, nominal] :
+         {std::pair{"dc_28v", 28.0}, std::pair{"dc_p15v", 15.0}, std::pair{"dc_n15v", -15.0}}) {
+      double m = all(name, false), r = all(name, true);
+      const std::string key = std::string("power/") + name;
+      if (const Recorded* b = recording(key)) {
+        const auto dc = meridian::diag::dc_figures(b->samples);
+        m = dc.mean;
+        r = dc.ripple_rms;
+        power_data += std::string("; ") + name + " from a burst (2.2)";
+      } else {
+        power_data += std::string("; ") + name + " from the frames (" + recording_why(key) + ")";
+      }
+      pq[std::string(name) + "_mean"] = m;
+      pq[std::string(name) + "_ripple"] = r;
+      const bool ok = std::abs(m / nominal - 1) <= mo.dc_tolerance() && r <= mo.dc_ripple_max_v();
+      if (!ok) {
+        p_ok = false;
+        findings.push_back(
+            {"dc_power", 0,
+             std::string(name) + " mean " + std::to_string(m) + " V, ripple " + std::to_string(r) + " V",
+             "DC supply out of tolerance: check the power supply unit",
+             std::abs(std::log(std::abs(m / nominal))) + r / mo.dc_ripple_max_v(), true});
+      }
     }
+    tests.push_back({{"test", "AC and DC power"},
+                     {"section", "2.1, 2.2"},
+                     {"axis", 0},
+                     {"quantities", pq},
+                     {"limits", pl},
+                     {"data", power_data},
+                     {"verdict", verdict_of(p_ok)}});
   }
-  tests.push_back({{"test", "AC and DC power"},
-                   {"section", "2.1, 2.2"},
-                   {"axis", 0},
-                   {"quantities", pq},
-                   {"limits", pl},
-                   {"data", power_data},
-                   {"verdict", verdict_of(p_ok)}});
   // The oil cooler (beyond the report, which has no cooler): its thermal effectiveness, the share of the
   // oil's excess over ambient it takes off the oil flowing through it, from the means of the three
   // temperatures over every run. The nominal oil cools over some 30 min, so the figure comes from the
   // cooler's outlet, not from the oil's slow fall during a verification of a minute.
-  {
+  if (!measured(Phase::kSlow)) {
+    unmeasured("oil cooler", "oil cooler", 0, "the slow run ended");
+  } else {
     const double oil = all("oil_temp", false), out = all("oil_cooler_out", false),
                  air = all("ambient_temp", false);
     const double nominal = station_.plant().oil_cooler_effectiveness();

@@ -22,6 +22,7 @@
 #include <deque>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -138,6 +139,9 @@ class ReadinessRun {
   void evaluate();
   /// The runs are over: STANDBY, and the figures once the recordings are in.
   std::optional<ServoAsk> finish(const FrameSample& s);
+  /// Whether the figures of `p` can be taken: every phase in a run that ran to its end; in a run stopped
+  /// early, the phases whose samples were all collected before it stopped.
+  bool measured(Phase p) const { return aborted_.empty() || collected_.count(p) > 0; }
   void ask_record(const std::string& what, const char* channel, double rate_hz, std::uint32_t count,
                   TaiNs from);
   /// The answered recording of `key`, or nullptr (not asked, refused, or not in).
@@ -176,6 +180,7 @@ class ReadinessRun {
   std::deque<std::pair<TaiNs, double>> p1_recent_[2];  // each axis's supply pressure P1, its last second
   nlohmann::json report_;
   std::string aborted_;
+  std::set<Phase> collected_;  // the phases whose samples are all in
 };
 
 }  // namespace meridian::monitor

@@ -515,12 +515,14 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
 }
 
 TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsPressure) {
-  // The pump of axis 2 loses 30 % of its pressure 3 s into the verification: its CRITICAL alarm brakes the
-  // antenna under the run, which stops early. The report names the pump on its axis from the supply
-  // pressure it read to the end (2.9's P1, 0.7 of nominal within 10 %), with the alarm the monitor holds.
+  // The pump of axis 2 loses 30 % of its pressure 44 s into the verification, as the antenna brakes from
+  // the fast run: its CRITICAL alarm asks the servo for STANDBY, and the monitor stops the run (the servo
+  // is in STANDBY already: the run would otherwise drive on). The report names the pump on its axis from
+  // the supply pressure it read to the end (P1, 0.7 of nominal within 10 %), with the alarm the monitor
+  // holds, and keeps the figures it had measured before.
   const fs::path dir = out_dir("monitor_readiness_stopped");
   const fs::path sc = step_scenario(
-      "faults { at_s: 13 axis: 2 parameter: \"supply_pressure_pa\" factor: 0.7 }\n"
+      "faults { at_s: 54 axis: 2 parameter: \"supply_pressure_pa\" factor: 0.7 }\n"
       "timeline { at_s: 10 label: \"readiness\" readiness: true }\n",
       120, dir);
   const json s = scenario(sc.string(), dir / "run");
@@ -539,14 +541,38 @@ TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsPressure) {
   EXPECT_NE(evidence.find("hyd.supply_low.2"), std::string::npos) << evidence;
   const auto file = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
   const double p2 = meridian::config::plant_axis(file.station, 1).supply_pressure_pa();
-  const json* t2 = test_of(rep, "2.9", 2);
+  auto at_stop = [&](int axis) -> const json* {
+    for (const auto& t : rep["tests"])
+      if (t["test"] == "hydraulic supply when the run stopped" && t["axis"] == axis) return &t;
+    return nullptr;
+  };
+  const json* t2 = at_stop(2);
   ASSERT_TRUE(t2) << rep.dump(1);
   EXPECT_EQ((*t2)["verdict"], "FAIL") << t2->dump();
   EXPECT_NEAR((*t2)["quantities"]["supply_pressure_pa"].get<double>(), 0.7 * p2, 0.1 * 0.7 * p2)
       << t2->dump();
-  const json* t1 = test_of(rep, "2.9", 1);
+  const json* t1 = at_stop(1);
   ASSERT_TRUE(t1) << rep.dump(1);
   EXPECT_EQ((*t1)["verdict"], "PASS") << t1->dump();
+  // What it had measured before the pump failed is in the report with its figures, judged as in a whole
+  // run: the runs at constant rate (2.3, 2.4, 2.9 at the nominal supply, 2.8), the creep (2.6) and the
+  // rate step (2.10). The position step came after the fault, and is listed as not measured.
+  for (int axis : {1, 2}) {
+    for (const char* section : {"2.3", "2.4", "2.6", "2.8", "2.9", "2.10"}) {
+      const json* t = test_of(rep, section, axis);
+      ASSERT_TRUE(t) << section << " axis " << axis << ": " << rep.dump(1);
+      EXPECT_EQ((*t)["verdict"], "PASS") << t->dump();
+      EXPECT_FALSE((*t)["quantities"].empty()) << t->dump();
+    }
+    const json* step = test_of(rep, "2.11", axis);
+    ASSERT_TRUE(step) << rep.dump(1);
+    EXPECT_EQ((*step)["verdict"], "NOT_MEASURED") << step->dump();
+    EXPECT_NE((*step)["why"].get<std::string>().find("hyd.supply_low.2"), std::string::npos) << step->dump();
+  }
+  const json* hydraulic = test_of(rep, "2.9", 2);
+  ASSERT_TRUE(hydraulic);
+  EXPECT_NEAR((*hydraulic)["quantities"]["supply_pressure_pa"].get<double>(), p2, 0.05 * p2)
+      << hydraulic->dump();
 }
 
 }  // namespace

@@ -84,3 +84,7 @@ target_link_libraries(mcap_test PRIVATE meridian_mcap)
 
 meridian_unit_test(web_test web/foxglove_test.cpp)
 target_link_libraries(web_test PRIVATE meridian_web_core)
+
+meridian_unit_test(recorder_test recorder/mcap_recorder_test.cpp)
+target_link_libraries(recorder_test PRIVATE meridian_recorder_core meridian_launch)
+target_compile_definitions(recorder_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

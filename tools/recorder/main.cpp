@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
     for (const auto& c : rec.counts())
       counts += (counts.size() > 1 ? "," : "") + nlohmann::json(c.topic).dump() +
                 ":{\"received\":" + std::to_string(c.received) + ",\"missed\":" + std::to_string(c.missed) +
-                "}";
+                ",\"repeated\":" + std::to_string(c.repeated) + "}";
     node.stats().set_extra("files", files + "]");
     node.stats().set_extra("topics", counts + "}");
     const auto volume = rec.volume();

@@ -114,6 +114,7 @@ mc::Metadata Recorder::counters() const {
   for (const auto& s : streams_) {
     m["received." + s.count.topic] = std::to_string(s.count.received);
     m["missed." + s.count.topic] = std::to_string(s.count.missed);
+    m["repeated." + s.count.topic] = std::to_string(s.count.repeated);
     received += s.count.received;
     missed += s.count.missed;
   }
@@ -121,7 +122,8 @@ mc::Metadata Recorder::counters() const {
   m["missed"] = std::to_string(missed);
   m["note"] =
       "counts since the recorder started, over all its files; missed: writer sequence numbers that never "
-      "arrived (lost on the way, or overwritten in a keep-last writer before they were sent)";
+      "arrived (lost on the way, or overwritten in a keep-last writer before they were sent); repeated: a "
+      "stream writer's newest sample sent again to a reader that matched late, not recorded twice";
   return m;
 }
 
@@ -157,18 +159,26 @@ void Recorder::take_all() {
   for (std::size_t index = 0; index < readers_.size(); ++index) {
     auto& s = streams_[index];
     fdds::DataReader* r = readers_[index].second;
+    const bool stream = s.topic->qos == meridian::dds::QosClass::kControl ||
+                        s.topic->qos == meridian::dds::QosClass::kTelemetry;
     meridian::dds::RawSample sample;
     fdds::SampleInfo info;
     while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       const auto& id = info.sample_identity;
       const std::uint64_t seq = id.sequence_number().to64long();
-      auto it = s.last_seq.find(id.writer_guid());
-      if (it == s.last_seq.end()) {
-        s.last_seq.emplace(id.writer_guid(), seq);
-      } else {
-        if (seq > it->second + 1) s.count.missed += seq - it->second - 1;
-        if (seq > it->second) it->second = seq;
+      auto [it, first] = s.writers.try_emplace(id.writer_guid());
+      auto& w = it->second;
+      if (!first && seq > w.seq + 1) s.count.missed += seq - w.seq - 1;
+      if (first || seq > w.seq) w.seq = seq;
+      if (stream) {
+        // A stream writer sends its newest sample again when a reader matches late: the same tick and
+        // stamp, already recorded.
+        if (!first && sample.bytes == w.bytes) {
+          ++s.count.repeated;
+          continue;
+        }
+        w.bytes = sample.bytes;
       }
       ++s.count.received;
       std::uint64_t log_time = ns_of(info.reception_timestamp);

@@ -33,8 +33,11 @@ struct Options {
 
 struct TopicCount {
   std::string topic;
-  std::uint64_t received = 0;
-  std::uint64_t missed = 0;  // writer sequence numbers that never arrived
+  std::uint64_t received = 0;  // recorded
+  std::uint64_t missed = 0;    // writer sequence numbers that never arrived
+  // Stream topics: samples that repeated their writer's newest one byte for byte (the resend to a reader
+  // that matched late, dds::LastSample), counted and not recorded again.
+  std::uint64_t repeated = 0;
 };
 
 class Recorder {
@@ -73,7 +76,11 @@ class Recorder {
     std::uint16_t channel = 0;
     std::uint32_t sequence = 0;
     TopicCount count;
-    std::map<eprosima::fastrtps::rtps::GUID_t, std::uint64_t> last_seq;  // per writer
+    struct FromWriter {
+      std::uint64_t seq = 0;
+      std::vector<std::uint8_t> bytes;  // its newest sample (stream topics only)
+    };
+    std::map<eprosima::fastrtps::rtps::GUID_t, FromWriter> writers;
   };
   void take_all();
   void open_file();

@@ -11,8 +11,8 @@ namespace msg = meridian::msg;
 namespace topic = meridian::dds::topic;
 using meridian::dds::ReaderDepth;
 
-Recorder::Recorder(meridian::dds::Participant& p, const std::string& antenna, const std::filesystem::path& dir,
-                   bool tracking)
+Recorder::Recorder(meridian::dds::Participant& p, const std::string& antenna,
+                   const std::filesystem::path& dir, bool tracking)
     : antenna_(antenna),
       status_(p.reader<topic::ServoStatus>(ReaderDepth::kRecord)),
       truth_(p.reader<topic::SimTruth>(ReaderDepth::kRecord)),
@@ -38,7 +38,7 @@ Recorder::Recorder(meridian::dds::Participant& p, const std::string& antenna, co
 void Recorder::drain() {
   msg::ServoStatus s;
   while (status_.take(s)) {
-    if (!have_t0_ || s.antenna() != antenna_) continue;
+    if (!have_t0_ || s.antenna() != antenna_ || status_newest_.repeats(s.tick(), s.tai_ns())) continue;
     meridian::tools::Record r;
     r.tick = s.tick();
     r.t_s = meridian::time::seconds(s.tai_ns() - t0_);
@@ -58,7 +58,7 @@ void Recorder::drain() {
   }
   msg::SimTruth tr;
   while (truth_.take(tr)) {
-    if (!have_t0_ || tr.antenna() != antenna_) continue;
+    if (!have_t0_ || tr.antenna() != antenna_ || truth_newest_.repeats(tr.tick(), tr.tai_ns())) continue;
     const double t_s = meridian::time::seconds(tr.tai_ns() - t0_);
     truth_csv_ << tr.tick() << t_s;
     for (const auto& a : tr.axis()) truth_csv_ << a.angle_rad() << a.rate_rad_s() << a.brake_level();
@@ -72,11 +72,14 @@ void Recorder::drain() {
   }
   msg::AxisCommand pc;
   while (pointing_.take(pc)) {
-    if (!have_t0_ || !tracking_ || pc.antenna() != antenna_) continue;
+    if (!have_t0_ || !tracking_ || pc.antenna() != antenna_ ||
+        pointing_newest_.repeats(pc.tick(), pc.tai_ns()))
+      continue;
     if (pc.valid()) commands_[pc.tick()] = {pc.axis()[0].position_rad(), pc.axis()[1].position_rad()};
     pointing_csv_ << pc.tick() << meridian::time::seconds(pc.tai_ns() - t0_) << pc.valid() << pc.tracking()
                   << pc.scanning() << pc.limited();
-    for (const auto& a : pc.axis()) pointing_csv_ << a.position_rad() << a.velocity_rad_s() << a.accel_rad_s2();
+    for (const auto& a : pc.axis())
+      pointing_csv_ << a.position_rad() << a.velocity_rad_s() << a.accel_rad_s2();
     pointing_csv_ << pc.target();
     pointing_csv_.end();
   }

@@ -19,8 +19,8 @@ namespace meridian::scenario {
 class Recorder {
  public:
   /// Opens the readers (record profiles for control and telemetry) and the CSV files in `dir`.
-  Recorder(meridian::dds::Participant& participant, const std::string& antenna, const std::filesystem::path& dir,
-           bool tracking);
+  Recorder(meridian::dds::Participant& participant, const std::string& antenna,
+           const std::filesystem::path& dir, bool tracking);
   /// The scenario's time 0; samples before it is known are not recorded.
   void set_epoch(meridian::time::TaiNs t0) {
     t0_ = t0;
@@ -59,6 +59,21 @@ class Recorder {
   std::vector<meridian::tools::TruthRecord> truth_records_;
   std::vector<std::uint64_t> truth_ticks_;
   std::map<std::uint64_t, std::array<double, 2>> commands_;
+  /// The newest sample taken of each stream, by (tick, stamp): a stream writer sends its newest sample
+  /// again to a reader that matched late (dds::LastSample), and that copy is not a sample of its own.
+  struct Newest {
+    std::uint64_t tick = 0;
+    meridian::time::TaiNs tai = 0;
+    bool any = false;
+    bool repeats(std::uint64_t k, meridian::time::TaiNs t) {
+      if (any && k == tick && t == tai) return true;
+      tick = k;
+      tai = t;
+      any = true;
+      return false;
+    }
+  };
+  Newest status_newest_, truth_newest_, pointing_newest_;
 };
 
 }  // namespace meridian::scenario

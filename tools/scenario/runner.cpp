@@ -431,9 +431,10 @@ class Run {
     return true;
   }
 
-  /// Every started process that reads a command topic of this runner (the recorder reads them all) has
-  /// matched its writer: the command class is volatile, so a command written before would be lost to it.
-  bool commands_heard() {
+  /// The command topics of this runner whose writer has not yet matched every started process that reads
+  /// it (the recorder reads them all), as "topic (matched/expected)": the command class is volatile, so a
+  /// command written before the match would be lost to that process.
+  std::vector<std::string> commands_unheard() {
     namespace md = meridian::dds;
     auto expected = [&](md::TopicId id) {
       const auto& t = md::topic_info(id);
@@ -445,12 +446,20 @@ class Run {
       return n;
     };
     auto& st = *st_;
-    return st.mode.matched() >= expected(md::TopicId::kServoMode) &&
-           st.sim.matched() >= expected(md::TopicId::kSimCommand) &&
-           st.predict.matched() >= expected(md::TopicId::kPredictRequest) &&
-           st.pointing.matched() >= expected(md::TopicId::kPointingRequest) &&
-           st.acquire.matched() >= expected(md::TopicId::kAutotrackRequest) &&
-           st.monitor.matched() >= expected(md::TopicId::kMonitorRequest);
+    std::vector<std::string> out;
+    auto check = [&](md::TopicId id, std::size_t matched) {
+      const std::size_t want = expected(id);
+      if (matched < want)
+        out.push_back(std::string(md::topic_info(id).name) + " (" + std::to_string(matched) + "/" +
+                      std::to_string(want) + " readers)");
+    };
+    check(md::TopicId::kServoMode, st.mode.matched());
+    check(md::TopicId::kSimCommand, st.sim.matched());
+    check(md::TopicId::kPredictRequest, st.predict.matched());
+    check(md::TopicId::kPointingRequest, st.pointing.matched());
+    check(md::TopicId::kAutotrackRequest, st.acquire.matched());
+    check(md::TopicId::kMonitorRequest, st.monitor.matched());
+    return out;
   }
 
   /// The console's address, from its log (it may have taken any free port): the start-up line of its
@@ -491,42 +500,68 @@ class Run {
     spdlog::warn("the console did not say where it listens within 10 s; see {}", log.string());
   }
 
-  /// Every process up with its inputs matched, and every command path of this runner matched.
-  void wait_ready() {
+  /// What keeps the station from being ready to run, in words; empty when every process is up with its
+  /// inputs matched and every command and telemetry path of this runner is matched.
+  std::vector<std::string> not_ready() {
     auto& st = *st_;
     auto& rec = *rec_;
-    bool ready = false;
+    std::vector<std::string> out;
+    auto need = [&](bool ok, const std::string& what) {
+      if (!ok) out.push_back(what);
+    };
+    st.take_states();
+    auto up = [&](const std::string& n) {
+      return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING;
+    };
+    need(st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED,
+         "meridian-sim not ENABLED");
+    need(up("meridian-servo"), "meridian-servo not up");
+    for (const auto& p : launcher_.processes()) {
+      if (!st.seen.count(p->name()))
+        out.push_back(p->name() + " not seen");
+      else if (!inputs_matched(p->name()))
+        out.push_back(p->name() + " (inputs not all matched)");
+    }
+    need(st.mode.matched() > 0, "the runner's servo mode writer unmatched");
+    need(st.sim.matched() > 0, "the runner's sim command writer unmatched");
+    need(st.sim_acks.matched() > 0, "the runner's sim ack reader unmatched");
+    need(st.servo_acks.matched() > 0, "the runner's servo ack reader unmatched");
+    need(rec.status_reader().matched() > 0, "the runner's servo status reader unmatched");
+    need(rec.truth_reader().matched() > 0, "the runner's sim truth reader unmatched");
+    if (tracking_) {
+      need(st.predict.matched() > 0, "the runner's predict request writer unmatched");
+      need(st.predict_acks.matched() > 0, "the runner's predict ack reader unmatched");
+      need(st.pointing.matched() > 0, "the runner's pointing request writer unmatched");
+      need(st.pointing_state.matched() > 0, "the runner's pointing state reader unmatched");
+      need(rec.pointing_reader().matched() > 0, "the runner's pointing command reader unmatched");
+    }
+    if (launcher_.find("meridian-autotrack"))
+      need(st.acquire.matched() > 0, "the runner's autotrack request writer unmatched");
+    for (const auto& c : commands_unheard()) out.push_back("the runner's command " + c);
+    return out;
+  }
+
+  /// Every process up with its inputs matched, and every command path of this runner matched.
+  void wait_ready() {
     // With DDS Security the processes start one at a time, each with its handshakes (and the repair
     // below may start one again): the bound is twice the plain one.
     const auto bound = secure_ ? 60s : 30s;
     const auto ready_by = steady::now() + bound;
-    auto up = [&](const std::string& n) {
-      return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING;
-    };
+    std::vector<std::string> missing;
     while (steady::now() < ready_by && !meridian::node::stop_requested()) {
-      st.take_states();
-      ready = st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED &&
-              up("meridian-servo") && st.mode.matched() > 0 && st.sim.matched() > 0 &&
-              st.sim_acks.matched() > 0 && rec.status_reader().matched() > 0 &&
-              rec.truth_reader().matched() > 0 && st.servo_acks.matched() > 0 &&
-              (!tracking_ ||
-               (st.predict.matched() > 0 && st.predict_acks.matched() > 0 && st.pointing.matched() > 0 &&
-                st.pointing_state.matched() > 0 && rec.pointing_reader().matched() > 0));
-      for (const auto& p : launcher_.processes())
-        ready = ready && st.seen.count(p->name()) && inputs_matched(p->name());
-      ready = ready && commands_heard();
-      if (launcher_.find("meridian-autotrack")) ready = ready && st.acquire.matched() > 0;
-      if (ready) return;
+      missing = not_ready();
+      if (missing.empty()) return;
       fail_if_dead("during start-up");
       if (secure_) repair_secure_start();
       waiter_.wait_for(20ms);
     }
+    auto& st = *st_;
     std::string states_seen;
-    for (const auto& [k, v] : st.seen)
-      states_seen +=
-          " " + k + "=" + msg::to_string(v.state()) + (inputs_matched(k) ? "" : " (inputs not all matched)");
+    for (const auto& [k, v] : st.seen) states_seen += " " + k + "=" + msg::to_string(v.state());
+    std::string why;
+    for (const auto& m : missing) why += (why.empty() ? "" : "; ") + m;
     throw std::runtime_error("processes did not come up within " + std::to_string(bound.count()) +
-                             " s (states:" + states_seen + ")");
+                             " s: " + why + " (states:" + states_seen + ")");
   }
 
   /// With DDS Security, a process that has not matched its inputs 8 s after it started is started again (at

@@ -28,8 +28,26 @@ FrameSample frame(double t_s, SeenMode mode, double p1_1, double p1_2) {
 
 const nlohmann::json* test_of(const nlohmann::json& rep, int axis) {
   for (const auto& t : rep["tests"])
-    if (t["section"] == "2.9" && t["axis"] == axis) return &t;
+    if (t["test"] == "hydraulic supply when the run stopped" && t["axis"] == axis) return &t;
   return nullptr;
+}
+
+/// Every test of the report but the supply pressure at the stop is listed as not measured.
+void expect_nothing_measured(const nlohmann::json& rep) {
+  std::size_t listed = 0;
+  for (const auto& t : rep["tests"]) {
+    if (t["test"] == "hydraulic supply when the run stopped") continue;
+    ++listed;
+    if (t["section"] == "2.7") {  // this station has no boresight tower: never judged
+      EXPECT_EQ(t["verdict"], "NOT_JUDGED") << t.dump();
+      continue;
+    }
+    EXPECT_EQ(t["verdict"], "NOT_MEASURED") << t.dump();
+    EXPECT_NE(t["why"].get<std::string>().find("the run stopped before"), std::string::npos) << t.dump();
+  }
+  // Per axis 2.3, 2.4, 2.9, 2.7, 2.5, 2.6, the brake hold, 2.8, 2.10 and 2.11; 2.1/2.2 and the oil cooler
+  // for the station.
+  EXPECT_EQ(listed, 2u * 10u + 2u) << rep.dump(1);
 }
 
 TEST(ReadinessRun, ARunStoppedEarlyNamesAPumpThatLostItsPressureFromP1) {
@@ -46,6 +64,7 @@ TEST(ReadinessRun, ARunStoppedEarlyNamesAPumpThatLostItsPressureFromP1) {
   ASSERT_TRUE(run.done());
   const auto& rep = run.report();
   EXPECT_EQ(rep["verdict"], "NOT_READY");
+  expect_nothing_measured(rep);
   const auto* a2 = test_of(rep, 2);
   ASSERT_TRUE(a2) << rep.dump(1);
   EXPECT_EQ((*a2)["verdict"], "FAIL");
@@ -67,14 +86,17 @@ TEST(ReadinessRun, ARunStoppedBeforeAnyFrameOrWithoutPressuresHasNoFigure) {
   ReadinessRun early(station());
   early.start(0);
   early.abort("the servo did not enter MANUAL_RATE within 5 s");
-  EXPECT_TRUE(early.report()["tests"].empty());
+  expect_nothing_measured(early.report());
+  EXPECT_FALSE(test_of(early.report(), 1));
   EXPECT_TRUE(early.report()["diagnosis"].empty());
   // Frames whose pressures are not finite (a transducer's NaN) are no reading.
   ReadinessRun blind(station());
   blind.start(0);
   for (double t = 0; t < 1.0; t += 0.05) blind.frame(frame(t, SeenMode::kStandby, NAN, INFINITY));
   blind.abort("stopped");
-  EXPECT_TRUE(blind.report()["tests"].empty()) << blind.report().dump(1);
+  expect_nothing_measured(blind.report());
+  EXPECT_FALSE(test_of(blind.report(), 1));
+  EXPECT_FALSE(test_of(blind.report(), 2));
   EXPECT_EQ(blind.report()["verdict"], "NOT_READY");
 }
 
