@@ -404,6 +404,7 @@ class Run {
     int tries = 0;
   };
   std::map<std::string, SecureStart> secure_start_;
+  std::map<std::string, steady::time_point> runner_path_since_;  // a path of this runner unmatched since
   bool secure_ = false;
 
   void fail_if_dead(const char* when) {
@@ -431,27 +432,42 @@ class Run {
     return true;
   }
 
-  /// The command topics of this runner whose writer has not yet matched every started process that reads
-  /// it (the recorder reads them all), as "topic (matched/expected)": the command class is volatile, so a
-  /// command written before the match would be lost to that process.
-  std::vector<std::string> commands_unheard() {
+  /// One thing that keeps the station from being ready, in words, with the processes at its other end
+  /// (the ones a start-up repair may start again; none for a process's own state).
+  struct Missing {
+    std::string what;
+    std::vector<std::string> ends;
+  };
+
+  /// The started processes at the other end of a path of this runner on `id`: its readers when the
+  /// runner writes (the recorder reads every topic), its writers when the runner reads.
+  std::vector<std::string> ends_of(meridian::dds::TopicId id, bool runner_writes) const {
     namespace md = meridian::dds;
-    auto expected = [&](md::TopicId id) {
-      const auto& t = md::topic_info(id);
-      std::size_t n = 0;
-      for (const auto& p : md::processes()) {
-        const auto bit = md::ProcessSet{1} << static_cast<unsigned>(p.id);
-        if ((started_ & bit) && ((t.readers & bit) || p.id == md::Process::kRecorder)) ++n;
-      }
-      return n;
-    };
-    auto& st = *st_;
+    const auto& t = md::topic_info(id);
     std::vector<std::string> out;
+    for (const auto& p : md::processes()) {
+      const auto bit = md::ProcessSet{1} << static_cast<unsigned>(p.id);
+      if (!(started_ & bit)) continue;
+      const bool end =
+          runner_writes ? ((t.readers & bit) || p.id == md::Process::kRecorder) : (t.writers & bit);
+      if (end) out.emplace_back(p.binary);
+    }
+    return out;
+  }
+
+  /// The command topics of this runner whose writer has not yet matched every started process that reads
+  /// it (the recorder reads them all): the command class is volatile, so a command written before the
+  /// match would be lost to that process.
+  std::vector<Missing> commands_unheard() {
+    namespace md = meridian::dds;
+    auto& st = *st_;
+    std::vector<Missing> out;
     auto check = [&](md::TopicId id, std::size_t matched) {
-      const std::size_t want = expected(id);
-      if (matched < want)
-        out.push_back(std::string(md::topic_info(id).name) + " (" + std::to_string(matched) + "/" +
-                      std::to_string(want) + " readers)");
+      auto ends = ends_of(id, true);
+      if (matched < ends.size())
+        out.push_back({std::string("the runner's command ") + md::topic_info(id).name + " (" +
+                           std::to_string(matched) + "/" + std::to_string(ends.size()) + " readers)",
+                       std::move(ends)});
     };
     check(md::TopicId::kServoMode, st.mode.matched());
     check(md::TopicId::kSimCommand, st.sim.matched());
@@ -500,44 +516,47 @@ class Run {
     spdlog::warn("the console did not say where it listens within 10 s; see {}", log.string());
   }
 
-  /// What keeps the station from being ready to run, in words; empty when every process is up with its
-  /// inputs matched and every command and telemetry path of this runner is matched.
-  std::vector<std::string> not_ready() {
+  /// What keeps the station from being ready to run; empty when every process is up with its inputs
+  /// matched and every command and telemetry path of this runner is matched.
+  std::vector<Missing> not_ready() {
+    namespace md = meridian::dds;
     auto& st = *st_;
     auto& rec = *rec_;
-    std::vector<std::string> out;
-    auto need = [&](bool ok, const std::string& what) {
-      if (!ok) out.push_back(what);
-    };
+    std::vector<Missing> out;
     st.take_states();
     auto up = [&](const std::string& n) {
       return st.seen.count(n) && st.seen[n].state() != msg::SERVICE_STARTING;
     };
-    need(st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED,
-         "meridian-sim not ENABLED");
-    need(up("meridian-servo"), "meridian-servo not up");
+    if (!(st.seen.count("meridian-sim") && st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED))
+      out.push_back({"meridian-sim not ENABLED", {}});
+    if (!up("meridian-servo")) out.push_back({"meridian-servo not up", {}});
     for (const auto& p : launcher_.processes()) {
       if (!st.seen.count(p->name()))
-        out.push_back(p->name() + " not seen");
+        out.push_back({p->name() + " not seen", {}});
       else if (!inputs_matched(p->name()))
-        out.push_back(p->name() + " (inputs not all matched)");
+        out.push_back({p->name() + " (inputs not all matched)", {}});
     }
-    need(st.mode.matched() > 0, "the runner's servo mode writer unmatched");
-    need(st.sim.matched() > 0, "the runner's sim command writer unmatched");
-    need(st.sim_acks.matched() > 0, "the runner's sim ack reader unmatched");
-    need(st.servo_acks.matched() > 0, "the runner's servo ack reader unmatched");
-    need(rec.status_reader().matched() > 0, "the runner's servo status reader unmatched");
-    need(rec.truth_reader().matched() > 0, "the runner's sim truth reader unmatched");
+    auto path = [&](bool ok, const char* what, md::TopicId id, bool runner_writes) {
+      if (!ok)
+        out.push_back({std::string("the runner's ") + what + " unmatched", ends_of(id, runner_writes)});
+    };
+    path(st.mode.matched() > 0, "servo mode writer", md::TopicId::kServoMode, true);
+    path(st.sim.matched() > 0, "sim command writer", md::TopicId::kSimCommand, true);
+    path(st.sim_acks.matched() > 0, "sim ack reader", md::TopicId::kSimAck, false);
+    path(st.servo_acks.matched() > 0, "servo ack reader", md::TopicId::kServoAck, false);
+    path(rec.status_reader().matched() > 0, "servo status reader", md::TopicId::kServoStatus, false);
+    path(rec.truth_reader().matched() > 0, "sim truth reader", md::TopicId::kSimTruth, false);
     if (tracking_) {
-      need(st.predict.matched() > 0, "the runner's predict request writer unmatched");
-      need(st.predict_acks.matched() > 0, "the runner's predict ack reader unmatched");
-      need(st.pointing.matched() > 0, "the runner's pointing request writer unmatched");
-      need(st.pointing_state.matched() > 0, "the runner's pointing state reader unmatched");
-      need(rec.pointing_reader().matched() > 0, "the runner's pointing command reader unmatched");
+      path(st.predict.matched() > 0, "predict request writer", md::TopicId::kPredictRequest, true);
+      path(st.predict_acks.matched() > 0, "predict ack reader", md::TopicId::kPredictAck, false);
+      path(st.pointing.matched() > 0, "pointing request writer", md::TopicId::kPointingRequest, true);
+      path(st.pointing_state.matched() > 0, "pointing state reader", md::TopicId::kPointingState, false);
+      path(rec.pointing_reader().matched() > 0, "pointing command reader", md::TopicId::kPointingCommand,
+           false);
     }
     if (launcher_.find("meridian-autotrack"))
-      need(st.acquire.matched() > 0, "the runner's autotrack request writer unmatched");
-    for (const auto& c : commands_unheard()) out.push_back("the runner's command " + c);
+      path(st.acquire.matched() > 0, "autotrack request writer", md::TopicId::kAutotrackRequest, true);
+    for (auto& c : commands_unheard()) out.push_back(std::move(c));
     return out;
   }
 
@@ -547,19 +566,19 @@ class Run {
     // below may start one again): the bound is twice the plain one.
     const auto bound = secure_ ? 60s : 30s;
     const auto ready_by = steady::now() + bound;
-    std::vector<std::string> missing;
+    std::vector<Missing> missing;
     while (steady::now() < ready_by && !meridian::node::stop_requested()) {
       missing = not_ready();
       if (missing.empty()) return;
       fail_if_dead("during start-up");
-      if (secure_) repair_secure_start();
+      if (secure_) repair_secure_start(missing);
       waiter_.wait_for(20ms);
     }
     auto& st = *st_;
     std::string states_seen;
     for (const auto& [k, v] : st.seen) states_seen += " " + k + "=" + msg::to_string(v.state());
     std::string why;
-    for (const auto& m : missing) why += (why.empty() ? "" : "; ") + m;
+    for (const auto& m : missing) why += (why.empty() ? "" : "; ") + m.what;
     throw std::runtime_error("processes did not come up within " + std::to_string(bound.count()) +
                              " s: " + why + " (states:" + states_seen + ")");
   }
@@ -567,10 +586,20 @@ class Run {
   /// With DDS Security, a process that has not matched its inputs 8 s after it started is started again (at
   /// most twice): Fast DDS 2.9.1 now and then never delivers the endpoint discovery between two secure
   /// participants that started together, and a new participant is discovered afresh (docs/security.md).
-  /// Before time starts only: nothing has moved, and a lockstep run repeats exactly.
-  void repair_secure_start() {
+  /// The same for a path of this runner's own unmatched for 8 s: the processes at its other end are
+  /// started again (Fast DDS 2.9.1 cannot say which of a topic's readers a writer has matched, so every
+  /// one of them). Before time starts only: nothing has moved, and a lockstep run repeats exactly.
+  void repair_secure_start(const std::vector<Missing>& missing) {
     auto& st = *st_;
-    st.take_states();
+    auto again = [&](meridian::launch::Process& p, const std::string& why) {
+      auto& since = secure_start_[p.name()];
+      ++since.tries;
+      since.at = {};
+      spdlog::warn("{}: {} with DDS Security; starting it again (try {})", p.name(), why, since.tries);
+      p.stop();
+      p.respec(spec_of(p.name(), p.starts() + 1));
+      p.start();
+    };
     for (const auto& p : launcher_.processes()) {
       const bool seen = st.seen.count(p->name()) && st.seen[p->name()].pid() == p->pid();
       if (seen && inputs_matched(p->name())) continue;
@@ -578,14 +607,23 @@ class Run {
       if (since.tries >= 2) continue;
       if (since.at == steady::time_point{}) since.at = steady::now();
       if (steady::now() - since.at < 8s) continue;
-      ++since.tries;
-      since.at = {};
-      spdlog::warn("{}: {} 8 s after its start with DDS Security; starting it again (try {})", p->name(),
-                   seen ? "inputs not all matched" : "not seen", since.tries);
-      p->stop();
-      p->respec(spec_of(p->name(), p->starts() + 1));
-      p->start();
+      again(*p, seen ? "inputs not all matched 8 s after its start" : "not seen 8 s after its start");
     }
+    std::set<std::string> still;
+    for (const auto& m : missing) {
+      if (m.ends.empty()) continue;
+      const std::string key = m.what.substr(0, m.what.find(" ("));
+      still.insert(key);
+      auto& since = runner_path_since_[key];
+      if (since == steady::time_point{}) since = steady::now();
+      if (steady::now() - since < 8s) continue;
+      since = {};
+      for (const auto& name : m.ends)
+        if (auto* p = launcher_.find(name); p && secure_start_[name].tries < 2)
+          again(*p, m.what + " for 8 s");
+    }
+    for (auto it = runner_path_since_.begin(); it != runner_path_since_.end();)
+      it = still.count(it->first) ? std::next(it) : runner_path_since_.erase(it);
   }
 
   /// Asks for a target and waits for its table and the plan made of it. `before_start` with DDS Security:
