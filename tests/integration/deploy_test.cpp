@@ -506,6 +506,79 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
   EXPECT_NE(read_text(dir / "launcher.log").find("every process stopped"), std::string::npos);
 }
 
+/// Two antennas of one secure station under one launcher: each loop authenticates (the two servos share
+/// the identity meridian-servo, as their gateways and sims share theirs), the operator's command moves the
+/// antenna it names and no other, and the observer reads but cannot command.
+TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithinTheGrants) {
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_antennas_secure");
+  const std::string east_port = std::to_string(meridian::launch::free_tcp_port());
+  const std::string west_port = std::to_string(meridian::launch::free_tcp_port());
+  std::string placements = "antenna { name: \"east\" hardware { port: " + east_port +
+                           " } }\n"
+                           "antenna { name: \"west\" hardware { port: " +
+                           west_port + " } }\n";
+  for (const char* a : {"east", "west"})
+    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
+      placements +=
+          std::string("placement { process: \"") + p + "\" host: \"local\" antenna: \"" + a + "\" }\n";
+  placements += "security { dir: \"" + (dir / "sec").string() + "\" }\n";
+  const fs::path st = placed_station(dir, east_port, placements);
+  const CmdResult init = run(kBin + "/meridianctl --station " + st.string() + " security init --domains any");
+  ASSERT_EQ(init.rc, 0) << init.out;
+  meridian::launch::Launcher procs;
+  auto& launcher = start_launcher(procs, st, dir, lease.domain());
+  const std::string ctl =
+      kBin + "/meridianctl --station " + st.string() + " --domain " + std::to_string(lease.domain()) + " ";
+  auto servo_of = [&](const std::string& antenna) {
+    const CmdResult r = run(ctl + "--antenna " + antenna + " status --json --wait 1.5");
+    try {
+      return json::parse(r.out).value("servo", json::object());
+    } catch (const std::exception&) {
+      return json::object();
+    }
+  };
+  json east0, west0;
+  ASSERT_TRUE(eventually(90,
+                         [&] {
+                           east0 = servo_of("east");
+                           west0 = servo_of("west");
+                           return east0.value("mode", "") == "MODE_STANDBY" &&
+                                  west0.value("mode", "") == "MODE_STANDBY";
+                         }))
+      << east0.dump() << west0.dump() << read_text(dir / "launcher.log");
+  EXPECT_EQ(west0.value("antenna", ""), "west");
+  // The observer reads an antenna and cannot command it (its grant publishes no command topic).
+  const CmdResult seen = run(ctl + "--identity observer --antenna west status --json --wait 1.5");
+  EXPECT_NE(seen.out.find("MODE_STANDBY"), std::string::npos) << seen.out;
+  const CmdResult ob = run(ctl + "--identity observer --antenna east mode STOW --wait 2");
+  EXPECT_NE(ob.rc, 0) << ob.out;
+  EXPECT_EQ(ob.out.find("DONE"), std::string::npos) << ob.out;
+  // The operator moves west to (1, 2) deg; east stays where it stood, in STANDBY.
+  CmdResult m;
+  ASSERT_TRUE(eventually(30, [&] {
+    m = run(ctl + "--antenna west mode MANUAL_POSITION 1 2 --wait 3");
+    return m.rc == 0 && m.out.find("DONE") != std::string::npos;
+  })) << m.out;
+  json west;
+  EXPECT_TRUE(eventually(30, [&] {
+    west = servo_of("west");
+    return !west.empty() &&
+           std::abs(west["axis"][0].value("angle_rad", 0.0) - 1 * meridian::config::kDegToRad) < 1e-3 &&
+           std::abs(west["axis"][1].value("angle_rad", 0.0) - 2 * meridian::config::kDegToRad) < 1e-3;
+  })) << west.dump();
+  const json east = servo_of("east");
+  ASSERT_FALSE(east.empty());
+  EXPECT_EQ(east.value("mode", ""), "MODE_STANDBY");
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(east["axis"][i].value("angle_rad", 0.0), east0["axis"][i].value("angle_rad", 0.0), 1e-4) << i;
+  const CmdResult down = run("bash " + kSrc + "/meridian down --station " + st.string() + " --run-dir " +
+                             (dir / "run").string());
+  EXPECT_EQ(down.rc, 0) << down.out;
+  EXPECT_TRUE(eventually(15, [&] { return !launcher.alive(); }));
+  EXPECT_TRUE(children_of(st).empty());
+}
+
 struct ErrorFigures {
   double rms_mrad = 0, max_mrad = 0;
   std::size_t samples = 0, program = 0;
