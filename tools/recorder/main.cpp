@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -87,10 +88,18 @@ int main(int argc, char** argv) {
     for (const auto& [t, r] : rec.readers())
       if (t->qos == md::QosClass::kControl || t->qos == md::QosClass::kTelemetry)
         node.participant().add_stream_reader(t->name, r);
+    // DEGRADED while samples are being missed: from a miss until kMissQuietS without another. The count
+    // stays in the reason, the file's counters and the statistics.
+    constexpr auto kMissQuietS = std::chrono::seconds(60);
+    std::optional<std::chrono::steady_clock::time_point> last_miss;
     auto describe = [&] {
       const auto files = rec.files();
-      return "recording " + std::to_string(o.topics.size()) + " topics into " + files.back().string() + ": " +
-             std::to_string(rec.received()) + " samples, " + std::to_string(rec.missed()) + " missed";
+      std::string text = "recording " + std::to_string(o.topics.size()) + " topics into " +
+                         files.back().string() + ": " + std::to_string(rec.received()) + " samples, " +
+                         std::to_string(rec.missed()) + " missed";
+      if (rec.missed() > 0 && last_miss && std::chrono::steady_clock::now() - *last_miss >= kMissQuietS)
+        text += " (none in the last " + std::to_string(kMissQuietS.count()) + " s)";
+      return text;
     };
     spdlog::info("{} ({} chunks of {} KiB)", describe(), compression == "none" ? "uncompressed" : compression,
                  o.chunk_bytes / 1024);
@@ -104,9 +113,13 @@ int main(int argc, char** argv) {
       if (now - last_state >= std::chrono::seconds(2)) {
         last_state = now;
         const auto missed = rec.missed();
-        if (missed > missed_seen) spdlog::warn("missed {} samples so far", missed);
+        if (missed > missed_seen) {
+          spdlog::warn("missed {} samples so far", missed);
+          last_miss = now;
+        }
         missed_seen = missed;
-        node.state().set(missed > 0 ? meridian::msg::SERVICE_DEGRADED : meridian::msg::SERVICE_ENABLED,
+        const bool missing = last_miss && now - *last_miss < kMissQuietS;
+        node.state().set(missing ? meridian::msg::SERVICE_DEGRADED : meridian::msg::SERVICE_ENABLED,
                          describe());
       }
       meridian::node::sleep_for(std::chrono::milliseconds(100));
