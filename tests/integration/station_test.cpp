@@ -258,6 +258,7 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
     if (line.empty() || line[0] != '{') continue;
     const json j = json::parse(line);
     EXPECT_EQ(j["mode"], "MODE_MANUAL_POSITION");
+    ASSERT_TRUE(j["axis"][0]["angle_rad"].is_number()) << line;
     angle = j["axis"][0]["angle_rad"].get<double>();
     ++n;
   }
@@ -270,6 +271,7 @@ TEST(Station, MeridianctlStatusModeAndEcho) {
   ASSERT_EQ(mains.rc, 0) << mains.out;
   const json b = json::parse(mains.out.substr(mains.out.find('{')));
   EXPECT_EQ(b["samples"].size(), 300u);
+  ASSERT_TRUE(b["v_rms"].is_number() && b["frequency_hz"].is_number()) << mains.out;
   EXPECT_NEAR(b["v_rms"].get<double>(), 120.0, 0.5);
   EXPECT_NEAR(b["frequency_hz"].get<double>(), 60.0,
               0.31);  // N = 199, 200 or 201 samples: the method's 0.5 %

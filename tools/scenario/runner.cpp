@@ -591,7 +591,9 @@ class Run {
   /// one of them). Before time starts only: nothing has moved, and a lockstep run repeats exactly.
   void repair_secure_start(const std::vector<Missing>& missing) {
     auto& st = *st_;
+    std::set<std::string> restarted;  // in this pass: started again once, not twice for two reasons
     auto again = [&](meridian::launch::Process& p, const std::string& why) {
+      if (!restarted.insert(p.name()).second) return;
       auto& since = secure_start_[p.name()];
       ++since.tries;
       since.at = {};
