@@ -88,17 +88,18 @@ int main(int argc, char** argv) {
     for (const auto& [t, r] : rec.readers())
       if (t->qos == md::QosClass::kControl || t->qos == md::QosClass::kTelemetry)
         node.participant().add_stream_reader(t->name, r);
-    // DEGRADED while samples are being missed: from a miss until kMissQuietS without another. The count
+    // DEGRADED while samples are being missed: from a miss until 60 s pass without another. The count
     // stays in the reason, the file's counters and the statistics.
-    constexpr auto kMissQuietS = std::chrono::seconds(60);
-    std::optional<std::chrono::steady_clock::time_point> last_miss;
+    meridian::recorder::MissWatch misses(std::chrono::seconds(60));
     auto describe = [&] {
       const auto files = rec.files();
       std::string text = "recording " + std::to_string(o.topics.size()) + " topics into " +
                          files.back().string() + ": " + std::to_string(rec.received()) + " samples, " +
                          std::to_string(rec.missed()) + " missed";
-      if (rec.missed() > 0 && last_miss && std::chrono::steady_clock::now() - *last_miss >= kMissQuietS)
-        text += " (none in the last " + std::to_string(kMissQuietS.count()) + " s)";
+      if (misses.recovered(std::chrono::steady_clock::now()))
+        text += " (none in the last " +
+                std::to_string(std::chrono::duration_cast<std::chrono::seconds>(misses.quiet()).count()) +
+                " s)";
       return text;
     };
     spdlog::info("{} ({} chunks of {} KiB)", describe(), compression == "none" ? "uncompressed" : compression,
@@ -113,12 +114,10 @@ int main(int argc, char** argv) {
       if (now - last_state >= std::chrono::seconds(2)) {
         last_state = now;
         const auto missed = rec.missed();
-        if (missed > missed_seen) {
-          spdlog::warn("missed {} samples so far", missed);
-          last_miss = now;
-        }
+        if (missed > missed_seen) spdlog::warn("missed {} samples so far", missed);
         missed_seen = missed;
-        const bool missing = last_miss && now - *last_miss < kMissQuietS;
+        misses.update(missed, now);
+        const bool missing = misses.missing(now);
         node.state().set(missing ? meridian::msg::SERVICE_DEGRADED : meridian::msg::SERVICE_ENABLED,
                          describe());
       }

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,27 @@ struct TopicCount {
   // Stream topics: samples that repeated their writer's newest one byte for byte (the resend to a reader
   // that matched late, dds::LastSample), counted and not recorded again.
   std::uint64_t repeated = 0;
+};
+
+/// Whether the recorder is missing samples now: from a count of missed samples that grew until `quiet`
+/// passes without it growing again. The count itself is kept by the Recorder.
+class MissWatch {
+ public:
+  explicit MissWatch(std::chrono::steady_clock::duration quiet) : quiet_(quiet) {}
+  /// The missed count as it stands at `now`.
+  void update(std::uint64_t missed, std::chrono::steady_clock::time_point now) {
+    if (missed > seen_) last_ = now;
+    seen_ = missed;
+  }
+  bool missing(std::chrono::steady_clock::time_point now) const { return last_ && now - *last_ < quiet_; }
+  /// Samples were missed once, and none for `quiet` since.
+  bool recovered(std::chrono::steady_clock::time_point now) const { return last_ && !missing(now); }
+  std::chrono::steady_clock::duration quiet() const { return quiet_; }
+
+ private:
+  std::chrono::steady_clock::duration quiet_;
+  std::uint64_t seen_ = 0;
+  std::optional<std::chrono::steady_clock::time_point> last_;
 };
 
 class Recorder {

@@ -1,5 +1,6 @@
 // The MCAP recorder's core over real DDS in one process: a stream writer's newest sample sent again to a
-// reader that matched late is counted as repeated and recorded once.
+// reader that matched late is counted as repeated and recorded once; and when it says it is missing
+// samples.
 #include "mcap_recorder.hpp"
 
 #include <gtest/gtest.h>
@@ -93,4 +94,23 @@ TEST(McapRecorder, AStreamSampleSentAgainToALateReaderIsCountedAsRepeatedAndReco
   }
   EXPECT_EQ(total, 3u);  // ticks 7 and 8 of the first writer, tick 8 of the second: the repeat is not there
   fs::remove_all(dir);
+}
+
+TEST(McapRecorder, TheRecorderIsMissingSamplesFromAMissUntilItsQuietTimePassesWithoutAnother) {
+  using std::chrono::seconds;
+  meridian::recorder::MissWatch w(seconds(60));
+  const auto t0 = std::chrono::steady_clock::time_point{} + seconds(1000);
+  w.update(0, t0);
+  EXPECT_FALSE(w.missing(t0));
+  EXPECT_FALSE(w.recovered(t0));  // never missed: nothing to recover from
+  w.update(11, t0 + seconds(2));  // the start-up misses
+  EXPECT_TRUE(w.missing(t0 + seconds(2)));
+  w.update(11, t0 + seconds(30));  // none since
+  EXPECT_TRUE(w.missing(t0 + seconds(61)));
+  EXPECT_FALSE(w.missing(t0 + seconds(62)));
+  EXPECT_TRUE(w.recovered(t0 + seconds(62)));
+  w.update(12, t0 + seconds(100));  // one more: missing again, for its own 60 s
+  EXPECT_TRUE(w.missing(t0 + seconds(159)));
+  EXPECT_FALSE(w.recovered(t0 + seconds(159)));
+  EXPECT_FALSE(w.missing(t0 + seconds(160)));
 }
