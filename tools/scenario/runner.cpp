@@ -268,6 +268,7 @@ class Run {
         .add(rec.truth_reader());
     for (auto& p : launcher_.processes()) {
       p->start();
+      last_start_ = steady::now();
       // With DDS Security, one process at a time: Fast DDS 2.9.1 started with a station's participants
       // authenticating all at once now and then never delivers one pair's endpoint discovery (one run in
       // three or four on two cores); started each after the last was seen, none was lost in our runs.
@@ -404,6 +405,8 @@ class Run {
     int tries = 0;
   };
   std::map<std::string, SecureStart> secure_start_;
+  static constexpr int kSecureTries = 3;  // starts again of one process before time starts, at most
+  steady::time_point last_start_{};       // the newest start of a process by this runner
   std::map<std::string, steady::time_point> runner_path_since_;  // a path of this runner unmatched since
   bool secure_ = false;
 
@@ -563,8 +566,8 @@ class Run {
   /// Every process up with its inputs matched, and every command path of this runner matched.
   void wait_ready() {
     // With DDS Security the processes start one at a time, each with its handshakes (and the repair
-    // below may start one again): the bound is twice the plain one.
-    const auto bound = secure_ ? 60s : 30s;
+    // below may start one again): the bound is four times the plain one.
+    const auto bound = secure_ ? 120s : 30s;
     const auto ready_by = steady::now() + bound;
     std::vector<Missing> missing;
     while (steady::now() < ready_by && !meridian::node::stop_requested()) {
@@ -584,16 +587,39 @@ class Run {
   }
 
   /// With DDS Security, a process that has not matched its inputs 8 s after it started is started again (at
-  /// most twice): Fast DDS 2.9.1 now and then never delivers the endpoint discovery between two secure
-  /// participants that started together, and a new participant is discovered afresh (docs/security.md).
-  /// The same for a path of this runner's own unmatched for 8 s: the processes at its other end are
-  /// started again (Fast DDS 2.9.1 cannot say which of a topic's readers a writer has matched, so every
-  /// one of them). Before time starts only: nothing has moved, and a lockstep run repeats exactly.
+  /// most three times): Fast DDS 2.9.1 now and then never delivers the endpoint discovery between two
+  /// secure participants that started together, and a new participant is discovered afresh
+  /// (docs/security.md). The same for a path of this runner's own unmatched for 8 s: the processes at its
+  /// other end are started again (Fast DDS 2.9.1 cannot say which of a topic's readers a writer has
+  /// matched, so every one of them). One repair at a time, and only once the station has had 8 s without
+  /// a start: each start unmatches its peers for a while, and on a loaded machine the handshakes of seven
+  /// participants take longer than 8 s, so repairing everyone at once restarts processes that were only
+  /// slow. Before time starts only: nothing has moved, and a lockstep run repeats exactly.
   void repair_secure_start(const std::vector<Missing>& missing) {
     auto& st = *st_;
-    std::set<std::string> restarted;  // in this pass: started again once, not twice for two reasons
+    const auto now = steady::now();
+    std::set<std::string> unmatched;
+    for (const auto& p : launcher_.processes()) {
+      const bool seen = st.seen.count(p->name()) && st.seen[p->name()].pid() == p->pid();
+      auto& since = secure_start_[p->name()];
+      if (seen && inputs_matched(p->name())) {
+        since.at = {};
+        continue;
+      }
+      if (since.at == steady::time_point{}) since.at = now;
+      unmatched.insert(p->name());
+    }
+    std::set<std::string> still;
+    for (const auto& m : missing) {
+      if (m.ends.empty()) continue;
+      const std::string key = m.what.substr(0, m.what.find(" ("));
+      still.insert(key);
+      if (runner_path_since_[key] == steady::time_point{}) runner_path_since_[key] = now;
+    }
+    for (auto it = runner_path_since_.begin(); it != runner_path_since_.end();)
+      it = still.count(it->first) ? std::next(it) : runner_path_since_.erase(it);
+    if (now - last_start_ < 8s) return;
     auto again = [&](meridian::launch::Process& p, const std::string& why) {
-      if (!restarted.insert(p.name()).second) return;
       auto& since = secure_start_[p.name()];
       ++since.tries;
       since.at = {};
@@ -601,31 +627,35 @@ class Run {
       p.stop();
       p.respec(spec_of(p.name(), p.starts() + 1));
       p.start();
+      last_start_ = steady::now();
     };
+    // The process unmatched the longest, if 8 s.
+    meridian::launch::Process* oldest = nullptr;
     for (const auto& p : launcher_.processes()) {
-      const bool seen = st.seen.count(p->name()) && st.seen[p->name()].pid() == p->pid();
-      if (seen && inputs_matched(p->name())) continue;
-      auto& since = secure_start_[p->name()];
-      if (since.tries >= 2) continue;
-      if (since.at == steady::time_point{}) since.at = steady::now();
-      if (steady::now() - since.at < 8s) continue;
-      again(*p, seen ? "inputs not all matched 8 s after its start" : "not seen 8 s after its start");
+      const auto& since = secure_start_[p->name()];
+      if (!unmatched.count(p->name()) || since.tries >= kSecureTries || now - since.at < 8s) continue;
+      if (!oldest || since.at < secure_start_[oldest->name()].at) oldest = p.get();
     }
-    std::set<std::string> still;
+    if (oldest) {
+      const bool seen = st.seen.count(oldest->name()) && st.seen[oldest->name()].pid() == oldest->pid();
+      again(*oldest, seen ? "inputs not all matched for 8 s" : "not seen for 8 s");
+      return;
+    }
+    // Else a path of the runner's own unmatched the longest, if 8 s: every process at its other end.
+    const Missing* path = nullptr;
+    steady::time_point path_since{};
     for (const auto& m : missing) {
       if (m.ends.empty()) continue;
-      const std::string key = m.what.substr(0, m.what.find(" ("));
-      still.insert(key);
-      auto& since = runner_path_since_[key];
-      if (since == steady::time_point{}) since = steady::now();
-      if (steady::now() - since < 8s) continue;
-      since = {};
-      for (const auto& name : m.ends)
-        if (auto* p = launcher_.find(name); p && secure_start_[name].tries < 2)
-          again(*p, m.what + " for 8 s");
+      const auto since = runner_path_since_[m.what.substr(0, m.what.find(" ("))];
+      if (now - since < 8s || (path && since >= path_since)) continue;
+      path = &m;
+      path_since = since;
     }
-    for (auto it = runner_path_since_.begin(); it != runner_path_since_.end();)
-      it = still.count(it->first) ? std::next(it) : runner_path_since_.erase(it);
+    if (!path) return;
+    runner_path_since_.erase(path->what.substr(0, path->what.find(" (")));
+    for (const auto& name : path->ends)
+      if (auto* p = launcher_.find(name); p && secure_start_[name].tries < kSecureTries)
+        again(*p, path->what + " for 8 s");
   }
 
   /// Asks for a target and waits for its table and the plan made of it. `before_start` with DDS Security:
@@ -644,6 +674,7 @@ class Run {
           p->stop();
           p->respec(spec_of(name, p->starts() + 1));
           p->start();
+          last_start_ = steady::now();
         }
       }
       wait_ready();
