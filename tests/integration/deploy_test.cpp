@@ -369,22 +369,56 @@ json service_of(const std::string& status_json, const std::string& antenna, cons
 /// antenna is refused. West's predict, which cannot start, is a crash loop: its restarts stop, and the
 /// alarm is west's. West's servo killed is started again while east's runs on. ./meridian down stops
 /// everything and leaves nothing.
+/// The station file's two antennas, east and west on their own hardware ports, each with a sim, gateway
+/// and servo placed on the local host.
+std::string two_antennas(const std::string& east_port, const std::string& west_port) {
+  std::string text = "antenna { name: \"east\" hardware { port: " + east_port +
+                     " } }\n"
+                     "antenna { name: \"west\" hardware { port: " +
+                     west_port + " } }\n";
+  for (const char* a : {"east", "west"})
+    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
+      text += std::string("placement { process: \"") + p + "\" host: \"local\" antenna: \"" + a + "\" }\n";
+  return text;
+}
+
+/// One antenna's servo status from `meridianctl ... --antenna NAME status --json` (`ctl` ends in a space);
+/// empty when it answered nothing.
+json servo_of(const std::string& ctl, const std::string& antenna, const std::string& wait_s) {
+  const CmdResult r = run(ctl + "--antenna " + antenna + " status --json --wait " + wait_s);
+  try {
+    return json::parse(r.out).value("servo", json::object());
+  } catch (const std::exception&) {
+    return json::object();
+  }
+}
+
+/// `mover` commanded to (a1, a2) deg gets there; `other` stays in STANDBY where it stood (`other0`).
+void expect_moved_alone(const std::string& ctl, const std::string& mover, double a1, double a2,
+                        const std::string& other, const json& other0, const std::string& wait_s) {
+  json moved;
+  EXPECT_TRUE(eventually(30, [&] {
+    moved = servo_of(ctl, mover, wait_s);
+    return !moved.empty() &&
+           std::abs(moved["axis"][0].value("angle_rad", 0.0) - a1 * meridian::config::kDegToRad) < 1e-3 &&
+           std::abs(moved["axis"][1].value("angle_rad", 0.0) - a2 * meridian::config::kDegToRad) < 1e-3;
+  })) << moved.dump();
+  const json still = servo_of(ctl, other, wait_s);
+  ASSERT_FALSE(still.empty());
+  EXPECT_EQ(still.value("mode", ""), "MODE_STANDBY");
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(still["axis"][i].value("angle_rad", 0.0), other0["axis"][i].value("angle_rad", 0.0), 1e-4)
+        << i;
+}
+
 TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFailingOne) {
   meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
   const fs::path dir = out_dir("deploy_antennas");
   const std::string east_port = std::to_string(meridian::launch::free_tcp_port());
   const std::string west_port = std::to_string(meridian::launch::free_tcp_port());
   std::string placements =
-      "supervision { restart_min_s: 0.2 crash_loop_exits: 3 crash_loop_window_s: 60 }\n"
-      "antenna { name: \"east\" hardware { port: " +
-      east_port +
-      " } }\n"
-      "antenna { name: \"west\" hardware { port: " +
-      west_port + " } }\n";
-  for (const char* a : {"east", "west"})
-    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
-      placements +=
-          std::string("placement { process: \"") + p + "\" host: \"local\" antenna: \"" + a + "\" }\n";
+      "supervision { restart_min_s: 0.2 crash_loop_exits: 3 crash_loop_window_s: 60 }\n" +
+      two_antennas(east_port, west_port);
   // West's predict cannot start (an option it does not know): a crash loop, and its alarm is west's.
   placements +=
       "placement { process: \"meridian-predict\" host: \"local\" antenna: \"west\" arg: \"--no-such-option\" "
@@ -413,19 +447,11 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
     EXPECT_TRUE(fs::exists(dir / "logs" / f)) << f;
   EXPECT_TRUE(fs::exists(dir / "run" / "placed.local.pid"));
   // Each servo in STANDBY on its own antenna's status.
-  auto servo_of = [&](const std::string& antenna) {
-    const CmdResult r = run(ctl + "--antenna " + antenna + " status --json --wait 1");
-    try {
-      return json::parse(r.out).value("servo", json::object());
-    } catch (const std::exception&) {
-      return json::object();
-    }
-  };
   json west0;
   ASSERT_TRUE(eventually(20, [&] {
-    west0 = servo_of("west");
+    west0 = servo_of(ctl, "west", "1");
     return !west0.empty() && west0.value("mode", "") == "MODE_STANDBY" &&
-           servo_of("east").value("mode", "") == "MODE_STANDBY";
+           servo_of(ctl, "east", "1").value("mode", "") == "MODE_STANDBY";
   })) << west0.dump();
   EXPECT_EQ(west0.value("antenna", ""), "west");
 
@@ -439,18 +465,7 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
   const CmdResult m = run(ctl + "--antenna east mode MANUAL_POSITION 2 3");
   EXPECT_EQ(m.rc, 0) << m.out;
   EXPECT_NE(m.out.find("DONE"), std::string::npos) << m.out;
-  json east;
-  EXPECT_TRUE(eventually(30, [&] {
-    east = servo_of("east");
-    return !east.empty() &&
-           std::abs(east["axis"][0].value("angle_rad", 0.0) - 2 * meridian::config::kDegToRad) < 1e-3 &&
-           std::abs(east["axis"][1].value("angle_rad", 0.0) - 3 * meridian::config::kDegToRad) < 1e-3;
-  })) << east.dump();
-  const json west = servo_of("west");
-  ASSERT_FALSE(west.empty());
-  EXPECT_EQ(west.value("mode", ""), "MODE_STANDBY");
-  for (int i = 0; i < 2; ++i)
-    EXPECT_NEAR(west["axis"][i].value("angle_rad", 0.0), west0["axis"][i].value("angle_rad", 0.0), 1e-4) << i;
+  expect_moved_alone(ctl, "east", 2, 3, "west", west0, "1");
 
   // West's predict in a crash loop: the launcher's alarm is keyed by west.
   ASSERT_TRUE(eventually(20, [&] {
@@ -514,14 +529,7 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
   const fs::path dir = out_dir("deploy_antennas_secure");
   const std::string east_port = std::to_string(meridian::launch::free_tcp_port());
   const std::string west_port = std::to_string(meridian::launch::free_tcp_port());
-  std::string placements = "antenna { name: \"east\" hardware { port: " + east_port +
-                           " } }\n"
-                           "antenna { name: \"west\" hardware { port: " +
-                           west_port + " } }\n";
-  for (const char* a : {"east", "west"})
-    for (const char* p : {"meridian-sim", "meridian-gateway", "meridian-servo"})
-      placements +=
-          std::string("placement { process: \"") + p + "\" host: \"local\" antenna: \"" + a + "\" }\n";
+  std::string placements = two_antennas(east_port, west_port);
   placements += "security { dir: \"" + (dir / "sec").string() + "\" }\n";
   const fs::path st = placed_station(dir, east_port, placements);
   const CmdResult init = run(kBin + "/meridianctl --station " + st.string() + " security init --domains any");
@@ -530,19 +538,11 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
   auto& launcher = start_launcher(procs, st, dir, lease.domain());
   const std::string ctl =
       kBin + "/meridianctl --station " + st.string() + " --domain " + std::to_string(lease.domain()) + " ";
-  auto servo_of = [&](const std::string& antenna) {
-    const CmdResult r = run(ctl + "--antenna " + antenna + " status --json --wait 1.5");
-    try {
-      return json::parse(r.out).value("servo", json::object());
-    } catch (const std::exception&) {
-      return json::object();
-    }
-  };
   json east0, west0;
   ASSERT_TRUE(eventually(90,
                          [&] {
-                           east0 = servo_of("east");
-                           west0 = servo_of("west");
+                           east0 = servo_of(ctl, "east", "1.5");
+                           west0 = servo_of(ctl, "west", "1.5");
                            return east0.value("mode", "") == "MODE_STANDBY" &&
                                   west0.value("mode", "") == "MODE_STANDBY";
                          }))
@@ -560,18 +560,7 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
     m = run(ctl + "--antenna west mode MANUAL_POSITION 1 2 --wait 3");
     return m.rc == 0 && m.out.find("DONE") != std::string::npos;
   })) << m.out;
-  json west;
-  EXPECT_TRUE(eventually(30, [&] {
-    west = servo_of("west");
-    return !west.empty() &&
-           std::abs(west["axis"][0].value("angle_rad", 0.0) - 1 * meridian::config::kDegToRad) < 1e-3 &&
-           std::abs(west["axis"][1].value("angle_rad", 0.0) - 2 * meridian::config::kDegToRad) < 1e-3;
-  })) << west.dump();
-  const json east = servo_of("east");
-  ASSERT_FALSE(east.empty());
-  EXPECT_EQ(east.value("mode", ""), "MODE_STANDBY");
-  for (int i = 0; i < 2; ++i)
-    EXPECT_NEAR(east["axis"][i].value("angle_rad", 0.0), east0["axis"][i].value("angle_rad", 0.0), 1e-4) << i;
+  expect_moved_alone(ctl, "west", 1, 2, "east", east0, "1.5");
   const CmdResult down = run("bash " + kSrc + "/meridian down --station " + st.string() + " --run-dir " +
                              (dir / "run").string());
   EXPECT_EQ(down.rc, 0) << down.out;

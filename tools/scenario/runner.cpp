@@ -440,6 +440,8 @@ class Run {
   struct Missing {
     std::string what;
     std::vector<std::string> ends;
+    /// What it is without its counts ("... (1/2 readers)"): the same path from one look to the next.
+    std::string key() const { return what.substr(0, what.find(" (")); }
   };
 
   /// The started processes at the other end of a path of this runner on `id`: its readers when the
@@ -612,7 +614,7 @@ class Run {
     std::set<std::string> still;
     for (const auto& m : missing) {
       if (m.ends.empty()) continue;
-      const std::string key = m.what.substr(0, m.what.find(" ("));
+      const std::string key = m.key();
       still.insert(key);
       if (runner_path_since_[key] == steady::time_point{}) runner_path_since_[key] = now;
     }
@@ -646,13 +648,13 @@ class Run {
     steady::time_point path_since{};
     for (const auto& m : missing) {
       if (m.ends.empty()) continue;
-      const auto since = runner_path_since_[m.what.substr(0, m.what.find(" ("))];
+      const auto since = runner_path_since_[m.key()];
       if (now - since < 8s || (path && since >= path_since)) continue;
       path = &m;
       path_since = since;
     }
     if (!path) return;
-    runner_path_since_.erase(path->what.substr(0, path->what.find(" (")));
+    runner_path_since_.erase(path->key());
     for (const auto& name : path->ends)
       if (auto* p = launcher_.find(name); p && secure_start_[name].tries < kSecureTries)
         again(*p, path->what + " for 8 s");
