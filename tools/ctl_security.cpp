@@ -1,6 +1,7 @@
 // meridianctl security init | rotate | revoke | status.
 #include "ctl_security.hpp"
 
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -43,6 +44,17 @@ ms::Domains parse_domains(const std::string& text, std::uint32_t station_domain)
   return d;
 }
 
+/// The antennas with identities of their own: the station file's antenna entries (none for a station of
+/// one antenna) and any the directory's manifest lists besides.
+std::vector<std::string> antennas_of(const meridian::config::StationFile& file, const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& a : file.station.antenna()) out.push_back(a.name());
+  if (!dir.empty())
+    for (const auto& a : ms::read_manifest(dir).antennas)
+      if (std::find(out.begin(), out.end(), a) == out.end()) out.push_back(a);
+  return out;
+}
+
 std::string utc(std::time_t t) {
   char buf[32];
   std::tm tm{};
@@ -60,6 +72,7 @@ int security_init(const SecurityAsk& ask) {
     o.station = file.station.name();
     o.domains = parse_domains(ask.domains, file.station.dds().domain());
     o.days = ask.days;
+    o.antennas = antennas_of(file, "");
     const std::string dir = dir_of(ask, file);
     ms::init(dir, o);
     const ms::Layout l(dir);
@@ -67,7 +80,8 @@ int security_init(const SecurityAsk& ask) {
     if (o.domains.max != o.domains.min) range.append("-").append(std::to_string(o.domains.max));
     std::cout << "security for station " << o.station << " in " << l.dir.string() << " (domains " << range
               << ", identities valid " << o.days << " days)\n";
-    for (const auto& id : ms::identities()) std::cout << "  " << l.identity_dir(id).string() << "\n";
+    for (const auto& id : ms::identities(o.antennas))
+      std::cout << "  " << l.identity_dir(id).string() << "\n";
     std::cout << "The CA keys are in " << (l.dir / "private").string()
               << ": keep them off the station's machines between renewals (docs/security.md).\n";
     return 0;
@@ -81,7 +95,9 @@ int security_rotate(const SecurityAsk& ask) {
   try {
     const auto file = meridian::config::load_station(ask.station_path);
     const std::string dir = dir_of(ask, file);
-    for (const auto& id : ms::rotate(dir, ask.days, ask.identities)) {
+    // All: every antenna's too, one the station file gained since init included.
+    const auto which = ask.identities.empty() ? ms::identities(antennas_of(file, dir)) : ask.identities;
+    for (const auto& id : ms::rotate(dir, ask.days, which)) {
       ms::check_identity(dir, id);
       std::cout << id << ": renewed, valid until " << utc(ms::certificate_not_after(ms::Layout(dir).cert(id)))
                 << "\n";
@@ -128,7 +144,7 @@ int security_status(const SecurityAsk& ask) {
     const ms::Layout l(dir);
     nlohmann::json out = nlohmann::json::array();
     int bad = 0;
-    for (const auto& id : ms::identities()) {
+    for (const auto& id : ms::identities(antennas_of(file, dir))) {
       nlohmann::json row{{"identity", id}};
       try {
         ms::check_identity(dir, id);
@@ -144,6 +160,8 @@ int security_status(const SecurityAsk& ask) {
       const auto g = ms::grant_of(id);
       row["publish"] = g.publish;
       row["subscribe"] = g.subscribe;
+      row["publish_partitions"] = g.publish_partitions;
+      row["subscribe_partitions"] = g.subscribe_partitions;
       out.push_back(row);
     }
     nlohmann::json revoked = nlohmann::json::array();

@@ -160,13 +160,20 @@ std::unique_ptr<meridian::dds::Participant> open_participant(
   if (!station.security_dir.empty()) {
     // The credentials are checked here first, so that a bad one is refused with its reason (Fast DDS would
     // refuse it with a line of its own log, or start a participant that matches no one).
-    const std::string id = identity.empty() ? meridian::security::identity_of_name(name) : identity;
+    // A process of one antenna of a station of several (the file is the antenna's view) authenticates as
+    // that antenna's, whose grant holds only its partition; `identity`, when given, is a person's or a
+    // tool's, station-wide.
+    const std::string id =
+        identity.empty() ? meridian::security::identity_of_name(name, station.antenna) : identity;
     try {
       meridian::security::check_identity(station.security_dir, id);
     } catch (const meridian::security::SecurityError& e) {
       throw std::runtime_error(station.path + ": security.dir: " + e.what());
     }
     props = meridian::security::participant_properties(station.security_dir, id);
+    if (identity.empty() &&
+        meridian::security::serves_one_antenna(meridian::security::identity_of_name(name)))
+      spdlog::info("DDS Security: {} authenticates as '{}'", name, id);
   }
   std::string used;
   if (!host.empty() || server || mc::needs_host_profile(st))

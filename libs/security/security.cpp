@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -303,18 +304,65 @@ Ptr<X509_CRL> load_crl(const fs::path& path, X509* ca, bool check_expiry = true)
 
 // ---- catalogue ----------------------------------------------------------------------------------------
 
-std::vector<std::string> identities() {
+bool serves_one_antenna(const std::string& binary) {
+  const md::ProcessInfo* p = md::find_process(binary);
+  if (!p) return false;
+  switch (p->id) {
+    case md::Process::kCtl:
+    case md::Process::kLauncher:
+    case md::Process::kDiscovery:
+    case md::Process::kRecorder:
+    case md::Process::kScenario:
+      return false;
+    default:
+      return true;
+  }
+}
+
+std::vector<std::string> identities(const std::vector<std::string>& antennas) {
   std::vector<std::string> out;
-  for (const auto& p : md::processes())
-    if (p.id != md::Process::kCtl) out.emplace_back(p.binary);
+  for (const auto& p : md::processes()) {
+    if (p.id == md::Process::kCtl) continue;
+    // A station of several antennas has no station-wide identity for a process that serves one: that
+    // grant would reach every antenna's partition.
+    if (antennas.empty() || !serves_one_antenna(p.binary)) out.emplace_back(p.binary);
+  }
+  for (const auto& a : antennas)
+    for (const auto& p : md::processes())
+      if (serves_one_antenna(p.binary)) out.emplace_back(std::string(p.binary) + "." + a);
   out.emplace_back(kOperator);
   out.emplace_back(kObserver);
   return out;
 }
 
-std::string identity_of_name(const std::string& name) { return name.substr(0, name.find('@')); }
+std::string identity_of_name(const std::string& name, const std::string& antenna) {
+  std::string id = name.substr(0, name.find('@'));
+  if (!antenna.empty() && serves_one_antenna(id)) id += "." + antenna;
+  return id;
+}
 
 Grant grant_of(const std::string& identity) {
+  // "meridian-servo.east": the process's grant within the antenna's partition (no binary has a '.').
+  const auto dot = identity.find('.');
+  if (dot != std::string::npos) {
+    const std::string binary = identity.substr(0, dot), antenna = identity.substr(dot + 1);
+    if (!serves_one_antenna(binary))
+      throw SecurityError("'" + identity + "': " + binary +
+                          " has no identity per antenna (it is station-wide, or not a process)");
+    // As the station file names an antenna (letters, digits, '-', '_', '.'): a partition, and a folder.
+    const bool named = !antenna.empty() && std::all_of(antenna.begin(), antenna.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+    });
+    if (!named)
+      throw SecurityError("'" + identity + "': '" + antenna +
+                          "' is not an antenna's name (letters, digits, '-', '_' and '.')");
+    Grant g = grant_of(binary);
+    // The antenna's processes publish in its partition and the default one, and subscribe in its own
+    // (dds/participant.cpp); "" is the default partition.
+    g.publish_partitions = {antenna, ""};
+    g.subscribe_partitions = {antenna};
+    return g;
+  }
   Grant g;
   if (identity == kOperator) {
     for (const auto& t : md::topics())
@@ -398,17 +446,19 @@ std::string permissions_xml(const std::string& identity, const std::string& subj
     << "</not_after></validity>\n"
     << "      <allow_rule>\n"
     << domains_xml(domains, "        ");
-  const auto list = [&](const char* what, const std::vector<std::string>& topics) {
+  const auto list = [&](const char* what, const std::vector<std::string>& topics,
+                        const std::vector<std::string>& partitions) {
     if (topics.empty()) return;
     x << "        <" << what << ">\n          <topics>\n";
     for (const auto& t : topics) x << "            <topic>" << t << "</topic>\n";
-    // Every partition: an antenna's processes use the antenna's and the default one, station-wide tools
-    // "*" (dds/participant.hpp). Without this element only the default partition would be granted.
-    x << "          </topics>\n          <partitions>\n            <partition>*</partition>\n"
-      << "          </partitions>\n        </" << what << ">\n";
+    // Without this element only the default partition would be granted; "*" is every partition, an
+    // empty element the default one.
+    x << "          </topics>\n          <partitions>\n";
+    for (const auto& p : partitions) x << "            <partition>" << xml_escape(p) << "</partition>\n";
+    x << "          </partitions>\n        </" << what << ">\n";
   };
-  list("publish", g.publish);
-  list("subscribe", g.subscribe);
+  list("publish", g.publish, g.publish_partitions);
+  list("subscribe", g.subscribe, g.subscribe_partitions);
   x << "      </allow_rule>\n"
     << "      <default>DENY</default>\n"
     << "    </grant>\n  </permissions>\n</dds>\n";
@@ -429,6 +479,7 @@ InitOptions read_manifest(const fs::path& dir) {
     o.domains.min = j.at("domains").at(0).get<std::uint32_t>();
     o.domains.max = j.at("domains").at(1).get<std::uint32_t>();
     o.days = j.at("days").get<int>();
+    if (j.contains("antennas")) o.antennas = j.at("antennas").get<std::vector<std::string>>();
     return o;
   } catch (const SecurityError&) {
     throw SecurityError(l.manifest().string() + ": missing: " + l.dir.string() +
@@ -441,7 +492,7 @@ InitOptions read_manifest(const fs::path& dir) {
 void issue_identity(const fs::path& dir, const std::string& identity, std::time_t not_before,
                     std::time_t not_after) {
   const Layout l(dir);
-  const InitOptions o = read_manifest(dir);
+  InitOptions o = read_manifest(dir);
   grant_of(identity);  // an identity of a station
   if (!fs::exists(l.identity_ca_key()) || !fs::exists(l.permissions_ca_key()))
     throw SecurityError("the CA keys are not in " + (l.dir / "private").string() +
@@ -461,6 +512,17 @@ void issue_identity(const fs::path& dir, const std::string& identity, std::time_
   write_atomic(l.cert(identity), pem_of(cert.get()));
   write_atomic(l.permissions_text(identity), perms);
   write_atomic(l.permissions(identity), smime_sign(perms, perm_ca.get(), perm_ca_key.get()));
+  // An antenna's first identity adds the antenna to the manifest, whose rotate renews all of them.
+  const auto dot = identity.find('.');
+  if (dot != std::string::npos) {
+    const std::string antenna = identity.substr(dot + 1);
+    if (std::find(o.antennas.begin(), o.antennas.end(), antenna) == o.antennas.end()) {
+      nlohmann::json j = nlohmann::json::parse(read_file(l.manifest()));
+      o.antennas.push_back(antenna);
+      j["antennas"] = o.antennas;
+      write_atomic(l.manifest(), j.dump(1) + "\n");
+    }
+  }
 }
 
 void init(const fs::path& dir, const InitOptions& options) {
@@ -477,6 +539,7 @@ void init(const fs::path& dir, const InitOptions& options) {
   j["station"] = options.station;
   j["domains"] = {options.domains.min, options.domains.max};
   j["days"] = options.days;
+  j["antennas"] = options.antennas;
   const std::time_t now = std::time(nullptr);
   const std::time_t ca_end = now + 10LL * 365 * 86400;  // the CAs outlive many identity renewals
   const std::string org = "Meridian " + options.station;
@@ -494,12 +557,13 @@ void init(const fs::path& dir, const InitOptions& options) {
   write_atomic(l.governance_text(), gov);
   write_atomic(l.governance(), smime_sign(gov, perm_ca.get(), perm_key.get()));
   write_atomic(l.manifest(), j.dump(1) + "\n");
-  for (const auto& id : identities()) issue_identity(dir, id, now - 60, now + options.days * 86400LL);
+  for (const auto& id : identities(options.antennas))
+    issue_identity(dir, id, now - 60, now + options.days * 86400LL);
 }
 
 std::vector<std::string> rotate(const fs::path& dir, int days, const std::vector<std::string>& only) {
   if (days <= 0) throw SecurityError("--days must be positive");
-  std::vector<std::string> which = only.empty() ? identities() : only;
+  std::vector<std::string> which = only.empty() ? identities(read_manifest(dir).antennas) : only;
   for (const auto& id : which) grant_of(id);  // all known before anything is replaced
   const std::time_t now = std::time(nullptr);
   for (const auto& id : which) issue_identity(dir, id, now - 60, now + days * 86400LL);

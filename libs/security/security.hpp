@@ -21,21 +21,33 @@ class SecurityError : public std::runtime_error {
 };
 
 /// The identities of a station: one per process that opens a participant (the catalogue's processes
-/// except meridianctl), then "operator" and "observer" for people and outside tools.
-std::vector<std::string> identities();
+/// except meridianctl), then "operator" and "observer" for people and outside tools; and, for each of
+/// `antennas` (a station of several), one per process that serves one antenna, "meridian-servo.east",
+/// whose grant holds only that antenna's DDS partition.
+std::vector<std::string> identities(const std::vector<std::string>& antennas = {});
 inline constexpr const char* kOperator = "operator";
 inline constexpr const char* kObserver = "observer";
 
-/// The identity a participant named `name` uses: "meridian-discovery@ops" is "meridian-discovery".
-std::string identity_of_name(const std::string& name);
+/// Whether a process serves one antenna of a station of several (and has an identity per antenna): the
+/// services and the console, not the launcher, the discovery servers, the recorder or the runner.
+bool serves_one_antenna(const std::string& binary);
+
+/// The identity a participant named `name` uses: "meridian-discovery@ops" is "meridian-discovery"; with
+/// `antenna` (a process of one antenna of a station of several) "meridian-servo" is "meridian-servo.east".
+std::string identity_of_name(const std::string& name, const std::string& antenna = "");
 
 /// The topics an identity may publish and subscribe, from the topic catalogue: a process exactly what the
 /// catalogue says it writes and reads (the scenario runner, a tool, may read every topic); operator
 /// publishes the operator's commands (never meridian/hw/*) and reads every topic; observer reads the
-/// telemetry and state classes only. Throws SecurityError for an unknown identity.
+/// telemetry and state classes only. Every identity may use every DDS partition ("*") but an antenna's:
+/// "meridian-servo.east" publishes in "east" and the default partition and subscribes in "east" only
+/// (dds/participant.hpp), so that a process of one antenna can neither command nor hear another antenna.
+/// Throws SecurityError for an unknown identity.
 struct Grant {
   std::vector<std::string> publish;
   std::vector<std::string> subscribe;
+  std::vector<std::string> publish_partitions{"*"};
+  std::vector<std::string> subscribe_partitions{"*"};
 };
 Grant grant_of(const std::string& identity);
 
@@ -82,7 +94,8 @@ struct Layout {
 struct InitOptions {
   std::string station;  // the station's name (in every subject)
   Domains domains;
-  int days = 365;  // identities' and grants' validity
+  int days = 365;                     // identities' and grants' validity
+  std::vector<std::string> antennas;  // a station of several: the antennas with identities of their own
 };
 
 /// Creates a security directory: an identity CA and a permissions CA (ECDSA P-256, SHA-256), every
@@ -90,9 +103,10 @@ struct InitOptions {
 /// permissions CA, and manifest.json with the options. Refuses a directory that already holds one.
 void init(const std::filesystem::path& dir, const InitOptions& options);
 
-/// Renews identities (all when `only` is empty): a new key, certificate and signed permissions for each,
-/// valid `days` from now, under the same CAs (running participants keep their sessions; each picks its new
-/// identity up when it next starts). Files are replaced atomically. Returns the identities renewed.
+/// Renews identities (all of the manifest's antennas when `only` is empty): a new key, certificate and signed
+/// permissions for each, valid `days` from now, under the same CAs (running participants keep their sessions;
+/// each picks its new identity up when it next starts). Files are replaced atomically. Returns the identities
+/// renewed.
 std::vector<std::string> rotate(const std::filesystem::path& dir, int days,
                                 const std::vector<std::string>& only = {});
 
@@ -114,7 +128,9 @@ std::vector<Revocation> revoke(const std::filesystem::path& dir, const std::vect
 std::vector<Revocation> revocations(const std::filesystem::path& dir);
 
 /// Issues one identity's key and certificate under the directory's identity CA with the given validity,
-/// and its permissions signed by the permissions CA (init and rotate use it; tests make expired ones).
+/// and its permissions signed by the permissions CA (init and rotate use it; tests make expired ones). An
+/// identity of an antenna the manifest does not list yet adds the antenna to it (a station's new antenna
+/// gets its identities from `rotate --only`, without new CAs).
 void issue_identity(const std::filesystem::path& dir, const std::string& identity, std::time_t not_before,
                     std::time_t not_after);
 
@@ -130,7 +146,7 @@ void check_identity(const std::filesystem::path& dir, const std::string& identit
 std::vector<std::pair<std::string, std::string>> participant_properties(const std::filesystem::path& dir,
                                                                         const std::string& identity);
 
-/// The manifest's options (station, domains, days) of a security directory.
+/// The manifest's options (station, domains, days, antennas) of a security directory.
 InitOptions read_manifest(const std::filesystem::path& dir);
 
 /// Expiry of an identity's certificate (for `meridianctl security status`).

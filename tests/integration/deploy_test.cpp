@@ -5,6 +5,7 @@
 #include "netns.hpp"
 
 #include <cctype>
+#include <map>
 #include <regex>
 #include <set>
 
@@ -534,6 +535,18 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
   const fs::path st = placed_station(dir, east_port, placements);
   const CmdResult init = run(kBin + "/meridianctl --station " + st.string() + " security init --domains any");
   ASSERT_EQ(init.rc, 0) << init.out;
+  // Each antenna's processes have identities of their own, granted that antenna's partition only; no
+  // station-wide servo identity exists to drive both.
+  const CmdResult status = run(kBin + "/meridianctl --station " + st.string() + " security status --json");
+  ASSERT_EQ(status.rc, 0) << status.out;
+  std::map<std::string, json> grants;
+  const json listed = json::parse(status.out);
+  for (const auto& row : listed.at("identities")) grants[row.at("identity").get<std::string>()] = row;
+  ASSERT_TRUE(grants.count("meridian-servo.east") && grants.count("meridian-servo.west")) << status.out;
+  EXPECT_FALSE(grants.count("meridian-servo")) << status.out;
+  EXPECT_EQ(grants["meridian-servo.west"]["publish_partitions"], json::array({"west", ""}));
+  EXPECT_EQ(grants["meridian-gateway.east"]["subscribe_partitions"], json::array({"east"}));
+  EXPECT_EQ(grants["meridian-recorder"]["subscribe_partitions"], json::array({"*"}));
   meridian::launch::Launcher procs;
   auto& launcher = start_launcher(procs, st, dir, lease.domain());
   const std::string ctl =
@@ -561,6 +574,11 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
     return m.rc == 0 && m.out.find("DONE") != std::string::npos;
   })) << m.out;
   expect_moved_alone(ctl, "west", 1, 2, "east", east0, "1.5");
+  for (const std::string a : {"east", "west"})
+    EXPECT_NE(read_text(dir / "logs" / ("meridian-servo." + a + ".log"))
+                  .find("authenticates as 'meridian-servo." + a + "'"),
+              std::string::npos)
+        << a;
   const CmdResult down = run("bash " + kSrc + "/meridian down --station " + st.string() + " --run-dir " +
                              (dir / "run").string());
   EXPECT_EQ(down.rc, 0) << down.out;

@@ -98,6 +98,33 @@ TEST(Grants, TheOperatorCommandsButNeverTheHardwareAndTheObserverOnlyReadsTeleme
   }
 }
 
+TEST(Grants, AnAntennasProcessIsGrantedItsOwnTopicsInItsAntennasPartitionOnly) {
+  const auto east = ms::grant_of("meridian-servo.east"), any = ms::grant_of("meridian-servo");
+  EXPECT_EQ(east.publish, any.publish);
+  EXPECT_EQ(east.subscribe, any.subscribe);
+  EXPECT_EQ(east.publish_partitions, (std::vector<std::string>{"east", ""}));
+  EXPECT_EQ(east.subscribe_partitions, std::vector<std::string>{"east"});
+  EXPECT_EQ(any.publish_partitions, std::vector<std::string>{"*"});
+  EXPECT_EQ(ms::grant_of("meridian-web.st-2.b").subscribe_partitions, std::vector<std::string>{"st-2.b"});
+  // Station-wide processes and people have no identity per antenna; a name that is not an antenna's
+  // (a partition pattern, a path) is refused.
+  for (const char* bad : {"meridian-recorder.east", "meridian-launcher.east", "meridian-discovery.east",
+                          "meridian-scenario.east", "operator.east", "observer.east", "meridianctl.east",
+                          "meridian-servo.", "meridian-servo.*", "meridian-servo.e/../x", "nobody.east"})
+    EXPECT_THROW(ms::grant_of(bad), ms::SecurityError) << bad;
+  EXPECT_EQ(ms::identity_of_name("meridian-servo@ops", "east"), "meridian-servo.east");
+  EXPECT_EQ(ms::identity_of_name("meridian-recorder@ops", "east"), "meridian-recorder");
+  EXPECT_EQ(ms::identity_of_name("meridian-servo@ops"), "meridian-servo");
+  // A station of several: every process that serves one antenna once per antenna and never station-wide.
+  const auto ids = ms::identities({"east", "west"});
+  EXPECT_TRUE(has(ids, "meridian-gateway.west"));
+  EXPECT_TRUE(has(ids, "meridian-web.east"));
+  EXPECT_TRUE(has(ids, "meridian-recorder"));
+  EXPECT_TRUE(has(ids, ms::kOperator));
+  EXPECT_FALSE(has(ids, "meridian-servo"));
+  EXPECT_FALSE(has(ids, "meridian-recorder.east"));
+}
+
 TEST(Documents, GovernanceRefusesStrangersAndProtectsEveryTopicOfTheCatalogue) {
   const std::string g = ms::governance_xml({20, 20});
   EXPECT_THAT(g, HasSubstr("<allow_unauthenticated_participants>false<"));
@@ -119,7 +146,30 @@ TEST(Directory, EveryIdentityChecksAndItsPermissionsNameItsCertificate) {
   EXPECT_THAT(read(l.permissions_text("meridian-servo")),
               HasSubstr(ms::subject_of("meridian-servo", "unit")));
   EXPECT_EQ(fs::status(l.key("meridian-servo")).permissions() & fs::perms::others_read, fs::perms::none);
-  EXPECT_THROW(ms::init(d.path, {"unit", {0, 0}, 365}), ms::SecurityError);  // never over an existing one
+  EXPECT_THROW(ms::init(d.path, {"unit", {0, 0}, 365, {}}), ms::SecurityError);  // never over an existing one
+}
+
+TEST(Directory, AStationOfSeveralAntennasHasEachAntennasIdentitiesAndGainsANewAntennasByRotation) {
+  ms::InitOptions o;
+  o.antennas = {"east", "west"};
+  Dir d("antennas", o);
+  const ms::Layout l(d.path);
+  for (const auto& id : ms::identities(o.antennas)) EXPECT_EQ(refusal(d.path, id), "") << id;
+  EXPECT_FALSE(fs::exists(l.cert("meridian-servo")));
+  const std::string perms = read(l.permissions_text("meridian-servo.west"));
+  EXPECT_THAT(perms, HasSubstr("<partition>west</partition>"));
+  EXPECT_THAT(perms, HasSubstr("<partition></partition>"));
+  EXPECT_EQ(perms.find("<partition>*</partition>"), std::string::npos);
+  EXPECT_THAT(read(l.permissions_text("meridian-recorder")), HasSubstr("<partition>*</partition>"));
+  EXPECT_EQ(ms::read_manifest(d.path).antennas, o.antennas);
+  // An antenna added to the station file later: its identities from rotate, under the same CAs, and the
+  // manifest then lists it, so that a rotation of all renews it too.
+  EXPECT_THAT(refusal(d.path, "meridian-servo.north"), HasSubstr("missing"));
+  ms::rotate(d.path, 30, {"meridian-servo.north"});
+  EXPECT_EQ(refusal(d.path, "meridian-servo.north"), "");
+  EXPECT_EQ(ms::read_manifest(d.path).antennas, (std::vector<std::string>{"east", "west", "north"}));
+  EXPECT_TRUE(has(ms::rotate(d.path, 30), "meridian-gateway.north"));
+  EXPECT_EQ(refusal(d.path, "meridian-gateway.north"), "");
 }
 
 TEST(Directory, AnAlteredPermissionsDocumentIsRefusedAsSuch) {
@@ -252,6 +302,39 @@ TEST_F(AccessControl, AWriterOutsideTheGrantIsRefusedByFastDds) {
     EXPECT_THROW(ob->writer<md::topic::ServoMode>(), md::DdsError);
     EXPECT_THROW(ob->writer<md::topic::PointingRequest>(), md::DdsError);
     EXPECT_THROW(ob->reader<md::topic::Encoder>(), md::DdsError);
+  }
+}
+
+TEST_F(AccessControl, AnAntennasProcessCanNeitherWriteNorReadInAnotherAntennasPartition) {
+  ms::InitOptions o;
+  o.antennas = {"east", "west"};
+  Dir d("fastdds-antennas", o);
+  const auto lease = meridian::launch::DomainLease::acquire();
+  const auto in = [&](const std::string& id, const std::string& antenna) {
+    return std::make_unique<md::Participant>(
+        std::string(MERIDIAN_SOURCE_DIR) + "/deploy/profiles/meridian.xml", lease.domain(), id, "", "",
+        ms::participant_properties(d.path, id), nullptr, antenna);
+  };
+  {
+    auto own = in("meridian-servo.west", "west");
+    EXPECT_NE(own->writer<md::topic::Drive>().raw(), nullptr);
+    EXPECT_NE(own->reader<md::topic::Encoder>().raw(), nullptr);
+  }
+  {
+    // West's servo in east's partition: it may not drive east's antenna nor read east's encoder.
+    auto other = in("meridian-servo.west", "east");
+    EXPECT_THROW(other->writer<md::topic::Drive>(), md::DdsError);
+    EXPECT_THROW(other->reader<md::topic::Encoder>(), md::DdsError);
+  }
+  {
+    // Nor station-wide, where its writer would reach every antenna.
+    auto wide = in("meridian-servo.west", "");
+    EXPECT_THROW(wide->writer<md::topic::Drive>(), md::DdsError);
+  }
+  {
+    // The operator commands any antenna.
+    auto op = in(ms::kOperator, "east");
+    EXPECT_NE(op->writer<md::topic::ServoMode>().raw(), nullptr);
   }
 }
 
