@@ -400,7 +400,11 @@ ReplayResult replay(md::Participant& participant, const std::filesystem::path& m
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   for (const auto& [t, w] : writers)
     if (matched(w) == 0) result.unmatched.emplace_back(t->name);
-  if (o.lockstep) std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery settles both ways
+  // A writer that has matched a reader does not mean the reader has matched the writer, and a reader drops
+  // what comes before: the first samples of a replay at the recorded pace (best-effort frames, stamped
+  // many station seconds a wall second) were lost to a monitor 0.1 s late, its alarms raised 1.1 station
+  // seconds late. Discovery settles both ways first, in every mode.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
 
   const auto guard = std::chrono::duration<double>(o.answer_guard_s);
   auto await_answer = [&](std::uint64_t tick) {

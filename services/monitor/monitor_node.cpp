@@ -125,11 +125,12 @@ struct MonitorNode::Impl {
   std::optional<ReadinessRun> readiness_run;
   std::deque<msg::Encoder> recent_encoders;  // the last frames', to pair with their health samples
   std::deque<msg::Receiver> recent_receivers;
-  std::deque<msg::Health> pending_health;  // a running verification's samples waiting for their encoder
-  std::uint64_t readiness_seq_asked = 0;   // the request the run answers
-  std::uint64_t readiness_asks_from = 0;   // the run's first mode command's seq
-  bool readiness_heard = false;            // the servo has answered one of the run's mode commands
-  std::string last_report;                 // JSON of the last readiness verification
+  std::deque<msg::ServoStatus> recent_status;  // the servo's last, to pair a frame with the mode of its tick
+  std::deque<msg::Health> pending_health;      // a running verification's samples waiting for their encoder
+  std::uint64_t readiness_seq_asked = 0;       // the request the run answers
+  std::uint64_t readiness_asks_from = 0;       // the run's first mode command's seq
+  bool readiness_heard = false;                // the servo has answered one of the run's mode commands
+  std::string last_report;                     // JSON of the last readiness verification
   TaiNs first_seen = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   bool initialized = false;
@@ -357,8 +358,13 @@ struct MonitorNode::Impl {
     // A readiness verification stops here: the antenna is the safety action's now, whatever mode its
     // phase had it in (in STANDBY already, the run would otherwise drive on after the alarm).
     if (readiness_run) {
-      readiness_run->abort("alarm " + list + " " + what + " (its safety action)");
-      finish_readiness();
+      // The frames the run has not taken yet (those waiting for the servo's status) go in first, their
+      // asks dropped: the figures of a stopped run, the supply pressure first, reach up to the alarm.
+      feed_readiness(/*flush=*/true);
+      if (readiness_run) {
+        readiness_run->abort("alarm " + list + " " + what + " (its safety action)");
+        finish_readiness();
+      }
     }
   }
 
@@ -660,7 +666,18 @@ struct MonitorNode::Impl {
       if (st.antenna() != antenna) continue;
       last_status = st;
       have_status = true;
+      recent_status.push_back(st);
+      if (recent_status.size() > 64) recent_status.pop_front();
     }
+  }
+
+  /// The servo's status as it was at stamp t: its newest sample stamped at or before t (the oldest kept
+  /// when every one is newer). A verification runs on frames in order, and on a loaded machine it may be
+  /// some frames behind the servo: the newest status would say STANDBY of a frame before the servo braked.
+  const msg::ServoStatus* status_at(TaiNs t) const {
+    for (auto it = recent_status.rbegin(); it != recent_status.rend(); ++it)
+      if (it->tai_ns() <= t) return &*it;
+    return recent_status.empty() ? nullptr : &recent_status.front();
   }
 
   /// Starts the readiness verification, or says why not.
@@ -708,7 +725,9 @@ struct MonitorNode::Impl {
 
   /// One hardware frame for a running readiness verification: the health sample with the encoder sample
   /// of the same frame (the gateway writes both from each frame; the newest earlier one if it is missing).
-  void feed_readiness() {
+  /// `flush`: every frame waiting goes in now, without waiting for its status or encoder, and the run's
+  /// asks are dropped (the run is about to be stopped).
+  void feed_readiness(bool flush = false) {
     while (readiness_run && !pending_health.empty()) {
       const msg::Health h = pending_health.front();
       const msg::Encoder* e = nullptr;
@@ -717,17 +736,22 @@ struct MonitorNode::Impl {
       if (!e) {
         // Its encoder sample is still on its way, or was lost (a newer one is here): wait, or drop it.
         const bool lost = !recent_encoders.empty() && recent_encoders.back().tai_ns() > h.tai_ns();
-        if (!lost && pending_health.size() < 64) return;
+        if (!lost && !flush && pending_health.size() < 64) return;
         pending_health.pop_front();
         continue;
       }
+      // The servo's status of this frame's tick, or of a later one, is here (the status of a frame may
+      // arrive after it): its mode is then the servo's at this frame. A servo that sends none holds the
+      // frames for 64 at most.
+      const bool status_known = !recent_status.empty() && recent_status.back().tai_ns() >= h.tai_ns();
+      if (!status_known && have_status && !flush && pending_health.size() < 64) return;
       pending_health.pop_front();
-      feed_readiness(h, *e);
+      feed_readiness(h, *e, flush);
     }
     if (!readiness_run) pending_health.clear();
   }
 
-  void feed_readiness(const msg::Health& h, const msg::Encoder& enc) {
+  void feed_readiness(const msg::Health& h, const msg::Encoder& enc, bool flush) {
     const msg::Encoder* e = &enc;
     FrameSample f;
     f.t = h.tai_ns();
@@ -747,8 +771,8 @@ struct MonitorNode::Impl {
       f.ripple[c.name()] = c.ripple();
     }
     f.mode = SeenMode::kOther;
-    if (have_status) {
-      switch (last_status.mode()) {
+    if (const msg::ServoStatus* st = status_at(f.t)) {
+      switch (st->mode()) {
         case msg::MODE_STANDBY:
           f.mode = SeenMode::kStandby;
           break;
@@ -764,12 +788,13 @@ struct MonitorNode::Impl {
         default:
           break;
       }
-      if (last_status.cause() == msg::CAUSE_BRAKE_TEST_SLIPPED)
-        f.brake_test_slipped_axis = last_status.fault_axis();
+      if (st->cause() == msg::CAUSE_BRAKE_TEST_SLIPPED) f.brake_test_slipped_axis = st->fault_axis();
     }
     // Until the servo has answered one of the run's asks it may not have heard them (discovery).
     if (!readiness_heard) readiness_run->unheard(f.t);
-    if (const auto ask = readiness_run->frame(f)) ask_servo(*ask);
+    const auto ask = readiness_run->frame(f);
+    if (flush) return;
+    if (ask) ask_servo(*ask);
     ask_recordings(f.t);
     if (readiness_run->done()) finish_readiness();
   }

@@ -78,8 +78,11 @@ constexpr std::size_t kLeakageBlocks = 4;
 constexpr double kUnheardMaxS = 300.0;
 // How long past a recording's own length the run waits for it before judging from the frames, s.
 constexpr double kRecordingGraceS = 5.0;
-// A run stopped early measures each axis's supply pressure P1 over this much of its last frames, s.
-constexpr double kSupplyWindowS = 1.0;
+// A run stopped early measures each axis's supply pressure P1 over this much of its last frames, s: as long
+// as hyd.supply_low's debounce (0.5 s), so that a run stopped by that alarm has a low supply in most of
+// the frames it takes the median of (over 1 s the median was the nominal pressure's whenever the run had
+// seen one frame fewer of the loss than the alarm).
+constexpr double kSupplyWindowS = 0.5;
 constexpr const char* kPumpRemedy =
     "the pump does not deliver its pressure: check the pump, its drive and its relief valve";
 
@@ -513,7 +516,7 @@ void ReadinessRun::abort(const std::string& why) {
   std::string message = "NOT_READY: the readiness run stopped: " + why + "; " +
                         (diagnosis.empty() ? std::string("what it measured is within its limits") : found);
   // Each axis's supply pressure is there to be read in every frame, whatever phase the run stopped in: P1
-  // over the last second (the median: the frame the drive stopped in may be a transient) against the
+  // over the last half second (the median: the frame the drive stopped in may be a transient) against the
   // nominal supply, as 2.9 takes it. A pump that lost its pressure, whose CRITICAL alarm braked the
   // antenna under the run, is named from it.
   const double p_tol = station_.monitor().supply_tolerance();
