@@ -586,6 +586,21 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
   EXPECT_TRUE(children_of(st).empty());
 }
 
+/// The live discovery server of station file `st` on `host` (0: none).
+pid_t discovery_pid(const fs::path& st, const std::string& host) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string cmd = read_text(e.path() / "cmdline");
+    if (cmd.rfind(kBin + "/meridian-discovery", 0) != 0 || cmd.find(st.string()) == std::string::npos ||
+        cmd.find(std::string("--host") + '\0' + host + '\0') == std::string::npos)
+      continue;
+    if (read_text(e.path() / "stat").find(") Z") != std::string::npos) continue;
+    return static_cast<pid_t>(std::stoi(name));
+  }
+  return pid_t{0};
+}
+
 struct ErrorFigures {
   double rms_mrad = 0, max_mrad = 0;
   std::size_t samples = 0, program = 0;
@@ -707,19 +722,7 @@ TEST(Deploy, DiscoveryServersWithABackupAcrossThreeHostsWithoutMulticast) {
   // issue's 2 s is the aim, 5 s (the backup's) the bound held here.
   EXPECT_LT(both_up, 5.0) << s.out;
   // The primary frozen: running matches stay, a restarted process finds its peers through the backup.
-  const auto server_pid = [&](const std::string& host) {
-    for (const auto& e : fs::directory_iterator("/proc")) {
-      const std::string name = e.path().filename();
-      if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-      const std::string cmd = read_text(e.path() / "cmdline");
-      if (cmd.rfind(kBin + "/meridian-discovery", 0) != 0 || cmd.find(st.string()) == std::string::npos ||
-          cmd.find(std::string("--host") + '\0' + host + '\0') == std::string::npos)
-        continue;
-      if (read_text(e.path() / "stat").find(") Z") != std::string::npos) continue;
-      return static_cast<pid_t>(std::stoi(name));
-    }
-    return pid_t{0};
-  };
+  const auto server_pid = [&](const std::string& host) { return discovery_pid(st, host); };
   const pid_t ops_server = server_pid("ops"), tools_server = server_pid("tools");
   ASSERT_GT(ops_server, 0);
   ASSERT_GT(tools_server, 0);
@@ -998,6 +1001,32 @@ void pass_across_hosts(bool resume) {
     EXPECT_GE(resumed_after, 0.0) << logs();
     EXPECT_LT(resumed_after, 5.0);
     EXPECT_TRUE(settled(30)) << logs();
+    // The primary discovery server (on ops) killed mid-pass, and started again by its launcher: no
+    // running match is lost, so the track goes on in PROGRAM within the one-host bounds throughout.
+    const pid_t primary = discovery_pid(st, "ops");
+    ASSERT_GT(primary, 0);
+    meridian::launch::Launcher through_kill;
+    spec.name = "watch-kill";
+    spec.argv = hosts.on("tools", {kBin + "/meridianctl", "--station", st.string(), "--domain",
+                                   std::to_string(lease.domain()), "echo", "meridian/servo/status", "--json",
+                                   "--count", "160", "--timeout", "14"});  // 8 s, the restart within
+    spec.log = dir / "watch-kill.jsonl";
+    through_kill.start(spec);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    kill(primary, SIGKILL);
+    const auto killed_at = std::chrono::steady_clock::now();
+    pid_t again = 0;
+    EXPECT_TRUE(eventually(10, [&] { return (again = discovery_pid(st, "ops")) > 0 && again != primary; }))
+        << logs();
+    const double restarted_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+    ASSERT_TRUE(eventually(20, [&] { return !through_kill.processes()[0]->alive(); }));
+    const ErrorFigures through = error_figures(json_lines(read_text(dir / "watch-kill.jsonl")));
+    within_one_host_bounds(" while the primary discovery server was killed and restarted", through);
+    EXPECT_EQ(through.program, through.samples) << "the track left PROGRAM while the primary server was down";
+    EXPECT_LE(through.late_inputs, 3) << "late encoder inputs while the primary server was down";
+    std::printf("primary discovery server killed mid-pass: started again by its launcher %.1f s after\n",
+                restarted_s);
   } else {
     EXPECT_LT(resumed_after, 0.0);  // waits for the operator
     const auto still = status(10, 3);
@@ -1012,8 +1041,10 @@ void pass_across_hosts(bool resume) {
   // Raised: the servo's brake (its alarm on meridian/alarm, recorded by the monitor on ops).
   const CmdResult h = run(ctl + "alarms --history --json --database " + (dir / "alarms.sqlite").string());
   EXPECT_NE(h.out.find("servo.input_brake"), std::string::npos) << h.out;
-  // No process was restarted.
-  EXPECT_EQ(children_of(st), pids);
+  // No process was restarted (but the discovery server killed on purpose).
+  auto now_running = children_of(st), before = pids;
+  if (resume) now_running.erase("meridian-discovery"), before.erase("meridian-discovery");
+  EXPECT_EQ(now_running, before);
   stop_launchers(procs, st);
 }
 

@@ -214,6 +214,11 @@ class Matrix {
   void write_station() {
     std::ifstream in(opt_.station);
     if (!in) throw std::runtime_error(opt_.station + ": cannot be read");
+    if (const auto given = meridian::config::load_station(opt_.station); given.station.antenna_size() > 0)
+      throw std::runtime_error(opt_.station + ": a station of several antennas (" +
+                               meridian::config::quoted_antenna_names(given.station) +
+                               "); the fault matrix runs a station of one antenna (each antenna's processes "
+                               "are their own: run it on a file of that antenna's sections)");
     std::stringstream ss;
     ss << in.rdbuf();
     std::string text = ss.str();

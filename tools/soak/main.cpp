@@ -39,7 +39,7 @@ using meridian::time::TaiNs;
 namespace {
 
 struct Options {
-  std::string station, tle, out = "/tmp/meridian-soak", start_utc;
+  std::string station, antenna, tle, out = "/tmp/meridian-soak", start_utc;
   double sim_hours = 2.0;
   double pass_rms_mrad = 0.1, pass_max_mrad = 0.5,
          rss_growth_kb = 1024.0;  // the reference pass: under 0.2 max
@@ -127,7 +127,16 @@ class Soak {
 
  private:
   void plan() {
-    const auto file = meridian::config::load_station(opt_.station);
+    // A station of several antennas: the soak runs the one --antenna names (its view, its processes).
+    const auto whole = meridian::config::load_station(opt_.station);
+    if (whole.station.antenna_size() > 0 && opt_.antenna.empty())
+      throw std::runtime_error(opt_.station + ": this station has the antennas " +
+                               meridian::config::quoted_antenna_names(whole.station) +
+                               ": --antenna NAME says which one the soak runs");
+    if (whole.station.antenna_size() == 0 && !opt_.antenna.empty())
+      throw std::runtime_error("--antenna " + opt_.antenna + ": " + opt_.station +
+                               " declares no antennas (a station of one antenna runs without --antenna)");
+    const auto file = meridian::config::load_station(opt_.station, opt_.antenna);
     station_ = file.station;
     const auto& s = station_.site();
     const meridian::astro::GeodeticSite site{s.latitude_deg() * meridian::config::kDegToRad,
@@ -253,6 +262,7 @@ class Soak {
     std::ofstream out(scenario_);
     out << "# Written by meridian-soak: " << opt_.sim_hours << " h of station time from " << opt_.tle << "\n"
         << "name: \"soak\"\nstation: " << quoted(fs::absolute(opt_.station).string()) << "\nclock: LOCKSTEP\n"
+        << (opt_.antenna.empty() ? std::string() : "antenna: " + (quoted)(opt_.antenna) + "\n")
         << "start_utc: \"" << start_utc_ << "\"\nduration_s: " << fmt_s(span_s) << "\n"
         << "initial { axis_deg: 0 axis_deg: 0 }\n"
         << "target { name: \"Kochab\" ra_deg: " << kStars[0].ra_deg << " dec_deg: " << kStars[0].dec_deg
@@ -520,6 +530,7 @@ int main(int argc, char** argv) {
       "tracks between, faults and restarts every hour; memory, threads and descriptors judged"};
   Options opt;
   app.add_option("--station", opt.station, "the station file")->required()->check(CLI::ExistingFile);
+  app.add_option("--antenna", opt.antenna, "of a station of several antennas, the one to run");
   app.add_option("--tle", opt.tle, "element sets whose passes are tracked")
       ->required()
       ->check(CLI::ExistingFile);
