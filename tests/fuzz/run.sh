@@ -78,7 +78,12 @@ for t in targets:
     findings = sorted(os.listdir(os.path.join(out, "findings", t)))
     found += len(findings)
     execs, rate = stat("number_of_executed_units"), stat("average_exec_per_sec")
-    known[t] = {"seconds": round(execs / rate) if execs and rate else None, "limit": what, "date": today, "executions": execs,
+    # A run of N executions that ended short of them without a finding was stopped (SIGINT): say so.
+    asked = re.match(r"(\d+) executions each", what)
+    limit = what
+    if asked and execs is not None and execs < int(asked.group(1)) and not findings:
+        limit = "%s executions asked, stopped at %d" % (asked.group(1), execs)
+    known[t] = {"seconds": round(execs / rate) if execs and rate else None, "limit": limit, "date": today, "executions": execs,
                 "exec_per_s": stat("average_exec_per_sec"),
                 "edges": int(cov[-1][0]) if cov else None, "features": int(cov[-1][1]) if cov else None,
                 "corpus": int(corpus[-1]) if corpus else None, "peak_rss_mb": stat("peak_rss_mb"),
@@ -95,7 +100,15 @@ for t in sorted(known):
     lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
         t, r["limit"], r["date"], r["executions"], r["seconds"], r["exec_per_s"], r["edges"], r["features"],
         r["corpus"], r["peak_rss_mb"], ", ".join(r["findings"]) or "none"))
-open(os.path.join(res, "fuzz.md"), "w").write("\n".join(lines) + "\n")
+# What follows the table in the file (notes on earlier runs, written by hand) stays.
+notes = ""
+try:
+    before = open(os.path.join(res, "fuzz.md")).read().split("\n")
+    rows_end = max(i for i, l in enumerate(before) if l.startswith("|")) + 1
+    notes = "\n".join(before[rows_end:]).rstrip("\n")
+except (OSError, ValueError):
+    pass
+open(os.path.join(res, "fuzz.md"), "w").write("\n".join(lines) + "\n" + (notes + "\n" if notes.strip() else ""))
 print("\n".join(lines[4:]))
 print("fuzz: %d s wall" % wall)
 if found:
