@@ -304,6 +304,14 @@ Ptr<X509_CRL> load_crl(const fs::path& path, X509* ca, bool check_expiry = true)
 
 // ---- catalogue ----------------------------------------------------------------------------------------
 
+namespace {
+/// The antenna of an identity of one ("meridian-servo.east": "east"; no binary has a '.'), "" for others.
+std::string antenna_of_identity(const std::string& identity) {
+  const auto dot = identity.find('.');
+  return dot == std::string::npos ? std::string() : identity.substr(dot + 1);
+}
+}  // namespace
+
 bool serves_one_antenna(const std::string& binary) {
   const md::ProcessInfo* p = md::find_process(binary);
   if (!p) return false;
@@ -342,10 +350,9 @@ std::string identity_of_name(const std::string& name, const std::string& antenna
 }
 
 Grant grant_of(const std::string& identity) {
-  // "meridian-servo.east": the process's grant within the antenna's partition (no binary has a '.').
-  const auto dot = identity.find('.');
-  if (dot != std::string::npos) {
-    const std::string binary = identity.substr(0, dot), antenna = identity.substr(dot + 1);
+  // "meridian-servo.east": the process's grant within the antenna's partition.
+  if (const auto dot = identity.find('.'); dot != std::string::npos) {
+    const std::string binary = identity.substr(0, dot), antenna = antenna_of_identity(identity);
     if (!serves_one_antenna(binary))
       throw SecurityError("'" + identity + "': " + binary +
                           " has no identity per antenna (it is station-wide, or not a process)");
@@ -489,6 +496,18 @@ InitOptions read_manifest(const fs::path& dir) {
   }
 }
 
+namespace {
+/// manifest.json of a directory: what read_manifest reads back.
+void write_manifest(const Layout& l, const InitOptions& o) {
+  nlohmann::json j;
+  j["station"] = o.station;
+  j["domains"] = {o.domains.min, o.domains.max};
+  j["days"] = o.days;
+  j["antennas"] = o.antennas;
+  write_atomic(l.manifest(), j.dump(1) + "\n");
+}
+}  // namespace
+
 void issue_identity(const fs::path& dir, const std::string& identity, std::time_t not_before,
                     std::time_t not_after) {
   const Layout l(dir);
@@ -513,15 +532,10 @@ void issue_identity(const fs::path& dir, const std::string& identity, std::time_
   write_atomic(l.permissions_text(identity), perms);
   write_atomic(l.permissions(identity), smime_sign(perms, perm_ca.get(), perm_ca_key.get()));
   // An antenna's first identity adds the antenna to the manifest, whose rotate renews all of them.
-  const auto dot = identity.find('.');
-  if (dot != std::string::npos) {
-    const std::string antenna = identity.substr(dot + 1);
-    if (std::find(o.antennas.begin(), o.antennas.end(), antenna) == o.antennas.end()) {
-      nlohmann::json j = nlohmann::json::parse(read_file(l.manifest()));
-      o.antennas.push_back(antenna);
-      j["antennas"] = o.antennas;
-      write_atomic(l.manifest(), j.dump(1) + "\n");
-    }
+  if (const std::string antenna = antenna_of_identity(identity);
+      !antenna.empty() && std::find(o.antennas.begin(), o.antennas.end(), antenna) == o.antennas.end()) {
+    o.antennas.push_back(antenna);
+    write_manifest(l, o);
   }
 }
 
@@ -535,11 +549,6 @@ void init(const fs::path& dir, const InitOptions& options) {
   if (options.domains.min > options.domains.max) throw SecurityError("the domain range is empty");
   fs::create_directories(l.dir / "private");
   ::chmod((l.dir / "private").c_str(), 0700);
-  nlohmann::json j;
-  j["station"] = options.station;
-  j["domains"] = {options.domains.min, options.domains.max};
-  j["days"] = options.days;
-  j["antennas"] = options.antennas;
   const std::time_t now = std::time(nullptr);
   const std::time_t ca_end = now + 10LL * 365 * 86400;  // the CAs outlive many identity renewals
   const std::string org = "Meridian " + options.station;
@@ -556,7 +565,7 @@ void init(const fs::path& dir, const InitOptions& options) {
   const std::string gov = governance_xml(options.domains);
   write_atomic(l.governance_text(), gov);
   write_atomic(l.governance(), smime_sign(gov, perm_ca.get(), perm_key.get()));
-  write_atomic(l.manifest(), j.dump(1) + "\n");
+  write_manifest(l, options);
   for (const auto& id : identities(options.antennas))
     issue_identity(dir, id, now - 60, now + options.days * 86400LL);
 }

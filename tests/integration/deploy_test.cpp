@@ -562,16 +562,41 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
       << east0.dump() << west0.dump() << read_text(dir / "launcher.log");
   EXPECT_EQ(west0.value("antenna", ""), "west");
   // The observer reads an antenna and cannot command it (its grant publishes no command topic).
-  const CmdResult seen = run(ctl + "--identity observer --antenna west status --json --wait 1.5");
-  EXPECT_NE(seen.out.find("MODE_STANDBY"), std::string::npos) << seen.out;
+  // A new secure participant's handshakes with every process may outlast one look (a run beside the
+  // secure reference pass saw the sim and the gateway only): it looks again, for 30 s at most.
+  CmdResult seen;
+  EXPECT_TRUE(eventually(30, [&] {
+    seen = run(ctl + "--identity observer --antenna west status --json --wait 1.5");
+    return seen.out.find("MODE_STANDBY") != std::string::npos;
+  })) << seen.out;
   const CmdResult ob = run(ctl + "--identity observer --antenna east mode STOW --wait 2");
   EXPECT_NE(ob.rc, 0) << ob.out;
   EXPECT_EQ(ob.out.find("DONE"), std::string::npos) << ob.out;
   // The operator moves west to (1, 2) deg; east stays where it stood, in STANDBY.
+  // Fast DDS 2.9.1 now and then never delivers one pair's endpoint discovery between secure participants
+  // started together (docs/security.md; a run beside the secure reference pass: west's servo never had
+  // its encoder). A servo still refusing for a stale encoder 10 s on is killed once, and its launcher
+  // starts it again, as the scenario runner repairs its own processes.
   CmdResult m;
-  ASSERT_TRUE(eventually(30, [&] {
+  bool repaired = false;
+  const auto asked = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually(60, [&] {
     m = run(ctl + "--antenna west mode MANUAL_POSITION 1 2 --wait 3");
-    return m.rc == 0 && m.out.find("DONE") != std::string::npos;
+    if (m.rc == 0 && m.out.find("DONE") != std::string::npos) return true;
+    if (!repaired && m.out.find("encoder invalid or stale") != std::string::npos &&
+        std::chrono::steady_clock::now() - asked > std::chrono::seconds(10)) {
+      const CmdResult state = run(ctl + "--antenna west status --json --wait 1.5");
+      try {
+        for (const auto& svc : json::parse(state.out).at("services"))
+          if (svc.value("service", "") == "meridian-servo" && svc.value("antenna", "") == "west") {
+            std::printf("west's servo had no encoder 10 s on: killed once for its launcher to restart\n");
+            kill(svc.at("pid").get<pid_t>(), SIGKILL);
+            repaired = true;
+          }
+      } catch (const std::exception&) {
+      }
+    }
+    return false;
   })) << m.out;
   expect_moved_alone(ctl, "west", 1, 2, "east", east0, "1.5");
   for (const std::string a : {"east", "west"})

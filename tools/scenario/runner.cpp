@@ -588,6 +588,20 @@ class Run {
                              " s: " + why + " (states:" + states_seen + ")");
   }
 
+  /// Stops a process and starts it anew (its next start's spec: log, port pinned), noted as the newest start.
+  void start_again(meridian::launch::Process& p) {
+    p.stop();
+    p.respec(spec_of(p.name(), p.starts() + 1));
+    p.start();
+    last_start_ = steady::now();
+  }
+
+  /// Whether the station has heard this very start of a process (its ServiceState, with its pid).
+  bool seen_now(const meridian::launch::Process& p) const {
+    const auto it = st_->seen.find(p.name());
+    return it != st_->seen.end() && it->second.pid() == p.pid();
+  }
+
   /// With DDS Security, a process that has not matched its inputs 8 s after it started is started again (at
   /// most three times): Fast DDS 2.9.1 now and then never delivers the endpoint discovery between two
   /// secure participants that started together, and a new participant is discovered afresh
@@ -598,13 +612,11 @@ class Run {
   /// participants take longer than 8 s, so repairing everyone at once restarts processes that were only
   /// slow. Before time starts only: nothing has moved, and a lockstep run repeats exactly.
   void repair_secure_start(const std::vector<Missing>& missing) {
-    auto& st = *st_;
     const auto now = steady::now();
     std::set<std::string> unmatched;
     for (const auto& p : launcher_.processes()) {
-      const bool seen = st.seen.count(p->name()) && st.seen[p->name()].pid() == p->pid();
       auto& since = secure_start_[p->name()];
-      if (seen && inputs_matched(p->name())) {
+      if (seen_now(*p) && inputs_matched(p->name())) {
         since.at = {};
         continue;
       }
@@ -626,10 +638,7 @@ class Run {
       ++since.tries;
       since.at = {};
       spdlog::warn("{}: {} with DDS Security; starting it again (try {})", p.name(), why, since.tries);
-      p.stop();
-      p.respec(spec_of(p.name(), p.starts() + 1));
-      p.start();
-      last_start_ = steady::now();
+      start_again(p);
     };
     // The process unmatched the longest, if 8 s.
     meridian::launch::Process* oldest = nullptr;
@@ -639,8 +648,7 @@ class Run {
       if (!oldest || since.at < secure_start_[oldest->name()].at) oldest = p.get();
     }
     if (oldest) {
-      const bool seen = st.seen.count(oldest->name()) && st.seen[oldest->name()].pid() == oldest->pid();
-      again(*oldest, seen ? "inputs not all matched for 8 s" : "not seen for 8 s");
+      again(*oldest, seen_now(*oldest) ? "inputs not all matched for 8 s" : "not seen for 8 s");
       return;
     }
     // Else a path of the runner's own unmatched the longest, if 8 s: every process at its other end.
@@ -672,12 +680,7 @@ class Run {
       if (last) throw std::runtime_error("the pointing service did not plan the predict table within 20 s");
       spdlog::warn("no plan 8 s after the predicts with DDS Security: starting predict and pointing again");
       for (const char* name : {"meridian-predict", "meridian-pointing"}) {
-        if (auto* p = launcher_.find(name)) {
-          p->stop();
-          p->respec(spec_of(name, p->starts() + 1));
-          p->start();
-          last_start_ = steady::now();
-        }
+        if (auto* p = launcher_.find(name)) start_again(*p);
       }
       wait_ready();
     }
