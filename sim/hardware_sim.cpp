@@ -293,7 +293,16 @@ std::optional<meridian::hw::RawBurst> HardwareSim::burst(const meridian::hw::Bur
     fill_recordings();  // what the history holds already
     return std::nullopt;
   }
-  const double t0 = meridian::time::seconds(tai());
+  // A supply: sampled from the asked stamp (0, or ahead: now; one before the kept history: from the
+  // oldest kept), with noise of its own by stamp and channel, so that when the ask arrives changes neither.
+  const meridian::time::TaiNs start =
+      r.start_tai_ns() == 0 || r.start_tai_ns() > tai()
+          ? tai()
+          : std::max(r.start_tai_ns(), tai() - meridian::time::nanoseconds(kHistoryS));
+  b.set_first_tai_ns(start);
+  burst_rng_.seed(burst_seed_ ^ static_cast<std::uint64_t>(start) ^ (std::hash<std::string>{}(ch) << 2));
+  burst_noise_.reset();
+  const double t0 = meridian::time::seconds(start);
   bool known = true;
   for (std::uint32_t i = 0; i < r.count() && known; ++i)
     b.add_samples(sample_channel(r.channel(), t0 + i / r.rate_hz(), known));

@@ -163,7 +163,10 @@ const ProcessInfo* find_process(std::string_view binary);
   X(MonitorAck, "meridian/monitor/ack", CommandAck, kCommand, proc::Monitor, proc::Ctl | proc::Scenario,    \
     "acknowledgements of monitor requests")                                                                 \
   X(StationReadiness, "meridian/monitor/readiness", StationReadiness, kState, proc::Monitor,                \
-    proc::Ctl | proc::Scenario, "READY or NOT_READY with the initialization's checks")
+    proc::Ctl | proc::Scenario, "READY or NOT_READY with the initialization's checks")                      \
+  X(MonitorPace, "meridian/monitor/pace", MonitorPace, kControl, proc::Monitor, proc::Servo,                \
+    "lockstep: the newest frame the monitor judged and its newest servo command; the servo waits for "      \
+    "each while a readiness verification runs")
 
 enum class TopicId : std::uint8_t {
 #define MERIDIAN_X(tag, name, type, qos, writers, readers, desc) k##tag,

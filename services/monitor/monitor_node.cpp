@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -89,6 +90,9 @@ struct MonitorNode::Impl {
   meridian::dds::Writer<msg::ModeCommand> servo_mode;
   meridian::dds::Writer<msg::BurstRequest> burst_requests;
   meridian::dds::Reader<msg::RawBurst> bursts;
+  meridian::dds::Writer<msg::MonitorPace> pace_writer;
+  msg::MonitorPace pace;  // lockstep: the newest frame judged; written when it moves or the run changes
+  TaiNs paced_to = 0;
   TaiNs next_burst = 0;
   std::uint64_t burst_seq = 0;
   std::map<std::uint64_t, std::string> bursts_asked;      // request seq -> channel
@@ -129,6 +133,7 @@ struct MonitorNode::Impl {
   std::deque<msg::Health> pending_health;      // a running verification's samples waiting for their encoder
   std::uint64_t readiness_seq_asked = 0;       // the request the run answers
   std::uint64_t readiness_asks_from = 0;       // the run's first mode command's seq
+  TaiNs readiness_from = 0;                    // the run takes the frames stamped after this
   bool readiness_heard = false;                // the servo has answered one of the run's mode commands
   std::string last_report;                     // JSON of the last readiness verification
   TaiNs first_seen = 0;
@@ -162,6 +167,7 @@ struct MonitorNode::Impl {
         servo_mode(n.participant().writer<topic::ServoMode>()),
         burst_requests(n.participant().writer<topic::BurstRequest>()),
         bursts(n.participant().reader<topic::Burst>()),
+        pace_writer(n.participant().writer<topic::MonitorPace>()),
         acks(meridian::dds::AckWriter::make<topic::MonitorAck, topic::MonitorRequest>(n.participant(),
                                                                                       n.antenna())) {
     const auto& m = n.station().monitor();
@@ -235,7 +241,8 @@ struct MonitorNode::Impl {
   }
 
   /// 2.1/2.2 on raw bursts: every monitor.burst_period_s of station time, 300 samples at 12 kHz of the
-  /// mains and of each DC supply.
+  /// mains and of each DC supply, from the stamp of the frame that made one due (so the same in every
+  /// lockstep run, whenever the ask arrives).
   void ask_bursts(TaiNs t) {
     const double period = node.station().monitor().burst_period_s();
     if (period <= 0 || !have_health || t < next_burst) return;
@@ -249,6 +256,7 @@ struct MonitorNode::Impl {
       r.channel(channel);
       r.rate_hz(12000);
       r.count(300);
+      r.start_tai_ns(t);
       bursts_asked[burst_seq] = channel;
       burst_requests.write(r);
     }
@@ -622,7 +630,11 @@ struct MonitorNode::Impl {
       }
       const bool interlocks_ok = h.interlocks_ok() && !(have_encoder && last_encoder.interlock_open());
       observe(rules.health(ch, interlocks_ok, h.breakers_ok(), book), h.tai_ns());
-      if (readiness_run) pending_health.push_back(h);
+      ask_bursts(h.tai_ns());
+      if (readiness_run)
+        pending_health.push_back(h);
+      else
+        paced_to = std::max(paced_to, h.tai_ns());
     }
     feed_readiness();
   }
@@ -696,7 +708,15 @@ struct MonitorNode::Impl {
     readiness_heard = false;
     spdlog::warn("readiness verification {} by {}: the monitor takes the antenna", r.seq(),
                  r.user().empty() ? std::string("the operator") : r.user());
-    ask_servo(readiness_run->start(last_encoder.tai_ns()));
+    // Lockstep: a request stamped with a station time near the newest frame (the scenario's event, at
+    // which the sim holds) starts the run there, whichever frames of before it have arrived by now.
+    readiness_from = last_encoder.tai_ns();
+    if (node.clock().lockstep() && r.tai_ns() > 0 &&
+        std::llabs(r.tai_ns() - readiness_from) <= meridian::time::nanoseconds(2.0))
+      readiness_from = r.tai_ns() - 1;
+    ask_servo(readiness_run->start(readiness_from));
+    paced_to = std::max(paced_to, readiness_from);
+    write_pace();
     return std::nullopt;
   }
 
@@ -723,6 +743,24 @@ struct MonitorNode::Impl {
     servo_mode.write(c);
   }
 
+  /// Lockstep: the pace the servo waits for while a readiness verification runs (idl/monitor.idl
+  /// MonitorPace), after every ask of the frames it covers. Between runs it is written when it moves by
+  /// a second of station time, so that a monitor started again is heard at once.
+  void write_pace() {
+    if (!node.clock().lockstep()) return;
+    const bool active = readiness_run.has_value();
+    const bool due = active || pace.seq() == 0 || active != pace.active() || mode_seq != pace.command_seq() ||
+                     paced_to - pace.tai_ns() >= meridian::time::nanoseconds(1.0);
+    if (!due || (paced_to == pace.tai_ns() && active == pace.active() && mode_seq == pace.command_seq()))
+      return;
+    pace.antenna(antenna);
+    pace.tai_ns(paced_to);
+    pace.seq(pace.seq() + 1);
+    pace.active(active);
+    pace.command_seq(mode_seq);
+    pace_writer.write(pace);
+  }
+
   /// One hardware frame for a running readiness verification: the health sample with the encoder sample
   /// of the same frame (the gateway writes both from each frame; the newest earlier one if it is missing).
   /// `flush`: every frame waiting goes in now, without waiting for its status or encoder, and the run's
@@ -738,6 +776,7 @@ struct MonitorNode::Impl {
         const bool lost = !recent_encoders.empty() && recent_encoders.back().tai_ns() > h.tai_ns();
         if (!lost && !flush && pending_health.size() < 64) return;
         pending_health.pop_front();
+        paced_to = std::max(paced_to, h.tai_ns());
         continue;
       }
       // The servo's status of this frame's tick, or of a later one, is here (the status of a frame may
@@ -746,9 +785,14 @@ struct MonitorNode::Impl {
       const bool status_known = !recent_status.empty() && recent_status.back().tai_ns() >= h.tai_ns();
       if (!status_known && have_status && !flush && pending_health.size() < 64) return;
       pending_health.pop_front();
-      feed_readiness(h, *e, flush);
+      // Frames of before the run's start (a frame that came after the request) are not the run's.
+      if (h.tai_ns() > readiness_from) feed_readiness(h, *e, flush);
+      paced_to = std::max(paced_to, h.tai_ns());
     }
-    if (!readiness_run) pending_health.clear();
+    if (!readiness_run) {
+      for (const auto& h : pending_health) paced_to = std::max(paced_to, h.tai_ns());
+      pending_health.clear();
+    }
   }
 
   void feed_readiness(const msg::Health& h, const msg::Encoder& enc, bool flush) {
@@ -994,10 +1038,10 @@ struct MonitorNode::Impl {
                             !have_health || last_health.link_up(), gateway_reason())});
       }
       take_servo_acks();
-      ask_bursts(t);
       book.tick(t);
       ask_actions();
       commit();
+      write_pace();
       // The initialization at start: once the hardware has been heard for 2 s of station time (or 10 s
       // after start without it), and again on request.
       if (!initialized && ((first_seen != 0 && seconds(t - first_seen) >= 2.0) ||

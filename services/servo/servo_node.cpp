@@ -4,8 +4,10 @@
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "dds/ack.hpp"
 #include "servo_core.hpp"
@@ -41,6 +43,7 @@ struct ServoNode::Impl {
   meridian::dds::Reader<msg::AxisCommand> pointing_reader;
   meridian::dds::Reader<msg::TrackError> track_reader;
   meridian::dds::Reader<msg::Correction> correction_reader;
+  meridian::dds::Reader<msg::MonitorPace> pace_reader;
   meridian::dds::Writer<msg::DriveCommand> drive_writer;
   meridian::dds::Writer<msg::ServoStatus> status_writer;
   meridian::dds::AckWriter acks;
@@ -61,6 +64,15 @@ struct ServoNode::Impl {
   bool have_track = false;
   msg::Correction correction{};
   bool have_correction = false;
+  // Lockstep: the monitor's pace (its newest judged frame and mode command) and the newest command seq
+  // taken from each participant, by GUID prefix. Waited for on a waiter of its own (the pace and the
+  // commands), so that the main loop is not woken by a pace it does not wait for.
+  meridian::node::Waiter pace_waiter;
+  msg::MonitorPace pace{};
+  eprosima::fastdds::dds::InstanceHandle_t pace_writer;
+  bool have_pace = false;
+  std::map<std::array<unsigned char, 12>, std::uint64_t> command_seq_from;
+  meridian::time::TaiNs answered_tai = 0;  // the stamp of the frame the last iteration answered
   msg::DriveCommand drive{};
   msg::ServoStatus status{};
   double jitter_max_s = 0.0;
@@ -80,6 +92,7 @@ struct ServoNode::Impl {
         pointing_reader(n.participant().reader<topic::PointingCommand>()),
         track_reader(n.participant().reader<topic::TrackError>()),
         correction_reader(n.participant().reader<topic::Correction>()),
+        pace_reader(n.participant().reader<topic::MonitorPace>()),
         drive_writer(n.participant().writer<topic::Drive>()),
         status_writer(n.participant().writer<topic::ServoStatus>()),
         acks(meridian::dds::AckWriter::make<topic::ServoAck, topic::ServoMode>(n.participant(), n.antenna())),
@@ -91,6 +104,7 @@ struct ServoNode::Impl {
         .add(pointing_reader)
         .add(track_reader)
         .add(correction_reader);
+    pace_waiter.add(pace_reader).add(mode_reader);
     drive.antenna(antenna);
     status.antenna(antenna);
   }
@@ -130,9 +144,18 @@ struct ServoNode::Impl {
     return detail.empty() ? std::string(cause_text(why)) : detail + ": " + cause_text(why);
   }
 
+  static std::array<unsigned char, 12> participant_of(const eprosima::fastdds::dds::InstanceHandle_t& h) {
+    std::array<unsigned char, 12> p{};
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = h.value[i];
+    return p;
+  }
+
   void take_commands() {
     msg::ModeCommand c;
-    while (mode_reader.take(c)) {
+    eprosima::fastdds::dds::InstanceHandle_t writer;
+    while (mode_reader.take(c, writer)) {
+      auto& newest = command_seq_from[participant_of(writer)];
+      newest = std::max(newest, c.seq());
       if (!standing_by.empty()) {
         spdlog::warn("command {} from '{}' ignored: standing by for {}", c.seq(), c.source(), standing_by);
         continue;  // the servo that drives answers it
@@ -346,7 +369,45 @@ struct ServoNode::Impl {
     input(pointing_reader, have_pointing, pointing);
     input(track_reader, have_track, track);
     input(correction_reader, have_correction, correction);
+    if (!late) late = !await_pace();
     if (late) node.stats().late_input();
+  }
+
+  void take_pace() {
+    msg::MonitorPace p;
+    eprosima::fastdds::dds::InstanceHandle_t writer;
+    while (pace_reader.take(p, writer)) {
+      if (p.antenna() != antenna) continue;
+      pace = p;
+      pace_writer = writer;
+      have_pace = true;
+    }
+  }
+
+  /// Lockstep, while the monitor's readiness verification runs: its pace of the frame the last tick
+  /// answered, and every mode command it wrote before that pace, so that an ask it decided on frame k-1
+  /// takes effect at tick k in every run. False when the monitor stopped answering (gone, or the guard
+  /// passed): its pace is then forgotten until it writes again.
+  bool await_pace() {
+    if (pace_reader.matched() == 0) return true;
+    take_pace();
+    if (!have_pace || !pace.active()) return true;
+    auto paced = [&] {
+      if (!pace.active()) return true;
+      const auto it = command_seq_from.find(participant_of(pace_writer));
+      const std::uint64_t taken = it == command_seq_from.end() ? 0 : it->second;
+      return pace.tai_ns() >= answered_tai && taken >= pace.command_seq();
+    };
+    const auto r = node.clock().await(
+        pace_waiter,
+        [&] {
+          take_commands();
+          take_pace();
+        },
+        paced, [&] { return pace_reader.alive_writers() > 0; }, std::chrono::steady_clock::time_point::max());
+    if (r == Await::kReady) return true;
+    have_pace = false;
+    return false;
   }
 
   void iterate(std::uint64_t tick) {
@@ -392,6 +453,7 @@ struct ServoNode::Impl {
       drive.enable()[i] = finite && out.axis[i].enable;
     }
     drive_writer.write(drive);  // a refused write is counted in the loop statistics and logged
+    if (have_encoder) answered_tai = encoder.tai_ns();
 
     const auto& clock = node.clock();
     const double measured = clock.lockstep() ? clock.period_s() : clock.last_interval_s();

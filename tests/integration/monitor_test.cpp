@@ -512,6 +512,19 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
               0.9 * (*h)["quantities"]["brake_test_torque_nm"].get<double>())
         << h->dump();
   }
+  // Lockstep is exact: the same scenario again writes the same report, byte for byte. (The monitor paces
+  // the servo while its run is on, so each ask takes effect at the tick after its frame, and its bursts
+  // are sampled from the stamp of the frame that asked.)
+  const json again = scenario(sc.string(), dir / "again");
+  EXPECT_TRUE(again.value("lockstep_exact", false)) << again.dump(1);
+  ASSERT_TRUE(again.contains("readiness")) << again.dump(1);
+  for (const auto& t : file["tests"]) {
+    const json* u = test_of(again["readiness"], t["section"].get<std::string>(), t["axis"].get<int>());
+    ASSERT_TRUE(u) << t.dump();
+    for (const auto& [q, v] : t["quantities"].items())
+      EXPECT_EQ((*u)["quantities"][q], v) << t["section"] << " axis " << t["axis"] << " " << q;
+  }
+  EXPECT_EQ(read_text(dir / "again" / "readiness.json"), read_text(dir / "run" / "readiness.json"));
 }
 
 TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsPressure) {

@@ -886,6 +886,8 @@ class Run {
     r.kind(msg::MONITOR_READINESS);
     r.user("meridian-scenario");
     r.force(true);  // the scenario asked for it where it stands
+    // Lockstep: stamped with the event's station time (the sim holds there), at which the run starts.
+    if (lockstep_ && fixed_epoch_) r.tai_ns(t0_ + meridian::time::nanoseconds(sim_s));
     spdlog::info("t={:.2f} s: readiness verification", sim_s);
     const auto until = steady::now() + 10s;
     while (st.monitor.matched() == 0 && steady::now() < until) waiter_.wait_for(20ms);
