@@ -190,6 +190,13 @@ struct FromRest {
   std::vector<double> p;  // the pressure, as long as both
   std::size_t k0 = 0;
   std::string why;  // no rest, or the pressure never left it
+  /// The first sample after the build-up's start at which the load's encoder has left the rest band by
+  /// more than two counts (n when it never does).
+  std::size_t load_moved(const std::vector<double>& theta, double lsb) const {
+    for (std::size_t k = k0 + 1; k < n; ++k)
+      if (std::abs(theta[k] - th) > band + 2.0 * lsb) return k;
+    return n;
+  }
 };
 FromRest from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
                    std::size_t rest_end) {
@@ -219,14 +226,9 @@ BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, con
     return f;
   }
   const std::size_t n = r.n, k0 = r.k0;
-  const double th = r.th, pr = r.pr, band = r.band + 2.0 * lsb;
+  const double pr = r.pr;
   const std::vector<double>& p = r.p;
-  std::size_t km = n;
-  for (std::size_t k = k0 + 1; k < n; ++k)
-    if (std::abs(theta[k] - th) > band) {
-      km = k;
-      break;
-    }
+  const std::size_t km = r.load_moved(theta, lsb);
   if (km >= n) {
     f.why = "the encoder never left its rest band";
     return f;
@@ -254,6 +256,60 @@ BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, con
   f.torque_nm = 2.0 * k_m / static_cast<double>(f.k_b) * sum;
   f.torque_at_break_nm = f.k_b >= 4 ? quadratic_at(p, k0, peak + 1, static_cast<double>(peak), k_m) - k_m * pr
                                     : k_m * sense * best;
+  f.valid = true;
+  return f;
+}
+
+BreakawayFigures breakaway_held(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                                const std::vector<double>& tach_v, double k_m, std::size_t rest_end,
+                                double lsb, double rate_hz, double window_s) {
+  BreakawayFigures f;
+  const FromRest r = from_rest(motor_dp_pa, theta, rest_end);
+  if (!r.why.empty()) {
+    f.why = r.why;
+    return f;
+  }
+  const std::size_t n = r.n, k0 = r.k0;
+  const std::vector<double>& p = r.p;
+  const std::size_t km = r.load_moved(theta, lsb);  // ringing allowed for, as breakaway_from_rest
+  // The motor has turned: three tach samples in a row beyond three times the rest's noise.
+  std::size_t kt = km;
+  const std::size_t nt = std::min(n, tach_v.size());
+  if (nt > rest_end) {
+    double tm = 0, tv = 0;
+    for (std::size_t k = 0; k < rest_end; ++k) tm += tach_v[k];
+    tm /= static_cast<double>(rest_end);
+    for (std::size_t k = 0; k < rest_end; ++k) tv += (tach_v[k] - tm) * (tach_v[k] - tm);
+    const double limit = 3.0 * std::sqrt(tv / static_cast<double>(rest_end));
+    for (std::size_t k = k0 + 1; k + 2 < nt && k < kt; ++k)
+      if (std::abs(tach_v[k] - tm) > limit && std::abs(tach_v[k + 1] - tm) > limit &&
+          std::abs(tach_v[k + 2] - tm) > limit)
+        kt = k;
+  }
+  if (kt >= n) {
+    f.why = "neither the tach nor the encoder showed the axis move";
+    return f;
+  }
+  const auto w = static_cast<std::size_t>(
+      std::max(1.0, std::round((std::isfinite(window_s * rate_hz) ? window_s * rate_hz : 1.0))));
+  if (kt < k0 + w) {
+    f.why = "the break came with the step";
+    return f;
+  }
+  // In the build-up's own sense: the highest window mean from the build-up's start to the break.
+  const double sense = p[kt] - r.pr >= 0 ? 1.0 : -1.0;
+  double held = -INFINITY, sum = 0;
+  for (std::size_t k = k0; k <= kt; ++k) {
+    sum += p[k];
+    if (k >= k0 + w) sum -= p[k - w];
+    if (k + 1 >= k0 + w) held = std::max(held, sense * (sum / static_cast<double>(w) - r.pr));
+  }
+  f.k_onset = k0;
+  f.k_b = kt - k0;
+  double total = 0;
+  for (std::size_t k = k0; k <= kt; ++k) total += p[k] - r.pr;
+  f.torque_nm = 2.0 * k_m / static_cast<double>(f.k_b) * total;
+  f.torque_at_break_nm = k_m * sense * held;
   f.valid = true;
   return f;
 }

@@ -87,6 +87,19 @@ BreakawayFigures breakaway(const std::vector<double>& motor_dp_pa, const std::ve
 BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
                                      double k_m, std::size_t rest_end, double lsb);
 
+/// 2.6 on a fast recording (hundreds of Hz) of the motor's pressure, the load's encoder and the motor's
+/// tach from a rest (the samples before `rest_end`): the breakaway torque is the highest drive the stuck
+/// motor held. The motor breaks where the tach (on the motor) first leaves three times its rest noise on
+/// three samples in a row, or, without that, where the encoder leaves its rest band (as
+/// breakaway_from_rest); `torque_at_break_nm` is k_m times the highest mean of the pressure over
+/// `window_s` (above the rest's) up to that sample. Neither the pressure's peak before the load moves nor a
+/// fit through the whole build-up: after the break the rate loop's drive keeps rising and the motor sticks
+/// and slips, so the pressure overshoots the breakaway, and the 20 Hz drive builds a staircase no
+/// quadratic follows. K_b and the report's sum run from the build-up's start to the break.
+BreakawayFigures breakaway_held(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
+                                const std::vector<double>& tach_v, double k_m, std::size_t rest_end,
+                                double lsb, double rate_hz, double window_s = 0.01);
+
 /// The brake hold test (beyond the report): the drive rises against the set brakes from a rest (the
 /// samples before `rest_end`); the motor's pressure, the tach and the load's encoder sampled together.
 /// Slipped when the encoder leaves its rest band (the largest excursion at rest) by more than eight counts

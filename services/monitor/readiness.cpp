@@ -65,8 +65,10 @@ struct Figure {
 // Fewer samples than this between the creep's start and the break: the break is not located.
 constexpr std::size_t kBreakawayMinSamples = 6;
 // The report's sampling: 2.5, 1000 tach samples at 800 Hz after the brakes; 2.6, 500 pairs at 100 Hz.
-constexpr double kBrakeRecordHz = 800, kCreepRecordHz = 100;
-constexpr std::uint32_t kBrakeRecordCount = 1000, kCreepRecordCount = 500;
+constexpr double kBrakeRecordHz = 800, kCreepRecordHz = 100, kBreakawayRecordHz = 800;
+constexpr std::uint32_t kBrakeRecordCount = 1000, kBreakawayRecordCount = 4000;
+// 2.6 starts from a structure whose ringing has died away: at least this many of its decay times.
+constexpr double kRestDecayTimes = 5.0;
 // 2.1 / 2.2: 300 samples at 12 kHz of the mains and of each DC supply.
 constexpr double kPowerBurstHz = 12000;
 constexpr std::uint32_t kPowerBurstCount = 300;
@@ -128,6 +130,14 @@ ReadinessRun::ReadinessRun(const meridian::config::Station& station) : station_(
   slow_rad_s_ = fast_rad_s_ / 4.0;
   creep_rad_s_ = std::min(mo.readiness_creep_deg_s(), limit) * meridian::config::kDegToRad;
   step_rad_ = mo.readiness_step_deg() * meridian::config::kDegToRad;
+  // The rest before 2.6: the structure's first mode (motor locked) rings down as exp(-t / tau), tau =
+  // 1 / (zeta 2 pi f) by the nominal plant, and a count of ringing is some 20 % of the breakaway torque
+  // that the encoder cannot see.
+  for (int i = 0; i < 2; ++i) {
+    const auto pa = meridian::config::plant_axis(station, i);
+    const double decay_s = 1.0 / (std::max(pa.structure_damping(), 1e-3) * 2.0 * M_PI * pa.locked_rotor_hz());
+    rest_min_s_ = std::clamp(kRestDecayTimes * decay_s, rest_min_s_, rest_max_s_);
+  }
   // The brake hold test: the drive against the set brakes that, by the nominal plant, holds the motors at
   // the test torque. The motor stands still, so the valve's flow all goes into the leakages:
   //   K_s i sqrt(P_s - P_r - p) = L_m (P_r + p) + L_d p,  p = T / D_m.
@@ -385,10 +395,11 @@ std::optional<ServoAsk> ReadinessRun::frame(const FrameSample& s) {
         last_ask_ = a;
         return a;
       }
-      // 2.6 as the report takes it: encoder and motor pressure pairs at 100 Hz, recorded from rest (the
-      // last creep_rest_s_ of the stop) through the break.
-      for (const char* ch : {"encoder1", "encoder2", "dp_motor1", "dp_motor2"})
-        ask_record("creep", ch, kCreepRecordHz, kCreepRecordCount,
+      // 2.6: encoder and motor pressure pairs as the report takes them, at 800 Hz rather than its 100 Hz
+      // (the break lasts a few milliseconds), with the tach that shows the motor turn, recorded from rest
+      // (the last creep_rest_s_ of it) through the break.
+      for (const char* ch : {"encoder1", "encoder2", "dp_motor1", "dp_motor2", "tach1", "tach2"})
+        ask_record("creep", ch, kBreakawayRecordHz, kBreakawayRecordCount,
                    s.t - meridian::time::nanoseconds(creep_rest_s_));
       ask_creep_at_ = s.t;
       // The rest the creep starts from (a structure that still rings widens it).
@@ -874,12 +885,17 @@ void ReadinessRun::evaluate() {
         const auto rest = static_cast<std::size_t>(
             std::clamp(seconds(ask_creep_at_ - rp->first) / dt, 0.0, static_cast<double>(m)));
         const double lsb = 2.0 * M_PI / std::ldexp(1.0, static_cast<int>(pa.encoder_bits()));
-        b = meridian::diag::breakaway_from_rest(rp->samples, re->samples, pa.motor_displacement_m3_rad(),
-                                                rest, lsb);
+        // The tach of the same recording places the break (the motor turns before the load's encoder
+        // shows it); without it, the encoder does.
+        const Recorded* rt = recording("creep/tach" + n);
+        const bool with_tach = rt && rt->first == rp->first && rt->rate_hz == rp->rate_hz;
+        b = meridian::diag::breakaway_held(rp->samples, re->samples,
+                                           with_tach ? rt->samples : std::vector<double>(),
+                                           pa.motor_displacement_m3_rad(), rest, lsb, rp->rate_hz);
         data = b.valid
-                   ? say("encoder and motor pressure recorded at %.0f Hz: the build-up from sample %zu, the "
+                   ? say("encoder, motor pressure%s recorded at %.0f Hz: the build-up from sample %zu, the "
                          "break %zu samples on",
-                         rp->rate_hz, b.k_onset, b.k_b)
+                         with_tach ? " and tach" : "", rp->rate_hz, b.k_onset, b.k_b)
                    : "recorded at " + say("%.0f Hz", rp->rate_hz) + ": " + b.why;
       } else {
         std::vector<double> dp =

@@ -486,15 +486,16 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   const double eff = st.station.plant().oil_cooler_effectiveness();
   EXPECT_NEAR((*cooler)["quantities"]["cooler_effectiveness"].get<double>(), eff, 0.1 * eff)
       << cooler->dump();
-  // 2.6 on the hardware's 100 Hz recording: judged, and the breakaway torque within 10 % of the sim's
-  // static friction on both axes; 2.5 on its 800 Hz tach.
+  // 2.6 on the hardware's 800 Hz recording with the tach: judged, and the breakaway torque within 10 % of
+  // the sim's static friction on both axes; 2.5 on its 800 Hz tach.
   for (int axis = 1; axis <= 2; ++axis) {
     const json* b = test_of(file, "2.6", axis);
     ASSERT_TRUE(b) << file.dump(1);
     EXPECT_EQ((*b)["verdict"], "PASS") << b->dump();
     const double truth = meridian::config::plant_axis(st.station, axis - 1).static_friction_nm();
     EXPECT_NEAR((*b)["quantities"]["breakaway_torque_nm"].get<double>(), truth, 0.1 * truth) << b->dump();
-    EXPECT_NE((*b)["data"].get<std::string>().find("recorded at 100 Hz"), std::string::npos) << b->dump();
+    EXPECT_NE((*b)["data"].get<std::string>().find("and tach recorded at 800 Hz"), std::string::npos)
+        << b->dump();
     const json* d = test_of(file, "2.5", axis);
     ASSERT_TRUE(d);
     EXPECT_NE((*d)["data"].get<std::string>().find("recorded at 800 Hz"), std::string::npos) << d->dump();
@@ -528,14 +529,14 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
 }
 
 TEST(Monitor, AReadinessRunStoppedByALowSupplyNamesThePumpFromItsPressure) {
-  // The pump of axis 2 loses 30 % of its pressure 44 s into the verification, as the antenna brakes from
+  // The pump of axis 2 loses 30 % of its pressure 48.35 s into the verification, as the antenna brakes from
   // the fast run: its CRITICAL alarm asks the servo for STANDBY, and the monitor stops the run (the servo
   // is in STANDBY already: the run would otherwise drive on). The report names the pump on its axis from
   // the supply pressure it read to the end (P1, 0.7 of nominal within 10 %), with the alarm the monitor
   // holds, and keeps the figures it had measured before.
   const fs::path dir = out_dir("monitor_readiness_stopped");
   const fs::path sc = step_scenario(
-      "faults { at_s: 54 axis: 2 parameter: \"supply_pressure_pa\" factor: 0.7 }\n"
+      "faults { at_s: 58.35 axis: 2 parameter: \"supply_pressure_pa\" factor: 0.7 }\n"
       "timeline { at_s: 10 label: \"readiness\" readiness: true }\n",
       120, dir);
   const json s = scenario(sc.string(), dir / "run");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace md = meridian::diag;
 
@@ -134,6 +135,50 @@ TEST(Readiness, BreakawayFromARecordedRestOnARingingStructure) {
       md::breakaway_from_rest(p, std::vector<double>(theta.begin(), theta.begin() + 80), k_m, 50, lsb).valid);
   EXPECT_FALSE(md::breakaway_from_rest(std::vector<double>(200, 1e3), theta, k_m, 50, lsb).valid);
   EXPECT_FALSE(md::breakaway_from_rest(p, theta, k_m, 0, lsb).valid);
+}
+
+TEST(Readiness, TheBreakawayIsTheHighestDriveTheStuckMotorHeldBeforeItsTachShowedItTurn) {
+  // 800 Hz, the transducer's noise 2e4 Pa rms. Rest 400 samples; from sample 420 the 20 Hz drive builds a
+  // staircase: a step every 40 samples to 5e4 Pa more, each approached with a 5-sample time constant. The
+  // motor breaks where the pressure crosses 4e5 Pa (6000 N m); the pressure overshoots by 5e4 Pa over 12
+  // samples after that, then falls; the tach rises from the break, the load's encoder shows the move 60
+  // samples later.
+  const double k_m = 1.5e-2, lsb = 2 * M_PI / std::ldexp(1.0, 20), hz = 800, breaks = 4e5;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> p, theta, tach;
+  double clean = 0, level = 0;
+  std::size_t k_break = 0;
+  for (std::size_t k = 0; k < 1400; ++k) {
+    if (k >= 420 && (k - 420) % 40 == 0) level += 5e4;
+    if (k_break == 0) {
+      clean += (level - clean) / 5.0;
+      if (clean > breaks) clean = breaks, k_break = k;
+    } else {
+      const double after = static_cast<double>(k - k_break);
+      clean = after <= 12 ? breaks + 5e4 * after / 12.0 : std::max(2.7e5, breaks + 5e4 - 1e4 * (after - 12));
+    }
+    p.push_back(clean + 2e4 * noise(rng));
+    const double turning = k_break && k > k_break ? 6e-3 * static_cast<double>(k - k_break) : 0.0;
+    tach.push_back(0.005 * noise(rng) + turning);
+    theta.push_back(0.3 + (k_break && k >= k_break + 60 ? static_cast<double>(k - k_break - 59) * lsb : 0.0));
+  }
+  ASSERT_GT(k_break, 600u);
+  const auto f = md::breakaway_held(p, theta, tach, k_m, 400, lsb, hz);
+  ASSERT_TRUE(f.valid) << f.why;
+  EXPECT_NEAR(f.torque_at_break_nm, k_m * breaks, 0.03 * k_m * breaks);
+  EXPECT_NEAR(static_cast<double>(f.k_onset + f.k_b), static_cast<double>(k_break), 8.0);
+  // The overshoot after the break is not taken: placed by the encoder alone (no tach), the break is late
+  // and the figure high.
+  const auto late = md::breakaway_held(p, theta, {}, k_m, 400, lsb, hz);
+  ASSERT_TRUE(late.valid) << late.why;
+  EXPECT_GT(late.torque_at_break_nm, k_m * (breaks + 3e4));
+  EXPECT_GE(late.k_onset + late.k_b, k_break + 60);
+  // A motor that never turns (and a load that never moves) is not judged; nor is a record without rest.
+  EXPECT_FALSE(
+      md::breakaway_held(p, std::vector<double>(1400, 0.3), std::vector<double>(1400, 0.0), k_m, 400, lsb, hz)
+          .valid);
+  EXPECT_FALSE(md::breakaway_held(p, theta, tach, k_m, 0, lsb, hz).valid);
 }
 
 TEST(Readiness, TheBrakeHoldTestFindsWhereTheMotorBeganToTurnOrWhatTheBrakesHeld) {
