@@ -2,10 +2,11 @@
 # Runs every libFuzzer target of a fuzz tree (./meridian fuzz builds it in build-fuzz/) on its committed
 # corpus, two at a time, and reports executions, coverage and findings per target: printed, and stored in
 # bench/results/fuzz.json and fuzz.md.
-#   tests/fuzz/run.sh BUILD_DIR (--seconds N | --runs N) [TARGET...]
+#   tests/fuzz/run.sh BUILD_DIR (--seconds N | --runs N) [--max-len BYTES] [TARGET...]
 # Each target's new inputs go to BUILD_DIR/fuzz/corpus/<target> (the committed corpus is only read); a
 # finding (crash, leak, timeout, out of memory) is written to BUILD_DIR/fuzz/findings/<target>/ and
-# makes the run exit 1. A finding is reproduced with `BUILD_DIR/bin/<target> FILE`.
+# makes the run exit 1. A finding is reproduced with `BUILD_DIR/bin/<target> FILE`. Inputs are at most
+# --max-len bytes (65536 unless given; a smaller bound keeps a long run fast as its inputs grow).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:?usage: tests/fuzz/run.sh BUILD_DIR (--seconds N | --runs N) [TARGET...]}
@@ -18,6 +19,13 @@ case "${1:-}" in
 esac
 [[ ${2:-} =~ ^[0-9]+$ && ${2} -gt 0 ]] || { echo "tests/fuzz/run.sh: $1 takes a positive whole number, not '${2:-}'" >&2; exit 2; }
 shift 2
+max_len=65536
+if [[ ${1:-} == --max-len ]]; then
+  [[ ${2:-} =~ ^[0-9]+$ && ${2} -gt 0 ]] || { echo "tests/fuzz/run.sh: --max-len takes a positive whole number of bytes, not '${2:-}'" >&2; exit 2; }
+  max_len=$2
+  what="$what, inputs up to $2 bytes"
+  shift 2
+fi
 all=(station_fuzz scenario_fuzz tle_fuzz env_fuzz hardware_fuzz pointing_fuzz command_fuzz mcap_fuzz)
 targets=("$@")
 ((${#targets[@]})) || targets=("${all[@]}")
@@ -39,7 +47,7 @@ run_one() {
   seeds+=(${extra[$t]:-})
   ((${#seeds[@]})) || { echo "$t: no seeds (tests/fuzz/corpus/$t)" >&2; return 2; }
   mkdir -p "$out/corpus/$t" "$out/findings/$t"
-  "$bin" "${limit[@]}" -print_final_stats=1 -timeout=20 -rss_limit_mb=2560 -max_len=65536 \
+  "$bin" "${limit[@]}" -print_final_stats=1 -timeout=20 -rss_limit_mb=2560 -max_len="$max_len" \
     -artifact_prefix="$out/findings/$t/" "$out/corpus/$t" "${seeds[@]}" > "$out/$t.log" 2>&1 || true
 }
 
