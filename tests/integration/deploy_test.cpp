@@ -496,18 +496,22 @@ TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFa
   EXPECT_FALSE(east_predict) << alarm.out;
   EXPECT_EQ(recorder_alarm, (std::set<std::string>{"east", "west"})) << alarm.out;
 
-  // West's servo killed: started again; east's runs on, the same process.
-  s = run(ctl + "status --json --wait 1");
-  const int east_pid = service_of(s.out, "east", "meridian-servo").value("pid", 0);
-  const int west_pid = service_of(s.out, "west", "meridian-servo").value("pid", 0);
-  ASSERT_GT(east_pid, 0);
-  ASSERT_GT(west_pid, 0);
+  // West's servo killed: started again; east's runs on, the same process. A status of one second on a
+  // busy machine may not yet have heard every heartbeat, so both pids are read once both are heard.
+  int east_pid = 0, west_pid = 0;
+  ASSERT_TRUE(eventually(15, [&] {
+    s = run(ctl + "status --json --wait 1");
+    east_pid = service_of(s.out, "east", "meridian-servo").value("pid", 0);
+    west_pid = service_of(s.out, "west", "meridian-servo").value("pid", 0);
+    return east_pid > 0 && west_pid > 0;
+  })) << s.out;
   kill(west_pid, SIGKILL);
   EXPECT_TRUE(eventually(20,
                          [&] {
                            s = run(ctl + "status --json --wait 1");
                            const json w = service_of(s.out, "west", "meridian-servo");
-                           return w.value("pid", 0) != west_pid && w.value("pid", 0) > 0;
+                           return w.value("pid", 0) != west_pid && w.value("pid", 0) > 0 &&
+                                  service_of(s.out, "east", "meridian-servo").value("pid", 0) > 0;
                          }))
       << s.out << read_text(dir / "launcher.log");
   EXPECT_NE(read_text(dir / "launcher.log").find("restarted meridian-servo.west"), std::string::npos);
