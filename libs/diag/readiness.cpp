@@ -215,6 +215,33 @@ FromRest from_rest(const std::vector<double>& motor_dp_pa, const std::vector<dou
   if (r.k0 >= r.n) r.why = "the motor pressure never left rest";
   return r;
 }
+
+/// The mean and standard deviation of x over [0, rest_end) (rest_end > 0, within x).
+struct RestNoise {
+  double mean = 0, sd = 0;
+};
+RestNoise rest_noise(const std::vector<double>& x, std::size_t rest_end) {
+  RestNoise r;
+  for (std::size_t k = 0; k < rest_end; ++k) r.mean += x[k];
+  r.mean /= static_cast<double>(rest_end);
+  double v = 0;
+  for (std::size_t k = 0; k < rest_end; ++k) v += (x[k] - r.mean) * (x[k] - r.mean);
+  r.sd = std::sqrt(v / static_cast<double>(rest_end));
+  return r;
+}
+
+/// The first k in [from, to) that starts `run` samples in a row (all below n, n within x) farther than
+/// `limit` from `mean`; `to` when there is none.
+std::size_t first_beyond(const std::vector<double>& x, std::size_t n, std::size_t from, std::size_t to,
+                         double mean, double limit, std::size_t run) {
+  for (std::size_t k = from; k < to && k + run <= n; ++k) {
+    bool all = true;
+    for (std::size_t j = k; j < k + run && all; ++j) all = std::abs(x[j] - mean) > limit;
+    if (all) return k;
+  }
+  return to;
+}
+
 }  // namespace
 
 BreakawayFigures breakaway_from_rest(const std::vector<double>& motor_dp_pa, const std::vector<double>& theta,
@@ -276,15 +303,8 @@ BreakawayFigures breakaway_held(const std::vector<double>& motor_dp_pa, const st
   std::size_t kt = km;
   const std::size_t nt = std::min(n, tach_v.size());
   if (nt > rest_end) {
-    double tm = 0, tv = 0;
-    for (std::size_t k = 0; k < rest_end; ++k) tm += tach_v[k];
-    tm /= static_cast<double>(rest_end);
-    for (std::size_t k = 0; k < rest_end; ++k) tv += (tach_v[k] - tm) * (tach_v[k] - tm);
-    const double limit = 3.0 * std::sqrt(tv / static_cast<double>(rest_end));
-    for (std::size_t k = k0 + 1; k + 2 < nt && k < kt; ++k)
-      if (std::abs(tach_v[k] - tm) > limit && std::abs(tach_v[k + 1] - tm) > limit &&
-          std::abs(tach_v[k + 2] - tm) > limit)
-        kt = k;
+    const RestNoise rest = rest_noise(tach_v, rest_end);
+    kt = first_beyond(tach_v, nt, k0 + 1, km, rest.mean, 3.0 * rest.sd, 3);
   }
   if (kt >= n) {
     f.why = "neither the tach nor the encoder showed the axis move";
@@ -330,13 +350,8 @@ BrakeHoldFigures brake_hold(const std::vector<double>& motor_dp_pa, const std::v
   const std::size_t nt = std::min(n, tach_v.size());
   std::size_t kt = nt;
   if (rest_end < nt) {
-    double tm = 0, tv = 0;
-    for (std::size_t k = 0; k < rest_end; ++k) tm += tach_v[k];
-    tm /= static_cast<double>(rest_end);
-    for (std::size_t k = 0; k < rest_end; ++k) tv += (tach_v[k] - tm) * (tach_v[k] - tm);
-    const double noise = std::sqrt(tv / static_cast<double>(rest_end));
-    for (std::size_t k = k0 + 1; k < nt && kt == nt; ++k)
-      if (std::abs(tach_v[k] - tm) > 5.0 * noise && noise > 0) kt = k;
+    const RestNoise rest = rest_noise(tach_v, rest_end);
+    if (rest.sd > 0) kt = first_beyond(tach_v, nt, k0 + 1, nt, rest.mean, 5.0 * rest.sd, 1);
   }
   // Slipped: the load's encoder left its rest band by eight counts; or, on the axis the servo saw slip, by
   // two once the tach showed the motor turning (a structure settling by a count or two is not a slip, and

@@ -68,7 +68,7 @@ void AlarmBook::raise(Record& r, Severity severity, const std::string& text, con
   r.action_result.clear();
   touch(r, now);
   event(r, "raised", now, "", text);
-  if (r.action != Action::kNone) actions_.push_back({r.code, r.action});
+  if (r.action != Action::kNone) actions_.push_back({r.code, r.action, now});
 }
 
 void AlarmBook::clear(Record& r, const std::string& text, TaiNs now) {

@@ -54,6 +54,7 @@ struct Event {
 struct ActionRequest {
   std::string code;
   Action action = Action::kNone;
+  TaiNs raised = 0;  // the stamp the alarm was raised at (its frame's, for a rule judged on a frame)
 };
 
 class AlarmBook {

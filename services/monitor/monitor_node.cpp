@@ -102,6 +102,7 @@ struct MonitorNode::Impl {
   meridian::node::Waiter waiter;
   StateWriters writers_listener;
   std::uint64_t alarm_seq = 0, readiness_seq = 0, mode_seq = 0;
+  std::uint64_t sent_seq = 0;  // the newest mode command written
 
   // What the monitor knows of the station.
   struct Service {
@@ -336,23 +337,57 @@ struct MonitorNode::Impl {
   }
 
   /// The safety actions of the alarms raised in this pass, as one servo command (STOW over STANDBY): two
-  /// commands in one servo tick would supersede each other.
+  /// commands in one servo tick would supersede each other. In lockstep, one command per frame that raised
+  /// alarms, each taking effect at the first tick after its frame (`at_tai_ns` = the frame's stamp + 1 ns):
+  /// the servo waits at each tick for the pace of the frame before it, so the brake comes at the same tick
+  /// in every run, however early or late this monitor judged the frame.
   void ask_actions() {
-    const auto asked = book.take_actions();
+    auto asked = book.take_actions();
     if (asked.empty()) return;
-    Action strongest = Action::kNone;
-    std::vector<std::string> codes;
-    for (const auto& a : asked) {
-      strongest = std::max(strongest, a.action);
-      codes.push_back(a.code);
+    const bool lockstep = node.clock().lockstep();
+    if (lockstep)
+      std::stable_sort(asked.begin(), asked.end(),
+                       [](const ActionRequest& a, const ActionRequest& b) { return a.raised < b.raised; });
+    Action strongest_of_all = Action::kNone;
+    std::string all;
+    for (std::size_t from = 0; from < asked.size();) {
+      std::size_t to = from + 1;
+      while (to < asked.size() && (!lockstep || asked[to].raised == asked[from].raised)) ++to;
+      Action strongest = Action::kNone;
+      std::vector<std::string> codes;
+      for (std::size_t i = from; i < to; ++i) {
+        strongest = std::max(strongest, asked[i].action);
+        codes.push_back(asked[i].code);
+      }
+      send_action(codes, strongest, lockstep ? asked[from].raised + 1 : 0);
+      strongest_of_all = std::max(strongest_of_all, strongest);
+      for (const auto& code : codes) all += (all.empty() ? "" : ", ") + code;
+      from = to;
     }
+    // A readiness verification stops here: the antenna is the safety action's now, whatever mode its
+    // phase had it in (in STANDBY already, the run would otherwise drive on after the alarm).
+    if (readiness_run) {
+      // The frames the run has not taken yet (those waiting for the servo's status) go in first, their
+      // asks dropped: the figures of a stopped run, the supply pressure first, reach up to the alarm.
+      feed_readiness(/*flush=*/true);
+      if (readiness_run) {
+        readiness_run->abort("alarm " + all + " asked the servo for " + action_name(strongest_of_all) +
+                             " (its safety action)");
+        finish_readiness();
+      }
+    }
+  }
+
+  /// One safety command for the alarms `codes`, at station time `at` (0: at once).
+  void send_action(const std::vector<std::string>& codes, Action action, TaiNs at) {
     msg::ModeCommand c = mode_command();
-    c.mode(strongest == Action::kStow ? msg::MODE_STOW : msg::MODE_STANDBY);
+    c.mode(action == Action::kStow ? msg::MODE_STOW : msg::MODE_STANDBY);
+    c.at_tai_ns(at);
     std::string list;
     for (const auto& code : codes) list += (list.empty() ? "" : ", ") + code;
     c.source("meridian-monitor (" + list + ")");
-    const bool sent = servo_mode.write(c);
-    const std::string what = std::string("asked the servo for ") + action_name(strongest);
+    const bool sent = write_mode(c);
+    const std::string what = std::string("asked the servo for ") + action_name(action);
     spdlog::warn("alarm {}: {}", list, what);
     for (const auto& code : codes) {
       if (!sent) {
@@ -363,17 +398,13 @@ struct MonitorNode::Impl {
       }
     }
     if (sent) pending_actions[mode_seq] = {codes, c.mode(), now() + meridian::time::nanoseconds(2.0)};
-    // A readiness verification stops here: the antenna is the safety action's now, whatever mode its
-    // phase had it in (in STANDBY already, the run would otherwise drive on after the alarm).
-    if (readiness_run) {
-      // The frames the run has not taken yet (those waiting for the servo's status) go in first, their
-      // asks dropped: the figures of a stopped run, the supply pressure first, reach up to the alarm.
-      feed_readiness(/*flush=*/true);
-      if (readiness_run) {
-        readiness_run->abort("alarm " + list + " " + what + " (its safety action)");
-        finish_readiness();
-      }
-    }
+  }
+
+  /// Writes a mode command; the pace counts only the commands written (the servo waits for that seq).
+  bool write_mode(msg::ModeCommand& c) {
+    if (!servo_mode.write(c)) return false;
+    sent_seq = c.seq();
+    return true;
   }
 
   void failed_action(const std::string& code, const std::string& why) {
@@ -740,24 +771,23 @@ struct MonitorNode::Impl {
     c.value()[1] = a.value[1];
     c.brake_test(a.brake_test);
     c.source("meridian-monitor (readiness)");
-    servo_mode.write(c);
+    if (!write_mode(c)) spdlog::error("readiness: DDS refused the mode command {}", c.seq());
   }
 
-  /// Lockstep: the pace the servo waits for while a readiness verification runs (idl/monitor.idl
-  /// MonitorPace), after every ask of the frames it covers. Between runs it is written when it moves by
-  /// a second of station time, so that a monitor started again is heard at once.
-  void write_pace() {
+  /// Lockstep: the pace the servo waits for (idl/monitor.idl MonitorPace), written after the asks and the
+  /// safety commands of the frames it covers. Active from the first frame judged until a clean stop
+  /// (`stopping`), when it is written inactive so that the servo does not wait for a monitor that left.
+  void write_pace(bool stopping = false) {
     if (!node.clock().lockstep()) return;
-    const bool active = readiness_run.has_value();
-    const bool due = active || pace.seq() == 0 || active != pace.active() || mode_seq != pace.command_seq() ||
-                     paced_to - pace.tai_ns() >= meridian::time::nanoseconds(1.0);
-    if (!due || (paced_to == pace.tai_ns() && active == pace.active() && mode_seq == pace.command_seq()))
+    const bool active = !stopping && (readiness_run.has_value() || paced_to > 0);
+    if (pace.seq() != 0 && paced_to == pace.tai_ns() && active == pace.active() &&
+        sent_seq == pace.command_seq())
       return;
     pace.antenna(antenna);
     pace.tai_ns(paced_to);
     pace.seq(pace.seq() + 1);
     pace.active(active);
-    pace.command_seq(mode_seq);
+    pace.command_seq(sent_seq);
     pace_writer.write(pace);
   }
 
@@ -1051,6 +1081,7 @@ struct MonitorNode::Impl {
       node.stats().maybe_publish();
     }
     commit();
+    write_pace(/*stopping=*/true);
     store.set_meta(running_key(), "");  // stopped cleanly: the next start raises nothing
     return 0;
   }

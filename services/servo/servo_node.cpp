@@ -384,10 +384,10 @@ struct ServoNode::Impl {
     }
   }
 
-  /// Lockstep, while the monitor's readiness verification runs: its pace of the frame the last tick
-  /// answered, and every mode command it wrote before that pace, so that an ask it decided on frame k-1
-  /// takes effect at tick k in every run. False when the monitor stopped answering (gone, or the guard
-  /// passed): its pace is then forgotten until it writes again.
+  /// Lockstep, while the monitor's pace is active: its pace of the frame the last tick answered, and every
+  /// mode command it wrote before that pace, so that an ask or a safety action it decided on frame k-1
+  /// takes effect at tick k in every run. A monitor that died is not waited for (its pace is forgotten
+  /// until it writes again); false only when the wait was cut short otherwise (the guard, a newer tick).
   bool await_pace() {
     if (pace_reader.matched() == 0) return true;
     take_pace();
@@ -407,7 +407,7 @@ struct ServoNode::Impl {
         paced, [&] { return pace_reader.alive_writers() > 0; }, std::chrono::steady_clock::time_point::max());
     if (r == Await::kReady) return true;
     have_pace = false;
-    return false;
+    return r == Await::kPeerGone;
   }
 
   void iterate(std::uint64_t tick) {

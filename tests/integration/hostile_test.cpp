@@ -642,8 +642,11 @@ TEST(Hostile, TheSimRefusesAHostileControllerAndASecondOneWhileItServesTheGatewa
   EXPECT_EQ(read_text(station.dir / "meridian-gateway.log").find("link", gateway_log_before.size()),
             std::string::npos)
       << read_text(station.dir / "meridian-gateway.log");
-  const CmdResult st = run(station.ctl() + "status --json --wait 2");
-  EXPECT_NE(st.out.find("hardware link up"), std::string::npos) << st.out;
+  CmdResult st;  // a status of 2 s on a busy machine may not yet have heard the gateway
+  EXPECT_TRUE(eventually(10, [&] {
+    st = run(station.ctl() + "status --json --wait 2");
+    return st.out.find("hardware link up") != std::string::npos;
+  })) << st.out;
 }
 
 TEST(Hostile, TheSimServesTheControllerThatReplacedOneThatLeftWhileTimeStoodStill) {

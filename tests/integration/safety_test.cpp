@@ -138,8 +138,11 @@ TEST(Safety, ANonFiniteAxisBrakesBothAxesAndTheyStayBraked) {
   const json s = servo_status(station);
   EXPECT_EQ(s["mode"], "MODE_STANDBY") << s.dump();
   EXPECT_EQ(s["cause"], "CAUSE_ENCODER_INVALID_BRAKED") << s.dump();
-  const CmdResult st = run(station.ctl() + "status --json --wait 2");
-  EXPECT_NE(st.out.find("SERVICE_DEGRADED"), std::string::npos) << st.out;
+  CmdResult st;  // a status of 2 s on a busy machine may not yet have heard the servo
+  EXPECT_TRUE(eventually(10, [&] {
+    st = run(station.ctl() + "status --json --wait 2");
+    return st.out.find("SERVICE_DEGRADED") != std::string::npos;
+  })) << st.out;
   EXPECT_NE(st.out.find("axis 2: encoder or tach not finite"), std::string::npos) << st.out;
   // The braking says why, with the encoder's measured age.
   EXPECT_TRUE(alarm_active(alarms(station), "servo.input_brake"));
