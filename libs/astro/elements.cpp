@@ -295,6 +295,15 @@ ElementSet from_fields(const std::string& file, int line, const std::map<std::st
     const auto it = f.find(k);
     return (it == f.end() || trim(it->second).empty()) ? dflt : omm_number(file, line, k, it->second);
   };
+  // A whole number within [lo, hi], checked before it is converted (a value beyond `long` has no
+  // conversion).
+  auto whole = [&](const char* k, double v, double lo, double hi) {
+    if (v != std::floor(v) || v < lo || v > hi)
+      fail(file, line, 1, k,
+           "must be a whole number from " + std::to_string(static_cast<long>(lo)) + " to " +
+               std::to_string(static_cast<long>(hi)));
+    return static_cast<long>(v);
+  };
   ElementSet e;
   const auto n = f.find("OBJECT_NAME");
   if (n != f.end()) e.name = trim(n->second);
@@ -307,14 +316,15 @@ ElementSet from_fields(const std::string& file, int line, const std::map<std::st
   e.raan_deg = omm_number(file, line, "RA_OF_ASC_NODE", get("RA_OF_ASC_NODE"));
   e.arg_perigee_deg = omm_number(file, line, "ARG_OF_PERICENTER", get("ARG_OF_PERICENTER"));
   e.mean_anomaly_deg = omm_number(file, line, "MEAN_ANOMALY", get("MEAN_ANOMALY"));
-  e.norad = static_cast<long>(omm_number(file, line, "NORAD_CAT_ID", get("NORAD_CAT_ID")));
+  // OMM allows nine digits for the catalogue number (TLE's Alpha-5 reaches 339999).
+  e.norad = whole("NORAD_CAT_ID", omm_number(file, line, "NORAD_CAT_ID", get("NORAD_CAT_ID")), 1, 999999999);
   e.satnum = std::to_string(e.norad);
   e.bstar = opt_num("BSTAR", 0);
   e.ndot_rev_day2 = opt_num("MEAN_MOTION_DOT", 0);
   e.nddot_rev_day3 = opt_num("MEAN_MOTION_DDOT", 0);
-  e.ephemeris_type = static_cast<int>(opt_num("EPHEMERIS_TYPE", 0));
-  e.element_number = static_cast<long>(opt_num("ELEMENT_SET_NO", 0));
-  e.rev_number = static_cast<long>(opt_num("REV_AT_EPOCH", 0));
+  e.ephemeris_type = static_cast<int>(whole("EPHEMERIS_TYPE", opt_num("EPHEMERIS_TYPE", 0), 0, 9));
+  e.element_number = whole("ELEMENT_SET_NO", opt_num("ELEMENT_SET_NO", 0), 0, 999999999);
+  e.rev_number = whole("REV_AT_EPOCH", opt_num("REV_AT_EPOCH", 0), 0, 999999999);
   const auto c = f.find("CLASSIFICATION_TYPE");
   if (c != f.end() && !trim(c->second).empty()) e.classification = trim(c->second)[0];
   if (e.norad <= 0) fail(file, line, 1, "NORAD_CAT_ID", "must be a positive catalogue number");

@@ -173,6 +173,22 @@ TEST(Omm, CsvAndXmlGiveTheSameElements) {
   EXPECT_NE(refused("b.csv", csv.substr(0, csv.find('\n') + 1) + "ISS,1998-067A\n")
                 .find("b.csv:2:1: row: has 2 fields"),
             std::string::npos);
+  // Whole-number fields are checked before conversion: a catalogue number of 2e125 (a fuzzer's) has no
+  // `long`, and a fraction is not a number of a set or a revolution.
+  std::string huge = csv;
+  huge.replace(huge.find(",25544,"), 7, ",2.1e125,");
+  EXPECT_NE(
+      refused("h.csv", huge).find("h.csv:2:1: NORAD_CAT_ID: must be a whole number from 1 to 999999999"),
+      std::string::npos)
+      << refused("h.csv", huge);
+  std::string part = csv;
+  part.replace(part.find(",56353,"), 7, ",56353.5,");
+  EXPECT_NE(refused("r.csv", part).find("r.csv:2:1: REV_AT_EPOCH: must be a whole number"),
+            std::string::npos);
+  std::string eph = csv;
+  eph.replace(eph.find(",0,U,"), 5, ",-1e300,U,");
+  EXPECT_NE(refused("t.csv", eph).find("t.csv:2:1: EPHEMERIS_TYPE: must be a whole number from 0 to 9"),
+            std::string::npos);
   std::string noepoch = xml;
   noepoch.erase(noepoch.find("<EPOCH>"), std::string("<EPOCH>2008-09-20T12:25:40.104192</EPOCH>").size());
   EXPECT_NE(refused("b.xml", noepoch).find("b.xml:3:1: EPOCH: missing"), std::string::npos);
