@@ -327,7 +327,6 @@ ElementSet from_fields(const std::string& file, int line, const std::map<std::st
   e.rev_number = whole("REV_AT_EPOCH", opt_num("REV_AT_EPOCH", 0), 0, 999999999);
   const auto c = f.find("CLASSIFICATION_TYPE");
   if (c != f.end() && !trim(c->second).empty()) e.classification = trim(c->second)[0];
-  if (e.norad <= 0) fail(file, line, 1, "NORAD_CAT_ID", "must be a positive catalogue number");
   check_ranges(file, line, e, true);
   return e;
 }
