@@ -34,7 +34,8 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <!-- A participant that stops announcing itself (its process killed) is dropped after 5 s instead
-             of Fast DDS's default 20 s; its writers' liveliness (2 s, below) usually tells sooner. -->
+             of Fast DDS's default 20 s. With Fast DDS 2.9.1 this lease, not the writers' 2 s liveliness below,
+             tells a reader that a killed process's writer is gone (Fast-DDS issue 4373). -->
         <builtin>
           <discovery_config>
             <leaseDuration><sec>5</sec><nanosec>0</nanosec></leaseDuration>
@@ -58,8 +59,9 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><sec>0</sec><nanosec>150000000</nanosec></period></deadline>
-        <!-- A writer that stops (its process killed or frozen) is not alive after 2 s: a lockstep reader
-             waits for a live peer's sample and stops waiting for a dead one. -->
+        <!-- A writer that stops (its process killed or frozen) is not alive after 2 s (with Fast DDS 2.9.1,
+             once its participant's 5 s lease ends, above): a lockstep reader waits for a live peer's
+             sample and stops waiting for a dead one. -->
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>2</sec><nanosec>0</nanosec></lease_duration>

@@ -289,6 +289,64 @@ fs::path step_scenario(const std::string& extra, int duration_s, const fs::path&
   return sc;
 }
 
+TEST(Monitor, AMonitorKilledInALockstepRunIsNotWaitedForAndItsRestartBrakesAtTheSameTick) {
+  // The step with the pump losing half its pressure at 8 s, run twice: once as it is, once with the
+  // monitor killed mid-step (4.5 s, the antenna moving) and started again at 6 s. The servo waits at
+  // every tick for the monitor's pace; a dead monitor must not be waited for until the lockstep guard,
+  // and the restarted one paces again, so its safety action brakes at the same tick as the first run's.
+  const fs::path dir = out_dir("monitor_kill_lockstep");
+  const std::string fault = "faults { at_s: 8 axis: 1 parameter: \"supply_pressure_pa\" factor: 0.5 }\n";
+  const fs::path plain = variant("step.pbtxt", fault, dir / "cfg-plain");
+  const fs::path killed = variant("step.pbtxt",
+                                  fault +
+                                      "timeline { at_s: 4.5 kill: \"meridian-monitor\" }\n"
+                                      "timeline { at_s: 6 restart: \"meridian-monitor\" }\n",
+                                  dir / "cfg-killed");
+  const json a = scenario(plain.string(), dir / "plain");
+  const json b = scenario(killed.string(), dir / "killed");
+  ASSERT_TRUE(a.value("lockstep_exact", false)) << a.dump().substr(0, 400);
+  // Exact: no wait of any process hit the guard (a kill explains the peer it lost).
+  ASSERT_TRUE(b.value("lockstep_exact", false)) << b.dump().substr(0, 400);
+  std::uint64_t servo_peer_lost = 0, expired = 0;
+  for (const auto& [name, p] : b["processes"].items())
+    for (const auto& run : p["loop_stats"]) {
+      expired += run.value("lockstep_expired", 0ULL);
+      if (name == "meridian-servo") servo_peer_lost += run.value("peer_lost", 0ULL);
+    }
+  EXPECT_EQ(expired, 0u) << b["processes"].dump(1);
+  EXPECT_GE(servo_peer_lost, 1u) << "the servo never gave up on the dead monitor: " << b["processes"].dump(1);
+  ASSERT_EQ(b["processes"]["meridian-monitor"]["starts"], 2) << b["processes"].dump(1);
+  // The restarted monitor names its own unclean end, at the tick it came back.
+  auto find = [](const json& s, const std::string& code) -> const json* {
+    for (const auto& x : s["alarms"])
+      if (x["code"] == code) return &x;
+    return nullptr;
+  };
+  const json* restarted = find(b, "service.monitor.restarted");
+  ASSERT_TRUE(restarted) << b["alarms"].dump(1);
+  EXPECT_NEAR((*restarted)["raised_s"].get<double>(), 6.0, 1e-6) << restarted->dump();
+  EXPECT_FALSE(find(a, "service.monitor.restarted")) << a["alarms"].dump(1);
+  // The supply's CRITICAL alarm, 0.5 s after the fault in both, and its STANDBY taken.
+  for (const json* s : {&a, &b}) {
+    const json* supply = find(*s, "hyd.supply_low.1");
+    ASSERT_TRUE(supply) << (*s)["alarms"].dump(1);
+    EXPECT_NEAR((*supply)["raised_s"].get<double>(), 8.5, 1e-6) << supply->dump();
+    EXPECT_NE((*supply)["action_result"].get<std::string>().find("ACK_DONE"), std::string::npos)
+        << supply->dump();
+  }
+  // Tick by tick the same run: the kill moved nothing, and the brake came at the same tick.
+  for (const char* file : {"servo_status.csv", "truth.csv"})
+    expect_same_ticks(dir / "plain", dir / "killed", file, 275);
+  auto standby_tick = [](const fs::path& d) {
+    for (const auto& r : csv(d / "servo_status.csv"))
+      if (std::stod(r[1]) > 8.0 && r[2] == "STANDBY") return std::stol(r[0]);
+    return -1L;
+  };
+  const long standby = standby_tick(dir / "plain");
+  EXPECT_GT(standby, 170);  // after the alarm's frame (8.5 s, tick 170)
+  EXPECT_EQ(standby_tick(dir / "killed"), standby);
+}
+
 TEST(Monitor, TheMainsIsMeasuredOnBurstsAndAFrequencyFaultIsAnAlarm) {
   // Lockstep: the mains drops to 57 Hz at 5 s; the monitor's bursts (2.1: 300 samples at 12 kHz every
   // monitor.burst_period_s) measure it and raise power.ac_frequency.

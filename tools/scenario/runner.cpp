@@ -858,8 +858,11 @@ class Run {
           st.take_states();
           const auto it = st.seen.find(e.restart);
           if (it == st.seen.end() || it->second.pid() == old_pid || it->second.pid() != p->pid() ||
-              it->second.state() == msg::SERVICE_STARTING || !inputs_matched(e.restart))
+              !inputs_matched(e.restart))
             return false;
+          // The monitor stays STARTING until its initialization, which waits for 2 s of station time:
+          // time held here, it would wait out its 10 s fallback first. Every other process is up first.
+          if (it->second.state() == msg::SERVICE_STARTING && e.restart != "meridian-monitor") return false;
           // A restarted gateway counts once the sim has its link again.
           return e.restart != "meridian-gateway" || st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED;
         };
