@@ -401,8 +401,12 @@ void check_placement(const TextProtoFile& file, const Station& s, const std::vec
 /// of the station file that points to it).
 void check_profiles(const TextProtoFile& file, const std::string& path) {
   namespace fs = std::filesystem;
-  if (!fs::exists(path)) throw file.error("dds.profiles", "QoS profile file not found: " + path);
-  if (fs::file_size(path) == 0)
+  // (The non-throwing forms: a name the system refuses, too long for one, is a file that is not there.)
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (!fs::exists(st)) throw file.error("dds.profiles", "QoS profile file not found: " + path);
+  if (!fs::is_regular_file(st)) throw file.error("dds.profiles", path + " is not a file");
+  if (fs::file_size(path, ec) == 0 || ec)
     throw file.error("dds.profiles", "the QoS profile file " + path + " is empty");
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS)

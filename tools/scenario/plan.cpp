@@ -34,7 +34,10 @@ const std::vector<std::string>& station_processes() {
 std::string resolve_path(const std::string& p, const std::string& base) {
   if (fs::path(p).is_absolute()) return p;
   for (fs::path dir = base; !dir.empty(); dir = dir.parent_path()) {
-    if (fs::exists(dir / p)) return (dir / p).string();
+    // Not the throwing form: a name the system refuses (a component too long) is not there, and the
+    // file's reader then names the scenario's field (scenario_fuzz found the throw).
+    std::error_code ec;
+    if (fs::exists(dir / p, ec)) return (dir / p).string();
     if (dir == dir.parent_path()) break;
   }
   return fs::absolute(p).string();

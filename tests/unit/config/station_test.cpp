@@ -144,6 +144,16 @@ TEST(StationFile, MissingProfilesFile) {
   body.replace(body.find(kProfiles), kProfiles.size(), "dds { profiles: \"/nonexistent/p.xml\" }\n");
   const std::string e = refusal("prof.pbtxt", body);
   EXPECT_NE(e.find("dds.profiles: QoS profile file not found"), std::string::npos) << e;
+  // A name the system refuses (one component beyond NAME_MAX) and a folder are refused the same way.
+  body = good_body();
+  body.replace(body.find(kProfiles), kProfiles.size(),
+               "dds { profiles: \"/tmp/" + std::string(300, 'p') + ".xml\" }\n");
+  const std::string too_long = refusal("prof-long.pbtxt", body);
+  EXPECT_NE(too_long.find("dds.profiles: QoS profile file not found"), std::string::npos) << too_long;
+  body = good_body();
+  body.replace(body.find(kProfiles), kProfiles.size(), "dds { profiles: \"/tmp\" }\n");
+  const std::string folder = refusal("prof-dir.pbtxt", body);
+  EXPECT_NE(folder.find("dds.profiles: /tmp is not a file"), std::string::npos) << folder;
 }
 
 TEST(StationFile, UnreadableFile) {
