@@ -23,7 +23,7 @@ meridian_warnings(meridian-scenario)
 # The per-host launcher of a deployed station (./meridian up).
 add_library(meridian_launcher_core STATIC launcher/supervisor.cpp launcher/systemd.cpp)
 target_include_directories(meridian_launcher_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/launcher ${CMAKE_SOURCE_DIR}/libs)
-target_link_libraries(meridian_launcher_core PUBLIC meridian_config)
+target_link_libraries(meridian_launcher_core PUBLIC meridian_config meridian_dds)
 meridian_warnings(meridian_launcher_core)
 
 add_executable(meridian-launcher launcher/main.cpp)

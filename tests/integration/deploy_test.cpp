@@ -579,29 +579,19 @@ TEST(Deploy, TwoAntennasOfASecureStationAreEachCommandedInTheirOwnPartitionWithi
   // The operator moves west to (1, 2) deg; east stays where it stood, in STANDBY.
   // Fast DDS 2.9.1 now and then never delivers one pair's endpoint discovery between secure participants
   // started together (docs/security.md; a run beside the secure reference pass: west's servo never had
-  // its encoder). A servo still refusing for a stale encoder 10 s on is killed once, and its launcher
-  // starts it again, as the scenario runner repairs its own processes.
+  // its encoder). The launcher starts such a process again once it has lacked an input for 15 s while
+  // its writer runs, so the move may take that long.
   CmdResult m;
-  bool repaired = false;
-  const auto asked = std::chrono::steady_clock::now();
   ASSERT_TRUE(eventually(60, [&] {
     m = run(ctl + "--antenna west mode MANUAL_POSITION 1 2 --wait 3");
-    if (m.rc == 0 && m.out.find("DONE") != std::string::npos) return true;
-    if (!repaired && m.out.find("encoder invalid or stale") != std::string::npos &&
-        std::chrono::steady_clock::now() - asked > std::chrono::seconds(10)) {
-      const CmdResult state = run(ctl + "--antenna west status --json --wait 1.5");
-      try {
-        for (const auto& svc : json::parse(state.out).at("services"))
-          if (svc.value("service", "") == "meridian-servo" && svc.value("antenna", "") == "west") {
-            std::printf("west's servo had no encoder 10 s on: killed once for its launcher to restart\n");
-            kill(svc.at("pid").get<pid_t>(), SIGKILL);
-            repaired = true;
-          }
-      } catch (const std::exception&) {
-      }
-    }
-    return false;
+    return m.rc == 0 && m.out.find("DONE") != std::string::npos;
   })) << m.out;
+  const std::string launched = read_text(dir / "launcher.log");
+  if (const auto at = launched.find("secure discovery missed a pair"); at != std::string::npos)
+    std::printf(
+        "the launcher repaired a start: %s\n",
+        launched.substr(launched.rfind('\n', at) + 1, launched.find('\n', at) - launched.rfind('\n', at) - 1)
+            .c_str());
   expect_moved_alone(ctl, "west", 1, 2, "east", east0, "1.5");
   for (const std::string a : {"east", "west"})
     EXPECT_NE(read_text(dir / "logs" / ("meridian-servo." + a + ".log"))

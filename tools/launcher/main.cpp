@@ -1,9 +1,10 @@
 // meridian-launcher: one per machine of a deployed station (`./meridian up --station FILE [--host NAME]`).
 // Starts the processes the station file places on this host, in the station's start order, each with its
 // own log file; supervises them (a process that ends is started again after a back-off that doubles; a
-// crash loop is an alarm and its restarts stop); publishes its own ServiceState; and stops them all, last
-// started first, on SIGINT or SIGTERM (`./meridian down`). Its processes die with it, even when it is
-// killed (parent-death signal, libs/launch).
+// crash loop is an alarm and its restarts stop; one frozen is killed and started again; with DDS Security,
+// one that lacks an input whose writer runs is started again); publishes its own ServiceState; and stops them
+// all, last started first, on SIGINT or SIGTERM (`./meridian down`). Its processes die with it, even when it
+// is killed (parent-death signal, libs/launch).
 #include <signal.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -62,6 +64,16 @@ struct Supervised {
   double started = 0;
   std::optional<double> restart_at;  // when it is to start again
   bool given_up = false;
+  ml::StartRepair repair;           // with DDS Security: an input its live writer never matched
+  std::vector<std::string> inputs;  // of the running instance, as its ServiceState says
+  std::string antenna_heard;        // its ServiceState's antenna (the partition it reads)
+  bool heard = false;               // the running instance has been heard
+};
+
+/// One instance of a station process as heard on the domain (any host): for the start repair's "alive".
+struct HeardInstance {
+  long pid = 0;
+  double first = 0, last = 0;
 };
 
 /// A launcher alarm's code for a process: launch.<what>.servo for meridian-servo.
@@ -147,6 +159,10 @@ int main(int argc, char** argv) {
                      std::nullopt,
                      0,
                      std::nullopt,
+                     false,
+                     ml::StartRepair(15.0, 3),
+                     {},
+                     "",
                      false};
       sup.push_back(std::move(one));
     }
@@ -179,16 +195,57 @@ int main(int argc, char** argv) {
     }
     node.state().set(plan.empty() ? msg::SERVICE_STANDBY : msg::SERVICE_ENABLED,
                      plan.empty() ? "host " + host.name() + ": no process is placed here" : describe());
+    std::map<std::pair<std::string, std::string>, HeardInstance> instances;  // by (antenna, service)
+    const bool secure = node.participant().secure();
+    constexpr double kRepairApartS = 15.0;
+    std::optional<double> last_repair;
     while (!meridian::node::stop_requested()) {
       bool changed = false;
       const double t = now_s();
       msg::ServiceState heard;
-      while (states.take(heard))
+      while (states.take(heard)) {
+        auto& one = instances[{heard.antenna(), heard.service()}];
+        if (one.pid != heard.pid()) one = {heard.pid(), t, t};
+        one.last = t;
         for (auto& s : sup)
           if (s.proc->alive() && heard.service() == s.service && heard.pid() == s.proc->pid()) {
             s.dog.heard(t);
             if (s.frozen && !s.heard_again) s.heard_again = t;
+            s.inputs.assign(heard.inputs().begin(), heard.inputs().end());
+            s.antenna_heard = heard.antenna();
+            s.heard = true;
           }
+      }
+      // With DDS Security: a process lacking an input whose writer of its antenna has run (been heard) for
+      // 10 s is started again once it has lacked it for 15 s (ml::StartRepair, docs/security.md), one
+      // process at a time, 15 s apart: a start unmatches its peers for a while, and on a loaded machine a
+      // handshake can take seconds, so repairing everyone at once would restart processes only slow.
+      for (auto& s : sup) {
+        if (!secure || !s.heard || !s.proc->alive() || s.given_up || s.restart_at) continue;
+        std::vector<std::string> live;
+        for (const auto& [key, one] : instances)
+          if (key.first == s.antenna_heard && one.pid > 0 && t - one.last < 3.0 && t - one.first >= 10.0)
+            live.push_back(key.second);
+        const auto lacking = ml::unmatched_inputs(s.service, s.inputs, live);
+        const bool quiet = last_repair && t - *last_repair < kRepairApartS;
+        if (quiet && !lacking.empty()) continue;  // judged once the last repair is 15 s old
+        if (!s.repair.judge(t, !lacking.empty())) continue;
+        last_repair = t;
+        std::string what;
+        for (const auto& l : lacking) what += (what.empty() ? "" : ", ") + l;
+        spdlog::warn(
+            "{} (pid {}) has had no writer of {} for 15 s while its writers run: Fast DDS 2.9.1's "
+            "secure discovery missed a pair (docs/security.md); starting it again (repair {} of 3)",
+            s.proc->name(), s.proc->pid(), what, s.repair.repairs());
+        s.proc->stop();
+        s.proc->start();
+        s.dog.started();
+        s.started = t;
+        s.heard = false;
+        s.inputs.clear();
+        spdlog::info("started {} again (pid {})", s.proc->name(), s.proc->pid());
+        changed = true;
+      }
       // A frozen process's alarm clears once its next instance has been heard for a while (at least 5 s):
       // long enough for a restarted monitor to have taken the raise before the clear.
       for (auto& s : sup)
@@ -205,6 +262,9 @@ int main(int argc, char** argv) {
           s.restart_at.reset();
           s.proc->start();
           s.dog.started();
+          s.repair.started();
+          s.heard = false;
+          s.inputs.clear();
           s.started = t;
           spdlog::warn("restarted {} (pid {}, start {})", s.proc->name(), s.proc->pid(), s.proc->starts());
           changed = true;

@@ -6,6 +6,7 @@
 
 #include "config/deployment.hpp"
 #include "config/station.hpp"
+#include "dds/catalogue.hpp"
 
 namespace meridian::launcher {
 
@@ -73,6 +74,39 @@ std::string RestartPolicy::why() const {
   char buf[120];
   std::snprintf(buf, sizeof buf, "%zu exits within %.0f s", exits_.size(), s_.crash_loop_window_s());
   return buf;
+}
+
+std::vector<std::string> unmatched_inputs(const std::string& service, const std::vector<std::string>& inputs,
+                                          const std::vector<std::string>& live_writers) {
+  namespace md = meridian::dds;
+  auto bit = [](const std::string& binary) -> md::ProcessSet {
+    const auto* p = md::find_process(binary);
+    return p ? md::ProcessSet{1} << static_cast<unsigned>(p->id) : 0;
+  };
+  const md::ProcessSet me = bit(service) & md::proc::Services;
+  md::ProcessSet writers = 0;
+  for (const auto& w : live_writers) writers |= bit(w) & md::proc::Services;
+  std::vector<std::string> out;
+  if (!me) return out;
+  for (const auto& t : md::topics()) {
+    if (t.qos != md::QosClass::kControl && t.qos != md::QosClass::kTelemetry) continue;
+    if (t.id == md::TopicId::kClock || !(t.readers & me) || !(t.writers & writers)) continue;
+    if (std::find(inputs.begin(), inputs.end(), t.name) == inputs.end()) out.emplace_back(t.name);
+  }
+  return out;
+}
+
+bool StartRepair::judge(double now, bool lacking) {
+  if (!lacking) {
+    since_.reset();
+    done_ = 0;
+    return false;
+  }
+  if (!since_) since_ = now;
+  if (done_ >= tries_ || now - *since_ < after_) return false;
+  ++done_;
+  since_.reset();
+  return true;
 }
 
 void RestartPolicy::reset() {

@@ -70,4 +70,33 @@ class RestartPolicy {
   bool looping_ = false;
 };
 
+/// The stream inputs (control and telemetry topics, docs/topics.md) that `service` reads and lacks: each
+/// one not in `inputs` (its ServiceState's topics with a matched writer) that a process of
+/// `live_writers` writes. Only the station's service loops are judged, as readers and as writers, and
+/// the lockstep clock is not (a deployed station runs in real time).
+std::vector<std::string> unmatched_inputs(const std::string& service, const std::vector<std::string>& inputs,
+                                          const std::vector<std::string>& live_writers);
+
+/// With DDS Security, Fast DDS 2.9.1 now and then never delivers one pair's endpoint discovery between
+/// participants (docs/security.md): a process then runs with an input whose writer is alive and never
+/// matched. A new participant is discovered afresh, so the cure is to start the reader again. The
+/// judgement for one process, on the launcher's monotonic clock: an instance lacking an input for
+/// `after_s` on end is started again, `tries` times at most until it has had every input once.
+class StartRepair {
+ public:
+  explicit StartRepair(double after_s = 10.0, int tries = 3) : after_(after_s), tries_(tries) {}
+  /// The instance is judged at `now`: whether it lacks an input. True when it is to be started again.
+  bool judge(double now, bool lacking);
+  /// A new instance started (by the repair or otherwise): judged afresh.
+  void started() { since_.reset(); }
+  /// The repairs so far since the process last had every input.
+  int repairs() const { return done_; }
+
+ private:
+  double after_;
+  int tries_;
+  int done_ = 0;
+  std::optional<double> since_;  // lacking since
+};
+
 }  // namespace meridian::launcher

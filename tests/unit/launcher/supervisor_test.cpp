@@ -113,6 +113,60 @@ TEST(Launcher, TheWatchdogJudgesAProcessOnlyOnceHeardAndFrozenAfterItsTimeoutOfS
   EXPECT_FALSE(off.frozen(1e9));
 }
 
+TEST(Launcher, AnInputWhoseLiveWriterNeverMatchedIsLackingAndNothingElse) {
+  using V = std::vector<std::string>;
+  // The servo without the encoder, its gateway alive: lacking. The pointing, pace and correction writers
+  // are not alive here, so their topics are not asked for.
+  const V servo_in = {"meridian/pointing/command"};
+  EXPECT_EQ(ml::unmatched_inputs("meridian-servo", servo_in, {"meridian-gateway", "meridian-sim"}),
+            V{"meridian/hw/encoder"});
+  EXPECT_EQ(ml::unmatched_inputs("meridian-servo", {"meridian/hw/encoder"}, {"meridian-gateway"}), V{});
+  EXPECT_EQ(ml::unmatched_inputs("meridian-servo", {}, {"meridian-predict"}), V{});  // writes no servo input
+  // Every input of the monitor that the gateway writes (encoder, receiver, health, its loop statistics).
+  EXPECT_EQ(ml::unmatched_inputs("meridian-monitor", {"meridian/hw/receiver"}, {"meridian-gateway"}),
+            (V{"meridian/hw/encoder", "meridian/hw/health", "meridian/system/loop_stats"}));
+  // The lockstep clock is not asked for (a deployed station runs in real time), nor the inputs of a tool
+  // or of a station-wide process, nor a tool's writes.
+  EXPECT_EQ(ml::unmatched_inputs("meridian-pointing", {"meridian/hw/encoder"},
+                                 {"meridian-sim", "meridian-gateway"}),
+            V{});
+  EXPECT_EQ(ml::unmatched_inputs("meridian-recorder", {}, {"meridian-gateway", "meridian-servo"}), V{});
+  EXPECT_EQ(ml::unmatched_inputs("meridianctl", {}, {"meridian-gateway"}), V{});
+  EXPECT_EQ(ml::unmatched_inputs("meridian-monitor",
+                                 {"meridian/hw/encoder", "meridian/hw/receiver", "meridian/hw/health",
+                                  "meridian/servo/status"},
+                                 {"meridian-web", "meridian-recorder", "meridian-launcher"}),
+            V{});
+}
+
+TEST(Launcher, AProcessLackingAnInputIsStartedAgainAfterItsDelayAtMostThreeTimes) {
+  ml::StartRepair r(10, 3);
+  EXPECT_FALSE(r.judge(0, true));
+  EXPECT_FALSE(r.judge(9.9, true));
+  EXPECT_TRUE(r.judge(10, true));  // lacking for 10 s
+  EXPECT_EQ(r.repairs(), 1);
+  // The next instance is judged afresh: its own 10 s.
+  EXPECT_FALSE(r.judge(12, true));
+  EXPECT_FALSE(r.judge(21.9, true));
+  EXPECT_TRUE(r.judge(22, true));
+  // A moment with every input resets the lack's start.
+  EXPECT_FALSE(r.judge(25, true));
+  EXPECT_FALSE(r.judge(30, false));
+  EXPECT_EQ(r.repairs(), 0);  // it had every input: the tries start again
+  EXPECT_FALSE(r.judge(31, true));
+  EXPECT_FALSE(r.judge(40.9, true));
+  EXPECT_TRUE(r.judge(41, true));
+  EXPECT_FALSE(r.judge(42, true));
+  EXPECT_TRUE(r.judge(52, true));
+  EXPECT_FALSE(r.judge(53, true));
+  EXPECT_TRUE(r.judge(63, true));
+  EXPECT_EQ(r.repairs(), 3);
+  for (double t = 66; t < 1000; t += 1) EXPECT_FALSE(r.judge(t, true));  // three tries, then no more
+  r.started();
+  EXPECT_FALSE(r.judge(2000, true));
+  EXPECT_FALSE(r.judge(2100, true));
+}
+
 }  // namespace
 
 namespace {
