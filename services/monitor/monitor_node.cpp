@@ -93,6 +93,23 @@ struct MonitorNode::Impl {
   meridian::dds::Writer<msg::MonitorPace> pace_writer;
   msg::MonitorPace pace;  // lockstep: the newest frame judged; written when it moves or the run changes
   TaiNs paced_to = 0;
+  /// A stream's samples taken and the ones its writer's seq says never came (a new writer starts again).
+  struct SeqGaps {
+    std::uint64_t last = 0, taken = 0, missed = 0, first_missed = 0;
+    void take(std::uint64_t seq) {
+      ++taken;
+      if (last != 0 && seq > last + 1) {
+        missed += seq - last - 1;
+        if (first_missed == 0) first_missed = last + 1;
+      }
+      last = seq;
+    }
+    std::string text() const {
+      return std::to_string(taken) + " (" + std::to_string(missed) + " not received" +
+             (missed ? ", the first seq " + std::to_string(first_missed) : std::string()) + ")";
+    }
+  };
+  SeqGaps health_seen, status_seen;
   TaiNs next_burst = 0;
   std::uint64_t burst_seq = 0;
   std::map<std::uint64_t, std::string> bursts_asked;      // request seq -> channel
@@ -646,6 +663,7 @@ struct MonitorNode::Impl {
     msg::Health h;
     while (health.take(h)) {
       if (h.antenna() != antenna) continue;
+      health_seen.take(h.seq());
       last_health = h;
       have_health = true;
       std::vector<ChannelReading> ch;
@@ -707,6 +725,7 @@ struct MonitorNode::Impl {
     msg::ServoStatus st;
     while (servo_status.take(st)) {
       if (st.antenna() != antenna) continue;
+      status_seen.take(st.seq());
       last_status = st;
       have_status = true;
       recent_status.push_back(st);
@@ -1082,6 +1101,9 @@ struct MonitorNode::Impl {
     }
     commit();
     write_pace(/*stopping=*/true);
+    // Both are telemetry (best effort, keep-last 1): a sample lost on the way or overwritten before it was
+    // taken is a gap in the writer's seq. In lockstep a readiness run waits for each frame's pair.
+    spdlog::info("telemetry taken: health {}, servo status {}", health_seen.text(), status_seen.text());
     store.set_meta(running_key(), "");  // stopped cleanly: the next start raises nothing
     return 0;
   }
