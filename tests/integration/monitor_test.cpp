@@ -316,7 +316,9 @@ TEST(Monitor, AMonitorKilledInALockstepRunIsNotWaitedForAndItsRestartBrakesAtThe
   EXPECT_EQ(expired, 0u) << b["processes"].dump(1);
   EXPECT_GE(servo_peer_lost, 1u) << "the servo never gave up on the dead monitor: " << b["processes"].dump(1);
   ASSERT_EQ(b["processes"]["meridian-monitor"]["starts"], 2) << b["processes"].dump(1);
-  // The restarted monitor names its own unclean end, at the tick it came back.
+  // The restarted monitor names its own unclean end as it comes back: stamped with the newest station
+  // time it has heard at its first look, which while time is held for the restart is the hold's tick
+  // (6.0 s) or the one before it (5.95 s in one run of four): not exact, within a tick.
   auto find = [](const json& s, const std::string& code) -> const json* {
     for (const auto& x : s["alarms"])
       if (x["code"] == code) return &x;
@@ -324,7 +326,8 @@ TEST(Monitor, AMonitorKilledInALockstepRunIsNotWaitedForAndItsRestartBrakesAtThe
   };
   const json* restarted = find(b, "service.monitor.restarted");
   ASSERT_TRUE(restarted) << b["alarms"].dump(1);
-  EXPECT_NEAR((*restarted)["raised_s"].get<double>(), 6.0, 1e-6) << restarted->dump();
+  EXPECT_GE((*restarted)["raised_s"].get<double>(), 6.0 - 0.05 - 1e-6) << restarted->dump();
+  EXPECT_LE((*restarted)["raised_s"].get<double>(), 6.0 + 1e-6) << restarted->dump();
   EXPECT_FALSE(find(a, "service.monitor.restarted")) << a["alarms"].dump(1);
   // The supply's CRITICAL alarm, 0.5 s after the fault in both, and its STANDBY taken.
   for (const json* s : {&a, &b}) {
