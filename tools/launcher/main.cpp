@@ -199,6 +199,15 @@ int main(int argc, char** argv) {
     const bool secure = node.participant().secure();
     constexpr double kRepairApartS = 15.0;
     std::optional<double> last_repair;
+    // A new instance of a supervised process: every judgement of the one before starts again.
+    auto start_again = [](Supervised& s, double t) {
+      s.proc->start();
+      s.dog.started();
+      s.repair.started();
+      s.heard = false;
+      s.inputs.clear();
+      s.started = t;
+    };
     while (!meridian::node::stop_requested()) {
       bool changed = false;
       const double t = now_s();
@@ -234,15 +243,11 @@ int main(int argc, char** argv) {
         std::string what;
         for (const auto& l : lacking) what += (what.empty() ? "" : ", ") + l;
         spdlog::warn(
-            "{} (pid {}) has had no writer of {} for 15 s while its writers run: Fast DDS 2.9.1's "
-            "secure discovery missed a pair (docs/security.md); starting it again (repair {} of 3)",
-            s.proc->name(), s.proc->pid(), what, s.repair.repairs());
+            "{} (pid {}) has had no writer of {} for {:.0f} s while its writers run: Fast DDS 2.9.1's "
+            "secure discovery missed a pair (docs/security.md); starting it again (repair {} of {})",
+            s.proc->name(), s.proc->pid(), what, s.repair.after_s(), s.repair.repairs(), s.repair.tries());
         s.proc->stop();
-        s.proc->start();
-        s.dog.started();
-        s.started = t;
-        s.heard = false;
-        s.inputs.clear();
+        start_again(s, t);
         spdlog::info("started {} again (pid {})", s.proc->name(), s.proc->pid());
         changed = true;
       }
@@ -260,12 +265,7 @@ int main(int argc, char** argv) {
         if (s.restart_at) {
           if (t < *s.restart_at) continue;
           s.restart_at.reset();
-          s.proc->start();
-          s.dog.started();
-          s.repair.started();
-          s.heard = false;
-          s.inputs.clear();
-          s.started = t;
+          start_again(s, t);
           spdlog::warn("restarted {} (pid {}, start {})", s.proc->name(), s.proc->pid(), s.proc->starts());
           changed = true;
           continue;

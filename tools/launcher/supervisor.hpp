@@ -91,6 +91,8 @@ class StartRepair {
   void started() { since_.reset(); }
   /// The repairs so far since the process last had every input.
   int repairs() const { return done_; }
+  double after_s() const { return after_; }
+  int tries() const { return tries_; }
 
  private:
   double after_;
