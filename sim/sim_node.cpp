@@ -152,8 +152,14 @@ struct SimNode::Impl {
       switch (c.action()) {
         case msg::SIM_START:
           if (opt.lockstep) await_servo();
+          // Real time: the runner fixes scenario time 0 once the station is up, and says it here.
+          if (!opt.lockstep && c.at_tai_ns() != 0 && target) target->set_epoch(c.at_tai_ns());
           started = true;
-          acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "started at tick " + std::to_string(hw->tick()));
+          acks.send(
+              hw->tai(), c.seq(), msg::ACK_DONE,
+              "started at tick " + std::to_string(hw->tick()) +
+                  (target ? "; the truth's scenario time 0 is " + meridian::time::iso_utc(target->epoch())
+                          : std::string()));
           break;
         case msg::SIM_STOP:
           acks.send(hw->tai(), c.seq(), msg::ACK_DONE, "stopping at tick " + std::to_string(hw->tick()));
@@ -387,7 +393,9 @@ struct SimNode::Impl {
     *out.mutable_frame() = hw->frame(opt.lockstep);
     // The receiver sees the true target through the beam of the true RF axis.
     double dx = M_PI / 2, dy = M_PI / 2;
-    const double t_s = static_cast<double>(hw->tick()) * period_s;
+    // Scenario time: lockstep's tick 0 is the epoch; real time starts ticking before it.
+    const double t_s = opt.lockstep || !target ? static_cast<double>(hw->tick()) * period_s
+                                               : meridian::time::seconds(hw->tai() - target->epoch());
     const double a1 = hw->axis(0).state().load_angle_rad, a2 = hw->axis(1).state().load_angle_rad;
     bool signal = target && sky_valid && sky_dir.u > 0.0 && !target->blanked(t_s);
     if (signal) target->offsets(a1, a2, sky_dir, dx, dy);

@@ -136,6 +136,14 @@ TrueTarget::TrueTarget(const meridian::scenario::TruthSpec& spec, const meridian
 
 TrueTarget::~TrueTarget() = default;
 
+void TrueTarget::set_epoch(meridian::time::TaiNs epoch) {
+  auto& m = *impl_;
+  if (m.kind == Impl::Kind::kCircular) m.orbit.tca += epoch - m.epoch;
+  m.epoch = epoch;
+}
+
+meridian::time::TaiNs TrueTarget::epoch() const { return impl_->epoch; }
+
 bool TrueTarget::direction(meridian::time::TaiNs t, mp::Direction& out) const {
   const auto& m = *impl_;
   const double drift =

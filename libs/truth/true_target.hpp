@@ -28,6 +28,11 @@ class TrueTarget {
   /// along the direction axis 2 moves it, for the true axis angles.
   void offsets(double axis1_rad, double axis2_rad, const meridian::pointing::Direction& target,
                double& dx_rad, double& dy_rad) const;
+  /// Moves scenario time 0 to `epoch` (a real-time run fixes it once its station is up): a circular orbit's
+  /// closest approach and a drifting time error move with it; element sets, stars and ENV vectors are in
+  /// absolute time and stay.
+  void set_epoch(meridian::time::TaiNs epoch);
+  meridian::time::TaiNs epoch() const;
   /// Blanked (scenario loss of signal) at scenario time t_s.
   bool blanked(double t_s) const;
   /// The scenario's override of the receiver noise (mrad), or negative.

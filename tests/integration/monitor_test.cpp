@@ -420,60 +420,60 @@ bool start_for_readiness(LocalStation& station) {
   });
 }
 
+/// The plant figures of a healthy axis within 10 % of the sim's true plant (the station file's), and its
+/// judged tests within their limits.
+void expect_axis_identified(const json& rep, const meridian::config::Station& station, int axis) {
+  const auto pa = meridian::config::plant_axis(station, axis - 1);
+  const json* h = test_of(rep, "2.9", axis);
+  ASSERT_TRUE(h) << rep.dump(1);
+  const auto& q = (*h)["quantities"];
+  EXPECT_NEAR(q["kf1"].get<double>(), pa.filter1_k(), 0.1 * pa.filter1_k()) << h->dump();
+  EXPECT_NEAR(q["kf2"].get<double>(), pa.filter2_k(), 0.1 * pa.filter2_k()) << h->dump();
+  EXPECT_NEAR(q["ke1"].get<double>(), pa.line1_k(), 0.1 * pa.line1_k()) << h->dump();
+  EXPECT_NEAR(q["ke2"].get<double>(), pa.line2_k(), 0.1 * pa.line2_k()) << h->dump();
+  EXPECT_NEAR(q["ks"].get<double>(), pa.valve_gain(), 0.1 * pa.valve_gain()) << h->dump();
+  // L_m and L_d are reported with their sensitivity and judged only when identifiable (README).
+  const json* t = test_of(rep, "2.3", axis);
+  ASSERT_TRUE(t);
+  EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), pa.tach_gain_v_rad_s(),
+              0.1 * pa.tach_gain_v_rad_s())
+      << t->dump();
+  // 2.8 against the sim's true synchro offset; 2.5, 2.6, 2.10 and 2.11 within the station file's limits.
+  const json* sy = test_of(rep, "2.8", axis);
+  ASSERT_TRUE(sy) << rep.dump(1);
+  EXPECT_NEAR((*sy)["quantities"]["synchro_alignment_deg"].get<double>(), pa.synchro_offset_deg(),
+              0.1 * std::abs(pa.synchro_offset_deg()) + 1e-4)
+      << sy->dump();
+  // 2.7 on the sim's boresight tower: the receiver's true sensitivity (the station file's nominal times its
+  // true_sensitivity_factor).
+  const json* es = test_of(rep, "2.7", axis);
+  ASSERT_TRUE(es) << rep.dump(1);
+  const double s_true =
+      station.receiver().error_sensitivity_v_per_mrad() * station.receiver().true_sensitivity_factor();
+  EXPECT_NEAR((*es)["quantities"]["error_sensitivity_v_per_mrad"].get<double>(), s_true, 0.1 * s_true)
+      << es->dump();
+  for (const char* section : {"2.5", "2.6", "2.10", "2.11"}) {
+    const json* u = test_of(rep, section, axis);
+    ASSERT_TRUE(u) << section << " " << rep.dump(1);
+    EXPECT_NE((*u)["verdict"], "FAIL") << u->dump();
+  }
+  for (const auto& d : rep["diagnosis"]) EXPECT_NE(d["axis"], axis) << d.dump();
+}
+
 TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault) {
+  // In real time on a live station (`meridianctl fault`, `meridianctl readiness`): the pressure filter of
+  // axis 1 clogs (K_f1 x 3) before the verification. NOT_READY, the filter named first on its axis, the
+  // figure moved by the injected factor; axis 2, healthy, identified within 10 % of the sim's true plant.
+  // (The healthy verification of both axes, READY, is the lockstep scenario's below; one run here, because
+  // a real-time verification takes a minute and runs alone.)
   LocalStation station("monitor_readiness");
   ASSERT_TRUE(start_for_readiness(station));
   const auto file = meridian::config::load_station(station.station);
   const auto pa = meridian::config::plant_axis(file.station, 0);
-  // Healthy: READY, the identified figures within 10 % of the sim's true plant (the station file's).
-  json rep = readiness(station);
-  ASSERT_FALSE(rep.empty());
-  EXPECT_EQ(rep["verdict"], "READY") << rep.dump(1);
-  for (int axis = 1; axis <= 2; ++axis) {
-    const json* h = test_of(rep, "2.9", axis);
-    ASSERT_TRUE(h) << rep.dump(1);
-    const auto& q = (*h)["quantities"];
-    EXPECT_NEAR(q["kf1"].get<double>(), pa.filter1_k(), 0.1 * pa.filter1_k()) << h->dump();
-    EXPECT_NEAR(q["kf2"].get<double>(), pa.filter2_k(), 0.1 * pa.filter2_k()) << h->dump();
-    EXPECT_NEAR(q["ke1"].get<double>(), pa.line1_k(), 0.1 * pa.line1_k()) << h->dump();
-    EXPECT_NEAR(q["ke2"].get<double>(), pa.line2_k(), 0.1 * pa.line2_k()) << h->dump();
-    EXPECT_NEAR(q["ks"].get<double>(), pa.valve_gain(), 0.1 * pa.valve_gain()) << h->dump();
-    // L_m and L_d are reported with their sensitivity and judged only when identifiable (README).
-    const json* t = test_of(rep, "2.3", axis);
-    ASSERT_TRUE(t);
-    EXPECT_NEAR((*t)["quantities"]["tach_gain_v_per_rad_s"].get<double>(), pa.tach_gain_v_rad_s(),
-                0.1 * pa.tach_gain_v_rad_s())
-        << t->dump();
-  }
-  for (int axis = 1; axis <= 2; ++axis) {
-    // 2.8 against the sim's true synchro offset; 2.5, 2.10 and 2.11 within the station file's limits.
-    const auto pai = meridian::config::plant_axis(file.station, axis - 1);
-    const json* sy = test_of(rep, "2.8", axis);
-    ASSERT_TRUE(sy) << rep.dump(1);
-    EXPECT_NEAR((*sy)["quantities"]["synchro_alignment_deg"].get<double>(), pai.synchro_offset_deg(),
-                0.1 * std::abs(pai.synchro_offset_deg()) + 1e-4)
-        << sy->dump();
-    // 2.7 on the sim's boresight tower: the receiver's true sensitivity (the station file's nominal
-    // times its true_sensitivity_factor).
-    const json* es = test_of(rep, "2.7", axis);
-    ASSERT_TRUE(es) << rep.dump(1);
-    const double s_true = file.station.receiver().error_sensitivity_v_per_mrad() *
-                          file.station.receiver().true_sensitivity_factor();
-    EXPECT_NEAR((*es)["quantities"]["error_sensitivity_v_per_mrad"].get<double>(), s_true, 0.1 * s_true)
-        << es->dump();
-    for (const char* section : {"2.5", "2.6", "2.10", "2.11"}) {
-      const json* t = test_of(rep, section, axis);
-      ASSERT_TRUE(t) << section << " " << rep.dump(1);
-      EXPECT_NE((*t)["verdict"], "FAIL") << t->dump();
-    }
-  }
-  EXPECT_TRUE(rep["diagnosis"].empty()) << rep["diagnosis"].dump(1);
-  // The pressure filter of axis 1 clogs (K_f1 x 3): NOT_READY, the filter named first, the figure moved
-  // by the injected factor.
   const CmdResult f = run(station.ctl() + "fault --axis 1 --parameter filter1_k --factor 3");
   ASSERT_EQ(f.rc, 0) << f.out;
   EXPECT_NE(f.out.find("axis 1 filter1_k"), std::string::npos) << f.out;
-  rep = readiness(station);
+  const json rep = readiness(station);
   ASSERT_FALSE(rep.empty());
   EXPECT_EQ(rep["verdict"], "NOT_READY") << rep.dump(1);
   ASSERT_FALSE(rep["diagnosis"].empty()) << rep.dump(1);
@@ -484,6 +484,7 @@ TEST(Monitor, TheReadinessVerificationIdentifiesThePlantAndNamesAnInjectedFault)
   EXPECT_NEAR((*h)["quantities"]["kf1"].get<double>(), 3 * pa.filter1_k(), 0.1 * 3 * pa.filter1_k());
   EXPECT_NE(rep["message"].get<std::string>().find("pressure filter clogged"), std::string::npos)
       << rep["message"];
+  expect_axis_identified(rep, file.station, 2);
   // The antenna is given back in STANDBY.
   const CmdResult st = run(station.ctl() + "echo meridian/servo/status --count 1 --json --timeout 5");
   EXPECT_NE(st.out.find("\"MODE_STANDBY\""), std::string::npos) << st.out;
@@ -535,6 +536,10 @@ TEST(Monitor, AScenarioRunsTheReadinessVerificationAndKeepsItsReport) {
   ASSERT_TRUE(fs::exists(dir / "run" / "readiness.json"));
   const json file = json::parse(read_text(dir / "run" / "readiness.json"));
   EXPECT_EQ(file, s["readiness"]);
+  // Healthy: each identified plant figure within 10 % of the sim's true plant, on both axes.
+  const auto station = meridian::config::load_station(kSrc + "/deploy/stations/sim40.pbtxt");
+  for (int axis = 1; axis <= 2; ++axis) expect_axis_identified(file, station.station, axis);
+  EXPECT_TRUE(file["diagnosis"].empty()) << file["diagnosis"].dump(1);
   bool hydraulic = false;
   for (const auto& t : file["tests"])
     hydraulic = hydraulic || (t["section"] == "2.9" && t["verdict"] == "PASS");

@@ -341,7 +341,7 @@ struct ConsoleRun {
 
 TEST(Web, TheLiveDemoStartsTheConsoleBesideTheStation) {
   // ./meridian demo --console: the live demo scenario (real time), cut to its first 20 s, with the console
-  // the scenario runner starts and announces before time 0 (15 s after the start in real time); a Foxglove
+  // the scenario runner starts and announces before time 0 (4 to 5 s after the station is up); a Foxglove
   // client reads the servo through it, in STANDBY and then in PROGRAM, and the run ends as any other (its
   // summary, the console's log).
   const fs::path dir = out_dir("web_demo");

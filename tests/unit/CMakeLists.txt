@@ -17,7 +17,7 @@ target_compile_definitions(config_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOUR
 meridian_unit_test(time_test time/tai_test.cpp)
 target_link_libraries(time_test PRIVATE meridian_time)
 
-meridian_unit_test(sim_test sim/plant_test.cpp sim/receiver_test.cpp)
+meridian_unit_test(sim_test sim/plant_test.cpp sim/receiver_test.cpp sim/true_target_test.cpp)
 target_link_libraries(sim_test PRIVATE meridian_sim_core meridian_diag)
 target_compile_definitions(sim_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

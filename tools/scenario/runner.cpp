@@ -283,11 +283,12 @@ class Run {
     spdlog::info("scenario {}: domain {}, hardware port {}, {} processes, {}", plan_.name, dom_, port_,
                  launcher_.processes().size(), lockstep_ ? "lockstep" : "real time");
     wait_ready();
+    if (!lockstep_ && fixed_epoch_) fix_real_time_epoch();
     if (o_.console_port >= 0) announce_console();
     // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
     if (tracking_) retarget(*plan_.target, true);
     schedule();
-    st.send_sim(msg::SIM_START);
+    st.send_sim(msg::SIM_START, !lockstep_ && fixed_epoch_ ? epoch_ : 0);
     run_until_the_end();
     finish();
     return report(summary);
@@ -295,21 +296,31 @@ class Run {
 
  private:
   void set_epoch() {
-    // Real time: scenario time 0 is now (the sim runs on the system clock), whole seconds, a little ahead
-    // so that the station is up and the predicts and the plan are ready before it. The truth the sim is
-    // started with is reckoned from it, so it is fixed before the start: with DDS Security the lead
-    // covers the one-at-a-time start and the start-up repair's restarts (8 s each) as well.
+    // Lockstep: the scenario's start_utc (or the default epoch). Real time: a provisional epoch for the
+    // truth file the sim starts with; fix_real_time_epoch() sets the real one once the station is up.
     epoch_ = plan_.epoch_tai;
     epoch_utc_ = plan_.epoch_utc;
     if (!lockstep_) {
-      const auto now = meridian::time::RealClock().now();
-      const std::int64_t lead_s = plan_.station.station.has_security() ? kSecureLeadS : kLeadS;
-      epoch_ = (now / meridian::time::kNsPerSecond + lead_s) * meridian::time::kNsPerSecond;
-      epoch_utc_ = meridian::time::iso_utc(epoch_);
       if (plan_.scenario.has_start_utc())
-        spdlog::warn("start_utc is ignored in real time: scenario time 0 is {}", epoch_utc_);
+        spdlog::warn("start_utc is ignored in real time: scenario time 0 is set when the station is up");
+      const auto now = meridian::time::RealClock().now();
+      epoch_ = (now / meridian::time::kNsPerSecond + kLeadS) * meridian::time::kNsPerSecond;
+      epoch_utc_ = meridian::time::iso_utc(epoch_);
     }
     t0_ = epoch_;
+  }
+
+  /// Real time: scenario time 0 is the system clock's whole second kLeadS to kLeadS + 1 s after the station
+  /// is up (every process heard, every input matched, however long a secure start and its repairs took), so
+  /// that the predicts, the plan and the schedule are in place before it. The sim is told it with its start
+  /// and moves its truth there.
+  void fix_real_time_epoch() {
+    const auto now = meridian::time::RealClock().now();
+    epoch_ = (now / meridian::time::kNsPerSecond + kLeadS + 1) * meridian::time::kNsPerSecond;
+    epoch_utc_ = meridian::time::iso_utc(epoch_);
+    t0_ = epoch_;
+    spdlog::info("real time: scenario time 0 is {} ({:.1f} s from now)", epoch_utc_,
+                 meridian::time::seconds(epoch_ - now));
   }
 
   void define_processes() {
@@ -765,9 +776,10 @@ class Run {
           meridian::time::seconds(meridian::time::RealClock().now() + kScheduleMarginNs - t0_);
       if (late_s > 0)
         throw std::runtime_error(fmt::format(
-            "the station's start-up ended {:.1f} s too late: it must be done {:.0f} s before the real-time "
-            "scenario's time 0, {} s after the start ({} s with DDS Security); see the processes' logs in {}",
-            late_s, meridian::time::seconds(kScheduleMarginNs), kLeadS, kSecureLeadS, out_.string()));
+            "the predicts, the plan and the schedule took {:.1f} s too long: they must be in place {:.0f} s "
+            "before the real-time scenario's time 0, {} s after the station was up; see the processes' logs "
+            "in {}",
+            late_s, meridian::time::seconds(kScheduleMarginNs), kLeadS, out_.string()));
     }
     std::set<double> hold_times;
     for (const auto& e : plan_.timeline) {
@@ -927,7 +939,9 @@ class Run {
       while (st.clock.take(tk)) {
         if (tk.antenna() != st.antenna) continue;
         if (!have_t0) {
-          t0_ = tk.tai_ns();
+          // Real time without a target: time 0 is the first tick.
+          t0_ = epoch_ = tk.tai_ns();
+          epoch_utc_ = meridian::time::iso_utc(epoch_);
           have_t0 = true;
           rec_->set_epoch(t0_);
           for (const auto& e : plan_.timeline)
@@ -1157,9 +1171,9 @@ class Run {
   std::set<std::uint64_t> faults_;          // fault commands not yet acknowledged
   std::set<std::uint64_t> sim_unanswered_;  // hold commands not yet acknowledged
   static constexpr std::size_t kSimInFlight = 16;
-  // Real time: scenario time 0 this long after the start (whole seconds), and the start-up done this long
-  // before it.
-  static constexpr std::int64_t kLeadS = 15, kSecureLeadS = 35;
+  // Real time: scenario time 0 at least this long after the station is up (whole seconds), and the
+  // predicts, the plan and the schedule in place this long before it.
+  static constexpr std::int64_t kLeadS = 4;
   static constexpr TaiNs kScheduleMarginNs = 1'000'000'000;
   bool readiness_asked_ = false;
   std::set<std::string> killed_;
