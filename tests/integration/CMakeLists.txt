@@ -23,10 +23,23 @@ add_dependencies(integration_test meridian-delay-link meridian-sim meridian-gate
 # servo's staleness and plausibility rules, acting as they should): it runs alone, and so do the
 # real-time passes across hosts (their tracking bounds are one host's). The other readiness tests are
 # lockstep and run beside the rest.
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "-Monitor.TheReadinessVerificationIdentifiesThePlant*:DeployPass.*"
+#
+# Order: a clean build has no timings of earlier runs, and ctest then starts tests as listed, the longest
+# last, where a test that runs alone first waits for the others to end with one core idle. COST puts the
+# tests that run alone first, then the longest (over a minute; then over 25 s on a 2-core machine), so
+# that the short ones fill in beside them.
+set(MERIDIAN_IT_SERIAL "Monitor.TheReadinessVerificationIdentifiesThePlant*:DeployPass.*")
+set(MERIDIAN_IT_LONGEST "Receiver.ErrorBudget*:Soak.*:Web.ThePredictErrorCard*:Faults.*:Web.TheConsoleOfASecureStation*")
+set(MERIDIAN_IT_LONG "Hostile.AHardwarePeerThatMisbehaves*:Security.ProgramTrackInRealTime*:Tracking.ProgramTrackInRealTime:Monitor.AnAlarmIsRaised*:Deploy.TwoAntennasOfASecure*:Deploy.TheLauncherStarts*:Tracking.StarCase2*:Receiver.ALossOfSignalMidPassKeeps*:Web.TheLiveDemo*:Security.TheReferencePassWithSecurity*")
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30
+                     TEST_FILTER "-${MERIDIAN_IT_SERIAL}:${MERIDIAN_IT_LONGEST}:${MERIDIAN_IT_LONG}"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
-gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Monitor.TheReadinessVerificationIdentifiesThePlant*:DeployPass.*"
-                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE)
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "${MERIDIAN_IT_LONGEST}"
+                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} COST 300)
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "${MERIDIAN_IT_LONG}"
+                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} COST 100)
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "${MERIDIAN_IT_SERIAL}"
+                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE COST 1000)
 
 # The saturated-machine run: alone, so that its busy processes slow nothing else.
 add_executable(integration_load_test load_test.cpp)
@@ -34,4 +47,5 @@ target_link_libraries(integration_load_test PRIVATE GTest::gtest_main nlohmann_j
 target_compile_definitions(integration_load_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_load_test)
 add_dependencies(integration_load_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario)
-gtest_discover_tests(integration_load_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE)
+gtest_discover_tests(integration_load_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE
+                     COST 1000)
