@@ -159,6 +159,14 @@ constexpr AlarmRule kRules[] = {
      "a station process froze: read its log around the time; if it recurs, look for what stops it (a "
      "debugger, a stalled disk, memory pressure)",
      0.0, 0.0},
+    {"launch.unmatched.*", "service", S::kSerious, A::kNone, "meridian-launcher",
+     "with DDS Security, a process placed on a host still lacked an input whose writer of its antenna runs, "
+     "after its launcher started it again three times (`launch.unmatched.<service>`; the text names the "
+     "process, its host and the topics)",
+     "the process has every input",
+     "a station process cannot hear one of its inputs: check its and the writer's certificates and "
+     "permissions (docs/security.md); restarting the writer's process may cure it",
+     0.0, 0.0},
     {"gateway.duplicate", "service", S::kSerious, A::kNone, "meridian-gateway",
      "another gateway of the antenna started earlier: this one stands by", "the other gateway is gone",
      "two gateways for one antenna: stop the one that should not run", 0.0, 0.0},

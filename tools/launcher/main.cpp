@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "config/station.hpp"
@@ -68,6 +69,7 @@ struct Supervised {
   std::vector<std::string> inputs;  // of the running instance, as its ServiceState says
   std::string antenna_heard;        // its ServiceState's antenna (the partition it reads)
   bool heard = false;               // the running instance has been heard
+  bool unmatched = false;           // its launch.unmatched alarm is raised
 };
 
 /// One instance of a station process as heard on the domain (any host): for the start repair's "alive".
@@ -84,6 +86,8 @@ std::string launch_code(const std::string& what, const std::string& process) {
 /// The alarm of a crash loop (launch.crash_loop.servo) and of a frozen process (launch.frozen.monitor).
 std::string crash_code(const std::string& process) { return launch_code("crash_loop", process); }
 std::string frozen_code(const std::string& process) { return launch_code("frozen", process); }
+/// The alarm of a process the secure-start repair could not cure (launch.unmatched.servo).
+std::string unmatched_code(const std::string& process) { return launch_code("unmatched", process); }
 
 /// The directory of this executable: the station's other binaries sit beside it.
 fs::path own_dir() {
@@ -236,12 +240,30 @@ int main(int argc, char** argv) {
           if (key.first == s.antenna_heard && one.pid > 0 && t - one.last < 3.0 && t - one.first >= 10.0)
             live.push_back(key.second);
         const auto lacking = ml::unmatched_inputs(s.service, s.inputs, live);
-        const bool quiet = last_repair && t - *last_repair < kRepairApartS;
-        if (quiet && !lacking.empty()) continue;  // judged once the last repair is 15 s old
-        if (!s.repair.judge(t, !lacking.empty())) continue;
-        last_repair = t;
         std::string what;
         for (const auto& l : lacking) what += (what.empty() ? "" : ", ") + l;
+        if (s.unmatched && lacking.empty()) {
+          s.unmatched = false;
+          s.alarms.set(unmatched_code(s.service), false, msg::SEVERITY_SERIOUS,
+                       s.proc->name() + " (pid " + std::to_string(s.proc->pid()) + ") has every input",
+                       node.clock().now());
+        }
+        const bool quiet = last_repair && t - *last_repair < kRepairApartS;
+        if (quiet && !lacking.empty()) continue;  // judged once the last repair is 15 s old
+        const bool repair = s.repair.judge(t, !lacking.empty());
+        if (!s.unmatched && s.repair.exhausted(t)) {
+          // The tries are spent: told once, and the process left running (what it still reads, it serves).
+          s.unmatched = true;
+          const std::string why = fmt::format(
+              "{} (pid {}) on host {} has had no writer of {} for {:.0f} s while its writers run, after {} "
+              "starts again: its discovery does not complete (DDS Security: check its certificate and "
+              "permissions; docs/security.md)",
+              s.proc->name(), s.proc->pid(), host.name(), what, s.repair.after_s(), s.repair.tries());
+          spdlog::error("{}", why);
+          s.alarms.raise(unmatched_code(s.service), msg::SEVERITY_SERIOUS, why, node.clock().now());
+        }
+        if (!repair) continue;
+        last_repair = t;
         spdlog::warn(
             "{} (pid {}) has had no writer of {} for {:.0f} s while its writers run: Fast DDS 2.9.1's "
             "secure discovery missed a pair (docs/security.md); starting it again (repair {} of {})",

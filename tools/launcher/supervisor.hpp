@@ -91,6 +91,9 @@ class StartRepair {
   void started() { since_.reset(); }
   /// The repairs so far since the process last had every input.
   int repairs() const { return done_; }
+  /// Every try spent and the instance still lacking an input `after_s` after the last judged start: the
+  /// repair cannot cure it, and the operator is to be told (launch.unmatched.<service>).
+  bool exhausted(double now) const { return done_ >= tries_ && since_ && now - *since_ >= after_; }
   double after_s() const { return after_; }
   int tries() const { return tries_; }
 

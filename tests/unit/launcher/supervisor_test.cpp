@@ -161,10 +161,20 @@ TEST(Launcher, AProcessLackingAnInputIsStartedAgainAfterItsDelayAtMostThreeTimes
   EXPECT_FALSE(r.judge(53, true));
   EXPECT_TRUE(r.judge(63, true));
   EXPECT_EQ(r.repairs(), 3);
-  for (double t = 66; t < 1000; t += 1) EXPECT_FALSE(r.judge(t, true));  // three tries, then no more
+  EXPECT_FALSE(r.exhausted(64));
+  EXPECT_FALSE(r.judge(66, true));
+  EXPECT_FALSE(r.exhausted(75.9));  // the third start is given its own 10 s
+  EXPECT_TRUE(r.exhausted(76));     // then the operator is told
+  for (double t = 67; t < 1000; t += 1) EXPECT_FALSE(r.judge(t, true));  // three tries, then no more
+  EXPECT_TRUE(r.exhausted(1000));
   r.started();
+  EXPECT_FALSE(r.exhausted(2000));  // a new instance (the writer's side restarted it): judged afresh
   EXPECT_FALSE(r.judge(2000, true));
   EXPECT_FALSE(r.judge(2100, true));
+  EXPECT_TRUE(r.exhausted(2100));
+  EXPECT_FALSE(r.judge(2101, false));  // every input: cured, the tries start again
+  EXPECT_FALSE(r.exhausted(2200));
+  EXPECT_EQ(r.repairs(), 0);
 }
 
 }  // namespace
