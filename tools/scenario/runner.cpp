@@ -321,6 +321,15 @@ class Run {
     t0_ = epoch_;
     spdlog::info("real time: scenario time 0 is {} ({:.1f} s from now)", epoch_utc_,
                  meridian::time::seconds(epoch_ - now));
+    write_truth();  // the run's record of its truth, and what a sim started again would read
+  }
+
+  /// The truth the sim computes tracking errors against (`true_target.pbtxt`), from the epoch as it is now.
+  void write_truth() {
+    spec_.set_epoch_utc(epoch_utc_);
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(spec_, &text);
+    std::ofstream(out_ / "true_target.pbtxt") << text;
   }
 
   void define_processes() {
@@ -352,13 +361,9 @@ class Run {
       *spec_.mutable_target() = *plan_.target;
       *spec_.mutable_truth() = plan_.scenario.truth();
       if (o_.noise_override_mrad >= 0) spec_.mutable_truth()->set_receiver_noise_mrad(o_.noise_override_mrad);
-      spec_.set_epoch_utc(epoch_utc_);
-      std::string text;
-      google::protobuf::TextFormat::PrintToString(spec_, &text);
-      const fs::path truth_path = out_ / "true_target.pbtxt";
-      std::ofstream(truth_path) << text;
+      write_truth();
       extra_["meridian-sim"].push_back("--truth");
-      extra_["meridian-sim"].push_back(truth_path.string());
+      extra_["meridian-sim"].push_back((out_ / "true_target.pbtxt").string());
       extra_["meridian-predict"] = {};
       extra_["meridian-pointing"] = {"--clock", clock, "--rate-hz", rate};
       if (plan_.receiver) {
