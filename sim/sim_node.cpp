@@ -141,6 +141,22 @@ struct SimNode::Impl {
     if (listen_fd >= 0) ::close(listen_fd);
   }
 
+  /// SIM_START's at_tai_ns: 0 keeps the truth's epoch; otherwise, in real time and before time runs, the
+  /// truth moves there. Why it cannot, or "".
+  std::string start_epoch(meridian::time::TaiNs at) {
+    if (at == 0) return "";
+    if (opt.lockstep)
+      return "lockstep: scenario time 0 is --start-utc " + opt.start_utc + "; at_tai_ns must be 0";
+    if (started) return "time runs already: scenario time 0 cannot move";
+    if (!target) return "";
+    try {
+      target->set_epoch(at);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  }
+
   void poll_commands() {
     msg::SimCommand c;
     while (command_reader.take(c)) {
@@ -151,9 +167,12 @@ struct SimNode::Impl {
       }
       switch (c.action()) {
         case msg::SIM_START:
-          if (opt.lockstep) await_servo();
           // Real time: the runner fixes scenario time 0 once the station is up, and says it here.
-          if (!opt.lockstep && c.at_tai_ns() != 0 && target) target->set_epoch(c.at_tai_ns());
+          if (const std::string why = start_epoch(c.at_tai_ns()); !why.empty()) {
+            acks.send(hw->tai(), c.seq(), msg::ACK_REJECTED, why);
+            break;
+          }
+          if (opt.lockstep) await_servo();
           started = true;
           acks.send(
               hw->tai(), c.seq(), msg::ACK_DONE,

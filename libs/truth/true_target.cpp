@@ -138,6 +138,11 @@ TrueTarget::~TrueTarget() = default;
 
 void TrueTarget::set_epoch(meridian::time::TaiNs epoch) {
   auto& m = *impl_;
+  constexpr meridian::time::TaiNs kDayNs = 86400LL * meridian::time::kNsPerSecond;
+  if (epoch < m.epoch - kDayNs || epoch > m.epoch + kDayNs)
+    throw std::invalid_argument("scenario time 0 " + meridian::time::iso_utc(epoch) +
+                                " is more than a day from the truth's epoch " +
+                                meridian::time::iso_utc(m.epoch));
   if (m.kind == Impl::Kind::kCircular) m.orbit.tca += epoch - m.epoch;
   m.epoch = epoch;
 }

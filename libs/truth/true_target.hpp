@@ -30,7 +30,8 @@ class TrueTarget {
                double& dx_rad, double& dy_rad) const;
   /// Moves scenario time 0 to `epoch` (a real-time run fixes it once its station is up): a circular orbit's
   /// closest approach and a drifting time error move with it; element sets, stars and ENV vectors are in
-  /// absolute time and stay.
+  /// absolute time and stay. Throws std::invalid_argument for an epoch more than a day from the current
+  /// one (a real-time start moves it by seconds).
   void set_epoch(meridian::time::TaiNs epoch);
   meridian::time::TaiNs epoch() const;
   /// Blanked (scenario loss of signal) at scenario time t_s.

@@ -365,8 +365,9 @@ TEST(Station, AnAntennasSamplesStayWithinItsPartition) {
 }
 
 TEST(Station, SimCommandsOtherThanStopDoNotStopTheSim) {
-  // Before: every sim command but START stopped the sim. Now a hold in the past, a resume when not held and
-  // an action the sim does not know are each refused with the reason, and the sim goes on; STOP stops it.
+  // Before: every sim command but START stopped the sim. Now a hold in the past, a resume when not held, an
+  // action the sim does not know and a start with a time 0 in lockstep are each refused with the reason,
+  // and the sim goes on; STOP stops it.
   LocalStation station("simcmd");
   const std::string port = std::to_string(meridian::launch::free_tcp_port());
   auto& sim = station.start("meridian-sim", {"--clock", "sim", "--port", port, "--wait-start"});
@@ -409,6 +410,10 @@ TEST(Station, SimCommandsOtherThanStopDoNotStopTheSim) {
   a = send(static_cast<meridian::msg::SimAction>(77));
   EXPECT_EQ(a.status(), meridian::msg::ACK_REJECTED);
   EXPECT_EQ(a.reason(), "unknown sim action 77");
+  // A start that would move a lockstep run's time 0 (only real time takes one from the runner).
+  a = send(meridian::msg::SIM_START, 1'800'000'000'000'000'000LL);
+  EXPECT_EQ(a.status(), meridian::msg::ACK_REJECTED);
+  EXPECT_NE(a.reason().find("lockstep: scenario time 0 is --start-utc"), std::string::npos) << a.reason();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_TRUE(sim.alive());
   a = send(meridian::msg::SIM_STOP);

@@ -240,8 +240,6 @@ int main(int argc, char** argv) {
           if (key.first == s.antenna_heard && one.pid > 0 && t - one.last < 3.0 && t - one.first >= 10.0)
             live.push_back(key.second);
         const auto lacking = ml::unmatched_inputs(s.service, s.inputs, live);
-        std::string what;
-        for (const auto& l : lacking) what += (what.empty() ? "" : ", ") + l;
         if (s.unmatched && lacking.empty()) {
           s.unmatched = false;
           s.alarms.set(unmatched_code(s.service), false, msg::SEVERITY_SERIOUS,
@@ -251,6 +249,8 @@ int main(int argc, char** argv) {
         const bool quiet = last_repair && t - *last_repair < kRepairApartS;
         if (quiet && !lacking.empty()) continue;  // judged once the last repair is 15 s old
         const bool repair = s.repair.judge(t, !lacking.empty());
+        std::string what;
+        for (const auto& l : lacking) what += (what.empty() ? "" : ", ") + l;
         if (!s.unmatched && s.repair.exhausted(t)) {
           // The tries are spent: told once, and the process left running (what it still reads, it serves).
           s.unmatched = true;

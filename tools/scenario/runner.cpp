@@ -300,27 +300,29 @@ class Run {
     // truth file the sim starts with; fix_real_time_epoch() sets the real one once the station is up.
     epoch_ = plan_.epoch_tai;
     epoch_utc_ = plan_.epoch_utc;
+    t0_ = epoch_;
     if (!lockstep_) {
       if (plan_.scenario.has_start_utc())
         spdlog::warn("start_utc is ignored in real time: scenario time 0 is set when the station is up");
-      const auto now = meridian::time::RealClock().now();
-      epoch_ = (now / meridian::time::kNsPerSecond + kLeadS) * meridian::time::kNsPerSecond;
-      epoch_utc_ = meridian::time::iso_utc(epoch_);
+      epoch_from_now();
     }
-    t0_ = epoch_;
   }
 
-  /// Real time: scenario time 0 is the system clock's whole second kLeadS to kLeadS + 1 s after the station
-  /// is up (every process heard, every input matched, however long a secure start and its repairs took), so
-  /// that the predicts, the plan and the schedule are in place before it. The sim is told it with its start
-  /// and moves its truth there.
-  void fix_real_time_epoch() {
+  /// Real time: scenario time 0 is the system clock's whole second kLeadS to kLeadS + 1 s from now.
+  void epoch_from_now() {
     const auto now = meridian::time::RealClock().now();
     epoch_ = (now / meridian::time::kNsPerSecond + kLeadS + 1) * meridian::time::kNsPerSecond;
     epoch_utc_ = meridian::time::iso_utc(epoch_);
     t0_ = epoch_;
+  }
+
+  /// Real time: time 0 fixed once the station is up (every process heard, every input matched, however long
+  /// a secure start and its repairs took), so that the predicts, the plan and the schedule are in place
+  /// before it. The sim is told it with its start and moves its truth there.
+  void fix_real_time_epoch() {
+    epoch_from_now();
     spdlog::info("real time: scenario time 0 is {} ({:.1f} s from now)", epoch_utc_,
-                 meridian::time::seconds(epoch_ - now));
+                 meridian::time::seconds(epoch_ - meridian::time::RealClock().now()));
     write_truth();  // the run's record of its truth, and what a sim started again would read
   }
 

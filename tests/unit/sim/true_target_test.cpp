@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "config/station.hpp"
 #include "time/tai.hpp"
@@ -54,6 +56,31 @@ TEST(TrueTarget, ACircularOrbitMovedToANewEpochIsWhereItWasAtTheSameScenarioTime
   meridian::pointing::Direction z;
   ASSERT_TRUE(early.direction(e1 + mt::nanoseconds(45.0), z));
   EXPECT_GT(z.u, 0.999);
+}
+
+TEST(TrueTarget, AnEpochMoreThanADayAwayIsRefusedAndNothingMoves) {
+  // A real-time start moves the epoch by seconds; a hostile or broken SIM_START (at_tai_ns far off, or
+  // the extremes of its type) is refused with the reason, and the truth stays where it was.
+  const auto st = station();
+  meridian::truth::TrueTarget t(circular("2026-12-24T12:00:00Z"), st);
+  const mt::TaiNs e0 = t.epoch(), day = 86400LL * 1'000'000'000LL;
+  meridian::pointing::Direction before, after;
+  ASSERT_TRUE(t.direction(e0 + mt::nanoseconds(45.0), before));
+  for (const mt::TaiNs bad : {e0 + day + 1, e0 - day - 1, std::numeric_limits<mt::TaiNs>::max(),
+                              std::numeric_limits<mt::TaiNs>::min(), mt::TaiNs{1}}) {
+    try {
+      t.set_epoch(bad);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("more than a day from the truth's epoch"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(t.epoch(), e0);
+  }
+  ASSERT_TRUE(t.direction(e0 + mt::nanoseconds(45.0), after));
+  EXPECT_LT(angle(before, after), 1e-12);
+  t.set_epoch(e0 + day);  // a day exactly: accepted
+  EXPECT_EQ(t.epoch(), e0 + day);
 }
 
 TEST(TrueTarget, AStarIsInAbsoluteTimeAndStaysWhereItIsWhenTheEpochMoves) {
