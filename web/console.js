@@ -25,7 +25,7 @@ const fmt = (v, digits) => Number.isFinite(v) ? v.toFixed(digits) : "—";
 const state = {
   ws: null, channels: new Map(), byTopic: new Map(), subs: new Map(), clientChannels: new Map(),
   canPublish: false, retry: 1, station: null, alarms: new Map(), services: new Map(),
-  pass: [], target: null, pending: [], log: [], servo: null, estimate: null, pointing: null,
+  pass: [], target: null, pending: [], early: [], log: [], servo: null, estimate: null, pointing: null,
   series: {t: [], e1: [], e2: [], te: [], agc: []}, dirty: false,
 };
 
@@ -289,7 +289,13 @@ function onStatus(m) {
   const sent = /^sent (\S+) seq (\d+)$/.exec(m.message);
   if (sent) {
     const e = state.pending.find((p) => p.topic === sent[1] && p.seq === undefined);
-    if (e) e.seq = Number(sent[2]);
+    if (!e) return;
+    e.seq = Number(sent[2]);
+    // The station may answer before the console's "sent" reaches the page (the ack comes from another
+    // thread of the console): the answers kept for it are taken now, in their order.
+    const early = state.early.filter((a) => a.command_seq === e.seq && a.command_topic === e.topic);
+    state.early = state.early.filter((a) => !early.includes(a));
+    for (const a of early) onAck(a);
     return;
   }
   if (m.level >= 2) {
@@ -301,7 +307,14 @@ function onStatus(m) {
 
 function onAck(ack) {
   const e = state.pending.find((p) => p.seq === ack.command_seq && p.topic === ack.command_topic);
-  if (!e) return;
+  if (!e) {
+    // Perhaps an answer to a command whose "sent" is still on its way: kept a while (the newest 32).
+    if (state.pending.some((p) => p.seq === undefined && p.topic === ack.command_topic)) {
+      state.early.push(ack);
+      if (state.early.length > 32) state.early.shift();
+    }
+    return;
+  }
   setLog(e, ack.status, short(ack.status) + (ack.reason ? ": " + ack.reason : ""));
   if (ack.status !== "ACK_ACCEPTED") state.pending.splice(state.pending.indexOf(e), 1);
 }
