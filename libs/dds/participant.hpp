@@ -78,7 +78,9 @@ class LastSample final : public LastSampleBase {
   void resend_if_new_readers() override {
     fdds::PublicationMatchedStatus st;
     if (w_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return;
-    const auto matched = static_cast<std::size_t>(std::max(0, st.current_count));
+    // Every match counts, not how many are matched now: a reader replaced between two looks (a process
+    // killed and started again) leaves the current count as it was, and would miss the newest sample.
+    const auto matched = static_cast<std::size_t>(std::max(0, st.total_count));
     std::lock_guard lock(mutex_);
     if (matched > seen_ && last_) w_->write(&*last_);
     seen_ = matched;

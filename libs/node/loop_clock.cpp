@@ -30,6 +30,12 @@ meridian::time::TaiNs LoopClock::now() const {
   return tai_;
 }
 
+meridian::time::TaiNs LoopClock::first_heard() const {
+  if (!lockstep()) return real_.now();
+  std::lock_guard lock(mutex_);
+  return first_;
+}
+
 bool LoopClock::poll_ticks() {
   meridian::msg::ClockTick t;
   while (reader_->take(t)) {
@@ -49,6 +55,7 @@ void LoopClock::observe() {
     if (t.antenna() != antenna_) continue;
     std::lock_guard lock(mutex_);
     tai_ = std::max(tai_, t.tai_ns());
+    if (first_ == 0) first_ = t.tai_ns();
   }
 }
 
@@ -62,6 +69,7 @@ bool LoopClock::next(Tick& t, Waiter& w, const std::function<bool()>& on_wake) {
         {
           std::lock_guard lock(mutex_);
           tai_ = pending_tick_.tai_ns();
+          if (first_ == 0) first_ = tai_;
         }
         last_k_ = pending_tick_.tick();
         have_ = true;
@@ -94,7 +102,8 @@ bool LoopClock::next(Tick& t, Waiter& w, const std::function<bool()>& on_wake) {
   const auto now = steady::now();
   if (!early && now > deadline_ + period) {
     ++overruns_;
-    if (overruns_ % 100 == 1) spdlog::warn("loop overran its deadline by a whole period ({} so far)", overruns_);
+    if (overruns_ % 100 == 1)
+      spdlog::warn("loop overran its deadline by a whole period ({} so far)", overruns_);
   }
   if (last_tick_at_.time_since_epoch().count() != 0) {
     last_interval_s_ = std::chrono::duration<double>(now - last_tick_at_).count();
@@ -135,9 +144,10 @@ Await LoopClock::await(Waiter& w, const std::function<void()>& refresh, const st
       }
       if (now >= guard) {
         ++counters_.expired;
-        spdlog::error("lockstep: waited {:.1f} s for an input of tick {} from a live peer; answering "
-                      "without it (this run is not exact)",
-                      guard_s_, last_k_);
+        spdlog::error(
+            "lockstep: waited {:.1f} s for an input of tick {} from a live peer; answering "
+            "without it (this run is not exact)",
+            guard_s_, last_k_);
         return Await::kExpired;
       }
       if (w.wait_until(std::min(guard, now + kAliveRecheck)) == Wake::kStop) return Await::kStop;

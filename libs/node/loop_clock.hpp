@@ -18,8 +18,8 @@
 namespace meridian::node {
 
 struct Tick {
-  std::uint64_t k = 0;              // lockstep: the sim's tick; real time: periods since start
-  meridian::time::TaiNs tai = 0;    // station time of the tick
+  std::uint64_t k = 0;            // lockstep: the sim's tick; real time: periods since start
+  meridian::time::TaiNs tai = 0;  // station time of the tick
 };
 
 enum class Await : std::uint8_t {
@@ -32,9 +32,9 @@ enum class Await : std::uint8_t {
 };
 
 struct LockstepCounters {
-  std::uint64_t expired = 0;    // waits that hit the guard
-  std::uint64_t peer_lost = 0;  // waits given up because the writer was not alive
-  std::uint64_t newer_tick = 0; // waits cut short by a newer tick
+  std::uint64_t expired = 0;     // waits that hit the guard
+  std::uint64_t peer_lost = 0;   // waits given up because the writer was not alive
+  std::uint64_t newer_tick = 0;  // waits cut short by a newer tick
 };
 
 class LoopClock final : public meridian::time::Clock {
@@ -42,10 +42,12 @@ class LoopClock final : public meridian::time::Clock {
   /// Real time at `period_s`.
   explicit LoopClock(double period_s);
   /// Lockstep on `clock_reader` (meridian/clock) for `antenna`; waits for a live peer end after `guard_s`.
-  LoopClock(double period_s, std::string antenna, meridian::dds::Reader<meridian::msg::ClockTick>* clock_reader,
-            double guard_s);
+  LoopClock(double period_s, std::string antenna,
+            meridian::dds::Reader<meridian::msg::ClockTick>* clock_reader, double guard_s);
 
   meridian::time::TaiNs now() const override;
+  /// Lockstep: the first station time this process heard (0 before any tick); real time: now().
+  meridian::time::TaiNs first_heard() const;
   bool lockstep() const override { return reader_ != nullptr; }
   double period_s() const { return period_s_; }
 
@@ -60,7 +62,8 @@ class LoopClock final : public meridian::time::Clock {
   void set_fallback(double factor) { fallback_ = factor; }
 
   /// Waits for `ready()`. Lockstep: as long as `alive()` holds, the guard has not expired and (in a loop
-  /// driven by next()) no newer tick arrives; real time: until `deadline`. `refresh` runs on every wake before ready() (taking samples).
+  /// driven by next()) no newer tick arrives; real time: until `deadline`. `refresh` runs on every wake
+  /// before ready() (taking samples).
   Await await(Waiter& w, const std::function<void()>& refresh, const std::function<bool()>& ready,
               const std::function<bool()>& alive, std::chrono::steady_clock::time_point deadline);
 
@@ -87,7 +90,8 @@ class LoopClock final : public meridian::time::Clock {
   double guard_s_ = 60.0;
   meridian::time::RealClock real_;
   mutable std::mutex mutex_;
-  meridian::time::TaiNs tai_ = 0;  // lockstep: the tick being answered
+  meridian::time::TaiNs tai_ = 0;    // lockstep: the tick being answered
+  meridian::time::TaiNs first_ = 0;  // lockstep: the first tick heard
   std::uint64_t last_k_ = 0;
   bool have_ = false;
   bool pending_ = false;

@@ -69,8 +69,10 @@ void ServiceStateWriter::refresh_inputs() {
   if (!written_) return;
   auto inputs = participant_.matched_inputs();
   if (inputs.size() > 32) inputs.resize(32);
-  if (inputs == last_.inputs()) return;
-  set(last_.state(), last_.reason(), true);  // takes the inputs again
+  // Written again when its inputs changed, and (lockstep) once the process has heard station time: a
+  // process restarted while time is held counts as back only then (the scenario runner).
+  if (inputs == last_.inputs() && (last_.tai_ns() != 0 || clock_->now() == 0)) return;
+  set(last_.state(), last_.reason(), true);  // takes the inputs and the time again
 }
 
 void ServiceStateWriter::set(msg::ServiceStateKind state, const std::string& reason, bool force) {

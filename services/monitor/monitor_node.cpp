@@ -1121,8 +1121,12 @@ struct MonitorNode::Impl {
           fmt::format("meridian-monitor ended without stopping ({}) and runs again (pid {} on {}). {}",
                       before, me.pid(), me.host(), find_rule("service.x.restarted")->text);
       spdlog::warn("{}", text);
-      book.observe("service.monitor.restarted", true, Severity::kWarning, text, t);
-      book.observe("service.monitor.restarted", false, Severity::kWarning, "", t);
+      // Lockstep: stamped with the first station time it heard (the scenario runner holds time until it
+      // has, so that is the same tick in every run), not the newest at its first look.
+      const TaiNs at =
+          node.clock().lockstep() && node.clock().first_heard() != 0 ? node.clock().first_heard() : t;
+      book.observe("service.monitor.restarted", true, Severity::kWarning, text, at);
+      book.observe("service.monitor.restarted", false, Severity::kWarning, "", at);
     }
     store.set_meta(running_key(), fmt::format("pid {} on {} since {}", me.pid(), me.host(),
                                               meridian::time::iso_utc(meridian::time::RealClock().now())));

@@ -316,9 +316,9 @@ TEST(Monitor, AMonitorKilledInALockstepRunIsNotWaitedForAndItsRestartBrakesAtThe
   EXPECT_EQ(expired, 0u) << b["processes"].dump(1);
   EXPECT_GE(servo_peer_lost, 1u) << "the servo never gave up on the dead monitor: " << b["processes"].dump(1);
   ASSERT_EQ(b["processes"]["meridian-monitor"]["starts"], 2) << b["processes"].dump(1);
-  // The restarted monitor names its own unclean end as it comes back: stamped with the newest station
-  // time it has heard at its first look, which while time is held for the restart is the hold's tick
-  // (6.0 s) or the one before it (5.95 s in one run of four): not exact, within a tick.
+  // The restarted monitor names its own unclean end as it comes back, stamped with the first station
+  // time it heard. Time is held before the restart's tick (6.0 s) until the new monitor has heard one:
+  // the newest, 5.95 s, sent again to its new reader. The same tick in every run.
   auto find = [](const json& s, const std::string& code) -> const json* {
     for (const auto& x : s["alarms"])
       if (x["code"] == code) return &x;
@@ -326,8 +326,7 @@ TEST(Monitor, AMonitorKilledInALockstepRunIsNotWaitedForAndItsRestartBrakesAtThe
   };
   const json* restarted = find(b, "service.monitor.restarted");
   ASSERT_TRUE(restarted) << b["alarms"].dump(1);
-  EXPECT_GE((*restarted)["raised_s"].get<double>(), 6.0 - 0.05 - 1e-6) << restarted->dump();
-  EXPECT_LE((*restarted)["raised_s"].get<double>(), 6.0 + 1e-6) << restarted->dump();
+  EXPECT_NEAR((*restarted)["raised_s"].get<double>(), 5.95, 1e-6) << restarted->dump();
   EXPECT_FALSE(find(a, "service.monitor.restarted")) << a["alarms"].dump(1);
   // The supply's CRITICAL alarm, 0.5 s after the fault in both, and its STANDBY taken.
   for (const json* s : {&a, &b}) {

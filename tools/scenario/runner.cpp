@@ -436,6 +436,16 @@ class Run {
 
   /// The stream inputs a process must have matched before time starts (from the catalogue: what it reads of
   /// what the started processes write), so that no one's first lockstep wait misses a peer.
+  /// True when the process runs on the sim's clock (reads meridian/clock).
+  static bool reads_clock(const std::string& name) {
+    const auto* info = meridian::dds::find_process(name);
+    if (!info) return false;
+    const auto me = meridian::dds::ProcessSet{1} << static_cast<unsigned>(info->id);
+    for (const auto& t : meridian::dds::topics())
+      if (t.id == meridian::dds::TopicId::kClock) return (t.readers & me) != 0;
+    return false;
+  }
+
   bool inputs_matched(const std::string& name) {
     const auto* info = meridian::dds::find_process(name);
     const auto it = st_->seen.find(name);
@@ -882,6 +892,9 @@ class Run {
           // The monitor stays STARTING until its initialization, which waits for 2 s of station time:
           // time held here, it would wait out its 10 s fallback first. Every other process is up first.
           if (it->second.state() == msg::SERVICE_STARTING && e.restart != "meridian-monitor") return false;
+          // Lockstep: back once it has heard station time, the newest tick sent again to its new reader
+          // while time is held, so that its first station time is that tick in every run.
+          if (lockstep_ && reads_clock(e.restart) && it->second.tai_ns() == 0) return false;
           // A restarted gateway counts once the sim has its link again.
           return e.restart != "meridian-gateway" || st.seen["meridian-sim"].state() == msg::SERVICE_ENABLED;
         };
