@@ -201,6 +201,22 @@ TEST(Web, AConsoleWithTlsServesOnlyHttpsAndWssToClientsThatTrustItsCertificate) 
   EXPECT_EQ(r.out.find("\"name\":\"meridian-web\""), std::string::npos) << r.out;
 }
 
+TEST(Web, ThePageShowsACommandsAnswerWhetherItComesBeforeOrAfterTheConsoleSaysItSentIt) {
+  // meridian-web says "sent <topic> seq N" after it has published, from the thread that published; the
+  // station's answer comes on a DDS thread of its own and, on a busy machine, can reach the page first.
+  // Against a stand-in server that answers in each order, the page's log shows every command DONE.
+  const CmdResult r = run("NODE_PATH=" + kJs + "/node_modules " + kNode + " " + kSrc +
+                          "/tests/js/console_ack_order.cjs " + kBin + "/../share/meridian/web --timeout 60");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const json out = json::parse(r.out.substr(r.out.find('{')));
+  ASSERT_EQ(out["log"].size(), 3u) << out.dump(1);
+  for (const auto& e : out["log"]) {
+    EXPECT_EQ(e["status"], "ACK_DONE") << out.dump(1);
+    EXPECT_NE(e["text"].get<std::string>().find("DONE: in effect"), std::string::npos) << out.dump(1);
+  }
+  EXPECT_EQ(out["sent"].size(), 3u) << out.dump(1);
+}
+
 TEST(Web, AReadOnlyConsoleRefusesCommands) {
   LocalStation station("web_read_only");
   const int port = start_console(station, {"--read-only"});
