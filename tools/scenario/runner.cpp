@@ -288,7 +288,7 @@ class Run {
     // Predicts first, then the plan: both exist before time starts, so a lockstep run repeats exactly.
     if (tracking_) retarget(*plan_.target, true);
     schedule();
-    st.send_sim(msg::SIM_START, !lockstep_ && fixed_epoch_ ? epoch_ : 0);
+    start_seq_ = st.send_sim(msg::SIM_START, !lockstep_ && fixed_epoch_ ? epoch_ : 0);
     run_until_the_end();
     finish();
     return report(summary);
@@ -975,6 +975,8 @@ class Run {
         next_resources_s_ = (std::floor(sim_s_ / kResourcesEveryS) + 1) * kResourcesEveryS;
       }
       for (const auto& a : st.take_acks(pending_modes_)) {
+        if (a.command_seq() == start_seq_ && a.status() == msg::ACK_REJECTED)
+          throw std::runtime_error("the sim refused to start: " + a.reason());
         const auto it = holds_.find(a.command_seq());
         if (it == holds_.end() || a.status() != msg::ACK_DONE) continue;
         // Held exactly at this event time: act, then let time go on.
@@ -1188,6 +1190,7 @@ class Run {
   Recorder* rec_ = nullptr;
   std::map<std::uint64_t, std::string> pending_modes_;
   std::map<std::uint64_t, double> holds_;   // hold command seq -> scenario time
+  std::uint64_t start_seq_ = 0;             // the seq of SIM_START (its refusal ends the run)
   std::set<std::uint64_t> faults_;          // fault commands not yet acknowledged
   std::set<std::uint64_t> sim_unanswered_;  // hold commands not yet acknowledged
   static constexpr std::size_t kSimInFlight = 16;
