@@ -27,6 +27,7 @@ constexpr ModeName kModeNames[] = {
     {ServoMode::kFault, "FAULT"},
 };
 constexpr double kMaxTestStepRad = 2.0 * 0.017453292519943295;
+constexpr int kTrackBackFrames = 3;  // AUTOTRACK resumes on this many valid track errors in a row
 
 bool active(ServoMode m) { return m != ServoMode::kStandby && m != ServoMode::kFault; }
 double sgn(double v) { return (v > 0) - (v < 0); }
@@ -96,6 +97,8 @@ const char* cause_text(Cause cause) {
              "RESUME)";
     case Cause::kAugmentResumed:
       return "augment correction fresh again: AUGMENT resumed (servo.augment_resume_within_s)";
+    case Cause::kAutotrackResumed:
+      return "track error valid again: AUTOTRACK resumed (autotrack.resume_within_s)";
     case Cause::kBrakeTestNeedsStandby:
       return "the brake hold test starts from STANDBY (braked, not stowed)";
     case Cause::kBrakeTestDriveTooLarge:
@@ -196,6 +199,7 @@ ServoParams ServoParams::from_station(const meridian::config::Station& s, double
   p.manual_rate_limit_rad_s = sv.manual_rate_limit_deg_s() * kDegToRad;
   p.settle_band_rad = sv.settle_band_deg() * kDegToRad;
   p.track_coast_s = s.autotrack().coast_s();
+  p.autotrack_resume_within_s = s.autotrack().resume_within_s();
   p.stall_drive_fraction = sv.stall_drive_fraction();
   p.stall_time_s = sv.stall_time_s();
   p.stall_min_rate_rad_s = sv.stall_min_rate_deg_s() * kDegToRad;
@@ -608,6 +612,23 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     if (p_.augment_resume_within_s > 0)
       augment_resume_until_ = in.now + meridian::time::nanoseconds(p_.augment_resume_within_s);
   }
+  // autotrack.resume_within_s: fallen from AUTOTRACK for a loss of signal (to PROGRAM, or to a hold without
+  // predicts) and nothing else since (a command, a refusal, a brake or a fault changes the mode or the
+  // cause), the track error valid for kTrackBackFrames frames in a row within the window: AUTOTRACK
+  // again, bumpless as every switch into it is (its shaper follows the antenna).
+  if (autotrack_resume_until_ != 0) {
+    const bool fallen = (mode_ == ServoMode::kProgram && cause_ == Cause::kSignalLostProgram) ||
+                        (mode_ == ServoMode::kManualPosition && cause_ == Cause::kSignalLostHolding);
+    track_back_frames_ = track_fresh(in) ? track_back_frames_ + 1 : 0;
+    if (!fallen || in.now > autotrack_resume_until_) {
+      autotrack_resume_until_ = 0;
+    } else if (track_back_frames_ >= kTrackBackFrames) {
+      mode_ = ServoMode::kAutotrack;
+      cause_ = Cause::kAutotrackResumed;
+      track_ok_at_ = in.now;
+      autotrack_resume_until_ = 0;
+    }
+  }
   // AUTOTRACK: a short fade is coasted (zero error: the type II loop keeps its rate); a longer loss of
   // signal goes to PROGRAM when the predicts are there, else holds the position. Never runs away.
   bool coasting = false;
@@ -618,13 +639,18 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     } else if (meridian::time::seconds(in.now - track_ok_at_) <= p_.track_coast_s) {
       coasting = true;
       cause_ = Cause::kTrackCoasting;
-    } else if (program_fresh(in)) {
-      mode_ = ServoMode::kProgram;
-      cause_ = Cause::kSignalLostProgram;
     } else {
-      mode_ = ServoMode::kManualPosition;
-      for (std::size_t i = 0; i < 2; ++i) active_.value[i] = shapers_[i].last().position_rad;
-      cause_ = Cause::kSignalLostHolding;
+      if (program_fresh(in)) {
+        mode_ = ServoMode::kProgram;
+        cause_ = Cause::kSignalLostProgram;
+      } else {
+        mode_ = ServoMode::kManualPosition;
+        for (std::size_t i = 0; i < 2; ++i) active_.value[i] = shapers_[i].last().position_rad;
+        cause_ = Cause::kSignalLostHolding;
+      }
+      track_back_frames_ = 0;
+      if (p_.autotrack_resume_within_s > 0)
+        autotrack_resume_until_ = in.now + meridian::time::nanoseconds(p_.autotrack_resume_within_s);
     }
   }
   // PROGRAM without a fresh pointing command: stop on the acceleration limit and hold; braked when it

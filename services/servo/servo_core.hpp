@@ -74,6 +74,7 @@ enum class Cause : std::uint8_t {
   kBrakeTestDriveTooLarge,
   kBrakeTestHeld,
   kBrakeTestSlipped,
+  kAutotrackResumed,
   kCount
 };
 /// The cause in words (static text), for acks, status and logs.
@@ -108,6 +109,9 @@ struct ServoParams {
   double manual_rate_limit_rad_s = 0.035;
   double settle_band_rad = 1.7e-4;
   double track_coast_s = 0.25;  // AUTOTRACK: invalid track error this long -> loss of signal
+  // AUTOTRACK fallen to PROGRAM or a hold for a loss of signal: AUTOTRACK again when the track error is
+  // valid for kTrackBackFrames in a row within this long (autotrack.resume_within_s); 0: the operator.
+  double autotrack_resume_within_s = 0.0;
   // Stall / runaway: |drive| >= stall_drive_fraction * drive_limit_ma in one sense for stall_time_s must
   // show encoder and tach motion of stall_min_rate_rad_s in that sense.
   double stall_drive_fraction = 0.8;
@@ -308,7 +312,9 @@ class ServoCore {
   meridian::time::TaiNs track_ok_at_ = 0;  // last tick with a valid track error
   Cause cause_ = Cause::kStartup;
   meridian::time::TaiNs resume_until_ = 0;  // servo.pointing_recovery RESUME: the window after a stale brake
-  meridian::time::TaiNs augment_resume_until_ = 0;  // the window after AUGMENT fell to PROGRAM
+  meridian::time::TaiNs augment_resume_until_ = 0;    // the window after AUGMENT fell to PROGRAM
+  meridian::time::TaiNs autotrack_resume_until_ = 0;  // the window after AUTOTRACK lost its signal
+  int track_back_frames_ = 0;                         // frames in a row with a valid track error since
   // The brake hold test under way: when it began and where each axis stood.
   bool brake_test_ = false;
   meridian::time::TaiNs brake_test_start_ = 0;

@@ -29,7 +29,7 @@ static_assert(static_cast<int>(msg::MODE_AUGMENT) == static_cast<int>(ServoMode:
 static_assert(static_cast<int>(msg::MODE_STOW) == static_cast<int>(ServoMode::kStow));
 static_assert(static_cast<int>(msg::MODE_TEST) == static_cast<int>(ServoMode::kTest));
 static_assert(static_cast<int>(msg::MODE_FAULT) == static_cast<int>(ServoMode::kFault));
-static_assert(static_cast<int>(msg::CAUSE_BRAKE_TEST_SLIPPED) + 1 == static_cast<int>(Cause::kCount),
+static_assert(static_cast<int>(msg::CAUSE_AUTOTRACK_RESUMED) + 1 == static_cast<int>(Cause::kCount),
               "idl/servo.idl ServoCause and servo_core.hpp Cause must list the same causes in order");
 static_assert(static_cast<int>(msg::CAUSE_SIGNAL_LOST_PROGRAM) ==
               static_cast<int>(Cause::kSignalLostProgram));

@@ -179,6 +179,52 @@ TEST(Receiver, ALossOfSignalMidPassKeepsTheEstimatorOnTheModel) {
   EXPECT_LT(fade_rms["AUGMENT_ESTIMATOR"], 0.5 * fade_rms["AUGMENT"]);
 }
 
+TEST(Receiver, AFadeInAutotrackFallsToThePredictsAndAutotrackComesBackWithTheSignal) {
+  // Figure 4.3's AUTOTRACK segment (80-110 s; the RF axis 1 mrad out, which AUTOTRACK takes out and
+  // PROGRAM shows) with a 3 s fade at 90 s. The servo coasts 0.25 s, falls to PROGRAM on the predicts,
+  // and enters AUTOTRACK again by itself on the third valid track error after the fade
+  // (autotrack.resume_within_s), taking the offset out again.
+  const fs::path dir = out_dir("fade-autotrack");
+  const fs::path sc = variant("fig43_sequence.pbtxt", "", dir / "cfg",
+                              {{"duration_s: 230", "duration_s: 112"},
+                               {"timeline { at_s: 135 label: \"augment\" mode: \"AUGMENT\" }\n", ""},
+                               {"timeline { at_s: 215 label: \"after\" }\n", ""},
+                               {"truth { ", "truth { signal_loss { from_s: 90 to_s: 93 } "}});
+  scenario(sc.string(), dir / "run");
+  const Csv st = read_csv(dir / "run" / "servo_status.csv");
+  double resumed_at = NAN;
+  for (std::size_t r = 0; r < st.rows.size(); ++r) {
+    const double ts = st.num(r, "t_s");
+    if (ts > 85 && ts < 90) {
+      EXPECT_EQ(st.str(r, "mode"), "AUTOTRACK") << ts;
+    }
+    if (ts > 90.4 && ts < 93) {
+      EXPECT_EQ(st.str(r, "mode"), "PROGRAM") << ts;
+      EXPECT_EQ(st.str(r, "cause"), "CAUSE_SIGNAL_LOST_PROGRAM") << ts;
+    }
+    if (ts >= 93 && std::isnan(resumed_at) && st.str(r, "mode") == "AUTOTRACK") {
+      resumed_at = ts;
+      EXPECT_EQ(st.str(r, "cause"), "CAUSE_AUTOTRACK_RESUMED");
+    }
+    if (ts > 94 && ts < 110) {
+      EXPECT_EQ(st.str(r, "mode"), "AUTOTRACK") << ts;
+    }
+  }
+  // Three frames at 20 Hz after the signal returns, plus the receiver-to-servo chain of a tick.
+  EXPECT_GE(resumed_at, 93.0);
+  EXPECT_LE(resumed_at, 93.3);
+  const Csv t = read_csv(dir / "run" / "truth.csv");
+  const double before = mean_x_offset(t, 85, 90), fade = mean_x_offset(t, 91.5, 93),
+               after = mean_x_offset(t, 97, 110);
+  std::printf(
+      "fade in AUTOTRACK: mean X offset before %.3f, in PROGRAM %.3f, after %.3f mrad; AUTOTRACK again at "
+      "%.2f s\n",
+      before * 1e3, fade * 1e3, after * 1e3, resumed_at);
+  EXPECT_GT(std::abs(fade), 0.5e-3) << "PROGRAM shows the RF axis's misalignment";
+  EXPECT_LT(std::abs(after), 0.3e-3) << "AUTOTRACK takes it out again";
+  expect_bumpless(dir / "run", 5 * kDeg);
+}
+
 TEST(Receiver, TheEstimatedTimeBiasHandedToThePointingServiceMovesTheEstimate) {
   // The error-budget pass in AUGMENT_ESTIMATOR; at 175 s the operator hands the estimate's time bias
   // (about 20 ms) to the pointing service. The demand now runs that much ahead, the estimate moves by as

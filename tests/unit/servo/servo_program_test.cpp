@@ -277,10 +277,111 @@ TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
   // A 1 s fade: PROGRAM on the predicts, and the antenna stays put.
   fade_from = loop.t();
   fade_to = fade_from + 1.0;
-  for (int k = 0; k < 30; ++k) out = loop.tick(0.0, inputs);
+  for (int k = 0; k < 19; ++k) out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
   EXPECT_EQ(out.cause, ms::Cause::kSignalLostProgram);
   EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
+  // The signal back (within autotrack.resume_within_s, 30 s): AUTOTRACK again by itself, on the target.
+  for (int k = 0; k < 40; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
+  EXPECT_EQ(out.cause, ms::Cause::kAutotrackResumed);
+  EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
+}
+
+// AUTOTRACK fallen to PROGRAM for a loss of signal (a fade, the autotrack process frozen or restarted)
+// enters AUTOTRACK again by itself on three valid track errors in a row within autotrack.resume_within_s,
+// bumplessly, unless the operator commanded something meanwhile. After the window, on fewer valid frames,
+// or with 0, it stays in PROGRAM.
+TEST(ServoAutotrack, TheSignalBackWithinTheWindowResumesAutotrackOnlyThen) {
+  struct Result {
+    ms::ServoOutput back;   // the tick the signal has been valid for three frames
+    ms::ServoOutput later;  // 5 s later
+    double step_max;        // the largest command step between ticks after the signal came back
+    bool resumed_in_fade;   // AUTOTRACK again after the fall, before the fade ended
+  };
+  auto run = [](double within_s, double fade_s, bool operator_program, int flicker_frames = 0) {
+    ClosedLoop loop({}, 0.0, 0.1745, 0.349, [&](meridian::config::Station& s) {
+      s.mutable_autotrack()->set_resume_within_s(within_s);
+    });
+    // The target drifts at 0.1 mrad/s on axis 1; the predicts lead it by 0.5 mrad (what AUTOTRACK takes out).
+    const double rate = 1e-4;
+    Program prog;
+    prog.pos = [&](double t) { return 0.1745 + 0.5e-3 + rate * t; };
+    prog.vel = [&](double) { return rate; };
+    prog.acc = [](double) { return 0.0; };
+    bool signal = true;
+    auto inputs = [&](ms::ServoInput& in) {
+      prog(in);
+      in.track.tai = in.now;
+      in.track.valid = signal;
+      in.track.error_rad = {0.1745 + rate * loop.t() - in.axis[0].angle_rad, 0.349 - in.axis[1].angle_rad};
+    };
+    EXPECT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
+    for (int k = 0; k < 40; ++k) loop.tick(0.0, inputs);
+    EXPECT_EQ(loop.request(ms::ServoMode::kAutotrack), std::nullopt);
+    ms::ServoOutput out;
+    for (int k = 0; k < 200; ++k) out = loop.tick(0.0, inputs);
+    EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
+    signal = false;
+    bool fell = false, resumed_in_fade = false;
+    for (int k = 0; k < static_cast<int>(std::lround(fade_s / 0.05)); ++k) {
+      out = loop.tick(0.0, inputs);
+      resumed_in_fade = resumed_in_fade || (fell && out.mode == ms::ServoMode::kAutotrack);
+      fell = fell || (out.mode == ms::ServoMode::kProgram && out.cause == ms::Cause::kSignalLostProgram);
+      // A flicker of valid frames in the fade: fewer than three in a row resume nothing.
+      signal = flicker_frames > 0 && k % 10 < flicker_frames;
+    }
+    EXPECT_TRUE(fell);
+    signal = false;
+    out = loop.tick(0.0, inputs);
+    if (operator_program) {
+      EXPECT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
+    }
+    signal = true;
+    Result r{};
+    r.resumed_in_fade = resumed_in_fade;
+    double prev = out.axis[0].command_rad;
+    for (int k = 0; k < 3; ++k) {
+      r.back = loop.tick(0.0, inputs);
+      r.step_max = std::max(r.step_max, std::abs(r.back.axis[0].command_rad - prev));
+      prev = r.back.axis[0].command_rad;
+    }
+    for (int k = 0; k < 100; ++k) {
+      r.later = loop.tick(0.0, inputs);
+      r.step_max = std::max(r.step_max, std::abs(r.later.axis[0].command_rad - prev));
+      prev = r.later.axis[0].command_rad;
+    }
+    // On the target in AUTOTRACK, on the predicts (0.5 mrad off it) in PROGRAM.
+    const double off = loop.angle(0) - (0.1745 + rate * loop.t());
+    EXPECT_NEAR(off, r.later.mode == ms::ServoMode::kAutotrack ? 0.0 : 0.5e-3, 0.1e-3)
+        << ms::mode_name(r.later.mode);
+    return r;
+  };
+  // A 1 s fade: AUTOTRACK again on the third valid frame. The command moves from the predicts onto the
+  // receiver's target by no more than the track error (0.5 mrad), as an operator's AUTOTRACK does.
+  const Result back = run(30.0, 1.0, false);
+  EXPECT_EQ(back.back.mode, ms::ServoMode::kAutotrack);
+  EXPECT_EQ(back.back.cause, ms::Cause::kAutotrackResumed);
+  EXPECT_EQ(back.later.mode, ms::ServoMode::kAutotrack);
+  EXPECT_LE(back.step_max, 0.5e-3 + 0.02e-3);
+  // Two valid frames in every ten through a 3 s fade: not three in a row, so PROGRAM until the signal
+  // stays; then AUTOTRACK.
+  const Result flicker = run(30.0, 3.0, false, 2);
+  EXPECT_FALSE(flicker.resumed_in_fade);
+  EXPECT_EQ(flicker.back.cause, ms::Cause::kAutotrackResumed);
+  EXPECT_FALSE(back.resumed_in_fade);
+  // A fade longer than the window: PROGRAM stays.
+  const Result late = run(2.0, 3.0, false);
+  EXPECT_EQ(late.back.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(late.later.mode, ms::ServoMode::kProgram);
+  // The operator's PROGRAM in the fade is what stands.
+  const Result commanded = run(30.0, 1.0, true);
+  EXPECT_EQ(commanded.back.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(commanded.later.mode, ms::ServoMode::kProgram);
+  // 0: never by itself.
+  const Result never = run(0.0, 1.0, false);
+  EXPECT_EQ(never.later.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(never.later.cause, ms::Cause::kSignalLostProgram);
 }
 
 TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
@@ -302,6 +403,11 @@ TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
   EXPECT_EQ(out.mode, ms::ServoMode::kManualPosition);
   EXPECT_EQ(out.cause, ms::Cause::kSignalLostHolding);
   EXPECT_NEAR(loop.angle(0), at, 0.05e-3);
+  // The signal back within autotrack.resume_within_s: AUTOTRACK again from the hold.
+  signal = true;
+  for (int k = 0; k < 3; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
+  EXPECT_EQ(out.cause, ms::Cause::kAutotrackResumed);
 }
 
 namespace {
