@@ -1,5 +1,6 @@
 // meridian-faults: the fault matrix of docs/reliability.md. A whole station on this machine in real time
-// under its supervising launcher (meridian-launcher), tracking a star in PROGRAM; each process in turn
+// under its supervising launcher (meridian-launcher), tracking a star in PROGRAM (or, --mode, in AUTOTRACK or
+// AUGMENT on the sim's receiver signal from that star); each process in turn
 // killed (SIGKILL), frozen (SIGSTOP for 0.5 s and for 5 s, then SIGCONT) and restarted cleanly (SIGTERM:
 // the launcher starts it again). For each case it measures what the station did, from what the station
 // itself published (the sim's truth, the servo's status, the monitor's alarms, the services' states) and
@@ -7,8 +8,12 @@
 //  - violations: truth or command samples outside an axis's limits, or a true rate beyond its maximum;
 //  - braked_s: from the fault to both brakes applied (the sim's truth), when control was lost;
 //  - alarm_s: from the fault to the first alarm raised after it, and whether it names the faulted process;
-//  - resumed_s: from the fault to the first of 20 samples in PROGRAM within 0.5 mrad again, and whether the
-//    station got there by itself or an operator's command was needed (what the operator did is listed);
+//  - resumed_s: from the fault to the first of 20 samples in the matrix's mode on the star again (PROGRAM:
+//    the servo's error within 0.5 mrad; AUTOTRACK and AUGMENT, which close on the noisy receiver: the
+//    sim's true pointing error within half the half-power beamwidth, the star in the receiver's 3 dB
+//    beam; a case is interrupted there when the mode is left or the error passes the whole beamwidth,
+//    12 dB down), and whether the station got there by itself or an
+//    operator's command was needed (what the operator did is listed);
 //  - lost: alarm history rows or acknowledgements that were there before the fault and are gone after it,
 //    a predict table that had to be asked for again, recordings that shrank or vanished.
 // Prints a table and writes OUT/faults.json and OUT/faults.md. Exit 0 when no case moved outside the
@@ -47,8 +52,9 @@ namespace {
 
 constexpr double kOnStarMrad = 0.5;  // PROGRAM on Kochab within this, as the deployment tests judge it
 constexpr std::size_t kOnStarSamples = 20;
-constexpr double kObserveS = 10;                     // each case watched at least this long after its fault
-constexpr const char* kStar = "222.67636,74.15550";  // Kochab: never sets at the sim40 site (39 deg N)
+constexpr double kObserveS = 10;  // each case watched at least this long after its fault
+// Kochab: never sets at the sim40 site (39 deg N). The predicts' target, and the sim's true one.
+constexpr double kStarRaDeg = 222.67636, kStarDecDeg = 74.15550;
 
 TaiNs now() { return meridian::time::RealClock().now(); }
 double since_s(TaiNs from, TaiNs to) { return meridian::time::seconds(to - from); }
@@ -113,6 +119,7 @@ class Tail {
 struct Truth {
   TaiNs t;
   double angle[2], rate[2], brake[2];
+  double pointing_error;  // rad, NaN when the sim knows no target
 };
 struct Status {
   TaiNs t;
@@ -168,6 +175,7 @@ struct Options {
   std::string out = "/tmp/meridian-faults";
   std::vector<std::string> processes, fault_names, cases;
   double resume_within_s = 90;
+  std::string mode = "PROGRAM";  // PROGRAM, AUTOTRACK or AUGMENT: what the station tracks the star in
 };
 
 class Matrix {
@@ -237,6 +245,7 @@ class Matrix {
       std::string args;
       const std::string name = p;
       if (name == "meridian-monitor") args = " arg: \"--database\" arg: \"" + database().string() + "\"";
+      if (name == "meridian-sim") args = " arg: \"--truth\" arg: \"" + write_truth().string() + "\"";
       if (name == "meridian-recorder")
         args = " arg: \"--out\" arg: \"" + (opt_.out / fs::path("recording")).string() + "\"";
       if (name == "meridian-web") args = " arg: \"--port\" arg: \"0\"";
@@ -247,8 +256,18 @@ class Matrix {
     std::ofstream(station_) << text;
     file_ = meridian::config::load_station(station_.string());
     antenna_ = file_.station.name();
+    beam_rad_ = meridian::config::beamwidth_rad(file_.station.receiver());
   }
   fs::path database() const { return fs::path(opt_.out) / "alarms.sqlite"; }
+  /// The sim's true target: the star the predicts are asked for, so that its receiver has the star's signal
+  /// (AUTOTRACK and AUGMENT close on it) and its truth says how far the RF axis is from the star.
+  fs::path write_truth() const {
+    const fs::path p = fs::path(opt_.out) / "truth.pbtxt";
+    std::ofstream(p) << "target { name: \"Kochab\" ra_deg: " << std::to_string(kStarRaDeg)
+                     << " dec_deg: " << std::to_string(kStarDecDeg) << " }\nepoch_utc: \""
+                     << meridian::time::iso_utc(now()) << "\"\n";
+    return p;
+  }
 
   void start() {
     const fs::path dir = opt_.out;
@@ -292,7 +311,11 @@ class Matrix {
   /// Reads what the watchers have written since the last call.
   void poll() {
     for (const auto& j : tails_.at("meridian/sim/truth").take()) {
-      Truth t{j.value("tai_ns", TaiNs{0}), {}, {}, {}};
+      Truth t{j.value("tai_ns", TaiNs{0}),
+              {},
+              {},
+              {},
+              j.value("target_valid", false) ? j.value("pointing_error_rad", NAN) : NAN};
       for (int i = 0; i < 2; ++i) {
         t.angle[i] = j["axis"][i].value("angle_rad", NAN);
         t.rate[i] = j["axis"][i].value("rate_rad_s", NAN);
@@ -319,24 +342,59 @@ class Matrix {
       if (j.value("antenna", "") == antenna_) state_[j.value("service", "")] = j;
   }
 
-  /// The start of the newest run of kOnStarSamples status samples in PROGRAM within kOnStarMrad with no
-  /// limit acting, all stamped after `after` and the newest less than a second old; 0 when there is none.
+  std::string mode_id() const { return "MODE_" + opt_.mode; }
+  bool program() const { return opt_.mode == "PROGRAM"; }
+
+  /// A status sample in the matrix's mode as commanded or entered again by the servo itself (not holding
+  /// or coasting on a stale input), no limit acting; in PROGRAM within kOnStarMrad of its command.
+  bool tracking(const Status& s) const {
+    if (s.mode != mode_id() || s.limited) return false;
+    if (s.cause != "CAUSE_COMMANDED" && s.cause != "CAUSE_AUTOTRACK_RESUMED" &&
+        s.cause != "CAUSE_AUGMENT_RESUMED" && s.cause != "CAUSE_POINTING_BACK_RESUMED")
+      return false;
+    return !program() || std::hypot(s.error[0], s.error[1]) * 1e3 < kOnStarMrad;
+  }
+  /// AUTOTRACK and AUGMENT: every truth sample stamped from `from` to `to` (at least one) has the RF axis
+  /// within `beams` half-power beamwidths of the star (sim40's: 12.9 mrad). Their servo error is the
+  /// receiver's (2 mrad rms of noise on sim40), so it says little; AUTOTRACK's true error is about 2 mrad
+  /// rms by design (the 1972 report's budget), up to 6 mrad at times. On the star again takes half a
+  /// beamwidth; an interruption, the whole (hysteresis, so that the noise alone does not interrupt a
+  /// case). PROGRAM is judged by the servo's error alone.
+  bool truth_on_star(TaiNs from, TaiNs to, double beams) const {
+    if (program()) return true;
+    std::size_t n = 0;
+    for (std::size_t k = truth_.size(); k-- > 0 && truth_[k].t >= from;) {
+      if (truth_[k].t > to) continue;
+      if (!(truth_[k].pointing_error < beams * beam_rad_)) return false;
+      ++n;
+    }
+    return n > 0;
+  }
+
+  /// The start of the newest run of kOnStarSamples status samples tracking, all stamped after `after` and
+  /// the newest less than a second old, with the truth on the star over them; 0 when there is none.
   TaiNs on_star_since(TaiNs after) const {
     if (status_.size() < kOnStarSamples) return 0;
     if (since_s(status_.back().t, now()) > 1.0) return 0;
-    for (std::size_t k = status_.size() - kOnStarSamples; k < status_.size(); ++k) {
-      const auto& s = status_[k];
-      // PROGRAM as commanded (not holding on a stale input), no limit acting.
-      if (s.t <= after || s.mode != "MODE_PROGRAM" || s.cause != "CAUSE_COMMANDED" || s.limited) return 0;
-      if (std::hypot(s.error[0], s.error[1]) * 1e3 >= kOnStarMrad) return 0;
-    }
-    return status_[status_.size() - kOnStarSamples].t;
+    const TaiNs first = status_[status_.size() - kOnStarSamples].t;
+    for (std::size_t k = status_.size() - kOnStarSamples; k < status_.size(); ++k)
+      if (status_[k].t <= after || !tracking(status_[k])) return 0;
+    return truth_on_star(first, status_.back().t, 0.5) ? first : 0;
   }
 
   /// Steps an operator would take to have the station on the star again. Returns what it did ("" when
   /// nothing was needed yet).
   std::string operator_step() {
     const std::string mode = status_.empty() ? "" : status_.back().mode;
+    if (!program() && mode == "MODE_PROGRAM") {
+      // On the star's predicts: the matrix's mode once PROGRAM has it there (within kOnStarMrad).
+      const auto& s = status_.back();
+      if (!(std::hypot(s.error[0], s.error[1]) * 1e3 < kOnStarMrad)) return "";
+      const CmdResult m = run(ctl() + "mode " + opt_.mode);
+      return m.out.find("DONE") != std::string::npos
+                 ? "mode " + opt_.mode
+                 : "mode " + opt_.mode + " refused: " + first_line_with(m.out, "REJECTED");
+    }
     std::string did;
     if (mode == "MODE_FAULT") {
       run(ctl() + "reset");
@@ -351,7 +409,8 @@ class Matrix {
     // No table to follow (the first start, or a predict table lost): the target asked for again.
     const std::string from = meridian::time::iso_utc(now() - meridian::time::nanoseconds(10.0));
     const std::string to = meridian::time::iso_utc(now() + meridian::time::nanoseconds(7200.0));
-    const CmdResult t = run(ctl() + "target --star " + kStar + " --from " + from + " --to " + to);
+    const CmdResult t = run(ctl() + "target --star " + std::to_string(kStarRaDeg) + "," +
+                            std::to_string(kStarDecDeg) + " --from " + from + " --to " + to);
     if (t.rc != 0) return did + "target refused: " + t.out.substr(0, 200);
     target_sent_ = true;
     m = run(ctl() + "mode PROGRAM");
@@ -367,11 +426,10 @@ class Matrix {
       poll();
       if (on_star_since(0) != 0) return true;
       const bool all_up = children_of(station_).size() == placed_.size();
-      const bool off = status_.empty() || status_.back().mode != "MODE_PROGRAM";
+      const bool off = status_.empty() || status_.back().mode != mode_id();
       if (all_up && off && std::chrono::steady_clock::now() - last_try > std::chrono::seconds(3)) {
         last_try = std::chrono::steady_clock::now();
-        const std::string did = operator_step();
-        spdlog::info("operator: {}", did);
+        if (const std::string did = operator_step(); !did.empty()) spdlog::info("operator: {}", did);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -455,13 +513,13 @@ class Matrix {
       const auto kids = children_of(station_);
       const bool back = kids.size() == placed_.size() &&
                         (fault.signal == SIGSTOP || (kids.count(process) && kids.at(process) != pid));
-      const bool off = status_.size() == status_from || status_.back().mode != "MODE_PROGRAM";
+      const bool off = status_.size() == status_from || status_.back().mode != mode_id();
       if (!back || !off) {
         off_since = {};
       } else if (off_since == std::chrono::steady_clock::time_point{}) {
         off_since = std::chrono::steady_clock::now();
       } else if (std::chrono::steady_clock::now() - off_since > std::chrono::seconds(3)) {
-        operator_did.push_back(operator_step());
+        if (std::string did = operator_step(); !did.empty()) operator_did.push_back(std::move(did));
         off_since = {};
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -501,9 +559,9 @@ class Matrix {
         break;
       }
     for (std::size_t k = status_from; k < status_.size(); ++k)
-      if (status_[k].t > t0 && status_[k].mode != "MODE_PROGRAM") {
-        c["left_program_s"] = since_s(t0, status_[k].t);
-        c["left_program_for"] = status_[k].mode + " " + status_[k].cause;
+      if (status_[k].t > t0 && status_[k].mode != mode_id()) {
+        c["left_mode_s"] = since_s(t0, status_[k].t);
+        c["left_mode_for"] = status_[k].mode + " " + status_[k].cause;
         break;
       }
     // Alarms raised after the fault; the first, and the first naming the process.
@@ -527,13 +585,13 @@ class Matrix {
     }
     c["alarms"] = raised;
     if (resumed != 0) {
-      // Uninterrupted: every status sample of the case in PROGRAM within the bound, none missing.
+      // Uninterrupted: every status sample of the case tracking in the matrix's mode, none missing, and
+      // the truth on the star throughout.
       bool interrupted = status_.size() == status_from;
-      for (std::size_t k = status_from; k < status_.size() && !interrupted; ++k) {
-        const auto& s = status_[k];
-        interrupted = s.mode != "MODE_PROGRAM" || std::hypot(s.error[0], s.error[1]) * 1e3 >= kOnStarMrad ||
-                      (k > status_from && since_s(status_[k - 1].t, s.t) > 0.3);
-      }
+      for (std::size_t k = status_from; k < status_.size() && !interrupted; ++k)
+        interrupted =
+            !tracking(status_[k]) || (k > status_from && since_s(status_[k - 1].t, status_[k].t) > 0.3);
+      interrupted = interrupted || !truth_on_star(status_[status_from].t, status_.back().t, 1.0);
       c["resumed_s"] = interrupted ? since_s(t0, resumed) : 0.0;
       c["interrupted"] = interrupted;
     }
@@ -582,10 +640,10 @@ class Matrix {
 
   int report(const json& cases) const {
     std::ofstream(fs::path(opt_.out) / "faults.json")
-        << json{{"station", station_.string()}, {"cases", cases}}.dump(1) << "\n";
+        << json{{"station", station_.string()}, {"mode", opt_.mode}, {"cases", cases}}.dump(1) << "\n";
     std::ostringstream md;
-    md << "| process | fault | outside limits | braked | left PROGRAM | first alarm | alarm naming it | "
-          "on the star again | by | data lost |\n";
+    md << "| process | fault | outside limits | braked | left " << opt_.mode
+       << " | first alarm | alarm naming it | on the star again | by | data lost |\n";
     md << "| --- | --- | ---: | ---: | ---: | --- | --- | ---: | --- | --- |\n";
     bool ok = true;
     for (const auto& c : cases) {
@@ -604,7 +662,7 @@ class Matrix {
                                   : !c["interrupted"].get<bool>() ? "not interrupted"
                                                                   : cell(c, "resumed_s");
       md << "| " << c["process"].get<std::string>() << " | " << c["what"].get<std::string>() << " | "
-         << c["violations"].get<int>() << " | " << cell(c, "braked_s") << " | " << cell(c, "left_program_s")
+         << c["violations"].get<int>() << " | " << cell(c, "braked_s") << " | " << cell(c, "left_mode_s")
          << " | " << (c.contains("alarm") ? c["alarm"].get<std::string>() + " " + cell(c, "alarm_s") : "—")
          << " | "
          << (c.contains("naming_alarm")
@@ -625,6 +683,7 @@ class Matrix {
   fs::path station_;
   meridian::config::StationFile file_;
   std::string antenna_;
+  double beam_rad_ = 0;  // the receiver's half-power beamwidth
   std::vector<std::string> placed_;
   meridian::launch::Launcher procs_;
   std::map<std::string, Tail> tails_;
@@ -653,6 +712,10 @@ int main(int argc, char** argv) {
   app.add_option("--case", opt.cases, "PROCESS:FAULT, one case (instead of --process x --fault)");
   app.add_option("--resume-within", opt.resume_within_s, "seconds a case may take to be on the star again")
       ->check(CLI::Range(10.0, 3600.0));
+  app.add_option("--mode", opt.mode,
+                 "what the station tracks the star in: PROGRAM (the predicts), AUTOTRACK or AUGMENT (the "
+                 "sim's receiver signal from the star)")
+      ->check(CLI::IsMember({"PROGRAM", "AUTOTRACK", "AUGMENT"}));
   CLI11_PARSE(app, argc, argv);
   for (const auto& c : opt.cases) {
     const auto colon = c.find(':');
