@@ -183,13 +183,24 @@ TEST(Receiver, AFadeInAutotrackFallsToThePredictsAndAutotrackComesBackWithTheSig
   // Figure 4.3's AUTOTRACK segment (80-110 s; the RF axis 1 mrad out, which AUTOTRACK takes out and
   // PROGRAM shows) with a 3 s fade at 90 s. The servo coasts 0.25 s, falls to PROGRAM on the predicts,
   // and enters AUTOTRACK again by itself on the third valid track error after the fade
-  // (autotrack.resume_within_s), taking the offset out again.
+  // (autotrack.resume_within_s, which this station sets to 30 s: it is off by default), taking the offset
+  // out again.
   const fs::path dir = out_dir("fade-autotrack");
+  std::string station_text = read_text(kSrc + "/deploy/stations/sim40.pbtxt");
+  const std::string profiles = "profiles: \"../";
+  station_text.replace(station_text.find(profiles), profiles.size(), "profiles: \"" + kSrc + "/deploy/");
+  fs::create_directories(dir / "cfg");
+  const fs::path station = dir / "cfg" / "resume.pbtxt";
+  std::ofstream(station) << station_text << "\nautotrack { resume_within_s: 30 }\n";
   const fs::path sc = variant("fig43_sequence.pbtxt", "", dir / "cfg",
                               {{"duration_s: 230", "duration_s: 112"},
                                {"timeline { at_s: 135 label: \"augment\" mode: \"AUGMENT\" }\n", ""},
                                {"timeline { at_s: 215 label: \"after\" }\n", ""},
                                {"truth { ", "truth { signal_loss { from_s: 90 to_s: 93 } "}});
+  std::string text = read_text(sc);
+  const std::string key = "station: \"" + kSrc + "/deploy/stations/sim40.pbtxt\"";
+  text.replace(text.find(key), key.size(), "station: \"" + station.string() + "\"");
+  std::ofstream(sc) << text;
   scenario(sc.string(), dir / "run");
   const Csv st = read_csv(dir / "run" / "servo_status.csv");
   double resumed_at = NAN;

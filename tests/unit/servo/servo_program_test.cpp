@@ -281,10 +281,10 @@ TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
   EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
   EXPECT_EQ(out.cause, ms::Cause::kSignalLostProgram);
   EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
-  // The signal back (within autotrack.resume_within_s, 30 s): AUTOTRACK again by itself, on the target.
+  // The signal back: PROGRAM stays (autotrack.resume_within_s is 0 by default), on the predicts.
   for (int k = 0; k < 40; ++k) out = loop.tick(0.0, inputs);
-  EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
-  EXPECT_EQ(out.cause, ms::Cause::kAutotrackResumed);
+  EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(out.cause, ms::Cause::kSignalLostProgram);
   EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
 }
 
@@ -385,7 +385,8 @@ TEST(ServoAutotrack, TheSignalBackWithinTheWindowResumesAutotrackOnlyThen) {
 }
 
 TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
-  ClosedLoop loop;
+  ClosedLoop loop({}, 0.0, 0.1745, 0.349,
+                  [](meridian::config::Station& s) { s.mutable_autotrack()->set_resume_within_s(30); });
   bool signal = true;
   auto inputs = [&](ms::ServoInput& in) {
     in.track.tai = in.now;
@@ -403,7 +404,7 @@ TEST(ServoAutotrack, LossOfSignalWithoutPredictsHoldsThePosition) {
   EXPECT_EQ(out.mode, ms::ServoMode::kManualPosition);
   EXPECT_EQ(out.cause, ms::Cause::kSignalLostHolding);
   EXPECT_NEAR(loop.angle(0), at, 0.05e-3);
-  // The signal back within autotrack.resume_within_s: AUTOTRACK again from the hold.
+  // The signal back within autotrack.resume_within_s (set to 30 s here): AUTOTRACK again from the hold.
   signal = true;
   for (int k = 0; k < 3; ++k) out = loop.tick(0.0, inputs);
   EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
