@@ -615,7 +615,9 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   // autotrack.resume_within_s: fallen from AUTOTRACK for a loss of signal (to PROGRAM, or to a hold without
   // predicts) and nothing else since (a command, a refusal, a brake or a fault changes the mode or the
   // cause), the track error valid for kTrackBackFrames frames in a row within the window: AUTOTRACK
-  // again, bumpless as every switch into it is (its shaper follows the antenna).
+  // again. Its shaper follows the antenna, so the command moves onto the target by the track error; the
+  // loop then takes up the target's rate (AUTOTRACK feeds nothing forward), the transient that keeps this
+  // off by default.
   if (autotrack_resume_until_ != 0) {
     const bool fallen = (mode_ == ServoMode::kProgram && cause_ == Cause::kSignalLostProgram) ||
                         (mode_ == ServoMode::kManualPosition && cause_ == Cause::kSignalLostHolding);
