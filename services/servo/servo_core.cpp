@@ -235,6 +235,8 @@ void AxisLoop::reset() {
   a_.reset();
   b_.reset();
   c_.reset();
+  ff_last_rad_s_ = carry_rad_s_ = 0.0;
+  stepped_ = false;
 }
 
 double AxisLoop::step(double error_rad, double velocity_rad_s, double accel_rad_s2, double tach_v,
@@ -242,7 +244,11 @@ double AxisLoop::step(double error_rad, double velocity_rad_s, double accel_rad_
   const double lo = std::max(-limit_, lo_ma);
   const double hi = std::min(limit_, hi_ma);
   const double c_in = kp_ * error_rad;
-  const double a_in = c_.peek(c_in) + kff_ * (velocity_rad_s + tau_a_ * accel_rad_s2);
+  ff_last_rad_s_ = velocity_rad_s + tau_a_ * accel_rad_s2;
+  if (carry_rad_s_ != 0.0) c_.preset(c_.peek(c_in) + kff_ * carry_rad_s_, c_in);
+  carry_rad_s_ = 0.0;
+  stepped_ = true;
+  const double a_in = c_.peek(c_in) + kff_ * ff_last_rad_s_;
   const double b_in = kv_ * tach_v;
   const double u_raw = a_.peek(a_in) - b_.peek(b_in);
   saturated = u_raw > hi || u_raw < lo;
@@ -615,9 +621,9 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   // autotrack.resume_within_s: fallen from AUTOTRACK for a loss of signal (to PROGRAM, or to a hold without
   // predicts) and nothing else since (a command, a refusal, a brake or a fault changes the mode or the
   // cause), the track error valid for kTrackBackFrames frames in a row within the window: AUTOTRACK
-  // again. Its shaper follows the antenna, so the command moves onto the target by the track error; the
-  // loop then takes up the target's rate (AUTOTRACK feeds nothing forward), the transient that keeps this
-  // off by default.
+  // again. Its shaper follows the antenna, so the command moves onto the target by the track error, and
+  // the loop's C takes over the rate fed forward (below). Off by default: on good predicts PROGRAM is the
+  // better track than AUTOTRACK's noise response.
   if (autotrack_resume_until_ != 0) {
     const bool fallen = (mode_ == ServoMode::kProgram && cause_ == Cause::kSignalLostProgram) ||
                         (mode_ == ServoMode::kManualPosition && cause_ == Cause::kSignalLostHolding);
@@ -776,6 +782,24 @@ ServoOutput ServoCore::step(const ServoInput& in) {
     program_rate[i] = in.program.velocity_rad_s[i] + a * dt_program;
   }
 
+  // Into or out of AUTOTRACK since the loops last stepped: the feed-forward jumps (AUTOTRACK feeds
+  // nothing forward), the drive must not. Entering, C takes over the rate last fed forward; leaving for
+  // the predicts (PROGRAM, AUGMENT), it gives back their rate, which the feed-forward now carries. Left
+  // for a hold (MANUAL_POSITION, no predicts) nothing is handed over: the shaper starts at the tach's rate
+  // and decelerates, and C's rate adds to it as it did before this hand-over existed.
+  const bool was_autotrack = loop_mode_ == ServoMode::kAutotrack;
+  if (mode_ == ServoMode::kAutotrack && !was_autotrack) {
+    for (auto& l : loops_) l.hand_over(l.fed_forward_rad_s(), 0.0);
+  } else if (was_autotrack && p_.rate_feed_forward &&
+             ((mode_ == ServoMode::kProgram && program_fresh(in)) ||
+              (mode_ == ServoMode::kAugment && correction_fresh(in)))) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double rate =
+          program_rate[i] + (mode_ == ServoMode::kAugment ? in.correction.rate_rad_s[i] : 0.0);
+      loops_[i].hand_over(-rate, -in.program.accel_rad_s2[i]);
+    }
+  }
+  loop_mode_ = mode_;
   bool all_settled = true;
   int stalled = -1;
   for (std::size_t i = 0; i < 2; ++i) {

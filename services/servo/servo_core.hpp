@@ -229,6 +229,15 @@ class AxisLoop {
   double step(double error_rad, double velocity_rad_s, double accel_rad_s2, double tach_v, double lo_ma,
               double hi_ma, bool& saturated);
   void reset();
+  /// Bumpless transfer into or out of AUTOTRACK, which feeds nothing forward: at the next step C's state
+  /// moves so that its output carries K_ff (velocity + tau_A accel) more (negative: less), as a type II
+  /// loop's integrator carries the rate. Entering, C takes over what was fed forward; leaving for the
+  /// predicts, it gives back the rate they feed forward. No effect on a loop not stepped since its reset.
+  void hand_over(double velocity_rad_s, double accel_rad_s2) {
+    if (stepped_) carry_rad_s_ += velocity_rad_s + tau_a_ * accel_rad_s2;
+  }
+  /// The velocity (with tau_A accel) the last step fed forward, rad/s.
+  double fed_forward_rad_s() const { return ff_last_rad_s_; }
   /// Freeze: output zero without moving any state (stale input).
   const meridian::control::SectionFilter& a() const { return a_; }
   const meridian::control::SectionFilter& b() const { return b_; }
@@ -237,6 +246,8 @@ class AxisLoop {
  private:
   meridian::control::SectionFilter a_, b_, c_;
   double kp_ = 1.0, kv_ = 1.0, kff_ = 0.0, tau_a_ = 0.0, limit_ = 10.0;
+  double ff_last_rad_s_ = 0.0, carry_rad_s_ = 0.0;
+  bool stepped_ = false;
 };
 
 class ServoCore {
@@ -274,6 +285,7 @@ class ServoCore {
 
   ServoParams p_;
   ServoMode mode_ = ServoMode::kStandby;
+  ServoMode loop_mode_ = ServoMode::kStandby;  // the mode of the loops' last step
   ModeRequest active_{};
   std::array<AxisLoop, 2> loops_{};
   std::array<meridian::control::AxisShaper, 2> shapers_{};

@@ -288,6 +288,50 @@ TEST(ServoAutotrack, ClosesOnTheTrackErrorCoastsAFadeThenFallsBackToPredicts) {
   EXPECT_NEAR(loop.angle(0), target, 0.05e-3);
 }
 
+TEST(ServoAutotrack, TheRateIsHandedOverEnteringAndLeavingAutotrackSoTheAntennaStaysOnTheTarget) {
+  // A target crossing axis 1 at 10 mrad/s, the predicts and the receiver's error both exact. PROGRAM feeds
+  // the rate forward; AUTOTRACK feeds nothing forward, its loop's integrator carries the rate. Entering
+  // AUTOTRACK the integrator takes over the rate that was fed forward, and falling back to the predicts it
+  // gives it back, so neither switch lets the antenna fall behind or run ahead of the target.
+  ClosedLoop loop;
+  const double rate = 10e-3;
+  Program prog;
+  prog.pos = [&](double t) { return 0.1745 + rate * t; };
+  prog.vel = [&](double) { return rate; };
+  prog.acc = [](double) { return 0.0; };
+  bool signal = true;
+  double worst = 0.0;
+  auto inputs = [&](ms::ServoInput& in) {
+    prog(in);
+    in.track.tai = in.now;
+    in.track.valid = signal;
+    for (std::size_t i = 0; i < 2; ++i)
+      in.track.error_rad[i] = in.program.position_rad[i] - in.axis[i].angle_rad;
+    worst = std::max(worst, std::abs(in.track.error_rad[0]));
+  };
+  ASSERT_EQ(loop.request(ms::ServoMode::kProgram), std::nullopt);
+  for (int k = 0; k < 200; ++k) loop.tick(0.0, inputs);
+  worst = 0.0;
+  for (int k = 0; k < 20; ++k) loop.tick(0.0, inputs);
+  const double in_program = worst;
+  ASSERT_EQ(loop.request(ms::ServoMode::kAutotrack), std::nullopt);
+  worst = 0.0;
+  ms::ServoOutput out;
+  for (int k = 0; k < 100; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kAutotrack);
+  const double entering = worst;
+  signal = false;
+  worst = 0.0;
+  for (int k = 0; k < 60; ++k) out = loop.tick(0.0, inputs);
+  EXPECT_EQ(out.mode, ms::ServoMode::kProgram);
+  EXPECT_EQ(out.cause, ms::Cause::kSignalLostProgram);
+  const double leaving = worst;
+  std::printf("worst |target - encoder|: PROGRAM %.4f mrad, entering AUTOTRACK %.4f, leaving %.4f\n",
+              in_program * 1e3, entering * 1e3, leaving * 1e3);
+  EXPECT_LT(entering, 0.05e-3);
+  EXPECT_LT(leaving, 0.05e-3);
+}
+
 // AUTOTRACK fallen to PROGRAM for a loss of signal (a fade, the autotrack process frozen or restarted)
 // enters AUTOTRACK again by itself on three valid track errors in a row within autotrack.resume_within_s,
 // bumplessly, unless the operator commanded something meanwhile. After the window, on fewer valid frames,
