@@ -9,6 +9,7 @@
 #include "clockPubSubTypes.h"
 #include "config/station.hpp"
 #include "dds/participant.hpp"
+#include "node/cli.hpp"
 #include "node/stop.hpp"
 #include "time/loop_stats.hpp"
 
@@ -53,7 +54,7 @@ int main(int argc, char** argv) {
   app.add_option("--interval-ms", interval_ms,
                  "between round trips (default 1; the loop's period to compare at its cadence)")
       ->check(CLI::Range(0.0, 1000.0));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   meridian::node::install_stop();
   meridian::dds::Participant p(profiles, static_cast<std::uint32_t>(domain), "pingpong-" + role);
   const bool ping = role == "ping";

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dds/participant.hpp"
+#include "node/cli.hpp"
 #include "security/security.hpp"
 
 namespace md = meridian::dds;
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--security", security, "a security directory (meridianctl security init); none: plain");
   app.add_option("--domain", domain)->required();
   app.add_option("--count", count)->check(CLI::Range(1, 1000));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   Stats create, match;
   for (int i = 0; i < count; ++i) {
     const auto props = [&](const char* id) {
@@ -42,13 +43,13 @@ int main(int argc, char** argv) {
                               : meridian::security::participant_properties(security, id);
     };
     const auto t0 = clk::now();
-    auto a = std::make_unique<md::Participant>(profiles, static_cast<std::uint32_t>(domain), "bench-a", "", "",
-                                               props("meridian-monitor"));
+    auto a = std::make_unique<md::Participant>(profiles, static_cast<std::uint32_t>(domain), "bench-a", "",
+                                               "", props("meridian-monitor"));
     auto ra = a->reader<md::topic::ServiceState>();
     auto wa = a->writer<md::topic::ServiceState>();
     const auto t1 = clk::now();
-    auto b = std::make_unique<md::Participant>(profiles, static_cast<std::uint32_t>(domain), "bench-b", "", "",
-                                               props("meridian-servo"));
+    auto b = std::make_unique<md::Participant>(profiles, static_cast<std::uint32_t>(domain), "bench-b", "",
+                                               "", props("meridian-servo"));
     auto wb = b->writer<md::topic::ServiceState>();
     auto rb = b->reader<md::topic::ServiceState>();
     const auto t2 = clk::now();
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"security\": %s, \"count\": %d, \"create_s\": {\"p50\": %.6f, \"max\": %.6f}, "
       "\"match_s\": {\"p50\": %.6f, \"max\": %.6f}}\n",
-      security.empty() ? "false" : "true", count, create.pct(0.5), create.pct(1.0), match.pct(0.5), match.pct(1.0));
+      security.empty() ? "false" : "true", count, create.pct(0.5), create.pct(1.0), match.pct(0.5),
+      match.pct(1.0));
   return 0;
 }

@@ -11,14 +11,17 @@
 
 #include "astro/elements.hpp"
 #include "astro/sgp4.hpp"
+#include "node/cli.hpp"
 #include "predict_core.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"sgp4_batch: SGP4/SDP4 throughput on N element sets over S seconds at 1 s (prints JSON)"};
   int sets_wanted = 2000, seconds = 86400;
-  app.add_option("sets", sets_wanted, "element sets (the verification set's 33, shifted)")->check(CLI::Range(1, 1000000));
-  app.add_option("seconds", seconds, "seconds from epoch, one propagation each")->check(CLI::Range(1, 100000000));
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("sets", sets_wanted, "element sets (the verification set's 33, shifted)")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("seconds", seconds, "seconds from epoch, one propagation each")
+      ->check(CLI::Range(1, 100000000));
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   const auto base =
       meridian::astro::load_tle("/usr/lib/python3/dist-packages/sgp4/SGP4-VER.TLE", {false, true});
   std::vector<meridian::astro::Sgp4> sats;

@@ -23,6 +23,7 @@
 #include "dds/participant.hpp"
 #include "diag/burst_analysis.hpp"
 #include "idl_json.hpp"
+#include "node/cli.hpp"
 #include "node/node.hpp"
 #include "node/stop.hpp"
 #include "pass_report.hpp"
@@ -904,7 +905,7 @@ int main(int argc, char** argv) {
   ca->add_flag("--markdown", ca_md, "docs/topics.md");
 
   app.get_option("--domain")->check(CLI::Range(0, static_cast<int>(meridian::dds::kMaxDomain)));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   meridian::node::install_stop();
   if (*de) return design(lat, dec, error, omega, motor, design_json);
   sa.station_path = station_path;

@@ -1,6 +1,8 @@
 // The service skeleton.
 #include "node/node.hpp"
 
+#include "node/cli.hpp"
+
 #include "security/security.hpp"
 
 #include "config/deployment.hpp"
@@ -442,11 +444,7 @@ Main::Main(std::string binary, std::string description, Features features)
 }
 
 int Main::run(int argc, char** argv, const std::function<int(Node&)>& body) {
-  try {
-    app_.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app_.exit(e);
-  }
+  if (const int rc = parse_command_line(app_, argc, argv); rc >= 0) return rc;
   spdlog::set_level(spdlog::level::from_str(options_.log_level));
   // Before any thread exists (the stop handler's, Fast DDS's): they inherit the policy and the CPU set.
   if (!cpus_.empty()) realtime_.cpus = parse_cpu_list(cpus_);

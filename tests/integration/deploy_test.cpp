@@ -172,6 +172,9 @@ TEST(Deploy, SystemdUnitsOfAHostAreWrittenAndSystemdAcceptsThem) {
   EXPECT_NE(read_text(dir / "units" / "meridian-sim40-servo.service")
                 .find("ExecStart=" + kBin + "/meridian-servo --station " + st.string()),
             std::string::npos);
+  // A bad command line (exit 2) is not restarted.
+  EXPECT_NE(read_text(dir / "units" / "meridian-sim40-servo.service").find("RestartPreventExitStatus=2\n"),
+            std::string::npos);
   const CmdResult bad = run(kBin + "/meridianctl --station " + st.string() +
                             " deploy systemd --host ops --out " + (dir / "x").string());
   EXPECT_EQ(bad.rc, 1) << bad.out;

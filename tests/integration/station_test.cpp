@@ -309,6 +309,45 @@ TEST(Station, BadStationFileIsRefusedBeforeAnythingStarts) {
   EXPECT_NE(far.rc, 0);
   EXPECT_NE(far.out.find("--domain"), std::string::npos) << far.out;
   EXPECT_NE(far.out.find("300"), std::string::npos) << far.out;
+  EXPECT_EQ(far.rc, 2) << far.out;
+}
+
+TEST(Station, EveryBinaryExitsTwoOnABadCommandLineNamingTheOptionAndZeroOnHelp) {
+  // Exit 2 is a usage error for a script, a supervisor and systemd's RestartPreventExitStatus, never
+  // CLI11's own 104-109; --help is 0.
+  const std::vector<std::string> binaries = {
+      "meridian-sim",      "meridian-gateway",   "meridian-servo",     "meridian-predict",
+      "meridian-pointing", "meridian-autotrack", "meridian-augment",   "meridian-monitor",
+      "meridian-recorder", "meridian-web",       "meridian-launcher",  "meridian-discovery",
+      "meridian-scenario", "meridian-faults",    "meridian-soak",      "meridianctl",
+      "dds_pingpong",      "sgp4_batch",         "participant_startup"};
+  for (const auto& exe : binaries) {
+    // CLI11 names a missing required option before an unknown one.
+    const CmdResult unknown = run(kBin + "/" + exe + " --no-such-option");
+    EXPECT_EQ(unknown.rc, 2) << exe << ": " << unknown.out;
+    EXPECT_TRUE(unknown.out.find("--no-such-option") != std::string::npos ||
+                unknown.out.find("is required") != std::string::npos)
+        << exe << ": " << unknown.out;
+    EXPECT_EQ(run(kBin + "/" + exe + " --help").rc, 0) << exe;
+    if (exe.find("meridian-") != 0 || exe == "meridian-scenario" || exe == "meridian-soak") continue;
+    // Every other meridian-* needs only the station file.
+    const CmdResult extra =
+        run(kBin + "/" + exe + " --station " + kSrc + "/deploy/stations/sim40.pbtxt --no-such-option");
+    EXPECT_EQ(extra.rc, 2) << exe << ": " << extra.out;
+    EXPECT_NE(extra.out.find("--no-such-option"), std::string::npos) << exe << ": " << extra.out;
+  }
+  const std::vector<std::pair<std::string, std::string>> bad_values = {
+      {"meridian-servo --rate-hz abc", "--rate-hz"},
+      {"meridian-servo --rate-hz 0", "--rate-hz"},
+      {"meridian-faults --mode FOO", "--mode"},
+      {"meridianctl predict --star 1,2 --from x --to y --step abc", "--step"}};
+  for (const auto& [command, option] : bad_values) {
+    const CmdResult r = run(kBin + "/" + command);
+    EXPECT_EQ(r.rc, 2) << command << ": " << r.out;
+    EXPECT_NE(r.out.find(option), std::string::npos) << command << ": " << r.out;
+  }
+  const CmdResult nosub = run(kBin + "/meridianctl");
+  EXPECT_EQ(nosub.rc, 2) << nosub.out;
 }
 
 TEST(Station, AnAntennasSamplesStayWithinItsPartition) {

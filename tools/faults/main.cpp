@@ -41,6 +41,7 @@
 #include "config/station.hpp"
 #include "launch/launcher.hpp"
 #include "launch/lease.hpp"
+#include "node/cli.hpp"
 #include "time/clock.hpp"
 #include "time/tai.hpp"
 
@@ -716,7 +717,7 @@ int main(int argc, char** argv) {
                  "what the station tracks the star in: PROGRAM (the predicts), AUTOTRACK or AUGMENT (the "
                  "sim's receiver signal from the star)")
       ->check(CLI::IsMember({"PROGRAM", "AUTOTRACK", "AUGMENT"}));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   for (const auto& c : opt.cases) {
     const auto colon = c.find(':');
     if (colon == std::string::npos || !find_fault(c.substr(colon + 1))) {

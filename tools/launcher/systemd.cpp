@@ -86,6 +86,8 @@ std::map<std::string, std::string> systemd_units(const meridian::config::Station
     if (!paths.working_dir.empty()) u << "WorkingDirectory=" << word(paths.working_dir) << "\n";
     if (!paths.user.empty()) u << "User=" << paths.user << "\n";
     u << "Restart=on-failure\n"
+      << "# Exit 2 is a bad command line (every Meridian binary): a restart would not cure it.\n"
+      << "RestartPreventExitStatus=2\n"
       << "RestartSec=" << sv.restart_min_s() << "\n"
       << "KillSignal=SIGTERM\n"
       << "TimeoutStopSec=5\n";

@@ -8,6 +8,7 @@
 
 #include "config/text_proto.hpp"
 #include "launch/launcher.hpp"
+#include "node/cli.hpp"
 #include "node/stop.hpp"
 #include "plan.hpp"
 #include "report.hpp"
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   app.add_option("--receiver-noise-mrad", opt.noise_override_mrad,
                  "overrides the receiver noise (compare_modes runs)")
       ->check(CLI::Range(0.0, 1000.0));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   meridian::node::install_stop();
   try {
     auto plan = meridian::scenario::load_plan(scenario_path, track_mode);

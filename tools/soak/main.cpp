@@ -30,6 +30,7 @@
 #include "astro/sgp4.hpp"
 #include "astro/topocentric.hpp"
 #include "config/station.hpp"
+#include "node/cli.hpp"
 #include "time/tai.hpp"
 
 namespace fs = std::filesystem;
@@ -547,7 +548,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--record", opt.record,
                "record every topic (MCAP; several GB for a day) and restart the recorder too");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
   if (!opt.start_utc.empty()) {
     try {
       meridian::time::parse_iso_utc(opt.start_utc);
