@@ -8,7 +8,7 @@
 int main(int argc, char** argv) {
   // The sim's --clock is its own: in lockstep it is the time master, so its node runs no clock reader.
   meridian::node::Main m("meridian-sim", "simulated antenna behind the hardware protocol",
-                         {.rate = true, .realtime = true});
+                         {.rate = true, .realtime = true, .restart_after_freeze = false});
   meridian::sim::SimOptions opt;
   std::string clock = "sim";
   std::vector<double> initial;

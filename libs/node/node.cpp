@@ -2,6 +2,7 @@
 #include "node/node.hpp"
 
 #include "node/cli.hpp"
+#include "node/freeze_watch.hpp"
 
 #include "security/security.hpp"
 
@@ -459,10 +460,19 @@ int Main::run(int argc, char** argv, const std::function<int(Node&)>& body) {
     spdlog::info("{}: {} domain {} {}, {}", options_.binary, node.antenna(), node.domain(),
                  node.clock().lockstep() ? "lockstep" : "real time", options_.realtime.summary());
     if (features_.realtime) node.stats().set_extra("realtime", options_.realtime.json());
+    std::unique_ptr<FreezeWatch> freeze;
+    if (features_.restart_after_freeze) {
+      const auto& d = node.participant().raw()->get_qos().wire_protocol().builtin.discovery_config;
+      const auto secs = [](const eprosima::fastrtps::Duration_t& t) { return t.seconds + t.nanosec * 1e-9; };
+      const double lease = secs(d.leaseDuration), announce = secs(d.leaseDuration_announcementperiod);
+      if (lease > announce && lease < 3600.0)
+        freeze = std::make_unique<FreezeWatch>(options_.binary, lease - announce, supervised());
+    }
     const int rc = body(node);
-    node.state().set(msg::SERVICE_STOPPED, "stopped");
+    node.state().set(msg::SERVICE_STOPPED,
+                     freeze && freeze->tripped() ? "stopped to start afresh" : "stopped");
     node.finish();
-    return rc;
+    return freeze && freeze->tripped() ? kExitRestart : rc;
   } catch (const std::exception& e) {
     spdlog::error("{}: {}", options_.binary, e.what());
     return 1;

@@ -297,6 +297,9 @@ struct Features {
   // of several antennas its participant reads and writes every antenna's partition. Every other process
   // serves one antenna, and takes --antenna where the station has several.
   bool station_wide = false;
+  // Stopped or starved whole beyond its DDS lease, the process stops to be started afresh when supervised
+  // (node/freeze_watch.hpp). Not the sim (its restart is the antenna's) nor the launcher (its children's).
+  bool restart_after_freeze = true;
 };
 
 /// The name in discovery and the ServiceState key of a process that runs once per host (the launcher,

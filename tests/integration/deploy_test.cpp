@@ -172,7 +172,10 @@ TEST(Deploy, SystemdUnitsOfAHostAreWrittenAndSystemdAcceptsThem) {
   EXPECT_NE(read_text(dir / "units" / "meridian-sim40-servo.service")
                 .find("ExecStart=" + kBin + "/meridian-servo --station " + st.string()),
             std::string::npos);
-  // A bad command line (exit 2) is not restarted.
+  // Supervised (node/freeze_watch.hpp), and a bad command line (exit 2) is not restarted.
+  EXPECT_NE(
+      read_text(dir / "units" / "meridian-sim40-servo.service").find("Environment=MERIDIAN_SUPERVISED=1\n"),
+      std::string::npos);
   EXPECT_NE(read_text(dir / "units" / "meridian-sim40-servo.service").find("RestartPreventExitStatus=2\n"),
             std::string::npos);
   const CmdResult bad = run(kBin + "/meridianctl --station " + st.string() +
@@ -413,6 +416,43 @@ void expect_moved_alone(const std::string& ctl, const std::string& mover, double
   for (int i = 0; i < 2; ++i)
     EXPECT_NEAR(still["axis"][i].value("angle_rad", 0.0), other0["axis"][i].value("angle_rad", 0.0), 1e-4)
         << i;
+}
+
+TEST(Deploy, AProcessStoppedBeyondItsLeaseStartsAfreshUnderItsLauncher) {
+  // SIGSTOP for 5 s, longer than the participant's lease less an announcement (5 - 1 s), but within the
+  // launcher's watchdog (10 s): on SIGCONT the process finds the gap, says why, exits 75, and the launcher
+  // starts it again, so that its peers discover a new participant (node/freeze_watch.hpp).
+  meridian::launch::DomainLease lease = meridian::launch::DomainLease::acquire();
+  const fs::path dir = out_dir("deploy_freeze");
+  const std::string port = std::to_string(meridian::launch::free_tcp_port());
+  const fs::path st = placed_station(dir, port,
+                                     std::string(kLoopPlacements) +
+                                         "placement { process: \"meridian-predict\" host: \"local\" }\n"
+                                         "supervision { restart_min_s: 0.2 }\n");
+  meridian::launch::Launcher procs;
+  start_launcher(procs, st, dir, lease.domain());
+  ASSERT_TRUE(eventually(30, [&] { return children_of(st).count("meridian-predict") > 0; }))
+      << read_text(dir / "launcher.log");
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const pid_t predict = children_of(st).at("meridian-predict");
+  kill(predict, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  kill(predict, SIGCONT);
+  ASSERT_TRUE(eventually(20, [&] {
+    const auto c = children_of(st);
+    return c.count("meridian-predict") && c.at("meridian-predict") != predict;
+  })) << read_text(dir / "launcher.log");
+  const std::string log = read_text(dir / "launcher.log");
+  EXPECT_NE(log.find("meridian-predict exit code 75: it asks to be started afresh"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("alive but silent"), std::string::npos) << log;  // not the watchdog's kill
+  const std::string plog = read_text(dir / "logs" / "meridian-predict.log");
+  EXPECT_NE(plog.find("beyond its DDS lease less an announcement (4.0 s)"), std::string::npos) << plog;
+  EXPECT_NE(plog.find("stopping with exit 75 to be started afresh by its supervisor"), std::string::npos)
+      << plog;
+  // The servo, never stopped, ran on.
+  EXPECT_EQ(log.find("meridian-servo exit"), std::string::npos) << log;
+  stop_launchers(procs, st);
 }
 
 TEST(Deploy, TheLauncherStartsEachAntennasProcessesRestartsAKilledOneAndStopsAFailingOne) {

@@ -25,6 +25,7 @@
 
 #include "config/station.hpp"
 #include "launch/launcher.hpp"
+#include "node/freeze_watch.hpp"
 #include "node/node.hpp"
 #include "node/stop.hpp"
 #include "supervisor.hpp"
@@ -101,12 +102,15 @@ fs::path own_dir() {
 int main(int argc, char** argv) {
   meridian::node::Main m(meridian::node::per_host_name("meridian-launcher", argc, argv),
                          "starts, supervises and stops the station's processes placed on this host",
-                         {.station_wide = true});
+                         {.station_wide = true, .restart_after_freeze = false});
   std::string bin_dir, log_dir, run_dir = "/tmp/meridian-run";
   m.cli().add_option("--bin-dir", bin_dir, "where the station's binaries are (default: beside this one)");
   m.cli().add_option("--log-dir", log_dir, "one log file per process (default: /tmp/meridian-STATION-HOST)");
   m.cli().add_option("--run-dir", run_dir, "its pid file, STATION.HOST.pid, while it runs (./meridian down)");
   return m.run(argc, argv, [&](meridian::node::Node& node) {
+    // Its children know they are supervised: one stopped beyond its DDS lease exits to be started afresh
+    // (node/freeze_watch.hpp).
+    setenv("MERIDIAN_SUPERVISED", "1", 1);
     const auto& st = node.station();
     char hn[256] = {};
     gethostname(hn, sizeof hn - 1);
@@ -310,8 +314,16 @@ int main(int argc, char** argv) {
         }
         if (s.proc->alive()) continue;
         const std::string how = s.proc->exit() ? s.proc->exit()->text() : "ended";
-        s.restart_at = s.policy.ended(s.started, t);
         changed = true;
+        if (s.proc->exit() && s.proc->exit()->exited &&
+            s.proc->exit()->code == meridian::node::kExitRestart) {
+          s.restart_at = s.policy.afresh(t);
+          spdlog::warn(
+              "{} {}: it asks to be started afresh (stopped beyond its DDS lease); restart in {:.1f} s",
+              s.proc->name(), how, *s.restart_at - t);
+          continue;
+        }
+        s.restart_at = s.policy.ended(s.started, t);
         const std::string code = crash_code(s.service);
         if (!s.restart_at) {
           s.given_up = true;

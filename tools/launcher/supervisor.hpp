@@ -56,6 +56,10 @@ class RestartPolicy {
   /// The process ended at `now`, having started at `started`. Returns when to start it again, or nothing
   /// when it is in a crash loop (the restarts stop until reset()).
   std::optional<double> ended(double started, double now);
+  /// The process ended asking to be started afresh (node::kExitRestart, 75: it was stopped beyond its DDS
+  /// lease). Not a crash: started again after restart_min_s, neither counted toward a crash loop nor
+  /// lengthening the back-off.
+  double afresh(double now) const { return now + s_.restart_min_s(); }
   /// A crash loop's text: "N exits within W s".
   std::string why() const;
   bool looping() const { return looping_; }

@@ -83,6 +83,8 @@ std::map<std::string, std::string> systemd_units(const meridian::config::Station
       u << " --realtime " << prio << " --lock-memory";
     }
     u << "\n";
+    // Supervised: a process stopped beyond its DDS lease exits to be started afresh (node/freeze_watch.hpp).
+    u << "Environment=MERIDIAN_SUPERVISED=1\n";
     if (!paths.working_dir.empty()) u << "WorkingDirectory=" << word(paths.working_dir) << "\n";
     if (!paths.user.empty()) u << "User=" << paths.user << "\n";
     u << "Restart=on-failure\n"

@@ -72,12 +72,17 @@ TEST(Launcher, AHostStartsItsProcessesInTheStationsOrderWithTheirArguments) {
   EXPECT_TRUE(ml::plan_host(three_hosts(), "tools", "f", 0).empty());
 }
 
-TEST(Launcher, RestartsBackOffDoublingAndACrashLoopStopsThem) {
+meridian::config::Supervision supervision(unsigned crash_loop_exits) {
   meridian::config::Supervision s;
   s.set_restart_min_s(0.5);
   s.set_restart_max_s(3);
-  s.set_crash_loop_exits(5);
+  s.set_crash_loop_exits(crash_loop_exits);
   s.set_crash_loop_window_s(60);
+  return s;
+}
+
+TEST(Launcher, RestartsBackOffDoublingAndACrashLoopStopsThem) {
+  const auto s = supervision(5);
   ml::RestartPolicy p(s);
   EXPECT_DOUBLE_EQ(*p.ended(0, 1), 1.5);
   EXPECT_DOUBLE_EQ(*p.ended(1.5, 2), 3.0);
@@ -91,6 +96,17 @@ TEST(Launcher, RestartsBackOffDoublingAndACrashLoopStopsThem) {
   // Exits far apart are no loop, and a long run starts the back-off again.
   ml::RestartPolicy q(s);
   for (int k = 0; k < 10; ++k) EXPECT_DOUBLE_EQ(*q.ended(100.0 * k, 100.0 * k + 90), 100.0 * k + 90.5);
+}
+
+TEST(Launcher, AProcessAskingToStartAfreshIsNoCrash) {
+  // Exit 75 (stopped beyond its DDS lease): started again after restart_min_s every time, however often,
+  // and the crash history is left as it was.
+  ml::RestartPolicy p(supervision(3));
+  EXPECT_DOUBLE_EQ(*p.ended(0, 1), 1.5);
+  for (int k = 0; k < 10; ++k) EXPECT_DOUBLE_EQ(p.afresh(2.0 + k), 2.5 + k);
+  EXPECT_FALSE(p.looping());
+  EXPECT_DOUBLE_EQ(*p.ended(12, 13), 14.0);   // the second crash: the back-off doubles from the first
+  EXPECT_FALSE(p.ended(14, 15).has_value());  // the third crash within 60 s is the loop
 }
 
 TEST(Launcher, TheWatchdogJudgesAProcessOnlyOnceHeardAndFrozenAfterItsTimeoutOfSilence) {

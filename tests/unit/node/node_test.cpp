@@ -12,6 +12,7 @@
 
 #include "dds/participant.hpp"
 #include "launch/lease.hpp"
+#include "node/freeze_watch.hpp"
 #include "node/loop_clock.hpp"
 #include "node/realtime.hpp"
 #include "node/stop.hpp"
@@ -220,6 +221,15 @@ TEST(LastSample, AReaderThatMatchesLateGetsTheNewestStreamSample) {
     return have;
   }));
   EXPECT_EQ(got.tick(), 42u);
+}
+
+TEST(GapJudge, AGapIsALookLaterThanItsPeriodByTheThresholdOrMore) {
+  mn::GapJudge j(0.2, 4.0);
+  EXPECT_EQ(j.look(100.0), 0.0);  // the first look has nothing before it
+  for (double t = 100.2; t < 110.0; t += 0.2) EXPECT_EQ(j.look(t), 0.0) << t;
+  EXPECT_EQ(j.look(113.8), 0.0);          // 3.6 s late: within
+  EXPECT_NEAR(j.look(118.4), 4.4, 1e-9);  // stopped for 4.6 s between two looks
+  EXPECT_EQ(j.look(118.6), 0.0);
 }
 
 TEST(Realtime, CpuListsAreParsedOrRefusedNamingTheBadElement) {
