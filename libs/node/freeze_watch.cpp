@@ -20,7 +20,13 @@ double now_s() {
 
 bool supervised() {
   const char* v = std::getenv("MERIDIAN_SUPERVISED");
-  return v && std::strcmp(v, "1") == 0;
+  if (!v || !*v || std::strcmp(v, "0") == 0) return false;
+  if (std::strcmp(v, "1") == 0) return true;
+  spdlog::warn(
+      "MERIDIAN_SUPERVISED is '{}': only 1 (a supervisor restarts this process) and 0 mean anything; "
+      "taken as 0",
+      v);
+  return false;
 }
 
 FreezeWatch::FreezeWatch(std::string binary, double threshold_s, bool restart)
@@ -41,19 +47,14 @@ void FreezeWatch::run() {
     std::this_thread::sleep_for(kLook);
     const double gap = judge.look(now_s());
     if (gap <= 0.0) continue;
-    if (!restart_) {
-      spdlog::error(
-          "{}: did not run for {:.1f} s (stopped or starved), beyond its DDS lease less an announcement "
-          "({:.1f} s): its peers may have dropped it while it kept them, and may never send it their samples "
-          "again (docs/reliability.md); restart it",
-          binary_, gap, threshold_s_);
-      continue;
-    }
     spdlog::error(
         "{}: did not run for {:.1f} s (stopped or starved), beyond its DDS lease less an announcement "
         "({:.1f} s): its peers may have dropped it while it kept them, and may never send it their samples "
-        "again (docs/reliability.md); stopping with exit {} to be started afresh by its supervisor",
-        binary_, gap, threshold_s_, kExitRestart);
+        "again (docs/reliability.md); {}",
+        binary_, gap, threshold_s_,
+        restart_ ? fmt::format("stopping with exit {} to be started afresh by its supervisor", kExitRestart)
+                 : std::string("restart it"));
+    if (!restart_) continue;
     tripped_ = true;
     request_stop();
     return;

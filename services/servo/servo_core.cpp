@@ -245,7 +245,7 @@ double AxisLoop::step(double error_rad, double velocity_rad_s, double accel_rad_
   const double hi = std::min(limit_, hi_ma);
   const double c_in = kp_ * error_rad;
   ff_last_rad_s_ = velocity_rad_s + tau_a_ * accel_rad_s2;
-  if (carry_rad_s_ != 0.0) c_.preset(c_.peek(c_in) + kff_ * carry_rad_s_, c_in);
+  if (carry_rad_s_ != 0.0 && kff_ != 0.0) c_.preset(c_.peek(c_in) + kff_ * carry_rad_s_, c_in);
   carry_rad_s_ = 0.0;
   stepped_ = true;
   const double a_in = c_.peek(c_in) + kff_ * ff_last_rad_s_;
@@ -790,9 +790,8 @@ ServoOutput ServoCore::step(const ServoInput& in) {
   const bool was_autotrack = loop_mode_ == ServoMode::kAutotrack;
   if (mode_ == ServoMode::kAutotrack && !was_autotrack) {
     for (auto& l : loops_) l.hand_over(l.fed_forward_rad_s(), 0.0);
-  } else if (was_autotrack && p_.rate_feed_forward &&
-             ((mode_ == ServoMode::kProgram && program_fresh(in)) ||
-              (mode_ == ServoMode::kAugment && correction_fresh(in)))) {
+  } else if (was_autotrack && ((mode_ == ServoMode::kProgram && program_fresh(in)) ||
+                               (mode_ == ServoMode::kAugment && correction_fresh(in)))) {
     for (std::size_t i = 0; i < 2; ++i) {
       const double rate =
           program_rate[i] + (mode_ == ServoMode::kAugment ? in.correction.rate_rad_s[i] : 0.0);

@@ -232,6 +232,22 @@ TEST(GapJudge, AGapIsALookLaterThanItsPeriodByTheThresholdOrMore) {
   EXPECT_EQ(j.look(118.6), 0.0);
 }
 
+TEST(FreezeWatch, OnlyOneAndZeroOfMeridianSupervisedMeanAnything) {
+  const char* before = std::getenv("MERIDIAN_SUPERVISED");
+  const std::string kept = before ? before : "";
+  unsetenv("MERIDIAN_SUPERVISED");
+  EXPECT_FALSE(mn::supervised());
+  for (const auto& [value, supervised] : std::vector<std::pair<const char*, bool>>{
+           {"1", true}, {"0", false}, {"", false}, {"yes", false}, {"11", false}}) {
+    setenv("MERIDIAN_SUPERVISED", value, 1);
+    EXPECT_EQ(mn::supervised(), supervised) << value;
+  }
+  if (before)
+    setenv("MERIDIAN_SUPERVISED", kept.c_str(), 1);
+  else
+    unsetenv("MERIDIAN_SUPERVISED");
+}
+
 TEST(Realtime, CpuListsAreParsedOrRefusedNamingTheBadElement) {
   using meridian::node::parse_cpu_list;
   EXPECT_EQ(parse_cpu_list("1"), (std::vector<int>{1}));
