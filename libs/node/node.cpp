@@ -27,6 +27,9 @@ namespace meridian::node {
 namespace msg = meridian::msg;
 
 namespace {
+/// Loop samples kept for the percentiles: 83 minutes at 20 Hz, 8 at 200 Hz.
+constexpr std::size_t kLoopWindow = 100000;
+
 std::string host_name() {
   char buf[256] = {};
   if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
@@ -98,8 +101,9 @@ LoopStats::LoopStats(meridian::dds::Participant& participant, const std::string&
     : participant_(participant),
       writer_(participant.writer<meridian::dds::topic::LoopStats>()),
       clock_(clock),
-      compute_(100000),
-      jitter_(100000),
+      compute_(kLoopWindow),
+      jitter_(kLoopWindow),
+      scratch_(kLoopWindow),
       lockstep_(lockstep) {
   sample_.antenna(antenna);
   sample_.service(service);
@@ -119,9 +123,9 @@ void LoopStats::maybe_publish(bool force) {
   const auto now = std::chrono::steady_clock::now();
   if (!force && now - published_ < std::chrono::seconds(1)) return;
   published_ = now;
-  // Percentiles sort a copy: about once a second, outside the tick's own work.
-  const auto c = compute_.summary();
-  const auto j = jitter_.summary();
+  // Percentiles by selection in the kept scratch: about once a second, outside the tick's own work.
+  const auto c = compute_.summary(scratch_);
+  const auto j = jitter_.summary(scratch_);
   sample_.tai_ns(clock_.now());
   sample_.seq(sample_.seq() + 1);
   sample_.iterations(iterations_);
@@ -140,8 +144,10 @@ void LoopStats::maybe_publish(bool force) {
 
 std::string LoopStats::json() const {
   return "{\"iterations\":" + std::to_string(iterations_) +
-         ",\"lockstep\":" + (lockstep_ ? "true" : "false") + ",\"compute\":" + compute_.json() +
-         ",\"jitter\":" + jitter_.json() + ",\"overruns\":" + std::to_string(clock_.overruns()) +
+         ",\"lockstep\":" + (lockstep_ ? "true" : "false") +
+         ",\"compute\":" + meridian::time::DurationSamples::json(compute_.summary(scratch_)) +
+         ",\"jitter\":" + meridian::time::DurationSamples::json(jitter_.summary(scratch_)) +
+         ",\"overruns\":" + std::to_string(clock_.overruns()) +
          ",\"late_inputs\":" + std::to_string(late_inputs_) +
          ",\"lockstep_expired\":" + std::to_string(clock_.counters().expired) +
          ",\"peer_lost\":" + std::to_string(clock_.counters().peer_lost) +

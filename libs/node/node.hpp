@@ -199,6 +199,9 @@ class LoopStats {
   const LoopClock& clock_;
   meridian::msg::LoopStats sample_;
   meridian::time::DurationSamples compute_, jitter_;
+  /// Where the percentiles are worked out, allocated and touched here: once a second, and in a run of
+  /// days, the summaries allocate nothing and the resident memory does not step when the window fills.
+  mutable std::vector<double> scratch_;
   std::chrono::steady_clock::time_point started_{}, published_{};
   std::uint64_t iterations_ = 0, late_inputs_ = 0;
   bool lockstep_;

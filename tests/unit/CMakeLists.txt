@@ -14,7 +14,7 @@ meridian_unit_test(config_test config/station_test.cpp)
 target_link_libraries(config_test PRIVATE meridian_config)
 target_compile_definitions(config_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-meridian_unit_test(time_test time/tai_test.cpp)
+meridian_unit_test(time_test time/tai_test.cpp time/loop_stats_test.cpp)
 target_link_libraries(time_test PRIVATE meridian_time)
 
 meridian_unit_test(sim_test sim/plant_test.cpp sim/receiver_test.cpp sim/true_target_test.cpp)

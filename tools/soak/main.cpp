@@ -46,6 +46,9 @@ struct Options {
          rss_growth_kb = 1024.0;  // the reference pass: under 0.2 max
   double min_el_deg = 15.0;
   bool record = false;
+  /// The processes killed and started again in turn, one an hour (empty: predict and the monitor, and the
+  /// recorder with --record).
+  std::vector<std::string> restart;
 };
 
 /// Circumpolar at mid-northern latitudes, tracked between passes in turn (ICRS, degrees).
@@ -240,8 +243,9 @@ class Soak {
     // Every hour: the mains 5 % low for 5 minutes (the monitor's power alarm), and a process killed and
     // started again 5 s later, outside passes.
     const std::vector<std::string> restarted =
-        opt_.record ? std::vector<std::string>{"meridian-predict", "meridian-monitor", "meridian-recorder"}
-                    : std::vector<std::string>{"meridian-predict", "meridian-monitor"};
+        !opt_.restart.empty() ? opt_.restart
+        : opt_.record ? std::vector<std::string>{"meridian-predict", "meridian-monitor", "meridian-recorder"}
+                      : std::vector<std::string>{"meridian-predict", "meridian-monitor"};
     for (int h = 0; h < static_cast<int>(std::floor(opt_.sim_hours + 1e-9)); ++h) {
       const double f = after_passes(h * 3600.0 + 1500.0);
       if (f + 300 < span_s - 60) {
@@ -363,7 +367,6 @@ class Soak {
     // Passes, from every servo tick between AOS and LOS.
     const auto status = read_status(run_dir / "servo_status.csv");
     json passes = json::array();
-    double first_los = passes_.empty() ? 600.0 : passes_.front().los_s;
     for (std::size_t i = 0; i < passes_.size(); ++i) {
       const auto& p = passes_[i];
       const std::string label = "pass " + std::to_string(i + 1) + " " + p.satellite;
@@ -386,11 +389,18 @@ class Soak {
       passes.push_back(row);
     }
     report["passes"] = passes;
-    // Footprint: each instance from its reference (after the first pass, or its own first 10 minutes)
-    // to its last sample.
+    // Footprint: each instance from its reference to its last sample. The reference is the end of the first
+    // pass it ran through (a table, a plan and their buffers are first made then), and never within its
+    // own first 10 minutes; an instance that saw no pass is judged from its first 10 minutes.
     json procs = json::array();
     for (const auto& [key, rows] : read_resources(run_dir / "resources.csv")) {
-      const double ref_t = std::max(first_los, rows.front().t + 600.0);
+      double first_pass_los = -1;
+      for (const auto& p : passes_)
+        if (p.los_s >= rows.front().t && p.los_s <= rows.back().t) {
+          first_pass_los = p.los_s;
+          break;
+        }
+      const double ref_t = std::max(first_pass_los, rows.front().t + 600.0);
       const auto ref = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.t >= ref_t; });
       json row = {{"process", key.first},
                   {"pid", key.second},
@@ -548,7 +558,16 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--record", opt.record,
                "record every topic (MCAP; several GB for a day) and restart the recorder too");
+  app.add_option("--restart", opt.restart,
+                 "the processes killed and started again in turn, one an hour, outside passes (default: "
+                 "predict and the monitor, and the recorder with --record)")
+      ->check(CLI::IsMember({"meridian-predict", "meridian-monitor", "meridian-recorder"}));
   if (const int rc = meridian::node::parse_command_line(app, argc, argv); rc >= 0) return rc;
+  if (!opt.record &&
+      std::find(opt.restart.begin(), opt.restart.end(), "meridian-recorder") != opt.restart.end()) {
+    std::cerr << "meridian-soak: --restart meridian-recorder: the recorder runs only with --record\n";
+    return 2;
+  }
   if (!opt.start_utc.empty()) {
     try {
       meridian::time::parse_iso_utc(opt.start_utc);
