@@ -1,7 +1,10 @@
 // Cost of the periodic paths: one servo core tick, and one sim tick (a 20 Hz period of plant at 2 kHz).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "astro/circular_orbit.hpp"
 #include "astro/sgp4.hpp"
@@ -9,6 +12,7 @@
 #include "estimator.hpp"
 #include "pointing/pass_plan.hpp"
 #include "pointing_core.hpp"
+#include "time/loop_stats.hpp"
 
 namespace ms = meridian::servo;
 
@@ -35,6 +39,36 @@ static void BM_SimTick20Hz(benchmark::State& state) {
       benchmark::Counter(0.05 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimTick20Hz);
+
+// A process's loop statistics summarised once a second with its window of 100000 samples full (after 83
+// minutes at 20 Hz): by selection in the scratch LoopStats keeps, and, for comparison, as it was done
+// until 2026-12-25, by sorting a fresh copy (800 kB allocated and freed every call).
+static meridian::time::DurationSamples full_window() {
+  meridian::time::DurationSamples s(100000);
+  std::mt19937 rng(1);
+  std::exponential_distribution<double> d(1e4);
+  for (int i = 0; i < 100000; ++i) s.add(d(rng));
+  return s;
+}
+
+static void BM_LoopSummaryFullWindow(benchmark::State& state) {
+  const auto s = full_window();
+  std::vector<double> scratch(s.capacity());
+  for (auto _ : state) benchmark::DoNotOptimize(s.summary(scratch));
+}
+BENCHMARK(BM_LoopSummaryFullWindow);
+
+static void BM_LoopSummaryFullWindowSortedCopy(benchmark::State& state) {
+  const auto s = full_window();
+  std::vector<double> kept(s.capacity());
+  s.summary(kept);  // the samples, in some order
+  for (auto _ : state) {
+    std::vector<double> v(kept.begin(), kept.end());
+    std::sort(v.begin(), v.end());
+    benchmark::DoNotOptimize(v[v.size() / 2] + v[static_cast<std::size_t>(0.99 * (v.size() - 1) + 0.5)]);
+  }
+}
+BENCHMARK(BM_LoopSummaryFullWindowSortedCopy);
 
 static void BM_Sgp4NearEarth(benchmark::State& state) {
   // One SGP4 propagation of a LEO element set; items per second is propagations per second.

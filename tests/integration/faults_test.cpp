@@ -72,11 +72,12 @@ TEST(Faults, KilledProcessesMoveNothingLoseNothingAreNamedAndTheStationResumes) 
 
 namespace {
 
-TEST(Soak, AnHourOfStationTimeWithAPassAFaultAndARestartTracksAndDoesNotGrow) {
+TEST(Soak, TwoHoursOfStationTimeWithAPassFaultsAndRestartsTrackAndDoNotGrow) {
   // The bounded soak (./meridian soak runs 24 h): lockstep, so its figures do not depend on the machine.
+  // Two hours: a pass, two mains faults, predict and then the monitor restarted.
   const fs::path dir = out_dir("soak");
   const CmdResult r = run(kBin + "/meridian-soak --station " + kSrc + "/deploy/stations/sim40.pbtxt --tle " +
-                          kSrc + "/deploy/scenarios/data/iss_2008.tle --sim-hours 1 --out " + dir.string());
+                          kSrc + "/deploy/scenarios/data/iss_2008.tle --sim-hours 2 --out " + dir.string());
   std::printf("%s\n", r.out.c_str());
   EXPECT_EQ(r.rc, 0) << r.out;
   const json report = json::parse(read_text(dir / "soak.json"));
@@ -86,7 +87,10 @@ TEST(Soak, AnHourOfStationTimeWithAPassAFaultAndARestartTracksAndDoesNotGrow) {
   EXPECT_EQ(report["passes"][0]["not_program"], 0);
   EXPECT_EQ(report["power_alarms_raised"], report["mains_faults"]);
   EXPECT_EQ(report["power_alarms_cleared"], report["mains_faults"]);
-  ASSERT_EQ(report["restarts"].size(), 1u);
+  EXPECT_EQ(report["mains_faults"], 2);
+  ASSERT_EQ(report["restarts"].size(), 2u);
+  EXPECT_EQ(report["restarts"][0]["process"], "meridian-predict");
+  EXPECT_EQ(report["restarts"][1]["process"], "meridian-monitor");
   // Every process that ran through was judged, and none grew.
   std::size_t judged = 0;
   for (const auto& p : report["processes"]) {
