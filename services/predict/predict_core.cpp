@@ -284,7 +284,10 @@ std::string check_span(const Request& request, const Table& out, TaiNs now) {
 namespace {
 std::string build_rows(const Request& request, const ma::GeodeticSite& site, Table& out,
                        const ma::Weather& weather, double mask) {
-  out = Table{};
+  // Emptied, not replaced: a caller that keeps its Table (the service) keeps its buffers.
+  out.target.clear();
+  out.rows.clear();
+  out.warning.clear();
   // Times from the wire: within 1970..2200, so that spans and offsets are differences that fit.
   const auto in_range = [](const char* field, TaiNs t) {
     return t >= 0 && t <= meridian::time::kLatestTai

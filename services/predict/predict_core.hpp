@@ -97,9 +97,9 @@ struct Table {
 constexpr long kMaxRows = 20001;
 
 /// Builds the table at 1 s over [from, to] (to == 0: the next pass above the mask within a day). Returns
-/// "" and fills `out`, or the reason. A table must cover the span asked for (ENV vectors and X/Y
-/// messages carry their own) and, when `now` is known (station time, 0: unknown), reach beyond it: a table
-/// wholly in the past is refused. Not for the periodic path.
+/// "" and fills `out` (emptied first, its buffers kept), or the reason. A table must cover the span asked for
+/// (ENV vectors and X/Y messages carry their own) and, when `now` is known (station time, 0: unknown), reach
+/// beyond it: a table wholly in the past is refused. Not for the periodic path.
 std::string build_table(const Request& request, const meridian::astro::GeodeticSite& site, Table& out,
                         const meridian::astro::Weather& weather = {}, double mask_rad = 0.0,
                         meridian::time::TaiNs now = 0);

@@ -27,6 +27,10 @@ struct PredictNode::Impl {
   meridian::dds::AckWriter acks;
   meridian::dds::Writer<msg::PredictTable> tables;
   meridian::dds::Reader<msg::PointingState> pointing_states;
+  // The table as built and as published, kept from one request to the next at the largest a table can
+  // be (kMaxRows), made and touched at start-up: a service that runs for months holds the same memory
+  // whatever it is asked, and a table allocates nothing.
+  Table work;
   msg::PredictTable table;
   std::uint64_t table_seq = 0;
   bool answered = false;  // a request was answered (or resumed) since start
@@ -54,6 +58,10 @@ struct PredictNode::Impl {
         0.1 * beamwidth_rad * meridian::config::kRadToDeg);
     n.waiter().add(requests).add(pointing_states);
     table.antenna(antenna);
+    work.rows.resize(static_cast<std::size_t>(kMaxRows));
+    work.rows.clear();
+    table.rows().resize(static_cast<std::size_t>(kMaxRows));
+    table.rows().clear();
   }
 
   void ack(const msg::TargetRequest& r, msg::AckStatus st, const std::string& why) {
@@ -75,7 +83,7 @@ struct PredictNode::Impl {
   void handle(const msg::TargetRequest& r, bool resumed = false) {
     answered = true;
     if (!resumed) ack(r, msg::ACK_ACCEPTED, "computing");
-    Table out;
+    Table& out = work;
     // "Now" is the asker's station time (the request's stamp): a table wholly before it is refused.
     Request req = from_wire(r);
     req.env_interpolation = env_interpolation;

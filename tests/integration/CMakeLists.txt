@@ -29,13 +29,21 @@ add_dependencies(integration_test meridian-delay-link meridian-sim meridian-gate
 # tests that run alone first, then the longest (over a minute; then over 25 s on a 2-core machine), so
 # that the short ones fill in beside them.
 set(MERIDIAN_IT_SERIAL "Monitor.TheReadinessVerificationIdentifiesThePlant*:DeployPass.*")
-set(MERIDIAN_IT_LONGEST "Receiver.ErrorBudget*:Soak.*:Web.ThePredictErrorCard*:Faults.*:Web.TheConsoleOfASecureStation*")
+set(MERIDIAN_IT_LONGEST "Receiver.ErrorBudget*:Web.ThePredictErrorCard*:Faults.*:Web.TheConsoleOfASecureStation*")
 set(MERIDIAN_IT_LONG "Hostile.AHardwarePeerThatMisbehaves*:Security.ProgramTrackInRealTime*:Tracking.ProgramTrackInRealTime:Monitor.AnAlarmIsRaised*:Deploy.TwoAntennasOfASecure*:Deploy.TheLauncherStarts*:Tracking.StarCase2*:Receiver.ALossOfSignalMidPassKeeps*:Web.TheLiveDemo*:Security.TheReferencePassWithSecurity*")
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30
-                     TEST_FILTER "-${MERIDIAN_IT_SERIAL}:${MERIDIAN_IT_LONGEST}:${MERIDIAN_IT_LONG}"
+                     TEST_FILTER "-${MERIDIAN_IT_SERIAL}:${MERIDIAN_IT_LONGEST}:${MERIDIAN_IT_LONG}:Soak.*"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT})
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "${MERIDIAN_IT_LONGEST}"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} COST 300)
+# The two-hour soak is the longest of all (about 3 minutes beside the others): first, with room to spare.
+if(MERIDIAN_SANITIZE)
+  set(MERIDIAN_SOAK_TIMEOUT 3600)
+else()
+  set(MERIDIAN_SOAK_TIMEOUT 900)
+endif()
+gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "Soak.*"
+                     PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_SOAK_TIMEOUT} COST 400)
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "${MERIDIAN_IT_LONG}"
                      PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} COST 100)
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 30 TEST_FILTER "${MERIDIAN_IT_SERIAL}"
