@@ -29,7 +29,7 @@ struct PredictNode::Impl {
   meridian::dds::Reader<msg::PointingState> pointing_states;
   // The table as built and as published, kept from one request to the next at the largest a table can
   // be (kMaxRows), made and touched at start-up: a service that runs for months holds the same memory
-  // whatever it is asked, and a table allocates nothing.
+  // whatever it is asked, and neither buffer is reallocated by a request.
   Table work;
   msg::PredictTable table;
   std::uint64_t table_seq = 0;

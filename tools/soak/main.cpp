@@ -389,18 +389,13 @@ class Soak {
       passes.push_back(row);
     }
     report["passes"] = passes;
-    // Footprint: each instance from its reference to its last sample. The reference is the end of the first
-    // pass it ran through (a table, a plan and their buffers are first made then), and never within its
-    // own first 10 minutes; an instance that saw no pass is judged from its first 10 minutes.
+    // Footprint: each instance from its reference to its last sample. The reference is the end of the
+    // station's first pass (a table, a plan and their buffers are first used then), and never within the
+    // instance's own first 10 minutes.
+    const double first_los = passes_.empty() ? 600.0 : passes_.front().los_s;
     json procs = json::array();
     for (const auto& [key, rows] : read_resources(run_dir / "resources.csv")) {
-      double first_pass_los = -1;
-      for (const auto& p : passes_)
-        if (p.los_s >= rows.front().t && p.los_s <= rows.back().t) {
-          first_pass_los = p.los_s;
-          break;
-        }
-      const double ref_t = std::max(first_pass_los, rows.front().t + 600.0);
+      const double ref_t = std::max(first_los, rows.front().t + 600.0);
       const auto ref = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.t >= ref_t; });
       json row = {{"process", key.first},
                   {"pid", key.second},

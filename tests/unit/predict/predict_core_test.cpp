@@ -35,6 +35,32 @@ TEST(PredictCore, NextPassRunsFromAosToLosAboveTheMask) {
   }
 }
 
+TEST(PredictCore, ATableKeptFromOneRequestToTheNextKeepsItsBufferAndHoldsOnlyTheNewRows) {
+  // The service keeps one Table at the largest a table can be: a request empties it, never replaces it.
+  mp::Table t;
+  t.rows.reserve(static_cast<std::size_t>(mp::kMaxRows));
+  const auto* buffer = t.rows.data();
+  ASSERT_EQ(mp::build_table(iss(), kSite, t), "");  // the next pass
+  const std::size_t pass_rows = t.rows.size();
+  EXPECT_EQ(t.rows.data(), buffer);
+  mp::Request star;
+  star.kind = mp::TargetKind::kStar;
+  star.name = "Polaris";
+  star.ra_rad = 37.95456 * M_PI / 180;
+  star.dec_rad = 89.26411 * M_PI / 180;
+  star.from = mt::parse_iso_utc("2008-09-21T01:00:00Z");
+  star.to = star.from + 19999 * mt::kNsPerSecond;
+  ASSERT_EQ(mp::build_table(star, kSite, t), "");
+  EXPECT_EQ(t.rows.size(), 20000u);
+  EXPECT_EQ(t.rows.data(), buffer);
+  EXPECT_EQ(t.target, "Polaris");
+  EXPECT_EQ(t.rows.front().tai, star.from);
+  ASSERT_EQ(mp::build_table(iss(), kSite, t), "");
+  EXPECT_EQ(t.rows.size(), pass_rows);
+  EXPECT_EQ(t.rows.data(), buffer);
+  EXPECT_EQ(t.target, "ISS (ZARYA)");
+}
+
 TEST(PredictCore, RefusalsSayWhy) {
   mp::Table t;
   auto r = iss();
