@@ -22,3 +22,7 @@ meridian_warnings(sgp4_batch)
 add_executable(participant_startup participant_startup.cpp)
 target_link_libraries(participant_startup PRIVATE meridian_dds meridian_security CLI11::CLI11)
 meridian_warnings(participant_startup)
+
+add_executable(late_join late_join.cpp)
+target_link_libraries(late_join PRIVATE meridian_dds CLI11::CLI11)
+meridian_warnings(late_join)

@@ -48,6 +48,10 @@ pong=$!
 "$bin/dds_pingpong" ping --profiles "$profiles" --domain "$leased" --count 2000 | tee "$res/dds_pingpong.json"
 kill "$pong"; wait "$pong" 2>/dev/null || true
 
+echo "== a reader that joins a writer of the control class after N samples (Fast DDS 2.9.1's history walk)"
+lease_domain
+"$bin/late_join" --profiles "$profiles" --domain "$leased" --samples 1000,100000,1000000,3000000 | tee "$res/late_join.json"
+
 echo "== real time: sim + gateway + servo at 20 Hz for 110 s (>= 2000 ticks), axes moving"
 lease_domain
 dom=$leased
@@ -141,6 +145,10 @@ print("\n## The loop's levers, the footprint and scale (loop_levers.json, bench/
 print(open(os.path.join(res, "loop_levers.md")).read())
 sg = j("sgp4_batch.json")
 print(f"\nSGP4/SDP4 (sgp4_batch.json): {sg['element_sets']} element sets ({sg['deep_space_sets']} deep space) x {sg['seconds_each']} s at 1 s = {sg['propagations']} propagations in {sg['wall_s']:.1f} s on one core: {sg['propagations_per_s']/1e6:.2f} M/s. One {sg['pass_table_rows']}-row pass table (SGP4 + TEME to topocentric): {sg['pass_table_build_ms']:.2f} ms.")
+lj = j("late_join.json")["rows"]
+print("\n| a control-class reader joins after N samples (late_join.json) | its process heard nothing for | first sample after |\n| --- | --- | --- |")
+for r in lj:
+    print(f"| {r['samples']} | {r['b_gap_s']:.3f} s | {r['first_a_s']:.3f} s |")
 cb = j("core_bench.json")["benchmarks"]
 print("\n| periodic path (core_bench.json) | time per call |\n| --- | --- |")
 for b in cb:

@@ -2,7 +2,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "sim_node.hpp"
 
 int main(int argc, char** argv) {

@@ -1,5 +1,14 @@
 include(GoogleTest)
 
+# Test code is compiled at -O1: what it tests (the libraries and services) keeps the build type's
+# optimisation, and a test's own code (fixtures, assertions, parsing of the runs' files) builds about a
+# third faster. x86-64 floating point is the same at either level (no fast-math, no FMA contraction).
+function(meridian_test_code target)
+  if(NOT MERIDIAN_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+    target_compile_options(${target} PRIVATE -O1)
+  endif()
+endfunction()
+
 # The independent readers the tests check Meridian's files with (@mcap/core, @foxglove/omgidl-*), installed
 # from the npm registry by the build into build/js, never vendored.
 find_program(MERIDIAN_NODE node REQUIRED)

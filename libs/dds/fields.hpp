@@ -24,8 +24,10 @@ inline std::string num(double v) {
 
 /// A peer's string for a reason: quoted, and cut with its length when long.
 inline std::string quoted(const std::string& s, std::size_t keep = 48) {
-  if (s.size() <= keep) return "'" + s + "'";
-  return "'" + s.substr(0, keep) + "...' (" + std::to_string(s.size()) + " characters)";
+  // Appended, not "'" + s: GCC 12 at -O3 warns a false -Wrestrict on operator+(const char*, string&&).
+  std::string q(1, '\'');
+  if (s.size() <= keep) return q.append(s).append(1, '\'');
+  return q.append(s, 0, keep).append("...' (").append(std::to_string(s.size())).append(" characters)");
 }
 
 /// "" or "FIELD: N characters, at most MAX".

@@ -1,5 +1,6 @@
 // The service skeleton.
 #include "node/node.hpp"
+#include "node/main.hpp"
 
 #include "node/cli.hpp"
 #include "node/freeze_watch.hpp"

@@ -2,7 +2,7 @@
 // track error and the servo, which adds the correction to the pointing command in AUGMENT, or the
 // predict-error estimator's correction (augment.method ESTIMATOR, or --method estimator).
 #include "augment_node.hpp"
-#include "node/node.hpp"
+#include "node/main.hpp"
 
 int main(int argc, char** argv) {
   meridian::node::Main m("meridian-augment", "program-track correction from the filtered track error",

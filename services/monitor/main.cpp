@@ -5,7 +5,7 @@
 
 #include "alarm_catalogue.hpp"
 #include "monitor_node.hpp"
-#include "node/node.hpp"
+#include "node/main.hpp"
 
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {

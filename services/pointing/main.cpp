@@ -1,6 +1,6 @@
 // meridian-pointing: the antenna position program (1972 report, section 3.2) between the predict service
 // and the servo.
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "pointing_node.hpp"
 
 int main(int argc, char** argv) {

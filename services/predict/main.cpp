@@ -1,5 +1,5 @@
 // meridian-predict: predict tables for the station's targets (1972 report, sections 3.2-3.3).
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "predict_node.hpp"
 
 int main(int argc, char** argv) {

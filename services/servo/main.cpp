@@ -1,5 +1,5 @@
 // meridian-servo: the 20 Hz servo with the 1972 digital compensation (report section 3.1).
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "servo_node.hpp"
 
 int main(int argc, char** argv) {

@@ -14,6 +14,7 @@ target_compile_definitions(integration_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE
                            MERIDIAN_JS_DIR="${MERIDIAN_JS_DIR}" MERIDIAN_NODE="${MERIDIAN_NODE}"
                            MERIDIAN_BUILD_DIR="${CMAKE_BINARY_DIR}" MERIDIAN_SANITIZED="${MERIDIAN_SANITIZE}")
 meridian_warnings(integration_test)
+meridian_test_code(integration_test)
 # The multi-host tests' link with latency where the kernel has no netem qdisc.
 add_executable(meridian-delay-link delay_link.cpp)
 meridian_warnings(meridian-delay-link)
@@ -54,6 +55,7 @@ add_executable(integration_load_test load_test.cpp)
 target_link_libraries(integration_load_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json meridian_csv meridian_launch)
 target_compile_definitions(integration_load_test PRIVATE MERIDIAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MERIDIAN_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 meridian_warnings(integration_load_test)
+meridian_test_code(integration_load_test)
 add_dependencies(integration_load_test meridian-sim meridian-gateway meridian-servo meridian-predict meridian-pointing meridian-autotrack meridian-augment meridian-scenario)
 gtest_discover_tests(integration_load_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS integration TIMEOUT ${MERIDIAN_IT_TIMEOUT} RUN_SERIAL TRUE
                      COST 1000)

@@ -8,7 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "config/deployment.hpp"
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "node/stop.hpp"
 
 int main(int argc, char** argv) {

@@ -26,7 +26,7 @@
 #include "config/station.hpp"
 #include "launch/launcher.hpp"
 #include "node/freeze_watch.hpp"
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "node/stop.hpp"
 #include "supervisor.hpp"
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "mcap_recorder.hpp"
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "node/stop.hpp"
 
 #include <nlohmann/json.hpp>

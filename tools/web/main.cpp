@@ -13,7 +13,7 @@
 
 #include "bridge.hpp"
 #include "foxglove.hpp"
-#include "node/node.hpp"
+#include "node/main.hpp"
 #include "node/stop.hpp"
 #include "security/security.hpp"
 #include "ws_server.hpp"

@@ -1,6 +1,8 @@
-// A command written again (its ack was late) reaches the executor once per writer and seq.
+// A command written again (its ack was late) reaches the executor once per writer and seq; a peer's string
+// quoted in a refusal is cut to a bounded length.
 #include <gtest/gtest.h>
 
+#include "dds/fields.hpp"
 #include "dds/participant.hpp"
 
 namespace {
@@ -38,3 +40,14 @@ TEST(CommandRepeats, RemembersTheNewestSixtyFour) {
 }
 
 }  // namespace
+
+TEST(Fields, AQuotedPeerStringIsWholeWhenShortAndCutWithItsLengthWhenLong) {
+  namespace f = meridian::dds::fields;
+  EXPECT_EQ(f::quoted(""), "''");
+  EXPECT_EQ(f::quoted("abc"), "'abc'");
+  EXPECT_EQ(f::quoted("abcd", 4), "'abcd'");
+  EXPECT_EQ(f::quoted("abcdef", 4), "'abcd...' (6 characters)");
+  const std::string hostile(100000, 'x');
+  const std::string q = f::quoted(hostile);
+  EXPECT_EQ(q, "'" + std::string(48, 'x') + "...' (100000 characters)");
+}
