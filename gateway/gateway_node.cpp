@@ -330,11 +330,20 @@ struct GatewayNode::Impl {
       }
       served = owned_link = true;
       to_encoder(f, params, true, ++encoder_seq, encoder_sample);
-      encoder.write(encoder_sample);
       to_receiver(f, params, ++receiver_seq, receiver_sample);
-      receiver.write(receiver_sample);
       to_health(f, params, true, ++health_seq, health_sample);
-      health.write(health_sample);
+      if (lockstep) {
+        // The encoder sample last: a monitor that holds a frame's encoder sample (reliable) and not its
+        // health sample (best effort) then knows that one was lost, and paces on (monitor_node.cpp). The
+        // receiver's before the health sample, as in real time: the readiness verification pairs them.
+        receiver.write(receiver_sample);
+        health.write(health_sample);
+        encoder.write(encoder_sample);
+      } else {
+        encoder.write(encoder_sample);  // the servo's input first: the loop's latency
+        receiver.write(receiver_sample);
+        health.write(health_sample);
+      }
       node.stats().end();
       if (const std::string bad = non_finite_axes(f); !bad.empty()) {
         state.set(msg::SERVICE_DEGRADED,
@@ -362,9 +371,9 @@ struct GatewayNode::Impl {
     }
     if (f.axis_size() != 2) f.add_axis(), f.add_axis();
     to_encoder(f, params, false, ++encoder_seq, encoder_sample);
-    encoder.write(encoder_sample);
     to_health(f, params, false, ++health_seq, health_sample);
-    health.write(health_sample);
+    health.write(health_sample);  // the encoder sample after it, as for a frame in lockstep
+    encoder.write(encoder_sample);
   }
 
   void publish_burst(const meridian::hw::RawBurst& b) {

@@ -110,6 +110,7 @@ struct MonitorNode::Impl {
     }
   };
   SeqGaps health_seen, status_seen;
+  std::uint64_t health_lost = 0;  // lockstep: frames whose health sample never came, paced past
   TaiNs next_burst = 0;
   std::uint64_t burst_seq = 0;
   std::map<std::uint64_t, std::string> bursts_asked;      // request seq -> channel
@@ -688,6 +689,22 @@ struct MonitorNode::Impl {
     feed_readiness();
   }
 
+  /// Lockstep: the gateway writes a frame's encoder sample after its health sample, both to this
+  /// participant's one socket, so an encoder sample (reliable) newer than the newest health frame judged
+  /// means that frame's health sample (best effort) was lost: dropped by a socket that overflowed while
+  /// this monitor did not read, as when it starts again in a running station. The pace moves on to that
+  /// frame, so that the servo never waits for a health frame that cannot come.
+  void pace_past_lost_health() {
+    if (!node.clock().lockstep() || readiness_run || !have_encoder || last_encoder.tai_ns() <= paced_to)
+      return;
+    if (health_lost++ == 0)
+      spdlog::warn(
+          "lockstep: the health sample of the frame at {} did not come (its encoder sample, written after "
+          "it, did): paced past it, and past any other such frame (counted at the end)",
+          meridian::time::iso_utc(last_encoder.tai_ns()));
+    paced_to = last_encoder.tai_ns();
+  }
+
   void take_encoder() {
     msg::Encoder e;
     while (encoder.take(e)) {
@@ -1080,6 +1097,7 @@ struct MonitorNode::Impl {
       take_bursts();
       take_encoder();
       take_health();
+      pace_past_lost_health();
       take_loops();
       if (have_encoder || have_health) {
         if (first_seen == 0) first_seen = t;
@@ -1103,7 +1121,10 @@ struct MonitorNode::Impl {
     write_pace(/*stopping=*/true);
     // Both are telemetry (best effort, keep-last 1): a sample lost on the way or overwritten before it was
     // taken is a gap in the writer's seq. In lockstep a readiness run waits for each frame's pair.
-    spdlog::info("telemetry taken: health {}, servo status {}", health_seen.text(), status_seen.text());
+    spdlog::info(
+        "telemetry taken: health {}, servo status {}; lockstep frames paced past without their "
+        "health sample: {}",
+        health_seen.text(), status_seen.text(), health_lost);
     store.set_meta(running_key(), "");  // stopped cleanly: the next start raises nothing
     return 0;
   }

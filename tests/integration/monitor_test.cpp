@@ -5,13 +5,17 @@
 #include <signal.h>
 
 #include <atomic>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "config/station.hpp"
+#include "dds/catalogue.hpp"
+#include "dds/participant.hpp"
 #include "fake_hardware.hpp"
 #include "harness.hpp"
 #include "time/clock.hpp"
+#include "time/tai.hpp"
 
 namespace {
 
@@ -347,6 +351,96 @@ TEST(Monitor, AMonitorKilledInALockstepRunIsNotWaitedForAndItsRestartBrakesAtThe
   const long standby = standby_tick(dir / "plain");
   EXPECT_GT(standby, 170);  // after the alarm's frame (8.5 s, tick 170)
   EXPECT_EQ(standby_tick(dir / "killed"), standby);
+}
+
+TEST(Monitor, InLockstepAHealthSampleThatNeverCameIsPacedPastOnItsFramesEncoderSample) {
+  // The servo waits at each tick for the monitor's pace of the frame before. A frame's health sample is
+  // best effort and can be lost (a restarted monitor, deaf for a while in a station that has run for hours,
+  // overflows its socket); its encoder sample is reliable. In lockstep the gateway writes the encoder
+  // sample after the health sample, so a monitor holding a frame's encoder sample without its health sample
+  // paces past that frame instead of leaving the servo to wait for it until its 60 s guard. Here the test is
+  // the station's clock and gateway, frame by frame, and the monitor runs alone.
+  namespace md = meridian::dds;
+  namespace msg = meridian::msg;
+  LocalStation station("monitor_lost_health");
+  auto& monitor = station.start("meridian-monitor",
+                                {"--clock", "sim", "--database", (station.dir / "alarms.sqlite").string()});
+  md::Participant p(kSrc + "/deploy/profiles/meridian.xml", station.lease.domain(), "test");
+  auto clock = p.writer<md::topic::Clock>();
+  auto encoder = p.writer<md::topic::Encoder>();
+  auto health = p.writer<md::topic::Health>();
+  auto pace = p.reader<md::topic::MonitorPace>();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while ((clock.matched() == 0 || encoder.matched() == 0 || health.matched() == 0 || pace.matched() == 0) &&
+         std::chrono::steady_clock::now() < until && monitor.alive())
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(monitor.alive());
+  ASSERT_GT(health.matched(), 0u);
+  ASSERT_GT(pace.matched(), 0u);
+  const std::int64_t t0 = meridian::time::parse_iso_utc("2026-01-01T00:00:00Z");
+  const auto stamp = [&](int k) { return t0 + std::int64_t{50'000'000} * k; };
+  const auto frame = [&](int k, bool with_health) {
+    msg::ClockTick c;
+    c.antenna("sim40");
+    c.tai_ns(stamp(k));
+    c.seq(static_cast<std::uint64_t>(k));
+    c.tick(static_cast<std::uint64_t>(k));
+    c.period_s(0.05);
+    clock.write(c);
+    if (with_health) {
+      msg::Health h;
+      h.antenna("sim40");
+      h.tai_ns(stamp(k));
+      h.seq(static_cast<std::uint64_t>(k));
+      h.interlocks_ok(true);
+      h.breakers_ok(true);
+      h.link_up(true);
+      health.write(h);
+    }
+    msg::Encoder e;
+    e.antenna("sim40");
+    e.tai_ns(stamp(k));
+    e.seq(static_cast<std::uint64_t>(k));
+    e.tick(static_cast<std::uint64_t>(k));
+    encoder.write(e);
+  };
+  // Frame k written (again every 200 ms: a sample written before the monitor's reader has matched this
+  // writer is not delivered) until the pace reaches it, or 10 s. Returns the newest pace's stamp.
+  msg::MonitorPace newest;
+  const auto advance = [&](int k, bool with_health) {
+    const auto by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    msg::MonitorPace m;
+    while (std::chrono::steady_clock::now() < by) {
+      frame(k, with_health);
+      const auto again = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+      while (std::chrono::steady_clock::now() < again) {
+        while (pace.take(m)) newest = m;
+        if (newest.active() && newest.tai_ns() >= stamp(k)) return newest.tai_ns();
+        pace.wait(std::chrono::milliseconds(20));
+      }
+    }
+    return newest.tai_ns();
+  };
+  // Frames with their health samples: the pace follows them, as the servo needs.
+  for (int k = 1; k <= 3; ++k) ASSERT_EQ(advance(k, true), stamp(k)) << "frame " << k;
+  EXPECT_TRUE(newest.active());
+  // Frame 4's health sample lost: its encoder sample came, so the pace goes on to frame 4 all the same.
+  EXPECT_EQ(advance(4, false), stamp(4)) << "the pace waits for a health sample that will not come";
+  // And the next frame is paced as before.
+  EXPECT_EQ(advance(5, true), stamp(5));
+  EXPECT_TRUE(monitor.alive());
+  monitor.signal(SIGTERM);
+  for (int i = 0; i < 500 && monitor.alive(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_FALSE(monitor.alive());
+  std::ifstream log(station.dir / "meridian-monitor.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("did not come (its encoder sample, written after it, did)"), std::string::npos) << text;
+  // Frame 4 at least (frame 1's health sample too when the monitor's health reader matched this writer
+  // only after its encoder reader did).
+  const std::string counted = "paced past without their health sample: ";
+  const auto at = text.find(counted);
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_GE(std::stoi(text.substr(at + counted.size())), 1) << text;
 }
 
 TEST(Monitor, TheMainsIsMeasuredOnBurstsAndAFrequencyFaultIsAnAlarm) {
