@@ -1,6 +1,6 @@
 // meridian-gateway: the only process that talks to hardware. Hardware protocol client <-> DDS.
-#include "gateway_node.hpp"
 #include "node/main.hpp"
+#include "gateway_node.hpp"
 
 int main(int argc, char** argv) {
   meridian::node::Main m("meridian-gateway", "hardware protocol <-> DDS", {.realtime = true});

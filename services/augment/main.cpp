@@ -1,8 +1,8 @@
 // meridian-augment: the augmentation filter (1972 report, section 4.5) between the autotrack service's
 // track error and the servo, which adds the correction to the pointing command in AUGMENT, or the
 // predict-error estimator's correction (augment.method ESTIMATOR, or --method estimator).
-#include "augment_node.hpp"
 #include "node/main.hpp"
+#include "augment_node.hpp"
 
 int main(int argc, char** argv) {
   meridian::node::Main m("meridian-augment", "program-track correction from the filtered track error",

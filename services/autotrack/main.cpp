@@ -1,7 +1,7 @@
 // meridian-autotrack: receiver error voltages to angular track errors (1972 report, section 4.3), one
 // per receiver sample, and acquisition by spiral scan (section 3.4).
-#include "autotrack_node.hpp"
 #include "node/main.hpp"
+#include "autotrack_node.hpp"
 
 int main(int argc, char** argv) {
   meridian::node::Main m("meridian-autotrack", "receiver errors to track errors; acquisition by spiral scan",
